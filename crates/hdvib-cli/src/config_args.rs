@@ -1,0 +1,80 @@
+//! The arguments that choose a configuration (`--preset`, `--config`, `--set`) and `config show`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use hdvib::config::{self, ConfigText};
+use hdvib::parameters::{Config, Preset};
+
+/// How a configuration is chosen: a preset, a TOML file laid over it, then single-key overrides.
+#[derive(Debug, Clone, Args)]
+pub struct ConfigArgs {
+    /// Built-in preset to start from: exp1 (default; the paper's Sec. 5 drive at 3000 rpm), exp2
+    /// (4000 rpm), exp3 (51:1), exp4 (121:1). See `hdvib config list`.
+    #[arg(long, value_name = "P", default_value = "exp1")]
+    pub preset: String,
+    /// TOML config laid over the preset; any subset of the keys of `hdvib config show`.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Override one key, e.g. --set mesh.stiffness=3e5 --set operation.load=constant (repeatable;
+    /// applied after --config).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+}
+
+impl ConfigArgs {
+    /// The preset named by `--preset`.
+    pub fn preset(&self) -> Result<Preset> {
+        Ok(Preset::from_name(&self.preset)?)
+    }
+
+    /// Loads and validates the configuration.
+    pub fn load(&self) -> Result<Config> {
+        let preset = self.preset()?;
+        let text = match &self.config {
+            Some(path) => Some(
+                std::fs::read_to_string(path)
+                    .with_context(|| format!("cannot read config file {}", path.display()))?,
+            ),
+            None => None,
+        };
+        let name = self.config.as_ref().map(|p| p.display().to_string());
+        let file = match (&name, &text) {
+            (Some(name), Some(text)) => Some(ConfigText { name, text }),
+            _ => None,
+        };
+        Ok(config::load(preset, file, &self.overrides)?)
+    }
+}
+
+/// `hdvib config show`.
+pub fn show(args: &ConfigArgs) -> Result<()> {
+    let config = args.load()?;
+    let preset = args.preset()?;
+    let mut header = format!(
+        "hdvib {} configuration, from preset {} ({})",
+        hdvib::VERSION,
+        preset.name(),
+        preset.description()
+    );
+    if let Some(path) = &args.config {
+        header.push_str(&format!("\nwith {} laid over it", path.display()));
+    }
+    for o in &args.overrides {
+        header.push_str(&format!("\nwith --set {o}"));
+    }
+    header.push_str(
+        "\n\nEvery key is optional in a file passed with --config: a missing key keeps the preset's value.\
+         \nUnits are SI. 'Default' is the exp1 value.",
+    );
+    print!("{}", config::render_commented(&config, &header));
+    Ok(())
+}
+
+/// `hdvib config list`.
+pub fn list() {
+    for p in Preset::ALL {
+        println!("{:6} {}", p.name(), p.description());
+    }
+}

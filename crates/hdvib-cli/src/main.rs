@@ -1,0 +1,84 @@
+//! `hdvib`: simulate the vibration of a harmonic drive (strain wave gear).
+//!
+//! A thin command-line layer over the `hdvib` library: argument parsing, config files, progress,
+//! and output files (npy, csv, wav, json) written atomically.
+
+mod config_args;
+mod output;
+mod simulate_cmd;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Simulate and analyse the vibration of harmonic drives (strain wave gears).
+///
+/// hdvib implements the 9-DoF dynamic model of He et al., "Unraveling the Vibration Mechanism in
+/// Robotic Harmonic Drive" (Machines 2025, 13, 1083): equivalent cam, flexspline and circular
+/// spline, each in x, y and torsion, excited by the cyclic output load (through the mesh stiffness)
+/// and by installation errors. The built-in default is the paper's drive under Exp. 1 (3000 rpm,
+/// 200/202 teeth), sampled like the paper's accelerometer at 51.2 kHz.
+///
+/// Start with `hdvib simulate --out out/exp1`, and `hdvib config show` for every parameter.
+#[derive(Debug, Parser)]
+#[command(
+    name = "hdvib",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Integrate the model in time and write the sampled response (npy or csv, optional wav).
+    ///
+    /// The record starts after `simulation.settle` seconds and holds `simulation.periods` whole
+    /// periods of the steady response (2.0202 s each for exp1), so its spectrum is leakage free.
+    /// DIR receives run.json (what was run, and what each file holds) and response.npy: float64,
+    /// shape (samples, channels), channels named DOF.QUANTITY with DOF in
+    /// xw yw tw xf yf tf xc yc tc (w cam, f flexspline, c circular spline; t = torsion) and
+    /// QUANTITY disp, vel or acc (SI units: m, m/s, m/s^2; rad for torsion).
+    ///
+    /// Examples:
+    ///   hdvib simulate --out out/exp1
+    ///   hdvib simulate --preset exp2 --channels yf.acc,xf.acc --wav yf.acc --out out/exp2
+    ///   hdvib simulate --set simulation.periods=1 --set operation.load=constant --format csv --out out/short
+    #[command(verbatim_doc_comment)]
+    Simulate(simulate_cmd::SimulateArgs),
+    /// Print or list configurations.
+    #[command(subcommand)]
+    Config(ConfigCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum ConfigCommand {
+    /// Print the complete configuration as commented TOML: every key with its meaning, unit,
+    /// default and source. Save it, edit it, and pass it back with --config.
+    Show(config_args::ConfigArgs),
+    /// List the built-in presets.
+    List,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(args) => simulate_cmd::run(&args),
+        Command::Config(ConfigCommand::Show(args)) => config_args::show(&args),
+        Command::Config(ConfigCommand::List) => {
+            config_args::list();
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // One line: the context chain joined with ": ".
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,62 @@
+//! Accuracy of a run against a converged reference: `cargo run --release --example accuracy --
+//! PRESET SUBSTEPS [REFERENCE_SUBSTEPS]`; prints, per translational channel, max |x − x_ref| / max |x_ref|.
+use std::ops::ControlFlow;
+
+use hdvib::parameters::Preset;
+use hdvib::simulate::{simulate, Channel};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let preset = Preset::from_name(&args[1]).expect("preset");
+    let substeps: u32 = args[2].parse().expect("substeps");
+    let reference: u32 = args
+        .get(3)
+        .map_or(4 * substeps, |s| s.parse().expect("reference substeps"));
+    let channels: Vec<Channel> = Channel::all()
+        .into_iter()
+        .filter(|c| c.is_translational())
+        .collect();
+    let run = |s: u32| {
+        let mut c = preset.config();
+        c.simulation.substeps = s;
+        if s == substeps {
+            if let Ok(v) = std::env::var("RTOL") {
+                c.simulation.method = hdvib::parameters::Method::Dopri5;
+                c.simulation.rtol = v.parse().unwrap();
+                c.simulation.atol = std::env::var("ATOL").map_or(1e-15, |a| a.parse().unwrap());
+            }
+        }
+        if let Ok(v) = std::env::var("SETTLE") {
+            c.simulation.settle = v.parse().unwrap();
+        }
+        if let Ok(v) = std::env::var("PERIODS") {
+            c.simulation.periods = v.parse().unwrap();
+        }
+        simulate(&c, &channels, &mut |_| ControlFlow::Continue(())).expect("simulate")
+    };
+    let start = std::time::Instant::now();
+    let a = run(substeps);
+    println!(
+        "test run: {:.3} s, {:?}",
+        start.elapsed().as_secs_f64(),
+        a.stats.translational
+    );
+    let b = run(reference);
+    let mut worst: f64 = 0.0;
+    for c in &channels {
+        let (x, r) = (a.channel(&c.name()).unwrap(), b.channel(&c.name()).unwrap());
+        let peak = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let err = x
+            .iter()
+            .zip(&r)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        worst = worst.max(err / peak);
+        println!(
+            "{:8} peak {:.4e}  max err / peak {:.3e}",
+            c.name(),
+            peak,
+            err / peak
+        );
+    }
+    println!("worst {worst:.3e} (substeps {substeps} vs {reference})");
+}

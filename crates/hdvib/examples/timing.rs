@@ -1,0 +1,30 @@
+//! Times a simulation of a preset: `cargo run --release --example timing -- exp1 [substeps] [method]`.
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use hdvib::parameters::{Method, Preset};
+use hdvib::simulate::{simulate, Channel};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let preset = Preset::from_name(args.get(1).map_or("exp1", |s| s)).expect("preset");
+    let mut config = preset.config();
+    if let Some(s) = args.get(2) {
+        config.simulation.substeps = s.parse().expect("substeps");
+    }
+    if args.get(3).map(|s| s.as_str()) == Some("dopri5") {
+        config.simulation.method = Method::Dopri5;
+    }
+    let start = Instant::now();
+    let r =
+        simulate(&config, &Channel::all(), &mut |_| ControlFlow::Continue(())).expect("simulate");
+    let wall = start.elapsed().as_secs_f64();
+    println!(
+        "{} samples, record {:.3} s, wall {:.3} s, real-time factor {:.1}, stats {:?}",
+        r.samples(),
+        r.plan.duration,
+        wall,
+        (r.plan.duration + r.plan.t0) / wall,
+        r.stats
+    );
+}

@@ -1,0 +1,628 @@
+//! Loading a [`Config`] from TOML (a preset, a file laid over it, then `key=value` overrides),
+//! and printing a complete, commented TOML of a configuration.
+//!
+//! Every key's meaning, unit and source lives in [`KEY_DOCS`]; the default printed beside it is
+//! read from the `exp1` preset, so the docs cannot drift from the code. A test checks that every key
+//! of the config has exactly one entry there.
+
+use std::collections::BTreeSet;
+
+use toml::{Table, Value};
+
+use crate::error::ConfigError;
+use crate::parameters::{Config, Preset};
+
+/// Documentation of one config key.
+#[derive(Debug, Clone, Copy)]
+pub struct KeyDoc {
+    /// Dotted path, e.g. `mesh.stiffness`; a section's own entry is its name, e.g. `mesh`.
+    pub key: &'static str,
+    /// What it means, and its allowed values where they are a choice.
+    pub meaning: &'static str,
+    /// SI unit, or `-` for numbers without one and choices.
+    pub unit: &'static str,
+    /// Where the default comes from: a paper table or equation, MODEL.md, or "assumed".
+    pub source: &'static str,
+    /// For an optional key absent from the defaults: an example value to print commented out.
+    pub example: Option<&'static str>,
+}
+
+const fn doc(
+    key: &'static str,
+    meaning: &'static str,
+    unit: &'static str,
+    source: &'static str,
+) -> KeyDoc {
+    KeyDoc {
+        key,
+        meaning,
+        unit,
+        source,
+        example: None,
+    }
+}
+
+/// The documentation of every key of a config, in file order.
+pub const KEY_DOCS: &[KeyDoc] = &[
+    doc("drive", "Gear geometry and tooth counts", "", "paper Sec. 5.1"),
+    doc("drive.flexspline_teeth", "teeth on the flexspline, nf", "-", "paper Sec. 5.1"),
+    doc("drive.circular_spline_teeth", "teeth on the circular spline, nc (> nf)", "-", "paper Sec. 5.1"),
+    doc("drive.fixed", "part held fixed: \"flexspline\" (CS is the output; the only arrangement the dynamic model covers) or \"circular_spline\"", "-", "paper Sec. 2.1"),
+    doc("drive.pitch_diameter", "pitch circle diameter of the circular spline, dg", "m", "paper Sec. 5.1"),
+    doc("drive.major_semi_axis", "semi-major axis a of the deformed flexspline (half the measured 0.062 m)", "m", "paper Sec. 5.1"),
+    doc("drive.minor_semi_axis", "semi-minor axis b of the deformed flexspline (half the measured 0.057 m; < a)", "m", "paper Sec. 5.1"),
+    doc("operation", "Operating point and loads", "", "paper Sec. 5.1, Table 5"),
+    doc("operation.input_speed_rpm", "input (wave generator) speed; fn = rpm/60", "rpm", "paper Table 5"),
+    doc("operation.load", "output torque Tout(t): \"cyclic\" = T cos(2 pi fc t), \"constant\" = T, \"none\" = 0 (kfc(t) is set by [mesh] series either way)", "-", "paper Eq. 7, Sec. 5.1"),
+    doc("operation.load_torque", "output torque amplitude T", "N·m", "paper Sec. 5.1"),
+    doc("operation.input_torque", "constant input torque Tin on the cam (only shifts tw statically)", "N·m", "assumed (MODEL.md §5)"),
+    doc("cam", "Equivalent cam EC (wave generator cam + bearing inner ring), index w", "", "paper Tables 1, 3, 4"),
+    doc("cam.mass", "mass mw", "kg", "paper Table 1"),
+    doc("cam.inertia", "polar moment of inertia Iw", "kg·m²", "paper Table 1"),
+    doc("cam.support_stiffness", "support stiffness [kx, ky, ktau] to the housing", "N/m, N/m, N·m/rad", "paper Table 3 (ktau printed in N/m)"),
+    doc("cam.support_damping", "support damping [cx, cy, ctau] to the housing", "N·s/m, N·s/m, N·m·s/rad", "paper Table 4"),
+    doc("flexspline", "Equivalent flexspline EFS (flexspline + bearing outer ring), index f", "", "paper Tables 1, 3, 4"),
+    doc("flexspline.mass", "mass mf", "kg", "paper Table 1"),
+    doc("flexspline.inertia", "polar moment of inertia If", "kg·m²", "paper Table 1"),
+    doc("flexspline.support_stiffness", "support stiffness [kx, ky, ktau] to the housing", "N/m, N/m, N·m/rad", "paper Table 3 (ktau printed in N/m)"),
+    doc("flexspline.support_damping", "support damping [cx, cy, ctau] to the housing", "N·s/m, N·s/m, N·m·s/rad", "paper Table 4"),
+    doc("circular_spline", "Circular spline CS, index c", "", "paper Tables 1, 3, 4"),
+    doc("circular_spline.mass", "mass mc", "kg", "paper Table 1"),
+    doc("circular_spline.inertia", "polar moment of inertia Ic", "kg·m²", "paper Table 1"),
+    doc("circular_spline.support_stiffness", "support stiffness [kx, ky, ktau] to the housing", "N/m, N/m, N·m/rad", "paper Table 3 (ktau printed in N/m)"),
+    doc("circular_spline.support_damping", "support damping [cx, cy, ctau] to the housing", "N·s/m, N·s/m, N·m·s/rad", "paper Table 4"),
+    doc("mesh", "Equivalent meshing spring EFS-CS: kfc(t) = stiffness * (series[0] + sum_m series[m] cos(2 pi m fc t + series_phase[m-1]))", "", "paper Eq. 6-8, Sec. 5.1; MODEL.md §2"),
+    doc("mesh.source", "where kfc, alpha_fc, r_fc come from: \"given\" (the paper's printed values)", "-", "MODEL.md §2"),
+    doc("mesh.stiffness", "reference mesh stiffness kfc (the printed series has mean stiffness * series[0])", "N/m", "paper Sec. 5.1"),
+    doc("mesh.angle", "angle alpha_fc of the equivalent spring in the rotating frame; psi = 2 pi fn t - alpha_fc", "rad", "paper Sec. 5.1"),
+    doc("mesh.radius", "moment arm r_fc of the equivalent spring", "m", "paper Sec. 5.1"),
+    doc("mesh.damping", "mesh damping: the coefficient cfc, or a ratio zeta (see damping_model)", "N·s/m or -", "paper Sec. 5.1 (\"0.1\")"),
+    doc("mesh.damping_model", "how damping is read: \"coefficient\" (cfc in N·s/m) or \"ratio\" (cfc = 2 zeta sqrt(mean kfc * mf mc/(mf + mc)))", "-", "MODEL.md §2"),
+    doc("mesh.series", "kfc(t) relative to stiffness: [mean factor, order 1 of fc, order 2, ...]", "-", "paper Sec. 5.1 as printed"),
+    doc("mesh.series_phase", "phases psi_m of orders 1.. of series (one fewer than series)", "rad", "assumed 0"),
+    doc("rollers", "Equivalent roller springs EC-EFS: k(t) = mean + sum_j even_orders[j] cos(2 pi 2(j+1) fn t + phases[j])", "", "paper Eq. 14-16; MODEL.md §3"),
+    doc("rollers.source", "where the stiffness series come from: \"series\" (typed in below)", "-", "MODEL.md §3"),
+    doc("rollers.effective_radius", "effective radius r_wf of the roller forces", "m", "paper Sec. 5.1"),
+    doc("rollers.damping", "roller damping [cwfx, cwfy, cwftau]; the torsional one acts at r_wf (torque damping r_wf² cwftau)", "N·s/m", "assumed (MODEL.md §7)"),
+    doc("rollers.x", "kwfx(t): stiffness form of MODEL.md §3's assumed roller data (21 rollers, kf = 1e7 N/m)", "", "MODEL.md §3, assumed"),
+    doc("rollers.x.mean", "mean kx0", "N/m", "MODEL.md §3, assumed"),
+    doc("rollers.x.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "MODEL.md §3, assumed"),
+    doc("rollers.x.phases", "phases of those orders (pi: kwfx = mean - 2.903e7 cos(2 wn t))", "rad", "MODEL.md §3, assumed"),
+    doc("rollers.y", "kwfy(t)", "", "MODEL.md §3, assumed"),
+    doc("rollers.y.mean", "mean ky0", "N/m", "MODEL.md §3, assumed"),
+    doc("rollers.y.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "MODEL.md §3, assumed"),
+    doc("rollers.y.phases", "phases of those orders", "rad", "MODEL.md §3, assumed"),
+    doc("rollers.tau", "kwftau(t), acting at r_wf (torsional stiffness r_wf² kwftau)", "", "MODEL.md §3, assumed"),
+    doc("rollers.tau.mean", "mean ktau0", "N/m", "MODEL.md §3, assumed"),
+    doc("rollers.tau.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "MODEL.md §3, assumed"),
+    doc("rollers.tau.phases", "phases of those orders", "rad", "MODEL.md §3, assumed"),
+    doc("installation_error", "Eccentricity along the meshing direction: ef1 = Ef0 + sum_n Efn cos(2 pi n fn t + phase_n), ef2 = the same with (-1)^n and phase_n + n asymmetry; ec1, ec2 likewise at n (fn - fc)", "", "paper Eq. 17-26, Table 2; MODEL.md §4"),
+    doc("installation_error.flexspline", "Ef0..EfN, orders 0..N of fn", "m", "paper Table 2 (orders 3 and 7 reconstructed)"),
+    doc("installation_error.flexspline_phase", "phases of orders 1..N (one fewer than flexspline)", "rad", "assumed 0"),
+    doc("installation_error.circular_spline", "Ec0..EcN, orders 0..N of fn - fc", "m", "paper Table 2, assumed equal to the flexspline's"),
+    doc("installation_error.circular_spline_phase", "phases of orders 1..N (one fewer than circular_spline)", "rad", "assumed 0"),
+    doc("installation_error.asymmetry", "extra lag delta of meshing zone 2 beyond pi (0 = centrosymmetric; nonzero lets odd orders of fn through)", "rad", "extension, MODEL.md §4"),
+    doc("simulation", "Time integration and sampling", "", "MODEL.md §5"),
+    doc("simulation.sample_rate", "output sample rate", "Hz", "paper Sec. 6 (accelerometer)"),
+    doc("simulation.periods", "record length in periods of the steady response p/fn (2.0202 s for exp1); whole periods give a leakage-free spectrum", "-", "MODEL.md §1"),
+    doc("simulation.settle", "time integrated and discarded before the first sample (rounded to the sample grid)", "s", "MODEL.md §5"),
+    KeyDoc {
+        key: "simulation.duration",
+        meaning: "record length; overrides periods when given",
+        unit: "s",
+        source: "absent",
+        example: Some("2.0"),
+    },
+    doc("simulation.method", "integrator: \"rk4\" (fixed step, substeps per sample; the paper's) or \"dopri5\" (adaptive Dormand-Prince 5(4), dense output)", "-", "paper Sec. 5.2"),
+    doc("simulation.substeps", "RK4 steps per output sample (>= 2 at 51.2 kHz, or RK4 is unstable for the 30.8 kHz torsional mode)", "-", "chosen for 1e-6 accuracy (README)"),
+    doc("simulation.rtol", "relative tolerance of dopri5", "-", "chosen"),
+    doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
+    doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "MODEL.md §5"),
+];
+
+/// Where a value in the merged table came from, for error messages.
+struct Origins {
+    /// Name of the file laid over the preset, if any.
+    file: Option<String>,
+    /// The preset's name.
+    preset: &'static str,
+    /// Keys set with `--set`.
+    overrides: BTreeSet<String>,
+    /// Keys set by the file.
+    file_keys: BTreeSet<String>,
+}
+
+impl Origins {
+    fn source_of(&self, key: &str) -> String {
+        let covers = |set: &BTreeSet<String>| {
+            set.iter().any(|k| {
+                key == k || key.starts_with(&format!("{k}.")) || k.starts_with(&format!("{key}."))
+            })
+        };
+        if covers(&self.overrides) {
+            "--set".to_string()
+        } else if let (Some(f), true) = (&self.file, covers(&self.file_keys)) {
+            f.clone()
+        } else if let Some(f) = &self.file {
+            f.clone()
+        } else {
+            format!("preset {}", self.preset)
+        }
+    }
+}
+
+/// A config file's text and the name to report in errors (usually its path).
+#[derive(Debug, Clone, Copy)]
+pub struct ConfigText<'a> {
+    /// Name used in error messages.
+    pub name: &'a str,
+    /// TOML text.
+    pub text: &'a str,
+}
+
+fn parse_table(name: &str, text: &str) -> Result<Table, ConfigError> {
+    text.parse::<Table>().map_err(|e| {
+        let (line, column) = e
+            .span()
+            .map(|s| line_column(text, s.start))
+            .unwrap_or((1, 1));
+        ConfigError::Syntax {
+            source_name: name.to_string(),
+            line,
+            column,
+            message: e.message().trim().to_string(),
+        }
+    })
+}
+
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+fn merge(base: &mut Table, over: Table, prefix: &str, keys: &mut BTreeSet<String>) {
+    for (k, v) in over {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match (base.get_mut(&k), v) {
+            (Some(Value::Table(b)), Value::Table(o)) => merge(b, o, &path, keys),
+            (_, v) => {
+                keys.insert(path);
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// Parses a `--set` value: TOML syntax if it parses (numbers, arrays, quoted strings, booleans),
+/// else the bare text as a string (so `operation.load=cyclic` works without quotes).
+fn parse_override_value(text: &str) -> Value {
+    format!("v = {text}")
+        .parse::<Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| Value::String(text.trim().to_string()))
+}
+
+fn apply_override(table: &mut Table, argument: &str) -> Result<String, ConfigError> {
+    let bad = |message: String| ConfigError::Override {
+        argument: argument.to_string(),
+        message,
+    };
+    let (key, value) = argument
+        .split_once('=')
+        .ok_or_else(|| bad("expected key=value, e.g. mesh.stiffness=3e5".to_string()))?;
+    let key = key.trim();
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(bad(format!(
+            "{key:?} is not a dotted key like simulation.periods"
+        )));
+    }
+    let mut node = table;
+    for (i, part) in parts[..parts.len() - 1].iter().enumerate() {
+        let entry = node
+            .entry(part.to_string())
+            .or_insert_with(|| Value::Table(Table::new()));
+        node = match entry {
+            Value::Table(t) => t,
+            _ => {
+                return Err(bad(format!(
+                    "{} is a value, not a section",
+                    parts[..=i].join(".")
+                )))
+            }
+        };
+    }
+    node.insert(
+        parts[parts.len() - 1].to_string(),
+        parse_override_value(value),
+    );
+    Ok(key.to_string())
+}
+
+/// Builds a config: the `preset`, with `file` laid over it (any subset of keys), then each
+/// `key=value` of `overrides`, then validates the result.
+///
+/// Errors name the file (or `--set`), the key and what is valid: unknown keys, wrong types,
+/// syntax errors and impossible values.
+pub fn load(
+    preset: Preset,
+    file: Option<ConfigText<'_>>,
+    overrides: &[String],
+) -> Result<Config, ConfigError> {
+    let config = load_unvalidated(preset, file, overrides)?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// As [`load`], without the value checks of [`Config::validate`].
+pub fn load_unvalidated(
+    preset: Preset,
+    file: Option<ConfigText<'_>>,
+    overrides: &[String],
+) -> Result<Config, ConfigError> {
+    let mut table = to_table(&preset.config());
+    let mut origins = Origins {
+        file: file.map(|f| f.name.to_string()),
+        preset: preset.name(),
+        overrides: BTreeSet::new(),
+        file_keys: BTreeSet::new(),
+    };
+    if let Some(f) = file {
+        let over = parse_table(f.name, f.text)?;
+        merge(&mut table, over, "", &mut origins.file_keys);
+    }
+    for o in overrides {
+        let key = apply_override(&mut table, o)?;
+        origins.overrides.insert(key);
+    }
+    serde_path_to_error::deserialize::<_, Config>(Value::Table(table)).map_err(|e| {
+        let key = e.path().to_string();
+        ConfigError::Key {
+            source_name: origins.source_of(&key),
+            key,
+            message: e.into_inner().to_string(),
+        }
+    })
+}
+
+/// The config as a TOML table (every key present but the absent optional ones).
+pub fn to_table(config: &Config) -> Table {
+    match Value::try_from(config) {
+        Ok(Value::Table(t)) => t,
+        // A Config is a struct of numbers, strings, arrays and structs: always a table.
+        other => unreachable!("config serialized to {other:?}"),
+    }
+}
+
+/// Formats a TOML value: floats in the shortest form that reads back exactly, with an exponent
+/// when very large or small (5.004e7, 1e-15), so printed configs stay readable and lossless.
+fn format_value(v: &Value) -> String {
+    match v {
+        Value::Float(x) => format_float(*x),
+        Value::Array(items) => {
+            let parts: Vec<String> = items.iter().map(format_value).collect();
+            format!("[{}]", parts.join(", "))
+        }
+        other => other.to_string(),
+    }
+}
+
+fn format_float(x: f64) -> String {
+    if x == 0.0 {
+        return "0.0".to_string();
+    }
+    let a = x.abs();
+    let s = if (1e-3..1e6).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    };
+    if s.contains(['.', 'e', 'i', 'n']) {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn key_doc(key: &str) -> Option<&'static KeyDoc> {
+    KEY_DOCS.iter().find(|d| d.key == key)
+}
+
+fn comment_lines(out: &mut String, text: &str) {
+    let mut line = String::from("#");
+    for word in text.split_whitespace() {
+        if line.len() + word.len() + 1 > 99 && line.len() > 1 {
+            out.push_str(&line);
+            out.push('\n');
+            line = String::from("#");
+        }
+        line.push(' ');
+        line.push_str(word);
+    }
+    out.push_str(&line);
+    out.push('\n');
+}
+
+/// A complete, commented TOML of `config`: every key with its meaning, unit, the default (the
+/// `exp1` value) and source. Loading the text back gives `config` exactly.
+pub fn render_commented(config: &Config, header: &str) -> String {
+    let defaults = to_table(&Preset::Exp1.config());
+    let mut out = String::new();
+    for line in header.lines() {
+        out.push_str(&format!("# {line}\n").replace("# \n", "#\n"));
+    }
+    render_table(&mut out, &to_table(config), &defaults, "");
+    out
+}
+
+fn render_table(out: &mut String, table: &Table, defaults: &Table, prefix: &str) {
+    let path_of = |k: &str| {
+        if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        }
+    };
+    // Plain keys first (TOML needs them before any sub-table), then documented absent keys.
+    for (k, v) in table.iter().filter(|(_, v)| !v.is_table()) {
+        let path = path_of(k);
+        let default = lookup(defaults, &path).map(format_value);
+        if let Some(d) = key_doc(&path) {
+            comment_lines(out, &describe(d, default.as_deref()));
+        }
+        out.push_str(&format!("{k} = {}\n", format_value(v)));
+    }
+    for d in KEY_DOCS.iter().filter(|d| d.example.is_some()) {
+        if let Some(name) = d.key.strip_prefix(&format!("{prefix}.")) {
+            if !name.contains('.') && !table.contains_key(name) {
+                comment_lines(out, &describe(d, None));
+                out.push_str(&format!("# {name} = {}\n", d.example.unwrap_or_default()));
+            }
+        }
+    }
+    for (k, v) in table.iter() {
+        if let Value::Table(sub) = v {
+            let path = path_of(k);
+            out.push('\n');
+            if let Some(d) = key_doc(&path) {
+                comment_lines(out, &format!("{}. Source: {}.", d.meaning, d.source));
+            }
+            out.push_str(&format!("[{path}]\n"));
+            render_table(out, sub, defaults, &path);
+        }
+    }
+}
+
+fn describe(d: &KeyDoc, default: Option<&str>) -> String {
+    let unit = if d.unit.is_empty() || d.unit == "-" {
+        String::new()
+    } else {
+        format!(" [{}]", d.unit)
+    };
+    let default = default.map_or_else(
+        || " Default: absent.".to_string(),
+        |v| format!(" Default: {v}."),
+    );
+    format!("{}{unit}.{default} Source: {}.", d.meaning, d.source)
+}
+
+fn lookup<'a>(table: &'a Table, path: &str) -> Option<&'a Value> {
+    let mut parts = path.split('.');
+    let mut v = table.get(parts.next()?)?;
+    for p in parts {
+        v = v.as_table()?.get(p)?;
+    }
+    Some(v)
+}
+
+/// Every dotted key of a table (sections included), depth first.
+pub fn keys_of(table: &Table) -> Vec<String> {
+    fn walk(t: &Table, prefix: &str, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let path = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            out.push(path.clone());
+            if let Value::Table(sub) = v {
+                walk(sub, &path, out);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(table, "", &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parameters::{LoadKind, Method};
+
+    #[test]
+    fn every_key_is_documented_once_and_every_doc_is_a_key() {
+        let mut config = Preset::Exp1.config();
+        config.simulation.duration = Some(1.0);
+        let keys = keys_of(&to_table(&config));
+        for k in &keys {
+            let n = KEY_DOCS.iter().filter(|d| d.key == k).count();
+            assert_eq!(n, 1, "key {k} documented {n} times");
+        }
+        for d in KEY_DOCS {
+            assert!(
+                keys.iter().any(|k| k == d.key),
+                "doc for unknown key {}",
+                d.key
+            );
+        }
+    }
+
+    #[test]
+    fn show_then_load_is_lossless_for_every_preset() {
+        for p in Preset::ALL {
+            let text = render_commented(&p.config(), "test");
+            let back = load(
+                Preset::Exp1,
+                Some(ConfigText {
+                    name: "shown.toml",
+                    text: &text,
+                }),
+                &[],
+            )
+            .unwrap();
+            assert_eq!(back, p.config(), "{}", p.name());
+        }
+        let mut c = Preset::Exp1.config();
+        c.simulation.duration = Some(0.123456789012345);
+        c.mesh.angle = -1.0e-7 / 3.0;
+        let text = render_commented(&c, "");
+        assert_eq!(
+            load(
+                Preset::Exp4,
+                Some(ConfigText {
+                    name: "x",
+                    text: &text
+                }),
+                &[]
+            )
+            .unwrap(),
+            c
+        );
+    }
+
+    #[test]
+    fn rendered_text_shows_units_defaults_and_sources() {
+        let text = render_commented(&Preset::Exp2.config(), "hdvib exp2");
+        assert!(text.contains("# reference mesh stiffness kfc"));
+        assert!(
+            text.contains("[N/m]. Default: 241890.0. Source: paper Sec. 5.1."),
+            "{text}"
+        );
+        assert!(text.contains("input_speed_rpm = 4000.0"));
+        assert!(text.contains("Default: 3000.0."));
+        assert!(text.contains("# duration = 2.0"));
+        assert!(text.contains("[rollers.x]\n"));
+        assert!(text.contains("atol = 1e-15"));
+        assert!(text.contains("mean = 5.004e7"));
+    }
+
+    #[test]
+    fn file_over_preset_then_overrides() {
+        let file = "[operation]\ninput_speed_rpm = 4000\n[simulation]\nmethod = \"dopri5\"\n";
+        let c = load(
+            Preset::Exp3,
+            Some(ConfigText {
+                name: "my.toml",
+                text: file,
+            }),
+            &[
+                "operation.load=none".into(),
+                "mesh.series=[1.0]".into(),
+                "mesh.series_phase=[]".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(c.drive.flexspline_teeth, 100);
+        assert_eq!(c.operation.input_speed_rpm, 4000.0);
+        assert_eq!(c.operation.load, LoadKind::None);
+        assert_eq!(c.simulation.method, Method::Dopri5);
+        assert_eq!(c.mesh.series, vec![1.0]);
+    }
+
+    fn load_err(file: Option<&str>, sets: &[&str]) -> String {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        load(
+            Preset::Exp1,
+            file.map(|text| ConfigText {
+                name: "bad.toml",
+                text,
+            }),
+            &sets,
+        )
+        .unwrap_err()
+        .to_string()
+    }
+
+    #[test]
+    fn errors_name_file_key_and_what_is_valid() {
+        let e = load_err(Some("[mesh]\nstifness = 3e5\n"), &[]);
+        assert!(
+            e.starts_with(
+                "bad.toml: key `mesh.stifness`: unknown field `stifness`, expected one of"
+            ),
+            "{e}"
+        );
+        let e = load_err(Some("[mesh]\nstiffness = \"big\"\n"), &[]);
+        assert!(
+            e.starts_with(
+                "bad.toml: key `mesh.stiffness`: invalid type: string \"big\", expected f64"
+            ),
+            "{e}"
+        );
+        let e = load_err(Some("[simulation]\nperiods = 2.5\n"), &[]);
+        assert!(
+            e.contains(
+                "key `simulation.periods`: invalid type: floating point `2.5`, expected u32"
+            ),
+            "{e}"
+        );
+        let e = load_err(Some("[mesh\nstiffness = 1"), &[]);
+        assert!(
+            e.starts_with("bad.toml: TOML syntax error at line 1, column"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'), "one line: {e}");
+        let e = load_err(None, &["operation.load=sometimes"]);
+        assert!(e.starts_with("--set: key `operation.load`: unknown variant `sometimes`, expected one of `cyclic`, `constant`, `none`"), "{e}");
+        let e = load_err(None, &["cam.mass"]);
+        assert!(
+            e.starts_with("--set \"cam.mass\": expected key=value"),
+            "{e}"
+        );
+        let e = load_err(None, &["cam.mass.x=1"]);
+        assert!(e.contains("cam.mass is a value, not a section"), "{e}");
+        let e = load_err(None, &["nonsense.key=1"]);
+        assert!(
+            e.starts_with("--set: key `nonsense`: unknown field `nonsense`"),
+            "{e}"
+        );
+        let e = load_err(None, &["cam.mass=-2"]);
+        assert_eq!(e, "cam.mass = -2: must be > 0 (kg)");
+        let e = load_err(None, &["cam.support_stiffness=[1, 2]"]);
+        assert!(
+            e.contains(
+                "key `cam.support_stiffness`: invalid length 2, expected an array of length 3"
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn float_format_reads_back_exactly() {
+        for x in [
+            1e-15,
+            5.004e7,
+            0.1,
+            3.141592653589793,
+            241890.0,
+            1.0 / 3.0,
+            -2.5e-9,
+            1e6,
+            999999.5,
+        ] {
+            let s = format_float(x);
+            let back: f64 = format!("v = {s}").parse::<Table>().unwrap()["v"]
+                .as_float()
+                .unwrap();
+            assert_eq!(back, x, "{s}");
+        }
+    }
+}

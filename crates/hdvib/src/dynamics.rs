@@ -1,0 +1,259 @@
+//! The 9-DoF lumped-parameter model (MODEL.md §5, paper Eq. 27-30): equivalent cam (w), equivalent
+//! flexspline (f) and circular spline (c), each with x, y and torsion.
+//!
+//! With `ψ = 2π fn t − αfc` and `u = (cos ψ, sin ψ)`, the projected mesh deflections are
+//! (Eq. 29-30)
+//!
+//! - `D− = −2[(xf − xc) cos ψ + (yf − yc) sin ψ] + efc1 − efc2`,
+//! - `D+ = 2 rfc (θf − θc) + efc1 + efc2`,
+//!
+//! with their exact time derivatives (`Ḋ−` includes `−2 ωn [−(xf − xc) sin ψ + (yf − yc) cos ψ]`).
+//! The mesh force `Fm = kfc D− + cfc Ḋ−` acts `+Fm u` on EFS and `−Fm u` on CS; the mesh torque
+//! `Tm = rfc (kfc D+ + cfc Ḋ+)` acts `−Tm` on EFS and `+Tm` on CS; the roller forces
+//! `Fwl = kwfl (lw − lf) + cwfl (l̇w − l̇f)` and torque `Tw = rwf² [kwfτ (θw − θf) + cwfτ (θ̇w − θ̇f)]`
+//! act negatively on EC and positively on EFS.
+//!
+//! Translation never sees θ and torsion never sees x, y (Eq. 30), so the 18-state system is two
+//! independent ones: [`Translational`] (12 states) and [`Torsional`] (6 states). [`Coupled`] is the
+//! full 18-state system in the order of MODEL.md §0; the simulator integrates it when channels of
+//! both kinds are wanted (one excitation evaluation then serves both), else one subsystem alone.
+//! RK4 acts componentwise, so both routes give the same numbers (a test checks it to the bit).
+
+use std::f64::consts::TAU;
+
+use crate::excitation::{Excitation, ExcitationState};
+use crate::integrate::OdeSystem;
+use crate::parameters::{Body, Config, MeshDampingModel};
+
+/// Inverse mass, support stiffness and support damping of one body in one direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Support {
+    inv_mass: f64,
+    stiffness: f64,
+    damping: f64,
+}
+
+impl Support {
+    fn of(body: &Body, direction: usize) -> Self {
+        let inertia = if direction == 2 {
+            body.inertia
+        } else {
+            body.mass
+        };
+        Support {
+            inv_mass: 1.0 / inertia,
+            stiffness: body.support_stiffness[direction],
+            damping: body.support_damping[direction],
+        }
+    }
+
+    /// Acceleration under external load `load` at displacement `q` and velocity `v`.
+    #[inline(always)]
+    fn accel(&self, load: f64, q: f64, v: f64) -> f64 {
+        (load - self.damping * v - self.stiffness * q) * self.inv_mass
+    }
+}
+
+/// The harmonic drive model: constant parameters and the time-dependent [`Excitation`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveModel {
+    /// All excitations.
+    pub excitation: Excitation,
+    /// Input angular speed ωn = 2π fn, rad/s.
+    pub input_angular_speed: f64,
+    /// Mesh damping coefficient cfc, N·s/m (after reading `mesh.damping` per its model).
+    pub mesh_damping: f64,
+    /// Mesh spring moment arm rfc, m.
+    pub mesh_radius: f64,
+    /// Roller effective radius rwf, m.
+    pub roller_radius: f64,
+    /// Roller damping `[cwfx, cwfy, cwfτ]`, N·s/m.
+    pub roller_damping: [f64; 3],
+    // [x, y, τ] of cam, flexspline, circular spline
+    cam: [Support; 3],
+    flexspline: [Support; 3],
+    circular_spline: [Support; 3],
+}
+
+impl DriveModel {
+    /// The model of a (valid) config.
+    pub fn new(config: &Config) -> Self {
+        let excitation = Excitation::from_config(config);
+        let supports = |b: &Body| [Support::of(b, 0), Support::of(b, 1), Support::of(b, 2)];
+        let m = &config.mesh;
+        let mesh_damping = match m.damping_model {
+            MeshDampingModel::Coefficient => m.damping,
+            MeshDampingModel::Ratio => {
+                let (mf, mc) = (config.flexspline.mass, config.circular_spline.mass);
+                let reduced = mf * mc / (mf + mc);
+                2.0 * m.damping * (excitation.mesh_stiffness.mean() * reduced).sqrt()
+            }
+        };
+        DriveModel {
+            input_angular_speed: TAU * excitation.input_hz,
+            excitation,
+            mesh_damping,
+            mesh_radius: m.radius,
+            roller_radius: config.rollers.effective_radius,
+            roller_damping: config.rollers.damping,
+            cam: supports(&config.cam),
+            flexspline: supports(&config.flexspline),
+            circular_spline: supports(&config.circular_spline),
+        }
+    }
+
+    /// Translational accelerations `[ẍw, ÿw, ẍf, ÿf, ẍc, ÿc]` from displacements
+    /// `q = [xw, yw, xf, yf, xc, yc]` and velocities `v` (MODEL.md §5).
+    #[inline(always)]
+    pub fn translational_accelerations(
+        &self,
+        e: &ExcitationState,
+        q: &[f64; 6],
+        v: &[f64; 6],
+    ) -> [f64; 6] {
+        let (c, s) = (e.cos_psi, e.sin_psi);
+        let (dx, dy) = (q[2] - q[4], q[3] - q[5]);
+        let (dvx, dvy) = (v[2] - v[4], v[3] - v[5]);
+        let d_minus = -2.0 * (dx * c + dy * s) + e.errors.difference;
+        let d_minus_rate = -2.0
+            * (dvx * c + dvy * s + self.input_angular_speed * (-dx * s + dy * c))
+            + e.errors.difference_rate;
+        let mesh_force = e.mesh_stiffness * d_minus + self.mesh_damping * d_minus_rate;
+        let (fmx, fmy) = (mesh_force * c, mesh_force * s);
+        let [kx, ky, _] = e.roller_stiffness;
+        let roller_x = kx * (q[0] - q[2]) + self.roller_damping[0] * (v[0] - v[2]);
+        let roller_y = ky * (q[1] - q[3]) + self.roller_damping[1] * (v[1] - v[3]);
+        [
+            self.cam[0].accel(-roller_x, q[0], v[0]),
+            self.cam[1].accel(-roller_y, q[1], v[1]),
+            self.flexspline[0].accel(roller_x + fmx, q[2], v[2]),
+            self.flexspline[1].accel(roller_y + fmy, q[3], v[3]),
+            self.circular_spline[0].accel(-fmx, q[4], v[4]),
+            self.circular_spline[1].accel(-fmy, q[5], v[5]),
+        ]
+    }
+
+    /// Torsional accelerations `[θ̈w, θ̈f, θ̈c]` from angles `q = [θw, θf, θc]` and rates `v`.
+    #[inline(always)]
+    pub fn torsional_accelerations(
+        &self,
+        e: &ExcitationState,
+        q: &[f64; 3],
+        v: &[f64; 3],
+    ) -> [f64; 3] {
+        let r = self.mesh_radius;
+        let d_plus = 2.0 * r * (q[1] - q[2]) + e.errors.sum;
+        let d_plus_rate = 2.0 * r * (v[1] - v[2]) + e.errors.sum_rate;
+        let mesh_torque = r * (e.mesh_stiffness * d_plus + self.mesh_damping * d_plus_rate);
+        let rw2 = self.roller_radius * self.roller_radius;
+        let roller_torque =
+            rw2 * (e.roller_stiffness[2] * (q[0] - q[1]) + self.roller_damping[2] * (v[0] - v[1]));
+        [
+            self.cam[2].accel(e.input_torque - roller_torque, q[0], v[0]),
+            self.flexspline[2].accel(roller_torque - mesh_torque, q[1], v[1]),
+            self.circular_spline[2].accel(e.output_torque + mesh_torque, q[2], v[2]),
+        ]
+    }
+}
+
+/// Names of the nine DoFs in the order of MODEL.md §0.
+pub const DOF_NAMES: [&str; 9] = ["xw", "yw", "tw", "xf", "yf", "tf", "xc", "yc", "tc"];
+
+/// Positions in the 9-DoF order of the translational DoFs `[xw, yw, xf, yf, xc, yc]`.
+pub const TRANSLATIONAL_DOFS: [usize; 6] = [0, 1, 3, 4, 6, 7];
+/// Positions in the 9-DoF order of the torsional DoFs `[θw, θf, θc]`.
+pub const TORSIONAL_DOFS: [usize; 3] = [2, 5, 8];
+
+/// The translational subsystem: state `[xw, yw, xf, yf, xc, yc, ẋw, ẏw, ẋf, ẏf, ẋc, ẏc]`.
+#[derive(Debug, Clone, Copy)]
+pub struct Translational<'a>(pub &'a DriveModel);
+
+/// The torsional subsystem: state `[θw, θf, θc, θ̇w, θ̇f, θ̇c]`.
+#[derive(Debug, Clone, Copy)]
+pub struct Torsional<'a>(pub &'a DriveModel);
+
+/// The full 18-state system: `[q, q̇]` with `q` in the order of [`DOF_NAMES`].
+#[derive(Debug, Clone, Copy)]
+pub struct Coupled<'a>(pub &'a DriveModel);
+
+fn split<const N: usize, const H: usize>(y: &[f64; N]) -> ([f64; H], [f64; H]) {
+    let mut q = [0.0; H];
+    let mut v = [0.0; H];
+    q.copy_from_slice(&y[..H]);
+    v.copy_from_slice(&y[H..]);
+    (q, v)
+}
+
+fn join<const N: usize, const H: usize>(v: &[f64; H], a: &[f64; H]) -> [f64; N] {
+    let mut out = [0.0; N];
+    out[..H].copy_from_slice(v);
+    out[H..].copy_from_slice(a);
+    out
+}
+
+impl OdeSystem<12> for Translational<'_> {
+    type Forcing = ExcitationState;
+    #[inline]
+    fn forcing(&self, t: f64) -> ExcitationState {
+        self.0.excitation.at(t)
+    }
+    #[inline]
+    fn derivative(&self, e: &ExcitationState, y: &[f64; 12]) -> [f64; 12] {
+        let (q, v) = split::<12, 6>(y);
+        join(&v, &self.0.translational_accelerations(e, &q, &v))
+    }
+    fn state_name(&self, i: usize) -> String {
+        let dof = DOF_NAMES[TRANSLATIONAL_DOFS[i % 6]];
+        format!("{dof}.{}", if i < 6 { "disp" } else { "vel" })
+    }
+}
+
+impl OdeSystem<6> for Torsional<'_> {
+    type Forcing = ExcitationState;
+    #[inline]
+    fn forcing(&self, t: f64) -> ExcitationState {
+        self.0.excitation.at(t)
+    }
+    #[inline]
+    fn derivative(&self, e: &ExcitationState, y: &[f64; 6]) -> [f64; 6] {
+        let (q, v) = split::<6, 3>(y);
+        join(&v, &self.0.torsional_accelerations(e, &q, &v))
+    }
+    fn state_name(&self, i: usize) -> String {
+        let dof = DOF_NAMES[TORSIONAL_DOFS[i % 3]];
+        format!("{dof}.{}", if i < 3 { "disp" } else { "vel" })
+    }
+}
+
+impl OdeSystem<18> for Coupled<'_> {
+    type Forcing = ExcitationState;
+    #[inline]
+    fn forcing(&self, t: f64) -> ExcitationState {
+        self.0.excitation.at(t)
+    }
+    #[inline]
+    fn derivative(&self, e: &ExcitationState, y: &[f64; 18]) -> [f64; 18] {
+        let gather6 = |o: usize| TRANSLATIONAL_DOFS.map(|i| y[i + o]);
+        let gather3 = |o: usize| TORSIONAL_DOFS.map(|i| y[i + o]);
+        let at = self
+            .0
+            .translational_accelerations(e, &gather6(0), &gather6(9));
+        let ar = self.0.torsional_accelerations(e, &gather3(0), &gather3(9));
+        let mut out = [0.0; 18];
+        out[..9].copy_from_slice(&y[9..]);
+        for (j, &i) in TRANSLATIONAL_DOFS.iter().enumerate() {
+            out[9 + i] = at[j];
+        }
+        for (j, &i) in TORSIONAL_DOFS.iter().enumerate() {
+            out[9 + i] = ar[j];
+        }
+        out
+    }
+    fn state_name(&self, i: usize) -> String {
+        format!(
+            "{}.{}",
+            DOF_NAMES[i % 9],
+            if i < 9 { "disp" } else { "vel" }
+        )
+    }
+}

@@ -1,0 +1,107 @@
+//! Time integration of first-order systems `ẏ = f(t, y)` sampled on a uniform grid.
+//!
+//! - [`rk4`]: classical fixed-step Runge-Kutta 4, an integer number of substeps per output sample
+//!   (the paper's method, Sec. 5.2).
+//! - [`dopri5`]: adaptive Dormand-Prince 5(4) with error control and 4th-order dense output at the
+//!   sample instants (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.5).
+//!
+//! A system separates its time-dependent inputs ([`OdeSystem::forcing`]) from the state map
+//! ([`OdeSystem::derivative`]) so an integrator evaluates the excitations once per distinct time
+//! (RK4's two middle stages share one). Both integrators stop with
+//! [`IntegrationError::NonFinite`] when the state stops being finite.
+
+pub mod dopri5;
+pub mod rk4;
+pub mod test_problems;
+
+use std::ops::ControlFlow;
+
+use crate::error::IntegrationError;
+
+/// A system of `N` first-order ODEs `ẏ = f(t, y)`.
+pub trait OdeSystem<const N: usize> {
+    /// Everything the derivative needs that depends on time only.
+    type Forcing;
+    /// The time-dependent inputs at time `t` (s).
+    fn forcing(&self, t: f64) -> Self::Forcing;
+    /// `ẏ` for state `y` under `forcing`.
+    fn derivative(&self, forcing: &Self::Forcing, y: &[f64; N]) -> [f64; N];
+    /// Name of state component `i`, for error messages.
+    fn state_name(&self, i: usize) -> String {
+        format!("y[{i}]")
+    }
+}
+
+/// The output instants: `t_k = (first + k) / sample_rate` for `k = 0..samples`; integration
+/// starts at `t = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleGrid {
+    /// Samples per second, Hz.
+    pub sample_rate: f64,
+    /// Index on the grid of the first output sample (the settle time is `first / sample_rate`).
+    pub first: u64,
+    /// Number of output samples.
+    pub samples: usize,
+}
+
+impl SampleGrid {
+    /// Time of output sample `k`, s.
+    #[inline]
+    pub fn time(&self, k: usize) -> f64 {
+        (self.first + k as u64) as f64 / self.sample_rate
+    }
+}
+
+/// Counts of the work an integration did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct IntegrationStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (adaptive methods only).
+    pub rejected: u64,
+    /// Evaluations of the derivative.
+    pub derivative_evaluations: u64,
+}
+
+/// Receives each output sample: its index `k`, time `t`, state `y` and derivative `ẏ`. Returning
+/// `ControlFlow::Break` stops the integration with [`IntegrationError::Stopped`].
+pub trait Observer<const N: usize> {
+    /// Called once per output sample, in order.
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N], dydt: &[f64; N]) -> ControlFlow<()>;
+}
+
+impl<const N: usize, F: FnMut(usize, f64, &[f64; N], &[f64; N]) -> ControlFlow<()>> Observer<N>
+    for F
+{
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N], dydt: &[f64; N]) -> ControlFlow<()> {
+        self(k, t, y, dydt)
+    }
+}
+
+/// The error for the first non-finite component of `y`, if any.
+pub(crate) fn check_finite<S: OdeSystem<N>, const N: usize>(
+    system: &S,
+    t: f64,
+    y: &[f64; N],
+) -> Result<(), IntegrationError> {
+    // One pass over the state: a sum is non-finite iff some term is (or two infinities cancel,
+    // which also produces NaN).
+    if y.iter().sum::<f64>().is_finite() {
+        return Ok(());
+    }
+    let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    Err(IntegrationError::NonFinite {
+        time: t,
+        state: system.state_name(i),
+        value: y[i],
+    })
+}
+
+#[inline]
+pub(crate) fn axpy<const N: usize>(y: &[f64; N], h: f64, k: &[f64; N]) -> [f64; N] {
+    let mut out = *y;
+    for i in 0..N {
+        out[i] += h * k[i];
+    }
+    out
+}

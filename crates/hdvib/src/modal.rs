@@ -1,0 +1,98 @@
+//! The time-averaged linear system of a second-order model (MODEL.md §5): mean stiffness and
+//! load, its static equilibrium and its natural frequencies.
+//!
+//! For a system with state `[q, q̇]` whose accelerations are linear in `q` at `q̇ = 0`,
+//! `q̈(t) = b(t) − A(t) q` with `A = M⁻¹K(t)`, `b = M⁻¹F(t)`. Averaging over a period of the
+//! excitations (the response period, MODEL.md §1) by the trapezoidal rule, which is exact for the
+//! trigonometric polynomials here when the points outnumber twice the highest order, gives `Ā` and
+//! `b̄`: the mean stiffnesses, the mesh projection averaged over a revolution, and the mean loads.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::integrate::OdeSystem;
+
+/// The averaged system `q̈ = b̄ − Ā q` of `H = N/2` degrees of freedom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AveragedSystem {
+    /// `Ā = ⟨M⁻¹ K(t)⟩`, 1/s².
+    pub stiffness_over_mass: DMatrix<f64>,
+    /// `b̄ = ⟨M⁻¹ F(t)⟩`, in acceleration units.
+    pub load_over_mass: DVector<f64>,
+}
+
+impl AveragedSystem {
+    /// Averages `system` (state `[q, q̇]`, `N = 2H`) over `[0, period)` with `points` samples.
+    pub fn of<S: OdeSystem<N>, const N: usize>(system: &S, period: f64, points: usize) -> Self {
+        let h = N / 2;
+        let points = points.max(1);
+        let mut a = DMatrix::<f64>::zeros(h, h);
+        let mut b = DVector::<f64>::zeros(h);
+        for i in 0..points {
+            let t = period * i as f64 / points as f64;
+            let forcing = system.forcing(t);
+            let base = system.derivative(&forcing, &[0.0; N]);
+            for r in 0..h {
+                b[r] += base[h + r];
+            }
+            for j in 0..h {
+                let mut y = [0.0; N];
+                y[j] = 1.0;
+                let d = system.derivative(&forcing, &y);
+                for r in 0..h {
+                    a[(r, j)] -= d[h + r] - base[h + r];
+                }
+            }
+        }
+        let w = 1.0 / points as f64;
+        AveragedSystem {
+            stiffness_over_mass: a * w,
+            load_over_mass: b * w,
+        }
+    }
+
+    /// The static equilibrium `q = Ā⁻¹ b̄`, or `None` if `Ā` is singular.
+    pub fn static_displacement(&self) -> Option<DVector<f64>> {
+        self.stiffness_over_mass
+            .clone()
+            .lu()
+            .solve(&self.load_over_mass)
+    }
+
+    /// Undamped natural angular frequencies `sqrt(|λ|)` of `Ā`, rad/s, ascending.
+    pub fn natural_angular_frequencies(&self) -> Vec<f64> {
+        let mut w: Vec<f64> = self
+            .stiffness_over_mass
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| l.norm().sqrt())
+            .collect();
+        w.sort_by(f64::total_cmp);
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::test_problems::DampedOscillator;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn oscillator_averages_to_its_own_stiffness_and_zero_mean_force() {
+        let o = DampedOscillator {
+            mass: 2.0,
+            damping: 0.3,
+            stiffness: 800.0,
+            force: 5.0,
+            force_hz: 3.0,
+        };
+        let avg = AveragedSystem::of(&o, 1.0 / 3.0, 16);
+        assert_relative_eq!(avg.stiffness_over_mass[(0, 0)], 400.0, max_relative = 1e-14);
+        assert!(avg.load_over_mass[0].abs() < 1e-14);
+        assert_relative_eq!(
+            avg.natural_angular_frequencies()[0],
+            20.0,
+            max_relative = 1e-14
+        );
+    }
+}

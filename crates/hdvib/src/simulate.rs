@@ -1,0 +1,454 @@
+//! Running the model: the record plan (settle time, synchronous record length, sample grid), the
+//! output channels, the choice of integrator and the initial state, and the sampled [`Response`].
+
+use std::ops::ControlFlow;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dynamics::{
+    Coupled, DriveModel, Torsional, Translational, DOF_NAMES, TORSIONAL_DOFS, TRANSLATIONAL_DOFS,
+};
+
+const ALL_DOFS: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
+use crate::error::{ConfigError, SimulateError};
+use crate::integrate::{dopri5, rk4, IntegrationStats, OdeSystem, SampleGrid};
+use crate::modal::AveragedSystem;
+use crate::parameters::{Config, FixedPart, Initial, Method};
+
+/// RK4 is stable for an undamped mode while `ω h < 2√2 ≈ 2.83`; the check keeps a margin for the
+/// time variation of the stiffnesses about their means.
+pub const RK4_STABILITY_LIMIT: f64 = 2.6;
+
+/// What a channel measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// Displacement (m) or angle (rad).
+    Displacement,
+    /// Velocity (m/s) or angular rate (rad/s).
+    Velocity,
+    /// Acceleration (m/s²) or angular acceleration (rad/s²), from the equations of motion.
+    Acceleration,
+}
+
+impl Quantity {
+    const ALL: [Quantity; 3] = [
+        Quantity::Displacement,
+        Quantity::Velocity,
+        Quantity::Acceleration,
+    ];
+
+    /// Suffix in channel names: `disp`, `vel`, `acc`.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Quantity::Displacement => "disp",
+            Quantity::Velocity => "vel",
+            Quantity::Acceleration => "acc",
+        }
+    }
+}
+
+/// One output channel: a quantity of one of the nine DoFs, named like `yf.acc`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Channel {
+    /// Index of the DoF in [`DOF_NAMES`] order (`xw yw tw xf yf tf xc yc tc`).
+    pub dof: usize,
+    /// What is measured.
+    pub quantity: Quantity,
+}
+
+/// A channel's description as written in a run manifest.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ChannelInfo {
+    /// Name, e.g. `yf.acc`.
+    pub name: String,
+    /// `displacement`, `velocity` or `acceleration`.
+    pub quantity: Quantity,
+    /// SI unit, e.g. `m/s^2` or `rad`.
+    pub unit: String,
+}
+
+impl Channel {
+    /// All 27 channels: for each DoF in order, displacement, velocity, acceleration.
+    pub fn all() -> Vec<Channel> {
+        (0..9)
+            .flat_map(|dof| Quantity::ALL.map(|quantity| Channel { dof, quantity }))
+            .collect()
+    }
+
+    /// True for x and y DoFs.
+    pub fn is_translational(&self) -> bool {
+        TRANSLATIONAL_DOFS.contains(&self.dof)
+    }
+
+    /// The channel's name, e.g. `yf.acc`.
+    pub fn name(&self) -> String {
+        format!("{}.{}", DOF_NAMES[self.dof], self.quantity.suffix())
+    }
+
+    /// The channel's SI unit.
+    pub fn unit(&self) -> &'static str {
+        match (self.is_translational(), self.quantity) {
+            (true, Quantity::Displacement) => "m",
+            (true, Quantity::Velocity) => "m/s",
+            (true, Quantity::Acceleration) => "m/s^2",
+            (false, Quantity::Displacement) => "rad",
+            (false, Quantity::Velocity) => "rad/s",
+            (false, Quantity::Acceleration) => "rad/s^2",
+        }
+    }
+
+    /// The manifest description.
+    pub fn info(&self) -> ChannelInfo {
+        ChannelInfo {
+            name: self.name(),
+            quantity: self.quantity,
+            unit: self.unit().to_string(),
+        }
+    }
+
+    /// Parses a name like `yf.acc`; the error says what names are valid.
+    pub fn parse(name: &str) -> Result<Channel, String> {
+        let valid = || {
+            format!(
+                "valid channels are DOF.QUANTITY with DOF one of {} and QUANTITY one of disp, vel, acc (e.g. yf.acc)",
+                DOF_NAMES.join(", ")
+            )
+        };
+        let (dof, q) = name
+            .trim()
+            .split_once('.')
+            .ok_or_else(|| format!("unknown channel {name:?}: {}", valid()))?;
+        let dof = DOF_NAMES.iter().position(|d| *d == dof);
+        let quantity = Quantity::ALL.into_iter().find(|x| x.suffix() == q);
+        match (dof, quantity) {
+            (Some(dof), Some(quantity)) => Ok(Channel { dof, quantity }),
+            _ => Err(format!("unknown channel {name:?}: {}", valid())),
+        }
+    }
+
+    /// Parses a comma-separated list of names; duplicates are an error.
+    pub fn parse_list(list: &str) -> Result<Vec<Channel>, String> {
+        let mut out: Vec<Channel> = Vec::new();
+        for name in list.split(',').filter(|s| !s.trim().is_empty()) {
+            let c = Channel::parse(name)?;
+            if out.contains(&c) {
+                return Err(format!("channel {:?} is listed twice", c.name()));
+            }
+            out.push(c);
+        }
+        if out.is_empty() {
+            return Err("no channel given: list names like yf.acc,xf.disp".to_string());
+        }
+        Ok(out)
+    }
+}
+
+/// When and how often the response is sampled.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RecordPlan {
+    /// Sample rate, Hz.
+    pub sample_rate: f64,
+    /// Index of the first sample on the grid `k / sample_rate` (the settle time, rounded).
+    pub first_sample: u64,
+    /// Number of samples.
+    pub samples: usize,
+    /// Time of the first sample, s.
+    pub t0: f64,
+    /// Record length `samples / sample_rate`, s.
+    pub duration: f64,
+    /// Period of the steady response, s (MODEL.md §1).
+    pub response_period: f64,
+    /// True when the record holds a whole number of response periods on whole samples: its
+    /// spectrum then has every line exactly on a bin.
+    pub synchronous: bool,
+}
+
+impl RecordPlan {
+    /// The plan of a (valid) config.
+    pub fn of(config: &Config) -> Self {
+        let s = &config.simulation;
+        let fs = s.sample_rate;
+        let first_sample = (s.settle * fs).round() as u64;
+        let wanted = config.record_duration();
+        let exact = wanted * fs;
+        let samples = exact.round().max(1.0) as usize;
+        let period = config.kinematics().response_period;
+        let periods = samples as f64 / fs / period;
+        let synchronous = (exact - exact.round()).abs() < 1e-6
+            && (periods - periods.round()).abs() < 1e-9 * periods.max(1.0);
+        RecordPlan {
+            sample_rate: fs,
+            first_sample,
+            samples,
+            t0: first_sample as f64 / fs,
+            duration: samples as f64 / fs,
+            response_period: period,
+            synchronous,
+        }
+    }
+
+    fn grid(&self) -> SampleGrid {
+        SampleGrid {
+            sample_rate: self.sample_rate,
+            first: self.first_sample,
+            samples: self.samples,
+        }
+    }
+}
+
+/// Work done by a simulation.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SimulationStats {
+    /// Translational subsystem, if it was integrated (the same counts as `torsional` when both
+    /// were integrated together as the coupled system).
+    pub translational: Option<IntegrationStats>,
+    /// Torsional subsystem, if it was integrated.
+    pub torsional: Option<IntegrationStats>,
+    /// Natural frequencies of the time-averaged subsystems that were integrated, Hz, ascending.
+    pub natural_frequencies_hz: Vec<f64>,
+}
+
+/// A sampled response.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// When it was sampled.
+    pub plan: RecordPlan,
+    /// The channels, in column order.
+    pub channels: Vec<Channel>,
+    /// Samples, row-major: `data[k * channels.len() + j]` is channel `j` at `t0 + k / sample_rate`.
+    pub data: Vec<f64>,
+    /// Work done.
+    pub stats: SimulationStats,
+}
+
+impl Response {
+    /// Number of samples.
+    pub fn samples(&self) -> usize {
+        self.plan.samples
+    }
+
+    /// The samples of channel `name`, or `None` if it was not recorded.
+    pub fn channel(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.channels.iter().position(|c| c.name() == name)?;
+        let n = self.channels.len();
+        Some(self.data.iter().skip(j).step_by(n).copied().collect())
+    }
+}
+
+/// Where each output column's value comes from in a subsystem's `(y, ẏ)`.
+struct Tap {
+    column: usize,
+    from_derivative: bool,
+    index: usize,
+}
+
+fn taps(channels: &[Channel], dofs: &[usize]) -> Vec<Tap> {
+    let h = dofs.len();
+    channels
+        .iter()
+        .enumerate()
+        .filter_map(|(column, c)| {
+            let j = dofs.iter().position(|&d| d == c.dof)?;
+            Some(match c.quantity {
+                Quantity::Displacement => Tap {
+                    column,
+                    from_derivative: false,
+                    index: j,
+                },
+                Quantity::Velocity => Tap {
+                    column,
+                    from_derivative: false,
+                    index: h + j,
+                },
+                Quantity::Acceleration => Tap {
+                    column,
+                    from_derivative: true,
+                    index: h + j,
+                },
+            })
+        })
+        .collect()
+}
+
+/// Progress of a simulation, passed to the caller's callback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Samples done, over all integrated subsystems.
+    pub done: u64,
+    /// Samples to do.
+    pub total: u64,
+}
+
+const PROGRESS_EVERY: usize = 4096;
+
+struct Runner<'a> {
+    config: &'a Config,
+    plan: RecordPlan,
+    channels: &'a [Channel],
+    data: Vec<f64>,
+    progress: &'a mut dyn FnMut(Progress) -> ControlFlow<()>,
+    done: u64,
+    total: u64,
+    stats: SimulationStats,
+}
+
+impl Runner<'_> {
+    fn run<S: OdeSystem<N>, const N: usize>(
+        &mut self,
+        system: &S,
+        dofs: &[usize],
+        step_key: &str,
+    ) -> Result<IntegrationStats, SimulateError> {
+        let s = &self.config.simulation;
+        let averaged = AveragedSystem::of(
+            system,
+            self.plan.response_period,
+            averaging_points(self.config),
+        );
+        let omegas = averaged.natural_angular_frequencies();
+        let omega_max = omegas.last().copied().unwrap_or(0.0);
+        self.stats
+            .natural_frequencies_hz
+            .extend(omegas.iter().map(|w| w / std::f64::consts::TAU));
+        if s.method == Method::Rk4 {
+            let h = 1.0 / (s.sample_rate * s.substeps as f64);
+            if omega_max * h > RK4_STABILITY_LIMIT {
+                let needed = (omega_max / (RK4_STABILITY_LIMIT * s.sample_rate)).ceil();
+                return Err(ConfigError::invalid(
+                    "simulation.substeps",
+                    s.substeps,
+                    format!(
+                        "RK4 with step {h:.3e} s is unstable for the {step_key} mode at {:.0} Hz \
+                         (omega h = {:.2} > {RK4_STABILITY_LIMIT}); use substeps >= {needed}",
+                        omega_max / std::f64::consts::TAU,
+                        omega_max * h
+                    ),
+                )
+                .into());
+            }
+        }
+        let mut y0 = [0.0; N];
+        if s.initial == Initial::Static {
+            let q = averaged.static_displacement().ok_or_else(|| {
+                ConfigError::invalid(
+                    "simulation.initial",
+                    "\"static\"",
+                    "the averaged stiffness is singular; use \"zero\"",
+                )
+            })?;
+            y0[..N / 2].copy_from_slice(q.as_slice());
+        }
+        let taps = taps(self.channels, dofs);
+        let width = self.channels.len();
+        let data = &mut self.data;
+        let progress = &mut self.progress;
+        let (base, total) = (self.done, self.total);
+        let mut observer = |k: usize, _t: f64, y: &[f64; N], dydt: &[f64; N]| {
+            let row = &mut data[k * width..(k + 1) * width];
+            for tap in &taps {
+                row[tap.column] = if tap.from_derivative {
+                    dydt[tap.index]
+                } else {
+                    y[tap.index]
+                };
+            }
+            if k % PROGRESS_EVERY == 0 {
+                return progress(Progress {
+                    done: base + k as u64,
+                    total,
+                });
+            }
+            ControlFlow::Continue(())
+        };
+        let grid = self.plan.grid();
+        let stats = match s.method {
+            Method::Rk4 => rk4::integrate(system, y0, grid, s.substeps, &mut observer)?,
+            Method::Dopri5 => {
+                let options = dopri5::Options {
+                    rtol: s.rtol,
+                    atol: s.atol,
+                    ..Default::default()
+                };
+                dopri5::integrate(system, y0, grid, options, &mut observer)?
+            }
+        };
+        self.done += self.plan.samples as u64;
+        Ok(stats)
+    }
+}
+
+/// Points for averaging the system over a response period: enough to integrate its highest
+/// product of excitation orders exactly.
+fn averaging_points(config: &Config) -> usize {
+    let k = config.kinematics();
+    let f_high = crate::validate::highest_excitation_hz(config) + 2.0 * k.input_hz + k.output_hz;
+    (4.0 * f_high * k.response_period).ceil() as usize + 64
+}
+
+/// Simulates `config`, recording `channels` (all 27 if empty) and reporting progress to
+/// `progress` (return `ControlFlow::Break` to stop).
+///
+/// The translational and torsional subsystems are integrated separately (they are exactly
+/// decoupled, MODEL.md §5), each only if one of its channels is asked for.
+pub fn simulate(
+    config: &Config,
+    channels: &[Channel],
+    progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+) -> Result<Response, SimulateError> {
+    config.validate()?;
+    if config.drive.fixed != FixedPart::Flexspline {
+        return Err(ConfigError::invalid(
+            "drive.fixed",
+            "\"circular_spline\"",
+            "the dynamic model (MODEL.md §5) covers only the flexspline-fixed drive; use \"flexspline\"",
+        )
+        .into());
+    }
+    let all;
+    let channels = if channels.is_empty() {
+        all = Channel::all();
+        &all[..]
+    } else {
+        channels
+    };
+    let model = DriveModel::new(config);
+    let plan = RecordPlan::of(config);
+    let need_translation = channels.iter().any(Channel::is_translational);
+    let need_torsion = channels.iter().any(|c| !c.is_translational());
+    let total = plan.samples as u64;
+    let mut runner = Runner {
+        config,
+        plan,
+        channels,
+        data: vec![0.0; plan.samples * channels.len()],
+        progress,
+        done: 0,
+        total,
+        stats: SimulationStats::default(),
+    };
+    match (need_translation, need_torsion) {
+        (true, true) => {
+            let s = runner.run(&Coupled(&model), &ALL_DOFS, "highest")?;
+            runner.stats.translational = Some(s);
+            runner.stats.torsional = Some(s);
+        }
+        (true, false) => {
+            let s = runner.run(&Translational(&model), &TRANSLATIONAL_DOFS, "translational")?;
+            runner.stats.translational = Some(s);
+        }
+        (false, _) => {
+            let s = runner.run(&Torsional(&model), &TORSIONAL_DOFS, "torsional")?;
+            runner.stats.torsional = Some(s);
+        }
+    }
+    let _ = (runner.progress)(Progress { done: total, total });
+    let mut stats = runner.stats;
+    stats.natural_frequencies_hz.sort_by(f64::total_cmp);
+    Ok(Response {
+        plan,
+        channels: channels.to_vec(),
+        data: runner.data,
+        stats,
+    })
+}

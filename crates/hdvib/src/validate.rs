@@ -1,0 +1,387 @@
+//! Value checks of a [`Config`]: impossible or inconsistent values become one-line errors that
+//! name the key, the value and what would be valid.
+
+use crate::error::ConfigError;
+use crate::parameters::{Body, Config, Method, StiffnessSeries};
+
+fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ConfigError::invalid(key, v, "must be a finite number"))
+    }
+}
+
+fn positive(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
+    if finite(key, v)? > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            v,
+            format!("must be > 0 ({unit})"),
+        ))
+    }
+}
+
+fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
+    if finite(key, v)? >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            v,
+            format!("must be >= 0 ({unit})"),
+        ))
+    }
+}
+
+fn all_finite(key: &str, values: &[f64]) -> Result<(), ConfigError> {
+    for (i, &v) in values.iter().enumerate() {
+        finite(&format!("{key}[{i}]"), v)?;
+    }
+    Ok(())
+}
+
+fn list(values: &[f64]) -> String {
+    let items: Vec<String> = values.iter().map(|v| format!("{v:?}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn same_length(key: &str, values: &[f64], expected: usize, of: &str) -> Result<(), ConfigError> {
+    if values.len() == expected {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            list(values),
+            format!(
+                "must hold {expected} values (one per order of {of}), not {}",
+                values.len()
+            ),
+        ))
+    }
+}
+
+fn body(name: &str, b: &Body) -> Result<(), ConfigError> {
+    positive(&format!("{name}.mass"), b.mass, "kg")?;
+    positive(&format!("{name}.inertia"), b.inertia, "kg·m²")?;
+    let units = ["N/m", "N/m", "N·m/rad"];
+    for (i, &k) in b.support_stiffness.iter().enumerate() {
+        positive(&format!("{name}.support_stiffness[{i}]"), k, units[i])?;
+    }
+    let units = ["N·s/m", "N·s/m", "N·m·s/rad"];
+    for (i, &c) in b.support_damping.iter().enumerate() {
+        non_negative(&format!("{name}.support_damping[{i}]"), c, units[i])?;
+    }
+    Ok(())
+}
+
+fn stiffness_series(key: &str, s: &StiffnessSeries) -> Result<(), ConfigError> {
+    positive(&format!("{key}.mean"), s.mean, "N/m")?;
+    all_finite(&format!("{key}.even_orders"), &s.even_orders)?;
+    all_finite(&format!("{key}.phases"), &s.phases)?;
+    same_length(
+        &format!("{key}.phases"),
+        &s.phases,
+        s.even_orders.len(),
+        &format!("{key}.even_orders"),
+    )?;
+    let ripple: f64 = s.even_orders.iter().map(|a| a.abs()).sum();
+    if ripple >= s.mean {
+        return Err(ConfigError::invalid(
+            &format!("{key}.even_orders"),
+            list(&s.even_orders),
+            format!(
+                "amplitudes sum to {ripple:e} N/m, which lets the stiffness go negative; \
+                 keep their sum below the mean {:e} N/m",
+                s.mean
+            ),
+        ));
+    }
+    Ok(())
+}
+
+pub(crate) fn validate(c: &Config) -> Result<(), ConfigError> {
+    // [drive]
+    let d = &c.drive;
+    if d.flexspline_teeth == 0 {
+        return Err(ConfigError::invalid(
+            "drive.flexspline_teeth",
+            0,
+            "must be >= 1",
+        ));
+    }
+    if d.circular_spline_teeth <= d.flexspline_teeth {
+        return Err(ConfigError::invalid(
+            "drive.circular_spline_teeth",
+            d.circular_spline_teeth,
+            format!(
+                "must exceed drive.flexspline_teeth = {} (a harmonic drive's circular spline has more teeth)",
+                d.flexspline_teeth
+            ),
+        ));
+    }
+    positive("drive.pitch_diameter", d.pitch_diameter, "m")?;
+    positive("drive.minor_semi_axis", d.minor_semi_axis, "m")?;
+    positive("drive.major_semi_axis", d.major_semi_axis, "m")?;
+    if d.major_semi_axis <= d.minor_semi_axis {
+        return Err(ConfigError::invalid(
+            "drive.major_semi_axis",
+            d.major_semi_axis,
+            format!(
+                "must exceed drive.minor_semi_axis = {} m (the wave generator's major axis a > b)",
+                d.minor_semi_axis
+            ),
+        ));
+    }
+
+    // [operation]
+    let o = &c.operation;
+    positive("operation.input_speed_rpm", o.input_speed_rpm, "rpm")?;
+    finite("operation.load_torque", o.load_torque)?;
+    finite("operation.input_torque", o.input_torque)?;
+
+    // bodies
+    body("cam", &c.cam)?;
+    body("flexspline", &c.flexspline)?;
+    body("circular_spline", &c.circular_spline)?;
+
+    // [mesh]
+    let m = &c.mesh;
+    positive("mesh.stiffness", m.stiffness, "N/m")?;
+    finite("mesh.angle", m.angle)?;
+    positive("mesh.radius", m.radius, "m")?;
+    non_negative("mesh.damping", m.damping, "N·s/m, or a ratio")?;
+    if m.series.is_empty() {
+        return Err(ConfigError::invalid(
+            "mesh.series",
+            "[]",
+            "must hold at least the mean factor, e.g. [1.0] for a constant kfc",
+        ));
+    }
+    all_finite("mesh.series", &m.series)?;
+    all_finite("mesh.series_phase", &m.series_phase)?;
+    same_length(
+        "mesh.series_phase",
+        &m.series_phase,
+        m.series.len() - 1,
+        "mesh.series after the mean",
+    )?;
+    let ripple: f64 = m.series[1..].iter().map(|a| a.abs()).sum();
+    if m.series[0] <= ripple {
+        return Err(ConfigError::invalid(
+            "mesh.series",
+            list(&m.series),
+            format!(
+                "the mean factor {} must exceed the sum of the harmonic factors {ripple} so that kfc(t) stays positive",
+                m.series[0]
+            ),
+        ));
+    }
+
+    // [rollers]
+    let r = &c.rollers;
+    positive("rollers.effective_radius", r.effective_radius, "m")?;
+    for (i, &cd) in r.damping.iter().enumerate() {
+        non_negative(&format!("rollers.damping[{i}]"), cd, "N·s/m")?;
+    }
+    stiffness_series("rollers.x", &r.x)?;
+    stiffness_series("rollers.y", &r.y)?;
+    stiffness_series("rollers.tau", &r.tau)?;
+
+    // [installation_error]
+    let e = &c.installation_error;
+    for (key, amps, phases) in [
+        (
+            "installation_error.flexspline",
+            &e.flexspline,
+            &e.flexspline_phase,
+        ),
+        (
+            "installation_error.circular_spline",
+            &e.circular_spline,
+            &e.circular_spline_phase,
+        ),
+    ] {
+        all_finite(key, amps)?;
+        let phase_key = format!("{key}_phase");
+        all_finite(&phase_key, phases)?;
+        same_length(
+            &phase_key,
+            phases,
+            amps.len().saturating_sub(1),
+            &format!("{key} after order 0"),
+        )?;
+    }
+    finite("installation_error.asymmetry", e.asymmetry)?;
+
+    // [simulation]
+    let s = &c.simulation;
+    positive("simulation.sample_rate", s.sample_rate, "Hz")?;
+    if s.periods == 0 && s.duration.is_none() {
+        return Err(ConfigError::invalid(
+            "simulation.periods",
+            0,
+            "must be >= 1 (or give simulation.duration)",
+        ));
+    }
+    non_negative("simulation.settle", s.settle, "s")?;
+    if let Some(duration) = s.duration {
+        positive("simulation.duration", duration, "s")?;
+    }
+    if s.substeps == 0 {
+        return Err(ConfigError::invalid(
+            "simulation.substeps",
+            0,
+            "must be >= 1",
+        ));
+    }
+    if s.method == Method::Dopri5 {
+        positive("simulation.rtol", s.rtol, "relative tolerance")?;
+        if s.rtol >= 1.0 || s.rtol < 1e-14 {
+            return Err(ConfigError::invalid(
+                "simulation.rtol",
+                s.rtol,
+                "must lie in [1e-14, 1)",
+            ));
+        }
+        positive("simulation.atol", s.atol, "state units")?;
+    }
+
+    // The record must hold samples, and the sample rate must resolve what the model excites.
+    let duration = c.record_duration();
+    let samples = (duration * s.sample_rate).round();
+    if samples < 2.0 {
+        return Err(ConfigError::invalid(
+            "simulation.sample_rate",
+            s.sample_rate,
+            format!(
+                "gives {samples} samples in the {duration} s record; at least 2 are needed \
+                 (sample_rate >= {} Hz)",
+                2.0 / duration
+            ),
+        ));
+    }
+    let nyquist_needed = 2.0 * highest_excitation_hz(c);
+    if s.sample_rate <= nyquist_needed {
+        return Err(ConfigError::invalid(
+            "simulation.sample_rate",
+            s.sample_rate,
+            format!(
+                "cannot resolve the model's highest excitation line at {:.1} Hz; use more than {:.1} Hz",
+                nyquist_needed / 2.0,
+                nyquist_needed
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Highest frequency of the excitations' first-order lines, Hz: the installation errors projected
+/// on the rotating mesh direction and modulated by kfc(t), and the roller stiffness orders.
+pub fn highest_excitation_hz(c: &Config) -> f64 {
+    let k = c.kinematics();
+    let (f_in, f_out) = (k.input_hz, k.output_hz);
+    let orders = |v: &Vec<f64>| v.len().saturating_sub(1) as f64;
+    let e = &c.installation_error;
+    let eccentric = (orders(&e.flexspline) * f_in).max(orders(&e.circular_spline) * (f_in - f_out));
+    let mesh_mod = (c.mesh.series.len().saturating_sub(1)) as f64 * f_out;
+    let roller = [&c.rollers.x, &c.rollers.y, &c.rollers.tau]
+        .iter()
+        .map(|s| 2.0 * s.even_orders.len() as f64 * f_in)
+        .fold(0.0, f64::max);
+    (eccentric + f_in + mesh_mod).max(roller)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parameters::Preset;
+
+    fn err(mut f: impl FnMut(&mut Config)) -> String {
+        let mut c = Config::default();
+        f(&mut c);
+        c.validate().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn presets_are_valid() {
+        for p in Preset::ALL {
+            p.config().validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn impossible_values_name_key_value_and_valid_range() {
+        assert_eq!(
+            err(|c| c.cam.mass = -1.0),
+            "cam.mass = -1: must be > 0 (kg)"
+        );
+        assert_eq!(
+            err(|c| c.flexspline.inertia = 0.0),
+            "flexspline.inertia = 0: must be > 0 (kg·m²)"
+        );
+        assert_eq!(
+            err(|c| c.circular_spline.support_stiffness[2] = 0.0),
+            "circular_spline.support_stiffness[2] = 0: must be > 0 (N·m/rad)"
+        );
+        assert_eq!(
+            err(|c| c.cam.support_damping[0] = -3.0),
+            "cam.support_damping[0] = -3: must be >= 0 (N·s/m)"
+        );
+        assert!(err(|c| c.drive.major_semi_axis = 0.0285)
+            .starts_with("drive.major_semi_axis = 0.0285: must exceed"));
+        assert!(err(|c| c.drive.circular_spline_teeth = 200)
+            .starts_with("drive.circular_spline_teeth = 200: must exceed"));
+        assert_eq!(
+            err(|c| c.simulation.sample_rate = 0.0),
+            "simulation.sample_rate = 0: must be > 0 (Hz)"
+        );
+        assert_eq!(
+            err(|c| c.simulation.duration = Some(-1.0)),
+            "simulation.duration = -1: must be > 0 (s)"
+        );
+        assert_eq!(
+            err(|c| c.simulation.settle = -0.1),
+            "simulation.settle = -0.1: must be >= 0 (s)"
+        );
+        assert_eq!(
+            err(|c| c.mesh.damping = -0.1),
+            "mesh.damping = -0.1: must be >= 0 (N·s/m, or a ratio)"
+        );
+        assert_eq!(
+            err(|c| c.rollers.damping[2] = -1.0),
+            "rollers.damping[2] = -1: must be >= 0 (N·s/m)"
+        );
+        assert_eq!(
+            err(|c| c.mesh.stiffness = f64::NAN),
+            "mesh.stiffness = NaN: must be a finite number"
+        );
+        assert!(err(|c| c.mesh.series_phase.pop().map(|_| ()).unwrap())
+            .starts_with("mesh.series_phase = [0.0, 0.0, 0.0]: must hold 4 values"));
+        assert!(
+            err(|c| c.rollers.y.even_orders[0] = 6e7).contains("lets the stiffness go negative")
+        );
+        assert!(
+            err(|c| c.mesh.series = vec![0.1, 0.25, 0.125, 0.0625, 0.03125])
+                .contains("must exceed the sum")
+        );
+    }
+
+    #[test]
+    fn sample_rate_must_resolve_the_record() {
+        // Exp. 1's highest first-order line: order 10 of fn + fn + 4 fc = 551.98 Hz.
+        let e = err(|c| c.simulation.sample_rate = 1000.0);
+        assert!(
+            e.starts_with("simulation.sample_rate = 1000: cannot resolve"),
+            "{e}"
+        );
+        assert!(e.contains("551.98") || e.contains("552.0"), "{e}");
+        let e = err(|c| {
+            c.simulation.duration = Some(1e-4);
+            c.simulation.sample_rate = 2000.0;
+        });
+        assert!(e.contains("at least 2 are needed"), "{e}");
+    }
+}
