@@ -67,62 +67,59 @@ def _nums(obj, *path, length=None):
     return [float(x) for x in v]
 
 
-def _trim(coefs):
-    """Drops trailing all-zero harmonics (the recurrence still steps through interior ones)."""
-    coefs = list(coefs)
-    while coefs and coefs[-1][0] == 0.0 and coefs[-1][1] == 0.0:
-        coefs.pop()
-    return tuple(coefs)
-
-
 def _harmonics(amplitudes, phases, omega, sign=lambda n: 1.0, extra_phase=0.0):
-    """Coefficients of sum_{n>=1} sign(n) A_n cos(n th + phi_n + n extra_phase) written as
-    sum_n a_n cos(n th) + b_n sin(n th), with th = omega t. Each entry is
-    (a_n, b_n, n omega a_n, n omega b_n), the last two for the time derivative.
+    """Coefficients of sum_{n>=1} sign(n) A_n cos(n omega t + phi_n + n extra_phase) written as
+    sum_n a_n cos(n omega t) + b_n sin(n omega t): a list of (n omega, a_n, b_n) for n = 1, 2, ...
     Missing phases are 0, extra phases are ignored (as in hdvib)."""
     out = []
     for i, amp in enumerate(amplitudes):
         n = i + 1
         ph = (phases[i] if i < len(phases) else 0.0) + n * extra_phase
-        a = sign(n) * amp * math.cos(ph)
-        b = -sign(n) * amp * math.sin(ph)
-        out.append((a, b, n * omega * a, n * omega * b))
+        out.append((n * omega, sign(n) * amp * math.cos(ph), -sign(n) * amp * math.sin(ph)))
     return out
 
 
-def _combine(c1, c2, scale2):
-    """c1 + scale2 * c2, coefficient-wise (lists of equal or unequal length)."""
-    n = max(len(c1), len(c2))
-    z = (0.0, 0.0, 0.0, 0.0)
+def _combine(h1, h2, scale2):
+    """h1 + scale2 * h2 for two harmonic lists of the same fundamental."""
     out = []
-    for i in range(n):
-        p = c1[i] if i < len(c1) else z
-        q = c2[i] if i < len(c2) else z
-        out.append(tuple(x + scale2 * y for x, y in zip(p, q)))
+    for i in range(max(len(h1), len(h2))):
+        w = (h1[i] if i < len(h1) else h2[i])[0]
+        a1, b1 = h1[i][1:] if i < len(h1) else (0.0, 0.0)
+        a2, b2 = h2[i][1:] if i < len(h2) else (0.0, 0.0)
+        out.append((w, a1 + scale2 * a2, b1 + scale2 * b2))
     return out
 
 
-def _series_vr(coefs, c1, s1):
-    """Value and time derivative of sum_m (a cos m th + b sin m th) given cos th, sin th.
-    Works for floats and numpy arrays."""
-    val = 0.0
-    rate = 0.0
-    cm, sm = c1, s1
-    for a, b, ra, rb in coefs:
-        val += a * cm + b * sm
-        rate += rb * cm - ra * sm
-        cm, sm = cm * c1 - sm * s1, sm * c1 + cm * s1
-    return val, rate
+def _terms(*harmonic_lists):
+    """The nonzero harmonics of one or more lists as (w, a, b, w a, w b): each term is
+    a cos(w t) + b sin(w t), with derivative (w b) cos(w t) - (w a) sin(w t). Harmonics that
+    cancel exactly (e.g. the even orders of efc1 - efc2 for a centrosymmetric drive) are dropped."""
+    return tuple((w, a, b, w * a, w * b) for h in harmonic_lists for (w, a, b) in h if a != 0.0 or b != 0.0)
 
 
-def _series_v(coefs, c1, s1):
-    """Value only of the same series."""
-    val = 0.0
-    cm, sm = c1, s1
-    for a, b, _, _ in coefs:
-        val += a * cm + b * sm
-        cm, sm = cm * c1 - sm * s1, sm * c1 + cm * s1
-    return val
+def _series_fns(cos, sin):
+    """Evaluators of a term tuple from _terms at time t, for math.cos/sin (floats) or np.cos/sin
+    (arrays of times)."""
+
+    def value(terms, t):
+        val = 0.0
+        for w, a, b, _, _ in terms:
+            x = w * t
+            val += a * cos(x) + b * sin(x)
+        return val
+
+    def value_rate(terms, t):
+        val = 0.0
+        rate = 0.0
+        for w, a, b, wa, wb in terms:
+            x = w * t
+            c = cos(x)
+            s = sin(x)
+            val += a * c + b * s
+            rate += wb * c - wa * s
+        return val, rate
+
+    return value, value_rate
 
 
 class Model:
@@ -184,7 +181,7 @@ class Model:
         self.alpha = _num(cfg, "mesh", "angle")
         self.rfc = _num(cfg, "mesh", "radius")
         self.k0 = kfc * (series[0] if series else 1.0)
-        self.kfc_h = _trim(_harmonics([kfc * s for s in series[1:]], series_phase, self.wc))
+        self.kfc_terms = _terms(_harmonics([kfc * s for s in series[1:]], series_phase, self.wc))
         model = _get(cfg, "mesh", "damping_model")
         damping = _num(cfg, "mesh", "damping")
         if model == "coefficient":
@@ -199,19 +196,18 @@ class Model:
         self.rwf = _num(cfg, "rollers", "effective_radius")
         self.cw = _nums(cfg, "rollers", "damping", length=3)
         self.kw0 = []
-        self.kw_h = []
+        self.kw_terms = []
         for axis in ("x", "y", "tau"):
             self.kw0.append(_num(rol, axis, "mean"))
             amps = _nums(rol, axis, "even_orders")
             phases = _nums(rol, axis, "phases")
             # fundamental 2 fn: harmonic j+1 is cos(2 (j+1) th_n + p_j)
-            self.kw_h.append(_trim(_harmonics(amps, phases, 2.0 * self.wn)))
+            self.kw_terms.append(_terms(_harmonics(amps, phases, 2.0 * self.wn)))
 
         ie = cfg["installation_error"]
         delta = float(ie.get("asymmetry", 0.0))
         odd = lambda n: -1.0 if n % 2 else 1.0  # (-1)^n
-        self.e_diff_h = []
-        self.e_sum_h = []
+        diff, total = [], []
         self.e_sum0 = 0.0
         for amps_key, ph_key, omega in (
             ("flexspline", "flexspline_phase", self.wn),
@@ -223,41 +219,40 @@ class Model:
             zone1 = _harmonics(amps[1:], phases, omega)
             zone2 = _harmonics(amps[1:], phases, omega, sign=odd, extra_phase=delta)
             # e_diff = (E0 + z1) - (E0 + z2): the means cancel; e_sum = 2 E0 + z1 + z2
-            self.e_diff_h.append(_trim(_combine(zone1, zone2, -1.0)))
-            self.e_sum_h.append(_trim(_combine(zone1, zone2, 1.0)))
+            diff.append(_combine(zone1, zone2, -1.0))
+            total.append(_combine(zone1, zone2, 1.0))
             self.e_sum0 += 2.0 * e0
+        # efc = ef + ec: flexspline terms (fundamental fn) and CS terms (fn - fc) in one tuple
+        self.e_diff_terms = _terms(*diff)
+        self.e_sum_terms = _terms(*total)
 
-    # -- generic cores: work for floats (RHS) and numpy arrays (channel evaluation) -------------
+    # -- accelerations from time and state: floats with math.cos/sin (RHS), arrays with np ------
 
-    def translational_core(self):
-        ca, sa = math.cos(self.alpha), math.sin(self.alpha)
-        wn, cfc, k0, kfc_h = self.wn, self.cfc, self.k0, self.kfc_h
-        edn_h, edd_h = self.e_diff_h
+    def translational_acc(self, cos, sin):
+        alpha = self.alpha
+        wn, cfc, k0, kfc_terms, ed_terms = self.wn, self.cfc, self.k0, self.kfc_terms, self.e_diff_terms
         kx0, ky0, _ = self.kw0
-        kx_h, ky_h, _ = self.kw_h
+        kx_terms, ky_terms, _ = self.kw_terms
         cwx, cwy, _ = self.cw
         (iw_x, kw_x, cw_x), (iw_y, kw_y, cw_y), _ = self.body["cam"]
         (if_x, kf_x, cf_x), (if_y, kf_y, cf_y), _ = self.body["flexspline"]
         (ic_x, kc_x, cc_x), (ic_y, kc_y, cc_y), _ = self.body["circular_spline"]
-        vr, v = _series_vr, _series_v
+        v, vr = _series_fns(cos, sin)
 
-        def acc(cn, sn, co, so, cd, sd, xw, yw, xf, yf, xc, yc, vxw, vyw, vxf, vyf, vxc, vyc):
-            # psi = wn t - alpha
-            c = cn * ca + sn * sa
-            s = sn * ca - cn * sa
-            kfc = k0 + v(kfc_h, co, so)
-            e1, r1 = vr(edn_h, cn, sn)
-            e2, r2 = vr(edd_h, cd, sd)
-            c2 = cn * cn - sn * sn  # angle 2 wn t for the roller series
-            s2 = 2.0 * sn * cn
-            kx = kx0 + v(kx_h, c2, s2)
-            ky = ky0 + v(ky_h, c2, s2)
+        def acc(t, xw, yw, xf, yf, xc, yc, vxw, vyw, vxf, vyf, vxc, vyc):
+            psi = wn * t - alpha
+            c = cos(psi)
+            s = sin(psi)
+            kfc = k0 + v(kfc_terms, t)
+            ed, ed_rate = vr(ed_terms, t)
+            kx = kx0 + v(kx_terms, t)
+            ky = ky0 + v(ky_terms, t)
             dx = xf - xc
             dy = yf - yc
             dvx = vxf - vxc
             dvy = vyf - vyc
-            dm = -2.0 * (dx * c + dy * s) + (e1 + e2)
-            dm_rate = -2.0 * (dvx * c + dvy * s + wn * (-dx * s + dy * c)) + (r1 + r2)
+            dm = -2.0 * (dx * c + dy * s) + ed
+            dm_rate = -2.0 * (dvx * c + dvy * s + wn * (-dx * s + dy * c)) + ed_rate
             fm = kfc * dm + cfc * dm_rate
             fmx = fm * c
             fmy = fm * s
@@ -274,35 +269,32 @@ class Model:
 
         return acc
 
-    def torsional_core(self):
+    def torsional_acc(self, cos, sin):
         r = self.rfc
         two_r = 2.0 * r
-        cfc, k0, kfc_h = self.cfc, self.k0, self.kfc_h
-        esn_h, esd_h = self.e_sum_h
-        es0 = self.e_sum0
-        kt0, kt_h = self.kw0[2], self.kw_h[2]
+        cfc, k0, kfc_terms, es_terms, es0 = self.cfc, self.k0, self.kfc_terms, self.e_sum_terms, self.e_sum0
+        kt0, kt_terms = self.kw0[2], self.kw_terms[2]
         rw2 = self.rwf * self.rwf
         cwt = self.cw[2]
-        tin, tout_cos, tout_const = self.tin, self.tout_cos, self.tout_const
+        wc, tin, tout_cos, tout_const = self.wc, self.tin, self.tout_cos, self.tout_const
         iw, kw, cw = self.body["cam"][2]
         i_f, kf, cf = self.body["flexspline"][2]
         ic, kc, cc = self.body["circular_spline"][2]
-        vr, v = _series_vr, _series_v
+        v, vr = _series_fns(cos, sin)
 
-        def acc(cn, sn, co, so, cd, sd, tw, tf, tc, ww, wf, wc):
-            kfc = k0 + v(kfc_h, co, so)
-            e1, r1 = vr(esn_h, cn, sn)
-            e2, r2 = vr(esd_h, cd, sd)
-            kt = kt0 + v(kt_h, cn * cn - sn * sn, 2.0 * sn * cn)
-            dp = two_r * (tf - tc) + (es0 + e1 + e2)
-            dp_rate = two_r * (wf - wc) + (r1 + r2)
+        def acc(t, tw, tf, tc, ww, wf, wc_):
+            kfc = k0 + v(kfc_terms, t)
+            es, es_rate = vr(es_terms, t)
+            kt = kt0 + v(kt_terms, t)
+            dp = two_r * (tf - tc) + (es0 + es)
+            dp_rate = two_r * (wf - wc_) + es_rate
             tm = r * (kfc * dp + cfc * dp_rate)
             twr = rw2 * (kt * (tw - tf) + cwt * (ww - wf))
-            tout = tout_cos * co + tout_const
+            tout = tout_cos * cos(wc * t) + tout_const if tout_cos else tout_const
             return (
                 (tin - twr - cw * ww - kw * tw) * iw,
                 (twr - tm - cf * wf - kf * tf) * i_f,
-                (tout + tm - cc * wc - kc * tc) * ic,
+                (tout + tm - cc * wc_ - kc * tc) * ic,
             )
 
         return acc
@@ -310,33 +302,20 @@ class Model:
     # -- right-hand sides for solve_ivp: plain Python floats --------------------------------------
 
     def translational_rhs(self):
-        acc = self.translational_core()
-        wn, wc, wd = self.wn, self.wc, self.wd
-        cos, sin = math.cos, math.sin
+        acc = self.translational_acc(math.cos, math.sin)
 
         def rhs(t, y):
-            xw, yw, xf, yf, xc, yc, vxw, vyw, vxf, vyf, vxc, vyc = y.tolist()
-            a, b = wn * t, wc * t
-            d = wd * t
-            return (vxw, vyw, vxf, vyf, vxc, vyc) + acc(
-                cos(a), sin(a), cos(b), sin(b), cos(d), sin(d),
-                xw, yw, xf, yf, xc, yc, vxw, vyw, vxf, vyf, vxc, vyc,
-            )
+            y = y.tolist()
+            return y[6:] + list(acc(t, *y))
 
         return rhs
 
     def torsional_rhs(self):
-        acc = self.torsional_core()
-        wn, wc, wd = self.wn, self.wc, self.wd
-        cos, sin = math.cos, math.sin
+        acc = self.torsional_acc(math.cos, math.sin)
 
         def rhs(t, y):
-            tw, tf, tc, ww, wf, wc_ = y.tolist()
-            a, b = wn * t, wc * t
-            d = wd * t
-            return (ww, wf, wc_) + acc(
-                cos(a), sin(a), cos(b), sin(b), cos(d), sin(d), tw, tf, tc, ww, wf, wc_
-            )
+            y = y.tolist()
+            return y[3:] + list(acc(t, *y))
 
         return rhs
 
@@ -346,7 +325,7 @@ class Model:
 # ---------------------------------------------------------------------------------------------
 
 
-def simulate(model, channels, t0, samples, sample_rate, rtol, atol):
+def simulate(model, channels, t0, samples, sample_rate, rtol, atol, max_step=math.inf):
     """Returns (data (samples, len(channels)), stats dict). stats['wall_s'] times solve_ivp and
     channel evaluation only."""
     import numpy as np
@@ -369,9 +348,10 @@ def simulate(model, channels, t0, samples, sample_rate, rtol, atol):
     # set up outside the timed region
     systems = []
     if need_tr:
-        systems.append(("translational", TRANSLATIONAL, model.translational_rhs(), model.translational_core()))
+        systems.append(("translational", TRANSLATIONAL, model.translational_rhs(),
+                        model.translational_acc(np.cos, np.sin)))
     if need_to:
-        systems.append(("torsional", TORSIONAL, model.torsional_rhs(), model.torsional_core()))
+        systems.append(("torsional", TORSIONAL, model.torsional_rhs(), model.torsional_acc(np.cos, np.sin)))
 
     wall = 0.0
     for name, names, rhs, core in systems:
@@ -379,7 +359,7 @@ def simulate(model, channels, t0, samples, sample_rate, rtol, atol):
         start = time.perf_counter()
         if t_end > 0.0:
             sol = solve_ivp(rhs, (0.0, t_end), np.zeros(2 * n), method="DOP853",
-                            t_eval=t_eval, rtol=rtol, atol=atol)
+                            t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step)
             if sol.status != 0:
                 raise InputError(f"{name}: solve_ivp failed: {sol.message}")
             y = sol.y
@@ -390,9 +370,7 @@ def simulate(model, channels, t0, samples, sample_rate, rtol, atol):
         wanted = [(j, ch) for j, ch in enumerate(channels) if ch.split(".")[0] in names]
         acc = None
         if any(ch.endswith(".acc") for _, ch in wanted):
-            t = t_eval
-            acc = core(np.cos(model.wn * t), np.sin(model.wn * t), np.cos(model.wc * t),
-                       np.sin(model.wc * t), np.cos(model.wd * t), np.sin(model.wd * t), *y)
+            acc = core(t_eval, *y)
         for j, ch in wanted:
             dof, q = ch.split(".")
             i = names.index(dof)
@@ -463,7 +441,7 @@ def run_mode(args):
     if ref.shape != (samples, len(channels)):
         raise InputError(f"{data_path}: shape {ref.shape}, run.json says ({samples}, {len(channels)})")
     model = Model(cfg)
-    peer, stats = simulate(model, channels, t0, samples, fs, args.rtol, args.atol)
+    peer, stats = simulate(model, channels, t0, samples, fs, args.rtol, args.atol, args.max_step)
     errs = _rel_errors(peer, ref.astype(np.float64), channels)
     tr = [e for ch, e in errs.items() if ch.split(".")[0] in TRANSLATIONAL]
     worst = max(tr) if tr else None
@@ -471,6 +449,7 @@ def run_mode(args):
         "peer": "scipy.solve_ivp DOP853",
         "rtol": args.rtol,
         "atol": args.atol,
+        "max_step": args.max_step if math.isfinite(args.max_step) else None,
         "t0": t0,
         "samples": samples,
         "sample_rate": fs,
@@ -483,7 +462,7 @@ def run_mode(args):
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"scipy DOP853 rtol={args.rtol:g} atol={args.atol:g}: {samples} samples from t0={t0:g} s")
+        print(f"scipy DOP853 rtol={args.rtol:g} atol={args.atol:g} max_step={args.max_step:g}: {samples} samples from t0={t0:g} s")
         print(f"wall {stats['wall_s']:.3f} s (integration + channels), nfev {stats['nfev']}")
         for k in ("translational", "torsional"):
             if k in stats:
@@ -508,7 +487,7 @@ def config_mode(args):
         if fs is None:
             raise InputError("no --sample-rate and no simulation.sample_rate in the config")
     channels = [c.strip() for c in args.channels.split(",")] if args.channels else list(ALL_CHANNELS)
-    data, stats = simulate(model, channels, args.t0, args.samples, float(fs), args.rtol, args.atol)
+    data, stats = simulate(model, channels, args.t0, args.samples, float(fs), args.rtol, args.atol, args.max_step)
     if args.out:
         try:
             np.save(args.out, data)
@@ -518,6 +497,7 @@ def config_mode(args):
         "peer": "scipy.solve_ivp DOP853",
         "rtol": args.rtol,
         "atol": args.atol,
+        "max_step": args.max_step if math.isfinite(args.max_step) else None,
         "t0": args.t0,
         "samples": args.samples,
         "sample_rate": float(fs),
@@ -530,7 +510,7 @@ def config_mode(args):
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"scipy DOP853 rtol={args.rtol:g} atol={args.atol:g}: {args.samples} samples from t0={args.t0:g} s"
+        print(f"scipy DOP853 rtol={args.rtol:g} atol={args.atol:g} max_step={args.max_step:g}: {args.samples} samples from t0={args.t0:g} s"
               f" at {float(fs):g} Hz")
         print(f"wall {stats['wall_s']:.3f} s (integration + channels), nfev {stats['nfev']}")
         for k in ("translational", "torsional"):
@@ -552,8 +532,14 @@ def main(argv=None):
     p.add_argument("--out", metavar="FILE.npy", help="save the channels (--config-json)")
     p.add_argument("--rtol", type=float, default=1e-10)
     p.add_argument("--atol", type=float, default=1e-16)
+    p.add_argument("--max-step", type=float, default=math.inf, metavar="S",
+                   help="solve_ivp max_step, s (default inf). DOP853's dense output is not error "
+                        "controlled: with steps near a sample interval it limits the sampled accuracy "
+                        "(~5e-6 on accelerations for exp1); 1/(2 sample_rate) removes that floor")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = p.parse_args(argv)
+    if not (args.rtol > 0 and args.atol >= 0 and args.max_step > 0):
+        p.error("need --rtol > 0, --atol >= 0 and --max-step > 0")
     try:
         if args.run:
             run_mode(args)

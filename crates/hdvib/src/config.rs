@@ -170,7 +170,7 @@ fn parse_table(name: &str, text: &str) -> Result<Table, ConfigError> {
             source_name: name.to_string(),
             line,
             column,
-            message: e.message().trim().to_string(),
+            message: e.message().trim().lines().collect::<Vec<_>>().join("; "),
         }
     })
 }
@@ -500,16 +500,17 @@ mod tests {
 
     #[test]
     fn rendered_text_shows_units_defaults_and_sources() {
-        let text = render_commented(&Preset::Exp2.config(), "hdvib exp2");
-        assert!(text.contains("# reference mesh stiffness kfc"));
+        // Comments wrap at 100 columns: test the unwrapped text.
+        let text = render_commented(&Preset::Exp2.config(), "hdvib exp2").replace("\n# ", " ");
+        assert!(text.contains("reference mesh stiffness kfc"));
         assert!(
             text.contains("[N/m]. Default: 241890.0. Source: paper Sec. 5.1."),
             "{text}"
         );
         assert!(text.contains("input_speed_rpm = 4000.0"));
         assert!(text.contains("Default: 3000.0."));
-        assert!(text.contains("# duration = 2.0"));
-        assert!(text.contains("[rollers.x]\n"));
+        assert!(text.contains(" duration = 2.0"));
+        assert!(text.contains("\n[rollers.x]"));
         assert!(text.contains("atol = 1e-15"));
         assert!(text.contains("mean = 5.004e7"));
     }

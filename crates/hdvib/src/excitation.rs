@@ -384,9 +384,10 @@ mod tests {
             let expected = if order == 0 { 2.0 * expected } else { expected };
             if order % 2 == 1 {
                 assert_relative_eq!(d, expected, max_relative = 1e-9);
-                assert!(s < 1e-20, "sum at odd order {order}: {s}");
+                // Rounding floor of a 512-point projection of a 2e-4 m signal: ~1e-20 m.
+                assert!(s < 1e-18, "sum at odd order {order}: {s}");
             } else {
-                assert!(d < 1e-20, "difference at even order {order}: {d}");
+                assert!(d < 1e-18, "difference at even order {order}: {d}");
                 assert_relative_eq!(s, expected, max_relative = 1e-9, epsilon = 1e-20);
             }
         }

@@ -1,0 +1,173 @@
+//! Both integrators against the closed-form damped, harmonically forced oscillator, and RK4's
+//! observed order of convergence.
+
+use std::ops::ControlFlow;
+
+use hdvib::integrate::test_problems::DampedOscillator;
+use hdvib::integrate::{dopri5, rk4, SampleGrid};
+
+const OSC: DampedOscillator = DampedOscillator {
+    mass: 1.0,
+    damping: 2.0 * 0.05 * 62.83185307179586, // ζ = 0.05 at 10 Hz
+    stiffness: 62.83185307179586 * 62.83185307179586,
+    force: 1.0,
+    force_hz: 3.0,
+};
+const X0: f64 = 1e-3;
+const V0: f64 = -0.02;
+
+/// Largest |x − exact| over the samples, and the largest |x| for scale.
+fn max_error(
+    run: impl FnOnce(&mut dyn FnMut(usize, f64, &[f64; 2], &[f64; 2]) -> ControlFlow<()>),
+) -> (f64, f64, usize) {
+    let mut err: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    let mut count = 0;
+    run(&mut |_, t, y, dydt| {
+        let exact = OSC.exact(t, X0, V0);
+        err = err.max((y[0] - exact[0]).abs());
+        peak = peak.max(exact[0].abs());
+        // The derivative passed to the observer is the state's true derivative.
+        let a = (OSC.force * (std::f64::consts::TAU * OSC.force_hz * t).cos()
+            - OSC.damping * y[1]
+            - OSC.stiffness * y[0])
+            / OSC.mass;
+        assert!((dydt[1] - a).abs() <= 1e-12 * a.abs().max(1.0));
+        count += 1;
+        ControlFlow::Continue(())
+    });
+    (err, peak, count)
+}
+
+fn grid(sample_rate: f64, samples: usize) -> SampleGrid {
+    SampleGrid {
+        sample_rate,
+        first: 0,
+        samples,
+    }
+}
+
+fn rk4_error(substeps: u32) -> f64 {
+    let (e, peak, n) = max_error(|obs| {
+        let mut obs = |k: usize, t: f64, y: &[f64; 2], d: &[f64; 2]| obs(k, t, y, d);
+        rk4::integrate(&OSC, [X0, V0], grid(200.0, 401), substeps, &mut obs).unwrap();
+    });
+    assert_eq!(n, 401);
+    e / peak
+}
+
+#[test]
+fn rk4_matches_closed_form() {
+    // RK4's leading error on an oscillator is the phase error ω t (ω h)⁵ / (120 h) per unit time:
+    // over t = 2 s at ω = 2π·10 rad/s and h = 1/1600 s it is 2.5e-6 of the amplitude at most.
+    let omega = (OSC.stiffness / OSC.mass).sqrt();
+    let h = 1.0 / 1600.0;
+    let bound = omega * 2.0 * (omega * h).powi(4) / 120.0;
+    let e = rk4_error(8);
+    assert!(
+        e < bound,
+        "relative error {e:e} above the RK4 error bound {bound:e}"
+    );
+    assert!(
+        e > bound * 1e-3,
+        "error {e:e} implausibly small against {bound:e}: is the oracle used?"
+    );
+}
+
+#[test]
+fn rk4_converges_with_order_four() {
+    let errors: Vec<f64> = [2, 4, 8, 16].map(rk4_error).to_vec();
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (order - 4.0).abs() <= 0.2,
+            "observed order {order:.3} from errors {errors:?}"
+        );
+    }
+}
+
+#[test]
+fn dopri5_matches_closed_form_with_dense_output() {
+    for (rtol, bound) in [(1e-6, 1e-5), (1e-10, 1e-8)] {
+        let options = dopri5::Options {
+            rtol,
+            atol: 1e-14,
+            ..Default::default()
+        };
+        let mut stats = None;
+        let (e, peak, n) = max_error(|obs| {
+            let mut obs = |k: usize, t: f64, y: &[f64; 2], d: &[f64; 2]| obs(k, t, y, d);
+            stats = Some(
+                dopri5::integrate(&OSC, [X0, V0], grid(200.0, 401), options, &mut obs).unwrap(),
+            );
+        });
+        assert_eq!(n, 401);
+        assert!(
+            e / peak < bound,
+            "rtol {rtol:e}: relative error {:e}",
+            e / peak
+        );
+        // Tighter tolerance must cost more steps: the error control is doing something.
+        assert!(stats.unwrap().steps > 10);
+    }
+    let steps = |rtol: f64| {
+        let options = dopri5::Options {
+            rtol,
+            atol: 1e-14,
+            ..Default::default()
+        };
+        dopri5::integrate(
+            &OSC,
+            [X0, V0],
+            grid(200.0, 401),
+            options,
+            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+        )
+        .unwrap()
+        .steps
+    };
+    assert!(steps(1e-10) > 3 * steps(1e-6));
+}
+
+#[test]
+fn a_blown_up_state_is_an_error_naming_time_and_state() {
+    // RK4 far beyond its stability limit (ω h = 63 > 2.83) blows up; the error names the state.
+    let stiff = DampedOscillator {
+        stiffness: 1e12,
+        damping: 0.0,
+        ..OSC
+    };
+    let err = rk4::integrate(
+        &stiff,
+        [X0, V0],
+        grid(100.0, 100_000),
+        1,
+        &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.starts_with("integration blew up at t = "), "{err}");
+    assert!(
+        err.contains("state `x`") || err.contains("state `v`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_observer_can_stop_an_integration() {
+    let err = rk4::integrate(
+        &OSC,
+        [X0, V0],
+        grid(200.0, 100),
+        2,
+        &mut |k, _, _: &[f64; 2], _: &[f64; 2]| {
+            if k == 10 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("stopped by the caller"));
+}
