@@ -4,9 +4,13 @@ integrated with ``scipy.integrate.solve_ivp(method="DOP853")`` and sampled at th
 
 Usage::
 
-    python3 bench/peer_scipy.py --run DIR [--rtol R] [--atol A] [--json]
+    python3 bench/peer_scipy.py --run DIR [--rtol R] [--atol A] [--max-step S] [--json]
     python3 bench/peer_scipy.py --config-json FILE --t0 T0 --samples N [--sample-rate FS]
-                                [--rtol R] [--atol A] [--channels LIST] [--out FILE.npy] [--json]
+                                [--rtol R] [--atol A] [--max-step S] [--channels LIST]
+                                [--out FILE.npy] [--json]
+
+Defaults: rtol 1e-10, atol 1e-16, max_step inf (solve_ivp's default). Requirements:
+bench/requirements.txt.
 
 ``--run DIR`` reads ``DIR/run.json`` and its data file (written by hdvib), re-simulates the same
 config and channels, and reports per channel ``max|peer - hdvib| / max|hdvib|``.
@@ -535,7 +539,7 @@ def main(argv=None):
     p.add_argument("--max-step", type=float, default=math.inf, metavar="S",
                    help="solve_ivp max_step, s (default inf). DOP853's dense output is not error "
                         "controlled: with steps near a sample interval it limits the sampled accuracy "
-                        "(~5e-6 on accelerations for exp1); 1/(2 sample_rate) removes that floor")
+                        "(~5e-6 on translational accelerations for exp1); 1/(2 sample_rate) removes that floor")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = p.parse_args(argv)
     if not (args.rtol > 0 and args.atol >= 0 and args.max_step > 0):

@@ -114,7 +114,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
         example: Some("2.0"),
     },
     doc("simulation.method", "integrator: \"rk4\" (fixed step, substeps per sample; the paper's) or \"dopri5\" (adaptive Dormand-Prince 5(4), dense output)", "-", "paper Sec. 5.2"),
-    doc("simulation.substeps", "RK4 steps per output sample (>= 2 at 51.2 kHz, or RK4 is unstable for the 30.8 kHz torsional mode)", "-", "chosen for 1e-6 accuracy (README)"),
+    doc("simulation.substeps", "RK4 steps per output sample; 12 keeps every translational channel of exp1 within 1e-6 of its peak against a converged run (accelerations need it: they are the small difference of large stiffness and mesh forces); at least 2 at 51.2 kHz, or RK4 is unstable for the 30.8 kHz torsional mode", "-", "chosen (README, Accuracy)"),
     doc("simulation.rtol", "relative tolerance of dopri5", "-", "chosen"),
     doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
     doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "MODEL.md §5"),

@@ -233,20 +233,15 @@ impl OdeSystem<18> for Coupled<'_> {
     }
     #[inline]
     fn derivative(&self, e: &ExcitationState, y: &[f64; 18]) -> [f64; 18] {
-        let gather6 = |o: usize| TRANSLATIONAL_DOFS.map(|i| y[i + o]);
-        let gather3 = |o: usize| TORSIONAL_DOFS.map(|i| y[i + o]);
-        let at = self
-            .0
-            .translational_accelerations(e, &gather6(0), &gather6(9));
-        let ar = self.0.torsional_accelerations(e, &gather3(0), &gather3(9));
+        // Explicit gathers (the DoF order is xw yw tw xf yf tf xc yc tc).
+        let qt = [y[0], y[1], y[3], y[4], y[6], y[7]];
+        let vt = [y[9], y[10], y[12], y[13], y[15], y[16]];
+        let at = self.0.translational_accelerations(e, &qt, &vt);
+        let ar = self.0.torsional_accelerations(e, &[y[2], y[5], y[8]], &[y[11], y[14], y[17]]);
         let mut out = [0.0; 18];
         out[..9].copy_from_slice(&y[9..]);
-        for (j, &i) in TRANSLATIONAL_DOFS.iter().enumerate() {
-            out[9 + i] = at[j];
-        }
-        for (j, &i) in TORSIONAL_DOFS.iter().enumerate() {
-            out[9 + i] = ar[j];
-        }
+        [out[9], out[10], out[12], out[13], out[15], out[16]] = at;
+        [out[11], out[14], out[17]] = ar;
         out
     }
     fn state_name(&self, i: usize) -> String {

@@ -88,8 +88,52 @@ impl ZoneSums {
         }
     }
 
-    /// `(diff, diff_rate, sum, sum_rate)` when the fundamental angle has cosine/sine `(c1, s1)`.
+    /// [`ZoneSums::at_angle`] of two series at once, interleaved so that their recurrences run
+    /// in parallel in the processor (the serial chain of complex products is the cost).
     #[inline(always)]
+    fn at_angles(series: [&ZoneSums; 2], angles: [(f64, f64); 2]) -> [[f64; 4]; 2] {
+        let [a, b] = series;
+        let common = a.coefficients.len().min(b.coefficients.len());
+        let ([ca, sa], [cb, sb]) = ([angles[0].0, angles[0].1], [angles[1].0, angles[1].1]);
+        let (mut za, mut zb) = ((ca, sa), (cb, sb));
+        let mut ra = [a.diff_mean, 0.0, a.sum_mean, 0.0];
+        let mut rb = [b.diff_mean, 0.0, b.sum_mean, 0.0];
+        let mut m = 1.0;
+        for (ka, kb) in a.coefficients[..common].iter().zip(&b.coefficients[..common]) {
+            ra[0] += ka[0] * za.0 - ka[1] * za.1;
+            ra[2] += ka[2] * za.0 - ka[3] * za.1;
+            ra[1] -= m * (ka[0] * za.1 + ka[1] * za.0);
+            ra[3] -= m * (ka[2] * za.1 + ka[3] * za.0);
+            rb[0] += kb[0] * zb.0 - kb[1] * zb.1;
+            rb[2] += kb[2] * zb.0 - kb[3] * zb.1;
+            rb[1] -= m * (kb[0] * zb.1 + kb[1] * zb.0);
+            rb[3] -= m * (kb[2] * zb.1 + kb[3] * zb.0);
+            za = (za.0 * ca - za.1 * sa, za.1 * ca + za.0 * sa);
+            zb = (zb.0 * cb - zb.1 * sb, zb.1 * cb + zb.0 * sb);
+            m += 1.0;
+        }
+        // The longer series' remaining orders, from where the loop stopped.
+        for (r, z, c1, s1, k) in [(&mut ra, za, ca, sa, &a.coefficients[common..]), (&mut rb, zb, cb, sb, &b.coefficients[common..])] {
+            let (mut cm, mut sm) = z;
+            let mut mm = m;
+            for k in k {
+                r[0] += k[0] * cm - k[1] * sm;
+                r[2] += k[2] * cm - k[3] * sm;
+                r[1] -= mm * (k[0] * sm + k[1] * cm);
+                r[3] -= mm * (k[2] * sm + k[3] * cm);
+                (cm, sm) = (cm * c1 - sm * s1, sm * c1 + cm * s1);
+                mm += 1.0;
+            }
+        }
+        ra[1] *= a.omega;
+        ra[3] *= a.omega;
+        rb[1] *= b.omega;
+        rb[3] *= b.omega;
+        [ra, rb]
+    }
+
+    /// `(diff, diff_rate, sum, sum_rate)` when the fundamental angle has cosine/sine `(c1, s1)`.
+    #[cfg(test)]
     fn at_angle(&self, c1: f64, s1: f64) -> [f64; 4] {
         let (mut cm, mut sm) = (c1, s1);
         let (mut d, mut dr, mut s, mut sr) = (self.diff_mean, 0.0, self.sum_mean, 0.0);
@@ -175,8 +219,7 @@ impl InstallationErrors {
     #[inline]
     pub fn at_angles(&self, (cn, sn): (f64, f64), (cd, sd): (f64, f64)) -> MeshErrors {
         // efc1 ∓ efc2 = (ef1 ∓ ef2) + (ec1 ∓ ec2)
-        let f = self.flexspline_sums.at_angle(cn, sn);
-        let c = self.circular_spline_sums.at_angle(cd, sd);
+        let [f, c] = ZoneSums::at_angles([&self.flexspline_sums, &self.circular_spline_sums], [(cn, sn), (cd, sd)]);
         MeshErrors {
             difference: f[0] + c[0],
             difference_rate: f[1] + c[1],
@@ -390,6 +433,24 @@ mod tests {
                 assert!(d < 1e-18, "difference at even order {order}: {d}");
                 assert_relative_eq!(s, expected, max_relative = 1e-9, epsilon = 1e-20);
             }
+        }
+    }
+
+    #[test]
+    fn interleaved_evaluation_equals_one_at_a_time() {
+        let mut c = Preset::Exp1.config();
+        c.installation_error.circular_spline.truncate(4);
+        c.installation_error.circular_spline_phase.truncate(3);
+        c.installation_error.flexspline_phase = (0..10).map(|i| 0.3 * i as f64).collect();
+        let e = InstallationErrors::new(&c.installation_error, 50.0, 0.495);
+        for (a, b) in [(0.3f64, 1.1f64), (2.0, -0.4)] {
+            let angles = [(a.cos(), a.sin()), (b.cos(), b.sin())];
+            let pair = [&e.flexspline_sums, &e.circular_spline_sums];
+            let [f, g] = ZoneSums::at_angles(pair, angles);
+            assert_eq!(f, e.flexspline_sums.at_angle(angles[0].0, angles[0].1));
+            assert_eq!(g, e.circular_spline_sums.at_angle(angles[1].0, angles[1].1));
+            let [g2, f2] = ZoneSums::at_angles([pair[1], pair[0]], [angles[1], angles[0]]);
+            assert_eq!((f, g), (f2, g2));
         }
     }
 

@@ -228,7 +228,8 @@ pub struct Simulation {
     pub duration: Option<f64>,
     /// Integration method ("rk4").
     pub method: Method,
-    /// RK4 steps per output sample (4).
+    /// RK4 steps per output sample (12: the fewest that keep every translational channel of exp1
+    /// within 1e-6 of its peak against a converged run; see the README).
     pub substeps: u32,
     /// Relative tolerance of the adaptive method (1e-9).
     pub rtol: f64,
@@ -403,7 +404,7 @@ impl Config {
                 settle: 0.2,
                 duration: None,
                 method: Method::Rk4,
-                substeps: 4,
+                substeps: 12,
                 rtol: 1e-9,
                 atol: 1e-15,
                 initial: Initial::Zero,
