@@ -105,7 +105,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation", "Time integration and sampling", "", "MODEL.md §5"),
     doc("simulation.sample_rate", "output sample rate", "Hz", "paper Sec. 6 (accelerometer)"),
     doc("simulation.periods", "record length in periods of the steady response p/fn (2.0202 s for exp1); whole periods give a leakage-free spectrum", "-", "MODEL.md §1"),
-    doc("simulation.settle", "time integrated and discarded before the first sample (rounded to the sample grid)", "s", "MODEL.md §5"),
+    doc("simulation.settle", "time integrated and discarded before the first sample (rounded to the sample grid); the slowest mode decays as exp(-t/19.6 ms), and accelerations need 0.5 s: at MODEL.md §5's 0.2 s about 1e-4 of their peak is still start-up transient", "s", "chosen (MODEL.md §5 suggests 0.2)"),
     KeyDoc {
         key: "simulation.duration",
         meaning: "record length; overrides periods when given",
@@ -287,7 +287,14 @@ pub fn load_unvalidated(
         ConfigError::Key {
             source_name: origins.source_of(&key),
             key,
-            message: e.into_inner().to_string(),
+            // The first line: later ones repeat the path ("in `drive`").
+            message: e
+                .into_inner()
+                .to_string()
+                .lines()
+                .next()
+                .unwrap_or_default()
+                .to_string(),
         }
     })
 }
@@ -612,7 +619,7 @@ mod tests {
             1e-15,
             5.004e7,
             0.1,
-            3.141592653589793,
+            std::f64::consts::PI,
             241890.0,
             1.0 / 3.0,
             -2.5e-9,

@@ -237,7 +237,9 @@ impl OdeSystem<18> for Coupled<'_> {
         let qt = [y[0], y[1], y[3], y[4], y[6], y[7]];
         let vt = [y[9], y[10], y[12], y[13], y[15], y[16]];
         let at = self.0.translational_accelerations(e, &qt, &vt);
-        let ar = self.0.torsional_accelerations(e, &[y[2], y[5], y[8]], &[y[11], y[14], y[17]]);
+        let ar = self
+            .0
+            .torsional_accelerations(e, &[y[2], y[5], y[8]], &[y[11], y[14], y[17]]);
         let mut out = [0.0; 18];
         out[..9].copy_from_slice(&y[9..]);
         [out[9], out[10], out[12], out[13], out[15], out[16]] = at;

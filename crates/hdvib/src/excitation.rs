@@ -99,7 +99,10 @@ impl ZoneSums {
         let mut ra = [a.diff_mean, 0.0, a.sum_mean, 0.0];
         let mut rb = [b.diff_mean, 0.0, b.sum_mean, 0.0];
         let mut m = 1.0;
-        for (ka, kb) in a.coefficients[..common].iter().zip(&b.coefficients[..common]) {
+        for (ka, kb) in a.coefficients[..common]
+            .iter()
+            .zip(&b.coefficients[..common])
+        {
             ra[0] += ka[0] * za.0 - ka[1] * za.1;
             ra[2] += ka[2] * za.0 - ka[3] * za.1;
             ra[1] -= m * (ka[0] * za.1 + ka[1] * za.0);
@@ -113,7 +116,10 @@ impl ZoneSums {
             m += 1.0;
         }
         // The longer series' remaining orders, from where the loop stopped.
-        for (r, z, c1, s1, k) in [(&mut ra, za, ca, sa, &a.coefficients[common..]), (&mut rb, zb, cb, sb, &b.coefficients[common..])] {
+        for (r, z, c1, s1, k) in [
+            (&mut ra, za, ca, sa, &a.coefficients[common..]),
+            (&mut rb, zb, cb, sb, &b.coefficients[common..]),
+        ] {
             let (mut cm, mut sm) = z;
             let mut mm = m;
             for k in k {
@@ -219,7 +225,10 @@ impl InstallationErrors {
     #[inline]
     pub fn at_angles(&self, (cn, sn): (f64, f64), (cd, sd): (f64, f64)) -> MeshErrors {
         // efc1 ∓ efc2 = (ef1 ∓ ef2) + (ec1 ∓ ec2)
-        let [f, c] = ZoneSums::at_angles([&self.flexspline_sums, &self.circular_spline_sums], [(cn, sn), (cd, sd)]);
+        let [f, c] = ZoneSums::at_angles(
+            [&self.flexspline_sums, &self.circular_spline_sums],
+            [(cn, sn), (cd, sd)],
+        );
         MeshErrors {
             difference: f[0] + c[0],
             difference_rate: f[1] + c[1],

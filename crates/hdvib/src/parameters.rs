@@ -221,7 +221,7 @@ pub struct Simulation {
     pub sample_rate: f64,
     /// Record length in periods of the steady response (10).
     pub periods: u32,
-    /// Time integrated and discarded before the first output sample, s (0.2).
+    /// Time integrated and discarded before the first output sample, s (0.5; see `KEY_DOCS`).
     pub settle: f64,
     /// Record length, s; overrides `periods` when present (absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -401,7 +401,7 @@ impl Config {
             simulation: Simulation {
                 sample_rate: 51_200.0,
                 periods: 10,
-                settle: 0.2,
+                settle: 0.5,
                 duration: None,
                 method: Method::Rk4,
                 substeps: 12,

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""hdvib's benchmark: speed and accuracy of the default exp1 run, and the SciPy peer at equal
+accuracy, all measured in the same run on the same machine.
+
+    pip install -r bench/requirements.txt
+    python3 bench/bench.py [--repeat 3] [--json]
+
+1. Full default run: `hdvib simulate --out DIR` (exp1: 20.2 s record + 0.5 s settle at 51.2 kHz,
+   all 27 channels, written to npy), wall time of the whole command (median of --repeat), and the
+   real-time factor = record length / wall time.
+2. Accuracy of that run: every translational channel against a converged reference (RK4 with 4x
+   the substeps), as max |x - x_ref| / max |x_ref| (examples/accuracy.rs).
+3. Peer: on a short record (0.5 s settle + 0.1 s, the 18 translational channels), hdvib's default
+   run and scipy's solve_ivp(DOP853) (bench/peer_scipy.py, max_step = half a sample so its dense
+   output meets the same accuracy) are both compared with an hdvib DOPRI5 run at rtol 1e-12; the
+   ratio of their integration wall times is reported.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HDVIB = os.path.join(ROOT, "target", "release", "hdvib")
+ACCURACY = os.path.join(ROOT, "target", "release", "examples", "accuracy")
+TRANSLATIONAL = [f"{d}.{q}" for d in ("xw", "yw", "xf", "yf", "xc", "yc") for q in ("disp", "vel", "acc")]
+SHORT = ["--set", "simulation.duration=0.1"]
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw)
+
+
+def worst_error(a_dir, ref_dir):
+    a = np.load(os.path.join(a_dir, "response.npy"))
+    r = np.load(os.path.join(ref_dir, "response.npy"))
+    peak = np.abs(r).max(axis=0)
+    return float((np.abs(a - r).max(axis=0) / peak).max())
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--json", action="store_true")
+    args = p.parse_args()
+    run(["cargo", "build", "--release", "--quiet", "--bins", "--examples"], cwd=ROOT)
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        # 1. Full default run.
+        times = []
+        for _ in range(args.repeat):
+            start = time.perf_counter()
+            run([HDVIB, "simulate", "-q", "--force", "--out", os.path.join(tmp, "full")])
+            times.append(time.perf_counter() - start)
+        manifest = json.load(open(os.path.join(tmp, "full", "run.json")))
+        wall = statistics.median(times)
+        out["full"] = {
+            "record_s": manifest["duration"],
+            "settle_s": manifest["t0"],
+            "samples": manifest["samples"],
+            "channels": len(manifest["channels"]),
+            "substeps": manifest["config"]["simulation"]["substeps"],
+            "wall_s_median": wall,
+            "wall_s_all": times,
+            "simulate_only_s": manifest["wall_time_s"],
+            "real_time_factor": manifest["duration"] / wall,
+        }
+        # 2. Accuracy against 4x the substeps.
+        s = manifest["config"]["simulation"]["substeps"]
+        acc = run([ACCURACY, "exp1", str(s), str(4 * s)]).stdout
+        worst = [l for l in acc.splitlines() if l.startswith("worst")][0]
+        out["accuracy"] = {"worst_relative_error": float(worst.split()[1]), "against": f"RK4 {4 * s} substeps"}
+        # 3. Peer at equal accuracy on a short record.
+        chans = ",".join(TRANSLATIONAL)
+        ref, fast = os.path.join(tmp, "ref"), os.path.join(tmp, "fast")
+        run([HDVIB, "simulate", "-q", "--channels", chans, *SHORT, "--set", "simulation.method=dopri5",
+             "--set", "simulation.rtol=1e-12", "--set", "simulation.atol=1e-18", "--out", ref])
+        hd_times = []
+        for _ in range(args.repeat):
+            run([HDVIB, "simulate", "-q", "--force", "--channels", chans, *SHORT, "--out", fast])
+            hd_times.append(json.load(open(os.path.join(fast, "run.json")))["wall_time_s"])
+        peer = json.loads(run([sys.executable, os.path.join(ROOT, "bench", "peer_scipy.py"), "--run", ref,
+                               "--max-step", str(0.5 / 51200), "--json"]).stdout)
+        hd = statistics.median(hd_times)
+        out["peer"] = {
+            "record": "0.5 s settle + 0.1 s, 18 translational channels",
+            "hdvib_wall_s": hd,
+            "hdvib_worst_error_vs_ref": worst_error(fast, ref),
+            "scipy_wall_s": peer["wall_s"],
+            "scipy_nfev": peer["nfev"],
+            "scipy_worst_error_vs_ref": peer["worst_rel_err_translational"],
+            "scipy_over_hdvib": peer["wall_s"] / hd,
+        }
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return
+    f, a, q = out["full"], out["accuracy"], out["peer"]
+    print(f"full exp1 run: {f['samples']} samples x {f['channels']} channels, substeps {f['substeps']}: "
+          f"{f['wall_s_median']:.2f} s wall (median of {len(f['wall_s_all'])}; simulate alone {f['simulate_only_s']:.2f} s), "
+          f"{f['real_time_factor']:.1f}x real time")
+    print(f"accuracy: worst translational channel {a['worst_relative_error']:.2e} of its peak vs {a['against']}")
+    print(f"peer ({q['record']}): hdvib {q['hdvib_wall_s']:.3f} s (error {q['hdvib_worst_error_vs_ref']:.1e}), "
+          f"scipy DOP853 {q['scipy_wall_s']:.2f} s (error {q['scipy_worst_error_vs_ref']:.1e}, nfev {q['scipy_nfev']}): "
+          f"scipy/hdvib = {q['scipy_over_hdvib']:.0f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,278 @@
+//! The `hdvib` binary end to end: outputs a user opens elsewhere, the manifest, atomic writes,
+//! and one-line errors for bad input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn hdvib(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hdvib"))
+        .args(args)
+        .output()
+        .expect("run hdvib")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// A failed command prints exactly one line starting with `error:` and no panic.
+fn assert_one_line_error(o: &Output, needle: &str) {
+    assert!(!o.status.success(), "expected failure");
+    let e = stderr(o);
+    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
+    assert!(e.starts_with("error: "), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(e.contains(needle), "{needle:?} not in {e}");
+}
+
+fn manifest(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap()
+}
+
+const SHORT: [&str; 4] = [
+    "--set",
+    "simulation.duration=0.02",
+    "--set",
+    "simulation.settle=0.01",
+];
+
+#[test]
+fn simulate_writes_npy_and_a_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let mut args = vec!["simulate", "--quiet", "--out", out.to_str().unwrap()];
+    args.extend(SHORT);
+    let o = hdvib(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        o.stdout.is_empty() && o.stderr.is_empty(),
+        "a successful run prints nothing"
+    );
+    let m = manifest(&out);
+    assert_eq!(m["hdvib_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(m["samples"], 1024);
+    assert_eq!(m["sample_rate"], 51200.0);
+    assert_eq!(m["t0"], 0.01);
+    assert_eq!(m["data"], "response.npy");
+    assert_eq!(m["format"], "npy");
+    assert_eq!(m["config"]["drive"]["flexspline_teeth"], 200);
+    assert_eq!(m["config"]["simulation"]["duration"], 0.02);
+    let channels = m["channels"].as_array().unwrap();
+    assert_eq!(channels.len(), 27);
+    assert_eq!(channels[14]["name"], "yf.acc");
+    assert_eq!(channels[14]["unit"], "m/s^2");
+    // The npy reads back with the announced shape (parsed by hand: magic, header, data).
+    let bytes = std::fs::read(out.join("response.npy")).unwrap();
+    assert_eq!(&bytes[..6], b"\x93NUMPY");
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    assert!(
+        header.contains("'descr': '<f8'") && header.contains("'shape': (1024, 27"),
+        "{header}"
+    );
+    assert_eq!(bytes.len() - 10 - header_len, 1024 * 27 * 8);
+    // Nothing but the announced files, no staging leftovers beside the directory.
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn csv_and_wav_hold_the_same_samples() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("csv");
+    let mut args = vec![
+        "simulate",
+        "-q",
+        "--channels",
+        "yf.acc,xf.disp",
+        "--format",
+        "csv",
+        "--wav",
+        "yf.acc",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(SHORT);
+    let o = hdvib(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(out.join("response.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time,yf.acc,xf.disp"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 1024);
+    assert_eq!(rows[0][0], 0.01);
+    assert!((rows[1][0] - (0.01 + 1.0 / 51200.0)).abs() < 1e-15);
+    let wav = hound::WavReader::open(out.join("yf.acc.wav")).unwrap();
+    assert_eq!(wav.spec().sample_rate, 51200);
+    assert_eq!(wav.spec().sample_format, hound::SampleFormat::Float);
+    let samples: Vec<f32> = wav.into_samples::<f32>().map(Result::unwrap).collect();
+    assert_eq!(samples.len(), 1024);
+    for (row, s) in rows.iter().zip(&samples) {
+        assert_eq!(row[1] as f32, *s);
+    }
+    assert!(rows.iter().any(|r| r[1] != 0.0 && r[2] != 0.0));
+    let m = manifest(&out);
+    assert_eq!(m["wav"]["channel"], "yf.acc");
+    assert_eq!(m["channels"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn refuses_a_non_empty_directory_unless_forced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("keep.txt"), "x").unwrap();
+    let mut args = vec![
+        "simulate",
+        "-q",
+        "--channels",
+        "yf.acc",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(SHORT);
+    assert_one_line_error(
+        &hdvib(&args),
+        "directory is not empty; choose another or pass --force",
+    );
+    assert!(out.join("keep.txt").exists());
+    args.push("--force");
+    assert!(hdvib(&args).status.success());
+    assert!(!out.join("keep.txt").exists() && out.join("run.json").exists());
+}
+
+#[test]
+fn bad_input_gets_one_line_naming_the_problem_and_leaves_no_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("bad.toml");
+    let out = tmp.path().join("never");
+    let o = out.to_str().unwrap();
+    std::fs::write(&cfg, "[mesh]\nstiffness = \n").unwrap();
+    let c = cfg.to_str().unwrap();
+    assert_one_line_error(
+        &hdvib(&["simulate", "--config", c, "--out", o]),
+        "bad.toml: TOML syntax error at line 2",
+    );
+    std::fs::write(&cfg, "[cam]\nmass = -1.0\n").unwrap();
+    assert_one_line_error(
+        &hdvib(&["simulate", "--config", c, "--out", o]),
+        "cam.mass = -1: must be > 0 (kg)",
+    );
+    std::fs::write(&cfg, "[drive]\nteeth = 3\n").unwrap();
+    assert_one_line_error(
+        &hdvib(&["simulate", "--config", c, "--out", o]),
+        "bad.toml: key `drive.teeth`: unknown field `teeth`",
+    );
+    assert_one_line_error(
+        &hdvib(&["simulate", "--config", "/nonexistent.toml", "--out", o]),
+        "cannot read config file /nonexistent.toml",
+    );
+    assert_one_line_error(
+        &hdvib(&["simulate", "--channels", "yf.jerk", "--out", o]),
+        "unknown channel \"yf.jerk\"",
+    );
+    assert_one_line_error(
+        &hdvib(&["simulate", "--preset", "exp9", "--out", o]),
+        "unknown preset \"exp9\": valid presets are exp1, exp2, exp3, exp4",
+    );
+    assert_one_line_error(
+        &hdvib(&["simulate", "--set", "simulation.substeps=1", "--out", o]),
+        "use substeps >= 2",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "simulate",
+            "--set",
+            "drive.minor_semi_axis=0.04",
+            "--out",
+            o,
+        ]),
+        "drive.major_semi_axis = 0.031: must exceed",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "simulate",
+            "--set",
+            "simulation.sample_rate=800",
+            "--out",
+            o,
+        ]),
+        "cannot resolve",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "simulate",
+            "--channels",
+            "xf.disp",
+            "--wav",
+            "yf.acc",
+            "--out",
+            o,
+        ]),
+        "not among the recorded --channels",
+    );
+    assert!(!out.exists());
+    assert_eq!(
+        std::fs::read_dir(tmp.path()).unwrap().count(),
+        1,
+        "only bad.toml: no partial output"
+    );
+}
+
+#[test]
+fn config_show_round_trips_through_a_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    for preset in ["exp1", "exp3"] {
+        let shown = hdvib(&["config", "show", "--preset", preset]);
+        assert!(shown.status.success());
+        let text = String::from_utf8(shown.stdout).unwrap();
+        assert!(text.contains("# reference mesh stiffness kfc"));
+        let file = tmp.path().join(format!("{preset}.toml"));
+        std::fs::write(&file, &text).unwrap();
+        // Laid over a different preset, the complete file reproduces its own preset exactly.
+        let again = hdvib(&[
+            "config",
+            "show",
+            "--preset",
+            preset,
+            "--config",
+            file.to_str().unwrap(),
+        ]);
+        let again = String::from_utf8(again.stdout).unwrap();
+        let body = |t: &str| {
+            t.lines()
+                .skip_while(|l| l.starts_with('#'))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        assert_eq!(body(&text), body(&again));
+        let over_other = hdvib(&[
+            "config",
+            "show",
+            "--preset",
+            "exp2",
+            "--config",
+            file.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            body(&text),
+            body(&String::from_utf8(over_other.stdout).unwrap())
+        );
+    }
+}
+
+#[test]
+fn help_teaches() {
+    let o = hdvib(&["simulate", "--help"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("hdvib simulate --out out/exp1"));
+    assert!(text.contains("--set <KEY=VALUE>"));
+    let list = String::from_utf8(hdvib(&["config", "list"]).stdout).unwrap();
+    assert_eq!(list.lines().count(), 4);
+}
