@@ -171,3 +171,41 @@ fn the_observer_can_stop_an_integration() {
     .unwrap_err();
     assert!(err.to_string().contains("stopped by the caller"));
 }
+
+#[test]
+fn step_counts_are_pinned() {
+    // Pinned like diffsol's: a change to the step controller or the stage count shows up here.
+    let mut counts = Vec::new();
+    for rtol in [1e-6, 1e-10] {
+        let options = dopri5::Options {
+            rtol,
+            atol: 1e-14,
+            ..Default::default()
+        };
+        let s = dopri5::integrate(
+            &OSC,
+            [X0, V0],
+            grid(200.0, 401),
+            options,
+            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+        )
+        .unwrap();
+        counts.push(format!(
+            "dopri5 rtol {rtol:e}: {} steps, {} rejected, {} evaluations",
+            s.steps, s.rejected, s.derivative_evaluations
+        ));
+    }
+    let s = rk4::integrate(
+        &OSC,
+        [X0, V0],
+        grid(200.0, 401),
+        8,
+        &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+    )
+    .unwrap();
+    counts.push(format!(
+        "rk4 8 substeps: {} steps, {} evaluations",
+        s.steps, s.derivative_evaluations
+    ));
+    insta::assert_snapshot!(counts.join("\n"));
+}
