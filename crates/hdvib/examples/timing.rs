@@ -15,9 +15,20 @@ fn main() {
     if args.get(3).map(|s| s.as_str()) == Some("dopri5") {
         config.simulation.method = Method::Dopri5;
     }
+    if let Ok(n) = std::env::var("ORDERS") {
+        // Keep orders 0..=n of the installation errors (a cost probe).
+        let n: usize = n.parse().expect("ORDERS");
+        let e = &mut config.installation_error;
+        for (a, p) in [
+            (&mut e.flexspline, &mut e.flexspline_phase),
+            (&mut e.circular_spline, &mut e.circular_spline_phase),
+        ] {
+            a.truncate(n + 1);
+            p.truncate(n);
+        }
+    }
     let start = Instant::now();
-    let r =
-        simulate(&config, &Channel::all(), &mut |_| ControlFlow::Continue(())).expect("simulate");
+    let r = simulate(&config, &channels(), &mut |_| ControlFlow::Continue(())).expect("simulate");
     let wall = start.elapsed().as_secs_f64();
     println!(
         "{} samples, record {:.3} s, wall {:.3} s, real-time factor {:.1}, stats {:?}",
@@ -27,4 +38,17 @@ fn main() {
         (r.plan.duration + r.plan.t0) / wall,
         r.stats
     );
+}
+
+/// `CHANNELS=translational|torsional` restricts the run to one subsystem.
+fn channels() -> Vec<Channel> {
+    let which = std::env::var("CHANNELS").unwrap_or_default();
+    Channel::all()
+        .into_iter()
+        .filter(|c| match which.as_str() {
+            "translational" => c.is_translational(),
+            "torsional" => !c.is_translational(),
+            _ => true,
+        })
+        .collect()
 }

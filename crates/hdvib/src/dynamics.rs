@@ -15,13 +15,13 @@
 //!
 //! Translation never sees θ and torsion never sees x, y (Eq. 30), so the 18-state system is two
 //! independent ones: [`Translational`] (12 states) and [`Torsional`] (6 states). [`Coupled`] is the
-//! full 18-state system in the order of MODEL.md §0; the simulator integrates it when channels of
-//! both kinds are wanted (one excitation evaluation then serves both), else one subsystem alone.
+//! full 18-state system (the two stacked); the simulator integrates it when channels of both
+//! kinds are wanted (one excitation evaluation then serves both), else one subsystem alone.
 //! RK4 acts componentwise, so both routes give the same numbers (a test checks it to the bit).
 
 use std::f64::consts::TAU;
 
-use crate::excitation::{Excitation, ExcitationState};
+use crate::excitation::{Excitation, ExcitationState, Parts};
 use crate::integrate::OdeSystem;
 use crate::parameters::{Body, Config, MeshDampingModel};
 
@@ -172,9 +172,25 @@ pub struct Translational<'a>(pub &'a DriveModel);
 #[derive(Debug, Clone, Copy)]
 pub struct Torsional<'a>(pub &'a DriveModel);
 
-/// The full 18-state system: `[q, q̇]` with `q` in the order of [`DOF_NAMES`].
+/// The full 18-state system: the [`Translational`] state followed by the [`Torsional`] one,
+/// `[xw, yw, xf, yf, xc, yc, ẋw, …, ẏc, θw, θf, θc, θ̇w, θ̇f, θ̇c]`, with one evaluation of the
+/// excitations serving both ([`Coupled::state_index`] maps the DoFs).
 #[derive(Debug, Clone, Copy)]
 pub struct Coupled<'a>(pub &'a DriveModel);
+
+impl Coupled<'_> {
+    /// Indices in the coupled state of the displacement and the velocity of DoF `dof`
+    /// ([`DOF_NAMES`] order).
+    pub fn state_index(dof: usize) -> (usize, usize) {
+        match TRANSLATIONAL_DOFS.iter().position(|&d| d == dof) {
+            Some(j) => (j, 6 + j),
+            None => {
+                let k = TORSIONAL_DOFS.iter().position(|&d| d == dof).unwrap_or(0);
+                (12 + k, 15 + k)
+            }
+        }
+    }
+}
 
 fn split<const N: usize, const H: usize>(y: &[f64; N]) -> ([f64; H], [f64; H]) {
     let mut q = [0.0; H];
@@ -195,7 +211,10 @@ impl OdeSystem<12> for Translational<'_> {
     type Forcing = ExcitationState;
     #[inline]
     fn forcing(&self, t: f64) -> ExcitationState {
-        self.0.excitation.at(t)
+        self.0.excitation.parts_at(t, Parts::TRANSLATION)
+    }
+    fn forcing_on_grid(&self, t0: f64, dt: f64, out: &mut [ExcitationState]) {
+        self.0.excitation.on_grid(t0, dt, Parts::TRANSLATION, out)
     }
     #[inline]
     fn derivative(&self, e: &ExcitationState, y: &[f64; 12]) -> [f64; 12] {
@@ -212,7 +231,10 @@ impl OdeSystem<6> for Torsional<'_> {
     type Forcing = ExcitationState;
     #[inline]
     fn forcing(&self, t: f64) -> ExcitationState {
-        self.0.excitation.at(t)
+        self.0.excitation.parts_at(t, Parts::TORSION)
+    }
+    fn forcing_on_grid(&self, t0: f64, dt: f64, out: &mut [ExcitationState]) {
+        self.0.excitation.on_grid(t0, dt, Parts::TORSION, out)
     }
     #[inline]
     fn derivative(&self, e: &ExcitationState, y: &[f64; 6]) -> [f64; 6] {
@@ -229,28 +251,30 @@ impl OdeSystem<18> for Coupled<'_> {
     type Forcing = ExcitationState;
     #[inline]
     fn forcing(&self, t: f64) -> ExcitationState {
-        self.0.excitation.at(t)
+        self.0.excitation.parts_at(t, Parts::ALL)
+    }
+    fn forcing_on_grid(&self, t0: f64, dt: f64, out: &mut [ExcitationState]) {
+        self.0.excitation.on_grid(t0, dt, Parts::ALL, out)
     }
     #[inline]
     fn derivative(&self, e: &ExcitationState, y: &[f64; 18]) -> [f64; 18] {
-        // Explicit gathers (the DoF order is xw yw tw xf yf tf xc yc tc).
-        let qt = [y[0], y[1], y[3], y[4], y[6], y[7]];
-        let vt = [y[9], y[10], y[12], y[13], y[15], y[16]];
-        let at = self.0.translational_accelerations(e, &qt, &vt);
-        let ar = self
-            .0
-            .torsional_accelerations(e, &[y[2], y[5], y[8]], &[y[11], y[14], y[17]]);
+        let (t, r) = y.split_at(12);
+        let mut yt = [0.0; 12];
+        let mut yr = [0.0; 6];
+        yt.copy_from_slice(t);
+        yr.copy_from_slice(r);
+        let dt = Translational(self.0).derivative(e, &yt);
+        let dr = Torsional(self.0).derivative(e, &yr);
         let mut out = [0.0; 18];
-        out[..9].copy_from_slice(&y[9..]);
-        [out[9], out[10], out[12], out[13], out[15], out[16]] = at;
-        [out[11], out[14], out[17]] = ar;
+        out[..12].copy_from_slice(&dt);
+        out[12..].copy_from_slice(&dr);
         out
     }
     fn state_name(&self, i: usize) -> String {
-        format!(
-            "{}.{}",
-            DOF_NAMES[i % 9],
-            if i < 9 { "disp" } else { "vel" }
-        )
+        if i < 12 {
+            Translational(self.0).state_name(i)
+        } else {
+            Torsional(self.0).state_name(i - 12)
+        }
     }
 }

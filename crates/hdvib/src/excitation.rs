@@ -60,100 +60,122 @@ pub struct InstallationErrors {
     circular_spline_sums: ZoneSums,
 }
 
-/// The difference and sum of the two zones' series of one part, fused so that one pass of the
-/// harmonic recurrence gives both (zone 1 − zone 2 and zone 1 + zone 2, values and rates).
+/// A cosine series (value and rate) split by the parity of its orders: the odd orders are
+/// reached by stepping `z, z³, z⁵, …` and the even ones `z², z⁴, …`, both by `z²`, and a parity
+/// whose coefficients are all zero is skipped.
 ///
-/// The coefficients are formed as `c1 ± c2`, so a centrosymmetric error with only odd (even)
-/// orders gives an exactly zero sum (difference): the decoupling of MODEL.md §5 holds to the bit.
+/// The zone differences and sums of the installation errors are such series: for a
+/// centrosymmetric error (δ = 0) `efc1 − efc2` holds odd orders only and `efc1 + efc2` even ones
+/// (MODEL.md §4), so each costs half a full series, and the vanishing parity is exactly zero
+/// (its coefficients `c1 ∓ c2` cancel to the bit), which keeps the decoupling of MODEL.md §5 exact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct ParitySeries {
+    omega: f64,
+    mean: f64,
+    /// Orders 1, 3, 5, …: `[a cos φ, a sin φ, m a cos φ, m a sin φ]`, trailing zeros dropped.
+    odd: Vec<[f64; 4]>,
+    /// Orders 2, 4, 6, …, likewise.
+    even: Vec<[f64; 4]>,
+}
+
+impl ParitySeries {
+    /// From the cosine and sine coefficients `a_m cos φ_m`, `a_m sin φ_m` of orders 1..=M.
+    fn new(fundamental_hz: f64, mean: f64, cos: &[f64], sin: &[f64]) -> Self {
+        let parity = |first: usize| {
+            let mut v: Vec<[f64; 4]> = (first..cos.len())
+                .step_by(2)
+                .map(|i| {
+                    let m = (i + 1) as f64;
+                    [cos[i], sin[i], m * cos[i], m * sin[i]]
+                })
+                .collect();
+            while v.last().is_some_and(|k| k[0] == 0.0 && k[1] == 0.0) {
+                v.pop();
+            }
+            v
+        };
+        ParitySeries {
+            omega: TAU * fundamental_hz,
+            mean,
+            odd: parity(0),
+            even: parity(1),
+        }
+    }
+
+    /// Value and rate when the fundamental angle has cosine/sine `(c1, s1)`.
+    #[inline(always)]
+    fn value_and_rate(&self, c1: f64, s1: f64) -> (f64, f64) {
+        let w = (c1 * c1 - s1 * s1, 2.0 * s1 * c1);
+        let (mut value, mut rate) = (self.mean, 0.0);
+        for (terms, start) in [(&self.odd, (c1, s1)), (&self.even, w)] {
+            let (mut c, mut s) = start;
+            for k in terms {
+                value += k[0] * c - k[1] * s;
+                rate -= k[2] * s + k[3] * c;
+                (c, s) = (c * w.0 - s * w.1, s * w.0 + c * w.1);
+            }
+        }
+        (value, rate * self.omega)
+    }
+}
+
+/// The difference and sum of one part's two zone series.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct ZoneSums {
-    omega: f64,
-    sum_mean: f64,
-    diff_mean: f64,
-    /// Per order: [diff cos, diff sin, sum cos, sum sin].
-    coefficients: Vec<[f64; 4]>,
+    difference: ParitySeries,
+    sum: ParitySeries,
 }
 
 impl ZoneSums {
     fn new(zone1: &FourierSeries, zone2: &FourierSeries) -> Self {
         let (c1, s1) = zone1.coefficients();
         let (c2, s2) = zone2.coefficients();
+        let combine = |a: &[f64], b: &[f64], sign: f64| -> Vec<f64> {
+            a.iter().zip(b).map(|(x, y)| x + sign * y).collect()
+        };
+        let f = zone1.fundamental_hz;
         ZoneSums {
-            omega: TAU * zone1.fundamental_hz,
-            sum_mean: zone1.mean + zone2.mean,
-            diff_mean: zone1.mean - zone2.mean,
-            coefficients: (0..c1.len())
-                .map(|m| [c1[m] - c2[m], s1[m] - s2[m], c1[m] + c2[m], s1[m] + s2[m]])
-                .collect(),
+            difference: ParitySeries::new(
+                f,
+                zone1.mean - zone2.mean,
+                &combine(c1, c2, -1.0),
+                &combine(s1, s2, -1.0),
+            ),
+            sum: ParitySeries::new(
+                f,
+                zone1.mean + zone2.mean,
+                &combine(c1, c2, 1.0),
+                &combine(s1, s2, 1.0),
+            ),
         }
     }
+}
 
-    /// [`ZoneSums::at_angle`] of two series at once, interleaved so that their recurrences run
-    /// in parallel in the processor (the serial chain of complex products is the cost).
-    #[inline(always)]
-    fn at_angles(series: [&ZoneSums; 2], angles: [(f64, f64); 2]) -> [[f64; 4]; 2] {
-        let [a, b] = series;
-        let common = a.coefficients.len().min(b.coefficients.len());
-        let ([ca, sa], [cb, sb]) = ([angles[0].0, angles[0].1], [angles[1].0, angles[1].1]);
-        let (mut za, mut zb) = ((ca, sa), (cb, sb));
-        let mut ra = [a.diff_mean, 0.0, a.sum_mean, 0.0];
-        let mut rb = [b.diff_mean, 0.0, b.sum_mean, 0.0];
-        let mut m = 1.0;
-        for (ka, kb) in a.coefficients[..common]
-            .iter()
-            .zip(&b.coefficients[..common])
-        {
-            ra[0] += ka[0] * za.0 - ka[1] * za.1;
-            ra[2] += ka[2] * za.0 - ka[3] * za.1;
-            ra[1] -= m * (ka[0] * za.1 + ka[1] * za.0);
-            ra[3] -= m * (ka[2] * za.1 + ka[3] * za.0);
-            rb[0] += kb[0] * zb.0 - kb[1] * zb.1;
-            rb[2] += kb[2] * zb.0 - kb[3] * zb.1;
-            rb[1] -= m * (kb[0] * zb.1 + kb[1] * zb.0);
-            rb[3] -= m * (kb[2] * zb.1 + kb[3] * zb.0);
-            za = (za.0 * ca - za.1 * sa, za.1 * ca + za.0 * sa);
-            zb = (zb.0 * cb - zb.1 * sb, zb.1 * cb + zb.0 * sb);
-            m += 1.0;
-        }
-        // The longer series' remaining orders, from where the loop stopped.
-        for (r, z, c1, s1, k) in [
-            (&mut ra, za, ca, sa, &a.coefficients[common..]),
-            (&mut rb, zb, cb, sb, &b.coefficients[common..]),
-        ] {
-            let (mut cm, mut sm) = z;
-            let mut mm = m;
-            for k in k {
-                r[0] += k[0] * cm - k[1] * sm;
-                r[2] += k[2] * cm - k[3] * sm;
-                r[1] -= mm * (k[0] * sm + k[1] * cm);
-                r[3] -= mm * (k[2] * sm + k[3] * cm);
-                (cm, sm) = (cm * c1 - sm * s1, sm * c1 + cm * s1);
-                mm += 1.0;
-            }
-        }
-        ra[1] *= a.omega;
-        ra[3] *= a.omega;
-        rb[1] *= b.omega;
-        rb[3] *= b.omega;
-        [ra, rb]
-    }
+/// Which parts of the model an evaluation of the excitations serves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Parts {
+    /// Translation: needs ψ, kfc, efc1 − efc2 and its rate, kwfx, kwfy.
+    pub translation: bool,
+    /// Torsion: needs kfc, efc1 + efc2 and its rate, kwfτ, the loads.
+    pub torsion: bool,
+}
 
-    /// `(diff, diff_rate, sum, sum_rate)` when the fundamental angle has cosine/sine `(c1, s1)`.
-    #[cfg(test)]
-    fn at_angle(&self, c1: f64, s1: f64) -> [f64; 4] {
-        let (mut cm, mut sm) = (c1, s1);
-        let (mut d, mut dr, mut s, mut sr) = (self.diff_mean, 0.0, self.sum_mean, 0.0);
-        let mut m = 1.0;
-        for k in &self.coefficients {
-            d += k[0] * cm - k[1] * sm;
-            s += k[2] * cm - k[3] * sm;
-            dr -= m * (k[0] * sm + k[1] * cm);
-            sr -= m * (k[2] * sm + k[3] * cm);
-            (cm, sm) = (cm * c1 - sm * s1, sm * c1 + cm * s1);
-            m += 1.0;
-        }
-        [d, dr * self.omega, s, sr * self.omega]
-    }
+impl Parts {
+    /// Both parts.
+    pub const ALL: Parts = Parts {
+        translation: true,
+        torsion: true,
+    };
+    /// Translation only.
+    pub const TRANSLATION: Parts = Parts {
+        translation: true,
+        torsion: false,
+    };
+    /// Torsion only.
+    pub const TORSION: Parts = Parts {
+        translation: false,
+        torsion: true,
+    };
 }
 
 /// The two projected errors and their rates at one instant.
@@ -224,17 +246,30 @@ impl InstallationErrors {
     /// `(cd, sd)`.
     #[inline]
     pub fn at_angles(&self, (cn, sn): (f64, f64), (cd, sd): (f64, f64)) -> MeshErrors {
-        // efc1 ∓ efc2 = (ef1 ∓ ef2) + (ec1 ∓ ec2)
-        let [f, c] = ZoneSums::at_angles(
-            [&self.flexspline_sums, &self.circular_spline_sums],
-            [(cn, sn), (cd, sd)],
-        );
-        MeshErrors {
-            difference: f[0] + c[0],
-            difference_rate: f[1] + c[1],
-            sum: f[2] + c[2],
-            sum_rate: f[3] + c[3],
+        self.parts_at_angles((cn, sn), (cd, sd), Parts::ALL)
+    }
+
+    /// As [`InstallationErrors::at_angles`], computing only what `parts` needs (the rest is 0).
+    #[inline(always)]
+    pub fn parts_at_angles(
+        &self,
+        (cn, sn): (f64, f64),
+        (cd, sd): (f64, f64),
+        parts: Parts,
+    ) -> MeshErrors {
+        let mut e = MeshErrors::default();
+        let (f, c) = (&self.flexspline_sums, &self.circular_spline_sums);
+        if parts.translation {
+            let (fv, fr) = f.difference.value_and_rate(cn, sn);
+            let (cv, cr) = c.difference.value_and_rate(cd, sd);
+            (e.difference, e.difference_rate) = (fv + cv, fr + cr);
         }
+        if parts.torsion {
+            let (fv, fr) = f.sum.value_and_rate(cn, sn);
+            let (cv, cr) = c.sum.value_and_rate(cd, sd);
+            (e.sum, e.sum_rate) = (fv + cv, fr + cr);
+        }
+        e
     }
 
     /// The errors at time `t` (s).
@@ -381,8 +416,44 @@ impl Excitation {
     /// All excitations at time `t` (s).
     #[inline]
     pub fn at(&self, t: f64) -> ExcitationState {
+        self.parts_at(t, Parts::ALL)
+    }
+
+    /// As [`Excitation::at`], computing only the errors that `parts` needs (the others are 0).
+    #[inline]
+    pub fn parts_at(&self, t: f64, parts: Parts) -> ExcitationState {
         let (sn, cn) = (TAU * self.input_hz * t).sin_cos();
         let (so, co) = (TAU * self.output_hz * t).sin_cos();
+        self.at_angles((cn, sn), (co, so), parts)
+    }
+
+    /// Writes into `out[j]` the excitations at `t0 + j·dt`, equal to [`Excitation::at`] to
+    /// rounding: the angles of fn and fc are evaluated at `t0` and then advanced by rotation
+    /// (one complex product each instead of a `sin_cos`). The rotation error grows like `j·ε`;
+    /// the RK4 driver re-anchors at every output sample (25 points at 12 substeps).
+    pub fn on_grid(&self, t0: f64, dt: f64, parts: Parts, out: &mut [ExcitationState]) {
+        let unit = |f: f64, t: f64| {
+            let (s, c) = (TAU * f * t).sin_cos();
+            (c, s)
+        };
+        let (mut n, mut o) = (unit(self.input_hz, t0), unit(self.output_hz, t0));
+        let (rn, ro) = (unit(self.input_hz, dt), unit(self.output_hz, dt));
+        let rotate = |(c, s): (f64, f64), (rc, rs): (f64, f64)| (c * rc - s * rs, s * rc + c * rs);
+        for state in out.iter_mut() {
+            *state = self.at_angles(n, o, parts);
+            n = rotate(n, rn);
+            o = rotate(o, ro);
+        }
+    }
+
+    /// All excitations when `2π fn t` has cosine/sine `(cn, sn)` and `2π fc t` has `(co, so)`.
+    #[inline(always)]
+    fn at_angles(
+        &self,
+        (cn, sn): (f64, f64),
+        (co, so): (f64, f64),
+        parts: Parts,
+    ) -> ExcitationState {
         // θn − θc by the subtraction formulas (saves a third sin_cos).
         let (cd, sd) = (cn * co + sn * so, sn * co - cn * so);
         // ψ = θn − αfc
@@ -394,7 +465,7 @@ impl Excitation {
             cos_psi,
             sin_psi,
             mesh_stiffness: self.mesh_stiffness.series.value_at_angle(co, so),
-            errors: self.errors.at_angles((cn, sn), (cd, sd)),
+            errors: self.errors.parts_at_angles((cn, sn), (cd, sd), parts),
             roller_stiffness: self.rollers.at_angle(c2, s2),
             output_torque: self.load.at_angle(co),
             input_torque: self.input_torque,
@@ -446,21 +517,113 @@ mod tests {
     }
 
     #[test]
-    fn interleaved_evaluation_equals_one_at_a_time() {
-        let mut c = Preset::Exp1.config();
-        c.installation_error.circular_spline.truncate(4);
-        c.installation_error.circular_spline_phase.truncate(3);
-        c.installation_error.flexspline_phase = (0..10).map(|i| 0.3 * i as f64).collect();
-        let e = InstallationErrors::new(&c.installation_error, 50.0, 0.495);
-        for (a, b) in [(0.3f64, 1.1f64), (2.0, -0.4)] {
-            let angles = [(a.cos(), a.sin()), (b.cos(), b.sin())];
-            let pair = [&e.flexspline_sums, &e.circular_spline_sums];
-            let [f, g] = ZoneSums::at_angles(pair, angles);
-            assert_eq!(f, e.flexspline_sums.at_angle(angles[0].0, angles[0].1));
-            assert_eq!(g, e.circular_spline_sums.at_angle(angles[1].0, angles[1].1));
-            let [g2, f2] = ZoneSums::at_angles([pair[1], pair[0]], [angles[1], angles[0]]);
-            assert_eq!((f, g), (f2, g2));
+    fn parity_split_sums_match_the_zone_series() {
+        // Difference and sum of the zones by the parity-split recurrence, against the zones' own
+        // FourierSeries; with δ ≠ 0 both parities are present, with δ = 0 one is dropped.
+        for delta in [0.4, 0.0] {
+            let mut c = Preset::Exp1.config();
+            c.installation_error.flexspline_phase = (0..10).map(|i| 0.3 * i as f64).collect();
+            c.installation_error.asymmetry = delta;
+            let e = InstallationErrors::new(&c.installation_error, 50.0, 0.495);
+            let (d, s) = (&e.flexspline_sums.difference, &e.flexspline_sums.sum);
+            if delta == 0.0 {
+                assert!(
+                    d.even.is_empty() && s.odd.is_empty(),
+                    "a vanishing parity is skipped"
+                );
+                assert_eq!((d.odd.len(), s.even.len()), (5, 5));
+            }
+            for i in 0..40 {
+                let t = 0.00731 * i as f64;
+                let (z1, r1) = e.flexspline_zone1.value_and_rate(t);
+                let (z2, r2) = e.flexspline_zone2.value_and_rate(t);
+                let (sn, cn) = (TAU * 50.0 * t).sin_cos();
+                let (dv, dr) = d.value_and_rate(cn, sn);
+                let (sv, sr) = s.value_and_rate(cn, sn);
+                assert!(
+                    (dv - (z1 - z2)).abs() < 1e-18 && (sv - (z1 + z2)).abs() < 1e-18,
+                    "t = {t}"
+                );
+                assert!(
+                    (dr - (r1 - r2)).abs() < 1e-14 && (sr - (r1 + r2)).abs() < 1e-14,
+                    "t = {t}"
+                );
+            }
         }
+    }
+
+    #[test]
+    fn parts_compute_only_what_they_serve() {
+        let e = Excitation::from_config(&Preset::Exp1.config());
+        let (all, tr, to) = (
+            e.at(0.37),
+            e.parts_at(0.37, Parts::TRANSLATION),
+            e.parts_at(0.37, Parts::TORSION),
+        );
+        assert_eq!(
+            (tr.errors.difference, tr.errors.difference_rate),
+            (all.errors.difference, all.errors.difference_rate)
+        );
+        assert_eq!(
+            (to.errors.sum, to.errors.sum_rate),
+            (all.errors.sum, all.errors.sum_rate)
+        );
+        assert_eq!((tr.errors.sum, to.errors.difference), (0.0, 0.0));
+        assert!(all.errors.difference != 0.0 && all.errors.sum != 0.0);
+    }
+
+    #[test]
+    fn grid_evaluation_by_rotation_matches_direct_evaluation() {
+        let mut c = Preset::Exp2.config();
+        c.installation_error.asymmetry = 0.2;
+        c.mesh.series_phase = vec![0.1, 0.2, 0.3, 0.4];
+        let e = Excitation::from_config(&c);
+        let (t0, dt) = (7.123, 1.0 / (2.0 * 51200.0 * 12.0));
+        let mut out = vec![ExcitationState::default(); 25];
+        e.on_grid(t0, dt, Parts::ALL, &mut out);
+        // The direct evaluation rounds its angle 2π f t (≈ 3000 rad here) to about 4 ε θ; order m
+        // of a series carries m times that. The rotated values must agree within it.
+        let angle_error = 4.0 * f64::EPSILON * TAU * e.input_hz * (t0 + 1.0);
+        let close =
+            |a: f64, b: f64, scale: f64, order: f64| (a - b).abs() <= angle_error * order * scale;
+        for (j, g) in out.iter().enumerate() {
+            let x = e.at(t0 + j as f64 * dt);
+            assert!(
+                close(g.cos_psi, x.cos_psi, 1.0, 1.0) && close(g.sin_psi, x.sin_psi, 1.0, 1.0),
+                "psi at {j}"
+            );
+            assert!(
+                close(g.mesh_stiffness, x.mesh_stiffness, 241_890.0, 4.0),
+                "kfc at {j}"
+            );
+            assert!(
+                close(g.errors.difference, x.errors.difference, 1e-4, 10.0),
+                "e- at {j}"
+            );
+            assert!(close(g.errors.sum, x.errors.sum, 1e-4, 10.0), "e+ at {j}");
+            assert!(
+                close(
+                    g.errors.difference_rate,
+                    x.errors.difference_rate,
+                    0.3,
+                    10.0
+                ),
+                "rate at {j}"
+            );
+            assert!(
+                close(g.errors.sum_rate, x.errors.sum_rate, 0.3, 10.0),
+                "rate at {j}"
+            );
+            assert!(
+                close(g.roller_stiffness[1], x.roller_stiffness[1], 1e8, 2.0),
+                "kwfy at {j}"
+            );
+            assert!(
+                close(g.output_torque, x.output_torque, 80.0, 1.0),
+                "Tout at {j}"
+            );
+        }
+        assert_eq!(out[0], e.at(t0), "the anchor is exact");
     }
 
     #[test]

@@ -23,7 +23,19 @@ pub struct AveragedSystem {
 impl AveragedSystem {
     /// Averages `system` (state `[q, q̇]`, `N = 2H`) over `[0, period)` with `points` samples.
     pub fn of<S: OdeSystem<N>, const N: usize>(system: &S, period: f64, points: usize) -> Self {
-        let h = N / 2;
+        let layout: Vec<(usize, usize)> = (0..N / 2).map(|j| (j, N / 2 + j)).collect();
+        Self::of_layout(system, period, points, &layout)
+    }
+
+    /// As [`AveragedSystem::of`] for any state layout: `layout[r]` gives the state indices of the
+    /// displacement and velocity of degree of freedom `r`.
+    pub fn of_layout<S: OdeSystem<N>, const N: usize>(
+        system: &S,
+        period: f64,
+        points: usize,
+        layout: &[(usize, usize)],
+    ) -> Self {
+        let h = layout.len();
         let points = points.max(1);
         let mut a = DMatrix::<f64>::zeros(h, h);
         let mut b = DVector::<f64>::zeros(h);
@@ -31,15 +43,15 @@ impl AveragedSystem {
             let t = period * i as f64 / points as f64;
             let forcing = system.forcing(t);
             let base = system.derivative(&forcing, &[0.0; N]);
-            for r in 0..h {
-                b[r] += base[h + r];
+            for (r, &(_, vel)) in layout.iter().enumerate() {
+                b[r] += base[vel];
             }
-            for j in 0..h {
+            for (j, &(disp, _)) in layout.iter().enumerate() {
                 let mut y = [0.0; N];
-                y[j] = 1.0;
+                y[disp] = 1.0;
                 let d = system.derivative(&forcing, &y);
-                for r in 0..h {
-                    a[(r, j)] -= d[h + r] - base[h + r];
+                for (r, &(_, vel)) in layout.iter().enumerate() {
+                    a[(r, j)] -= d[vel] - base[vel];
                 }
             }
         }

@@ -9,7 +9,6 @@ use crate::dynamics::{
     Coupled, DriveModel, Torsional, Translational, DOF_NAMES, TORSIONAL_DOFS, TRANSLATIONAL_DOFS,
 };
 
-const ALL_DOFS: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
 use crate::error::{ConfigError, SimulateError};
 use crate::integrate::{dopri5, rk4, IntegrationStats, OdeSystem, SampleGrid};
 use crate::modal::AveragedSystem;
@@ -243,32 +242,42 @@ struct Tap {
     index: usize,
 }
 
-fn taps(channels: &[Channel], dofs: &[usize]) -> Vec<Tap> {
-    let h = dofs.len();
+/// The taps of `channels` on a system whose displacement and velocity of DoF `dof` sit at the
+/// state indices `index(dof)` (or that does not hold it: `None`).
+fn taps(channels: &[Channel], index: impl Fn(usize) -> Option<(usize, usize)>) -> Vec<Tap> {
     channels
         .iter()
         .enumerate()
         .filter_map(|(column, c)| {
-            let j = dofs.iter().position(|&d| d == c.dof)?;
+            let (disp, vel) = index(c.dof)?;
             Some(match c.quantity {
                 Quantity::Displacement => Tap {
                     column,
                     from_derivative: false,
-                    index: j,
+                    index: disp,
                 },
                 Quantity::Velocity => Tap {
                     column,
                     from_derivative: false,
-                    index: h + j,
+                    index: vel,
                 },
                 Quantity::Acceleration => Tap {
                     column,
                     from_derivative: true,
-                    index: h + j,
+                    index: vel,
                 },
             })
         })
         .collect()
+}
+
+/// State indices of a DoF in a `[q, q̇]` subsystem of DoFs `dofs`.
+fn subsystem_index(dofs: &'static [usize]) -> impl Fn(usize) -> Option<(usize, usize)> {
+    move |dof| {
+        dofs.iter()
+            .position(|&d| d == dof)
+            .map(|j| (j, dofs.len() + j))
+    }
 }
 
 /// Progress of a simulation, passed to the caller's callback.
@@ -297,14 +306,16 @@ impl Runner<'_> {
     fn run<S: OdeSystem<N>, const N: usize>(
         &mut self,
         system: &S,
-        dofs: &[usize],
+        index: impl Fn(usize) -> Option<(usize, usize)>,
         step_key: &str,
     ) -> Result<IntegrationStats, SimulateError> {
         let s = &self.config.simulation;
-        let averaged = AveragedSystem::of(
+        let layout: Vec<(usize, usize)> = (0..9).filter_map(&index).collect();
+        let averaged = AveragedSystem::of_layout(
             system,
             self.plan.response_period,
             averaging_points(self.config),
+            &layout,
         );
         let omegas = averaged.natural_angular_frequencies();
         let omega_max = omegas.last().copied().unwrap_or(0.0);
@@ -337,9 +348,11 @@ impl Runner<'_> {
                     "the averaged stiffness is singular; use \"zero\"",
                 )
             })?;
-            y0[..N / 2].copy_from_slice(q.as_slice());
+            for (&(disp, _), value) in layout.iter().zip(q.iter()) {
+                y0[disp] = *value;
+            }
         }
-        let taps = taps(self.channels, dofs);
+        let taps = taps(self.channels, index);
         let width = self.channels.len();
         let data = &mut self.data;
         let progress = &mut self.progress;
@@ -429,16 +442,28 @@ pub fn simulate(
     };
     match (need_translation, need_torsion) {
         (true, true) => {
-            let s = runner.run(&Coupled(&model), &ALL_DOFS, "highest")?;
+            let s = runner.run(
+                &Coupled(&model),
+                |d| Some(Coupled::state_index(d)),
+                "highest",
+            )?;
             runner.stats.translational = Some(s);
             runner.stats.torsional = Some(s);
         }
         (true, false) => {
-            let s = runner.run(&Translational(&model), &TRANSLATIONAL_DOFS, "translational")?;
+            let s = runner.run(
+                &Translational(&model),
+                subsystem_index(&TRANSLATIONAL_DOFS),
+                "translational",
+            )?;
             runner.stats.translational = Some(s);
         }
         (false, _) => {
-            let s = runner.run(&Torsional(&model), &TORSIONAL_DOFS, "torsional")?;
+            let s = runner.run(
+                &Torsional(&model),
+                subsystem_index(&TORSIONAL_DOFS),
+                "torsional",
+            )?;
             runner.stats.torsional = Some(s);
         }
     }

@@ -52,7 +52,12 @@ fn only_orders(amplitudes: &mut [f64], keep: impl Fn(usize) -> bool) {
 fn max_abs(states: &[[f64; 18]], dofs: &[usize]) -> f64 {
     states
         .iter()
-        .flat_map(|y| dofs.iter().flat_map(move |&i| [y[i], y[9 + i]]))
+        .flat_map(|y| {
+            dofs.iter().flat_map(move |&dof| {
+                let (disp, vel) = Coupled::state_index(dof);
+                [y[disp], y[vel]]
+            })
+        })
         .fold(0.0, |m, v| m.max(v.abs()))
 }
 

@@ -21,9 +21,17 @@ use crate::error::IntegrationError;
 /// A system of `N` first-order ODEs `ẏ = f(t, y)`.
 pub trait OdeSystem<const N: usize> {
     /// Everything the derivative needs that depends on time only.
-    type Forcing;
+    type Forcing: Copy + Default;
     /// The time-dependent inputs at time `t` (s).
     fn forcing(&self, t: f64) -> Self::Forcing;
+    /// The inputs at the uniform times `t0 + j·dt`, `j = 0..out.len()`. The default calls
+    /// [`OdeSystem::forcing`] at each; a system may do it faster (e.g. by rotating phasors), equal
+    /// to rounding. The RK4 driver calls it once per output sample.
+    fn forcing_on_grid(&self, t0: f64, dt: f64, out: &mut [Self::Forcing]) {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.forcing(t0 + j as f64 * dt);
+        }
+    }
     /// `ẏ` for state `y` under `forcing`.
     fn derivative(&self, forcing: &Self::Forcing, y: &[f64; N]) -> [f64; N];
     /// Name of state component `i`, for error messages.
