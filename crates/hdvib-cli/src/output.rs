@@ -6,7 +6,6 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use npyz::WriterBuilder;
 
 /// A directory being written; [`Staging::commit`] moves it to its final name.
 pub struct Staging {
@@ -95,27 +94,42 @@ fn create(path: &Path) -> Result<BufWriter<File>> {
     ))
 }
 
+/// The header of a version 1.0 `.npy` file holding a little-endian float64 C-order array of
+/// `shape` (NEP 1): magic, version, header length, the dict, spaces and a newline padding the
+/// whole to a multiple of 64 bytes.
+fn npy_header(shape: &[usize]) -> Vec<u8> {
+    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+    let shape = match dims.len() {
+        1 => format!("({},)", dims[0]),
+        _ => format!("({})", dims.join(", ")),
+    };
+    let mut dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}");
+    let unpadded = 10 + dict.len() + 1;
+    dict.push_str(&" ".repeat((64 - unpadded % 64) % 64));
+    dict.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend_from_slice(&(dict.len() as u16).to_le_bytes());
+    out.extend_from_slice(dict.as_bytes());
+    out
+}
+
 /// Writes a row-major float64 matrix of `columns` columns as a C-order `.npy` array of shape
-/// `(rows, columns)`.
+/// `(rows, columns)`, in bulk (the data are written as their little-endian bytes).
 pub fn write_npy(path: &Path, data: &[f64], columns: usize) -> Result<()> {
     let rows = data.len() / columns.max(1);
+    let err = || format!("cannot write {}", path.display());
     let mut file = create(path)?;
-    {
-        let mut writer = npyz::WriteOptions::<f64>::new()
-            .default_dtype()
-            .shape(&[rows as u64, columns as u64])
-            .writer(&mut file)
-            .begin_nd()
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        writer
-            .extend(data.iter().copied())
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        writer
-            .finish()
-            .with_context(|| format!("cannot write {}", path.display()))?;
+    file.write_all(&npy_header(&[rows, columns]))
+        .with_context(err)?;
+    let mut bytes = Vec::with_capacity(8 * 8192);
+    for chunk in data.chunks(8192) {
+        bytes.clear();
+        for v in chunk {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        file.write_all(&bytes).with_context(err)?;
     }
-    file.flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    file.flush().with_context(err)?;
     Ok(())
 }
 
@@ -174,4 +188,23 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     f.write_all(b"\n")?;
     f.flush()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn npy_header_is_aligned_and_describes_the_array() {
+        for shape in [vec![1024, 27], vec![5], vec![3, 1, 2]] {
+            let h = npy_header(&shape);
+            assert_eq!(h.len() % 64, 0);
+            assert_eq!(&h[..8], b"\x93NUMPY\x01\x00");
+            assert_eq!(u16::from_le_bytes([h[8], h[9]]) as usize, h.len() - 10);
+            assert_eq!(*h.last().unwrap(), b'\n');
+            let text = std::str::from_utf8(&h[10..]).unwrap();
+            assert!(text.starts_with("{'descr': '<f8', 'fortran_order': False, 'shape': ("));
+        }
+        assert!(String::from_utf8_lossy(&npy_header(&[5])).contains("'shape': (5,)"));
+    }
 }

@@ -118,6 +118,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation.rtol", "relative tolerance of dopri5", "-", "chosen"),
     doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
     doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "MODEL.md §5"),
+    doc("simulation.threads", "threads for the decoupled translational and torsional subsystems: 0 = two when channels of both are wanted and two cores exist, 1 = one thread integrating the coupled system; results are identical to the bit", "-", "chosen"),
 ];
 
 /// Where a value in the merged table came from, for error messages.

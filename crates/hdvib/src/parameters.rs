@@ -237,6 +237,9 @@ pub struct Simulation {
     pub atol: f64,
     /// Initial state ("zero").
     pub initial: Initial,
+    /// Threads for the two decoupled subsystems: 0 = two when channels of both are wanted and
+    /// the machine has two cores, 1 = one thread (0). Results are identical either way.
+    pub threads: u32,
 }
 
 /// The built-in presets: the paper's drive under the conditions of Table 5.
@@ -408,6 +411,7 @@ impl Config {
                 rtol: 1e-9,
                 atol: 1e-15,
                 initial: Initial::Zero,
+                threads: 0,
             },
         }
     }

@@ -399,11 +399,82 @@ fn averaging_points(config: &Config) -> usize {
     (4.0 * f_high * k.response_period).ceil() as usize + 64
 }
 
+/// Integrates translation on this thread (reporting progress) and torsion on a second one, then
+/// merges the torsional columns into `runner`'s data. Gives the same numbers as the coupled
+/// system (RK4 acts componentwise; a test checks it to the bit).
+fn run_both_in_parallel(
+    runner: &mut Runner<'_>,
+    model: &DriveModel,
+) -> Result<(IntegrationStats, IntegrationStats), SimulateError> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let columns: Vec<usize> = (0..runner.channels.len())
+        .filter(|&j| !runner.channels[j].is_translational())
+        .collect();
+    let torsion_channels: Vec<Channel> = columns.iter().map(|&j| runner.channels[j]).collect();
+    let (config, plan, total) = (runner.config, runner.plan, runner.total);
+    let stop = AtomicBool::new(false);
+    let (trans, tors) = std::thread::scope(|scope| {
+        let handle = scope.spawn(|| {
+            let mut until_stopped = |_: Progress| {
+                if stop.load(Ordering::Relaxed) {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            };
+            let mut torsion = Runner {
+                config,
+                plan,
+                channels: &torsion_channels,
+                data: vec![0.0; plan.samples * torsion_channels.len()],
+                progress: &mut until_stopped,
+                done: 0,
+                total,
+                stats: SimulationStats::default(),
+            };
+            let s = torsion.run(
+                &Torsional(model),
+                subsystem_index(&TORSIONAL_DOFS),
+                "torsional",
+            );
+            s.map(|s| (s, torsion.data, torsion.stats.natural_frequencies_hz))
+        });
+        let trans = runner.run(
+            &Translational(model),
+            subsystem_index(&TRANSLATIONAL_DOFS),
+            "translational",
+        );
+        if trans.is_err() {
+            stop.store(true, Ordering::Relaxed);
+        }
+        let tors = handle
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (trans, tors)
+    });
+    let trans = trans?;
+    let (tors, data, frequencies) = tors?;
+    let (width, k) = (runner.channels.len(), columns.len());
+    for (row, values) in runner
+        .data
+        .chunks_exact_mut(width)
+        .zip(data.chunks_exact(k))
+    {
+        for (&j, v) in columns.iter().zip(values) {
+            row[j] = *v;
+        }
+    }
+    runner.stats.natural_frequencies_hz.extend(frequencies);
+    Ok((trans, tors))
+}
+
 /// Simulates `config`, recording `channels` (all 27 if empty) and reporting progress to
 /// `progress` (return `ControlFlow::Break` to stop).
 ///
-/// The translational and torsional subsystems are integrated separately (they are exactly
-/// decoupled, MODEL.md §5), each only if one of its channels is asked for.
+/// The translational and torsional subsystems are exactly decoupled (MODEL.md §5): each is
+/// integrated only if one of its channels is asked for; when both are, they run on two threads
+/// (or, with `simulation.threads = 1`, as one coupled system sharing the excitations). All
+/// routes give the same numbers to the bit.
 pub fn simulate(
     config: &Config,
     channels: &[Channel],
@@ -440,7 +511,16 @@ pub fn simulate(
         total,
         stats: SimulationStats::default(),
     };
+    let parallel = match config.simulation.threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2,
+        n => n >= 2,
+    };
     match (need_translation, need_torsion) {
+        (true, true) if parallel => {
+            let (trans, tors) = run_both_in_parallel(&mut runner, &model)?;
+            runner.stats.translational = Some(trans);
+            runner.stats.torsional = Some(tors);
+        }
         (true, true) => {
             let s = runner.run(
                 &Coupled(&model),

@@ -103,7 +103,11 @@ fn coupled_and_split_integration_agree_to_the_bit() {
     let mut c = Preset::Exp1.config();
     c.simulation.duration = Some(0.05);
     c.simulation.settle = 0.01;
-    let both = run(&c, ""); // all 27 channels: the coupled 18-state system
+    c.simulation.threads = 1;
+    let both = run(&c, ""); // all 27 channels on one thread: the coupled 18-state system
+    c.simulation.threads = 2;
+    let parallel = run(&c, ""); // the two subsystems on two threads
+    assert_eq!(both.data, parallel.data);
     let names: Vec<String> = Channel::all()
         .iter()
         .filter(|c| c.is_translational())
