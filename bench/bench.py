@@ -8,6 +8,7 @@ accuracy, all measured in the same run on the same machine.
 1. Full default run: `hdvib simulate --out DIR` (exp1: 20.2 s record + 0.5 s settle at 51.2 kHz,
    all 27 channels, written to npy), wall time of the whole command (median of --repeat), and the
    real-time factor = record length / wall time.
+   The same with `--set simulation.threads=1` (one core: the coupled system).
 2. Accuracy of that run: every translational channel against a converged reference (RK4 with 4x
    the substeps), as max |x - x_ref| / max |x_ref| (examples/accuracy.rs).
 3. Peer: on a short record (0.5 s settle + 0.1 s, the 18 translational channels), hdvib's default
@@ -72,6 +73,18 @@ def main():
             "simulate_only_s": manifest["wall_time_s"],
             "real_time_factor": manifest["duration"] / wall,
         }
+        # 1b. The same on one thread (the coupled system): the single-core figure.
+        one = []
+        for _ in range(args.repeat):
+            start = time.perf_counter()
+            run([HDVIB, "simulate", "-q", "--force", "--set", "simulation.threads=1", "--out", os.path.join(tmp, "one")])
+            one.append(time.perf_counter() - start)
+        out["full_one_thread"] = {
+            "wall_s_median": statistics.median(one),
+            "wall_s_all": one,
+            "simulate_only_s": json.load(open(os.path.join(tmp, "one", "run.json")))["wall_time_s"],
+            "real_time_factor": manifest["duration"] / statistics.median(one),
+        }
         # 2. Accuracy against 4x the substeps.
         s = manifest["config"]["simulation"]["substeps"]
         acc = run([ACCURACY, "exp1", str(s), str(4 * s)]).stdout
@@ -101,10 +114,12 @@ def main():
     if args.json:
         print(json.dumps(out, indent=2))
         return
-    f, a, q = out["full"], out["accuracy"], out["peer"]
+    f, o, a, q = out["full"], out["full_one_thread"], out["accuracy"], out["peer"]
     print(f"full exp1 run: {f['samples']} samples x {f['channels']} channels, substeps {f['substeps']}: "
           f"{f['wall_s_median']:.2f} s wall (median of {len(f['wall_s_all'])}; simulate alone {f['simulate_only_s']:.2f} s), "
           f"{f['real_time_factor']:.1f}x real time")
+    print(f"  on one thread (simulation.threads = 1): {o['wall_s_median']:.2f} s wall (simulate alone "
+          f"{o['simulate_only_s']:.2f} s), {o['real_time_factor']:.1f}x real time")
     print(f"accuracy: worst translational channel {a['worst_relative_error']:.2e} of its peak vs {a['against']}")
     print(f"peer ({q['record']}): hdvib {q['hdvib_wall_s']:.3f} s (error {q['hdvib_worst_error_vs_ref']:.1e}), "
           f"scipy DOP853 {q['scipy_wall_s']:.2f} s (error {q['scipy_worst_error_vs_ref']:.1e}, nfev {q['scipy_nfev']}): "

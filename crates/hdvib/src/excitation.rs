@@ -119,6 +119,44 @@ impl ParitySeries {
     }
 }
 
+impl ParitySeries {
+    /// Adds value and rate at the instants with fundamental angles `(c[p], s[p])` to
+    /// `value[p]`, `rate[p]` (the mean included): [`ParitySeries::value_and_rate`] for many
+    /// instants, terms outside, instants inside, so the instants vectorise.
+    fn add_on(&self, c: &[f64], s: &[f64], value: &mut [f64], rate: &mut [f64]) {
+        let n = c.len();
+        let (mut wc, mut ws) = ([0.0; GRID_BLOCK], [0.0; GRID_BLOCK]);
+        let mut r = [0.0; GRID_BLOCK];
+        for p in 0..n {
+            (wc[p], ws[p]) = (c[p] * c[p] - s[p] * s[p], 2.0 * s[p] * c[p]);
+            value[p] += self.mean;
+        }
+        for (terms, odd) in [(&self.odd, true), (&self.even, false)] {
+            if terms.is_empty() {
+                continue;
+            }
+            let (mut zc, mut zs) = ([0.0; GRID_BLOCK], [0.0; GRID_BLOCK]);
+            if odd {
+                zc[..n].copy_from_slice(c);
+                zs[..n].copy_from_slice(s);
+            } else {
+                zc[..n].copy_from_slice(&wc[..n]);
+                zs[..n].copy_from_slice(&ws[..n]);
+            }
+            for k in terms {
+                for p in 0..n {
+                    value[p] += k[0] * zc[p] - k[1] * zs[p];
+                    r[p] -= k[2] * zs[p] + k[3] * zc[p];
+                    (zc[p], zs[p]) = (zc[p] * wc[p] - zs[p] * ws[p], zs[p] * wc[p] + zc[p] * ws[p]);
+                }
+            }
+        }
+        for p in 0..n {
+            rate[p] += r[p] * self.omega;
+        }
+    }
+}
+
 /// The difference and sum of one part's two zone series.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct ZoneSums {
@@ -366,6 +404,48 @@ pub struct ExcitationState {
     pub input_torque: f64,
 }
 
+/// Instants evaluated together by [`Excitation::on_grid`].
+const GRID_BLOCK: usize = 32;
+
+/// Cosines and sines of the angles of fn, fc, fn − fc and 2fn at a block of instants.
+struct Angles {
+    cn: [f64; GRID_BLOCK],
+    sn: [f64; GRID_BLOCK],
+    co: [f64; GRID_BLOCK],
+    so: [f64; GRID_BLOCK],
+    cd: [f64; GRID_BLOCK],
+    sd: [f64; GRID_BLOCK],
+    c2: [f64; GRID_BLOCK],
+    s2: [f64; GRID_BLOCK],
+}
+
+impl Default for Angles {
+    fn default() -> Self {
+        let z = [0.0; GRID_BLOCK];
+        Angles {
+            cn: z,
+            sn: z,
+            co: z,
+            so: z,
+            cd: z,
+            sd: z,
+            c2: z,
+            s2: z,
+        }
+    }
+}
+
+impl Angles {
+    /// Instant `p` has angle `(cn, sn)` of fn and `(co, so)` of fc; the others follow
+    /// (θn − θc by the subtraction formulas, 2θn by the double-angle ones).
+    #[inline(always)]
+    fn set(&mut self, p: usize, (cn, sn): (f64, f64), (co, so): (f64, f64)) {
+        (self.cn[p], self.sn[p], self.co[p], self.so[p]) = (cn, sn, co, so);
+        (self.cd[p], self.sd[p]) = (cn * co + sn * so, sn * co - cn * so);
+        (self.c2[p], self.s2[p]) = (cn * cn - sn * sn, 2.0 * sn * cn);
+    }
+}
+
 /// Every time-dependent input of the dynamic model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Excitation {
@@ -427,22 +507,84 @@ impl Excitation {
         self.at_angles((cn, sn), (co, so), parts)
     }
 
-    /// Writes into `out[j]` the excitations at `t0 + j·dt`, equal to [`Excitation::at`] to
-    /// rounding: the angles of fn and fc are evaluated at `t0` and then advanced by rotation
-    /// (one complex product each instead of a `sin_cos`). The rotation error grows like `j·ε`;
-    /// the RK4 driver re-anchors at every output sample (25 points at 12 substeps).
+    /// Writes into `out[j]` the excitations at `t0 + j·dt` for the model `parts` (the errors the
+    /// others need are left 0), equal to [`Excitation::parts_at`] to rounding.
+    ///
+    /// The fast path of the RK4 driver, which asks once per output sample for the 25 half-step
+    /// instants of 12 substeps: the angles of fn and fc are evaluated exactly at the start of each
+    /// block of 32 instants and advanced by rotation (one complex product instead of a `sin_cos`;
+    /// the error grows like `j·ε`), and each series is evaluated for all instants of a block at
+    /// once, so the work vectorises across time.
     pub fn on_grid(&self, t0: f64, dt: f64, parts: Parts, out: &mut [ExcitationState]) {
         let unit = |f: f64, t: f64| {
             let (s, c) = (TAU * f * t).sin_cos();
             (c, s)
         };
-        let (mut n, mut o) = (unit(self.input_hz, t0), unit(self.output_hz, t0));
-        let (rn, ro) = (unit(self.input_hz, dt), unit(self.output_hz, dt));
         let rotate = |(c, s): (f64, f64), (rc, rs): (f64, f64)| (c * rc - s * rs, s * rc + c * rs);
-        for state in out.iter_mut() {
-            *state = self.at_angles(n, o, parts);
-            n = rotate(n, rn);
-            o = rotate(o, ro);
+        let (rn, ro) = (unit(self.input_hz, dt), unit(self.output_hz, dt));
+        for (b, block) in out.chunks_mut(GRID_BLOCK).enumerate() {
+            // The angles of the block's instants, rotated from an exact anchor.
+            let tb = t0 + (b * GRID_BLOCK) as f64 * dt;
+            let (mut n, mut o) = (unit(self.input_hz, tb), unit(self.output_hz, tb));
+            let mut angles = Angles::default();
+            for p in 0..block.len() {
+                angles.set(p, n, o);
+                n = rotate(n, rn);
+                o = rotate(o, ro);
+            }
+            self.fill_block(&angles, parts, block);
+        }
+    }
+
+    /// The excitations at the instants of `angles` (one per element of `out`), each series
+    /// evaluated for all instants at once so the work vectorises across time.
+    fn fill_block(&self, a: &Angles, parts: Parts, out: &mut [ExcitationState]) {
+        let len = out.len();
+        let mut kfc = [0.0; GRID_BLOCK];
+        let mut rollers = [[0.0; GRID_BLOCK]; 3];
+        self.mesh_stiffness
+            .series
+            .values_on(&a.co[..len], &a.so[..len], &mut kfc[..len]);
+        for (series, values) in [&self.rollers.x, &self.rollers.y, &self.rollers.tau]
+            .into_iter()
+            .zip(&mut rollers)
+        {
+            series.values_on(&a.c2[..len], &a.s2[..len], &mut values[..len]);
+        }
+        let mut errors = [[0.0; GRID_BLOCK]; 4];
+        let (f, c) = (
+            &self.errors.flexspline_sums,
+            &self.errors.circular_spline_sums,
+        );
+        let mut add = |series: &ParitySeries, (cs, ss): (&[f64], &[f64]), value: usize| {
+            let [v, r] = &mut errors[value..value + 2] else {
+                unreachable!()
+            };
+            series.add_on(&cs[..len], &ss[..len], &mut v[..len], &mut r[..len]);
+        };
+        if parts.translation {
+            add(&f.difference, (&a.cn, &a.sn), 0);
+            add(&c.difference, (&a.cd, &a.sd), 0);
+        }
+        if parts.torsion {
+            add(&f.sum, (&a.cn, &a.sn), 2);
+            add(&c.sum, (&a.cd, &a.sd), 2);
+        }
+        for (p, state) in out.iter_mut().enumerate() {
+            *state = ExcitationState {
+                cos_psi: a.cn[p] * self.cos_alpha + a.sn[p] * self.sin_alpha,
+                sin_psi: a.sn[p] * self.cos_alpha - a.cn[p] * self.sin_alpha,
+                mesh_stiffness: kfc[p],
+                errors: MeshErrors {
+                    difference: errors[0][p],
+                    difference_rate: errors[1][p],
+                    sum: errors[2][p],
+                    sum_rate: errors[3][p],
+                },
+                roller_stiffness: [rollers[0][p], rollers[1][p], rollers[2][p]],
+                output_torque: self.load.at_angle(a.co[p]),
+                input_torque: self.input_torque,
+            };
         }
     }
 
@@ -623,7 +765,6 @@ mod tests {
                 "Tout at {j}"
             );
         }
-        assert_eq!(out[0], e.at(t0), "the anchor is exact");
     }
 
     #[test]

@@ -113,6 +113,30 @@ impl FourierSeries {
         sum
     }
 
+    /// Values at many instants whose fundamental angles have cosines `c[p]` and sines `s[p]`,
+    /// written to `out[p]`: [`FourierSeries::value_at_angle`] with the instants innermost, so
+    /// they vectorise (in blocks of 32 instants).
+    pub fn values_on(&self, c: &[f64], s: &[f64], out: &mut [f64]) {
+        const BLOCK: usize = 32;
+        for ((c, s), out) in c
+            .chunks(BLOCK)
+            .zip(s.chunks(BLOCK))
+            .zip(out.chunks_mut(BLOCK))
+        {
+            let n = c.len();
+            out.fill(self.mean);
+            let (mut zc, mut zs) = ([0.0; BLOCK], [0.0; BLOCK]);
+            zc[..n].copy_from_slice(c);
+            zs[..n].copy_from_slice(s);
+            for (a, b) in self.cos_coefficients.iter().zip(&self.sin_coefficients) {
+                for p in 0..n {
+                    out[p] += a * zc[p] - b * zs[p];
+                    (zc[p], zs[p]) = (zc[p] * c[p] - zs[p] * s[p], zs[p] * c[p] + zc[p] * s[p]);
+                }
+            }
+        }
+    }
+
     /// Value and time derivative when the fundamental angle has cosine `c1` and sine `s1`.
     #[inline]
     pub fn value_and_rate_at_angle(&self, c1: f64, s1: f64) -> (f64, f64) {
@@ -168,6 +192,14 @@ mod tests {
             let wmax = std::f64::consts::TAU * f0 * 12.0;
             prop_assert!((d - d0).abs() < 1e-9 * wmax, "rate {d} vs {d0}");
             prop_assert_eq!(v, s.value(t));
+            // Many instants at once (more than one block of 32) equal one at a time.
+            let times: Vec<f64> = (0..70).map(|i| t + 1e-3 * i as f64).collect();
+            let (sin, cos): (Vec<f64>, Vec<f64>) = times.iter().map(|&x| (std::f64::consts::TAU * f0 * x).sin_cos()).unzip();
+            let mut out = vec![0.0; 70];
+            s.values_on(&cos, &sin, &mut out);
+            for (k, &x) in times.iter().enumerate() {
+                prop_assert_eq!(out[k], s.value(x));
+            }
         }
     }
 
