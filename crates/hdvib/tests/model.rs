@@ -213,6 +213,21 @@ fn static_initial_state_is_the_equilibrium_of_a_time_invariant_torsion() {
         );
     }
     assert!(r.channel("tc.vel").unwrap().iter().all(|v| v.abs() < 1e-12));
+    // The static state is placed right in the coupled layout too: one thread (coupled system)
+    // and two threads (the subsystems) agree to the bit, translation included.
+    let mut c = Preset::Exp1.config();
+    c.simulation.initial = Initial::Static;
+    c.simulation.settle = 0.0;
+    c.simulation.duration = Some(0.01);
+    c.simulation.threads = 1;
+    let coupled = run(&c, "");
+    c.simulation.threads = 2;
+    let split = run(&c, "");
+    assert_eq!(coupled.data, split.data);
+    assert!(
+        coupled.channel("yf.disp").unwrap()[0] != 0.0,
+        "translation starts displaced"
+    );
 }
 
 mod spectrum {
