@@ -37,6 +37,7 @@ pub mod kinematics;
 pub mod modal;
 pub mod parameters;
 pub mod series;
+pub mod signal;
 pub mod simulate;
 mod validate;
 
