@@ -2,8 +2,10 @@
 //! the mesh stiffness kfc(t) (Eq. 8), the installation errors efc1(t), efc2(t) (Eq. 17-26), the
 //! roller stiffnesses kwfx, kwfy, kwfτ (Eq. 16), and the loads Tout(t), Tin.
 //!
-//! Each is a [`FourierSeries`]; [`Excitation::at`] evaluates all of them at one instant from three
-//! `sin_cos` calls (angles of fn, fc and fn − fc) and returns an [`ExcitationState`].
+//! Each is a [`FourierSeries`]; [`Excitation::at`] evaluates all of them at one instant from two
+//! `sin_cos` calls (the angles of fn and fc; fn − fc follows by the subtraction formulas) and
+//! returns an [`ExcitationState`]. [`Excitation::on_grid`] does the same for a uniform grid of
+//! instants, faster (the integrators' path).
 
 use std::f64::consts::TAU;
 
@@ -117,9 +119,7 @@ impl ParitySeries {
         }
         (value, rate * self.omega)
     }
-}
 
-impl ParitySeries {
     /// Adds value and rate at the instants with fundamental angles `(c[p], s[p])` to
     /// `value[p]`, `rate[p]` (the mean included): [`ParitySeries::value_and_rate`] for many
     /// instants, terms outside, instants inside, so the instants vectorise.
