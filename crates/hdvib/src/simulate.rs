@@ -283,9 +283,9 @@ fn subsystem_index(dofs: &'static [usize]) -> impl Fn(usize) -> Option<(usize, u
 /// Progress of a simulation, passed to the caller's callback.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
-    /// Samples done, over all integrated subsystems.
+    /// Output samples done (of the subsystem that reports progress when two run in parallel).
     pub done: u64,
-    /// Samples to do.
+    /// Output samples to do.
     pub total: u64,
 }
 
