@@ -4,6 +4,7 @@
 //! and output files (npy, csv, wav, json) written atomically.
 
 mod config_args;
+mod features_cmd;
 mod output;
 mod simulate_cmd;
 
@@ -49,6 +50,15 @@ enum Command {
     ///   hdvib simulate --set simulation.periods=1 --set operation.load=constant --format csv --out out/short
     #[command(verbatim_doc_comment)]
     Simulate(simulate_cmd::SimulateArgs),
+    /// List the feature frequencies of a drive: carriers n·fn, n·fn−(n−1)·fc, n·fn−(n+1)·fc
+    /// (n even) with ±k·fc sidebands, odd orders of fn, output harmonics, meshing frequency.
+    ///
+    /// Examples:
+    ///   hdvib features --rpm 3000 --teeth 200,202
+    ///   hdvib features --rpm 4000 --teeth 200,202 --orders 14 --sidebands 6 --json
+    ///   hdvib features --rpm 3000 --teeth 200,202 --fixed circular-spline
+    #[command(verbatim_doc_comment)]
+    Features(features_cmd::FeaturesArgs),
     /// Print or list configurations.
     #[command(subcommand)]
     Config(ConfigCommand),
@@ -67,6 +77,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::run(&args),
+        Command::Features(args) => features_cmd::run(&args),
         Command::Config(ConfigCommand::Show(args)) => config_args::show(&args),
         Command::Config(ConfigCommand::List) => {
             config_args::list();

@@ -276,3 +276,38 @@ fn help_teaches() {
     let list = String::from_utf8(hdvib(&["config", "list"]).stdout).unwrap();
     assert_eq!(list.lines().count(), 4);
 }
+
+#[test]
+fn features_lists_the_paper_carriers() {
+    let o = hdvib(&["features", "--rpm", "3000", "--teeth", "200,202", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["fn"], 50.0);
+    assert_eq!(v["mesh_hz"], 10000.0);
+    let find = |family: &str, n: u64, k: i64| {
+        v["lines"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["family"] == family && l["n"] == n && l["k"] == k)
+            .map(|l| l["hz"].as_f64().unwrap())
+    };
+    // MODEL.md §8, Exp. 1, n = 4: 200.05, 198.52, 197.53 Hz reported; nominal within 0.06 Hz.
+    for (family, paper) in [("C0", 200.05), ("C-", 198.52), ("C+", 197.53)] {
+        let hz = find(family, 4, 0).unwrap();
+        assert!((hz - paper).abs() < 0.06, "{family}: {hz}");
+    }
+    assert!(find("C0", 4, 4).is_some() && find("C0", 4, 5).is_none());
+    let table =
+        String::from_utf8(hdvib(&["features", "--rpm", "4000", "--teeth", "200,202"]).stdout)
+            .unwrap();
+    assert!(table.starts_with("fn = 66.666667 Hz"), "{table}");
+    assert_one_line_error(
+        &hdvib(&["features", "--rpm", "3000", "--teeth", "200"]),
+        "expected NF,NC with 0 < NF < NC",
+    );
+    assert_one_line_error(
+        &hdvib(&["features", "--rpm=-5", "--teeth", "200,202"]),
+        "--rpm -5: must be a positive number",
+    );
+}

@@ -32,6 +32,7 @@ pub mod config;
 pub mod dynamics;
 pub mod error;
 pub mod excitation;
+pub mod features;
 pub mod integrate;
 pub mod kinematics;
 pub mod modal;

@@ -1,0 +1,97 @@
+//! `hdvib features`.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use hdvib::features::{feature_lines, FeatureOptions};
+use hdvib::kinematics::{FixedPart, Kinematics};
+
+/// Which part of the drive is held fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Fixed {
+    /// Flexspline fixed, circular spline output (the paper's rig).
+    Flexspline,
+    /// Circular spline fixed, flexspline output.
+    CircularSpline,
+}
+
+/// Arguments of `hdvib features`.
+#[derive(Debug, Args)]
+pub struct FeaturesArgs {
+    /// Input (wave generator) speed, rpm.
+    #[arg(long, value_name = "R")]
+    pub rpm: f64,
+    /// Tooth counts of flexspline and circular spline, e.g. 200,202.
+    #[arg(long, value_name = "NF,NC")]
+    pub teeth: String,
+    /// Which part is fixed.
+    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
+    pub fixed: Fixed,
+    /// Highest order n of fn for the carriers and the odd orders.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub orders: u32,
+    /// Sidebands ±k·fc (k = 1..K) around each carrier, and output harmonics 1..K.
+    #[arg(long, value_name = "K", default_value_t = 4)]
+    pub sidebands: u32,
+    /// Harmonics of the meshing frequency.
+    #[arg(long, value_name = "M", default_value_t = 2)]
+    pub mesh_harmonics: u32,
+    /// Print JSON: {"fn", "fc", "mesh_hz", "lines": [{"family", "n", "k", "hz"}]}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_teeth(text: &str) -> Result<(u32, u32)> {
+    let bad = || format!("--teeth {text:?}: expected NF,NC with 0 < NF < NC, e.g. 200,202");
+    let (a, b) = text.split_once(',').with_context(bad)?;
+    let nf: u32 = a.trim().parse().ok().with_context(bad)?;
+    let nc: u32 = b.trim().parse().ok().with_context(bad)?;
+    if nf == 0 || nc <= nf {
+        bail!(bad());
+    }
+    Ok((nf, nc))
+}
+
+/// Runs `hdvib features`.
+pub fn run(args: &FeaturesArgs) -> Result<()> {
+    if !(args.rpm.is_finite() && args.rpm > 0.0) {
+        bail!(
+            "--rpm {}: must be a positive number of revolutions per minute",
+            args.rpm
+        );
+    }
+    let (nf, nc) = parse_teeth(&args.teeth)?;
+    let fixed = match args.fixed {
+        Fixed::Flexspline => FixedPart::Flexspline,
+        Fixed::CircularSpline => FixedPart::CircularSpline,
+    };
+    let k = Kinematics::new(nf, nc, fixed, Kinematics::rpm_to_hz(args.rpm));
+    let options = FeatureOptions {
+        max_order: args.orders,
+        sidebands: args.sidebands,
+        mesh_harmonics: args.mesh_harmonics,
+    };
+    let set = feature_lines(&k, options);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&set)?);
+        return Ok(());
+    }
+    let fixed_name = match fixed {
+        FixedPart::Flexspline => "flexspline fixed, output fc",
+        FixedPart::CircularSpline => "circular spline fixed, output fo (opposite direction)",
+    };
+    println!(
+        "fn = {:.6} Hz, output = {:.6} Hz ({fixed_name}, ratio {}:1), mesh = {:.3} Hz",
+        set.input_hz, set.output_hz, k.ratio, set.mesh_hz
+    );
+    println!("{:<6} {:>4} {:>4} {:>14}", "family", "n", "k", "Hz");
+    for l in &set.lines {
+        println!(
+            "{:<6} {:>4} {:>4} {:>14.6}",
+            l.family.name(),
+            l.n,
+            l.k,
+            l.hz
+        );
+    }
+    Ok(())
+}

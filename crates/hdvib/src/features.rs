@@ -1,0 +1,348 @@
+//! The feature frequencies of a harmonic drive's vibration spectrum (MODEL.md §6, paper Sec. 4.3):
+//! the carrier families at even orders of the input frequency, their sidebands at multiples of
+//! the output frequency, the odd orders of fn, the output harmonics and the meshing frequency.
+//!
+//! ## Derivation
+//! The installation errors enter the translational response through `e(t) = efc1 − efc2`
+//! projected on the mesh direction `u = (cos ψ, sin ψ)`, `ψ = 2π fn t − αfc`. `e` holds odd
+//! multiples of the frequencies at which the two eccentric parts turn relative to the wave
+//! generator (Eq. 36-37); multiplying by `u` shifts each by `± fn` (Eq. 38).
+//!
+//! - Flexspline fixed (the paper's case): the eccentric EFS turns at `fn` relative to the wave,
+//!   the eccentric CS at `fn − fc`. Odd multiples `m fn` shifted by `± fn` give `C0 = n fn`
+//!   (n even); `m (fn − fc) ± fn` gives `n fn − (n − 1) fc` (`C−`, m = n − 1) and
+//!   `n fn − (n + 1) fc` (`C+`, m = n + 1).
+//! - Circular spline fixed: the CS is still, so the eccentric CS turns at `fn` relative to the
+//!   wave and gives `C0 = n fn`; the EFS turns with the output at `fo` opposite to the input, i.e.
+//!   at `fn + fo` relative to the wave, and gives `n fn + (n − 1) fo` (`C−`) and
+//!   `n fn + (n + 1) fo` (`C+`). Both cases are `n fn − (n ∓ 1) f`, with `f` the *signed* output
+//!   frequency (`+fc`, or `−fo`).
+//!
+//! The cyclic load modulates kfc(t) at multiples of the output frequency (Eq. 8, 34), which puts
+//! sidebands `± k |f|` on every carrier (`k` = 1..K). The output harmonics `k |f|` are the `n = 0`
+//! members of the families. Odd orders of fn are absent from a centrosymmetric drive (the paper
+//! blames measured ones on imperfect centrosymmetry), and so is the meshing frequency (the
+//! stiffness has no tooth-passing term); both are listed so that an analysis can look for them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::kinematics::Kinematics;
+
+/// A family of feature lines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Family {
+    /// `n fn`, n even, with sidebands `+ k |f|`.
+    #[serde(rename = "C0")]
+    CarrierInput,
+    /// `n fn − (n − 1) f`, n even, with sidebands.
+    #[serde(rename = "C-")]
+    CarrierMinus,
+    /// `n fn − (n + 1) f`, n even, with sidebands.
+    #[serde(rename = "C+")]
+    CarrierPlus,
+    /// `n fn`, n odd: the signature of imperfect centrosymmetry.
+    #[serde(rename = "odd")]
+    OddOrder,
+    /// `k |f|`: the output frequency and its harmonics.
+    #[serde(rename = "fc")]
+    OutputHarmonic,
+    /// `k fm`: the meshing (tooth-passing) frequency and its harmonics.
+    #[serde(rename = "mesh")]
+    Mesh,
+}
+
+impl Family {
+    /// The short name used in tables and JSON: `C0`, `C-`, `C+`, `odd`, `fc`, `mesh`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::CarrierInput => "C0",
+            Family::CarrierMinus => "C-",
+            Family::CarrierPlus => "C+",
+            Family::OddOrder => "odd",
+            Family::OutputHarmonic => "fc",
+            Family::Mesh => "mesh",
+        }
+    }
+}
+
+/// One feature line.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FeatureLine {
+    /// Its family.
+    pub family: Family,
+    /// Order of fn (carriers, odd orders), of the output frequency (`fc` family) or of the
+    /// meshing frequency (`mesh`).
+    pub n: u32,
+    /// Sideband index: the line is the carrier `+ k |f|` (0 for the carrier itself).
+    pub k: i32,
+    /// Frequency, Hz.
+    pub hz: f64,
+}
+
+/// What to list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FeatureOptions {
+    /// Highest order n of fn for the carriers and the odd orders (default 10).
+    pub max_order: u32,
+    /// Sidebands `k = −K..=K` around each carrier, and output harmonics `1..=K` (default 4).
+    pub sidebands: u32,
+    /// Harmonics of the meshing frequency (default 2).
+    pub mesh_harmonics: u32,
+}
+
+impl Default for FeatureOptions {
+    fn default() -> Self {
+        FeatureOptions {
+            max_order: 10,
+            sidebands: 4,
+            mesh_harmonics: 2,
+        }
+    }
+}
+
+/// The feature lines of a drive at one speed, in the JSON shape of `hdvib features --json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeatureSet {
+    /// Input frequency fn, Hz.
+    #[serde(rename = "fn")]
+    pub input_hz: f64,
+    /// Output frequency |f|, Hz (fc with the flexspline fixed, fo with the circular spline fixed).
+    #[serde(rename = "fc")]
+    pub output_hz: f64,
+    /// Meshing frequency, Hz.
+    pub mesh_hz: f64,
+    /// The lines, by family, then order, then sideband.
+    pub lines: Vec<FeatureLine>,
+}
+
+/// The feature lines of a drive with kinematics `k` (see the module docs for the derivation).
+/// Lines at or below 0 Hz are left out.
+pub fn feature_lines(k: &Kinematics, options: FeatureOptions) -> FeatureSet {
+    let f_in = k.input_hz;
+    let f_out = k.output_hz;
+    let signed_out = if k.output_same_direction {
+        f_out
+    } else {
+        -f_out
+    };
+    let kk = options.sidebands as i32;
+    let mut lines = Vec::new();
+    // C0 = n fn; C∓ = n fn − (n ∓ 1) f with f the signed output frequency.
+    let carriers = [
+        (Family::CarrierInput, None),
+        (Family::CarrierMinus, Some(-1.0)),
+        (Family::CarrierPlus, Some(1.0)),
+    ];
+    for (family, shift) in carriers {
+        for n in (2..=options.max_order).step_by(2) {
+            let n_hz = n as f64 * f_in;
+            let carrier = shift.map_or(n_hz, |s| n_hz - (n as f64 + s) * signed_out);
+            for k in -kk..=kk {
+                let hz = carrier + k as f64 * f_out;
+                if hz > 0.0 {
+                    lines.push(FeatureLine { family, n, k, hz });
+                }
+            }
+        }
+    }
+    for n in (1..=options.max_order).step_by(2) {
+        lines.push(FeatureLine {
+            family: Family::OddOrder,
+            n,
+            k: 0,
+            hz: n as f64 * f_in,
+        });
+    }
+    for n in 1..=options.sidebands {
+        lines.push(FeatureLine {
+            family: Family::OutputHarmonic,
+            n,
+            k: 0,
+            hz: n as f64 * f_out,
+        });
+    }
+    for n in 1..=options.mesh_harmonics {
+        lines.push(FeatureLine {
+            family: Family::Mesh,
+            n,
+            k: 0,
+            hz: n as f64 * k.mesh_hz,
+        });
+    }
+    FeatureSet {
+        input_hz: f_in,
+        output_hz: f_out,
+        mesh_hz: k.mesh_hz,
+        lines,
+    }
+}
+
+impl FeatureSet {
+    /// The line of `family` with order `n` and sideband `k`, if listed.
+    pub fn find(&self, family: Family, n: u32, k: i32) -> Option<&FeatureLine> {
+        self.lines
+            .iter()
+            .find(|l| l.family == family && l.n == n && l.k == k)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::FixedPart;
+
+    fn set(rpm: f64, nf: u32, nc: u32, fixed: FixedPart) -> FeatureSet {
+        feature_lines(
+            &Kinematics::new(nf, nc, fixed, rpm / 60.0),
+            FeatureOptions::default(),
+        )
+    }
+
+    /// MODEL.md §8: the paper's reported peaks lie within 0.06 Hz of the nominal carriers.
+    #[test]
+    fn reproduces_the_nominal_carriers_of_table5() {
+        let reported: [(f64, u32, u32, [[f64; 3]; 3]); 2] = [
+            (
+                3000.0,
+                200,
+                202,
+                [
+                    [200.05, 198.52, 197.53],
+                    [400.05, 396.59, 395.60],
+                    [500.05, 495.60, 494.61],
+                ],
+            ),
+            (
+                4000.0,
+                200,
+                202,
+                [
+                    [266.67, 264.69, 263.37],
+                    [533.33, 528.75, 527.43],
+                    [666.67, 660.78, 659.46],
+                ],
+            ),
+        ];
+        for (rpm, nf, nc, peaks) in reported {
+            let s = set(rpm, nf, nc, FixedPart::Flexspline);
+            for (row, n) in peaks.iter().zip([4, 8, 10]) {
+                for (hz, family) in row.iter().zip([
+                    Family::CarrierInput,
+                    Family::CarrierMinus,
+                    Family::CarrierPlus,
+                ]) {
+                    let line = s.find(family, n, 0).unwrap();
+                    assert!(
+                        (line.hz - hz).abs() <= 0.06,
+                        "{rpm} rpm {} n = {n}: {} vs paper {hz}",
+                        family.name(),
+                        line.hz
+                    );
+                }
+            }
+        }
+        // Exact nominal values for Exp. 1: 4 fn − 3 fc and 4 fn − 5 fc, fc = 50·2/202.
+        let s = set(3000.0, 200, 202, FixedPart::Flexspline);
+        let fc = 100.0 / 202.0;
+        assert_eq!(
+            s.find(Family::CarrierMinus, 4, 0).unwrap().hz,
+            200.0 - 3.0 * fc
+        );
+        assert_eq!(
+            s.find(Family::CarrierPlus, 4, 0).unwrap().hz,
+            200.0 - 5.0 * fc
+        );
+        assert_eq!(
+            s.find(Family::CarrierInput, 8, 2).unwrap().hz,
+            400.0 + 2.0 * fc
+        );
+        assert_eq!(s.mesh_hz, 10_000.0);
+        // Exp. 3 and 4: the same carriers of fn, modulation 0.98 and 0.41 Hz.
+        for (nf, nc, fc) in [(100, 102, 0.9804), (240, 242, 0.4132)] {
+            let s = set(3000.0, nf, nc, FixedPart::Flexspline);
+            assert!((s.output_hz - fc).abs() < 1e-4);
+            assert_eq!(s.find(Family::CarrierInput, 4, 0).unwrap().hz, 200.0);
+        }
+    }
+
+    /// Independent construction: odd multiples of each eccentric part's relative frequency,
+    /// shifted by ± fn, are exactly the carrier families, for both arrangements.
+    #[test]
+    fn carriers_equal_the_convolution_of_the_error_lines_with_the_mesh_rotation() {
+        for fixed in [FixedPart::Flexspline, FixedPart::CircularSpline] {
+            let k = Kinematics::new(200, 202, fixed, 50.0);
+            let (f_in, f_out) = (k.input_hz, k.output_hz);
+            // Relative rotation frequencies of the eccentric EFS and CS seen by the wave.
+            let (efs, cs) = match fixed {
+                FixedPart::Flexspline => (f_in, f_in - f_out),
+                FixedPart::CircularSpline => (f_in + f_out, f_in),
+            };
+            let mut constructed: Vec<f64> = Vec::new();
+            for m in (1..=11).step_by(2) {
+                for base in [efs, cs] {
+                    for shift in [-f_in, f_in] {
+                        let hz = m as f64 * base + shift;
+                        if hz > 1.0 && hz < 10.5 * f_in {
+                            constructed.push(hz);
+                        }
+                    }
+                }
+            }
+            let s = feature_lines(
+                &k,
+                FeatureOptions {
+                    max_order: 10,
+                    sidebands: 0,
+                    mesh_harmonics: 0,
+                },
+            );
+            let mut carriers: Vec<f64> = s
+                .lines
+                .iter()
+                .filter(|l| {
+                    matches!(
+                        l.family,
+                        Family::CarrierInput | Family::CarrierMinus | Family::CarrierPlus
+                    )
+                })
+                .map(|l| l.hz)
+                .collect();
+            let sort = |v: &mut Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                v.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+            };
+            sort(&mut constructed);
+            sort(&mut carriers);
+            assert_eq!(
+                constructed.len(),
+                carriers.len(),
+                "{fixed:?}: {constructed:?} vs {carriers:?}"
+            );
+            for (a, b) in constructed.iter().zip(&carriers) {
+                assert!((a - b).abs() < 1e-9, "{fixed:?}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn sidebands_odd_orders_output_and_mesh_lines() {
+        let s = set(3000.0, 200, 202, FixedPart::Flexspline);
+        let fc = s.output_hz;
+        for k in -4..=4 {
+            let l = s.find(Family::CarrierPlus, 10, k).unwrap();
+            assert!((l.hz - (500.0 - 11.0 * fc + k as f64 * fc)).abs() < 1e-12);
+        }
+        assert!(s.find(Family::CarrierInput, 4, 5).is_none());
+        assert_eq!(s.find(Family::OddOrder, 3, 0).unwrap().hz, 150.0);
+        assert!((s.find(Family::OutputHarmonic, 2, 0).unwrap().hz - 2.0 * fc).abs() < 1e-15);
+        assert_eq!(s.find(Family::Mesh, 2, 0).unwrap().hz, 20_000.0);
+        let cs = set(3000.0, 200, 202, FixedPart::CircularSpline);
+        assert_eq!(cs.mesh_hz, 10_100.0);
+        assert!(
+            (cs.find(Family::CarrierMinus, 4, 0).unwrap().hz - (200.0 + 3.0 * 0.5)).abs() < 1e-12
+        );
+        let json = serde_json::to_value(&s).unwrap();
+        assert_eq!(json["fn"], 50.0);
+        assert_eq!(json["lines"][0]["family"], "C0");
+    }
+}
