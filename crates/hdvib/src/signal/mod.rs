@@ -1,1 +1,49 @@
-//! Spectral analysis of sampled signals (pure: no I/O). Work in progress towards issue 4.
+//! Spectral analysis of sampled signals (pure: no I/O).
+//!
+//! Every function takes a record as `&[f64]` with its sample rate in Hz and returns values in the
+//! signal's own unit (amplitudes) or its square per Hz (densities); bad input is a
+//! [`SignalError`], never a panic.
+//!
+//! - [`Window`] (`window.rs`): rectangular, Hann, Hamming, 4-term Blackman-Harris and flat top,
+//!   periodic (DFT-even) like scipy's `get_window`; coherent gain, ENBW, exact window spectrum;
+//! - [`Detrend`] (`detrend.rs`): nothing, mean or least-squares line removed before windowing;
+//! - [`amplitude_spectrum`], [`Spectrum`] (`spectrum.rs`): one-sided amplitude spectrum where a
+//!   sinusoid of amplitude `A` on a bin reads `A`; [`to_db`]; [`required_samples`] and
+//!   [`check_resolution`] (record length needed to resolve two lines);
+//! - [`welch`], [`Psd`] (`welch.rs`): Welch-averaged PSD as `scipy.signal.welch` computes it, and
+//!   its amplitude form [`welch_amplitude`];
+//! - [`zoom_spectrum`] (`zoom.rs`): the spectrum on a fine grid over a band (chirp-z transform);
+//! - [`find_peaks`] (`peaks.rs`): peaks above a median noise floor, with frequency and amplitude
+//!   refined by the window's exact spectrum;
+//! - [`SignalError`] (`error.rs`).
+//!
+//! ```
+//! use hdvib::signal::{amplitude_spectrum, find_peaks, Detrend, PeakOptions, Window};
+//! let fs = 51200.0;
+//! // 0.3 V at 1003.7 Hz, between the 6.25 Hz bins of 8192 samples
+//! let x: Vec<f64> = (0..8192)
+//!     .map(|k| 0.3 * (2.0 * std::f64::consts::PI * 1003.7 * k as f64 / fs).sin())
+//!     .collect();
+//! let spectrum = amplitude_spectrum(&x, fs, Window::Hann, Detrend::Mean).unwrap();
+//! let peaks = find_peaks(&spectrum, &PeakOptions::default());
+//! assert_eq!(peaks.len(), 1);
+//! assert!((peaks[0].frequency - 1003.7).abs() < 1e-3);
+//! assert!((peaks[0].amplitude - 0.3).abs() < 1e-4);
+//! ```
+
+mod detrend;
+mod error;
+mod fft;
+mod peaks;
+mod spectrum;
+mod welch;
+mod window;
+mod zoom;
+
+pub use detrend::Detrend;
+pub use error::SignalError;
+pub use peaks::{find_peaks, noise_floor, refine_peak, NoiseFloor, Peak, PeakOptions, Refinement};
+pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};
+pub use welch::{welch, welch_amplitude, Psd, WelchOptions};
+pub use window::Window;
+pub use zoom::zoom_spectrum;

@@ -1,0 +1,90 @@
+//! The error type of the signal-analysis functions, and the input checks they share.
+
+use thiserror::Error;
+
+/// Why a signal-analysis function refused its input.
+///
+/// Every variant renders as one line that says what is wrong and what would be valid. The
+/// functions of [`crate::signal`] return these instead of panicking.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SignalError {
+    /// The signal has no samples.
+    #[error("empty signal: at least one sample is needed")]
+    Empty,
+    /// A sample is NaN or infinite.
+    #[error("sample {index} is not finite ({value}): every sample must be a finite number")]
+    NonFinite {
+        /// 0-based index of the first non-finite sample.
+        index: usize,
+        /// Its value (NaN, inf or -inf).
+        value: f64,
+    },
+    /// The sample rate is zero, negative or not finite.
+    #[error("sample rate {0} Hz is not valid: it must be a finite number > 0")]
+    SampleRate(f64),
+    /// A frequency band that is empty or not inside `[0, sample_rate / 2]`.
+    #[error("band [{low}, {high}] Hz is not valid: it must satisfy 0 <= low < high <= {nyquist} Hz (half the sample rate)")]
+    Band {
+        /// Lower edge asked for, Hz.
+        low: f64,
+        /// Upper edge asked for, Hz.
+        high: f64,
+        /// Half the sample rate, Hz.
+        nyquist: f64,
+    },
+    /// A Welch segment longer than the record it is cut from.
+    #[error("segment of {segment} samples is longer than the record of {record} samples")]
+    SegmentTooLong {
+        /// Segment length asked for, samples.
+        segment: usize,
+        /// Record length, samples.
+        record: usize,
+    },
+    /// A record too short for its window to separate two lines `spacing` apart (Rayleigh
+    /// criterion: each line on the first null of the other).
+    #[error("record of {samples} samples ({duration} s) cannot resolve lines {spacing} Hz apart: it must be at least {required} samples ({required_duration} s) long")]
+    TooShort {
+        /// Record length, samples.
+        samples: usize,
+        /// Record length, s.
+        duration: f64,
+        /// Line spacing to resolve, Hz.
+        spacing: f64,
+        /// Shortest record that resolves it, samples.
+        required: usize,
+        /// Shortest record that resolves it, s.
+        required_duration: f64,
+    },
+    /// An unknown window name (see [`crate::signal::Window`]'s `FromStr`).
+    #[error("unknown window {name:?}: valid windows are {valid}")]
+    UnknownWindow {
+        /// The name asked for.
+        name: String,
+        /// The valid names, comma separated.
+        valid: String,
+    },
+    /// Any other parameter out of its range (segment length, overlap, number of points ...).
+    #[error("{name} = {value}: {expected}")]
+    Parameter {
+        /// The parameter's name, e.g. `overlap`.
+        name: &'static str,
+        /// The offending value, as text.
+        value: String,
+        /// What would be valid.
+        expected: String,
+    },
+}
+
+/// Check a signal and its sample rate: non-empty, every sample finite, rate finite and positive.
+pub(crate) fn check_signal(x: &[f64], sample_rate: f64) -> Result<(), SignalError> {
+    if !(sample_rate.is_finite() && sample_rate > 0.0) {
+        return Err(SignalError::SampleRate(sample_rate));
+    }
+    if x.is_empty() {
+        return Err(SignalError::Empty);
+    }
+    if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(SignalError::NonFinite { index, value });
+    }
+    Ok(())
+}

@@ -1,0 +1,117 @@
+//! FFT plumbing over `realfft` (private): a reusable real forward transform, and a complex
+//! transform assembled from two real ones (realfft does not expose rustfft's complex planner, and
+//! the crate depends on realfft only).
+
+use std::sync::Arc;
+
+use realfft::num_complex::Complex64;
+use realfft::{RealFftPlanner, RealToComplex};
+
+/// A planned forward real FFT of one length, with its buffers, for repeated use.
+pub(crate) struct RealForward {
+    plan: Arc<dyn RealToComplex<f64>>,
+    input: Vec<f64>,
+    output: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+}
+
+impl RealForward {
+    /// Plan a forward transform of `n >= 1` real samples.
+    pub(crate) fn new(n: usize) -> Self {
+        let plan = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+        let input = plan.make_input_vec();
+        let output = plan.make_output_vec();
+        let scratch = plan.make_scratch_vec();
+        RealForward {
+            plan,
+            input,
+            output,
+            scratch,
+        }
+    }
+
+    /// The input buffer (length `n`) to fill before [`RealForward::run`].
+    pub(crate) fn input(&mut self) -> &mut [f64] {
+        &mut self.input
+    }
+
+    /// Transform the input buffer (destroying it): `X[k] = Σ x[j] e^{-2πi jk/n}`,
+    /// `k = 0 ..= n/2`.
+    pub(crate) fn run(&mut self) -> &[Complex64] {
+        self.plan
+            .process_with_scratch(&mut self.input, &mut self.output, &mut self.scratch)
+            .expect("buffers made by the plan have its lengths");
+        &self.output
+    }
+}
+
+/// The full DFT of a real sequence from its one-sided half (Hermitian symmetry).
+fn full_from_half(half: &[Complex64], n: usize) -> impl Iterator<Item = Complex64> + '_ {
+    (0..n).map(move |k| {
+        if k < half.len() {
+            half[k]
+        } else {
+            half[n - k].conj()
+        }
+    })
+}
+
+/// In-place complex DFT of `z` (`Z[k] = Σ z[j] e^{∓2πi jk/n}`, `-` forward, `+` inverse; the
+/// inverse is not divided by `n`), as `FFT(Re z) + i FFT(Im z)` with two real transforms.
+pub(crate) fn complex_fft(z: &mut [Complex64], forward: &mut RealForward, inverse: bool) {
+    let n = z.len();
+    if inverse {
+        z.iter_mut().for_each(|v| *v = v.conj());
+    }
+    for (slot, v) in forward.input().iter_mut().zip(z.iter()) {
+        *slot = v.re;
+    }
+    let re: Vec<Complex64> = full_from_half(forward.run(), n).collect();
+    for (slot, v) in forward.input().iter_mut().zip(z.iter()) {
+        *slot = v.im;
+    }
+    let im = forward.run();
+    for ((out, r), i) in z.iter_mut().zip(re).zip(full_from_half(im, n)) {
+        *out = r + Complex64::new(-i.im, i.re);
+    }
+    if inverse {
+        z.iter_mut().for_each(|v| *v = v.conj());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn complex_fft_equals_direct_dft_both_ways() {
+        for n in [1usize, 2, 5, 16, 30] {
+            let z: Vec<Complex64> = (0..n)
+                .map(|k| Complex64::new((k as f64 * 0.7).sin(), (k as f64 * 1.3 + 0.2).cos()))
+                .collect();
+            let mut plan = RealForward::new(n);
+            for inverse in [false, true] {
+                let mut y = z.clone();
+                complex_fft(&mut y, &mut plan, inverse);
+                let sign = if inverse { 1.0 } else { -1.0 };
+                for (k, yk) in y.iter().enumerate() {
+                    let direct: Complex64 = z
+                        .iter()
+                        .enumerate()
+                        .map(|(j, zj)| {
+                            zj * Complex64::from_polar(
+                                1.0,
+                                sign * 2.0 * PI * ((j * k) % n) as f64 / n as f64,
+                            )
+                        })
+                        .sum();
+                    assert!(
+                        (yk - direct).norm() < 1e-12,
+                        "n={n} k={k} inverse={inverse}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,288 @@
+//! Peak detection on an amplitude spectrum against a robust noise floor, and refinement of each
+//! peak's frequency and amplitude between the grid points.
+
+use super::{to_db, Spectrum};
+
+/// How the noise floor under each grid point is estimated.
+///
+/// The floor is a *median* amplitude, robust to the lines themselves: as long as lines (with
+/// their main lobes) cover less than half of the grid points it averages over, they do not lift
+/// it. For pure noise the median of the amplitude spectrum is about 0.83 times its RMS level
+/// (the median of a Rayleigh variable over its RMS), so "15 dB above the floor" is about 13.4 dB
+/// above the RMS noise. The default is `Sliding { half_width: 32 }`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoiseFloor {
+    /// One floor for the whole spectrum: the median of all its amplitudes. Right for a flat
+    /// (white) noise floor.
+    Global,
+    /// The median of the `2 half_width + 1` grid points centred on each point (the run is slid
+    /// inwards at the ends so it keeps its length; a spectrum shorter than it uses the global
+    /// median). Follows a coloured floor. `half_width` counts grid points, not Hz.
+    Sliding {
+        /// Grid points each side of the centre. Default 32.
+        half_width: usize,
+    },
+}
+
+impl Default for NoiseFloor {
+    fn default() -> Self {
+        NoiseFloor::Sliding { half_width: 32 }
+    }
+}
+
+/// How a peak's frequency and amplitude are estimated from the grid points around it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Refinement {
+    /// None: the local maximum's grid frequency and amplitude (for flat-top, whose amplitude is
+    /// within 0.113 % anyhow; the frequency is then only within half a grid step).
+    None,
+    /// Quadratic interpolation of the log amplitude through the maximum and its two neighbours
+    /// (the Gaussian/"QIFFT" estimator): window-agnostic and cheap, but biased for every window
+    /// here (for Hann up to 0.016 bin in frequency and +3.8 % in amplitude, measured in the
+    /// `signal_peaks` tests).
+    ParabolicLog,
+    /// The default: fit the window's own spectrum. With `ρ` the larger neighbour over the maximum
+    /// and `R` the window's exact response ([`crate::signal::Window::relative_response`]), the
+    /// offset `d` of the line from the maximum solves `R(s - d) = ρ R(d)` (`s` the grid step in
+    /// bins; bisection on `[0, s/2]`), then amplitude = maximum / `R(d)`. For Hann on DFT bins
+    /// this is Grandke's ratio `d = (2ρ - 1)/(ρ + 1)`, for rectangular `d = ρ/(1 + ρ)`, but exact
+    /// for finite `N`, any window and zoom grids. Exact for an isolated sinusoid up to the leakage
+    /// of its negative-frequency image and of other lines. Falls back to `ParabolicLog` when the
+    /// grid is coarser than the window's main lobe (`s` above its half-width).
+    #[default]
+    WindowKernel,
+}
+
+/// What [`find_peaks`] accepts as a peak and how it refines it.
+///
+/// A peak is a grid point (not the first or last) above its left neighbour and at least its
+/// right one, that passes every test below; of two peaks closer than `min_separation_bins` only
+/// the larger is kept.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakOptions {
+    /// Noise-floor estimate. Default `NoiseFloor::Sliding { half_width: 32 }`.
+    pub floor: NoiseFloor,
+    /// Least height of the maximum above the noise floor at its index, dB (of amplitude,
+    /// `20 log10`). Default 15 dB: a bin of Gaussian noise (Rayleigh amplitude) exceeds its
+    /// median by 15 dB with probability 3e-10 (by 10 dB: 1e-3, a few false peaks per 4096 bins).
+    pub min_above_floor_db: f64,
+    /// Least topographic prominence, dB: the maximum over the higher of its two bases, a base
+    /// being the lowest point between it and the nearest higher point on that side (or the end
+    /// of the spectrum), as in `scipy.signal.peak_prominences` but as a ratio. Rejects the
+    /// ripples that noise puts on the skirts of a strong line. Default 6 dB.
+    pub min_prominence_db: f64,
+    /// If set, the most a peak may be below the largest peak, dB. Default `Some(90.0)`: above
+    /// the highest side lobes of Blackman-Harris and flat top (−92 dB, not monotone on the bins,
+    /// so they would show as peaks over a low floor), and it drops arithmetic noise when the
+    /// floor is (nearly) zero, as for synthetic pure tones. `None` for more dynamic range.
+    pub max_below_largest_db: Option<f64>,
+    /// Least distance between two peaks, in bins of the record (`sample_rate / N`); `None`
+    /// (the default) means the window's main-lobe half-width
+    /// ([`crate::signal::Window::main_lobe_half_width`]), so one line gives one peak.
+    pub min_separation_bins: Option<f64>,
+    /// Frequency and amplitude refinement. Default [`Refinement::WindowKernel`].
+    pub refinement: Refinement,
+}
+
+impl Default for PeakOptions {
+    fn default() -> Self {
+        PeakOptions {
+            floor: NoiseFloor::default(),
+            min_above_floor_db: 15.0,
+            min_prominence_db: 6.0,
+            max_below_largest_db: Some(90.0),
+            min_separation_bins: None,
+            refinement: Refinement::default(),
+        }
+    }
+}
+
+/// One spectral peak.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peak {
+    /// Grid index of the local maximum in the spectrum.
+    pub index: usize,
+    /// Refined frequency of the line, Hz.
+    pub frequency: f64,
+    /// Refined peak amplitude of the line, in the signal's unit.
+    pub amplitude: f64,
+    /// Noise floor at `index`, in the signal's unit.
+    pub floor: f64,
+    /// Height of the local maximum above the floor, dB (`+inf` over a zero floor).
+    pub above_floor_db: f64,
+    /// Topographic prominence of the local maximum, dB (see [`PeakOptions::min_prominence_db`];
+    /// `+inf` over a zero base).
+    pub prominence_db: f64,
+}
+
+/// The noise floor under every grid point of `amplitude` (same length, same unit).
+pub fn noise_floor(amplitude: &[f64], floor: NoiseFloor) -> Vec<f64> {
+    let n = amplitude.len();
+    let global = |a: &[f64]| {
+        let mut v = a.to_vec();
+        median(&mut v)
+    };
+    match floor {
+        NoiseFloor::Sliding { half_width } if 2 * half_width < n => {
+            let width = 2 * half_width + 1;
+            let mut buffer = Vec::with_capacity(width);
+            (0..n)
+                .map(|i| {
+                    let start = i.saturating_sub(half_width).min(n - width);
+                    buffer.clear();
+                    buffer.extend_from_slice(&amplitude[start..start + width]);
+                    median(&mut buffer)
+                })
+                .collect()
+        }
+        _ if n == 0 => Vec::new(),
+        _ => vec![global(amplitude); n],
+    }
+}
+
+/// Median of a non-empty slice (the mean of the two middle values for an even length);
+/// reorders it.
+fn median(v: &mut [f64]) -> f64 {
+    let n = v.len();
+    let (_, upper, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+    let upper = *upper;
+    if n % 2 == 1 {
+        upper
+    } else {
+        let lower = v[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (lower + upper)
+    }
+}
+
+/// The peaks of `spectrum` by `options` ([`PeakOptions`]), in increasing frequency.
+pub fn find_peaks(spectrum: &Spectrum, options: &PeakOptions) -> Vec<Peak> {
+    let a = &spectrum.amplitude;
+    if a.len() < 3 {
+        return Vec::new();
+    }
+    let floor = noise_floor(a, options.floor);
+    let mut candidates: Vec<(usize, f64)> = (1..a.len() - 1)
+        .filter(|&i| a[i] > a[i - 1] && a[i] >= a[i + 1])
+        .filter(|&i| to_db(a[i], floor[i]) >= options.min_above_floor_db)
+        .map(|i| (i, to_db(a[i], base(a, i))))
+        .filter(|&(_, prominence)| prominence >= options.min_prominence_db)
+        .collect();
+    let largest = candidates.iter().map(|&(i, _)| a[i]).fold(0.0, f64::max);
+    if let Some(below) = options.max_below_largest_db {
+        candidates.retain(|&(i, _)| to_db(a[i], largest) >= -below);
+    }
+    // Strongest first; keep a peak unless a stronger kept one is too close.
+    candidates.sort_by(|&(i, _), &(j, _)| a[j].total_cmp(&a[i]).then(i.cmp(&j)));
+    let separation = options
+        .min_separation_bins
+        .unwrap_or_else(|| spectrum.window.main_lobe_half_width())
+        / spectrum.step_in_bins();
+    let mut kept: Vec<(usize, f64)> = Vec::new();
+    for (i, prominence) in candidates {
+        if kept
+            .iter()
+            .all(|&(j, _)| (i as f64 - j as f64).abs() >= separation)
+        {
+            kept.push((i, prominence));
+        }
+    }
+    kept.sort_unstable_by_key(|&(i, _)| i);
+    kept.into_iter()
+        .map(|(index, prominence_db)| {
+            let (frequency, amplitude) = refine_peak(spectrum, index, options.refinement);
+            Peak {
+                index,
+                frequency,
+                amplitude,
+                floor: floor[index],
+                above_floor_db: to_db(a[index], floor[index]),
+                prominence_db,
+            }
+        })
+        .collect()
+}
+
+/// The higher of the two bases of the maximum at `i`: on each side, the lowest value between
+/// `i` and the nearest strictly higher point (or the end).
+fn base(a: &[f64], i: usize) -> f64 {
+    let side = |range: &mut dyn Iterator<Item = usize>| {
+        let mut lowest = a[i];
+        for j in range {
+            if a[j] > a[i] {
+                break;
+            }
+            lowest = lowest.min(a[j]);
+        }
+        lowest
+    };
+    let left = side(&mut (0..i).rev());
+    let right = side(&mut (i + 1..a.len()));
+    left.max(right)
+}
+
+/// The refined `(frequency Hz, amplitude)` of the line whose local maximum is at grid `index`
+/// of `spectrum` (see [`Refinement`]). `index` must have a neighbour on each side; the first and
+/// last grid points are returned unrefined.
+pub fn refine_peak(spectrum: &Spectrum, index: usize, refinement: Refinement) -> (f64, f64) {
+    let a = &spectrum.amplitude;
+    let unrefined = (spectrum.frequency(index), a[index]);
+    if index == 0 || index + 1 >= a.len() || a[index] <= 0.0 {
+        return unrefined;
+    }
+    let (left, centre, right) = (a[index - 1], a[index], a[index + 1]);
+    let step = spectrum.step_in_bins();
+    let window = spectrum.window;
+    let method = match refinement {
+        Refinement::WindowKernel if step > window.main_lobe_half_width() => {
+            Refinement::ParabolicLog
+        }
+        other => other,
+    };
+    match method {
+        Refinement::None => unrefined,
+        Refinement::ParabolicLog => {
+            let (l, c, r) = (left.ln(), centre.ln(), right.ln());
+            let p = 0.5 * (l - r) / (l - 2.0 * c + r);
+            if !p.is_finite() {
+                return unrefined;
+            }
+            let p = p.clamp(-0.5, 0.5);
+            (
+                spectrum.frequency(index) + p * spectrum.frequency_step,
+                (c - 0.25 * (l - r) * p).exp(),
+            )
+        }
+        Refinement::WindowKernel => {
+            let n = spectrum.record_length;
+            let response = |d: f64| window.relative_response(n, d);
+            let (sign, rho) = if right >= left {
+                (1.0, right / centre)
+            } else {
+                (-1.0, left / centre)
+            };
+            // g(d) = R(s - d) - ρ R(d): g(0) ≤ 0 ≤ g(s/2) when R(s) ≤ ρ ≤ 1.
+            let g = |d: f64| response(step - d) - rho * response(d);
+            let (mut lo, mut hi) = (0.0, 0.5 * step);
+            if g(lo) >= 0.0 {
+                hi = 0.0;
+            } else {
+                for _ in 0..100 {
+                    let mid = 0.5 * (lo + hi);
+                    if g(mid) < 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                    if hi - lo <= 1e-15 * step {
+                        break;
+                    }
+                }
+            }
+            let d = 0.5 * (lo + hi);
+            (
+                spectrum.frequency(index) + sign * d * spectrum.bin_width(),
+                centre / response(d),
+            )
+        }
+    }
+}

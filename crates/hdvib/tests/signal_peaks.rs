@@ -1,0 +1,197 @@
+//! `hdvib::signal::find_peaks`: detection against the noise floor, and the accuracy of the
+//! frequency and amplitude refinement on off-bin sinusoids (8192 samples at 51.2 kHz, bins of
+//! 6.25 Hz). The measured worst errors are printed (`-- --nocapture`).
+
+use std::f64::consts::PI;
+
+use hdvib::signal::{
+    amplitude_spectrum, find_peaks, noise_floor, refine_peak, zoom_spectrum, Detrend, NoiseFloor,
+    PeakOptions, Refinement, Window,
+};
+
+const FS: f64 = 51200.0;
+const N: usize = 8192;
+
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+fn tone(amplitude: f64, bins: f64, phase: f64) -> impl Fn(usize) -> f64 {
+    let f = bins * FS / N as f64;
+    move |k| amplitude * (2.0 * PI * f * k as f64 / FS + phase).cos()
+}
+
+/// Worst (frequency error in bins, relative amplitude error) over bins k0 + δ, δ = 0 .. 0.5,
+/// several phases, for one window and refinement, single tone.
+fn worst_errors(window: Window, refinement: Refinement) -> (f64, f64) {
+    let amplitude = 1.3;
+    let (mut df, mut da) = (0.0f64, 0.0f64);
+    for k0 in [200usize, 537, 1500, 3001] {
+        for delta in [0.0, 0.1, 0.2, 0.25, 0.3, 0.4, 0.5] {
+            for phase in [0.0, 0.9, 2.2] {
+                let bins = k0 as f64 + delta;
+                let t = tone(amplitude, bins, phase);
+                let x: Vec<f64> = (0..N).map(t).collect();
+                let s = amplitude_spectrum(&x, FS, window, Detrend::Mean).unwrap();
+                let options = PeakOptions {
+                    refinement,
+                    ..PeakOptions::default()
+                };
+                let peaks = find_peaks(&s, &options);
+                assert_eq!(peaks.len(), 1, "{window} {refinement:?} {bins}: {peaks:?}");
+                let p = peaks[0];
+                df = df.max((p.frequency / s.bin_width() - bins).abs());
+                da = da.max((p.amplitude / amplitude - 1.0).abs());
+            }
+        }
+    }
+    (df, da)
+}
+
+#[test]
+fn hann_window_kernel_refinement_is_within_a_thousandth_of_a_bin() {
+    let (df, da) = worst_errors(Window::Hann, Refinement::WindowKernel);
+    println!("hann, window-kernel: worst frequency error {df:.2e} bin, amplitude {da:.2e}");
+    assert!(df < 1e-3, "{df}");
+    assert!(da < 1e-3, "{da}");
+}
+
+#[test]
+fn flat_top_amplitude_within_a_thousandth() {
+    let (df, da) = worst_errors(Window::FlatTop, Refinement::WindowKernel);
+    println!("flat-top, window-kernel: worst frequency error {df:.2e} bin, amplitude {da:.2e}");
+    assert!(da < 1e-3, "{da}");
+    assert!(df < 1e-2, "{df}");
+    // Unrefined: the grid point's own reading (the window's scalloping, 0.1125 % at 0.5 bin).
+    let (df, da) = worst_errors(Window::FlatTop, Refinement::None);
+    println!("flat-top, none: worst frequency error {df:.2e} bin, amplitude {da:.2e}");
+    assert!(da < 1.15e-3, "{da}");
+    assert!(df <= 0.5 + 1e-9, "{df}");
+}
+
+#[test]
+fn other_windows_and_the_parabolic_estimator() {
+    for window in [Window::Rectangular, Window::Hamming, Window::BlackmanHarris] {
+        let (df, da) = worst_errors(window, Refinement::WindowKernel);
+        println!("{window}, window-kernel: worst frequency error {df:.2e} bin, amplitude {da:.2e}");
+        // The rectangular window's slow side-lobe decay lets the negative-frequency image leak.
+        let bound = if window == Window::Rectangular {
+            1e-2
+        } else {
+            1e-3
+        };
+        assert!(df < bound && da < bound, "{window}: {df} {da}");
+    }
+    // The classical estimator, for comparison: clearly worse, but within its known bias.
+    let (df, da) = worst_errors(Window::Hann, Refinement::ParabolicLog);
+    println!("hann, parabolic-log: worst frequency error {df:.2e} bin, amplitude {da:.2e}");
+    assert!(df < 0.02 && da < 0.04, "{df} {da}");
+    assert!(
+        df > 1e-3,
+        "the kernel fit should be the better estimator: {df}"
+    );
+    let (df, da) = worst_errors(Window::FlatTop, Refinement::ParabolicLog);
+    println!("flat-top, parabolic-log: worst frequency error {df:.2e} bin, amplitude {da:.2e}");
+}
+
+#[test]
+fn finds_exactly_the_planted_lines_in_noise() {
+    // Three lines 0 dB, -20 dB, -40 dB plus uniform noise of ±1e-3 (about -90 dB per bin).
+    let lines = [(1.0, 321.37), (0.1, 1000.81), (0.01, 2500.5)];
+    let mut g = Lcg(99);
+    let x: Vec<f64> = (0..N)
+        .map(|k| {
+            lines
+                .iter()
+                .map(|&(a, b)| tone(a, b, 0.3 * b)(k))
+                .sum::<f64>()
+                + 1e-3 * g.next()
+        })
+        .collect();
+    for window in [Window::Hann, Window::BlackmanHarris, Window::FlatTop] {
+        let s = amplitude_spectrum(&x, FS, window, Detrend::Mean).unwrap();
+        let peaks = find_peaks(&s, &PeakOptions::default());
+        assert_eq!(peaks.len(), 3, "{window}: {peaks:?}");
+        // The flat top passes the most noise (ENBW 3.77 bins) and its flat main lobe makes its
+        // frequency estimate the noisiest: at the -40 dB line noise is 2.5e-3 of the amplitude.
+        let (bound_f, bound_a) = if window == Window::FlatTop {
+            (0.05, 5e-3)
+        } else {
+            (5e-3, 2e-3)
+        };
+        let (mut worst_f, mut worst_a) = (0.0f64, 0.0f64);
+        for (p, (a, b)) in peaks.iter().zip(lines) {
+            let df = (p.frequency / s.bin_width() - b).abs();
+            let da = (p.amplitude / a - 1.0).abs();
+            worst_f = worst_f.max(df);
+            worst_a = worst_a.max(da);
+            assert!(
+                df < bound_f && da < bound_a,
+                "{window}: {p:?} vs ({a}, {b})"
+            );
+            assert!(p.above_floor_db > 40.0 && p.prominence_db > 40.0, "{p:?}");
+        }
+        println!("{window}, 3 lines in noise: worst {worst_f:.2e} bin, amplitude {worst_a:.2e}");
+        // Raising the floor threshold drops the weakest line; a limit below the largest too.
+        let strict = PeakOptions {
+            min_above_floor_db: peaks[2].above_floor_db + 1.0,
+            ..PeakOptions::default()
+        };
+        assert_eq!(find_peaks(&s, &strict).len(), 2);
+        let near_top = PeakOptions {
+            max_below_largest_db: Some(30.0),
+            ..PeakOptions::default()
+        };
+        assert_eq!(find_peaks(&s, &near_top).len(), 2);
+    }
+}
+
+#[test]
+fn noise_floor_is_a_median() {
+    let a: Vec<f64> = (0..101).map(|k| k as f64).collect();
+    assert_eq!(noise_floor(&a, NoiseFloor::Global), vec![50.0; 101]);
+    let f = noise_floor(&a, NoiseFloor::Sliding { half_width: 5 });
+    assert_eq!(f[0], 5.0); // run slid inwards: 0 ..= 10
+    assert_eq!(f[50], 50.0);
+    assert_eq!(f[100], 95.0);
+    // Longer run than the spectrum: the global median; even count: mean of the middle two.
+    assert_eq!(
+        noise_floor(
+            &[4.0, 1.0, 3.0, 2.0],
+            NoiseFloor::Sliding { half_width: 10 }
+        ),
+        vec![2.5; 4]
+    );
+    // A line does not lift it.
+    let mut b = vec![1.0; 65];
+    b[32] = 1e6;
+    b[33] = 1e5;
+    assert_eq!(noise_floor(&b, NoiseFloor::default())[32], 1.0);
+    assert!(noise_floor(&[], NoiseFloor::Global).is_empty());
+}
+
+#[test]
+fn refinement_on_a_zoom_grid() {
+    // The kernel fit works on a grid finer than the bins too (here 1/4 bin).
+    let bins = 1234.37;
+    let x: Vec<f64> = (0..N).map(tone(0.5, bins, 1.0)).collect();
+    let f = bins * FS / N as f64;
+    let quarter = FS / N as f64 / 4.0;
+    let (low, high) = (f - 19.3 * quarter, f + 18.7 * quarter);
+    let z = zoom_spectrum(&x, FS, low, high, 39, Window::Hann, Detrend::Mean).unwrap();
+    assert!((z.step_in_bins() - 0.25).abs() < 1e-12);
+    let peaks = find_peaks(&z, &PeakOptions::default());
+    assert_eq!(peaks.len(), 1, "{peaks:?}");
+    assert!((peaks[0].frequency - f).abs() < 1e-4 * z.bin_width());
+    assert!((peaks[0].amplitude - 0.5).abs() < 1e-4);
+    let (fp, _) = refine_peak(&z, peaks[0].index, Refinement::None);
+    assert_eq!(fp, z.frequency(peaks[0].index));
+}
