@@ -12,17 +12,8 @@ use hdvib::signal::{
 const FS: f64 = 51200.0;
 const N: usize = 8192;
 
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+mod common;
+use common::Lcg;
 
 fn tone(amplitude: f64, bins: f64, phase: f64) -> impl Fn(usize) -> f64 {
     let f = bins * FS / N as f64;

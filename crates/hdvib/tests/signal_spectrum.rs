@@ -5,18 +5,8 @@ use std::f64::consts::PI;
 
 use hdvib::signal::{amplitude_spectrum, Detrend, Window};
 
-/// A tiny deterministic generator (64-bit LCG, Knuth's MMIX constants): uniform in [-1, 1).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+mod common;
+use common::Lcg;
 
 fn noise(n: usize, seed: u64) -> Vec<f64> {
     let mut g = Lcg(seed);

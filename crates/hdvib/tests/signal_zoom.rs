@@ -5,17 +5,8 @@ use std::f64::consts::PI;
 
 use hdvib::signal::{amplitude_spectrum, zoom_spectrum, Detrend, Window};
 
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+mod common;
+use common::Lcg;
 
 /// 2|Σ y_n e^{-2πi f n/fs}| / Σw at each frequency, by the defining sum (O(N M)); the phase
 /// `f n / fs` is reduced to its fractional part before the 2π.
