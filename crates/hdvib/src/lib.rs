@@ -28,6 +28,7 @@
 //! assert_eq!(response.samples(), 512);
 //! ```
 
+pub mod analysis;
 pub mod config;
 pub mod dynamics;
 pub mod error;

@@ -1,0 +1,76 @@
+//! Analysis of a simulated exp1 record against the feature frequencies (issue 4's acceptance
+//! case): the carriers C0, C−, C+ at n = 4, 8, 10 are found, nothing at the meshing frequency.
+
+use std::ops::ControlFlow;
+
+use hdvib::analysis::{energy_share, estimate_input_hz, match_peaks};
+use hdvib::features::{feature_lines, Family, FeatureOptions};
+use hdvib::parameters::Preset;
+use hdvib::signal::{amplitude_spectrum, find_peaks, Detrend, PeakOptions, Window};
+use hdvib::simulate::{simulate, Channel};
+
+#[test]
+fn simulated_exp1_shows_the_carriers_and_no_mesh_line() {
+    let mut c = Preset::Exp1.config();
+    // The default 10 periods (20.2 s): fc sidebands are 10 bins apart, so each line is a peak.
+    let r = simulate(&c, &Channel::parse_list("yf.acc").unwrap(), &mut |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    let x = r.channel("yf.acc").unwrap();
+    let fs = r.plan.sample_rate;
+    // A synchronous record: every line sits on a bin, so no window is needed.
+    let s = amplitude_spectrum(&x, fs, Window::Rectangular, Detrend::Mean).unwrap();
+    let peaks = find_peaks(&s, &PeakOptions::default());
+    let features = feature_lines(&c.kinematics(), FeatureOptions::default());
+    let tolerance = 2.0 * s.frequency_step;
+    let (matched, _unmatched) = match_peaks(&peaks, &features, tolerance);
+    for n in [4, 8, 10] {
+        for family in [
+            Family::CarrierInput,
+            Family::CarrierMinus,
+            Family::CarrierPlus,
+        ] {
+            let m = matched
+                .iter()
+                .find(|m| m.family == family && m.n == n && m.k == 0);
+            let m = m.unwrap_or_else(|| panic!("{} n = {n} not found", family.name()));
+            assert!((m.measured_hz - m.predicted_hz).abs() < 1e-6, "{m:?}");
+        }
+    }
+    let mesh = features.mesh_hz;
+    assert!(
+        peaks
+            .iter()
+            .all(|p| (p.frequency - mesh).abs() > 0.01 * mesh),
+        "a peak near the meshing frequency"
+    );
+    assert!(
+        !matched.iter().any(|m| m.family == Family::OddOrder),
+        "odd orders of fn in a centrosymmetric drive"
+    );
+    let e = energy_share(&s, &features, tolerance);
+    assert!(e.carriers > 0.9, "{e:?}");
+    assert!(e.mesh_band < 1e-12 && e.odd_orders < 1e-12, "{e:?}");
+    // The speed, estimated from the spectrum alone, is the simulated one.
+    eprintln!(
+        "{} peaks, {} matched; energy {e:?}",
+        peaks.len(),
+        matched.len()
+    );
+    for m in matched
+        .iter()
+        .filter(|m| m.k == 0 && [4, 8, 10].contains(&m.n))
+    {
+        eprintln!(
+            "{:>4} n={:<2} predicted {:>10.4} measured {:>10.4} amplitude {:.4e}",
+            m.family.name(),
+            m.n,
+            m.predicted_hz,
+            m.measured_hz,
+            m.amplitude
+        );
+    }
+    let est = estimate_input_hz(&s, &peaks, 101.0, true, (48.0, 52.0), 10).unwrap();
+    assert!((est - 50.0).abs() < 1e-4, "estimated fn {est}");
+}
