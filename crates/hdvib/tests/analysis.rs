@@ -11,7 +11,7 @@ use hdvib::simulate::{simulate, Channel};
 
 #[test]
 fn simulated_exp1_shows_the_carriers_and_no_mesh_line() {
-    let mut c = Preset::Exp1.config();
+    let c = Preset::Exp1.config();
     // The default 10 periods (20.2 s): fc sidebands are 10 bins apart, so each line is a peak.
     let r = simulate(&c, &Channel::parse_list("yf.acc").unwrap(), &mut |_| {
         ControlFlow::Continue(())
