@@ -68,13 +68,14 @@ pub fn show(args: &ConfigArgs) -> Result<()> {
         "\n\nEvery key is optional in a file passed with --config: a missing key keeps the preset's value.\
          \nUnits are SI. 'Default' is the exp1 value.",
     );
-    print!("{}", config::render_commented(&config, &header));
-    Ok(())
+    crate::output::print(&config::render_commented(&config, &header))
 }
 
 /// `hdvib config list`.
-pub fn list() {
-    for p in Preset::ALL {
-        println!("{:6} {}", p.name(), p.description());
-    }
+pub fn list() -> Result<()> {
+    let text: String = Preset::ALL
+        .iter()
+        .map(|p| format!("{:6} {}\n", p.name(), p.description()))
+        .collect();
+    crate::output::print(&text)
 }

@@ -40,7 +40,7 @@ pub struct FeaturesArgs {
     pub json: bool,
 }
 
-fn parse_teeth(text: &str) -> Result<(u32, u32)> {
+pub fn parse_teeth(text: &str) -> Result<(u32, u32)> {
     let bad = || format!("--teeth {text:?}: expected NF,NC with 0 < NF < NC, e.g. 200,202");
     let (a, b) = text.split_once(',').with_context(bad)?;
     let nf: u32 = a.trim().parse().ok().with_context(bad)?;
@@ -72,26 +72,28 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
     };
     let set = feature_lines(&k, options);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&set)?);
-        return Ok(());
+        return crate::output::print(&format!("{}\n", serde_json::to_string_pretty(&set)?));
     }
     let fixed_name = match fixed {
         FixedPart::Flexspline => "flexspline fixed, output fc",
         FixedPart::CircularSpline => "circular spline fixed, output fo (opposite direction)",
     };
-    println!(
-        "fn = {:.6} Hz, output = {:.6} Hz ({fixed_name}, ratio {}:1), mesh = {:.3} Hz",
+    let mut text = format!(
+        "fn = {:.6} Hz, output = {:.6} Hz ({fixed_name}, ratio {}:1), mesh = {:.3} Hz\n",
         set.input_hz, set.output_hz, k.ratio, set.mesh_hz
     );
-    println!("{:<6} {:>4} {:>4} {:>14}", "family", "n", "k", "Hz");
+    text.push_str(&format!(
+        "{:<6} {:>4} {:>4} {:>14}\n",
+        "family", "n", "k", "Hz"
+    ));
     for l in &set.lines {
-        println!(
-            "{:<6} {:>4} {:>4} {:>14.6}",
+        text.push_str(&format!(
+            "{:<6} {:>4} {:>4} {:>14.6}\n",
             l.family.name(),
             l.n,
             l.k,
             l.hz
-        );
+        ));
     }
-    Ok(())
+    crate::output::print(&text)
 }

@@ -3,10 +3,14 @@
 //! A thin command-line layer over the `hdvib` library: argument parsing, config files, progress,
 //! and output files (npy, csv, wav, json) written atomically.
 
+mod analyze_cmd;
 mod config_args;
 mod features_cmd;
 mod output;
+mod plot;
+mod readers;
 mod simulate_cmd;
+mod spectrum_cmd;
 
 use std::process::ExitCode;
 
@@ -59,6 +63,27 @@ enum Command {
     ///   hdvib features --rpm 3000 --teeth 200,202 --fixed circular-spline
     #[command(verbatim_doc_comment)]
     Features(features_cmd::FeaturesArgs),
+    /// The amplitude spectrum of a signal file, its peaks, and plots (linear and log; --band zooms).
+    ///
+    /// FILE is an hdvib run directory (or its run.json), a .npy, .csv or .wav file.
+    /// DIR receives spectrum.csv/.npy, peaks.csv, spectrum_{linear,log}.{png,svg}, zoom files with
+    /// --band, and run.json.
+    ///
+    /// Examples:
+    ///   hdvib spectrum out/exp1 --out out/exp1-spectrum
+    ///   hdvib spectrum rig.wav --window flat-top --band 180:220 --out out/rig
+    ///   hdvib spectrum data.csv --channel acc --fs 51200 --welch 65536 --out out/welch
+    #[command(verbatim_doc_comment)]
+    Spectrum(spectrum_cmd::SpectrumArgs),
+    /// Match a signal's spectral peaks to the drive's feature frequencies, and report the
+    /// families found, the unmatched peaks and the energy shares.
+    ///
+    /// Examples:
+    ///   hdvib analyze out/exp1 --teeth 200,202 --rpm 3000
+    ///   hdvib analyze rig.wav --teeth 200,202 --estimate-speed --rpm-near 3000 --json
+    ///   hdvib analyze out/exp1 --teeth 200,202 --rpm 3000 --out out/exp1-analysis
+    #[command(verbatim_doc_comment)]
+    Analyze(analyze_cmd::AnalyzeArgs),
     /// Print or list configurations.
     #[command(subcommand)]
     Config(ConfigCommand),
@@ -78,11 +103,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Features(args) => features_cmd::run(&args),
+        Command::Spectrum(args) => spectrum_cmd::run(&args),
+        Command::Analyze(args) => analyze_cmd::run(&args),
         Command::Config(ConfigCommand::Show(args)) => config_args::show(&args),
-        Command::Config(ConfigCommand::List) => {
-            config_args::list();
-            Ok(())
-        }
+        Command::Config(ConfigCommand::List) => config_args::list(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

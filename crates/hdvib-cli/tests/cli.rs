@@ -311,3 +311,196 @@ fn features_lists_the_paper_carriers() {
         "--rpm -5: must be a positive number",
     );
 }
+
+#[test]
+fn spectrum_of_a_wav_finds_its_tone_and_writes_plots() {
+    let tmp = tempfile::tempdir().unwrap();
+    let wav = tmp.path().join("tone.wav");
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: 8000,
+        bits_per_sample: 32,
+        sample_format: hound::SampleFormat::Float,
+    };
+    let mut w = hound::WavWriter::create(&wav, spec).unwrap();
+    for k in 0..8000 {
+        // 0.5 at 1000.3 Hz: between bins of the 1 Hz grid.
+        w.write_sample((0.5 * (std::f64::consts::TAU * 1000.3 * k as f64 / 8000.0).sin()) as f32)
+            .unwrap();
+    }
+    w.finalize().unwrap();
+    let out = tmp.path().join("s");
+    let o = hdvib(&[
+        "spectrum",
+        wav.to_str().unwrap(),
+        "--window",
+        "flat-top",
+        "--band",
+        "990:1010",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "spectrum.csv",
+        "spectrum.npy",
+        "peaks.csv",
+        "spectrum_linear.png",
+        "spectrum_log.svg",
+        "zoom.csv",
+        "zoom_log.png",
+        "run.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let peaks = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
+    let first: Vec<f64> = peaks
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .take(2)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((first[0] - 1000.3).abs() < 1e-3, "{peaks}");
+    assert!(
+        (first[1] - 0.5).abs() < 0.5e-3,
+        "amplitude {} (flat-top, refined)",
+        first[1]
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "spectrum",
+            wav.to_str().unwrap(),
+            "--band",
+            "100:5000",
+            "--out",
+            tmp.path().join("x").to_str().unwrap(),
+        ]),
+        "--band \"100:5000\": expected LO:HI",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "spectrum",
+            wav.to_str().unwrap(),
+            "--window",
+            "kaiser",
+            "--out",
+            tmp.path().join("y").to_str().unwrap(),
+        ]),
+        "unknown window",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "spectrum",
+            tmp.path().join("none.wav").to_str().unwrap(),
+            "--out",
+            tmp.path().join("z").to_str().unwrap(),
+        ]),
+        "none.wav",
+    );
+}
+
+#[test]
+fn analyze_a_simulated_run_finds_the_carriers_and_the_speed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("exp1");
+    let o = hdvib(&[
+        "simulate",
+        "-q",
+        "--channels",
+        "yf.acc",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = run.to_str().unwrap();
+    let o = hdvib(&[
+        "analyze", r, "--teeth", "200,202", "--rpm", "3000", "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["speed_estimated"], false);
+    let matched = v["matched"].as_array().unwrap();
+    for n in [4, 8, 10] {
+        for family in ["C0", "C-", "C+"] {
+            let m = matched
+                .iter()
+                .find(|m| m["family"] == family && m["n"] == n && m["k"] == 0);
+            let m = m.unwrap_or_else(|| panic!("{family} n = {n} not matched"));
+            assert!(
+                (m["measured_hz"].as_f64().unwrap() - m["predicted_hz"].as_f64().unwrap()).abs()
+                    < 1e-4
+            );
+        }
+    }
+    assert!(!matched
+        .iter()
+        .any(|m| m["family"] == "mesh" || m["family"] == "odd"));
+    assert!(v["energy_share"]["carriers"].as_f64().unwrap() > 0.99);
+    // The speed from the spectrum alone.
+    let o = hdvib(&[
+        "analyze",
+        r,
+        "--teeth",
+        "200,202",
+        "--estimate-speed",
+        "--rpm-near",
+        "3000",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["speed_estimated"], true);
+    assert!(
+        (v["fn"].as_f64().unwrap() - 50.0).abs() < 1e-4,
+        "{}",
+        v["fn"]
+    );
+    // With --out: the report, the spectrum and the plots with the families marked.
+    let out = tmp.path().join("analysis");
+    let o = hdvib(&[
+        "analyze",
+        r,
+        "--teeth",
+        "200,202",
+        "--rpm",
+        "3000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("fn = 50.00000 Hz"));
+    for f in [
+        "analysis.json",
+        "spectrum.csv",
+        "spectrum_log.png",
+        "zoom_n4_linear.svg",
+        "zoom_n10_log.png",
+        "run.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    // A record too short to separate the fc sidebands is refused, saying how long it must be.
+    let short = tmp.path().join("short");
+    let mut args = vec![
+        "simulate",
+        "-q",
+        "--channels",
+        "yf.acc",
+        "--out",
+        short.to_str().unwrap(),
+    ];
+    args.extend(SHORT);
+    assert!(hdvib(&args).status.success());
+    assert_one_line_error(
+        &hdvib(&[
+            "analyze",
+            short.to_str().unwrap(),
+            "--teeth",
+            "200,202",
+            "--rpm",
+            "3000",
+        ]),
+        "cannot resolve lines 0.495",
+    );
+}

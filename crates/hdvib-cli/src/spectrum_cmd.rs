@@ -1,0 +1,281 @@
+//! `hdvib spectrum`: the amplitude spectrum of a signal file, its peaks, and plots.
+
+use std::path::PathBuf;
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::Args;
+use hdvib::signal::{
+    amplitude_spectrum, find_peaks, welch_amplitude, zoom_spectrum, Detrend, Peak, PeakOptions,
+    Spectrum, WelchOptions, Window,
+};
+use serde_json::json;
+
+use crate::output::{self, Staging};
+use crate::plot::{write_spectrum_plot, Marker, SpectrumPlot};
+use crate::readers::{read_signal, Signal};
+
+/// Which signal to read: a file (an hdvib run directory or run.json, `.npy`, `.csv`, `.wav`),
+/// a channel of it, and its sample rate where the file holds none.
+#[derive(Debug, Clone, Args)]
+pub struct SignalArgs {
+    /// Signal file: an hdvib run directory or its run.json, .npy, .csv or .wav.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// Channel: a name of an hdvib run (default yf.acc), a CSV column name or index, an npy column
+    /// or WAV channel index (default 0).
+    #[arg(long, value_name = "C")]
+    pub channel: Option<String>,
+    /// Sample rate, Hz, for files that hold none (.npy; .csv without a time column).
+    #[arg(long, value_name = "HZ")]
+    pub fs: Option<f64>,
+    /// Window: rectangular, hann, hamming, blackman-harris or flat-top.
+    #[arg(long, value_name = "W", default_value = "hann")]
+    pub window: String,
+}
+
+impl SignalArgs {
+    /// Reads the signal.
+    pub fn read(&self) -> Result<Signal> {
+        if let Some(fs) = self.fs {
+            if !(fs.is_finite() && fs > 0.0) {
+                bail!("--fs {fs}: must be a positive sample rate in Hz");
+            }
+        }
+        read_signal(&self.file, self.channel.as_deref(), self.fs)
+    }
+
+    /// The window.
+    pub fn window(&self) -> Result<Window> {
+        self.window
+            .parse::<Window>()
+            .map_err(|e| anyhow!("--window: {e}"))
+    }
+}
+
+/// Arguments of `hdvib spectrum`.
+#[derive(Debug, Args)]
+pub struct SpectrumArgs {
+    #[command(flatten)]
+    pub signal: SignalArgs,
+    /// Welch-average segments of SEG samples (50 % overlap) instead of one spectrum of the record.
+    #[arg(long, value_name = "SEG")]
+    pub welch: Option<usize>,
+    /// Also zoom into the band LO:HI (Hz) on a grid 8 times finer than the record's bins.
+    #[arg(long, value_name = "LO:HI")]
+    pub band: Option<String>,
+    /// Output directory (must be empty or absent unless --force).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Replace a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Parses `LO:HI` and checks it lies in [0, fs/2].
+pub fn parse_band(text: &str, sample_rate: f64) -> Result<(f64, f64)> {
+    let nyquist = sample_rate / 2.0;
+    let bad =
+        || format!("--band {text:?}: expected LO:HI in Hz with 0 <= LO < HI <= {nyquist} (fs/2)");
+    let (lo, hi) = text.split_once(':').with_context(bad)?;
+    let lo: f64 = lo.trim().parse().ok().with_context(bad)?;
+    let hi: f64 = hi.trim().parse().ok().with_context(bad)?;
+    if !(lo >= 0.0 && hi > lo && hi <= nyquist) {
+        bail!(bad());
+    }
+    Ok((lo, hi))
+}
+
+/// The spectrum of `signal` with `window`, Welch-averaged over `welch` samples if given.
+pub fn spectrum_of(signal: &Signal, window: Window, welch: Option<usize>) -> Result<Spectrum> {
+    let s = match welch {
+        Some(seg) => {
+            let options = WelchOptions {
+                segment_length: seg,
+                overlap: seg / 2,
+                window,
+                detrend: Detrend::Mean,
+            };
+            welch_amplitude(&signal.samples, signal.sample_rate, &options)?
+        }
+        None => amplitude_spectrum(&signal.samples, signal.sample_rate, window, Detrend::Mean)?,
+    };
+    Ok(s)
+}
+
+/// Writes the spectrum as CSV (`frequency_hz,amplitude`) and npy (shape (n, 2)).
+pub fn write_spectrum_files(staging: &Staging, name: &str, s: &Spectrum) -> Result<()> {
+    let freqs = s.frequencies();
+    let mut data = Vec::with_capacity(2 * s.len());
+    for (f, a) in freqs.iter().zip(&s.amplitude) {
+        data.extend([*f, *a]);
+    }
+    output::write_npy(&staging.path(&format!("{name}.npy")), &data, 2)?;
+    let path = staging.path(&format!("{name}.csv"));
+    let mut w = csv::Writer::from_path(&path)
+        .with_context(|| format!("cannot create {}", path.display()))?;
+    w.write_record(["frequency_hz", "amplitude"])?;
+    for (f, a) in freqs.iter().zip(&s.amplitude) {
+        w.write_record([format!("{f}"), format!("{a:e}")])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Writes the peak table `frequency_hz,amplitude,floor,above_floor_db,prominence_db`.
+pub fn write_peaks(staging: &Staging, peaks: &[Peak]) -> Result<()> {
+    let path = staging.path("peaks.csv");
+    let mut w = csv::Writer::from_path(&path)
+        .with_context(|| format!("cannot create {}", path.display()))?;
+    w.write_record([
+        "frequency_hz",
+        "amplitude",
+        "floor",
+        "above_floor_db",
+        "prominence_db",
+    ])?;
+    for p in peaks {
+        w.write_record([
+            format!("{}", p.frequency),
+            format!("{:e}", p.amplitude),
+            format!("{:e}", p.floor),
+            format!("{:.2}", p.above_floor_db),
+            format!("{:.2}", p.prominence_db),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// What is drawn over a spectrum: the band shown (default: all), markers and their legend.
+#[derive(Default)]
+pub struct Decorations<'a> {
+    /// Frequency range shown, Hz.
+    pub band: Option<(f64, f64)>,
+    /// Vertical marker lines.
+    pub markers: &'a [Marker],
+    /// Legend: marker group and its name.
+    pub legend: &'a [(usize, &'a str)],
+}
+
+/// Plots a spectrum (both scales) into `<stem>_linear` and `<stem>_log` PNG and SVG files.
+pub fn plot_both_scales(
+    staging: &Staging,
+    stem: &str,
+    title: &str,
+    signal: &Signal,
+    s: &Spectrum,
+    decorations: &Decorations<'_>,
+) -> Result<Vec<String>> {
+    let y_label = match &signal.unit {
+        Some(u) => format!("amplitude [{u}]"),
+        None => "amplitude".to_string(),
+    };
+    let freqs = s.frequencies();
+    let mut files = Vec::new();
+    for (log_y, scale) in [(false, "linear"), (true, "log")] {
+        let name = format!("{stem}_{scale}");
+        let plot = SpectrumPlot {
+            title,
+            x_label: "frequency [Hz]",
+            y_label: &y_label,
+            frequencies: &freqs,
+            amplitudes: &s.amplitude,
+            log_y,
+            band: decorations.band,
+            markers: decorations.markers,
+            legend: decorations.legend,
+        };
+        write_spectrum_plot(
+            &plot,
+            &staging.path(&format!("{name}.png")),
+            &staging.path(&format!("{name}.svg")),
+        )?;
+        files.push(format!("{name}.png"));
+        files.push(format!("{name}.svg"));
+    }
+    Ok(files)
+}
+
+/// Runs `hdvib spectrum`.
+pub fn run(args: &SpectrumArgs) -> Result<()> {
+    let signal = args.signal.read()?;
+    let window = args.signal.window()?;
+    let band = args
+        .band
+        .as_deref()
+        .map(|b| parse_band(b, signal.sample_rate))
+        .transpose()?;
+    let staging = Staging::new(&args.out, args.force)?;
+    let s = spectrum_of(&signal, window, args.welch)?;
+    let peaks = find_peaks(&s, &PeakOptions::default());
+    write_spectrum_files(&staging, "spectrum", &s)?;
+    write_peaks(&staging, &peaks)?;
+    let title = format!(
+        "{} ({}), {} window",
+        args.signal.file.display(),
+        signal.channel,
+        window
+    );
+    let mut files = vec![
+        json!({"name": "spectrum.csv", "holds": "one-sided amplitude spectrum: frequency_hz, amplitude (a sinusoid of amplitude A reads A)"}),
+        json!({"name": "spectrum.npy", "holds": "the same as float64, shape (bins, 2)"}),
+        json!({"name": "peaks.csv", "holds": "detected peaks (refined frequency and amplitude, noise floor, height and prominence in dB)"}),
+    ];
+    for f in plot_both_scales(
+        &staging,
+        "spectrum",
+        &title,
+        &signal,
+        &s,
+        &Decorations::default(),
+    )? {
+        files.push(json!({"name": f, "holds": "the whole spectrum"}));
+    }
+    if let Some((lo, hi)) = band {
+        let points = (((hi - lo) / s.frequency_step) * 8.0)
+            .ceil()
+            .clamp(16.0, 1.0e6) as usize;
+        let zoom = zoom_spectrum(
+            &signal.samples,
+            signal.sample_rate,
+            lo,
+            hi,
+            points,
+            window,
+            Detrend::Mean,
+        )?;
+        write_spectrum_files(&staging, "zoom", &zoom)?;
+        files.push(json!({"name": "zoom.csv", "holds": format!("the spectrum on a grid of {} Hz over {lo}..{hi} Hz (chirp-z)", zoom.frequency_step)}));
+        files.push(json!({"name": "zoom.npy", "holds": "the same as float64, shape (points, 2)"}));
+        for f in plot_both_scales(
+            &staging,
+            "zoom",
+            &title,
+            &signal,
+            &zoom,
+            &Decorations {
+                band: Some((lo, hi)),
+                ..Default::default()
+            },
+        )? {
+            files.push(json!({"name": f, "holds": format!("the zoom of {lo}..{hi} Hz")}));
+        }
+    }
+    files.push(json!({"name": "run.json", "holds": "this manifest"}));
+    let manifest = json!({
+        "hdvib_version": hdvib::VERSION,
+        "command": "spectrum",
+        "input": args.signal.file.display().to_string(),
+        "channel": signal.channel,
+        "unit": signal.unit,
+        "sample_rate": signal.sample_rate,
+        "samples": signal.samples.len(),
+        "window": window.to_string(),
+        "welch_segment": args.welch,
+        "frequency_step": s.frequency_step,
+        "peaks": peaks.len(),
+        "files": files,
+    });
+    output::write_json(&staging.path("run.json"), &manifest)?;
+    staging.commit()
+}
