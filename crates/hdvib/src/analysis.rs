@@ -266,6 +266,10 @@ mod tests {
             let s = amplitude_spectrum(&x, fs, Window::Hann, Detrend::Mean).unwrap();
             let peaks = find_peaks(&s, &PeakOptions::default());
             let est = estimate_input_hz(&s, &peaks, 101.0, true, (49.0, 51.0), 10).unwrap();
+            eprintln!(
+                "fn {true_fn}: estimated {est}, error {:.2e} Hz",
+                est - true_fn
+            );
             assert!(
                 (est - true_fn).abs() < 0.005,
                 "estimated {est} for {true_fn}"
