@@ -94,10 +94,7 @@ fn positive_rpm(flag: &str, rpm: f64) -> Result<f64> {
 /// Runs `hdvib analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<()> {
     let (nf, nc) = parse_teeth(&args.teeth)?;
-    let fixed = match args.fixed {
-        Fixed::Flexspline => FixedPart::Flexspline,
-        Fixed::CircularSpline => FixedPart::CircularSpline,
-    };
+    let fixed = FixedPart::from(args.fixed);
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
     let staging = args

@@ -14,6 +14,15 @@ pub enum Fixed {
     CircularSpline,
 }
 
+impl From<Fixed> for FixedPart {
+    fn from(f: Fixed) -> Self {
+        match f {
+            Fixed::Flexspline => FixedPart::Flexspline,
+            Fixed::CircularSpline => FixedPart::CircularSpline,
+        }
+    }
+}
+
 /// Arguments of `hdvib features`.
 #[derive(Debug, Args)]
 pub struct FeaturesArgs {
@@ -60,10 +69,7 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
         );
     }
     let (nf, nc) = parse_teeth(&args.teeth)?;
-    let fixed = match args.fixed {
-        Fixed::Flexspline => FixedPart::Flexspline,
-        Fixed::CircularSpline => FixedPart::CircularSpline,
-    };
+    let fixed = FixedPart::from(args.fixed);
     let k = Kinematics::new(nf, nc, fixed, Kinematics::rpm_to_hz(args.rpm));
     let options = FeatureOptions {
         max_order: args.orders,
