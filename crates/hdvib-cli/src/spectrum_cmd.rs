@@ -60,9 +60,10 @@ pub struct SpectrumArgs {
     /// Welch-average segments of SEG samples (50 % overlap) instead of one spectrum of the record.
     #[arg(long, value_name = "SEG")]
     pub welch: Option<usize>,
-    /// Also zoom into the band LO:HI (Hz) on a grid 8 times finer than the record's bins.
+    /// Also zoom into the band LO:HI (Hz) on a grid 8 times finer than the record's bins
+    /// (repeatable; files zoom_LO_HI.*).
     #[arg(long, value_name = "LO:HI")]
-    pub band: Option<String>,
+    pub band: Vec<String>,
     /// Output directory (must be empty or absent unless --force).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -200,11 +201,11 @@ pub fn plot_both_scales(
 pub fn run(args: &SpectrumArgs) -> Result<()> {
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
-    let band = args
+    let bands = args
         .band
-        .as_deref()
+        .iter()
         .map(|b| parse_band(b, signal.sample_rate))
-        .transpose()?;
+        .collect::<Result<Vec<_>>>()?;
     let staging = Staging::new(&args.out, args.force)?;
     let s = spectrum_of(&signal, window, args.welch)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
@@ -231,7 +232,8 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
     )? {
         files.push(json!({"name": f, "holds": "the whole spectrum"}));
     }
-    if let Some((lo, hi)) = band {
+    for (lo, hi) in bands {
+        let stem = format!("zoom_{lo}_{hi}");
         let points = (((hi - lo) / s.frequency_step) * 8.0)
             .ceil()
             .clamp(16.0, 1.0e6) as usize;
@@ -244,12 +246,12 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
             window,
             Detrend::Mean,
         )?;
-        write_spectrum_files(&staging, "zoom", &zoom)?;
-        files.push(json!({"name": "zoom.csv", "holds": format!("the spectrum on a grid of {} Hz over {lo}..{hi} Hz (chirp-z)", zoom.frequency_step)}));
-        files.push(json!({"name": "zoom.npy", "holds": "the same as float64, shape (points, 2)"}));
+        write_spectrum_files(&staging, &stem, &zoom)?;
+        files.push(json!({"name": format!("{stem}.csv"), "holds": format!("the spectrum on a grid of {} Hz over {lo}..{hi} Hz (chirp-z)", zoom.frequency_step)}));
+        files.push(json!({"name": format!("{stem}.npy"), "holds": "the same as float64, shape (points, 2)"}));
         for f in plot_both_scales(
             &staging,
-            "zoom",
+            &stem,
             &title,
             &signal,
             &zoom,
