@@ -337,6 +337,8 @@ fn spectrum_of_a_wav_finds_its_tone_and_writes_plots() {
         "flat-top",
         "--band",
         "990:1010",
+        "--band",
+        "0:100",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -347,8 +349,9 @@ fn spectrum_of_a_wav_finds_its_tone_and_writes_plots() {
         "peaks.csv",
         "spectrum_linear.png",
         "spectrum_log.svg",
-        "zoom.csv",
-        "zoom_log.png",
+        "zoom_990_1010.csv",
+        "zoom_990_1010_log.png",
+        "zoom_0_100_linear.svg",
         "run.json",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
