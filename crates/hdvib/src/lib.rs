@@ -30,6 +30,7 @@
 
 pub mod analysis;
 pub mod config;
+pub mod contact;
 pub mod dynamics;
 pub mod error;
 pub mod excitation;
