@@ -11,6 +11,7 @@ mod plot;
 mod readers;
 mod simulate_cmd;
 mod spectrum_cmd;
+mod stiffness_cmd;
 
 use std::process::ExitCode;
 
@@ -54,6 +55,15 @@ enum Command {
     ///   hdvib simulate --set simulation.periods=1 --set operation.load=constant --format csv --out out/short
     #[command(verbatim_doc_comment)]
     Simulate(simulate_cmd::SimulateArgs),
+    /// The contact models' equivalent stiffnesses: the meshing force model (kfc, alpha_fc, r_fc,
+    /// per-tooth forces) and the roller model's Eq. 16 series in both forms, with plots like the
+    /// paper's Fig. 12 and Fig. 4b.
+    ///
+    /// Examples:
+    ///   hdvib stiffness --out out/stiffness
+    ///   hdvib stiffness --set rollers.count=24 --set mesh.zone_half_width=0.5 --out out/s24
+    #[command(verbatim_doc_comment)]
+    Stiffness(stiffness_cmd::StiffnessArgs),
     /// List the feature frequencies of a drive: carriers n·fn, n·fn−(n−1)·fc, n·fn−(n+1)·fc
     /// (n even) with ±k·fc sidebands, odd orders of fn, output harmonics, meshing frequency.
     ///
@@ -103,6 +113,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Features(args) => features_cmd::run(&args),
+        Command::Stiffness(args) => stiffness_cmd::run(&args),
         Command::Spectrum(args) => spectrum_cmd::run(&args),
         Command::Analyze(args) => analyze_cmd::run(&args),
         Command::Config(ConfigCommand::Show(args)) => config_args::show(&args),

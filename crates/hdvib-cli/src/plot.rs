@@ -95,8 +95,6 @@ pub fn write_spectrum_plot(plot: &SpectrumPlot, png: &Path, svg: &Path) -> Resul
 }
 
 /// Stem plot of lines `(frequency, amplitude)`, e.g. per-tooth forces or a theory line spectrum.
-// No command draws stems yet: `hdvib stiffness` and `hdvib theory` (issues 3 and 5) will.
-#[allow(dead_code)]
 pub fn write_stem_plot(
     title: &str,
     x_label: &str,
@@ -116,7 +114,6 @@ pub fn write_stem_plot(
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kind {
     Line,
-    #[allow(dead_code)] // see write_stem_plot
     Stems,
 }
 
@@ -196,7 +193,6 @@ impl<'a> Figure<'a> {
         })
     }
 
-    #[allow(dead_code)] // see write_stem_plot
     fn stems(
         title: &'a str,
         x_label: &'a str,

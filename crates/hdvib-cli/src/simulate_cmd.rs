@@ -139,6 +139,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     files.push(json!({"name": "run.json", "holds": "this manifest"}));
     let kin = config.kinematics();
+    // The coefficients the run used (derived mesh values and fitted roller series, if chosen).
+    let resolved = hdvib::contact::resolve(&config)?;
     let manifest = json!({
         "hdvib_version": hdvib::VERSION,
         "command": "simulate",
@@ -146,6 +148,20 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         "config_file": args.config.config.as_ref().map(|p| p.display().to_string()),
         "overrides": args.config.overrides,
         "config": config,
+        "resolved": {
+            "mesh": {
+                "source": config.mesh.source,
+                "stiffness": resolved.mesh.stiffness,
+                "angle": resolved.mesh.angle,
+                "radius": resolved.mesh.radius,
+            },
+            "rollers": {
+                "source": config.rollers.source,
+                "x": resolved.rollers.x,
+                "y": resolved.rollers.y,
+                "tau": resolved.rollers.tau,
+            },
+        },
         "sample_rate": plan.sample_rate,
         "t0": plan.t0,
         "samples": plan.samples,

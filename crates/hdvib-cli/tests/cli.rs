@@ -507,3 +507,62 @@ fn analyze_a_simulated_run_finds_the_carriers_and_the_speed() {
         "cannot resolve lines 0.495",
     );
 }
+
+#[test]
+fn stiffness_reports_both_contact_models_and_plots_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("st");
+    let o = hdvib(&["stiffness", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stiffness.json")).unwrap())
+            .unwrap();
+    // One zone carries T/2 = 40 N·m; the derived spring, as MODEL.md §2 says, has rfc ≈ 0.030 m.
+    assert!((v["mesh"]["tangential_torque"].as_f64().unwrap() - 40.0).abs() < 1e-9);
+    assert!((v["mesh"]["radius"].as_f64().unwrap() - 0.030).abs() < 0.001);
+    let x = &v["rollers"]["forms"]["stiffness"]["x"];
+    assert!((x["mean"].as_f64().unwrap() - 5.0043e7).abs() < 0.0001e7);
+    assert!((x["even_orders"][0].as_f64().unwrap() - 2.9027e7).abs() < 0.0001e7);
+    assert_eq!(x["even_orders"][1], 0.0);
+    assert!((v["rollers"]["mean_deflection"].as_f64().unwrap() + 5.25e-5).abs() < 0.01e-5);
+    let literal = v["rollers"]["forms"]["literal"]["x"]["mean"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        literal.abs() < 1.0,
+        "the literal form's kwfx has (numerically) zero mean: {literal}"
+    );
+    for f in [
+        "rollers.csv",
+        "kwfx_time.png",
+        "kwfy_spectrum.svg",
+        "kwftau_time.svg",
+        "tooth_forces.png",
+        "run.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(out.join("rollers.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("time,kwfx,kwfy,kwftau"));
+    assert_eq!(csv.lines().count(), 4097);
+    assert_one_line_error(
+        &hdvib(&[
+            "stiffness",
+            "--set",
+            "rollers.count=0",
+            "--out",
+            tmp.path().join("z").to_str().unwrap(),
+        ]),
+        "rollers.count: need at least 1 roller",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "stiffness",
+            "--set",
+            "mesh.zone_half_width=2",
+            "--out",
+            tmp.path().join("w").to_str().unwrap(),
+        ]),
+        "zone",
+    );
+}

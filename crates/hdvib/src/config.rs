@@ -72,7 +72,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("circular_spline.support_stiffness", "support stiffness [kx, ky, ktau] to the housing", "N/m, N/m, N·m/rad", "paper Table 3 (ktau printed in N/m)"),
     doc("circular_spline.support_damping", "support damping [cx, cy, ctau] to the housing", "N·s/m, N·s/m, N·m·s/rad", "paper Table 4"),
     doc("mesh", "Equivalent meshing spring EFS-CS: kfc(t) = stiffness * (series[0] + sum_m series[m] cos(2 pi m fc t + series_phase[m-1]))", "", "paper Eq. 6-8, Sec. 5.1; MODEL.md §2"),
-    doc("mesh.source", "where kfc, alpha_fc, r_fc come from: \"given\" (the paper's printed values)", "-", "MODEL.md §2"),
+    doc("mesh.source", "where kfc, alpha_fc, r_fc come from: \"given\" (the paper's printed values below) or \"derived\" (the meshing force model, Eq. 1-6, of zone_centre .. reference_deflection, the drive geometry and operation.load_torque; the relative series stays)", "-", "MODEL.md §2"),
     doc("mesh.stiffness", "reference mesh stiffness kfc (the printed series has mean stiffness * series[0])", "N/m", "paper Sec. 5.1"),
     doc("mesh.angle", "angle alpha_fc of the equivalent spring in the rotating frame; psi = 2 pi fn t - alpha_fc", "rad", "paper Sec. 5.1"),
     doc("mesh.radius", "moment arm r_fc of the equivalent spring", "m", "paper Sec. 5.1"),
@@ -80,8 +80,13 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("mesh.damping_model", "how damping is read: \"coefficient\" (cfc in N·s/m) or \"ratio\" (cfc = 2 zeta sqrt(mean kfc * mf mc/(mf + mc)))", "-", "MODEL.md §2"),
     doc("mesh.series", "kfc(t) relative to stiffness: [mean factor, order 1 of fc, order 2, ...]", "-", "paper Sec. 5.1 as printed"),
     doc("mesh.series_phase", "phases psi_m of orders 1.. of series (one fewer than series)", "rad", "assumed 0"),
+    doc("mesh.zone_centre", "derived source: centre phi1 of a meshing zone, lagging OY'", "rad", "assumed (MODEL.md §7: 10 deg)"),
+    doc("mesh.zone_half_width", "derived source: half-width phi2 of a meshing zone (2 phi2 <= pi)", "rad", "assumed (MODEL.md §7: 25 deg)"),
+    doc("mesh.tooth_width", "derived source: tooth width bR", "m", "assumed (MODEL.md §7)"),
+    doc("mesh.pressure_angle", "derived source: pressure angle alpha", "rad", "assumed (MODEL.md §7: 20 deg)"),
+    doc("mesh.reference_deflection", "derived source: deflection delta_fc of the equivalent spring (Eq. 6)", "m", "paper Sec. 5.1"),
     doc("rollers", "Equivalent roller springs EC-EFS: k(t) = mean + sum_j even_orders[j] cos(2 pi 2(j+1) fn t + phases[j])", "", "paper Eq. 14-16; MODEL.md §3"),
-    doc("rollers.source", "where the stiffness series come from: \"series\" (typed in below)", "-", "MODEL.md §3"),
+    doc("rollers.source", "where the stiffness series come from: \"model\" (fitted exactly to the roller contact model, Eq. 9-16, of count .. orders; the fitted coefficients are recorded in run.json) or \"series\" (x, y, tau typed in below)", "-", "MODEL.md §3"),
     doc("rollers.effective_radius", "effective radius r_wf of the roller forces", "m", "paper Sec. 5.1"),
     doc("rollers.damping", "roller damping [cwfx, cwfy, cwftau]; the torsional one acts at r_wf (torque damping r_wf² cwftau)", "N·s/m", "assumed (MODEL.md §7)"),
     doc("rollers.x", "kwfx(t): stiffness form of MODEL.md §3's assumed roller data (21 rollers, kf = 1e7 N/m)", "", "MODEL.md §3, assumed"),
@@ -96,6 +101,19 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("rollers.tau.mean", "mean ktau0", "N/m", "MODEL.md §3, assumed"),
     doc("rollers.tau.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "MODEL.md §3, assumed"),
     doc("rollers.tau.phases", "phases of those orders", "rad", "MODEL.md §3, assumed"),
+    doc("rollers.count", "model source: number of rollers Nr at fixed, evenly spaced absolute angles", "-", "assumed (MODEL.md §3)"),
+    doc("rollers.first_angle", "model source: absolute angle theta0 of the first roller from OX", "rad", "assumed (MODEL.md §3)"),
+    doc("rollers.contact_stiffness", "model source: contact stiffness kf of one roller (Eq. 9)", "N/m", "assumed (MODEL.md §3)"),
+    doc("rollers.friction", "model source: friction coefficient mu (Eq. 9)", "-", "assumed (MODEL.md §3)"),
+    KeyDoc {
+        key: "rollers.undeformed_radius",
+        meaning: "model source: undeformed EFS radius R (Eq. 10), in [b, a]; absent: the perimeter-preserving P/(2 pi) (0.029763 m)",
+        unit: "m",
+        source: "assumed (MODEL.md §3)",
+        example: Some("0.029763"),
+    },
+    doc("rollers.form", "model source: \"stiffness\" (each loaded roller a spring kf along its normal) or \"literal\" (Eq. 11-15 as printed; degenerate, MODEL.md §3)", "-", "MODEL.md §3"),
+    doc("rollers.orders", "model source: even orders of fn kept in the fitted series", "-", "MODEL.md §3 (Fig. 12: seven)"),
     doc("installation_error", "Eccentricity along the meshing direction: ef1 = Ef0 + sum_n Efn cos(2 pi n fn t + phase_n), ef2 = the same with (-1)^n and phase_n + n asymmetry; ec1, ec2 likewise at n (fn - fc)", "", "paper Eq. 17-26, Table 2; MODEL.md §4"),
     doc("installation_error.flexspline", "Ef0..EfN, orders 0..N of fn", "m", "paper Table 2 (orders 3 and 7 reconstructed)"),
     doc("installation_error.flexspline_phase", "phases of orders 1..N (one fewer than flexspline)", "rad", "assumed 0"),
@@ -459,6 +477,7 @@ mod tests {
     fn every_key_is_documented_once_and_every_doc_is_a_key() {
         let mut config = Preset::Exp1.config();
         config.simulation.duration = Some(1.0);
+        config.rollers.undeformed_radius = Some(0.0297);
         let keys = keys_of(&to_table(&config));
         for k in &keys {
             let n = KEY_DOCS.iter().filter(|d| d.key == k).count();

@@ -99,6 +99,8 @@ pub struct Body {
 pub enum MeshSource {
     /// The paper's printed kfc, αfc, rfc (Sec. 5.1).
     Given,
+    /// kfc, αfc, rfc from the meshing force model (Eq. 1-6) of the geometry below and the load.
+    Derived,
 }
 
 /// How `mesh.damping` is read (MODEL.md §2: the paper's "0.1" is ambiguous).
@@ -133,14 +135,26 @@ pub struct Mesh {
     pub series: Vec<f64>,
     /// Phases ψm of orders 1.. of `series`, rad (zeros).
     pub series_phase: Vec<f64>,
+    /// Derived source: centre φ1 of a meshing zone, lagging OY', rad (10°, assumed).
+    pub zone_centre: f64,
+    /// Derived source: half-width φ2 of a meshing zone, rad (25°, assumed).
+    pub zone_half_width: f64,
+    /// Derived source: tooth width bR, m (0.008, assumed).
+    pub tooth_width: f64,
+    /// Derived source: pressure angle α, rad (20°, assumed).
+    pub pressure_angle: f64,
+    /// Derived source: reference deflection δfc of the equivalent spring (Eq. 6), m (0.001).
+    pub reference_deflection: f64,
 }
 
 /// Where the roller stiffness series come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RollerSource {
-    /// The Eq. 16 series typed into the config.
+    /// The Eq. 16 series typed into the config (`x`, `y`, `tau`).
     Series,
+    /// The series fitted to the roller contact model (Eq. 9-16) of the roller data below.
+    Model,
 }
 
 /// One equivalent roller stiffness as the series of paper Eq. 16:
@@ -175,6 +189,21 @@ pub struct Rollers {
     pub y: StiffnessSeries,
     /// kwfτ(t), N/m (acts at `rwf`: torsional stiffness `rwf² kwfτ`).
     pub tau: StiffnessSeries,
+    /// Model source: number of rollers Nr (21, assumed).
+    pub count: u32,
+    /// Model source: absolute angle θ0 of the first roller, rad (0, assumed).
+    pub first_angle: f64,
+    /// Model source: contact stiffness kf of one roller, N/m (1e7, assumed).
+    pub contact_stiffness: f64,
+    /// Model source: friction coefficient μ (0.001, assumed).
+    pub friction: f64,
+    /// Model source: undeformed EFS radius R, m (absent: the perimeter-preserving radius).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub undeformed_radius: Option<f64>,
+    /// Model source: composition of the roller forces ("stiffness"; or "literal", Eq. 11-15).
+    pub form: crate::contact::rollers::RollerForm,
+    /// Model source: even orders of fn kept in the fitted series (7).
+    pub orders: u32,
 }
 
 /// Installation errors along the meshing direction (MODEL.md §4, paper Table 2).
@@ -373,9 +402,14 @@ impl Config {
                 damping_model: MeshDampingModel::Coefficient,
                 series: vec![0.5, 0.25, 0.125, 0.0625, 0.03125],
                 series_phase: vec![0.0; 4],
+                zone_centre: 10f64.to_radians(),
+                zone_half_width: 25f64.to_radians(),
+                tooth_width: 0.008,
+                pressure_angle: 20f64.to_radians(),
+                reference_deflection: 0.001,
             },
             rollers: Rollers {
-                source: RollerSource::Series,
+                source: RollerSource::Model,
                 effective_radius: 0.048,
                 damping: [50.0, 50.0, 0.5],
                 x: StiffnessSeries {
@@ -393,6 +427,13 @@ impl Config {
                     even_orders: vec![],
                     phases: vec![],
                 },
+                count: 21,
+                first_angle: 0.0,
+                contact_stiffness: 1e7,
+                friction: 0.001,
+                undeformed_radius: None,
+                form: crate::contact::rollers::RollerForm::Stiffness,
+                orders: 7,
             },
             installation_error: InstallationError {
                 flexspline: TABLE2_INSTALLATION_ERROR.to_vec(),

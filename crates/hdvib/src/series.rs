@@ -25,7 +25,13 @@ impl FourierSeries {
     /// The series `mean + Σ amplitudes[m−1] cos(2π m f0 t + phases[m−1])`.
     ///
     /// `phases` may be shorter than `amplitudes` (missing phases are 0); extra phases are ignored.
+    /// Trailing zero amplitudes are dropped (they add exactly nothing, and cost time).
     pub fn new(fundamental_hz: f64, mean: f64, amplitudes: &[f64], phases: &[f64]) -> Self {
+        let kept = amplitudes
+            .iter()
+            .rposition(|a| *a != 0.0)
+            .map_or(0, |i| i + 1);
+        let amplitudes = &amplitudes[..kept];
         let phase = |m: usize| phases.get(m).copied().unwrap_or(0.0);
         FourierSeries {
             fundamental_hz,

@@ -481,6 +481,8 @@ pub fn simulate(
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
 ) -> Result<Response, SimulateError> {
     config.validate()?;
+    let resolved = crate::contact::resolve(config)?;
+    let config = &resolved;
     if config.drive.fixed != FixedPart::Flexspline {
         return Err(ConfigError::invalid(
             "drive.fixed",

@@ -314,3 +314,30 @@ mod spectrum {
         }
     }
 }
+
+#[test]
+fn a_run_fed_by_the_roller_model_equals_one_fed_by_its_fitted_series_typed_in() {
+    let mut c = Preset::Exp1.config();
+    c.simulation.duration = Some(0.02);
+    c.simulation.settle = 0.01;
+    assert_eq!(c.rollers.source, hdvib::parameters::RollerSource::Model);
+    let resolved = hdvib::contact::resolve(&c).unwrap();
+    let mut typed = c.clone();
+    typed.rollers.source = hdvib::parameters::RollerSource::Series;
+    typed.rollers.x = resolved.rollers.x.clone();
+    typed.rollers.y = resolved.rollers.y.clone();
+    typed.rollers.tau = resolved.rollers.tau.clone();
+    assert_eq!(run(&c, "").data, run(&typed, "").data);
+    // And through the TOML a user would paste: the series survive the round trip exactly.
+    let text = hdvib::config::render_commented(&typed, "");
+    let back = hdvib::config::load(
+        Preset::Exp1,
+        Some(hdvib::config::ConfigText {
+            name: "typed.toml",
+            text: &text,
+        }),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(back, typed);
+}

@@ -97,7 +97,8 @@ pub fn perimeter_preserving_radius(a: f64, b: f64) -> f64 {
 }
 
 /// How the roller forces are composed into equivalent stiffnesses (MODEL.md §3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum RollerForm {
     /// Each loaded roller is a spring `kf` along its normal (the default):
     /// `kwfx = kf Σ cos²φi`, `kwfy = kf Σ sin²φi`, `kwfτ = (kf/rwf²) Σ (xi sin φi − yi cos φi)²`.
