@@ -69,7 +69,8 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
     });
     output::write_json(&staging.path("stiffness.json"), &summary)?;
 
-    // kwfx, kwfy, kwfτ (stiffness form) over one input revolution.
+    let used = contact::fit_rollers(&config)?;
+    // kwfx, kwfy, kwfτ over one input revolution.
     let fin = config.kinematics().input_hz;
     let samples = set.sample(config.rollers.form, TAU, SAMPLES_PER_REVOLUTION);
     let times: Vec<f64> = (0..samples.len())
@@ -111,22 +112,20 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
             &staging.path(&format!("{name}_time.png")),
             &staging.path(&format!("{name}_time.svg")),
         )?;
-        let n = values.len();
-        let lines: Vec<(f64, f64)> = (0..=14)
-            .map(|k| {
-                let (mut re, mut im) = (0.0, 0.0);
-                for (j, v) in values.iter().enumerate() {
-                    let (s, c) = (TAU * (k * j) as f64 / n as f64).sin_cos();
-                    re += v * c;
-                    im -= v * s;
-                }
-                let scale = if k == 0 { 1.0 } else { 2.0 };
-                (k as f64 * fin, scale * re.hypot(im) / n as f64)
-            })
-            .collect();
+        // The exact (piecewise) fit, not a DFT of the samples: the switching steps would alias
+        // into every order (MODEL.md §3).
+        let series = [&used.x, &used.y, &used.tau][pick];
+        let mut lines = vec![(0.0, series.mean)];
+        lines.extend(
+            series
+                .even_orders
+                .iter()
+                .enumerate()
+                .map(|(j, a)| (2.0 * (j + 1) as f64, *a)),
+        );
         write_stem_plot(
-            &format!("{name}: orders 0..14 of fn = {fin} Hz"),
-            "frequency [Hz]",
+            &format!("{name}: mean and even orders of fn = {fin} Hz (exact fit)"),
+            "order of fn",
             &format!("{name} amplitude [N/m]"),
             &lines,
             true,
