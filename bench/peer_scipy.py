@@ -419,12 +419,31 @@ def _rel_errors(peer, ref, channels):
     return errs
 
 
+def with_resolved(meta):
+    """The config of a run.json with hdvib's resolved coefficients in place: the derived mesh
+    values and the fitted roller series that the run used (hdvib records them under
+    ``resolved``), so the peer integrates the same equations with the same numbers."""
+    cfg = json.loads(json.dumps(meta["config"]))
+    resolved = meta.get("resolved")
+    if resolved:
+        mesh, rollers = resolved.get("mesh", {}), resolved.get("rollers", {})
+        for key in ("stiffness", "angle", "radius"):
+            if key in mesh:
+                cfg["mesh"][key] = mesh[key]
+        cfg["mesh"]["source"] = "given"
+        for key in ("x", "y", "tau"):
+            if key in rollers:
+                cfg["rollers"][key] = rollers[key]
+        cfg["rollers"]["source"] = "series"
+    return cfg
+
+
 def run_mode(args):
     import numpy as np
 
     meta = _load_json(os.path.join(args.run, "run.json"))
     try:
-        cfg = meta["config"]
+        cfg = with_resolved(meta)
         fs = float(meta["sample_rate"])
         t0 = float(meta["t0"])
         samples = int(meta["samples"])
@@ -481,7 +500,7 @@ def config_mode(args):
 
     cfg = _load_json(args.config_json)
     if isinstance(cfg, dict) and "config" in cfg and "drive" not in cfg:
-        cfg = cfg["config"]  # a run.json
+        cfg = with_resolved(cfg)  # a run.json
     model = Model(cfg)
     if args.t0 is None or args.samples is None:
         raise InputError("--config-json needs --t0 and --samples")

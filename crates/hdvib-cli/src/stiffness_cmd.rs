@@ -39,7 +39,7 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
     for form in [RollerForm::Stiffness, RollerForm::Literal] {
         let mut c = config.clone();
         c.rollers.form = form;
-        let fit = contact::fit_rollers(&c)?;
+        let fit = contact::fit_rollers_sampled(&c, hdvib::contact::rollers::DEFAULT_SAMPLES)?;
         forms.insert(
             format!("{form:?}").to_lowercase(),
             json!({
@@ -69,7 +69,7 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
     });
     output::write_json(&staging.path("stiffness.json"), &summary)?;
 
-    let used = contact::fit_rollers(&config)?;
+    let used = contact::fit_rollers_sampled(&config, hdvib::contact::rollers::DEFAULT_SAMPLES)?;
     // kwfx, kwfy, kwfτ over one input revolution.
     let fin = config.kinematics().input_hz;
     let samples = set.sample(config.rollers.form, TAU, SAMPLES_PER_REVOLUTION);

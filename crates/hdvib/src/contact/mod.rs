@@ -46,14 +46,15 @@ pub fn roller_set(c: &Config) -> rollers::RollerSet {
     }
 }
 
-/// The roller model's fit of a config, exact (piecewise), with `rollers.orders` even orders.
-pub fn fit_rollers(c: &Config) -> Result<rollers::RollerFit, ConfigError> {
+/// Samples over which the simulator's fit measures its truncation error (the coefficients are
+/// exact whatever it is; `hdvib stiffness` reports the error at [`rollers::DEFAULT_SAMPLES`]).
+const SIMULATOR_FIT_SAMPLES: usize = 4096;
+
+/// The roller model's fit of a config, exact (piecewise), with `rollers.orders` even orders and
+/// its truncation error measured over `samples` points of a period.
+pub fn fit_rollers_sampled(c: &Config, samples: usize) -> Result<rollers::RollerFit, ConfigError> {
     roller_set(c)
-        .fit_piecewise(
-            c.rollers.form,
-            c.rollers.orders as usize,
-            rollers::DEFAULT_SAMPLES,
-        )
+        .fit_piecewise(c.rollers.form, c.rollers.orders as usize, samples)
         .map_err(|e| ConfigError::invalid("rollers.source", "\"model\"", e.to_string()))
 }
 
@@ -93,7 +94,7 @@ pub fn resolve(config: &Config) -> Result<Config, ConfigError> {
         (c.mesh.stiffness, c.mesh.angle, c.mesh.radius) = (m.stiffness, m.angle, m.radius);
     }
     if c.rollers.source == RollerSource::Model {
-        let fit = fit_rollers(&c)?;
+        let fit = fit_rollers_sampled(&c, SIMULATOR_FIT_SAMPLES)?;
         for (name, series) in [("x", &fit.x), ("y", &fit.y), ("tau", &fit.tau)] {
             let ripple: f64 = series.even_orders.iter().map(|a| a.abs()).sum();
             if !(series.mean > 0.0 && ripple < series.mean) {
@@ -145,7 +146,7 @@ mod tests {
             "{:?}",
             r.rollers.x.even_orders
         );
-        let exact = fit_rollers(&c).unwrap();
+        let exact = fit_rollers_sampled(&c, rollers::DEFAULT_SAMPLES).unwrap();
         assert!(exact.x.even_orders[1..]
             .iter()
             .all(|a| a.abs() < 1e-15 * exact.x.mean));
