@@ -449,6 +449,16 @@ impl RollerSet {
             .collect()
     }
 
+    /// The inputs of a fit: a valid set, and enough samples for `orders` orders.
+    fn check_fit(&self, orders: usize, samples: usize) -> Result<(), RollerError> {
+        self.validate()?;
+        let min = 2 * orders + 2;
+        if samples < min {
+            return Err(RollerError::Samples { got: samples, min });
+        }
+        Ok(())
+    }
+
     /// Fit `form` to the Eq. 16 series over one period (π of wave angle, `1/(2 fn)` in time):
     /// `samples` equally spaced samples, an exact DFT (bin `k` is order `2k` of fn), keeping the
     /// mean and `orders` even orders; the truncation error is the max deviation of the
@@ -460,11 +470,7 @@ impl RollerSet {
         orders: usize,
         samples: usize,
     ) -> Result<RollerFit, RollerError> {
-        self.validate()?;
-        let min = 2 * orders + 2;
-        if samples < min {
-            return Err(RollerError::Samples { got: samples, min });
-        }
+        self.check_fit(orders, samples)?;
         let vals = self.sample(form, PI, samples);
         let one = |pick: fn(&RollerStiffness) -> f64| {
             let data: Vec<f64> = vals.iter().map(pick).collect();
@@ -490,11 +496,7 @@ impl RollerSet {
         orders: usize,
         samples: usize,
     ) -> Result<RollerFit, RollerError> {
-        self.validate()?;
-        let min = 2 * orders + 2;
-        if samples < min {
-            return Err(RollerError::Samples { got: samples, min });
-        }
+        self.check_fit(orders, samples)?;
         let dr = self.mean_deflection();
         let (nodes, weights) = gauss_legendre(64);
         let mut coef = vec![[Complex64::new(0.0, 0.0); 3]; orders + 1];
