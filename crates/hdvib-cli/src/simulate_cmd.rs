@@ -140,7 +140,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     files.push(json!({"name": "run.json", "holds": "this manifest"}));
     let kin = config.kinematics();
     // The coefficients the run used (derived mesh values and fitted roller series, if chosen).
-    let resolved = hdvib::contact::resolve(&config)?;
+    let resolved = &response.resolved;
     let manifest = json!({
         "hdvib_version": hdvib::VERSION,
         "command": "simulate",

@@ -219,6 +219,9 @@ pub struct Response {
     pub data: Vec<f64>,
     /// Work done.
     pub stats: SimulationStats,
+    /// The config as simulated ([`crate::contact::resolve`]): the derived mesh values and the
+    /// fitted roller series in place of what the sources replace.
+    pub resolved: Config,
 }
 
 impl Response {
@@ -557,5 +560,6 @@ pub fn simulate(
         channels: channels.to_vec(),
         data: runner.data,
         stats,
+        resolved: resolved.clone(),
     })
 }

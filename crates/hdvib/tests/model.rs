@@ -327,7 +327,12 @@ fn a_run_fed_by_the_roller_model_equals_one_fed_by_its_fitted_series_typed_in() 
     typed.rollers.x = resolved.rollers.x.clone();
     typed.rollers.y = resolved.rollers.y.clone();
     typed.rollers.tau = resolved.rollers.tau.clone();
-    assert_eq!(run(&c, "").data, run(&typed, "").data);
+    let fed_by_model = run(&c, "");
+    assert_eq!(
+        fed_by_model.resolved, resolved,
+        "the response reports the coefficients it used"
+    );
+    assert_eq!(fed_by_model.data, run(&typed, "").data);
     // And through the TOML a user would paste: the series survive the round trip exactly.
     let text = hdvib::config::render_commented(&typed, "");
     let back = hdvib::config::load(
