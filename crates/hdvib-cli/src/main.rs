@@ -6,12 +6,14 @@
 mod analyze_cmd;
 mod config_args;
 mod features_cmd;
+mod modes_cmd;
 mod output;
 mod plot;
 mod readers;
 mod simulate_cmd;
 mod spectrum_cmd;
 mod stiffness_cmd;
+mod theory_cmd;
 
 use std::process::ExitCode;
 
@@ -94,6 +96,21 @@ enum Command {
     ///   hdvib analyze out/exp1 --teeth 200,202 --rpm 3000 --out out/exp1-analysis
     #[command(verbatim_doc_comment)]
     Analyze(analyze_cmd::AnalyzeArgs),
+    /// The paper's theory of the spectrum (Sec. 4.3, Fig. 10-11): the line spectra Kfc, E, Xe,
+    /// F1, Kwfy, F2, F3 of the config's drive, as tables and stem plots.
+    ///
+    /// Examples:
+    ///   hdvib theory --out out/theory
+    ///   hdvib theory --preset exp3 --out out/theory3
+    #[command(verbatim_doc_comment)]
+    Theory(theory_cmd::TheoryArgs),
+    /// Modal analysis of the time-averaged model: natural frequencies, damping ratios, mode
+    /// shapes, and frequency response functions (like the paper's Fig. 22a).
+    ///
+    /// Examples:
+    ///   hdvib modes --out out/modes
+    #[command(verbatim_doc_comment)]
+    Modes(modes_cmd::ModesArgs),
     /// Print or list configurations.
     #[command(subcommand)]
     Config(ConfigCommand),
@@ -116,6 +133,8 @@ fn main() -> ExitCode {
         Command::Stiffness(args) => stiffness_cmd::run(&args),
         Command::Spectrum(args) => spectrum_cmd::run(&args),
         Command::Analyze(args) => analyze_cmd::run(&args),
+        Command::Theory(args) => theory_cmd::run(&args),
+        Command::Modes(args) => modes_cmd::run(&args),
         Command::Config(ConfigCommand::Show(args)) => config_args::show(&args),
         Command::Config(ConfigCommand::List) => config_args::list(),
     };

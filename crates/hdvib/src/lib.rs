@@ -13,7 +13,8 @@
 //! - [`dynamics`]: the equations of motion (MODEL.md §5);
 //! - [`integrate`]: RK4 and Dormand-Prince 5(4) with dense output;
 //! - [`modal`]: the time-averaged system (static state, natural frequencies);
-//! - [`simulate`]: the record plan, channels and the sampled response.
+//! - [`simulate`]: the record plan, channels and the sampled response;
+//! - [`theory`]: the paper's line-spectrum theory (Sec. 4.3) and its prediction of the response.
 //!
 //! SI units throughout.
 //!
@@ -42,6 +43,7 @@ pub mod parameters;
 pub mod series;
 pub mod signal;
 pub mod simulate;
+pub mod theory;
 mod validate;
 
 pub use error::{ConfigError, IntegrationError, SimulateError};

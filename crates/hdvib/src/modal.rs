@@ -5,7 +5,8 @@
 //! `q̈(t) = b(t) − A(t) q` with `A = M⁻¹K(t)`, `b = M⁻¹F(t)`. Averaging over a period of the
 //! excitations (the response period, MODEL.md §1) by the trapezoidal rule, which is exact for the
 //! trigonometric polynomials here when the points outnumber twice the highest order, gives `Ā` and
-//! `b̄`: the mean stiffnesses, the mesh projection averaged over a revolution, and the mean loads.
+//! `b̄` (and `C̄ = ⟨M⁻¹ C(t)⟩` from the velocities): the mean stiffnesses and dampings, the mesh
+//! projection averaged over a revolution, and the mean loads.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -16,6 +17,9 @@ use crate::integrate::OdeSystem;
 pub struct AveragedSystem {
     /// `Ā = ⟨M⁻¹ K(t)⟩`, 1/s².
     pub stiffness_over_mass: DMatrix<f64>,
+    /// `C̄ = ⟨M⁻¹ C(t)⟩`, 1/s: the mean damping, including the mesh damping's projection
+    /// averaged over a revolution.
+    pub damping_over_mass: DMatrix<f64>,
     /// `b̄ = ⟨M⁻¹ F(t)⟩`, in acceleration units.
     pub load_over_mass: DVector<f64>,
 }
@@ -38,6 +42,7 @@ impl AveragedSystem {
         let h = layout.len();
         let points = points.max(1);
         let mut a = DMatrix::<f64>::zeros(h, h);
+        let mut c = DMatrix::<f64>::zeros(h, h);
         let mut b = DVector::<f64>::zeros(h);
         for i in 0..points {
             let t = period * i as f64 / points as f64;
@@ -54,10 +59,19 @@ impl AveragedSystem {
                     a[(r, j)] -= d[vel] - base[vel];
                 }
             }
+            for (j, &(_, vel_j)) in layout.iter().enumerate() {
+                let mut y = [0.0; N];
+                y[vel_j] = 1.0;
+                let d = system.derivative(&forcing, &y);
+                for (r, &(_, vel)) in layout.iter().enumerate() {
+                    c[(r, j)] -= d[vel] - base[vel];
+                }
+            }
         }
         let w = 1.0 / points as f64;
         AveragedSystem {
             stiffness_over_mass: a * w,
+            damping_over_mass: c * w,
             load_over_mass: b * w,
         }
     }
@@ -101,6 +115,7 @@ mod tests {
         let avg = AveragedSystem::of(&o, 1.0 / 3.0, 16);
         assert_relative_eq!(avg.stiffness_over_mass[(0, 0)], 400.0, max_relative = 1e-14);
         assert!(avg.load_over_mass[0].abs() < 1e-14);
+        assert_relative_eq!(avg.damping_over_mass[(0, 0)], 0.15, max_relative = 1e-14);
         assert_relative_eq!(
             avg.natural_angular_frequencies()[0],
             20.0,
