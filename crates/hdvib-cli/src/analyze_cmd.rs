@@ -66,7 +66,7 @@ pub struct AnalyzeArgs {
 }
 
 /// The result of `hdvib analyze`, as printed by `--json`.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct Report {
     /// Input frequency used, Hz.
     #[serde(rename = "fn")]
@@ -134,45 +134,120 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         }
     };
     let k = Kinematics::new(nf, nc, fixed, input_hz);
-    // The fc sidebands must be resolvable.
-    check_resolution(
-        signal.samples.len(),
-        signal.sample_rate,
+    let analysis = analyze_spectrum(
+        s,
+        peaks,
+        &signal,
         window,
-        k.output_hz,
-    )
-    .map_err(|e| anyhow::anyhow!("{}: {e}", args.signal.file.display()))?;
-    let features = feature_lines(
         &k,
         FeatureOptions {
             max_order: args.orders,
             sidebands: args.sidebands,
             mesh_harmonics: 2,
         },
-    );
-    let tolerance = args.tolerance.unwrap_or(2.0 * s.frequency_step);
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        bail!("--tolerance {tolerance}: must be a positive number of Hz");
-    }
-    let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
-    let report = Report {
-        input_hz,
-        output_hz: k.output_hz,
-        speed_estimated: args.rpm.is_none(),
-        matched,
-        unmatched,
-        energy_share: energy_share(&s, &features, tolerance),
-    };
+        args.tolerance,
+    )
+    .map_err(|e| anyhow::anyhow!("{}: {e:#}", args.signal.file.display()))?;
+    let mut report = analysis.report.clone();
+    report.speed_estimated = args.rpm.is_none();
     if args.json {
         output::print(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
     } else {
         output::print(&table(&report))?;
     }
     if let Some(staging) = staging {
-        write_outputs(&staging, args, &signal, &s, &peaks, &report, &features)?;
+        let title = format!(
+            "{} ({}): fn = {:.4} Hz, fc = {:.4} Hz",
+            args.signal.file.display(),
+            signal.channel,
+            report.input_hz,
+            report.output_hz
+        );
+        output::write_json(
+            &staging.path("analysis.json"),
+            &serde_json::to_value(&report)?,
+        )?;
+        let mut files =
+            vec![json!({"name": "analysis.json", "holds": "the report printed by --json"})];
+        files.extend(write_outputs(
+            &staging,
+            &title,
+            &signal,
+            &analysis,
+            args.orders,
+            true,
+        )?);
+        files.push(json!({"name": "run.json", "holds": "this manifest"}));
+        let manifest = json!({
+            "hdvib_version": hdvib::VERSION,
+            "command": "analyze",
+            "input": args.signal.file.display().to_string(),
+            "channel": signal.channel,
+            "sample_rate": signal.sample_rate,
+            "samples": signal.samples.len(),
+            "window": window.to_string(),
+            "teeth": args.teeth,
+            "files": files,
+        });
+        output::write_json(&staging.path("run.json"), &manifest)?;
         staging.commit()?;
     }
     Ok(())
+}
+
+/// A spectrum, its peaks and their match to a drive's feature lines.
+pub struct Analysis {
+    /// The report (as `--json` prints it).
+    pub report: Report,
+    /// The amplitude spectrum.
+    pub spectrum: hdvib::signal::Spectrum,
+    /// Its peaks.
+    pub peaks: Vec<hdvib::signal::Peak>,
+    /// The feature lines matched against.
+    pub features: hdvib::features::FeatureSet,
+    /// Matching tolerance used, Hz.
+    pub tolerance: f64,
+}
+
+/// Matches the peaks of spectrum `s` of `signal` (windowed by `window`) to the feature lines of
+/// kinematics `k`; `tolerance` defaults to two bins. Refuses a record too short to resolve fc.
+pub fn analyze_spectrum(
+    s: hdvib::signal::Spectrum,
+    peaks: Vec<hdvib::signal::Peak>,
+    signal: &crate::readers::Signal,
+    window: hdvib::signal::Window,
+    k: &Kinematics,
+    options: FeatureOptions,
+    tolerance: Option<f64>,
+) -> Result<Analysis> {
+    // The fc sidebands must be resolvable.
+    check_resolution(
+        signal.samples.len(),
+        signal.sample_rate,
+        window,
+        k.output_hz,
+    )?;
+    let features = feature_lines(k, options);
+    let tolerance = tolerance.unwrap_or(2.0 * s.frequency_step);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        bail!("--tolerance {tolerance}: must be a positive number of Hz");
+    }
+    let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
+    let report = Report {
+        input_hz: k.input_hz,
+        output_hz: k.output_hz,
+        speed_estimated: false,
+        matched,
+        unmatched,
+        energy_share: energy_share(&s, &features, tolerance),
+    };
+    Ok(Analysis {
+        report,
+        spectrum: s,
+        peaks,
+        features,
+        tolerance,
+    })
 }
 
 fn table(r: &Report) -> String {
@@ -265,21 +340,20 @@ fn markers_of<'a>(lines: impl Iterator<Item = &'a hdvib::features::FeatureLine>)
         .collect()
 }
 
-fn write_outputs(
+/// Writes the spectrum, the peaks, the spectrum with the carriers marked and zooms around the
+/// carriers of n = 4, 8, 10 (those ≤ `orders`); returns the manifest entries of the files.
+/// `both_scales` draws linear and log plots, else log only.
+pub fn write_outputs(
     staging: &Staging,
-    args: &AnalyzeArgs,
+    title: &str,
     signal: &crate::readers::Signal,
-    s: &hdvib::signal::Spectrum,
-    peaks: &[hdvib::signal::Peak],
-    report: &Report,
-    features: &hdvib::features::FeatureSet,
-) -> Result<()> {
-    output::write_json(
-        &staging.path("analysis.json"),
-        &serde_json::to_value(report)?,
-    )?;
+    analysis: &Analysis,
+    orders: u32,
+    both_scales: bool,
+) -> Result<Vec<serde_json::Value>> {
+    let (s, report, features) = (&analysis.spectrum, &analysis.report, &analysis.features);
     write_spectrum_files(staging, "spectrum", s)?;
-    write_peaks(staging, peaks)?;
+    write_peaks(staging, &analysis.peaks)?;
     let legend: Vec<(usize, &str)> = FAMILY_GROUPS.iter().map(|g| (g.1, g.2)).collect();
     // Carriers (k = 0) marked over the whole spectrum; every line in the zooms.
     let carriers = markers_of(
@@ -288,15 +362,7 @@ fn write_outputs(
             .iter()
             .filter(|l| l.k == 0 && l.family != Family::OutputHarmonic),
     );
-    let title = format!(
-        "{} ({}): fn = {:.4} Hz, fc = {:.4} Hz",
-        args.signal.file.display(),
-        signal.channel,
-        report.input_hz,
-        report.output_hz
-    );
     let mut files = vec![
-        json!({"name": "analysis.json", "holds": "the report printed by --json"}),
         json!({"name": "spectrum.csv", "holds": "frequency_hz, amplitude"}),
         json!({"name": "spectrum.npy", "holds": "the same as float64, shape (bins, 2)"}),
         json!({"name": "peaks.csv", "holds": "detected peaks"}),
@@ -310,20 +376,21 @@ fn write_outputs(
     for f in plot_both_scales(
         staging,
         "spectrum",
-        &title,
+        title,
         signal,
         s,
         &Decorations {
             band: Some((0.0, 1.1 * top)),
             markers: &carriers,
             legend: &legend,
+            log_only: !both_scales,
         },
     )? {
         files.push(
             json!({"name": f, "holds": "the spectrum up to the highest carrier, carriers marked"}),
         );
     }
-    for n in [4u32, 8, 10].into_iter().filter(|&n| n <= args.orders) {
+    for n in [4u32, 8, 10].into_iter().filter(|&n| n <= orders) {
         let lines = markers_of(features.lines.iter().filter(|l| {
             l.n == n
                 && matches!(
@@ -337,28 +404,18 @@ fn write_outputs(
         for f in plot_both_scales(
             staging,
             &stem,
-            &title,
+            title,
             signal,
             s,
             &Decorations {
                 band: Some((lo, hi)),
                 markers: &lines,
                 legend: &legend,
+                log_only: !both_scales,
             },
         )? {
             files.push(json!({"name": f, "holds": format!("the carriers of n = {n} with their sidebands")}));
         }
     }
-    files.push(json!({"name": "run.json", "holds": "this manifest"}));
-    let manifest = json!({
-        "hdvib_version": hdvib::VERSION,
-        "command": "analyze",
-        "input": args.signal.file.display().to_string(),
-        "channel": signal.channel,
-        "sample_rate": signal.sample_rate,
-        "samples": signal.samples.len(),
-        "teeth": args.teeth,
-        "files": files,
-    });
-    output::write_json(&staging.path("run.json"), &manifest)
+    Ok(files)
 }

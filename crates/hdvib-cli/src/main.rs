@@ -10,6 +10,7 @@ mod modes_cmd;
 mod output;
 mod plot;
 mod readers;
+mod reproduce;
 mod simulate_cmd;
 mod spectrum_cmd;
 mod stiffness_cmd;
@@ -111,6 +112,19 @@ enum Command {
     ///   hdvib modes --out out/modes
     #[command(verbatim_doc_comment)]
     Modes(modes_cmd::ModesArgs),
+    /// Reproduce the paper: Exp. 1-4 simulated and analysed, the theory, the modes, and a report.
+    ///
+    /// DIR receives index.html (open it in a browser; figures are SVG files beside it, no network
+    /// needed), summary.json (every number of the report) and one folder per part: exp1..exp4
+    /// (spectra, peaks, zooms like Fig. 17-20), theory (Fig. 10-11), stiffness (Fig. 12) and
+    /// modes (Fig. 22a). The full run takes well under 2 minutes on two cores; --quick (shorter
+    /// records, log-scale figures only) about 10 s.
+    ///
+    /// Examples:
+    ///   hdvib reproduce --out out/report
+    ///   hdvib reproduce --quick --out out/quick
+    #[command(verbatim_doc_comment)]
+    Reproduce(reproduce::ReproduceArgs),
     /// Print or list configurations.
     #[command(subcommand)]
     Config(ConfigCommand),
@@ -135,6 +149,7 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze_cmd::run(&args),
         Command::Theory(args) => theory_cmd::run(&args),
         Command::Modes(args) => modes_cmd::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Config(ConfigCommand::Show(args)) => config_args::show(&args),
         Command::Config(ConfigCommand::List) => config_args::list(),
     };

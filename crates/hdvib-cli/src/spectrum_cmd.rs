@@ -156,6 +156,8 @@ pub struct Decorations<'a> {
     pub markers: &'a [Marker],
     /// Legend: marker group and its name.
     pub legend: &'a [(usize, &'a str)],
+    /// Draw the log scale only (default: linear and log).
+    pub log_only: bool,
 }
 
 /// Plots a spectrum (both scales) into `<stem>_linear` and `<stem>_log` PNG and SVG files.
@@ -173,7 +175,12 @@ pub fn plot_both_scales(
     };
     let freqs = s.frequencies();
     let mut files = Vec::new();
-    for (log_y, scale) in [(false, "linear"), (true, "log")] {
+    let scales: &[(bool, &str)] = if decorations.log_only {
+        &[(true, "log")]
+    } else {
+        &[(false, "linear"), (true, "log")]
+    };
+    for &(log_y, scale) in scales {
         let name = format!("{stem}_{scale}");
         let plot = SpectrumPlot {
             title,

@@ -13,6 +13,7 @@
 //! - [`dynamics`]: the equations of motion (MODEL.md §5);
 //! - [`integrate`]: RK4 and Dormand-Prince 5(4) with dense output;
 //! - [`modal`]: the time-averaged system (static state, natural frequencies);
+//! - [`paper`]: what the paper reports (Table 5, the measured peaks, the rig resonance);
 //! - [`simulate`]: the record plan, channels and the sampled response;
 //! - [`theory`]: the paper's line-spectrum theory (Sec. 4.3) and its prediction of the response.
 //!
@@ -39,6 +40,7 @@ pub mod features;
 pub mod integrate;
 pub mod kinematics;
 pub mod modal;
+pub mod paper;
 pub mod parameters;
 pub mod series;
 pub mod signal;

@@ -284,6 +284,13 @@ pub enum Preset {
     Exp4,
 }
 
+/// A preset serialises as its name (`"exp1"`).
+impl Serialize for Preset {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 impl Preset {
     /// All presets, in order.
     pub const ALL: [Preset; 4] = [Preset::Exp1, Preset::Exp2, Preset::Exp3, Preset::Exp4];

@@ -1,2 +1,532 @@
-//! Theory weighted by the model: first-order response lines and the periodic steady state.
-//! (Being written.)
+//! Theory weighted by the model: the response lines that the excitations produce through the
+//! model's dynamics, to first order and exactly.
+//!
+//! The translational model (MODEL.md §5) is linear with periodic coefficients:
+//! `q̈ = b(t) − A(t) q − C(t) q̇`, all of period T (the response period, MODEL.md §1). Split each
+//! coefficient into its mean and its fluctuation, `A = Ā + ΔA(t)`, `C = C̄ + ΔC(t)`
+//! ([`AveragedSystem`]); the time-averaged system has the receptance
+//! `H0(ω) = (Ā − ω² I + jω C̄)⁻¹` (per unit mass-normalised load).
+//!
+//! - **First order** (the paper's argument, Sec. 4.3, weighted by the model): the response to
+//!   the excitation lines alone, `Q¹(ω) = H0(ω) B(ω)`. `b(t)` is the load at rest: the mesh
+//!   force of the installation errors `kfc(t) e(t) u + cfc ė(t) u` (F1 and its damping part,
+//!   Eq. 34) on EFS and CS. The fluctuating stiffnesses' feedback (F2, F3, Eq. 41-42) is left
+//!   out.
+//! - **Periodic steady state** (exact, by harmonic balance): the fixed point of
+//!   `Q = H0 · FFT[b − ΔA q − ΔC q̇]`, iterated from the first-order response on N points per
+//!   period. Each step adds one more round of the feedback, so the iterates are the first-order
+//!   response, then F2 and F3 acting on it, then their feedback, and so on; the limit is the
+//!   response the time integration settles to, free of any start-up transient and of the
+//!   integrator's error. With N points per period the products in time are exact for every
+//!   line below N/(2T) that the products can alias onto; the default N is the sample rate times
+//!   T, the simulator's own grid.
+//!
+//! [`compare_lines`] then sets predicted lines beside measured ones (e.g. the simulated
+//! record's) and summarises the agreement in dB.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{Complex, Matrix6, Vector6};
+use realfft::RealFftPlanner;
+use serde::{Deserialize, Serialize};
+
+use crate::dynamics::{DriveModel, Translational, DOF_NAMES, TRANSLATIONAL_DOFS};
+use crate::error::ConfigError;
+use crate::integrate::OdeSystem;
+use crate::modal::AveragedSystem;
+use crate::parameters::{Config, FixedPart};
+
+type C64 = Complex<f64>;
+
+/// Options of [`steady_state`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SteadyStateOptions {
+    /// Points per response period; `None` (the default) is the config's sample rate times the
+    /// period, rounded (the simulator's grid, so the two can be compared sample by sample).
+    pub points_per_period: Option<usize>,
+    /// Stop when the largest change of any DoF's displacement over an iteration is below this
+    /// fraction of that DoF's peak displacement (default 1e-13).
+    pub tolerance: f64,
+    /// Give up after this many iterations (default 200).
+    pub max_iterations: usize,
+}
+
+impl Default for SteadyStateOptions {
+    fn default() -> Self {
+        SteadyStateOptions {
+            points_per_period: None,
+            tolerance: 1e-13,
+            max_iterations: 200,
+        }
+    }
+}
+
+/// Why [`steady_state`] failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SteadyStateError {
+    /// The config is invalid or not covered by the model.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The iteration did not reach the tolerance.
+    #[error(
+        "the harmonic balance did not converge in {iterations} iterations (last relative change \
+         {change:.3e}, contraction {contraction:.3}): the fluctuating stiffnesses feed back more \
+         than the averaged model damps; integrate in time instead (hdvib simulate)"
+    )]
+    NotConverged {
+        /// Iterations done.
+        iterations: usize,
+        /// Relative change of the last iteration.
+        change: f64,
+        /// Ratio of the last two changes (≥ 1: diverging).
+        contraction: f64,
+    },
+    /// Fewer points per period than the excitations need.
+    #[error(
+        "{points} points per period cannot hold the excitations (highest line {highest_hz:.1} Hz \
+         needs more than {needed}); give more points"
+    )]
+    TooFewPoints {
+        /// Points asked for.
+        points: usize,
+        /// Highest excitation line, Hz.
+        highest_hz: f64,
+        /// Points needed.
+        needed: usize,
+    },
+}
+
+/// The periodic response of the translational DoFs over one response period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SteadyState {
+    /// Response period T, s.
+    pub period: f64,
+    /// Points N per period; point i is at `t = i T / N` (t = 0 is the model's time origin).
+    pub points: usize,
+    /// Names of the DoFs: `xw yw xf yf xc yc`.
+    pub dofs: Vec<String>,
+    /// Displacement `[dof][i]`, m, of the periodic steady state.
+    pub displacement: Vec<Vec<f64>>,
+    /// Velocity `[dof][i]`, m/s.
+    pub velocity: Vec<Vec<f64>>,
+    /// Acceleration `[dof][i]`, m/s².
+    pub acceleration: Vec<Vec<f64>>,
+    /// Acceleration `[dof][i]`, m/s², of the first-order response (the averaged system driven by
+    /// the excitation lines alone).
+    pub first_order_acceleration: Vec<Vec<f64>>,
+    /// Displacement `[dof][i]`, m, of the first-order response.
+    pub first_order_displacement: Vec<Vec<f64>>,
+    /// Relative change of each iteration (the first is the first-order response's own size, 1).
+    pub history: Vec<f64>,
+    /// Largest residual of the equations of motion at the result, relative to the largest
+    /// acceleration term: `max |q̈ − f(t, q, q̇)| / max |f|` over DoFs and points.
+    pub residual: f64,
+}
+
+impl SteadyState {
+    /// Iterations taken to converge.
+    pub fn iterations(&self) -> usize {
+        self.history.len()
+    }
+
+    /// Index of DoF `name` (`xw yw xf yf xc yc`).
+    pub fn dof(&self, name: &str) -> Option<usize> {
+        self.dofs.iter().position(|d| d == name)
+    }
+
+    /// The value at time `t` (s) of series `values` (one period), by sample index
+    /// `round(t N / T) mod N`: exact when `t` lies on the grid.
+    pub fn at_grid_time(&self, values: &[f64], t: f64) -> f64 {
+        let n = self.points as i64;
+        let i = ((t * n as f64 / self.period).round() as i64).rem_euclid(n) as usize;
+        values[i]
+    }
+}
+
+/// The lines of one period of a periodic record: `(hz, amplitude)` for each harmonic of `1/T`
+/// with amplitude above `floor` times the largest, where a sinusoid `A cos(2π f t + φ)` reads A
+/// (the mean reads itself).
+pub fn period_lines(values: &[f64], period: f64, floor: f64) -> Vec<(f64, f64)> {
+    let n = values.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut planner = RealFftPlanner::<f64>::new();
+    let plan = planner.plan_fft_forward(n);
+    let mut input = values.to_vec();
+    let mut output = plan.make_output_vec();
+    if plan.process(&mut input, &mut output).is_err() {
+        return Vec::new();
+    }
+    let amplitude = |k: usize, z: C64| {
+        let scale = if k == 0 || 2 * k == n { 1.0 } else { 2.0 };
+        scale * z.norm() / n as f64
+    };
+    let lines: Vec<(f64, f64)> = output
+        .iter()
+        .enumerate()
+        .map(|(k, z)| (k as f64 / period, amplitude(k, *z)))
+        .collect();
+    let largest = lines.iter().map(|l| l.1).fold(0.0, f64::max);
+    lines
+        .into_iter()
+        .filter(|l| l.1 > floor * largest && l.1 > 0.0)
+        .collect()
+}
+
+/// The periodic steady state of the translational model of `config` by harmonic balance (see
+/// the module docs), with its first-order part.
+pub fn steady_state(
+    config: &Config,
+    options: &SteadyStateOptions,
+) -> Result<SteadyState, SteadyStateError> {
+    config.validate()?;
+    let resolved = crate::contact::resolve(config)?;
+    if resolved.drive.fixed != FixedPart::Flexspline {
+        return Err(ConfigError::invalid(
+            "drive.fixed",
+            "\"circular_spline\"",
+            "the dynamic model (MODEL.md §5) covers only the flexspline-fixed drive; use \"flexspline\"",
+        )
+        .into());
+    }
+    let model = DriveModel::new(&resolved);
+    let system = Translational(&model);
+    let period = resolved.kinematics().response_period;
+    let highest = crate::validate::highest_excitation_hz(&resolved);
+    // The coefficients reach 2 fn beyond the excitation lines (the mesh projection).
+    let needed = (2.0 * (highest + 2.0 * model.excitation.input_hz) * period).ceil() as usize + 2;
+    let points = options
+        .points_per_period
+        .unwrap_or_else(|| (resolved.simulation.sample_rate * period).round() as usize);
+    if points < needed {
+        return Err(SteadyStateError::TooFewPoints {
+            points,
+            highest_hz: highest,
+            needed,
+        });
+    }
+    let averaging = (4.0 * (highest + 2.0 * model.excitation.input_hz) * period).ceil() as usize;
+    let averaged = AveragedSystem::of(&system, period, averaging.max(64));
+    let a_bar = Matrix6::from_fn(|r, c| averaged.stiffness_over_mass[(r, c)]);
+    let c_bar = Matrix6::from_fn(|r, c| averaged.damping_over_mass[(r, c)]);
+
+    let forcing: Vec<_> = (0..points)
+        .map(|i| system.forcing(period * i as f64 / points as f64))
+        .collect();
+    let mut solver = Balance::new(points, period, &a_bar, &c_bar);
+
+    // First order: the averaged system under the load at rest.
+    let zero = vec![[0.0; 6]; points];
+    let load = residual_load(&system, &forcing, &zero, &zero, &a_bar, &c_bar);
+    let (mut q, mut v, mut acc) = solver.solve(&load);
+    let first_order_displacement = columns(&q);
+    let first_order_acceleration = columns(&acc);
+    let peak: Vec<f64> = (0..6)
+        .map(|d| q.iter().map(|x| x[d].abs()).fold(0.0, f64::max))
+        .collect();
+    let mut history = vec![1.0];
+    loop {
+        let load = residual_load(&system, &forcing, &q, &v, &a_bar, &c_bar);
+        let (q2, v2, a2) = solver.solve(&load);
+        let change = (0..6)
+            .filter(|&d| peak[d] > 0.0)
+            .map(|d| {
+                q.iter()
+                    .zip(&q2)
+                    .map(|(x, y)| (x[d] - y[d]).abs())
+                    .fold(0.0, f64::max)
+                    / peak[d]
+            })
+            .fold(0.0, f64::max);
+        (q, v, acc) = (q2, v2, a2);
+        let previous = *history.last().unwrap_or(&1.0);
+        history.push(change);
+        if !change.is_finite() || history.len() > options.max_iterations {
+            return Err(SteadyStateError::NotConverged {
+                iterations: history.len(),
+                change,
+                contraction: change / previous,
+            });
+        }
+        if change <= options.tolerance {
+            break;
+        }
+    }
+    // Residual of the equations of motion at the result.
+    let mut worst = 0.0f64;
+    let mut scale = 0.0f64;
+    for i in 0..points {
+        let mut y = [0.0; 12];
+        y[..6].copy_from_slice(&q[i]);
+        y[6..].copy_from_slice(&v[i]);
+        let d = system.derivative(&forcing[i], &y);
+        for j in 0..6 {
+            worst = worst.max((acc[i][j] - d[6 + j]).abs());
+            scale = scale.max(d[6 + j].abs());
+        }
+    }
+    Ok(SteadyState {
+        period,
+        points,
+        dofs: TRANSLATIONAL_DOFS
+            .iter()
+            .map(|&d| DOF_NAMES[d].to_string())
+            .collect(),
+        displacement: columns(&q),
+        velocity: columns(&v),
+        acceleration: columns(&acc),
+        first_order_acceleration,
+        first_order_displacement,
+        history,
+        residual: if scale > 0.0 { worst / scale } else { 0.0 },
+    })
+}
+
+/// `b(t) − ΔA(t) q − ΔC(t) q̇ = f(t, q, q̇) + Ā q + C̄ q̇` at every point: the model's own
+/// acceleration plus the averaged system's restoring terms.
+fn residual_load(
+    system: &Translational<'_>,
+    forcing: &[crate::excitation::ExcitationState],
+    q: &[[f64; 6]],
+    v: &[[f64; 6]],
+    a_bar: &Matrix6<f64>,
+    c_bar: &Matrix6<f64>,
+) -> Vec<[f64; 6]> {
+    forcing
+        .iter()
+        .zip(q.iter().zip(v))
+        .map(|(e, (qi, vi))| {
+            let mut y = [0.0; 12];
+            y[..6].copy_from_slice(qi);
+            y[6..].copy_from_slice(vi);
+            let d = system.derivative(e, &y);
+            let restoring =
+                a_bar * Vector6::from_column_slice(qi) + c_bar * Vector6::from_column_slice(vi);
+            let mut out = [0.0; 6];
+            for j in 0..6 {
+                out[j] = d[6 + j] + restoring[j];
+            }
+            out
+        })
+        .collect()
+}
+
+fn columns(rows: &[[f64; 6]]) -> Vec<Vec<f64>> {
+    (0..6)
+        .map(|d| rows.iter().map(|r| r[d]).collect())
+        .collect()
+}
+
+/// The averaged system's response to a periodic load on N points: `Q(ω_k) = H0(ω_k) B(ω_k)`.
+struct Balance {
+    points: usize,
+    forward: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
+    inverse: std::sync::Arc<dyn realfft::ComplexToReal<f64>>,
+    /// `H0(ω_k)` for k = 0..=N/2.
+    receptance: Vec<Matrix6<C64>>,
+    /// `ω_k`, rad/s.
+    omega: Vec<f64>,
+}
+
+impl Balance {
+    fn new(points: usize, period: f64, a_bar: &Matrix6<f64>, c_bar: &Matrix6<f64>) -> Self {
+        let mut planner = RealFftPlanner::<f64>::new();
+        let forward = planner.plan_fft_forward(points);
+        let inverse = planner.plan_fft_inverse(points);
+        let bins = points / 2 + 1;
+        let omega: Vec<f64> = (0..bins).map(|k| TAU * k as f64 / period).collect();
+        let receptance = omega
+            .iter()
+            .map(|&w| {
+                let z = Matrix6::from_fn(|r, c| {
+                    let diagonal = if r == c { w * w } else { 0.0 };
+                    C64::new(a_bar[(r, c)] - diagonal, w * c_bar[(r, c)])
+                });
+                z.try_inverse().unwrap_or_else(Matrix6::zeros)
+            })
+            .collect();
+        Balance {
+            points,
+            forward,
+            inverse,
+            receptance,
+            omega,
+        }
+    }
+
+    /// Displacement, velocity and acceleration (`−ω² Q`) of the response to `load`.
+    #[allow(clippy::type_complexity)]
+    fn solve(&mut self, load: &[[f64; 6]]) -> (Vec<[f64; 6]>, Vec<[f64; 6]>, Vec<[f64; 6]>) {
+        let n = self.points;
+        let bins = self.omega.len();
+        let mut spectra = vec![Vector6::<C64>::zeros(); bins];
+        let mut input = vec![0.0; n];
+        let mut output = self.forward.make_output_vec();
+        for d in 0..6 {
+            for (x, l) in input.iter_mut().zip(load) {
+                *x = l[d];
+            }
+            // Lengths come from the plan, so this cannot fail.
+            let _ = self.forward.process(&mut input, &mut output);
+            for (s, z) in spectra.iter_mut().zip(&output) {
+                s[d] = *z;
+            }
+        }
+        let responses: Vec<Vector6<C64>> = spectra
+            .iter()
+            .zip(&self.receptance)
+            .map(|(b, h)| h * b)
+            .collect();
+        let mut out = [vec![[0.0; 6]; n], vec![[0.0; 6]; n], vec![[0.0; 6]; n]];
+        let mut half = self.inverse.make_input_vec();
+        let mut time = self.inverse.make_output_vec();
+        let nyquist = (n % 2 == 0).then_some(bins - 1);
+        for (which, factor) in [
+            (0usize, 0u8), // displacement
+            (1, 1),        // velocity: jω
+            (2, 2),        // acceleration: −ω²
+        ] {
+            for d in 0..6 {
+                for (k, (h, r)) in half.iter_mut().zip(&responses).enumerate() {
+                    let w = self.omega[k];
+                    let z = r[d] / n as f64;
+                    *h = match factor {
+                        0 => z,
+                        1 => z * C64::new(0.0, w),
+                        _ => z * (-w * w),
+                    };
+                }
+                half[0].im = 0.0;
+                if let Some(k) = nyquist {
+                    half[k].im = 0.0;
+                }
+                let _ = self.inverse.process(&mut half, &mut time);
+                for (o, x) in out[which].iter_mut().zip(&time) {
+                    o[d] = *x;
+                }
+            }
+        }
+        let [q, v, a] = out;
+        (q, v, a)
+    }
+}
+
+/// One predicted line set beside the measured one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LinePair {
+    /// Frequency, Hz.
+    pub hz: f64,
+    /// Predicted amplitude (signal unit).
+    pub predicted: f64,
+    /// Measured amplitude at the same frequency (signal unit).
+    pub measured: f64,
+    /// `20 log10(predicted / measured)`, dB.
+    pub error_db: f64,
+}
+
+/// How well predicted lines match measured ones.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Agreement {
+    /// Lines compared: the measured lines within `range_db` of the largest measured line.
+    pub lines: usize,
+    /// Of these, the lines the prediction does not hold at all (left out of the dB figures).
+    pub missing: usize,
+    /// Median of |error| over the lines predicted, dB.
+    pub median_abs_error_db: f64,
+    /// Largest |error|, dB.
+    pub max_abs_error_db: f64,
+    /// Fraction of the compared lines within 1 dB (a missing line counts as outside).
+    pub within_1_db: f64,
+    /// Fraction of the compared lines within 3 dB.
+    pub within_3_db: f64,
+    /// Fraction of the measured lines' energy (sum of squared amplitudes over the compared lines)
+    /// at frequencies where the prediction has a line within `range_db + 20` dB of its largest.
+    pub energy_predicted: f64,
+    /// The compared lines, strongest measured first.
+    pub pairs: Vec<LinePair>,
+}
+
+/// Compares `predicted` and `measured` lines `(hz, amplitude)` that lie on a common frequency
+/// grid (frequencies equal within `tolerance_hz`): every measured line within `range_db` of the
+/// largest measured line is paired with the predicted amplitude at its frequency (0 if none).
+pub fn compare_lines(
+    predicted: &[(f64, f64)],
+    measured: &[(f64, f64)],
+    range_db: f64,
+    tolerance_hz: f64,
+) -> Agreement {
+    let largest = measured.iter().map(|l| l.1).fold(0.0, f64::max);
+    let floor = largest * 10f64.powf(-range_db / 20.0);
+    let largest_predicted = predicted.iter().map(|l| l.1).fold(0.0, f64::max);
+    let predicted_floor = largest_predicted * 10f64.powf(-(range_db + 20.0) / 20.0);
+    let mut sorted: Vec<(f64, f64)> = predicted.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let lookup = |hz: f64| -> f64 {
+        let i = sorted.partition_point(|l| l.0 < hz - tolerance_hz);
+        sorted[i..]
+            .iter()
+            .take_while(|l| l.0 <= hz + tolerance_hz)
+            .map(|l| l.1)
+            .fold(0.0, f64::max)
+    };
+    let mut pairs: Vec<LinePair> = measured
+        .iter()
+        .filter(|l| l.1 >= floor && l.1 > 0.0)
+        .map(|&(hz, m)| {
+            let p = lookup(hz);
+            LinePair {
+                hz,
+                predicted: p,
+                measured: m,
+                error_db: if p > 0.0 {
+                    20.0 * (p / m).log10()
+                } else {
+                    f64::NEG_INFINITY
+                },
+            }
+        })
+        .collect();
+    pairs.sort_by(|a, b| b.measured.total_cmp(&a.measured));
+    let mut errors: Vec<f64> = pairs
+        .iter()
+        .filter(|p| p.predicted > 0.0)
+        .map(|p| p.error_db.abs())
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    let total = pairs.len();
+    let count = errors.len();
+    let fraction = |limit: f64| {
+        if total == 0 {
+            0.0
+        } else {
+            errors.iter().filter(|e| **e <= limit).count() as f64 / total as f64
+        }
+    };
+    let energy: f64 = pairs.iter().map(|p| p.measured * p.measured).sum();
+    let explained: f64 = pairs
+        .iter()
+        .filter(|p| p.predicted >= predicted_floor && p.predicted > 0.0)
+        .map(|p| p.measured * p.measured)
+        .sum();
+    Agreement {
+        lines: total,
+        missing: total - count,
+        median_abs_error_db: if count == 0 {
+            0.0
+        } else if count % 2 == 1 {
+            errors[count / 2]
+        } else {
+            0.5 * (errors[count / 2 - 1] + errors[count / 2])
+        },
+        max_abs_error_db: errors.last().copied().unwrap_or(0.0),
+        within_1_db: fraction(1.0),
+        within_3_db: fraction(3.0),
+        energy_predicted: if energy > 0.0 {
+            explained / energy
+        } else {
+            0.0
+        },
+        pairs,
+    }
+}

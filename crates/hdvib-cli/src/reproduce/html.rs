@@ -1,0 +1,371 @@
+//! The report page: [`Summary`] rendered as one HTML file that links the SVG figures beside it
+//! (relative paths, no scripts, no network).
+
+use std::fmt::Write;
+
+use super::summary::*;
+
+/// Escapes text for HTML.
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "—".to_string(), |x| format!("{x:.digits$}"))
+}
+
+/// A level in dB, or "exactly 0" for a zero amplitude.
+fn db(v: Option<f64>) -> String {
+    v.map_or_else(|| "exactly 0".to_string(), |x| format!("{x:.0}"))
+}
+
+fn figure(out: &mut String, src: &str, caption: &str) {
+    let _ = writeln!(
+        out,
+        "<figure><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\" loading=\"lazy\"></a><figcaption>{1}</figcaption></figure>",
+        esc(src),
+        esc(caption)
+    );
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\
+table{border-collapse:collapse;margin:1em 0;font-size:0.9em}td,th{border:1px solid #ccc;padding:0.25em 0.6em;text-align:right}\
+th{background:#f2f2f2}td.l,th.l{text-align:left}tr.assumed td{background:#fff6e0}\
+figure{margin:1em 0}img{width:100%;border:1px solid #ddd}figcaption{font-size:0.9em;color:#555}\
+.grid{display:grid;grid-template-columns:1fr 1fr;gap:1em}.note{background:#f6f8fa;padding:0.6em 1em;border-left:4px solid #888}";
+
+/// The report page.
+pub fn render(s: &Summary, theory: &[String], both_scales: bool) -> String {
+    let mut o = String::new();
+    let _ = write!(
+        o,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>hdvib reproduce</title><style>{STYLE}</style></head><body>\n"
+    );
+    let _ = writeln!(
+        o,
+        "<h1>He et al. (Machines 2025, 13, 1083) reproduced with hdvib {}</h1>",
+        esc(&s.hdvib_version)
+    );
+    let _ = writeln!(
+        o,
+        "<p>Mode: <b>{}</b>; wall time {:.1} s. Every number below is in <a href=\"summary.json\">summary.json</a>. \
+         The model is MODEL.md's reading of the paper; where the paper gives no value hdvib assumes one (marked in the parameter table).</p>",
+        esc(&s.mode),
+        s.wall_time_s
+    );
+
+    contents(&mut o);
+    checks(&mut o, s);
+    parameters(&mut o, s);
+    theory_section(&mut o, theory);
+    stiffness_section(&mut o);
+    simulation_section(&mut o, s, both_scales);
+    agreement_section(&mut o, s);
+    for e in &s.experiments {
+        experiment_section(&mut o, e, both_scales);
+    }
+    peak_table(&mut o, s);
+    absent_section(&mut o, s);
+    decoupling_section(&mut o, s);
+    modes_section(&mut o, s);
+    disagreement_section(&mut o, s);
+    let _ = writeln!(o, "</body></html>");
+    o
+}
+
+fn contents(o: &mut String) {
+    let _ = writeln!(
+        o,
+        "<nav><ol><li><a href=\"#checks\">Checks at a glance</a></li><li><a href=\"#parameters\">Parameters</a></li>\
+         <li><a href=\"#theory\">Theory line spectra (Fig. 10-11)</a></li><li><a href=\"#stiffness\">Contact stiffness (Fig. 12)</a></li>\
+         <li><a href=\"#simulation\">Simulated response (Fig. 13-14)</a></li><li><a href=\"#agreement\">Theory vs simulation</a></li>\
+         <li><a href=\"#experiments\">Experiments 1-4 (Fig. 17-20)</a></li><li><a href=\"#peaks\">Reported peaks vs hdvib</a></li>\
+         <li><a href=\"#absent\">Meshing frequency and odd orders</a></li><li><a href=\"#decoupling\">Decoupling</a></li>\
+         <li><a href=\"#modes\">Modes and the 1008 Hz resonance</a></li><li><a href=\"#disagree\">What disagrees</a></li></ol></nav>"
+    );
+}
+
+fn checks(o: &mut String, s: &Summary) {
+    let _ = writeln!(o, "<h2 id=\"checks\">Checks at a glance</h2><table><tr><th class=\"l\">experiment</th><th>peaks matched</th><th>carrier energy share</th><th>mesh line [dB]</th><th>odd orders [dB]</th><th>first-order theory: median |error| [dB]</th><th>exact solution vs simulation</th><th>x/y share lines</th></tr>");
+    for e in &s.experiments {
+        let _ = writeln!(
+            o,
+            "<tr><td class=\"l\">{}</td><td>{} / {}</td><td>{:.7}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.1e}</td><td>{:.0} %</td></tr>",
+            e.preset,
+            e.matched,
+            e.peaks,
+            e.energy_share.carriers,
+            db(e.absent_lines.mesh_db),
+            db(e.absent_lines.odd_order_db),
+            e.theory.first_order.median_abs_error_db,
+            e.theory.time_domain_difference,
+            100.0 * e.xy_shared
+        );
+    }
+    let _ = writeln!(o, "</table><p>dB figures are relative to the largest line of the simulated yf acceleration. \"Exact solution vs simulation\" is the largest difference between the time integration and the periodic solution found by harmonic balance, relative to the record's peak.</p>");
+}
+
+fn parameters(o: &mut String, s: &Summary) {
+    let _ = writeln!(o, "<h2 id=\"parameters\">Parameters (paper Sec. 5.1, Tables 1-4; MODEL.md §7)</h2>\
+        <p>The values of the exp1 preset. Rows shaded are <b>assumed</b>: the paper does not give them.</p>\
+        <table><tr><th class=\"l\">key</th><th class=\"l\">meaning</th><th class=\"l\">value</th><th class=\"l\">unit</th><th class=\"l\">source</th></tr>");
+    for p in &s.parameters {
+        let _ = writeln!(
+            o,
+            "<tr{}><td class=\"l\"><code>{}</code></td><td class=\"l\">{}</td><td class=\"l\"><code>{}</code></td><td class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
+            if p.assumed { " class=\"assumed\"" } else { "" },
+            esc(&p.key),
+            esc(&p.meaning),
+            esc(&p.value),
+            esc(&p.unit),
+            esc(&p.source)
+        );
+    }
+    let _ = writeln!(o, "</table>");
+}
+
+fn theory_section(o: &mut String, theory: &[String]) {
+    let _ = writeln!(o, "<h2 id=\"theory\">Theory line spectra (Sec. 4.3, Fig. 10-11)</h2>\
+        <p>The spectra of MODEL.md §6 for exp1 as line sets: Kfc, E, Xe = E∗S, F1 = Kfc∗Xe (Fig. 10), Kwfy, F2, F3 (Fig. 11). Tables are in <code>theory/</code>.</p><div class=\"grid\">");
+    for t in theory {
+        figure(o, &format!("theory/{t}"), t);
+    }
+    let _ = writeln!(o, "</div>");
+}
+
+fn stiffness_section(o: &mut String) {
+    let _ = writeln!(
+        o,
+        "<h2 id=\"stiffness\">Contact stiffness (Sec. 3, Fig. 12)</h2><div class=\"grid\">"
+    );
+    for (f, c) in [
+        (
+            "stiffness/kwfx_spectrum.svg",
+            "kwfx by frequency (Fig. 12a)",
+        ),
+        (
+            "stiffness/kwfy_spectrum.svg",
+            "kwfy by frequency (Fig. 12b)",
+        ),
+        (
+            "stiffness/kwftau_spectrum.svg",
+            "kwfτ by frequency (Fig. 12c)",
+        ),
+        (
+            "stiffness/tooth_forces.svg",
+            "per-tooth mesh forces of the meshing-force model (Fig. 4b)",
+        ),
+    ] {
+        figure(o, f, c);
+    }
+    let _ = writeln!(
+        o,
+        "</div><p>All files of <code>hdvib stiffness</code> are in <code>stiffness/</code>.</p>"
+    );
+}
+
+fn simulation_section(o: &mut String, s: &Summary, both_scales: bool) {
+    let Some(e) = s.experiments.first() else {
+        return;
+    };
+    let _ = writeln!(o, "<h2 id=\"simulation\">Simulated response of the EFS (Sec. 5.2, Fig. 13-14)</h2>\
+        <p>{}: {} response periods ({:.2} s) after {:.2} s of settling, at {:.0} Hz; {} window (the record holds whole periods, so every line lies on a bin).</p><div class=\"grid\">",
+        e.preset, e.record.periods, e.record.duration_s, e.record.settle_s, e.record.sample_rate, esc(&e.record.window));
+    if both_scales {
+        figure(
+            o,
+            &format!("{}/spectrum_linear.svg", e.preset),
+            "yf acceleration, linear scale, carriers marked (Fig. 13a)",
+        );
+    }
+    figure(
+        o,
+        &format!("{}/spectrum_log.svg", e.preset),
+        "yf acceleration, log scale (Fig. 14)",
+    );
+    figure(
+        o,
+        &format!("{}/spectrum_wide_log.svg", e.preset),
+        "up to 1.2 × the meshing frequency (Fig. 13b)",
+    );
+    let _ = writeln!(
+        o,
+        "</div><table><tr><th>Hz</th><th>amplitude [m/s²]</th><th class=\"l\">line</th></tr>"
+    );
+    for l in &e.strongest {
+        let _ = writeln!(
+            o,
+            "<tr><td>{:.4}</td><td>{:.4e}</td><td class=\"l\">{}</td></tr>",
+            l.hz,
+            l.amplitude,
+            esc(&l.label)
+        );
+    }
+    let _ = writeln!(o, "</table>");
+}
+
+fn agreement_section(o: &mut String, s: &Summary) {
+    let _ = writeln!(o, "<h2 id=\"agreement\">Theory weighted by the model, against the simulation</h2>\
+        <p><b>First order</b>: the excitation lines (F1 and its mesh-damping part) through the time-averaged model's frequency response, without the feedback of the fluctuating stiffnesses (F2, F3). \
+        <b>Exact</b>: the periodic solution of the full time-periodic model by harmonic balance (the first-order response plus every round of feedback). \
+        Compared: the simulated lines of yf.acc within {} dB of the largest.</p>\
+        <table><tr><th class=\"l\">experiment</th><th>lines</th><th>first order: missing</th><th>median |error| [dB]</th><th>max |error| [dB]</th><th>within 1 dB</th><th>within 3 dB</th><th>energy predicted</th><th>exact: max |error| [dB]</th><th>iterations</th><th>time-domain difference (exact / first order)</th></tr>", super::COMPARE_RANGE_DB);
+    for e in &s.experiments {
+        let (f, x) = (&e.theory.first_order, &e.theory.exact);
+        let _ = writeln!(
+            o,
+            "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.0} %</td><td>{:.0} %</td><td>{:.6}</td><td>{:.1e}</td><td>{}</td><td>{:.1e} / {:.1e}</td></tr>",
+            e.preset, f.lines, f.missing, f.median_abs_error_db, f.max_abs_error_db, 100.0 * f.within_1_db, 100.0 * f.within_3_db,
+            f.energy_predicted, x.max_abs_error_db, e.theory.iterations, e.theory.time_domain_difference, e.theory.first_order_time_difference
+        );
+    }
+    let _ = writeln!(o, "</table>");
+    if let Some(e) = s.experiments.first() {
+        let _ = writeln!(o, "<p>{}'s strongest lines:</p><table><tr><th>Hz</th><th>simulated</th><th>first order</th><th>error [dB]</th></tr>", e.preset);
+        for p in e.theory.first_order.pairs.iter().take(15) {
+            let _ = writeln!(
+                o,
+                "<tr><td>{:.4}</td><td>{:.4e}</td><td>{:.4e}</td><td>{:+.2}</td></tr>",
+                p.hz, p.measured, p.predicted, p.error_db
+            );
+        }
+        let _ = writeln!(o, "</table>");
+    }
+}
+
+fn experiment_section(o: &mut String, e: &ExperimentResult, both_scales: bool) {
+    let _ = writeln!(
+        o,
+        "<h2 id=\"{0}\">{0}: {1} rpm, {2} ({3}/{4} teeth)</h2>",
+        e.preset,
+        e.rpm,
+        esc(&e.ratio),
+        e.teeth.0,
+        e.teeth.1
+    );
+    if e.preset == "exp1" {
+        let _ = writeln!(o, "<a id=\"experiments\"></a>");
+    }
+    let _ = writeln!(
+        o,
+        "<p>fn = {:.4} Hz (paper {:.2}), fc = {:.5} Hz (paper {:.4}), fm = {:.0} Hz. Record: {} periods, {:.2} s, {} samples; simulated in {:.2} s, periodic solution in {:.2} s. \
+         {} of {} peaks matched to feature lines (orders ≤ {}, sidebands ±{}); energy share of the carrier families {:.7}.</p>",
+        e.input_hz, e.paper_input_hz, e.output_hz, e.paper_output_hz, e.mesh_hz, e.record.periods, e.record.duration_s, e.record.samples,
+        e.simulate_s, e.balance_s, e.matched, e.peaks, super::ORDERS, super::SIDEBANDS, e.energy_share.carriers
+    );
+    let _ = writeln!(o, "<div class=\"grid\">");
+    let scale = if both_scales { "linear" } else { "log" };
+    figure(
+        o,
+        &format!("{}/spectrum_{scale}.svg", e.preset),
+        "spectrum with the carriers marked",
+    );
+    for n in [4, 8, 10] {
+        figure(
+            o,
+            &format!("{}/zoom_n{n}_log.svg", e.preset),
+            &format!("carriers of n = {n} with their fc sidebands"),
+        );
+    }
+    let _ = writeln!(o, "</div>");
+    if !e.unmatched.is_empty() {
+        let list: Vec<String> = e
+            .unmatched
+            .iter()
+            .map(|(hz, db)| format!("{hz:.3} Hz ({db:.0} dB)"))
+            .collect();
+        let _ = writeln!(o, "<p>Unmatched peaks: {}.</p>", list.join(", "));
+    }
+}
+
+fn peak_table(o: &mut String, s: &Summary) {
+    let _ = writeln!(o, "<h2 id=\"peaks\">The paper's reported peaks (Sec. 6, MODEL.md §8) against hdvib</h2>\
+        <p>The paper reports carriers for Exp. 1 and 2; for Exp. 3 and 4 it says only that they are those of Exp. 1 with other modulation frequencies, so those rows show hdvib's alone. \
+        The reported peaks sit up to 0.055 Hz from the nominal formulas (the rig's speed was off nominal); the simulation runs at the nominal speed.</p>\
+        <table><tr><th class=\"l\">experiment</th><th class=\"l\">family</th><th>n</th><th>paper [Hz]</th><th>nominal [Hz]</th><th>paper − nominal [Hz]</th><th>hdvib peak [Hz]</th><th>hdvib amplitude [m/s²]</th><th>relative [dB]</th></tr>");
+    for e in &s.experiments {
+        for c in &e.carriers {
+            let _ = writeln!(
+                o,
+                "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                e.preset, esc(&c.family), c.n, opt(c.paper_hz, 2), c.nominal_hz,
+                opt(c.paper_hz.map(|p| p - c.nominal_hz), 3), opt(c.simulated_hz, 3),
+                c.simulated_amplitude.map_or("—".to_string(), |a| format!("{a:.3e}")), opt(c.simulated_relative_db, 1)
+            );
+        }
+    }
+    let _ = writeln!(o, "</table>");
+}
+
+fn absent_section(o: &mut String, s: &Summary) {
+    let _ = writeln!(o, "<h2 id=\"absent\">The meshing frequency and the odd orders</h2>\
+        <p>The paper measures almost nothing at the meshing frequency nf·fn (the mesh stiffness has no tooth-passing term) and some odd orders of fn (which it blames on imperfect centrosymmetry). \
+        The model is centrosymmetric by default.</p><table><tr><th class=\"l\">experiment</th><th>fm [Hz]</th><th>at fm [dB]</th><th>at 2 fm [dB]</th><th>odd orders ≤ 15 fn [dB]</th><th>mesh band energy share</th><th>largest line [m/s²] at [Hz]</th></tr>");
+    for e in &s.experiments {
+        let a = &e.absent_lines;
+        let _ = writeln!(
+            o,
+            "<tr><td class=\"l\">{}</td><td>{:.0}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1e}</td><td>{:.3e} at {:.3}</td></tr>",
+            e.preset, e.mesh_hz, db(a.mesh_db), db(a.mesh2_db), db(a.odd_order_db), e.energy_share.mesh_band, a.largest.0, a.largest.1
+        );
+    }
+    let _ = writeln!(o, "</table>");
+}
+
+fn decoupling_section(o: &mut String, s: &Summary) {
+    let d = &s.decoupling;
+    let verdict = if d.coupled_vs_translational == 0.0 {
+        "identical to the bit".to_string()
+    } else {
+        format!(
+            "different by {:.2e} m/s² (of a peak {:.2e})",
+            d.coupled_vs_translational, d.peak
+        )
+    };
+    let _ = writeln!(o, "<h2 id=\"decoupling\">Decoupling of translation and torsion (Eq. 30)</h2>\
+        <p>One response period of exp1 integrated as the full 18-state system (with torsion) and as the 12-state translational system alone: yf.acc is {verdict}. \
+        Torsion does not reach the accelerometer's channel, as MODEL.md §5 derives.</p>");
+}
+
+fn modes_section(o: &mut String, s: &Summary) {
+    let m = &s.modes;
+    let _ = writeln!(o, "<h2 id=\"modes\">Modes of the time-averaged model, and the rig's 1008 Hz resonance (Fig. 22)</h2>\
+        <table><tr><th>mode</th><th>natural frequency [Hz]</th><th>damping ratio</th><th class=\"l\">dominant DoF</th><th>its energy share</th></tr>");
+    for (i, r) in m.modes.iter().enumerate() {
+        let _ = writeln!(
+            o,
+            "<tr><td>{}</td><td>{:.1}</td><td>{:.2e}</td><td class=\"l\">{}</td><td>{:.3}</td></tr>",
+            i + 1, r.natural_hz, r.damping_ratio, esc(&r.dominant), r.share
+        );
+    }
+    let _ = writeln!(
+        o,
+        "</table><p class=\"note\">{}</p><div class=\"grid\">",
+        esc(&m.statement)
+    );
+    figure(o, "modes/frf.svg", "frequency response of the averaged model (force at yf to acceleration of yf), natural frequencies marked");
+    let _ = writeln!(o, "</div>");
+}
+
+fn disagreement_section(o: &mut String, s: &Summary) {
+    let _ = writeln!(
+        o,
+        "<h2 id=\"disagree\">What disagrees with the paper</h2><ul>"
+    );
+    for d in &s.disagreements {
+        let _ = writeln!(o, "<li>{}</li>", esc(d));
+    }
+    let _ = writeln!(o, "</ul><h2>Files</h2><ul>");
+    for f in &s.files {
+        let _ = writeln!(
+            o,
+            "<li><a href=\"{0}\"><code>{0}</code></a>: {1}</li>",
+            esc(&f.name),
+            esc(&f.holds)
+        );
+    }
+    let _ = writeln!(o, "</ul>");
+}

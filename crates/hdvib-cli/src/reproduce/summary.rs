@@ -1,0 +1,217 @@
+//! The results of `hdvib reproduce` as plain data: what `summary.json` holds and the report
+//! renders. Nothing here draws or writes.
+
+use hdvib::analysis::EnergyShare;
+use hdvib::theory::predict::Agreement;
+use serde::Serialize;
+
+/// Everything `hdvib reproduce` found.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// hdvib's version.
+    pub hdvib_version: String,
+    /// `"full"` or `"quick"`.
+    pub mode: String,
+    /// Wall time of the whole run, s (filled in last).
+    pub wall_time_s: f64,
+    /// The parameters of the paper's drive (exp1) with their sources.
+    pub parameters: Vec<ParameterRow>,
+    /// One entry per experiment of Table 5.
+    pub experiments: Vec<ExperimentResult>,
+    /// Translation and torsion decouple (MODEL.md §5, Eq. 30).
+    pub decoupling: Decoupling,
+    /// The time-averaged model's modes beside the rig's resonance.
+    pub modes: ModalSummary,
+    /// Where hdvib and the paper disagree, in words.
+    pub disagreements: Vec<String>,
+    /// Files of the report and what each holds.
+    pub files: Vec<FileEntry>,
+}
+
+/// A file of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct FileEntry {
+    /// Path relative to the report directory.
+    pub name: String,
+    /// What it holds.
+    pub holds: String,
+}
+
+/// One configuration key with its value and source.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParameterRow {
+    /// Dotted key, e.g. `mesh.stiffness`.
+    pub key: String,
+    /// Meaning.
+    pub meaning: String,
+    /// The value hdvib uses (TOML text).
+    pub value: String,
+    /// SI unit.
+    pub unit: String,
+    /// Where it comes from (a paper table, MODEL.md, or "assumed").
+    pub source: String,
+    /// True when the paper does not give it.
+    pub assumed: bool,
+}
+
+/// One experiment reproduced.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExperimentResult {
+    /// Preset name, e.g. `exp1`.
+    pub preset: String,
+    /// Input speed, rpm.
+    pub rpm: f64,
+    /// Teeth of flexspline and circular spline.
+    pub teeth: (u32, u32),
+    /// Ratio as the paper prints it.
+    pub ratio: String,
+    /// fn, Hz.
+    pub input_hz: f64,
+    /// fc, Hz.
+    pub output_hz: f64,
+    /// Meshing frequency, Hz.
+    pub mesh_hz: f64,
+    /// The paper's fn and fc (Table 5), Hz.
+    pub paper_input_hz: f64,
+    /// The paper's fc, Hz.
+    pub paper_output_hz: f64,
+    /// Record: response periods, samples, length (s), window.
+    pub record: Record,
+    /// Wall time of the simulation, s.
+    pub simulate_s: f64,
+    /// Wall time of the harmonic balance, s.
+    pub balance_s: f64,
+    /// Peaks found in the simulated yf.acc spectrum.
+    pub peaks: usize,
+    /// Of these, matched to a feature line.
+    pub matched: usize,
+    /// Unmatched peaks: (Hz, amplitude relative to the largest peak in dB), strongest first.
+    pub unmatched: Vec<(f64, f64)>,
+    /// Energy shares of the simulated spectrum.
+    pub energy_share: EnergyShare,
+    /// The strongest simulated lines with their families.
+    pub strongest: Vec<StrongLine>,
+    /// The paper's reported carriers (or, for Exp. 3 and 4, the nominal ones) beside hdvib's.
+    pub carriers: Vec<CarrierRow>,
+    /// Meshing frequency and odd orders.
+    pub absent_lines: AbsentLines,
+    /// The first-order theory and the exact periodic solution against the simulation.
+    pub theory: TheoryAgreement,
+    /// Fraction of the 40 strongest yf lines that are also lines of xf (x and y share
+    /// frequencies, MODEL.md §6).
+    pub xy_shared: f64,
+}
+
+/// The simulated record.
+#[derive(Debug, Clone, Serialize)]
+pub struct Record {
+    /// Whole response periods.
+    pub periods: u32,
+    /// Samples.
+    pub samples: usize,
+    /// Length, s.
+    pub duration_s: f64,
+    /// Sample rate, Hz.
+    pub sample_rate: f64,
+    /// Settling time discarded before it, s.
+    pub settle_s: f64,
+    /// Window of the spectrum (rectangular for a synchronous record: lines exactly on bins).
+    pub window: String,
+    /// Whether the record holds whole periods on whole samples.
+    pub synchronous: bool,
+}
+
+/// A strong line of the simulated spectrum.
+#[derive(Debug, Clone, Serialize)]
+pub struct StrongLine {
+    /// Frequency, Hz.
+    pub hz: f64,
+    /// Amplitude, m/s².
+    pub amplitude: f64,
+    /// Its feature label, e.g. `C-(4)` or `C0(2)+1`, or empty.
+    pub label: String,
+}
+
+/// A carrier: the paper's reported peak, the nominal formula and hdvib's simulated peak.
+#[derive(Debug, Clone, Serialize)]
+pub struct CarrierRow {
+    /// `C0`, `C-` or `C+`.
+    pub family: String,
+    /// Order n.
+    pub n: u32,
+    /// The paper's reported frequency, Hz (Exp. 1 and 2 only).
+    pub paper_hz: Option<f64>,
+    /// The nominal formula's frequency, Hz.
+    pub nominal_hz: f64,
+    /// The simulated spectrum's peak nearest the nominal frequency (within the tolerance), Hz.
+    pub simulated_hz: Option<f64>,
+    /// Its amplitude, m/s².
+    pub simulated_amplitude: Option<f64>,
+    /// Its amplitude relative to the largest line, dB.
+    pub simulated_relative_db: Option<f64>,
+}
+
+/// Lines the theory says are absent, as found in the simulation.
+#[derive(Debug, Clone, Serialize)]
+pub struct AbsentLines {
+    /// Amplitude at the meshing frequency relative to the largest line, dB (`None`: exactly 0).
+    pub mesh_db: Option<f64>,
+    /// The same at twice the meshing frequency, dB.
+    pub mesh2_db: Option<f64>,
+    /// Largest amplitude at an odd multiple of fn (n ≤ 15) relative to the largest line, dB.
+    pub odd_order_db: Option<f64>,
+    /// The largest line, m/s², and its frequency, Hz.
+    pub largest: (f64, f64),
+}
+
+/// Theory weighted by the model, against the simulated lines of yf.acc.
+#[derive(Debug, Clone, Serialize)]
+pub struct TheoryAgreement {
+    /// The first-order response (excitation lines through the averaged model's FRF).
+    pub first_order: Agreement,
+    /// The exact periodic solution (harmonic balance).
+    pub exact: Agreement,
+    /// Harmonic-balance iterations.
+    pub iterations: usize,
+    /// Largest difference between the simulated record and the periodic solution, relative to
+    /// the record's peak, for yf.acc.
+    pub time_domain_difference: f64,
+    /// The same for the first-order response.
+    pub first_order_time_difference: f64,
+}
+
+/// The decoupling check.
+#[derive(Debug, Clone, Serialize)]
+pub struct Decoupling {
+    /// Largest |difference| of yf.acc between the 18-state coupled integration and the 12-state
+    /// translational one (m/s²); 0 means identical to the bit.
+    pub coupled_vs_translational: f64,
+    /// Largest |yf.acc| of the same record, m/s².
+    pub peak: f64,
+}
+
+/// The modal table and its comparison with the rig.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModalSummary {
+    /// The modes.
+    pub modes: Vec<ModeRow>,
+    /// The rig's measured resonance (Fig. 22), Hz.
+    pub rig_resonance_hz: f64,
+    /// The model's mode nearest to it, Hz.
+    pub nearest_mode_hz: f64,
+    /// In words.
+    pub statement: String,
+}
+
+/// One mode.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModeRow {
+    /// Natural frequency, Hz.
+    pub natural_hz: f64,
+    /// Damping ratio.
+    pub damping_ratio: f64,
+    /// The DoF with the largest share of the mode's kinetic energy, and that share.
+    pub dominant: String,
+    /// Its share.
+    pub share: f64,
+}

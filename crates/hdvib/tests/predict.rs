@@ -1,0 +1,97 @@
+//! The harmonic-balance steady state (theory::predict) against the time integration: an oracle
+//! for both, and the first-order prediction's distance from them.
+
+use hdvib::parameters::{Config, Preset};
+use hdvib::simulate::{simulate, Channel, Response};
+use hdvib::theory::predict::{
+    compare_lines, period_lines, steady_state, SteadyState, SteadyStateOptions,
+};
+
+fn one_period(substeps: u32) -> (Config, Response) {
+    let mut config = Preset::Exp1.config();
+    config.simulation.periods = 1;
+    config.simulation.substeps = substeps;
+    let channels = Channel::parse_list("yf.disp,yf.acc,xf.acc,xc.acc,yw.acc").unwrap();
+    let r = simulate(&config, &channels, &mut |_| {
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    (config, r)
+}
+
+/// Largest difference between the record's channel and the steady-state series, relative to
+/// the record's peak.
+fn distance(r: &Response, name: &str, series: &[f64], ss: &SteadyState) -> f64 {
+    let sim = r.channel(name).unwrap();
+    let peak = sim.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let fs = r.plan.sample_rate;
+    sim.iter()
+        .enumerate()
+        .map(|(i, x)| (x - ss.at_grid_time(series, r.plan.t0 + i as f64 / fs)).abs())
+        .fold(0.0, f64::max)
+        / peak
+}
+
+#[test]
+fn harmonic_balance_converges_to_a_periodic_solution_of_the_equations() {
+    let ss = steady_state(&Preset::Exp1.config(), &SteadyStateOptions::default()).unwrap();
+    assert_eq!(ss.points, 103_424); // 51.2 kHz × 2.02 s
+    assert!(ss.residual < 1e-10, "residual {:e}", ss.residual);
+    assert!(ss.iterations() < 30, "{:?}", ss.history);
+    // Each iteration is one more round of the stiffness fluctuations' feedback: it contracts.
+    // (Changes below 1e-11 are at the rounding floor of the FFTs.)
+    for w in ss.history[2..].windows(2).filter(|w| w[1] > 1e-11) {
+        assert!(w[1] < 0.2 * w[0], "{:?}", ss.history);
+    }
+}
+
+#[test]
+fn the_time_integration_converges_to_the_harmonic_balance_at_fourth_order() {
+    let (config, coarse) = one_period(8);
+    let (_, fine) = one_period(16);
+    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    let d = |name: &str, r: &Response| {
+        let dof = ss.dof(&name[..2]).unwrap();
+        let series = if name.ends_with("disp") {
+            &ss.displacement[dof]
+        } else {
+            &ss.acceleration[dof]
+        };
+        distance(r, name, series, &ss)
+    };
+    for name in ["yf.acc", "xf.acc", "xc.acc", "yw.acc"] {
+        let (e8, e16) = (d(name, &coarse), d(name, &fine));
+        let order = (e8 / e16).log2();
+        eprintln!("{name}: 8 substeps {e8:.3e}, 16 substeps {e16:.3e}, order {order:.2}");
+        assert!(e16 < 5e-7, "{name}: {e16:e}");
+        assert!((3.5..4.5).contains(&order), "{name}: order {order}");
+    }
+    // Displacements are quasi-static: integrator and balance agree to ~1e-10.
+    assert!(d("yf.disp", &fine) < 1e-9);
+}
+
+#[test]
+fn first_order_lines_against_the_exact_response() {
+    let (config, r) = one_period(12);
+    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    let dof = ss.dof("yf").unwrap();
+    let sim = r.channel("yf.acc").unwrap();
+    let measured = period_lines(&sim, ss.period, 1e-6);
+    let exact = period_lines(&ss.acceleration[dof], ss.period, 1e-9);
+    let first = period_lines(&ss.first_order_acceleration[dof], ss.period, 1e-9);
+    let tol = 1e-6;
+    let a_exact = compare_lines(&exact, &measured, 60.0, tol);
+    let a_first = compare_lines(&first, &measured, 60.0, tol);
+    eprintln!(
+        "exact: {} lines, median {:.2e} dB, max {:.2e} dB",
+        a_exact.lines, a_exact.median_abs_error_db, a_exact.max_abs_error_db
+    );
+    eprintln!("first: {} lines, median {:.3} dB, max {:.3} dB, within 1 dB {:.3}, 3 dB {:.3}, energy {:.6}", a_first.lines, a_first.median_abs_error_db, a_first.max_abs_error_db, a_first.within_1_db, a_first.within_3_db, a_first.energy_predicted);
+    for p in a_first.pairs.iter().take(12) {
+        eprintln!(
+            "  {:10.4} Hz  first {:.4e}  sim {:.4e}  {:+.2} dB",
+            p.hz, p.predicted, p.measured, p.error_db
+        );
+    }
+    assert!(a_exact.max_abs_error_db < 1e-3);
+}
