@@ -174,8 +174,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             &title,
             &signal,
             &analysis,
-            args.orders,
-            true,
+            OutputChoice {
+                orders: args.orders,
+                both_scales: true,
+                spectrum_csv: true,
+            },
         )?);
         files.push(json!({"name": "run.json", "holds": "this manifest"}));
         let manifest = json!({
@@ -340,19 +343,29 @@ fn markers_of<'a>(lines: impl Iterator<Item = &'a hdvib::features::FeatureLine>)
         .collect()
 }
 
+/// What [`write_outputs`] writes.
+#[derive(Debug, Clone, Copy)]
+pub struct OutputChoice {
+    /// Highest order whose zoom is drawn (of n = 4, 8, 10).
+    pub orders: u32,
+    /// Linear and log plots (else log only).
+    pub both_scales: bool,
+    /// The spectrum as CSV as well as npy.
+    pub spectrum_csv: bool,
+}
+
 /// Writes the spectrum, the peaks, the spectrum with the carriers marked and zooms around the
-/// carriers of n = 4, 8, 10 (those ≤ `orders`); returns the manifest entries of the files.
-/// `both_scales` draws linear and log plots, else log only.
+/// carriers of n = 4, 8, 10; returns the manifest entries of the files.
 pub fn write_outputs(
     staging: &Staging,
     title: &str,
     signal: &crate::readers::Signal,
     analysis: &Analysis,
-    orders: u32,
-    both_scales: bool,
+    choice: OutputChoice,
 ) -> Result<Vec<serde_json::Value>> {
     let (s, report, features) = (&analysis.spectrum, &analysis.report, &analysis.features);
-    write_spectrum_files(staging, "spectrum", s)?;
+    let both_scales = choice.both_scales;
+    write_spectrum_files(staging, "spectrum", s, choice.spectrum_csv)?;
     write_peaks(staging, &analysis.peaks)?;
     let legend: Vec<(usize, &str)> = FAMILY_GROUPS.iter().map(|g| (g.1, g.2)).collect();
     // Carriers (k = 0) marked over the whole spectrum; every line in the zooms.
@@ -363,10 +376,12 @@ pub fn write_outputs(
             .filter(|l| l.k == 0 && l.family != Family::OutputHarmonic),
     );
     let mut files = vec![
-        json!({"name": "spectrum.csv", "holds": "frequency_hz, amplitude"}),
-        json!({"name": "spectrum.npy", "holds": "the same as float64, shape (bins, 2)"}),
+        json!({"name": "spectrum.npy", "holds": "frequency_hz, amplitude: float64, shape (bins, 2)"}),
         json!({"name": "peaks.csv", "holds": "detected peaks"}),
     ];
+    if choice.spectrum_csv {
+        files.push(json!({"name": "spectrum.csv", "holds": "the same as CSV"}));
+    }
     let top = features
         .lines
         .iter()
@@ -390,7 +405,7 @@ pub fn write_outputs(
             json!({"name": f, "holds": "the spectrum up to the highest carrier, carriers marked"}),
         );
     }
-    for n in [4u32, 8, 10].into_iter().filter(|&n| n <= orders) {
+    for n in [4u32, 8, 10].into_iter().filter(|&n| n <= choice.orders) {
         let lines = markers_of(features.lines.iter().filter(|l| {
             l.n == n
                 && matches!(

@@ -1,19 +1,447 @@
-//! `hdvib modes` (being written).
+//! `hdvib modes`: modal analysis of the time-averaged model (MODEL.md §5) and a frequency
+//! response function, like the paper's Fig. 22a.
 
-use anyhow::Result;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
 use clap::Args;
+use hdvib::dynamics::DOF_NAMES;
+use hdvib::modal::{LinearModel, Mode, ModeKind};
+use hdvib::simulate::Channel;
+use serde_json::json;
 
 use crate::config_args::ConfigArgs;
+use crate::output::{self, Staging};
+use crate::plot::{write_spectrum_plot, Marker, SpectrumPlot};
 
 /// Arguments of `hdvib modes`.
 #[derive(Debug, Args)]
 pub struct ModesArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
+    /// Also write modes.json, modes.csv, frf.csv, frf.png, frf.svg and run.json into DIR (created;
+    /// must be empty or absent unless --force; written atomically).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Replace a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+    /// DoF the FRF's unit harmonic load acts on: a force of 1 N on xw, yw, xf, yf, xc, yc, a
+    /// torque of 1 N·m on tw, tf, tc (w cam, f flexspline, c circular spline; t torsion).
+    #[arg(long, value_name = "DOF", default_value = "yf")]
+    pub input: String,
+    /// The FRF's response, DOF.QUANTITY with QUANTITY disp (m, rad), vel (m/s, rad/s) or acc
+    /// (m/s^2, rad/s^2); the FRF is per unit load, e.g. (m/s^2)/N.
+    #[arg(long, value_name = "DOF.QUANTITY", default_value = "yf.acc")]
+    pub output: String,
+    /// Highest frequency of the FRF, Hz (the grid runs from 0 Hz).
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 35_000.0,
+        allow_negative_numbers = true
+    )]
+    pub max_hz: f64,
+    /// Points of the FRF's uniform grid from 0 to --max-hz. The default 35001 gives a 1 Hz step,
+    /// a sixteenth of the narrowest half-power band of exp1 (2 ζ fn = 16 Hz, the circular spline's
+    /// x-y modes at 6112 Hz, ζ = 1.3e-3); the damped frequencies of the modes are added to the
+    /// grid so that no peak falls between points. A warning says when the step is coarser than a
+    /// quarter of the narrowest band.
+    #[arg(long, value_name = "N", default_value_t = 35_001)]
+    pub points: usize,
+    /// Print the modes as JSON (what modes.json holds) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Print nothing on success (no table, no warnings).
+    #[arg(long, conflicts_with = "json")]
+    pub quiet: bool,
+}
+
+/// Most points the FRF grid may have.
+const MAX_POINTS: usize = 10_000_000;
+
+/// The load unit on a DoF.
+fn load_unit(dof: usize) -> &'static str {
+    if DOF_NAMES[dof].starts_with('t') {
+        "N*m"
+    } else {
+        "N"
+    }
+}
+
+/// The unit of a response per unit load, e.g. `(m/s^2)/N` or `rad/(N*m)`.
+fn frf_unit(response: &str, load: &str) -> String {
+    let wrap = |u: &str, sep: char| {
+        if u.contains(sep) {
+            format!("({u})")
+        } else {
+            u.to_string()
+        }
+    };
+    format!("{}/{}", wrap(response, '/'), wrap(load, '*'))
+}
+
+fn parse_input(name: &str) -> Result<usize> {
+    DOF_NAMES
+        .iter()
+        .position(|d| *d == name.trim())
+        .with_context(|| {
+            format!(
+                "--input {name:?}: unknown DoF; valid DoFs are {}",
+                DOF_NAMES.join(", ")
+            )
+        })
+}
+
+/// The FRF grid: `points` uniform points from 0 to `max_hz`, with the damped frequencies of the
+/// oscillatory modes up to `max_hz` added, ascending, without duplicates.
+fn grid(max_hz: f64, points: usize, modes: &[Mode]) -> Vec<f64> {
+    let mut hz: Vec<f64> = (0..points)
+        .map(|k| max_hz * k as f64 / (points - 1) as f64)
+        .collect();
+    hz.extend(
+        modes
+            .iter()
+            .filter(|m| m.oscillatory && m.damped_hz > 0.0 && m.damped_hz <= max_hz)
+            .map(|m| m.damped_hz),
+    );
+    hz.sort_by(f64::total_cmp);
+    hz.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1.0));
+    hz
+}
+
+/// What `--json` prints and modes.json holds.
+fn report(model: &LinearModel, modes: &[Mode]) -> Result<serde_json::Value> {
+    let mut v = serde_json::to_value(model)?;
+    let map = v
+        .as_object_mut()
+        .context("the model serialises to an object")?;
+    map.insert("hdvib_version".into(), json!(hdvib::VERSION));
+    map.insert(
+        "dof_names".into(),
+        json!(model
+            .dofs()
+            .iter()
+            .map(|d| d.name.as_str())
+            .collect::<Vec<_>>()),
+    );
+    map.insert(
+        "units".into(),
+        json!({
+            "masses": "kg for x and y, kg*m^2 for torsion",
+            "stiffness_over_mass": "1/s^2 (mass-normalised stiffness A = <M^-1 K(t)>, rows and columns in dof_names order)",
+            "damping_over_mass": "1/s (C = <M^-1 C(t)>)",
+            "natural_hz": "Hz, |lambda|/(2 pi)",
+            "damped_hz": "Hz, Im(lambda)/(2 pi)",
+            "eigenvalues": "1/s, [re, im]",
+            "shape": "complex displacement amplitudes [re, im] per DoF (m or rad), the dominant DoF 1 + 0j",
+            "energy_share": "m_i |phi_i|^2 / sum, per DoF",
+        }),
+    );
+    map.insert("modes".into(), serde_json::to_value(modes)?);
+    Ok(v)
+}
+
+fn table(model: &LinearModel, modes: &[Mode], preset: &str) -> String {
+    use std::fmt::Write;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{} modes of the time-averaged model ({preset}): {} translational, {} torsional",
+        modes.len(),
+        modes
+            .iter()
+            .filter(|m| m.kind == ModeKind::Translational)
+            .count(),
+        modes
+            .iter()
+            .filter(|m| m.kind == ModeKind::Torsional)
+            .count(),
+    );
+    let _ = writeln!(
+        t,
+        "{:>4} {:>12} {:>12} {:>13}  {:<43} energy shares",
+        "mode", "natural Hz", "damped Hz", "damping ratio", "dominant DoF"
+    );
+    for (k, m) in modes.iter().enumerate() {
+        let mut order: Vec<usize> = (0..m.energy_share.len()).collect();
+        order.sort_by(|&a, &b| m.energy_share[b].total_cmp(&m.energy_share[a]));
+        let shares: Vec<String> = order
+            .iter()
+            .take(3)
+            .filter(|&&i| m.energy_share[i] >= 1e-3)
+            .map(|&i| format!("{} {:.3}", model.dofs()[i].name, m.energy_share[i]))
+            .collect();
+        let _ = writeln!(
+            t,
+            "{:>4} {:>12.3} {:>12.3} {:>13.4e}  {:<43} {}",
+            k + 1,
+            m.natural_hz,
+            m.damped_hz,
+            m.damping_ratio,
+            format!("{:<3} {}", m.dominant, m.description),
+            shares.join(", ")
+        );
+    }
+    t
+}
+
+fn write_modes_csv(path: &std::path::Path, model: &LinearModel, modes: &[Mode]) -> Result<()> {
+    let mut w = csv::Writer::from_path(path)
+        .with_context(|| format!("cannot create {}", path.display()))?;
+    let names: Vec<&str> = model.dofs().iter().map(|d| d.name.as_str()).collect();
+    let mut header: Vec<String> = [
+        "mode",
+        "natural_hz",
+        "damped_hz",
+        "damping_ratio",
+        "kind",
+        "whirl",
+        "dominant",
+        "description",
+        "residual",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    header.extend(names.iter().map(|n| format!("share_{n}")));
+    header.extend(names.iter().map(|n| format!("shape_re_{n}")));
+    header.extend(names.iter().map(|n| format!("shape_im_{n}")));
+    w.write_record(&header)?;
+    for (k, m) in modes.iter().enumerate() {
+        let mut row = vec![
+            (k + 1).to_string(),
+            format!("{}", m.natural_hz),
+            format!("{}", m.damped_hz),
+            format!("{:e}", m.damping_ratio),
+            format!("{:?}", m.kind).to_lowercase(),
+            m.whirl.map_or(String::new(), |w| w.name().to_string()),
+            m.dominant.clone(),
+            m.description.clone(),
+            format!("{:e}", m.residual),
+        ];
+        row.extend(m.energy_share.iter().map(|s| format!("{s:e}")));
+        row.extend(m.shape.iter().map(|p| format!("{:e}", p.re)));
+        row.extend(m.shape.iter().map(|p| format!("{:e}", p.im)));
+        w.write_record(&row)?;
+    }
+    w.flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
 }
 
 /// Runs `hdvib modes`.
 pub fn run(args: &ModesArgs) -> Result<()> {
-    let _ = args.config.load()?;
-    anyhow::bail!("not implemented yet")
+    let input = parse_input(&args.input)?;
+    let output = Channel::parse(&args.output).map_err(|e| anyhow::anyhow!("--output: {e}"))?;
+    if !(args.max_hz.is_finite() && args.max_hz > 0.0) {
+        bail!(
+            "--max-hz {}: must be a finite number of Hz > 0",
+            args.max_hz
+        );
+    }
+    if !(2..=MAX_POINTS).contains(&args.points) {
+        bail!(
+            "--points {}: must lie in 2..={MAX_POINTS} (the grid runs from 0 to --max-hz)",
+            args.points
+        );
+    }
+    let config = args.config.load()?;
+    let model = LinearModel::of_config(&config)?;
+    let modes = model.modes();
+    let report = report(&model, &modes)?;
+    let staging = args
+        .out
+        .as_ref()
+        .map(|d| Staging::new(d, args.force))
+        .transpose()?;
+
+    let step = args.max_hz / (args.points - 1) as f64;
+    let narrowest = modes
+        .iter()
+        .filter(|m| m.oscillatory && m.natural_hz <= args.max_hz)
+        .map(|m| (2.0 * m.damping_ratio * m.natural_hz, m.natural_hz))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let input_translational = !DOF_NAMES[input].starts_with('t');
+    let output_translational = output.is_translational();
+    if !args.quiet {
+        if args.json {
+            output::print(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
+        } else {
+            output::print(&table(&model, &modes, &args.config.preset))?;
+        }
+        if staging.is_some() {
+            if let Some((width, at)) = narrowest {
+                if step > 0.25 * width {
+                    eprintln!(
+                        "warning: --points {} gives a {step:.4} Hz step, coarser than a quarter of the \
+                         narrowest half-power band ({width:.3} Hz at {at:.1} Hz); the damped frequencies \
+                         are on the grid, but the peaks' shapes are not resolved",
+                        args.points
+                    );
+                }
+            }
+            if input_translational != output_translational {
+                eprintln!(
+                    "warning: the FRF from {} to {} is identically zero: translation and torsion \
+                     decouple (MODEL.md §5)",
+                    DOF_NAMES[input],
+                    output.name()
+                );
+            }
+        }
+    }
+    let Some(staging) = staging else {
+        return Ok(());
+    };
+
+    output::write_json(&staging.path("modes.json"), &report)?;
+    write_modes_csv(&staging.path("modes.csv"), &model, &modes)?;
+
+    let hz = grid(args.max_hz, args.points, &modes);
+    let h = model.frf(input, output.dof, output.quantity, &hz);
+    let path = staging.path("frf.csv");
+    let mut w = csv::Writer::from_path(&path)
+        .with_context(|| format!("cannot create {}", path.display()))?;
+    w.write_record(["hz", "magnitude", "phase_rad", "real", "imag"])?;
+    for (f, v) in hz.iter().zip(&h) {
+        // An exact zero (0 Hz velocity or acceleration, a decoupled pair) as +0 with phase 0.
+        let v = if v.norm() == 0.0 {
+            hdvib::modal::Complex::new(0.0, 0.0)
+        } else {
+            *v
+        };
+        w.write_record([
+            format!("{f}"),
+            format!("{:e}", v.norm()),
+            format!("{:e}", v.arg()),
+            format!("{:e}", v.re),
+            format!("{:e}", v.im),
+        ])?;
+    }
+    w.flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+
+    let frf_unit = frf_unit(output.unit(), load_unit(input));
+    let magnitudes: Vec<f64> = h.iter().map(|v| v.norm()).collect();
+    let mut markers: Vec<Marker> = Vec::new();
+    for m in modes.iter().filter(|m| m.natural_hz <= args.max_hz) {
+        if markers.iter().any(|k| (k.hz - m.natural_hz).abs() < 0.5) {
+            continue;
+        }
+        markers.push(Marker {
+            hz: m.natural_hz,
+            label: format!("{:.0} Hz {}", m.natural_hz, m.dominant),
+            group: usize::from(m.kind != ModeKind::Translational),
+        });
+    }
+    let title = format!(
+        "FRF {} per unit {} at {} ({}, averaged model)",
+        output.name(),
+        if input_translational {
+            "force"
+        } else {
+            "torque"
+        },
+        DOF_NAMES[input],
+        args.config.preset
+    );
+    let legend = [
+        (0usize, "translational mode (natural frequency)"),
+        (1, "torsional mode"),
+    ];
+    write_spectrum_plot(
+        &SpectrumPlot {
+            title: &title,
+            x_label: "frequency [Hz]",
+            y_label: &format!("|H| [{frf_unit}]"),
+            frequencies: &hz,
+            amplitudes: &magnitudes,
+            log_y: true,
+            band: Some((0.0, args.max_hz)),
+            markers: &markers,
+            legend: &legend,
+        },
+        &staging.path("frf.png"),
+        &staging.path("frf.svg"),
+    )?;
+
+    let resolved = hdvib::contact::resolve(&config)?;
+    let files = vec![
+        json!({"name": "modes.json", "holds": "what --json prints: the DoF names, masses (kg, kg*m^2), the mass-normalised stiffness A (1/s^2) and damping C (1/s) as lists of rows, and the modes (natural_hz, damped_hz, damping_ratio, eigenvalues, shape, energy_share, dominant, description, kind, whirl, residual)"}),
+        json!({"name": "modes.csv", "holds": "one row per mode: mode, natural_hz, damped_hz, damping_ratio, kind, whirl, dominant, description, residual, then share_<dof>, shape_re_<dof>, shape_im_<dof> for each DoF"}),
+        json!({"name": "frf.csv", "holds": format!("the FRF of {} per unit load at {}: hz, magnitude ({frf_unit}), phase_rad, real, imag; {} uniform points from 0 to {} Hz plus the damped frequencies of the modes", output.name(), DOF_NAMES[input], args.points, args.max_hz)}),
+        json!({"name": "frf.png", "holds": "|FRF| on a log axis against frequency, the natural frequencies marked (like the paper's Fig. 22a)"}),
+        json!({"name": "frf.svg", "holds": "the same as SVG"}),
+        json!({"name": "run.json", "holds": "this manifest"}),
+    ];
+    let manifest = json!({
+        "hdvib_version": hdvib::VERSION,
+        "command": "modes",
+        "preset": args.config.preset,
+        "config_file": args.config.config.as_ref().map(|p| p.display().to_string()),
+        "overrides": args.config.overrides,
+        "config": config,
+        "resolved": {
+            "mesh": {
+                "source": config.mesh.source,
+                "stiffness": resolved.mesh.stiffness,
+                "angle": resolved.mesh.angle,
+                "radius": resolved.mesh.radius,
+            },
+            "rollers": {
+                "source": config.rollers.source,
+                "x": resolved.rollers.x,
+                "y": resolved.rollers.y,
+                "tau": resolved.rollers.tau,
+            },
+        },
+        "frf": {
+            "input": DOF_NAMES[input],
+            "input_load": format!("1 {} harmonic {}", load_unit(input), if input_translational { "force" } else { "torque" }),
+            "output": output.name(),
+            "unit": frf_unit,
+            "definition": "H(w) = (A - w^2 I + j w C)^-1 M^-1, times 1, j w or -w^2 for disp, vel, acc",
+            "max_hz": args.max_hz,
+            "uniform_points": args.points,
+            "step_hz": step,
+            "grid_points": hz.len(),
+        },
+        "natural_frequencies_hz": modes.iter().map(|m| m.natural_hz).collect::<Vec<_>>(),
+        "files": files,
+    });
+    output::write_json(&staging.path("run.json"), &manifest)?;
+    staging.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grid_holds_the_damped_frequencies() {
+        let model = LinearModel::of_config(&hdvib::parameters::Preset::Exp1.config()).unwrap();
+        let modes = model.modes();
+        let hz = grid(35_000.0, 35_001, &modes);
+        assert!(hz.windows(2).all(|w| w[0] < w[1]));
+        for m in &modes {
+            assert!(
+                hz.iter().any(|f| (f - m.damped_hz).abs() < 1e-6),
+                "{}",
+                m.damped_hz
+            );
+        }
+        assert_eq!(hz[0], 0.0);
+        assert_eq!(*hz.last().unwrap(), 35_000.0);
+    }
+
+    #[test]
+    fn dof_names_are_checked() {
+        assert_eq!(parse_input("yf").unwrap(), 4);
+        let e = parse_input("zz").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "--input \"zz\": unknown DoF; valid DoFs are xw, yw, tw, xf, yf, tf, xc, yc, tc"
+        );
+    }
 }

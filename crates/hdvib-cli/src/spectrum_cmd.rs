@@ -103,14 +103,17 @@ pub fn spectrum_of(signal: &Signal, window: Window, welch: Option<usize>) -> Res
     Ok(s)
 }
 
-/// Writes the spectrum as CSV (`frequency_hz,amplitude`) and npy (shape (n, 2)).
-pub fn write_spectrum_files(staging: &Staging, name: &str, s: &Spectrum) -> Result<()> {
+/// Writes the spectrum as npy (shape (n, 2)) and, with `csv`, as CSV (`frequency_hz,amplitude`).
+pub fn write_spectrum_files(staging: &Staging, name: &str, s: &Spectrum, csv: bool) -> Result<()> {
     let freqs = s.frequencies();
     let mut data = Vec::with_capacity(2 * s.len());
     for (f, a) in freqs.iter().zip(&s.amplitude) {
         data.extend([*f, *a]);
     }
     output::write_npy(&staging.path(&format!("{name}.npy")), &data, 2)?;
+    if !csv {
+        return Ok(());
+    }
     let path = staging.path(&format!("{name}.csv"));
     let mut w = csv::Writer::from_path(&path)
         .with_context(|| format!("cannot create {}", path.display()))?;
@@ -216,7 +219,7 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
     let staging = Staging::new(&args.out, args.force)?;
     let s = spectrum_of(&signal, window, args.welch)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
-    write_spectrum_files(&staging, "spectrum", &s)?;
+    write_spectrum_files(&staging, "spectrum", &s, true)?;
     write_peaks(&staging, &peaks)?;
     let title = format!(
         "{} ({}), {} window",
@@ -253,7 +256,7 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
             window,
             Detrend::Mean,
         )?;
-        write_spectrum_files(&staging, &stem, &zoom)?;
+        write_spectrum_files(&staging, &stem, &zoom, true)?;
         files.push(json!({"name": format!("{stem}.csv"), "holds": format!("the spectrum on a grid of {} Hz over {lo}..{hi} Hz (chirp-z)", zoom.frequency_step)}));
         files.push(json!({"name": format!("{stem}.npy"), "holds": "the same as float64, shape (points, 2)"}));
         for f in plot_both_scales(

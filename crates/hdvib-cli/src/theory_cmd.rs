@@ -1,19 +1,278 @@
-//! `hdvib theory` (being written).
+//! `hdvib theory`: the paper's line-spectrum theory of the vibration (Sec. 4.3, Eq. 33-43,
+//! Fig. 10-11; MODEL.md §6) for the config's drive, as JSON, CSV tables and stem plots.
 
-use anyhow::Result;
-use clap::Args;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use hdvib::theory::lines::OneSidedLine;
+use hdvib::theory::spectra::{theory_spectra, Direction, TheoryOptions};
+use serde_json::json;
 
 use crate::config_args::ConfigArgs;
+use crate::output::{self, Staging};
+use crate::plot::write_stem_plot;
+
+/// Direction of the projection of the mesh force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DirectionArg {
+    /// sin(psi), cos(2 psi) - 1 and kwfy (the paper's Eq. 31-32; the accelerometer's axis).
+    Y,
+    /// cos(psi), -(cos(2 psi) + 1) and kwfx (same frequencies, other amplitudes).
+    X,
+}
+
+impl From<DirectionArg> for Direction {
+    fn from(d: DirectionArg) -> Self {
+        match d {
+            DirectionArg::Y => Direction::Y,
+            DirectionArg::X => Direction::X,
+        }
+    }
+}
+
+/// Default upper frequency of the plots, Hz: above every line of the default (exp1) spectra
+/// (F2 and F3 reach 12 fn = 600 Hz; Table 2 stops at order 10) and the rig's 1008 Hz resonance.
+const DEFAULT_MAX_HZ: f64 = 1100.0;
 
 /// Arguments of `hdvib theory`.
 #[derive(Debug, Args)]
 pub struct TheoryArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
+    /// Output directory (must be empty or absent unless --force). Receives theory.json, one CSV
+    /// per spectrum (kfc, e, s, xe, f1, kwfy, c2, f2, f3), stem plots of Kfc, E, Xe, F1 (Fig. 10)
+    /// and Kwfy, F2, F3 (Fig. 11) as PNG and SVG, and run.json.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Replace a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+    /// Direction of the projection: y (default; the paper's analysis and the accelerometer's
+    /// axis) or x. With x the roller spectrum is kwfx and its files are kwfx.*.
+    #[arg(long, value_enum, default_value = "y")]
+    pub direction: DirectionArg,
+    /// Highest frequency shown in the plots, Hz (default 1100: every line of the exp1 spectra).
+    /// The JSON and CSV files always hold every line.
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_MAX_HZ)]
+    pub max_hz: f64,
+    /// Also plot Xe, F1, F2, F3 around the carriers of this even order n of fn, from
+    /// n fn - (n + 12) fc to n fn + 9 fc (C+ with F2's furthest sidebands to C0's), as
+    /// <name>_n<N>.png/svg: the sidebands of the three carriers, like the paper's Fig. 17
+    /// (default 4: 200, 198.5, 197.5 Hz for exp1; 0 = no zoomed plots).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub zoom_order: u32,
+    /// Print nothing (the command prints nothing on success anyway; accepted like simulate's).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The spectra plotted, with the paper's panel and whether the amplitude axis is logarithmic
+/// (log where the lines span decades: the error orders halve, the sidebands fall by halves).
+const PLOTS: [(&str, &str, bool); 7] = [
+    ("kfc", "Fig. 10a", false),
+    ("e", "Fig. 10b", true),
+    ("xe", "Fig. 10c", true),
+    ("f1", "Fig. 10d", true),
+    ("kwf", "Fig. 11a", false),
+    ("f2", "Fig. 11b", true),
+    ("f3", "Fig. 11c", true),
+];
+
+/// The JSON object of one one-sided line.
+fn line_json(l: &OneSidedLine) -> serde_json::Value {
+    json!({
+        "hz": l.hz,
+        "amplitude": l.amplitude,
+        "phase_rad": l.phase_rad,
+        "input_order": l.origin.input_order,
+        "output_order": l.origin.output_order,
+        "family": l.label.family.name(),
+        "n": l.label.n,
+        "k": l.label.k,
+    })
+}
+
+fn write_lines_csv(path: &Path, lines: &[OneSidedLine]) -> Result<()> {
+    let err = || format!("cannot write {}", path.display());
+    let mut w = csv::Writer::from_path(path).with_context(err)?;
+    w.write_record([
+        "hz",
+        "amplitude",
+        "phase_rad",
+        "input_order",
+        "output_order",
+        "family",
+        "n",
+        "k",
+    ])
+    .with_context(err)?;
+    for l in lines {
+        w.write_record([
+            format!("{}", l.hz),
+            format!("{:e}", l.amplitude),
+            format!("{}", l.phase_rad),
+            l.origin.input_order.to_string(),
+            l.origin.output_order.to_string(),
+            l.label.family.name().to_string(),
+            l.label.n.to_string(),
+            l.label.k.to_string(),
+        ])
+        .with_context(err)?;
+    }
+    w.flush().with_context(err)?;
+    Ok(())
 }
 
 /// Runs `hdvib theory`.
 pub fn run(args: &TheoryArgs) -> Result<()> {
-    let _ = args.config.load()?;
-    anyhow::bail!("not implemented yet")
+    if !(args.max_hz.is_finite() && args.max_hz > 0.0) {
+        bail!("--max-hz {}: must be a frequency > 0 Hz", args.max_hz);
+    }
+    if args.zoom_order % 2 != 0 {
+        bail!(
+            "--zoom-order {}: the carriers sit at even orders of fn; give an even order, or 0 for no zoomed plots",
+            args.zoom_order
+        );
+    }
+    // Nothing is printed on success, with or without --quiet.
+    let _ = args.quiet;
+    let config = args.config.load()?;
+    let options = TheoryOptions {
+        direction: args.direction.into(),
+        ..TheoryOptions::default()
+    };
+    let theory = theory_spectra(&config, &options)?;
+    let resolved = hdvib::contact::resolve(&config)?;
+    let staging = Staging::new(&args.out, args.force)?;
+    let named = theory.named();
+    let mut files = vec![
+        json!({"name": "theory.json", "holds": "every spectrum's one-sided lines (hz, amplitude, phase_rad, input_order, output_order, family, n, k), with fn, fc, alpha_fc, the direction and each spectrum's unit and meaning"}),
+    ];
+
+    let mut spectra = serde_json::Map::new();
+    let mut one_sided = Vec::with_capacity(named.len());
+    for n in &named {
+        let lines = n.spectrum.one_sided();
+        spectra.insert(
+            n.name.to_string(),
+            json!({"unit": n.unit, "meaning": n.meaning, "lines": lines.iter().map(line_json).collect::<Vec<_>>()}),
+        );
+        one_sided.push((n, lines));
+    }
+    output::write_json(
+        &staging.path("theory.json"),
+        &json!({
+            "hdvib_version": hdvib::VERSION,
+            "fn": theory.input_hz,
+            "fc": theory.output_hz,
+            "mesh_angle": theory.mesh_angle,
+            "direction": theory.direction.name(),
+            "convention": "one-sided lines: the signal is the sum of amplitude * cos(2 pi hz t + phase_rad) (amplitude = 2|c| above 0 Hz, |c| at 0 Hz); each line sits at hz = input_order * fn + output_order * fc; family/n/k name it as `hdvib features` does (C0 = n fn + k fc, C- = n fn - (n-1) fc + k fc, C+ = n fn - (n+1) fc + k fc for even n; odd: n fn + k fc; fc: the n-th harmonic of fc)",
+            "spectra": spectra,
+        }),
+    )?;
+
+    for (n, lines) in &one_sided {
+        let file = format!("{}.csv", n.name);
+        write_lines_csv(&staging.path(&file), lines)?;
+        files.push(json!({"name": file, "holds": format!("{} [{}]: one-sided lines, columns hz, amplitude, phase_rad, input_order, output_order, family, n, k", n.meaning, n.unit)}));
+    }
+
+    let mut skipped = Vec::new();
+    for (key, panel, log_y) in PLOTS {
+        let Some((n, lines)) = one_sided
+            .iter()
+            .find(|(n, _)| n.name == key || (key == "kwf" && n.name.starts_with("kwf")))
+        else {
+            continue;
+        };
+        let points: Vec<(f64, f64)> = lines
+            .iter()
+            .filter(|l| l.hz <= args.max_hz)
+            .map(|l| (l.hz, l.amplitude))
+            .collect();
+        if points.is_empty() {
+            skipped.push(n.name.to_string());
+            continue;
+        }
+        let short = n.meaning.split(" (").next().unwrap_or(n.meaning);
+        let title = if matches!(key, "kfc" | "e") {
+            format!("{short} ({panel})")
+        } else {
+            format!("{short} ({panel}; {} direction)", theory.direction.name())
+        };
+        let y_label = format!(
+            "amplitude [{}]{}",
+            n.unit,
+            if log_y { ", log scale" } else { "" }
+        );
+        write_stem_plot(
+            &title,
+            "frequency [Hz]",
+            &y_label,
+            &points,
+            log_y,
+            &staging.path(&format!("{}.png", n.name)),
+            &staging.path(&format!("{}.svg", n.name)),
+        )?;
+        files.push(json!({"name": format!("{}.png", n.name), "holds": format!(
+            "stem plot of {} up to {} Hz, {} amplitude ({panel})", n.name, args.max_hz, if log_y { "log" } else { "linear" })}));
+        files.push(json!({"name": format!("{}.svg", n.name), "holds": "the same as SVG"}));
+        if args.zoom_order > 0 && matches!(key, "xe" | "f1" | "f2" | "f3") {
+            let order = f64::from(args.zoom_order);
+            let (fin, fout) = (theory.input_hz, theory.output_hz);
+            let (lo, hi) = (
+                order * fin - (order + 12.0) * fout,
+                order * fin + 9.0 * fout,
+            );
+            let band: Vec<(f64, f64)> = lines
+                .iter()
+                .filter(|l| (lo..=hi).contains(&l.hz))
+                .map(|l| (l.hz, l.amplitude))
+                .collect();
+            let stem = format!("{}_n{}", n.name, args.zoom_order);
+            if band.is_empty() {
+                skipped.push(stem);
+                continue;
+            }
+            write_stem_plot(
+                &format!(
+                    "{short} around n = {} ({} direction)",
+                    args.zoom_order,
+                    theory.direction.name()
+                ),
+                "frequency [Hz]",
+                &y_label,
+                &band,
+                log_y,
+                &staging.path(&format!("{stem}.png")),
+                &staging.path(&format!("{stem}.svg")),
+            )?;
+            files.push(json!({"name": format!("{stem}.png"), "holds": format!(
+                "stem plot of {} from {lo:.3} to {hi:.3} Hz: the carriers of n = {} with their sidebands", n.name, args.zoom_order)}));
+            files.push(json!({"name": format!("{stem}.svg"), "holds": "the same as SVG"}));
+        }
+    }
+    files.push(json!({"name": "run.json", "holds": "this manifest"}));
+    output::write_json(
+        &staging.path("run.json"),
+        &json!({
+            "hdvib_version": hdvib::VERSION,
+            "command": "theory",
+            "preset": args.config.preset,
+            "config_file": args.config.config.as_ref().map(|p| p.display().to_string()),
+            "overrides": args.config.overrides,
+            "config": config,
+            "resolved": {
+                "mesh": {"source": config.mesh.source, "stiffness": resolved.mesh.stiffness, "angle": resolved.mesh.angle},
+                "rollers": {"source": config.rollers.source, "x": resolved.rollers.x, "y": resolved.rollers.y},
+            },
+            "direction": theory.direction.name(),
+            "max_hz": args.max_hz,
+            "plots_skipped": skipped,
+            "files": files,
+        }),
+    )?;
+    staging.commit()
 }

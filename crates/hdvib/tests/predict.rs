@@ -95,3 +95,40 @@ fn first_order_lines_against_the_exact_response() {
     }
     assert!(a_exact.max_abs_error_db < 1e-3);
 }
+
+#[test]
+fn the_simulated_spectrum_holds_no_strong_line_the_theory_does_not_predict() {
+    use hdvib::theory::spectra::{theory_spectra, TheoryOptions};
+    let (config, r) = one_period(12);
+    let theory = theory_spectra(&config, &TheoryOptions::default()).unwrap();
+    let predicted: Vec<f64> = [&theory.f1, &theory.f2, &theory.f3]
+        .iter()
+        .flat_map(|s| s.one_sided())
+        .map(|l| l.hz)
+        .collect();
+    let f1: Vec<f64> = theory.f1.one_sided().iter().map(|l| l.hz).collect();
+    let sim = r.channel("yf.acc").unwrap();
+    let lines = period_lines(&sim, r.plan.duration, 1e-12);
+    let largest = lines.iter().map(|l| l.1).fold(0.0, f64::max);
+    let has = |set: &[f64], hz: f64| set.iter().any(|p| (p - hz).abs() < 1e-6);
+    // The strongest simulated line outside F1 ∪ F2 ∪ F3, and outside F1 alone, in dB.
+    let strongest_outside = |set: &[f64]| {
+        lines
+            .iter()
+            .filter(|l| !has(set, l.0))
+            .map(|l| 20.0 * (l.1 / largest).log10())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (outside_all, outside_f1) = (strongest_outside(&predicted), strongest_outside(&f1));
+    // "Strong": within 60 dB of the largest line, the range the agreement figures use. F1 alone
+    // misses lines of the fluctuating stiffnesses' feedback (measured: −56 dB); one round of it,
+    // F2 and F3, predicts every line down to −85 dB (what remains is the second round).
+    assert!(
+        outside_f1 > -60.0,
+        "F1 alone explains everything down to {outside_f1} dB"
+    );
+    assert!(
+        outside_all < -80.0,
+        "a line at {outside_all} dB is outside F1 ∪ F2 ∪ F3"
+    );
+}

@@ -26,7 +26,7 @@ use hdvib::simulate::{simulate, Channel};
 use hdvib::theory::predict::{compare_lines, period_lines, steady_state, SteadyStateOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::analyze_cmd::{analyze_spectrum, write_outputs, Analysis};
+use crate::analyze_cmd::{analyze_spectrum, write_outputs, Analysis, OutputChoice};
 use crate::config_args::ConfigArgs;
 use crate::output::{self, Staging};
 use crate::readers::Signal;
@@ -225,7 +225,17 @@ fn experiment(
         "{name} simulated yf.acc: {} rpm, fn = {:.4} Hz, fc = {:.4} Hz",
         e.rpm, k.input_hz, k.output_hz
     );
-    write_outputs(&sub, &title, &signal, &analysis, ORDERS, both_scales)?;
+    write_outputs(
+        &sub,
+        &title,
+        &signal,
+        &analysis,
+        OutputChoice {
+            orders: ORDERS,
+            both_scales,
+            spectrum_csv: false,
+        },
+    )?;
     let mesh_marker = [crate::plot::Marker {
         hz: k.mesh_hz,
         label: "fm".to_string(),
@@ -450,20 +460,85 @@ fn decoupling_check() -> Result<Decoupling> {
     })
 }
 
-/// The theory line spectra of exp1 (Fig. 10-11) into `theory/`; returns the SVG names there.
+/// The theory line spectra of exp1 (Fig. 10-11) into `theory/`, as `hdvib theory` writes them;
+/// returns the SVG names there in the paper's panel order.
 fn theory_figures(staging: &Staging) -> Result<Vec<String>> {
-    let _ = staging;
-    Ok(Vec::new())
+    let dir = staging.path("theory");
+    crate::theory_cmd::run(&crate::theory_cmd::TheoryArgs {
+        config: preset_args(Preset::Exp1),
+        out: dir.clone(),
+        force: false,
+        direction: crate::theory_cmd::DirectionArg::Y,
+        max_hz: 1100.0,
+        zoom_order: 4,
+        quiet: true,
+    })?;
+    let order = ["kfc", "e", "xe", "f1", "kwfy", "f2", "f3"];
+    let mut names = Vec::new();
+    for stem in order {
+        for name in [format!("{stem}.svg"), format!("{stem}_n4.svg")] {
+            if dir.join(&name).exists() {
+                names.push(name);
+            }
+        }
+    }
+    Ok(names)
 }
 
-/// The modal table of exp1 and its FRF figure into `modes/`.
+/// The modal table of exp1, and its FRF figure into `modes/` as `hdvib modes` writes them.
 fn modal_summary(staging: &Staging) -> Result<ModalSummary> {
-    let _ = staging;
+    crate::modes_cmd::run(&crate::modes_cmd::ModesArgs {
+        config: preset_args(Preset::Exp1),
+        out: Some(staging.path("modes")),
+        force: false,
+        input: "yf".to_string(),
+        output: "yf.acc".to_string(),
+        max_hz: 35_000.0,
+        points: 35_001,
+        json: false,
+        quiet: true,
+    })?;
+    let model = hdvib::modal::LinearModel::of_config(&Preset::Exp1.config())?;
+    let modes: Vec<ModeRow> = model
+        .modes()
+        .iter()
+        .map(|m| ModeRow {
+            natural_hz: m.natural_hz,
+            damping_ratio: m.damping_ratio,
+            dominant: format!("{} ({})", m.dominant, m.description),
+            share: m.energy_share[m.dominant_index],
+        })
+        .collect();
+    let rig = paper::RIG_RESONANCE_HZ;
+    let nearest = modes
+        .iter()
+        .map(|m| m.natural_hz)
+        .min_by(|a, b| (a - rig).abs().total_cmp(&(b - rig).abs()))
+        .unwrap_or(f64::NAN);
+    let yf = model
+        .dof_index("yf")
+        .ok_or_else(|| anyhow!("the model has no yf"))?;
+    let gain = model.receptance(rig)[(yf, yf)].norm() / model.receptance(0.0)[(yf, yf)].norm();
+    let lowest_translational = model
+        .modes()
+        .iter()
+        .filter(|m| m.kind == hdvib::modal::ModeKind::Translational)
+        .map(|m| m.natural_hz)
+        .fold(f64::INFINITY, f64::min);
+    let statement = format!(
+        "No mode of the model lands near the rig's {rig:.0} Hz resonance (Fig. 22): the nearest is at \
+         {nearest:.0} Hz, and the lowest mode the accelerometer's translation can see is at \
+         {lowest_translational:.0} Hz. At {rig:.0} Hz the model's yf receptance is only {gain:.3} times \
+         its static value, so the model cannot reproduce the swelling of the sidebands near 1000 Hz \
+         that the paper measures (Fig. 21); that resonance belongs to the rig (housing, mounting), \
+         which the 9-DoF model does not contain."
+    );
     Ok(ModalSummary {
-        modes: Vec::new(),
-        rig_resonance_hz: paper::RIG_RESONANCE_HZ,
-        nearest_mode_hz: f64::NAN,
-        statement: String::new(),
+        modes,
+        rig_resonance_hz: rig,
+        nearest_mode_hz: nearest,
+        receptance_gain_at_rig_resonance: gain,
+        statement,
     })
 }
 
@@ -599,9 +674,9 @@ fn report_files(s: &Summary, theory: &[String], both_scales: bool) -> Vec<FileEn
         files.push(f(
             format!("{}/", e.preset),
             if both_scales {
-                "the simulated spectrum (csv, npy, linear and log plots), its peaks, zooms at n = 4, 8, 10"
+                "the simulated spectrum of yf.acc (spectrum.npy), its peaks (peaks.csv), plots in linear and log scale with zooms at n = 4, 8, 10 (PNG and SVG)"
             } else {
-                "the simulated spectrum (csv, npy, log plots), its peaks, zooms at n = 4, 8, 10"
+                "the simulated spectrum of yf.acc (spectrum.npy), its peaks (peaks.csv), log-scale plots with zooms at n = 4, 8, 10 (PNG and SVG)"
             },
         ));
     }

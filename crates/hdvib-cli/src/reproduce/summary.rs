@@ -199,6 +199,9 @@ pub struct ModalSummary {
     pub rig_resonance_hz: f64,
     /// The model's mode nearest to it, Hz.
     pub nearest_mode_hz: f64,
+    /// |H(yf, yf)| at the rig's resonance over its static value: how much the model amplifies
+    /// lines there.
+    pub receptance_gain_at_rig_resonance: f64,
     /// In words.
     pub statement: String,
 }

@@ -1,5 +1,5 @@
-//! The time-averaged linear system of a second-order model (MODEL.md §5): mean stiffness and
-//! load, its static equilibrium and its natural frequencies.
+//! [`AveragedSystem`]: the time-averaged linear system of a second-order model (MODEL.md §5):
+//! mean stiffness, damping and load, its static equilibrium and its natural frequencies.
 //!
 //! For a system with state `[q, q̇]` whose accelerations are linear in `q` at `q̇ = 0`,
 //! `q̈(t) = b(t) − A(t) q` with `A = M⁻¹K(t)`, `b = M⁻¹F(t)`. Averaging over a period of the
