@@ -69,9 +69,9 @@ pub struct Marker {
 #[derive(Debug, Clone)]
 pub struct SpectrumPlot<'a> {
     pub title: &'a str,
-    /// e.g. "frequency [Hz]"
+    /// e.g. `"frequency [Hz]"`
     pub x_label: &'a str,
-    /// e.g. "amplitude [m/s^2]"
+    /// e.g. `"amplitude [m/s^2]"`
     pub y_label: &'a str,
     pub frequencies: &'a [f64],
     pub amplitudes: &'a [f64],

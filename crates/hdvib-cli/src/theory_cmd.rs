@@ -58,7 +58,7 @@ pub struct TheoryArgs {
     pub max_hz: f64,
     /// Also plot Xe, F1, F2, F3 around the carriers of this even order n of fn, from
     /// n fn - (n + 12) fc to n fn + 9 fc (C+ with F2's furthest sidebands to C0's), as
-    /// <name>_n<N>.png/svg: the sidebands of the three carriers, like the paper's Fig. 17
+    /// NAME_nN.png/svg (e.g. f1_n4.png): the sidebands of the three carriers, like the paper's Fig. 17
     /// (default 4: 200, 198.5, 197.5 Hz for exp1; 0 = no zoomed plots).
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub zoom_order: u32,

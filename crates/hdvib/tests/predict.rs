@@ -132,3 +132,55 @@ fn the_simulated_spectrum_holds_no_strong_line_the_theory_does_not_predict() {
         "a line at {outside_all} dB is outside F1 ∪ F2 ∪ F3"
     );
 }
+
+#[test]
+fn theory_f1_times_the_frf_is_the_first_order_response() {
+    use hdvib::simulate::Quantity;
+    use hdvib::theory::predict::first_order_from_theory;
+    // Without mesh damping the load at rest is exactly F1 on the EFS and −F1 on the CS, so the
+    // theory's lines through the averaged model's FRF are the balance's first iterate.
+    let mut config = Preset::Exp1.config();
+    config.mesh.damping = 0.0;
+    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    for (dof, quantity) in [
+        ("yf", Quantity::Acceleration),
+        ("xc", Quantity::Displacement),
+    ] {
+        let d = ss.dof(dof).unwrap();
+        let series = match quantity {
+            Quantity::Acceleration => &ss.first_order_acceleration[d],
+            _ => &ss.first_order_displacement[d],
+        };
+        // (first_order_from_theory gives the lines above 0 Hz)
+        let balance: Vec<_> = period_lines(series, ss.period, 1e-10)
+            .into_iter()
+            .filter(|l| l.0 > 0.0)
+            .collect();
+        let theory = first_order_from_theory(&config, dof, quantity).unwrap();
+        let a = compare_lines(&theory, &balance, 120.0, 1e-6);
+        eprintln!(
+            "{dof}: {} lines, {} missing, max {:.2e} dB",
+            a.lines, a.missing, a.max_abs_error_db
+        );
+        assert!(a.lines > 50);
+        assert_eq!(a.missing, 0);
+        assert!(
+            a.max_abs_error_db < 1e-6,
+            "{dof}: {} dB",
+            a.max_abs_error_db
+        );
+    }
+    // With the default mesh damping the theory misses its cfc·ė share, cfc ω / kfc ≈ 2.6e-4 at
+    // 100 Hz (cfc = 0.1 N·s/m, kfc = 241 890 N/m): hundredths of a dB, no more.
+    let config = Preset::Exp1.config();
+    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    let d = ss.dof("yf").unwrap();
+    let balance = period_lines(&ss.first_order_acceleration[d], ss.period, 1e-10);
+    let theory = first_order_from_theory(&config, "yf", Quantity::Acceleration).unwrap();
+    let a = compare_lines(&theory, &balance, 60.0, 1e-6);
+    eprintln!(
+        "default damping: median {:.3} dB, max {:.3} dB",
+        a.median_abs_error_db, a.max_abs_error_db
+    );
+    assert!(a.max_abs_error_db > 1e-4 && a.max_abs_error_db < 0.05);
+}

@@ -89,7 +89,7 @@ fn contents(o: &mut String) {
 }
 
 fn checks(o: &mut String, s: &Summary) {
-    let _ = writeln!(o, "<h2 id=\"checks\">Checks at a glance</h2><table><tr><th class=\"l\">experiment</th><th>peaks matched</th><th>carrier energy share</th><th>mesh line [dB]</th><th>odd orders [dB]</th><th>first-order theory: median |error| [dB]</th><th>exact solution vs simulation</th><th>x/y share lines</th></tr>");
+    let _ = writeln!(o, "<h2 id=\"checks\">Checks at a glance</h2><table><tr><th class=\"l\">experiment</th><th>peaks matched</th><th>carrier energy share</th><th>mesh line [dB]</th><th>odd orders [dB]</th><th>F1 × FRF: median |error| [dB]</th><th>exact solution vs simulation</th><th>x/y share lines</th></tr>");
     for e in &s.experiments {
         let _ = writeln!(
             o,
@@ -100,7 +100,7 @@ fn checks(o: &mut String, s: &Summary) {
             e.energy_share.carriers,
             db(e.absent_lines.mesh_db),
             db(e.absent_lines.odd_order_db),
-            e.theory.first_order.median_abs_error_db,
+            e.theory.f1_frf.median_abs_error_db,
             e.theory.time_domain_difference,
             100.0 * e.xy_shared
         );
@@ -110,7 +110,7 @@ fn checks(o: &mut String, s: &Summary) {
 
 fn parameters(o: &mut String, s: &Summary) {
     let _ = writeln!(o, "<h2 id=\"parameters\">Parameters (paper Sec. 5.1, Tables 1-4; MODEL.md §7)</h2>\
-        <p>The values of the exp1 preset. Rows shaded are <b>assumed</b>: the paper does not give them.</p>\
+        <p>The values the exp1 simulation uses (the roller series are those fitted to the roller contact model, as <code>rollers.source = \"model\"</code> makes them). Rows shaded are <b>assumed</b>: the paper does not give them.</p>\
         <table><tr><th class=\"l\">key</th><th class=\"l\">meaning</th><th class=\"l\">value</th><th class=\"l\">unit</th><th class=\"l\">source</th></tr>");
     for p in &s.parameters {
         let _ = writeln!(
@@ -207,25 +207,58 @@ fn simulation_section(o: &mut String, s: &Summary, both_scales: bool) {
     let _ = writeln!(o, "</table>");
 }
 
+fn agreement_row(o: &mut String, name: &str, a: &hdvib::theory::predict::Agreement) {
+    let _ = writeln!(
+        o,
+        "<td class=\"l\">{name}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.0} %</td><td>{:.0} %</td><td>{:.7}</td></tr>",
+        a.lines,
+        a.missing,
+        a.median_abs_error_db,
+        a.max_abs_error_db,
+        100.0 * a.within_1_db,
+        100.0 * a.within_3_db,
+        a.energy_predicted
+    );
+}
+
 fn agreement_section(o: &mut String, s: &Summary) {
     let _ = writeln!(o, "<h2 id=\"agreement\">Theory weighted by the model, against the simulation</h2>\
-        <p><b>First order</b>: the excitation lines (F1 and its mesh-damping part) through the time-averaged model's frequency response, without the feedback of the fluctuating stiffnesses (F2, F3). \
+        <p><b>F1 × FRF</b>: the paper's F1 lines (Eq. 34, in x and y, on the EFS and, opposite, on the CS) through the time-averaged model's frequency response. \
+        <b>First order</b>: the same with the mesh damping's share of the excitation. Both leave out the feedback of the fluctuating stiffnesses (F2, F3, Eq. 41-42). \
         <b>Exact</b>: the periodic solution of the full time-periodic model by harmonic balance (the first-order response plus every round of feedback). \
-        Compared: the simulated lines of yf.acc within {} dB of the largest.</p>\
-        <table><tr><th class=\"l\">experiment</th><th>lines</th><th>first order: missing</th><th>median |error| [dB]</th><th>max |error| [dB]</th><th>within 1 dB</th><th>within 3 dB</th><th>energy predicted</th><th>exact: max |error| [dB]</th><th>iterations</th><th>time-domain difference (exact / first order)</th></tr>", super::COMPARE_RANGE_DB);
+        Compared: the simulated lines of yf.acc within {} dB of the largest; \"missing\" lines are those a prediction does not hold at all.</p>\
+        <table><tr><th class=\"l\">experiment</th><th class=\"l\">prediction</th><th>lines</th><th>missing</th><th>median |error| [dB]</th><th>max |error| [dB]</th><th>within 1 dB</th><th>within 3 dB</th><th>energy predicted</th></tr>", super::COMPARE_RANGE_DB);
     for e in &s.experiments {
-        let (f, x) = (&e.theory.first_order, &e.theory.exact);
+        let t = &e.theory;
+        for (i, (name, a)) in [
+            ("F1 × FRF", &t.f1_frf),
+            ("first order", &t.first_order),
+            ("exact", &t.exact),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if i == 0 {
+                let _ = write!(o, "<tr><td class=\"l\" rowspan=\"3\">{}</td>", e.preset);
+            } else {
+                let _ = write!(o, "<tr>");
+            }
+            agreement_row(o, name, a);
+        }
+    }
+    let _ = writeln!(o, "</table><table><tr><th class=\"l\">experiment</th><th>harmonic-balance iterations</th><th>time-domain difference to the simulation: exact</th><th>first order</th></tr>");
+    for e in &s.experiments {
+        let t = &e.theory;
         let _ = writeln!(
             o,
-            "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2}</td><td>{:.0} %</td><td>{:.0} %</td><td>{:.6}</td><td>{:.1e}</td><td>{}</td><td>{:.1e} / {:.1e}</td></tr>",
-            e.preset, f.lines, f.missing, f.median_abs_error_db, f.max_abs_error_db, 100.0 * f.within_1_db, 100.0 * f.within_3_db,
-            f.energy_predicted, x.max_abs_error_db, e.theory.iterations, e.theory.time_domain_difference, e.theory.first_order_time_difference
+            "<tr><td class=\"l\">{}</td><td>{}</td><td>{:.1e}</td><td>{:.1e}</td></tr>",
+            e.preset, t.iterations, t.time_domain_difference, t.first_order_time_difference
         );
     }
-    let _ = writeln!(o, "</table>");
+    let _ = writeln!(o, "</table><p>The time-domain differences are relative to the record's peak; the exact solution's is the time integration's own error (RK4, 12 substeps).</p>");
     if let Some(e) = s.experiments.first() {
-        let _ = writeln!(o, "<p>{}'s strongest lines:</p><table><tr><th>Hz</th><th>simulated</th><th>first order</th><th>error [dB]</th></tr>", e.preset);
-        for p in e.theory.first_order.pairs.iter().take(15) {
+        let _ = writeln!(o, "<p>{}'s strongest lines:</p><table><tr><th>Hz</th><th>simulated [m/s²]</th><th>F1 × FRF [m/s²]</th><th>error [dB]</th></tr>", e.preset);
+        for p in e.theory.f1_frf.pairs.iter().take(15) {
             let _ = writeln!(
                 o,
                 "<tr><td>{:.4}</td><td>{:.4e}</td><td>{:.4e}</td><td>{:+.2}</td></tr>",
@@ -346,7 +379,12 @@ fn modes_section(o: &mut String, s: &Summary) {
         "</table><p class=\"note\">{}</p><div class=\"grid\">",
         esc(&m.statement)
     );
-    figure(o, "modes/frf.svg", "frequency response of the averaged model (force at yf to acceleration of yf), natural frequencies marked");
+    figure(
+        o,
+        "frf_rig.svg",
+        "the same below 12 kHz, with the rig's 1008 Hz resonance marked (cf. Fig. 22a)",
+    );
+    figure(o, "modes/frf.svg", "frequency response of the averaged model (force at yf to acceleration of yf) to 35 kHz, natural frequencies marked");
     let _ = writeln!(o, "</div>");
 }
 

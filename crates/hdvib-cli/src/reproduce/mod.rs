@@ -22,8 +22,10 @@ use hdvib::features::{Family, FeatureOptions};
 use hdvib::paper::{self, EXPERIMENTS, REPORTED_PEAKS};
 use hdvib::parameters::{Config, Preset};
 use hdvib::signal::{find_peaks, PeakOptions, Window};
-use hdvib::simulate::{simulate, Channel};
-use hdvib::theory::predict::{compare_lines, period_lines, steady_state, SteadyStateOptions};
+use hdvib::simulate::{simulate, Channel, Quantity};
+use hdvib::theory::predict::{
+    compare_lines, first_order_from_theory, period_lines, steady_state, SteadyStateOptions,
+};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::analyze_cmd::{analyze_spectrum, write_outputs, Analysis, OutputChoice};
@@ -136,7 +138,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         hdvib_version: hdvib::VERSION.to_string(),
         mode: if args.quick { "quick" } else { "full" }.to_string(),
         wall_time_s: 0.0,
-        parameters: parameter_rows(&Preset::Exp1.config())?,
+        parameters: parameter_rows(&hdvib::contact::resolve(&Preset::Exp1.config())?)?,
         disagreements: Vec::new(),
         experiments,
         decoupling,
@@ -266,6 +268,9 @@ fn experiment(
     let first = period_lines(&ss.first_order_acceleration[dof], ss.period, 1e-12);
     let tolerance = 1e-6 * k.input_hz;
     let mut first_order = compare_lines(&first, &measured, COMPARE_RANGE_DB, tolerance);
+    let f1_lines = first_order_from_theory(&config, "yf", Quantity::Acceleration)?;
+    let mut f1_frf = compare_lines(&f1_lines, &measured, COMPARE_RANGE_DB, tolerance);
+    f1_frf.pairs.truncate(30);
     let mut exact_agreement = compare_lines(&exact, &measured, COMPARE_RANGE_DB, tolerance);
     let diff = |series: &[f64]| {
         let peak = yf.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -345,6 +350,7 @@ fn experiment(
         carriers: carrier_rows(e.preset, &analysis, largest.1),
         absent_lines,
         theory: TheoryAgreement {
+            f1_frf,
             first_order,
             exact: exact_agreement,
             iterations: ss.iterations(),
@@ -525,9 +531,48 @@ fn modal_summary(staging: &Staging) -> Result<ModalSummary> {
         .filter(|m| m.kind == hdvib::modal::ModeKind::Translational)
         .map(|m| m.natural_hz)
         .fold(f64::INFINITY, f64::min);
+    // The FRF below 12 kHz with the rig's resonance marked.
+    let grid: Vec<f64> = (0..=12_000).map(f64::from).collect();
+    let frf: Vec<f64> = model
+        .frf(yf, yf, Quantity::Acceleration, &grid)
+        .iter()
+        .map(|h| h.norm())
+        .collect();
+    let mut markers: Vec<crate::plot::Marker> = modes
+        .iter()
+        .filter(|m| m.natural_hz < 12_000.0)
+        .map(|m| crate::plot::Marker {
+            hz: m.natural_hz,
+            label: format!("{:.0} Hz", m.natural_hz),
+            group: 0,
+        })
+        .collect();
+    markers.push(crate::plot::Marker {
+        hz: rig,
+        label: format!("rig {rig:.0} Hz"),
+        group: 2,
+    });
+    crate::plot::write_spectrum_plot(
+        &crate::plot::SpectrumPlot {
+            title: "exp1 averaged model: yf acceleration per unit force at yf",
+            x_label: "frequency [Hz]",
+            y_label: "|H| [(m/s^2)/N]",
+            frequencies: &grid,
+            amplitudes: &frf,
+            log_y: true,
+            band: None,
+            markers: &markers,
+            legend: &[
+                (0, "modes of the model"),
+                (2, "the rig's measured resonance (Fig. 22)"),
+            ],
+        },
+        &staging.path("frf_rig.png"),
+        &staging.path("frf_rig.svg"),
+    )?;
     let statement = format!(
         "No mode of the model lands near the rig's {rig:.0} Hz resonance (Fig. 22): the nearest is at \
-         {nearest:.0} Hz, and the lowest mode the accelerometer's translation can see is at \
+         {nearest:.0} Hz, and the lowest translational mode (the accelerometer's) is at \
          {lowest_translational:.0} Hz. At {rig:.0} Hz the model's yf receptance is only {gain:.3} times \
          its static value, so the model cannot reproduce the swelling of the sidebands near 1000 Hz \
          that the paper measures (Fig. 21); that resonance belongs to the rig (housing, mounting), \
@@ -542,7 +587,7 @@ fn modal_summary(staging: &Staging) -> Result<ModalSummary> {
     })
 }
 
-/// Every leaf key of the config with its value and source.
+/// Every leaf key of the (resolved) config with its value and source.
 fn parameter_rows(config: &Config) -> Result<Vec<ParameterRow>> {
     let value = toml::Value::try_from(config)?;
     let mut rows = Vec::new();

@@ -167,7 +167,10 @@ pub struct AbsentLines {
 /// Theory weighted by the model, against the simulated lines of yf.acc.
 #[derive(Debug, Clone, Serialize)]
 pub struct TheoryAgreement {
-    /// The first-order response (excitation lines through the averaged model's FRF).
+    /// The paper's F1 lines (x and y) times the averaged model's FRF.
+    pub f1_frf: Agreement,
+    /// The first-order response (the load at rest, F1 and its mesh-damping part, through the
+    /// averaged model's FRF).
     pub first_order: Agreement,
     /// The exact periodic solution (harmonic balance).
     pub exact: Agreement,

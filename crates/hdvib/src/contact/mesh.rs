@@ -21,27 +21,27 @@ use thiserror::Error;
 /// Geometry and load of one meshing zone (inputs of paper Eq. 1-6). SI units, angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MeshGeometry {
-    /// Load torque `T` of the drive [N·m] (Eq. 1); each zone carries `T/2`. Paper: 80 N·m.
+    /// Load torque `T` of the drive (N·m) (Eq. 1); each zone carries `T/2`. Paper: 80 N·m.
     pub torque: f64,
-    /// Zone centre `φ1` [rad]: angle by which the zone's axis AA' lags OY' clockwise (Eq. 1).
+    /// Zone centre `φ1` (rad): angle by which the zone's axis AA' lags OY' clockwise (Eq. 1).
     /// Assumed (not given by the paper): 10°.
     pub zone_centre: f64,
-    /// Zone half-width `φ2` [rad] (Eq. 1; the paper takes `φ2 ≈ φ3`). Valid: `0 < φ2 ≤ π/2`.
+    /// Zone half-width `φ2` (rad) (Eq. 1; the paper takes `φ2 ≈ φ3`). Valid: `0 < φ2 ≤ π/2`.
     /// Assumed: 25°.
     pub zone_half_width: f64,
-    /// Tooth width `bR` [m] (Eq. 1, 3). Assumed: 8 mm.
+    /// Tooth width `bR` (m) (Eq. 1, 3). Assumed: 8 mm.
     pub tooth_width: f64,
-    /// Pitch diameter `dg` of the circular spline [m] (Eq. 1, 3). Paper: 0.0647 m.
+    /// Pitch diameter `dg` of the circular spline (m) (Eq. 1, 3). Paper: 0.0647 m.
     pub pitch_diameter: f64,
-    /// Pressure (tooth profile) angle `α` [rad] (Eq. 1, 2, 5). Valid: `0 < α < π/2`. Assumed: 20°.
+    /// Pressure (tooth profile) angle `α` (rad) (Eq. 1, 2, 5). Valid: `0 < α < π/2`. Assumed: 20°.
     pub pressure_angle: f64,
-    /// Semi-major axis `a` of the deformed EFS, along OY' [m] (Eq. 5). Paper: 0.031 m.
+    /// Semi-major axis `a` of the deformed EFS, along OY' (m) (Eq. 5). Paper: 0.031 m.
     pub semi_major: f64,
-    /// Semi-minor axis `b` of the deformed EFS, along OX' [m] (Eq. 5). Paper: 0.0285 m.
+    /// Semi-minor axis `b` of the deformed EFS, along OX' (m) (Eq. 5). Paper: 0.0285 m.
     pub semi_minor: f64,
     /// Number of flexspline teeth `nf`; the tooth pitch is `Δϕ = 2π/nf` (Eq. 3). Paper: 200.
     pub flexspline_teeth: u32,
-    /// Reference deflection `δfc` of the equivalent mesh spring [m] (Eq. 6). Paper: 0.001 m.
+    /// Reference deflection `δfc` of the equivalent mesh spring (m) (Eq. 6). Paper: 0.001 m.
     pub reference_deflection: f64,
 }
 
@@ -91,13 +91,13 @@ impl MeshGeometry {
     }
 
     /// Radius of the deformed EFS at polar angle `θ` from OX':
-    /// `ρ(θ) = a b / sqrt(a² cos²θ + b² sin²θ)` (Eq. 5) [m].
+    /// `ρ(θ) = a b / sqrt(a² cos²θ + b² sin²θ)` (Eq. 5) (m).
     pub fn radius_at(&self, theta: f64) -> f64 {
         let (a, b) = (self.semi_major, self.semi_minor);
         a * b / ((a * theta.cos()).powi(2) + (b * theta.sin()).powi(2)).sqrt()
     }
 
-    /// Tooth pitch `Δϕ = 2π/nf` (Eq. 3) [rad].
+    /// Tooth pitch `Δϕ = 2π/nf` (Eq. 3) (rad).
     pub fn tooth_pitch(&self) -> f64 {
         2.0 * PI / f64::from(self.flexspline_teeth)
     }
@@ -165,21 +165,21 @@ pub enum MeshError {
     /// The zone of Eq. 1 must not cover more than half the circumference: `0 < φ2 ≤ π/2`.
     #[error("mesh: `zone_half_width` φ2 must be in (0, π/2] rad (zone 2φ2 ≤ π), got {value}")]
     ZoneHalfWidth {
-        /// Offending φ2 [rad].
+        /// Offending φ2 (rad).
         value: f64,
     },
     /// Eq. 5 needs an ellipse with the major axis along OY': `a > b > 0`.
     #[error("mesh: semi-axes must satisfy `semi_major` > `semi_minor` > 0, got a = {a}, b = {b}")]
     SemiAxes {
-        /// Semi-major axis [m].
+        /// Semi-major axis (m).
         a: f64,
-        /// Semi-minor axis [m].
+        /// Semi-minor axis (m).
         b: f64,
     },
     /// The pressure angle of Eq. 1-2 and 5 must be in (0, π/2).
     #[error("mesh: `pressure_angle` α must be in (0, π/2) rad, got {value}")]
     PressureAngle {
-        /// Offending α [rad].
+        /// Offending α (rad).
         value: f64,
     },
     /// The pitch `2π/nf` of Eq. 3 needs at least one tooth.
@@ -193,13 +193,13 @@ pub enum MeshError {
     ToothOutsideEq5Domain {
         /// Tooth index, 1-based as in the paper.
         tooth: usize,
-        /// Tooth polar angle θi [rad].
+        /// Tooth polar angle θi (rad).
         theta: f64,
-        /// Tooth x coordinate xi1 [m].
+        /// Tooth x coordinate xi1 (m).
         x: f64,
-        /// Tooth y coordinate yi1 [m].
+        /// Tooth y coordinate yi1 (m).
         y: f64,
-        /// Semi-minor axis b [m].
+        /// Semi-minor axis b (m).
         b: f64,
     },
     /// The tooth forces cancel, so Eq. 6 defines neither αfc nor rfc.
@@ -210,21 +210,21 @@ pub enum MeshError {
 /// One engaged tooth (Eq. 3-5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ToothForce {
-    /// Start `ϕi` of the tooth's pitch, lagging OY' clockwise [rad] (Eq. 3).
+    /// Start `ϕi` of the tooth's pitch, lagging OY' clockwise (rad) (Eq. 3).
     pub start_angle: f64,
-    /// End of the tooth's pitch, `min(ϕi + Δϕ, φ1 + φ2)` [rad] (Eq. 3; the last tooth is clipped).
+    /// End of the tooth's pitch, `min(ϕi + Δϕ, φ1 + φ2)` (rad) (Eq. 3; the last tooth is clipped).
     pub end_angle: f64,
-    /// Polar angle `θi = π/2 − (ϕi + Δϕ/2)` from OX' [rad].
+    /// Polar angle `θi = π/2 − (ϕi + Δϕ/2)` from OX' (rad).
     pub angle: f64,
-    /// `xi1 = ρ(θi) cos θi` [m] (Eq. 5).
+    /// `xi1 = ρ(θi) cos θi` (m) (Eq. 5).
     pub x: f64,
-    /// `yi1 = ρ(θi) sin θi` [m] (Eq. 5).
+    /// `yi1 = ρ(θi) sin θi` (m) (Eq. 5).
     pub y: f64,
-    /// Normal tooth force `fi = ∫ (dg/2) bR qz dϕ` over the pitch [N] (Eq. 3, closed form).
+    /// Normal tooth force `fi = ∫ (dg/2) bR qz dϕ` over the pitch (N) (Eq. 3, closed form).
     pub force: f64,
-    /// Tangential part `∫ (dg/2) bR qt dϕ = fi cos α` [N] (Eq. 1, 3).
+    /// Tangential part `∫ (dg/2) bR qt dϕ = fi cos α` (N) (Eq. 1, 3).
     pub tangential_force: f64,
-    /// Force direction `βi = α − arctan(a xi1 / (b sqrt(b² − xi1²)))` from OX' [rad] (Eq. 5).
+    /// Force direction `βi = α − arctan(a xi1 / (b sqrt(b² − xi1²)))` from OX' (rad) (Eq. 5).
     pub direction: f64,
 }
 
@@ -233,24 +233,24 @@ pub struct ToothForce {
 pub struct MeshModel {
     /// Engaged teeth, in order from `φ1 − φ2`.
     pub teeth: Vec<ToothForce>,
-    /// `Fx1 = Σ fi cos βi` [N] (Eq. 4).
+    /// `Fx1 = Σ fi cos βi` (N) (Eq. 4).
     pub force_x: f64,
-    /// `Fy1 = Σ fi sin βi` [N] (Eq. 4).
+    /// `Fy1 = Σ fi sin βi` (N) (Eq. 4).
     pub force_y: f64,
-    /// `M1 = Σ (xi1 fi sin βi − yi1 fi cos βi)` [N·m] (Eq. 4).
+    /// `M1 = Σ (xi1 fi sin βi − yi1 fi cos βi)` (N·m) (Eq. 4).
     pub moment: f64,
-    /// `kfc = sqrt(Fx1² + Fy1²) / δfc` [N/m] (Eq. 6).
+    /// `kfc = sqrt(Fx1² + Fy1²) / δfc` (N/m) (Eq. 6).
     pub stiffness: f64,
-    /// `αfc = atan2(Fy1, Fx1)`, in OX'Y' [rad] (Eq. 6).
+    /// `αfc = atan2(Fy1, Fx1)`, in OX'Y' (rad) (Eq. 6).
     pub angle: f64,
-    /// `rfc = |M1| / (kfc δfc)` [m] (Eq. 6).
+    /// `rfc = |M1| / (kfc δfc)` (m) (Eq. 6).
     pub radius: f64,
-    /// `(dg/2) Σ ∫ (dg/2) bR qt dϕ` [N·m]: the torque of the tangential load (Eq. 1); equals `T/2`.
+    /// `(dg/2) Σ ∫ (dg/2) bR qt dϕ` (N·m): the torque of the tangential load (Eq. 1); equals `T/2`.
     pub tangential_torque: f64,
 }
 
 impl MeshModel {
-    /// Magnitude of the zone's resultant, `sqrt(Fx1² + Fy1²) = kfc δfc` [N] (Eq. 4, 6).
+    /// Magnitude of the zone's resultant, `sqrt(Fx1² + Fy1²) = kfc δfc` (N) (Eq. 4, 6).
     pub fn resultant(&self) -> f64 {
         self.force_x.hypot(self.force_y)
     }

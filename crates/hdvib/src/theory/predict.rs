@@ -530,3 +530,78 @@ pub fn compare_lines(
         pairs,
     }
 }
+
+/// The first-order lines of one translational DoF built from the theory alone (MODEL.md §6):
+/// the paper's F1 in both directions (`F1y = Kfc ∗ E ∗ sin ψ` on yf and `−F1y` on yc, `F1x`
+/// with cos ψ on xf and `−F1x` on xc; Eq. 34, 38) times the time-averaged model's receptance
+/// ([`crate::modal::LinearModel::receptance`]). Returns `(hz, amplitude)` one-sided lines (a
+/// sinusoid of amplitude A reads A) of `quantity` at `output_dof` (`xw yw xf yf xc yc`), above
+/// 0 Hz.
+///
+/// This is the paper's argument weighted by the model. It leaves out the mesh damping's share
+/// of the excitation (`cfc ė u`), which the first order of [`steady_state`] keeps; with
+/// `mesh.damping = 0` the two are the same (a test checks it).
+pub fn first_order_from_theory(
+    config: &Config,
+    output_dof: &str,
+    quantity: crate::simulate::Quantity,
+) -> Result<Vec<(f64, f64)>, SteadyStateError> {
+    use crate::simulate::Quantity;
+    use crate::theory::spectra::{theory_spectra, Direction, TheoryError, TheoryOptions};
+    let spectra = |direction| {
+        theory_spectra(
+            config,
+            &TheoryOptions {
+                direction,
+                ..TheoryOptions::default()
+            },
+        )
+        .map_err(|e| match e {
+            TheoryError::Config(c) => SteadyStateError::Config(c),
+            other => SteadyStateError::Config(ConfigError::invalid(
+                "theory",
+                "options",
+                other.to_string(),
+            )),
+        })
+    };
+    let (y, x) = (spectra(Direction::Y)?, spectra(Direction::X)?);
+    let model = crate::modal::LinearModel::of_config(config)?;
+    let index = |name: &str| {
+        model.dof_index(name).ok_or_else(|| {
+            SteadyStateError::Config(ConfigError::invalid(
+                "dof",
+                name,
+                "one of xw, yw, xf, yf, xc, yc",
+            ))
+        })
+    };
+    let out = index(output_dof)?;
+    let (xf, yf, xc, yc) = (index("xf")?, index("yf")?, index("xc")?, index("yc")?);
+    let zero = C64::new(0.0, 0.0);
+    // Every positive-frequency origin of either direction (they coincide; kept general).
+    let mut origins: Vec<(crate::theory::lines::Origin, f64)> =
+        y.f1.lines
+            .iter()
+            .chain(&x.f1.lines)
+            .filter(|l| l.hz > 0.0)
+            .map(|l| (l.origin, l.hz))
+            .collect();
+    origins.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    origins.dedup_by(|a, b| a.0 == b.0);
+    let mut lines = Vec::new();
+    for (origin, hz) in origins {
+        let fy = y.f1.find(origin).map_or(zero, |l| l.amplitude);
+        let fx = x.f1.find(origin).map_or(zero, |l| l.amplitude);
+        let h = model.receptance(hz);
+        let response = (h[(out, yf)] - h[(out, yc)]) * fy + (h[(out, xf)] - h[(out, xc)]) * fx;
+        let w = TAU * hz;
+        let scale = match quantity {
+            Quantity::Displacement => 1.0,
+            Quantity::Velocity => w,
+            Quantity::Acceleration => w * w,
+        };
+        lines.push((hz, 2.0 * response.norm() * scale));
+    }
+    Ok(lines)
+}
