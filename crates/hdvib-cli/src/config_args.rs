@@ -48,6 +48,53 @@ impl ConfigArgs {
     }
 }
 
+/// A `run.json` manifest: hdvib's version, the command, what configuration ran (preset, config
+/// file, overrides, the full config and, given `resolved`, the contact-model coefficients it
+/// resolved to: derived mesh values, fitted roller series), then the fields of `rest` (an
+/// object; anything else is ignored).
+pub fn manifest(
+    command: &str,
+    args: &ConfigArgs,
+    config: &Config,
+    resolved: Option<&Config>,
+    rest: serde_json::Value,
+) -> Result<serde_json::Value> {
+    use serde_json::{json, Value};
+    let mut m = serde_json::Map::new();
+    m.insert("hdvib_version".into(), json!(hdvib::VERSION));
+    m.insert("command".into(), json!(command));
+    m.insert("preset".into(), json!(args.preset));
+    m.insert(
+        "config_file".into(),
+        json!(args.config.as_ref().map(|p| p.display().to_string())),
+    );
+    m.insert("overrides".into(), json!(args.overrides));
+    m.insert("config".into(), serde_json::to_value(config)?);
+    if let Some(r) = resolved {
+        m.insert(
+            "resolved".into(),
+            json!({
+                "mesh": {
+                    "source": config.mesh.source,
+                    "stiffness": r.mesh.stiffness,
+                    "angle": r.mesh.angle,
+                    "radius": r.mesh.radius,
+                },
+                "rollers": {
+                    "source": config.rollers.source,
+                    "x": r.rollers.x,
+                    "y": r.rollers.y,
+                    "tau": r.rollers.tau,
+                },
+            }),
+        );
+    }
+    if let Value::Object(rest) = rest {
+        m.extend(rest);
+    }
+    Ok(Value::Object(m))
+}
+
 /// `hdvib config show`.
 pub fn show(args: &ConfigArgs) -> Result<()> {
     let config = args.load()?;

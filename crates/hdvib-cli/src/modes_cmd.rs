@@ -375,27 +375,12 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         json!({"name": "frf.svg", "holds": "the same as SVG"}),
         json!({"name": "run.json", "holds": "this manifest"}),
     ];
-    let manifest = json!({
-        "hdvib_version": hdvib::VERSION,
-        "command": "modes",
-        "preset": args.config.preset,
-        "config_file": args.config.config.as_ref().map(|p| p.display().to_string()),
-        "overrides": args.config.overrides,
-        "config": config,
-        "resolved": {
-            "mesh": {
-                "source": config.mesh.source,
-                "stiffness": resolved.mesh.stiffness,
-                "angle": resolved.mesh.angle,
-                "radius": resolved.mesh.radius,
-            },
-            "rollers": {
-                "source": config.rollers.source,
-                "x": resolved.rollers.x,
-                "y": resolved.rollers.y,
-                "tau": resolved.rollers.tau,
-            },
-        },
+    let manifest = crate::config_args::manifest(
+        "modes",
+        &args.config,
+        &config,
+        Some(&resolved),
+        json!({
         "frf": {
             "input": DOF_NAMES[input],
             "input_load": format!("1 {} harmonic {}", load_unit(input), if input_translational { "force" } else { "torque" }),
@@ -409,7 +394,8 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         },
         "natural_frequencies_hz": modes.iter().map(|m| m.natural_hz).collect::<Vec<_>>(),
         "files": files,
-    });
+        }),
+    )?;
     output::write_json(&staging.path("run.json"), &manifest)?;
     staging.commit()
 }

@@ -141,27 +141,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let kin = config.kinematics();
     // The coefficients the run used (derived mesh values and fitted roller series, if chosen).
     let resolved = &response.resolved;
-    let manifest = json!({
-        "hdvib_version": hdvib::VERSION,
-        "command": "simulate",
-        "preset": args.config.preset,
-        "config_file": args.config.config.as_ref().map(|p| p.display().to_string()),
-        "overrides": args.config.overrides,
-        "config": config,
-        "resolved": {
-            "mesh": {
-                "source": config.mesh.source,
-                "stiffness": resolved.mesh.stiffness,
-                "angle": resolved.mesh.angle,
-                "radius": resolved.mesh.radius,
-            },
-            "rollers": {
-                "source": config.rollers.source,
-                "x": resolved.rollers.x,
-                "y": resolved.rollers.y,
-                "tau": resolved.rollers.tau,
-            },
-        },
+    let manifest = crate::config_args::manifest(
+        "simulate",
+        &args.config,
+        &config,
+        Some(resolved),
+        json!({
         "sample_rate": plan.sample_rate,
         "t0": plan.t0,
         "samples": plan.samples,
@@ -176,7 +161,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         "files": files,
         "stats": response.stats,
         "wall_time_s": wall,
-    });
+        }),
+    )?;
     output::write_json(&staging.path("run.json"), &manifest)?;
     staging.commit()
 }

@@ -157,9 +157,13 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
     files.push(json!({"name": "run.json", "holds": "this manifest"}));
     output::write_json(
         &staging.path("run.json"),
-        &json!({"hdvib_version": hdvib::VERSION, "command": "stiffness", "preset": args.config.preset,
-                "config_file": args.config.config.as_ref().map(|p| p.display().to_string()),
-                "overrides": args.config.overrides, "config": config, "files": files}),
+        &crate::config_args::manifest(
+            "stiffness",
+            &args.config,
+            &config,
+            None,
+            json!({"files": files}),
+        )?,
     )?;
     staging.commit()
 }

@@ -257,22 +257,18 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
     files.push(json!({"name": "run.json", "holds": "this manifest"}));
     output::write_json(
         &staging.path("run.json"),
-        &json!({
-            "hdvib_version": hdvib::VERSION,
-            "command": "theory",
-            "preset": args.config.preset,
-            "config_file": args.config.config.as_ref().map(|p| p.display().to_string()),
-            "overrides": args.config.overrides,
-            "config": config,
-            "resolved": {
-                "mesh": {"source": config.mesh.source, "stiffness": resolved.mesh.stiffness, "angle": resolved.mesh.angle},
-                "rollers": {"source": config.rollers.source, "x": resolved.rollers.x, "y": resolved.rollers.y},
-            },
+        &crate::config_args::manifest(
+            "theory",
+            &args.config,
+            &config,
+            Some(&resolved),
+            json!({
             "direction": theory.direction.name(),
             "max_hz": args.max_hz,
             "plots_skipped": skipped,
             "files": files,
-        }),
+            }),
+        )?,
     )?;
     staging.commit()
 }

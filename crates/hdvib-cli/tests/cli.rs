@@ -2,28 +2,8 @@
 //! and one-line errors for bad input.
 
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn hdvib(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hdvib"))
-        .args(args)
-        .output()
-        .expect("run hdvib")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// A failed command prints exactly one line starting with `error:` and no panic.
-fn assert_one_line_error(o: &Output, needle: &str) {
-    assert!(!o.status.success(), "expected failure");
-    let e = stderr(o);
-    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
-    assert!(e.starts_with("error: "), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert!(e.contains(needle), "{needle:?} not in {e}");
-}
+mod common;
+use common::*;
 
 fn manifest(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap()

@@ -1,32 +1,7 @@
 //! `hdvib modes` end to end: the modal table, the files of --out, and one-line errors.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn hdvib(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hdvib"))
-        .args(args)
-        .output()
-        .expect("run hdvib")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// A failed command prints exactly one line starting with `error:`, no panic, and no output.
-fn assert_one_line_error(o: &Output, needle: &str) {
-    assert!(!o.status.success(), "expected failure");
-    let e = stderr(o);
-    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
-    assert!(e.starts_with("error: "), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert!(e.contains(needle), "{needle:?} not in {e}");
-}
-
-fn json_file(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+mod common;
+use common::*;
 
 #[test]
 fn the_table_lists_nine_modes_from_1527_hz() {
@@ -94,7 +69,7 @@ fn out_writes_the_modes_the_frf_and_a_manifest() {
     ] {
         assert!(out.join(f).is_file(), "{f}");
     }
-    let run = json_file(&out.join("run.json"));
+    let run = read_json(&out.join("run.json"));
     assert_eq!(run["hdvib_version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(run["command"], "modes");
     assert_eq!(run["preset"], "exp1");
@@ -109,7 +84,7 @@ fn out_writes_the_modes_the_frf_and_a_manifest() {
         .map(|f| f["name"].as_str().unwrap())
         .collect();
     assert_eq!(files.len(), 6);
-    let modes = json_file(&out.join("modes.json"));
+    let modes = read_json(&out.join("modes.json"));
     let natural: Vec<f64> = modes["modes"]
         .as_array()
         .unwrap()
@@ -184,7 +159,7 @@ fn a_coarse_grid_or_a_decoupled_pair_is_warned_about() {
         "{e}"
     );
     assert!(e.contains("identically zero"), "{e}");
-    let run = json_file(&out.join("run.json"));
+    let run = read_json(&out.join("run.json"));
     assert_eq!(run["frf"]["unit"], "m/(N*m)");
 }
 
@@ -214,7 +189,7 @@ fn bad_arguments_get_one_line_naming_them() {
         ),
         (
             vec!["--set", "drive.fixed=\"circular_spline\""],
-            "covers only the flexspline-fixed drive",
+            "cover only the flexspline-fixed drive",
         ),
         (vec!["--preset", "exp9"], "unknown preset \"exp9\""),
     ] {

@@ -1,31 +1,7 @@
 //! `hdvib theory` end to end: the files, the exp1 F1 carriers in theory.json, and one-line errors.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn hdvib(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hdvib"))
-        .args(args)
-        .output()
-        .expect("run hdvib")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-fn assert_one_line_error(o: &Output, needle: &str) {
-    assert!(!o.status.success(), "expected failure");
-    let e = stderr(o);
-    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
-    assert!(e.starts_with("error: "), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert!(e.contains(needle), "{needle:?} not in {e}");
-}
-
-fn read_json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+mod common;
+use common::*;
 
 const SPECTRA: [&str; 9] = ["kfc", "e", "s", "xe", "f1", "kwfy", "c2", "f2", "f3"];
 const PLOTTED: [&str; 7] = ["kfc", "e", "xe", "f1", "kwfy", "f2", "f3"];

@@ -12,7 +12,7 @@ use crate::dynamics::{
 use crate::error::{ConfigError, SimulateError};
 use crate::integrate::{dopri5, rk4, IntegrationStats, OdeSystem, SampleGrid};
 use crate::modal::AveragedSystem;
-use crate::parameters::{Config, FixedPart, Initial, Method};
+use crate::parameters::{Config, Initial, Method};
 
 /// RK4 is stable for an undamped mode while `ω h < 2√2 ≈ 2.83`; the check keeps a margin for the
 /// time variation of the stiffnesses about their means.
@@ -483,17 +483,8 @@ pub fn simulate(
     channels: &[Channel],
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
 ) -> Result<Response, SimulateError> {
-    config.validate()?;
-    let resolved = crate::contact::resolve(config)?;
+    let resolved = crate::validate::for_dynamics(config)?;
     let config = &resolved;
-    if config.drive.fixed != FixedPart::Flexspline {
-        return Err(ConfigError::invalid(
-            "drive.fixed",
-            "\"circular_spline\"",
-            "the dynamic model (MODEL.md §5) covers only the flexspline-fixed drive; use \"flexspline\"",
-        )
-        .into());
-    }
     let all;
     let channels = if channels.is_empty() {
         all = Channel::all();

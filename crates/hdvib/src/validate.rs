@@ -102,6 +102,22 @@ fn stiffness_series(key: &str, s: &StiffnessSeries) -> Result<(), ConfigError> {
     Ok(())
 }
 
+/// The config the dynamic model integrates: `c` validated, with its contact models resolved
+/// ([`crate::contact::resolve`]: derived mesh values, fitted roller series). Refuses a
+/// circular-spline-fixed drive, which the dynamic model (MODEL.md §5) does not cover.
+pub(crate) fn for_dynamics(c: &Config) -> Result<Config, ConfigError> {
+    c.validate()?;
+    if c.drive.fixed != crate::parameters::FixedPart::Flexspline {
+        return Err(ConfigError::invalid(
+            "drive.fixed",
+            "\"circular_spline\"",
+            "the dynamic model (MODEL.md §5) and its theory (§6) cover only the flexspline-fixed \
+             drive; use \"flexspline\"",
+        ));
+    }
+    crate::contact::resolve(c)
+}
+
 pub(crate) fn validate(c: &Config) -> Result<(), ConfigError> {
     // [drive]
     let d = &c.drive;

@@ -58,7 +58,7 @@ use crate::dynamics::{
     DriveModel, Torsional, Translational, DOF_NAMES, TORSIONAL_DOFS, TRANSLATIONAL_DOFS,
 };
 use crate::error::ConfigError;
-use crate::parameters::{Config, FixedPart};
+use crate::parameters::Config;
 
 /// The direction a degree of freedom moves in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -321,15 +321,7 @@ impl LinearModel {
     /// Fails on an invalid config, and for `drive.fixed = "circular_spline"`, which the dynamic
     /// model (MODEL.md §5) does not cover.
     pub fn of_config(config: &Config) -> Result<LinearModel, ConfigError> {
-        config.validate()?;
-        let resolved = crate::contact::resolve(config)?;
-        if resolved.drive.fixed != FixedPart::Flexspline {
-            return Err(ConfigError::invalid(
-                "drive.fixed",
-                "\"circular_spline\"",
-                "the dynamic model (MODEL.md §5) covers only the flexspline-fixed drive; use \"flexspline\"",
-            ));
-        }
+        let resolved = crate::validate::for_dynamics(config)?;
         // A validated config has finite parameters and positive masses.
         LinearModel::of_drive(&DriveModel::new(&resolved), &resolved)
             .map_err(|e| ConfigError::invalid("config", "(validated)", e.to_string()))

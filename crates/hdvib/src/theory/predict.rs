@@ -34,7 +34,7 @@ use crate::dynamics::{DriveModel, Translational, DOF_NAMES, TRANSLATIONAL_DOFS};
 use crate::error::ConfigError;
 use crate::integrate::OdeSystem;
 use crate::modal::AveragedSystem;
-use crate::parameters::{Config, FixedPart};
+use crate::parameters::Config;
 
 type C64 = Complex<f64>;
 
@@ -180,16 +180,7 @@ pub fn steady_state(
     config: &Config,
     options: &SteadyStateOptions,
 ) -> Result<SteadyState, SteadyStateError> {
-    config.validate()?;
-    let resolved = crate::contact::resolve(config)?;
-    if resolved.drive.fixed != FixedPart::Flexspline {
-        return Err(ConfigError::invalid(
-            "drive.fixed",
-            "\"circular_spline\"",
-            "the dynamic model (MODEL.md §5) covers only the flexspline-fixed drive; use \"flexspline\"",
-        )
-        .into());
-    }
+    let resolved = crate::validate::for_dynamics(config)?;
     let model = DriveModel::new(&resolved);
     let system = Translational(&model);
     let period = resolved.kinematics().response_period;

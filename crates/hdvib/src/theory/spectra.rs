@@ -27,10 +27,9 @@
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
-use crate::contact;
 use crate::error::ConfigError;
 use crate::excitation::Excitation;
-use crate::parameters::{Config, FixedPart};
+use crate::parameters::Config;
 use crate::theory::lines::{Line, LineSpectrum, Origin};
 
 /// Which translational direction of the EFS the excitations are projected on.
@@ -267,16 +266,7 @@ pub fn theory_spectra(
     config: &Config,
     options: &TheoryOptions,
 ) -> Result<TheorySpectra, TheoryError> {
-    config.validate()?;
-    if config.drive.fixed != FixedPart::Flexspline {
-        return Err(ConfigError::invalid(
-            "drive.fixed",
-            "\"circular_spline\"",
-            "the line-spectrum theory (MODEL.md §6) covers only the flexspline-fixed drive, as the \
-             dynamic model does; use \"flexspline\"",
-        )
-        .into());
-    }
+    let resolved = crate::validate::for_dynamics(config)?;
     let kinematics = config.kinematics();
     let spacing = kinematics.output_hz / kinematics.output_revolutions_per_period as f64;
     let tolerance = options
@@ -300,7 +290,6 @@ pub fn theory_spectra(
             expected: "a fraction in [0, 1) of each spectrum's largest line".to_string(),
         });
     }
-    let resolved = contact::resolve(config)?;
     let ex = Excitation::from_config(&resolved);
     let (fin, fout, alpha) = (ex.input_hz, ex.output_hz, ex.mesh_angle);
 
@@ -378,7 +367,7 @@ mod tests {
     #[test]
     fn refuses_a_circular_spline_fixed_drive_and_bad_options() {
         let mut c = Preset::Exp1.config();
-        c.drive.fixed = FixedPart::CircularSpline;
+        c.drive.fixed = crate::parameters::FixedPart::CircularSpline;
         let e = theory_spectra(&c, &TheoryOptions::default()).unwrap_err();
         let text = e.to_string();
         assert!(

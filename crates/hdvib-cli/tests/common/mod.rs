@@ -1,0 +1,33 @@
+//! What the CLI tests share: running the binary, its stderr, the one-line error check, JSON files.
+#![allow(dead_code)] // each test file uses a subset
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Runs the `hdvib` binary with `args`.
+pub fn hdvib(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hdvib"))
+        .args(args)
+        .output()
+        .expect("run hdvib")
+}
+
+/// The command's stderr as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// A failed command prints exactly one line starting with `error:` and no panic.
+pub fn assert_one_line_error(o: &Output, needle: &str) {
+    assert!(!o.status.success(), "expected failure");
+    let e = stderr(o);
+    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
+    assert!(e.starts_with("error: "), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(e.contains(needle), "{needle:?} not in {e}");
+}
+
+/// A JSON file, parsed.
+pub fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
