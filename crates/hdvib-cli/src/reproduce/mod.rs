@@ -622,14 +622,15 @@ fn parameter_rows(config: &Config) -> Result<Vec<ParameterRow>> {
 fn disagreements(s: &Summary) -> Vec<String> {
     let mut out = Vec::new();
     for e in &s.experiments {
-        let offsets: Vec<f64> = e
+        let reported: Vec<(&CarrierRow, f64)> = e
             .carriers
             .iter()
-            .filter_map(|c| c.paper_hz.map(|p| p - c.nominal_hz))
+            .filter_map(|c| c.paper_hz.map(|p| (c, p)))
             .collect();
-        if offsets.is_empty() {
+        if reported.is_empty() {
             continue;
         }
+        let offsets: Vec<f64> = reported.iter().map(|(c, p)| p - c.nominal_hz).collect();
         let lo = offsets.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = offsets.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let off_simulated = e
@@ -637,16 +638,34 @@ fn disagreements(s: &Summary) -> Vec<String> {
             .iter()
             .filter_map(|c| c.simulated_hz.map(|h| (h - c.nominal_hz).abs()))
             .fold(0.0, f64::max);
+        // Each carrier is a fixed multiple of fn (fc = fn / ratio): the least-squares input
+        // frequency of the reported peaks, and how far the peaks sit from it.
+        let multiple = |c: &CarrierRow| c.nominal_hz / e.input_hz;
+        let fitted = reported.iter().map(|(c, p)| multiple(c) * p).sum::<f64>()
+            / reported.iter().map(|(c, _)| multiple(c).powi(2)).sum::<f64>();
+        let residual = reported
+            .iter()
+            .map(|(c, p)| (p - multiple(c) * fitted).abs())
+            .fold(0.0, f64::max);
+        let verdict = if residual > 0.01 {
+            format!(
+                "No single input speed explains the offsets: the best fit, fn = {fitted:.4} Hz \
+                 ({:+.3} %), still leaves a peak {residual:.3} Hz off, more than the printed \
+                 precision (0.01 Hz); they look like reading or resolution errors of the measured \
+                 spectrum, not a feature of the model.",
+                100.0 * (fitted / e.input_hz - 1.0)
+            )
+        } else {
+            format!(
+                "An input speed of fn = {fitted:.4} Hz ({:+.3} %) explains them to \
+                 {residual:.3} Hz: the rig ran slightly off its nominal speed.",
+                100.0 * (fitted / e.input_hz - 1.0)
+            )
+        };
         out.push(format!(
-            "{}: the paper's carrier peaks lie {lo:+.3} to {hi:+.3} Hz from the nominal formulas; \
-             hdvib's simulated peaks lie on them (within {off_simulated:.1e} Hz). The model runs at the \
-             nominal speed; the rig evidently did not quite (C0 at n = 4 puts its fn at {:.4} Hz).",
-            e.preset,
-            e.carriers
-                .iter()
-                .find(|c| c.family == "C0" && c.n == 4)
-                .and_then(|c| c.paper_hz)
-                .map_or(e.input_hz, |p| p / 4.0)
+            "{}: the paper's carrier peaks lie {lo:+.3} to {hi:+.3} Hz from the nominal formulas, \
+             hdvib's simulated peaks on them (within {off_simulated:.1e} Hz). {verdict}",
+            e.preset
         ));
     }
     let odd = s
