@@ -117,8 +117,8 @@ enum Command {
     /// DIR receives index.html (open it in a browser; figures are SVG files beside it, no network
     /// needed), summary.json (every number of the report) and one folder per part: exp1..exp4
     /// (spectra, peaks, zooms like Fig. 17-20), theory (Fig. 10-11), stiffness (Fig. 12) and
-    /// modes (Fig. 22a). The full run takes well under 2 minutes on two cores; --quick (shorter
-    /// records, log-scale figures only) about 10 s.
+    /// modes (Fig. 22a). The full run takes about 10 s on two cores; --quick (4 response periods
+    /// per experiment instead of 10, log-scale figures only) about 5 s.
     ///
     /// Examples:
     ///   hdvib reproduce --out out/report

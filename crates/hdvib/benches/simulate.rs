@@ -4,6 +4,10 @@
 //! - `short/exp1_one_period_yf_acc`: one response period (2.02 s) of one channel, translation only.
 //! - `full/exp1_default_all_channels`: the default exp1 run (20.2 s record, 27 channels), in
 //!   memory; `bench/bench.py` times the same run end to end with the npy written.
+//! - `balance/exp1_periodic_steady_state`: the exact periodic state of exp1 by harmonic balance
+//!   (`theory::predict::steady_state`), next to `balance/exp1_one_period_after_settling`: the
+//!   time integration of the same period (0.5 s settle + 2.02 s, translation only), its
+//!   baseline in the same run.
 
 use std::ops::ControlFlow;
 
@@ -35,5 +39,21 @@ fn full(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, short, full);
+fn balance(c: &mut Criterion) {
+    use hdvib::theory::predict::{steady_state, SteadyStateOptions};
+    let mut config = Preset::Exp1.config();
+    config.simulation.periods = 1;
+    let channels = Channel::parse_list("yf.acc,yf.disp,xf.acc").unwrap();
+    let mut group = c.benchmark_group("balance");
+    group.sample_size(10);
+    group.bench_function("exp1_one_period_after_settling", |b| {
+        b.iter(|| simulate(&config, &channels, &mut |_| ControlFlow::Continue(())).unwrap())
+    });
+    group.bench_function("exp1_periodic_steady_state", |b| {
+        b.iter(|| steady_state(&config, &SteadyStateOptions::default()).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, short, full, balance);
 criterion_main!(benches);

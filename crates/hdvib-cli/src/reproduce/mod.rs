@@ -642,7 +642,10 @@ fn disagreements(s: &Summary) -> Vec<String> {
         // frequency of the reported peaks, and how far the peaks sit from it.
         let multiple = |c: &CarrierRow| c.nominal_hz / e.input_hz;
         let fitted = reported.iter().map(|(c, p)| multiple(c) * p).sum::<f64>()
-            / reported.iter().map(|(c, _)| multiple(c).powi(2)).sum::<f64>();
+            / reported
+                .iter()
+                .map(|(c, _)| multiple(c).powi(2))
+                .sum::<f64>();
         let residual = reported
             .iter()
             .map(|(c, p)| (p - multiple(c) * fitted).abs())

@@ -210,16 +210,21 @@ pub fn steady_state(
     // First order: the averaged system under the load at rest.
     let zero = vec![[0.0; 6]; points];
     let load = residual_load(&system, &forcing, &zero, &zero, &a_bar, &c_bar);
-    let (mut q, mut v, mut acc) = solver.solve(&load);
+    let mut response = solver.respond(&load);
+    let (mut q, mut v) = (
+        solver.time(&response, Derivative::None),
+        solver.time(&response, Derivative::First),
+    );
     let first_order_displacement = columns(&q);
-    let first_order_acceleration = columns(&acc);
+    let first_order_acceleration = columns(&solver.time(&response, Derivative::Second));
     let peak: Vec<f64> = (0..6)
         .map(|d| q.iter().map(|x| x[d].abs()).fold(0.0, f64::max))
         .collect();
     let mut history = vec![1.0];
     loop {
         let load = residual_load(&system, &forcing, &q, &v, &a_bar, &c_bar);
-        let (q2, v2, a2) = solver.solve(&load);
+        response = solver.respond(&load);
+        let q2 = solver.time(&response, Derivative::None);
         let change = (0..6)
             .filter(|&d| peak[d] > 0.0)
             .map(|d| {
@@ -230,7 +235,7 @@ pub fn steady_state(
                     / peak[d]
             })
             .fold(0.0, f64::max);
-        (q, v, acc) = (q2, v2, a2);
+        (q, v) = (q2, solver.time(&response, Derivative::First));
         let previous = *history.last().unwrap_or(&1.0);
         history.push(change);
         if !change.is_finite() || history.len() > options.max_iterations {
@@ -244,6 +249,7 @@ pub fn steady_state(
             break;
         }
     }
+    let acc = solver.time(&response, Derivative::Second);
     // Residual of the equations of motion at the result.
     let mut worst = 0.0f64;
     let mut scale = 0.0f64;
@@ -346,13 +352,11 @@ impl Balance {
         }
     }
 
-    /// Displacement, velocity and acceleration (`−ω² Q`) of the response to `load`.
-    #[allow(clippy::type_complexity)]
-    fn solve(&mut self, load: &[[f64; 6]]) -> (Vec<[f64; 6]>, Vec<[f64; 6]>, Vec<[f64; 6]>) {
-        let n = self.points;
+    /// The spectrum `Q(ω_k) = H0(ω_k) B(ω_k)`, k = 0..=N/2, of the response to `load`.
+    fn respond(&mut self, load: &[[f64; 6]]) -> Vec<Vector6<C64>> {
         let bins = self.omega.len();
         let mut spectra = vec![Vector6::<C64>::zeros(); bins];
-        let mut input = vec![0.0; n];
+        let mut input = vec![0.0; self.points];
         let mut output = self.forward.make_output_vec();
         for d in 0..6 {
             for (x, l) in input.iter_mut().zip(load) {
@@ -364,43 +368,51 @@ impl Balance {
                 s[d] = *z;
             }
         }
-        let responses: Vec<Vector6<C64>> = spectra
+        spectra
             .iter()
             .zip(&self.receptance)
             .map(|(b, h)| h * b)
-            .collect();
-        let mut out = [vec![[0.0; 6]; n], vec![[0.0; 6]; n], vec![[0.0; 6]; n]];
+            .collect()
+    }
+
+    /// The time series on the N points of `response` (displacement) or of its derivative
+    /// (velocity `jω Q`, acceleration `−ω² Q`).
+    fn time(&mut self, response: &[Vector6<C64>], derivative: Derivative) -> Vec<[f64; 6]> {
+        let n = self.points;
+        let bins = self.omega.len();
+        let mut out = vec![[0.0; 6]; n];
         let mut half = self.inverse.make_input_vec();
         let mut time = self.inverse.make_output_vec();
         let nyquist = (n % 2 == 0).then_some(bins - 1);
-        for (which, factor) in [
-            (0usize, 0u8), // displacement
-            (1, 1),        // velocity: jω
-            (2, 2),        // acceleration: −ω²
-        ] {
-            for d in 0..6 {
-                for (k, (h, r)) in half.iter_mut().zip(&responses).enumerate() {
-                    let w = self.omega[k];
-                    let z = r[d] / n as f64;
-                    *h = match factor {
-                        0 => z,
-                        1 => z * C64::new(0.0, w),
-                        _ => z * (-w * w),
-                    };
-                }
-                half[0].im = 0.0;
-                if let Some(k) = nyquist {
-                    half[k].im = 0.0;
-                }
-                let _ = self.inverse.process(&mut half, &mut time);
-                for (o, x) in out[which].iter_mut().zip(&time) {
-                    o[d] = *x;
-                }
+        for d in 0..6 {
+            for ((h, r), &w) in half.iter_mut().zip(response).zip(&self.omega) {
+                let z = r[d] / n as f64;
+                *h = match derivative {
+                    Derivative::None => z,
+                    Derivative::First => z * C64::new(0.0, w),
+                    Derivative::Second => z * (-w * w),
+                };
+            }
+            half[0].im = 0.0;
+            if let Some(k) = nyquist {
+                half[k].im = 0.0;
+            }
+            // Lengths come from the plan; the DC and Nyquist imaginary parts are zeroed.
+            let _ = self.inverse.process(&mut half, &mut time);
+            for (o, x) in out.iter_mut().zip(&time) {
+                o[d] = *x;
             }
         }
-        let [q, v, a] = out;
-        (q, v, a)
+        out
     }
+}
+
+/// Which time derivative [`Balance::time`] gives.
+#[derive(Debug, Clone, Copy)]
+enum Derivative {
+    None,
+    First,
+    Second,
 }
 
 /// One predicted line set beside the measured one.
