@@ -108,6 +108,58 @@ pub fn write_stem_plot(
     write_both(&figure, png, svg)
 }
 
+/// Stem plot of measured lines `(frequency, amplitude)` with predicted line sets drawn over them
+/// as open circles (one colour and size per set, named in the legend): agreement shows as a
+/// circle on the top of a stem.
+#[allow(clippy::too_many_arguments)]
+pub fn write_stem_comparison(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    measured: &[(f64, f64)],
+    predictions: &[(&str, &[(f64, f64)])],
+    log_y: bool,
+    png: &Path,
+    svg: &Path,
+) -> Result<()> {
+    let mut figure = Figure::stems(title, x_label, y_label, measured, log_y)?;
+    let (lo, hi) = (figure.x.start, figure.x.end);
+    let mut all: Vec<(f64, f64)> = measured
+        .iter()
+        .copied()
+        .filter(|&(f, a)| f.is_finite() && a.is_finite())
+        .collect();
+    let mut sets = Vec::new();
+    for (i, (_, lines)) in predictions.iter().enumerate() {
+        let kept: Vec<(f64, f64)> = lines
+            .iter()
+            .copied()
+            .filter(|&(f, a)| f.is_finite() && a.is_finite() && lo <= f && f <= hi)
+            .collect();
+        all.extend(&kept);
+        sets.push((i + 1, kept));
+    }
+    // One y axis for all, clamped alike.
+    figure.y = y_axis(&mut all, log_y);
+    let mut rest = &all[..];
+    let (stems, tail) = rest.split_at(figure.points.len().min(rest.len()));
+    figure.points = stems.to_vec();
+    rest = tail;
+    for (_, kept) in sets.iter_mut() {
+        let (mine, tail) = rest.split_at(kept.len());
+        *kept = mine.to_vec();
+        rest = tail;
+    }
+    figure.overlays = sets;
+    let legend: Vec<(usize, &str)> = predictions
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| (i + 1, *name))
+        .collect();
+    figure.legend = &legend;
+    write_both(&figure, png, svg)
+}
+
 // ---------------------------------------------------------------------------------------------
 // Data preparation
 
@@ -131,6 +183,9 @@ struct Figure<'a> {
     /// Finite markers inside `x`, sorted by frequency.
     markers: Vec<&'a Marker>,
     legend: &'a [(usize, &'a str)],
+    /// Stem plots only: further line sets drawn as open circles at the line tops, coloured by
+    /// group (e.g. predictions over the measured stems).
+    overlays: Vec<(usize, Vec<(f64, f64)>)>,
 }
 
 impl<'a> Figure<'a> {
@@ -190,6 +245,7 @@ impl<'a> Figure<'a> {
             log_y: plot.log_y,
             markers,
             legend: plot.legend,
+            overlays: Vec::new(),
         })
     }
 
@@ -227,6 +283,7 @@ impl<'a> Figure<'a> {
             log_y,
             markers: Vec::new(),
             legend: &[],
+            overlays: Vec::new(),
         })
     }
 }
@@ -524,6 +581,17 @@ where
                         .map(|&p| Circle::new(p, 4, LINE_COLOR.filled())),
                 )
                 .map_err(drawing_error)?;
+            for (i, (group, points)) in figure.overlays.iter().enumerate() {
+                let color = group_color(*group);
+                let radius = 7 + 4 * i as i32;
+                chart
+                    .draw_series(
+                        points
+                            .iter()
+                            .map(|&p| Circle::new(p, radius, color.stroke_width(2))),
+                    )
+                    .map_err(drawing_error)?;
+            }
         }
     }
 
@@ -753,6 +821,36 @@ mod tests {
             &dir.join("hdvib_plot_demo_stems.svg"),
         )
         .unwrap();
+    }
+
+    #[test]
+    fn stem_comparison_draws_every_set_on_one_axis() {
+        let dir = tempfile::tempdir().unwrap();
+        let measured: Vec<(f64, f64)> = (1..=8).map(|k| (k as f64, 1e-3 / k as f64)).collect();
+        let close: Vec<(f64, f64)> = measured.iter().map(|&(f, a)| (f, 1.1 * a)).collect();
+        // A predicted line far below every measured one widens the log axis to hold it, and
+        // one outside the measured band is left out.
+        let other = [(2.0, 1e-7), (50.0, 1.0)];
+        let (png, svg) = (dir.path().join("c.png"), dir.path().join("c.svg"));
+        write_stem_comparison(
+            "comparison",
+            "frequency [Hz]",
+            "amplitude",
+            &measured,
+            &[("close", &close), ("other", &other)],
+            true,
+            &png,
+            &svg,
+        )
+        .unwrap();
+        check_png(&png);
+        let text = fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("close") && text.contains("other"), "legend");
+        assert!(
+            text.contains("1e-7"),
+            "the axis reaches the lowest predicted line"
+        );
+        assert!(write_stem_comparison("x", "f", "a", &[], &[], true, &png, &svg).is_err());
     }
 
     #[test]

@@ -257,6 +257,11 @@ fn agreement_section(o: &mut String, s: &Summary) {
     }
     let _ = writeln!(o, "</table><p>The time-domain differences are relative to the record's peak; the exact solution's is the time integration's own error (RK4, 12 substeps).</p>");
     if let Some(e) = s.experiments.first() {
+        figure(
+            o,
+            &format!("{}/theory_vs_simulation_n4.svg", e.preset),
+            "the simulated lines around n = 4 (stems) with the F1 × FRF first order and the exact periodic solution (circles)",
+        );
         let _ = writeln!(o, "<p>{}'s strongest lines:</p><table><tr><th>Hz</th><th>simulated [m/s²]</th><th>F1 × FRF [m/s²]</th><th>error [dB]</th></tr>", e.preset);
         for p in e.theory.f1_frf.pairs.iter().take(15) {
             let _ = writeln!(

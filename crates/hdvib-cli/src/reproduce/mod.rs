@@ -285,6 +285,35 @@ fn experiment(
     };
     let time_domain_difference = diff(&ss.acceleration[dof]);
     let first_order_time_difference = diff(&ss.first_order_acceleration[dof]);
+    // Fig. 17's band around n = 4: the simulated lines with both predictions over them.
+    let n4: Vec<f64> = [Family::CarrierInput, Family::CarrierPlus]
+        .iter()
+        .filter_map(|f| analysis.features.find(*f, 4, 0).map(|l| l.hz))
+        .collect();
+    if let [c0, cplus] = n4[..] {
+        let band = |lines: &[(f64, f64)]| -> Vec<(f64, f64)> {
+            lines
+                .iter()
+                .copied()
+                .filter(|l| l.0 >= cplus - 6.5 * k.output_hz && l.0 <= c0 + 6.5 * k.output_hz)
+                .collect()
+        };
+        let sim_band = band(&measured);
+        let (f1_band, exact_band) = (band(&f1_lines), band(&exact));
+        crate::plot::write_stem_comparison(
+            &format!("{name}: simulated yf.acc lines around n = 4, with the theory's predictions"),
+            "frequency [Hz]",
+            "amplitude [m/s^2]",
+            &sim_band,
+            &[
+                ("F1 x FRF (first order)", &f1_band),
+                ("exact periodic solution", &exact_band),
+            ],
+            true,
+            &staging.path(&format!("{name}/theory_vs_simulation_n4.png")),
+            &staging.path(&format!("{name}/theory_vs_simulation_n4.svg")),
+        )?;
+    }
     first_order.pairs.truncate(30);
     exact_agreement.pairs.truncate(30);
 
@@ -741,9 +770,9 @@ fn report_files(s: &Summary, theory: &[String], both_scales: bool) -> Vec<FileEn
         files.push(f(
             format!("{}/", e.preset),
             if both_scales {
-                "the simulated spectrum of yf.acc (spectrum.npy), its peaks (peaks.csv), plots in linear and log scale with zooms at n = 4, 8, 10 (PNG and SVG)"
+                "the simulated spectrum of yf.acc (spectrum.npy), its peaks (peaks.csv), plots in linear and log scale with zooms at n = 4, 8, 10, the theory against the simulation around n = 4 (PNG and SVG)"
             } else {
-                "the simulated spectrum of yf.acc (spectrum.npy), its peaks (peaks.csv), log-scale plots with zooms at n = 4, 8, 10 (PNG and SVG)"
+                "the simulated spectrum of yf.acc (spectrum.npy), its peaks (peaks.csv), log-scale plots with zooms at n = 4, 8, 10, the theory against the simulation around n = 4 (PNG and SVG)"
             },
         ));
     }
