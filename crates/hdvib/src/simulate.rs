@@ -11,7 +11,7 @@ use crate::dynamics::{
 
 use crate::error::{ConfigError, SimulateError};
 use crate::integrate::{dopri5, rk4, IntegrationStats, OdeSystem, SampleGrid};
-use crate::modal::AveragedSystem;
+use crate::modal::{averaging_points, AveragedSystem};
 use crate::parameters::{Config, Initial, Method};
 
 /// RK4 is stable for an undamped mode while `ω h < 2√2 ≈ 2.83`; the check keeps a margin for the
@@ -392,14 +392,6 @@ impl Runner<'_> {
         self.done += self.plan.samples as u64;
         Ok(stats)
     }
-}
-
-/// Points for averaging the system over a response period: enough to integrate its highest
-/// product of excitation orders exactly.
-fn averaging_points(config: &Config) -> usize {
-    let k = config.kinematics();
-    let f_high = crate::validate::highest_excitation_hz(config) + 2.0 * k.input_hz + k.output_hz;
-    (4.0 * f_high * k.response_period).ceil() as usize + 64
 }
 
 /// Integrates translation on this thread (reporting progress) and torsion on a second one, then

@@ -11,6 +11,17 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::integrate::OdeSystem;
+use crate::parameters::Config;
+
+/// Points for averaging the drive of `config` over a response period: enough for the trapezoidal
+/// rule to integrate its highest product of excitation orders (excitation lines, the mesh
+/// projection's 2 fn, fc) exactly. The simulator, the modal model and the harmonic balance all
+/// use this rule, so their averaged matrices are the same to the bit.
+pub(crate) fn averaging_points(config: &Config) -> usize {
+    let k = config.kinematics();
+    let f_high = crate::validate::highest_excitation_hz(config) + 2.0 * k.input_hz + k.output_hz;
+    (4.0 * f_high * k.response_period).ceil() as usize + 64
+}
 
 /// The averaged system `q̈ = b̄ − Ā q` of `H = N/2` degrees of freedom.
 #[derive(Debug, Clone, PartialEq)]

@@ -45,6 +45,7 @@ mod averaged;
 mod frf;
 mod modes;
 
+pub(crate) use averaged::averaging_points;
 pub use averaged::AveragedSystem;
 pub use modes::{Mode, ModeKind, Whirl, COUPLING_ROUNDOFF, DEGENERATE, SHIFT};
 /// The complex numbers of the FRFs and mode shapes (nalgebra's re-export of `num_complex`).
@@ -234,15 +235,6 @@ impl TryFrom<LinearModelData> for LinearModel {
         let c = matrix_of("damping_over_mass", &d.damping_over_mass, n)?;
         LinearModel::new(d.masses, a, c, d.dofs)
     }
-}
-
-/// Points for averaging the drive over a response period: enough to integrate its highest product
-/// of excitation orders exactly. The same rule as the simulator's (`simulate.rs`), so that the
-/// averaged matrices are the simulator's to the bit.
-fn averaging_points(config: &Config) -> usize {
-    let k = config.kinematics();
-    let f_high = crate::validate::highest_excitation_hz(config) + 2.0 * k.input_hz + k.output_hz;
-    (4.0 * f_high * k.response_period).ceil() as usize + 64
 }
 
 impl LinearModel {

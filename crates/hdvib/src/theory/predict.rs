@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 use crate::dynamics::{DriveModel, Translational, DOF_NAMES, TRANSLATIONAL_DOFS};
 use crate::error::ConfigError;
 use crate::integrate::OdeSystem;
-use crate::modal::AveragedSystem;
+use crate::modal::{averaging_points, AveragedSystem};
 use crate::parameters::Config;
 
 type C64 = Complex<f64>;
@@ -81,6 +81,9 @@ pub enum SteadyStateError {
         /// Ratio of the last two changes (≥ 1: diverging).
         contraction: f64,
     },
+    /// The theory's line spectra could not be formed.
+    #[error(transparent)]
+    Theory(#[from] crate::theory::spectra::TheoryError),
     /// Fewer points per period than the excitations need.
     #[error(
         "{points} points per period cannot hold the excitations (highest line {highest_hz:.1} Hz \
@@ -197,8 +200,7 @@ pub fn steady_state(
             needed,
         });
     }
-    let averaging = (4.0 * (highest + 2.0 * model.excitation.input_hz) * period).ceil() as usize;
-    let averaged = AveragedSystem::of(&system, period, averaging.max(64));
+    let averaged = AveragedSystem::of(&system, period, averaging_points(&resolved));
     let a_bar = Matrix6::from_fn(|r, c| averaged.stiffness_over_mass[(r, c)]);
     let c_bar = Matrix6::from_fn(|r, c| averaged.damping_over_mass[(r, c)]);
 
@@ -550,7 +552,7 @@ pub fn first_order_from_theory(
     quantity: crate::simulate::Quantity,
 ) -> Result<Vec<(f64, f64)>, SteadyStateError> {
     use crate::simulate::Quantity;
-    use crate::theory::spectra::{theory_spectra, Direction, TheoryError, TheoryOptions};
+    use crate::theory::spectra::{theory_spectra, Direction, TheoryOptions};
     let spectra = |direction| {
         theory_spectra(
             config,
@@ -559,14 +561,6 @@ pub fn first_order_from_theory(
                 ..TheoryOptions::default()
             },
         )
-        .map_err(|e| match e {
-            TheoryError::Config(c) => SteadyStateError::Config(c),
-            other => SteadyStateError::Config(ConfigError::invalid(
-                "theory",
-                "options",
-                other.to_string(),
-            )),
-        })
     };
     let (y, x) = (spectra(Direction::Y)?, spectra(Direction::X)?);
     let model = crate::modal::LinearModel::of_config(config)?;
