@@ -201,45 +201,18 @@ mod tests {
     /// MODEL.md §8: the paper's reported peaks lie within 0.06 Hz of the nominal carriers.
     #[test]
     fn reproduces_the_nominal_carriers_of_table5() {
-        let reported: [(f64, u32, u32, [[f64; 3]; 3]); 2] = [
-            (
-                3000.0,
-                200,
-                202,
-                [
-                    [200.05, 198.52, 197.53],
-                    [400.05, 396.59, 395.60],
-                    [500.05, 495.60, 494.61],
-                ],
-            ),
-            (
-                4000.0,
-                200,
-                202,
-                [
-                    [266.67, 264.69, 263.37],
-                    [533.33, 528.75, 527.43],
-                    [666.67, 660.78, 659.46],
-                ],
-            ),
-        ];
-        for (rpm, nf, nc, peaks) in reported {
-            let s = set(rpm, nf, nc, FixedPart::Flexspline);
-            for (row, n) in peaks.iter().zip([4, 8, 10]) {
-                for (hz, family) in row.iter().zip([
-                    Family::CarrierInput,
-                    Family::CarrierMinus,
-                    Family::CarrierPlus,
-                ]) {
-                    let line = s.find(family, n, 0).unwrap();
-                    assert!(
-                        (line.hz - hz).abs() <= 0.06,
-                        "{rpm} rpm {} n = {n}: {} vs paper {hz}",
-                        family.name(),
-                        line.hz
-                    );
-                }
-            }
+        for p in crate::paper::REPORTED_PEAKS {
+            let s = feature_lines(&p.preset.config().kinematics(), FeatureOptions::default());
+            let line = s.find(p.family, p.n, 0).unwrap();
+            assert!(
+                (line.hz - p.hz).abs() <= crate::paper::PEAK_TOLERANCE_HZ,
+                "{} {} n = {}: {} vs paper {}",
+                p.preset.name(),
+                p.family.name(),
+                p.n,
+                line.hz,
+                p.hz
+            );
         }
         // Exact nominal values for Exp. 1: 4 fn − 3 fc and 4 fn − 5 fc, fc = 50·2/202.
         let s = set(3000.0, 200, 202, FixedPart::Flexspline);

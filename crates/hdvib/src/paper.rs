@@ -115,7 +115,7 @@ pub const REPORTED_PEAKS: [ReportedPeak; 18] = {
 };
 
 /// Tolerance for comparing the reported peaks with nominal formulas, Hz: the printed peaks sit
-/// up to 0.055 Hz off them (MODEL.md §8).
+/// up to 0.055 Hz off them (MODEL.md §8; `features`' tests check every one).
 pub const PEAK_TOLERANCE_HZ: f64 = 0.06;
 
 /// The resonance of the rig's measured frequency response (Fig. 22), Hz, near which the
@@ -128,24 +128,6 @@ pub const MESH_HZ_EXP1: f64 = 10_000.0;
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn reported_peaks_sit_within_the_tolerance_of_their_nominal_formulas() {
-        for p in REPORTED_PEAKS {
-            let c = p.preset.config();
-            let k = c.kinematics();
-            let n = p.n as f64;
-            let nominal = match p.family {
-                Family::CarrierInput => n * k.input_hz,
-                Family::CarrierMinus => n * k.input_hz - (n - 1.0) * k.output_hz,
-                _ => n * k.input_hz - (n + 1.0) * k.output_hz,
-            };
-            assert!(
-                (p.hz - nominal).abs() <= PEAK_TOLERANCE_HZ,
-                "{p:?}: nominal {nominal}"
-            );
-        }
-    }
 
     #[test]
     fn table_5_matches_the_presets_kinematics() {
