@@ -66,7 +66,7 @@ pub struct AnalyzeArgs {
 }
 
 /// The result of `hdvib analyze`, as printed by `--json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Serialize)]
 pub struct Report {
     /// Input frequency used, Hz.
     #[serde(rename = "fn")]
@@ -134,7 +134,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         }
     };
     let k = Kinematics::new(nf, nc, fixed, input_hz);
-    let analysis = analyze_spectrum(
+    let mut analysis = analyze_spectrum(
         s,
         peaks,
         &signal,
@@ -148,12 +148,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         args.tolerance,
     )
     .map_err(|e| anyhow::anyhow!("{}: {e:#}", args.signal.file.display()))?;
-    let mut report = analysis.report.clone();
-    report.speed_estimated = args.rpm.is_none();
+    analysis.report.speed_estimated = args.rpm.is_none();
+    let report = &analysis.report;
     if args.json {
-        output::print(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
+        output::print(&format!("{}\n", serde_json::to_string_pretty(report)?))?;
     } else {
-        output::print(&table(&report))?;
+        output::print(&table(report))?;
     }
     if let Some(staging) = staging {
         let title = format!(
@@ -165,7 +165,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         );
         output::write_json(
             &staging.path("analysis.json"),
-            &serde_json::to_value(&report)?,
+            &serde_json::to_value(report)?,
         )?;
         let mut files =
             vec![json!({"name": "analysis.json", "holds": "the report printed by --json"})];

@@ -186,14 +186,13 @@ fn experiment(
     let response = simulate(&config, &channels, &mut never_stop)?;
     let simulate_s = t.elapsed().as_secs_f64();
     let plan = response.plan;
-    let yf = response
-        .channel("yf.acc")
-        .ok_or_else(|| anyhow!("yf.acc missing"))?;
     let xf = response
         .channel("xf.acc")
         .ok_or_else(|| anyhow!("xf.acc missing"))?;
     let signal = Signal {
-        samples: yf.clone(),
+        samples: response
+            .channel("yf.acc")
+            .ok_or_else(|| anyhow!("yf.acc missing"))?,
         sample_rate: plan.sample_rate,
         channel: "yf.acc".to_string(),
         unit: Some("m/s^2".to_string()),
@@ -204,6 +203,7 @@ fn experiment(
     } else {
         Window::Hann
     };
+    let yf = &signal.samples;
     let s = spectrum_of(&signal, window, None)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
     let analysis = analyze_spectrum(
@@ -256,14 +256,13 @@ fn experiment(
             log_only: true,
         },
     )?;
-    sub.commit()?;
 
     // Theory weighted by the model.
     let t = Instant::now();
     let ss = steady_state(&config, &SteadyStateOptions::default())?;
     let balance_s = t.elapsed().as_secs_f64();
     let dof = ss.dof("yf").ok_or_else(|| anyhow!("yf missing"))?;
-    let measured = period_lines(&yf, plan.duration, 1e-9);
+    let measured = period_lines(yf, plan.duration, 1e-9);
     let exact = period_lines(&ss.acceleration[dof], ss.period, 1e-12);
     let first = period_lines(&ss.first_order_acceleration[dof], ss.period, 1e-12);
     let tolerance = 1e-6 * k.input_hz;
@@ -310,10 +309,11 @@ fn experiment(
                 ("exact periodic solution", &exact_band),
             ],
             true,
-            &staging.path(&format!("{name}/theory_vs_simulation_n4.png")),
-            &staging.path(&format!("{name}/theory_vs_simulation_n4.svg")),
+            &sub.path("theory_vs_simulation_n4.png"),
+            &sub.path("theory_vs_simulation_n4.svg"),
         )?;
     }
+    sub.commit()?;
     first_order.pairs.truncate(30);
     exact_agreement.pairs.truncate(30);
 
@@ -340,7 +340,7 @@ fn experiment(
         largest: (largest.1, largest.0),
     };
 
-    let xy_shared = shared_lines(&yf, &xf, plan.duration, 40);
+    let xy_shared = shared_lines(&measured, &xf, plan.duration, 40);
     Ok(ExperimentResult {
         preset: name.to_string(),
         rpm: e.rpm,
@@ -452,10 +452,11 @@ fn carrier_rows(preset: Preset, a: &Analysis, largest: f64) -> Vec<CarrierRow> {
     rows
 }
 
-/// Fraction of the `count` strongest lines of `a` that are lines of `b` too (within 80 dB of
-/// b's largest).
-fn shared_lines(a: &[f64], b: &[f64], duration: f64, count: usize) -> f64 {
-    let mut la = period_lines(a, duration, 1e-6);
+/// Fraction of the `count` strongest of the lines `a` (within 120 dB of their largest) that are
+/// lines of the record `b` too (within 80 dB of b's largest).
+fn shared_lines(a: &[(f64, f64)], b: &[f64], duration: f64, count: usize) -> f64 {
+    let largest = a.iter().map(|l| l.1).fold(0.0, f64::max);
+    let mut la: Vec<(f64, f64)> = a.iter().copied().filter(|l| l.1 > 1e-6 * largest).collect();
     la.sort_by(|x, y| y.1.total_cmp(&x.1));
     la.truncate(count);
     let lb = period_lines(b, duration, 1e-4);
@@ -534,8 +535,8 @@ fn modal_summary(staging: &Staging) -> Result<ModalSummary> {
         quiet: true,
     })?;
     let model = hdvib::modal::LinearModel::of_config(&Preset::Exp1.config())?;
-    let modes: Vec<ModeRow> = model
-        .modes()
+    let model_modes = model.modes();
+    let modes: Vec<ModeRow> = model_modes
         .iter()
         .map(|m| ModeRow {
             natural_hz: m.natural_hz,
@@ -554,8 +555,7 @@ fn modal_summary(staging: &Staging) -> Result<ModalSummary> {
         .dof_index("yf")
         .ok_or_else(|| anyhow!("the model has no yf"))?;
     let gain = model.receptance(rig)[(yf, yf)].norm() / model.receptance(0.0)[(yf, yf)].norm();
-    let lowest_translational = model
-        .modes()
+    let lowest_translational = model_modes
         .iter()
         .filter(|m| m.kind == hdvib::modal::ModeKind::Translational)
         .map(|m| m.natural_hz)
