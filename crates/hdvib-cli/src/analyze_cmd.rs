@@ -1,23 +1,22 @@
 //! `hdvib analyze`: a signal's peaks matched to the drive's feature frequencies.
 
-use std::path::PathBuf;
+use std::path::Path;
 
-use anyhow::{bail, Result};
+use anyhow::{anyhow, Result};
 use clap::Args;
-use hdvib::analysis::{
-    energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched,
-};
-use hdvib::features::{feature_lines, Family, FeatureOptions};
-use hdvib::kinematics::{FixedPart, Kinematics};
-use hdvib::signal::{check_resolution, find_peaks, PeakOptions};
-use serde::Serialize;
+use hdvib::analysis::{analyze, Analysis, AnalysisError, AnalyzeOptions, Report, Speed};
+use hdvib::features::{Family, FeatureOptions};
+use hdvib::kinematics::FixedPart;
+use hdvib_io::manifest::{file, Manifest};
+use hdvib_io::write::write_json;
 use serde_json::json;
 
+use crate::args::MaybeOutArgs;
 use crate::features_cmd::{parse_teeth, Fixed};
-use crate::output::{self, Staging};
+use crate::output;
 use crate::plot::Marker;
 use crate::spectrum_cmd::{
-    plot_both_scales, spectrum_of, write_peaks, write_spectrum_files, Decorations, SignalArgs,
+    plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
 };
 
 /// Arguments of `hdvib analyze`.
@@ -57,98 +56,57 @@ pub struct AnalyzeArgs {
     /// Print JSON: {"fn", "fc", "speed_estimated", "matched", "unmatched", "energy_share"}.
     #[arg(long)]
     pub json: bool,
-    /// Also write analysis.json, the spectrum, the peaks and plots with the families marked here.
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Replace a non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
+    /// Also write analysis.json, the spectrum, the peaks and plots with the families marked into
+    /// DIR (created; must be empty or absent unless --force; written atomically).
+    #[command(flatten)]
+    pub out: MaybeOutArgs,
 }
 
-/// The result of `hdvib analyze`, as printed by `--json`.
-#[derive(Debug, Serialize)]
-pub struct Report {
-    /// Input frequency used, Hz.
-    #[serde(rename = "fn")]
-    pub input_hz: f64,
-    /// Output frequency, Hz.
-    #[serde(rename = "fc")]
-    pub output_hz: f64,
-    /// Whether fn was estimated from the spectrum.
-    pub speed_estimated: bool,
-    /// Peaks matched to feature lines.
-    pub matched: Vec<Match>,
-    /// Peaks matching no feature line, strongest first.
-    pub unmatched: Vec<Unmatched>,
-    /// Shares of the spectral energy.
-    pub energy_share: EnergyShare,
-}
-
-fn positive_rpm(flag: &str, rpm: f64) -> Result<f64> {
-    if !(rpm.is_finite() && rpm > 0.0) {
-        bail!("{flag} {rpm}: must be a positive number of revolutions per minute");
+/// An analysis error in the terms of the command line.
+fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
+    match e {
+        AnalysisError::Option {
+            option,
+            value,
+            expected,
+        } => {
+            let flag = match option {
+                "rpm_near" => "--rpm-near",
+                "tolerance_hz" => "--tolerance",
+                "teeth" => "--teeth",
+                _ => "--rpm",
+            };
+            anyhow!("{flag} {value}: {expected}")
+        }
+        AnalysisError::NoCarrier { .. } => anyhow!("--estimate-speed: {e}"),
+        AnalysisError::Signal(e) => anyhow!("{}: {e}", file.display()),
     }
-    Ok(rpm)
 }
 
 /// Runs `hdvib analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<()> {
-    let (nf, nc) = parse_teeth(&args.teeth)?;
-    let fixed = FixedPart::from(args.fixed);
+    let teeth = parse_teeth(&args.teeth)?;
     let signal = args.signal.read()?;
-    let window = args.signal.window()?;
-    let staging = args
-        .out
-        .as_ref()
-        .map(|d| Staging::new(d, args.force))
-        .transpose()?;
-    let s = spectrum_of(&signal, window, None)?;
-    let peaks = find_peaks(&s, &PeakOptions::default());
-    // fn: given, or estimated from the carriers.
-    let unit = Kinematics::new(nf, nc, fixed, 1.0);
-    let input_hz = match args.rpm {
-        Some(rpm) => Kinematics::rpm_to_hz(positive_rpm("--rpm", rpm)?),
-        None => {
-            let range = match args.rpm_near {
-                Some(r) => {
-                    let f = Kinematics::rpm_to_hz(positive_rpm("--rpm-near", r)?);
-                    (0.98 * f, 1.02 * f)
-                }
-                None => (1.0, 200.0),
-            };
-            estimate_input_hz(
-                &s,
-                &peaks,
-                unit.ratio,
-                unit.output_same_direction,
-                range,
-                args.orders,
-            )
-            .ok_or_else(|| {
-                anyhow::anyhow!(
-                    "--estimate-speed: no carrier found in the spectrum between {:.3} and {:.3} Hz",
-                    range.0,
-                    range.1
-                )
-            })?
-        }
-    };
-    let k = Kinematics::new(nf, nc, fixed, input_hz);
-    let mut analysis = analyze_spectrum(
-        s,
-        peaks,
-        &signal,
-        window,
-        &k,
-        FeatureOptions {
+    let options = AnalyzeOptions {
+        teeth,
+        fixed: FixedPart::from(args.fixed),
+        speed: match args.rpm {
+            Some(rpm) => Speed::Rpm(rpm),
+            None => Speed::Estimate {
+                near_rpm: args.rpm_near,
+            },
+        },
+        window: args.signal.window()?,
+        tolerance_hz: args.tolerance,
+        features: FeatureOptions {
             max_order: args.orders,
             sidebands: args.sidebands,
             mesh_harmonics: 2,
         },
-        args.tolerance,
-    )
-    .map_err(|e| anyhow::anyhow!("{}: {e:#}", args.signal.file.display()))?;
-    analysis.report.speed_estimated = args.rpm.is_none();
+    };
+    let staging = args.out.staging()?;
+    let analysis = analyze(&signal.samples, signal.sample_rate, &options)
+        .map_err(|e| in_flags(&args.signal.file, e))?;
     let report = &analysis.report;
     if args.json {
         output::print(&format!("{}\n", serde_json::to_string_pretty(report)?))?;
@@ -156,6 +114,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         output::print(&table(report))?;
     }
     if let Some(staging) = staging {
+        let dir = staging.dir();
         let title = format!(
             "{} ({}): fn = {:.4} Hz, fc = {:.4} Hz",
             args.signal.file.display(),
@@ -163,16 +122,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             report.input_hz,
             report.output_hz
         );
-        output::write_json(
-            &staging.path("analysis.json"),
-            &serde_json::to_value(report)?,
-        )?;
-        let mut files =
-            vec![json!({"name": "analysis.json", "holds": "the report printed by --json"})];
+        write_json(&dir.join("analysis.json"), &serde_json::to_value(report)?)?;
+        let mut files = vec![file("analysis.json", "the report printed by --json")];
         files.extend(write_outputs(
-            &staging,
+            dir,
             &title,
-            &signal,
+            signal.unit.as_deref(),
             &analysis,
             OutputChoice {
                 orders: args.orders,
@@ -180,77 +135,20 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
                 spectrum_csv: true,
             },
         )?);
-        files.push(json!({"name": "run.json", "holds": "this manifest"}));
-        let manifest = json!({
-            "hdvib_version": hdvib::VERSION,
-            "command": "analyze",
+        files.push(file("run.json", "this manifest"));
+        let manifest = Manifest::new("analyze").extend(json!({
             "input": args.signal.file.display().to_string(),
             "channel": signal.channel,
             "sample_rate": signal.sample_rate,
             "samples": signal.samples.len(),
-            "window": window.to_string(),
+            "window": options.window.to_string(),
             "teeth": args.teeth,
             "files": files,
-        });
-        output::write_json(&staging.path("run.json"), &manifest)?;
+        }));
+        write_json(&dir.join("run.json"), &manifest.into_value())?;
         staging.commit()?;
     }
     Ok(())
-}
-
-/// A spectrum, its peaks and their match to a drive's feature lines.
-pub struct Analysis {
-    /// The report (as `--json` prints it).
-    pub report: Report,
-    /// The amplitude spectrum.
-    pub spectrum: hdvib::signal::Spectrum,
-    /// Its peaks.
-    pub peaks: Vec<hdvib::signal::Peak>,
-    /// The feature lines matched against.
-    pub features: hdvib::features::FeatureSet,
-    /// Matching tolerance used, Hz.
-    pub tolerance: f64,
-}
-
-/// Matches the peaks of spectrum `s` of `signal` (windowed by `window`) to the feature lines of
-/// kinematics `k`; `tolerance` defaults to two bins. Refuses a record too short to resolve fc.
-pub fn analyze_spectrum(
-    s: hdvib::signal::Spectrum,
-    peaks: Vec<hdvib::signal::Peak>,
-    signal: &crate::readers::Signal,
-    window: hdvib::signal::Window,
-    k: &Kinematics,
-    options: FeatureOptions,
-    tolerance: Option<f64>,
-) -> Result<Analysis> {
-    // The fc sidebands must be resolvable.
-    check_resolution(
-        signal.samples.len(),
-        signal.sample_rate,
-        window,
-        k.output_hz,
-    )?;
-    let features = feature_lines(k, options);
-    let tolerance = tolerance.unwrap_or(2.0 * s.frequency_step);
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        bail!("--tolerance {tolerance}: must be a positive number of Hz");
-    }
-    let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
-    let report = Report {
-        input_hz: k.input_hz,
-        output_hz: k.output_hz,
-        speed_estimated: false,
-        matched,
-        unmatched,
-        energy_share: energy_share(&s, &features, tolerance),
-    };
-    Ok(Analysis {
-        report,
-        spectrum: s,
-        peaks,
-        features,
-        tolerance,
-    })
 }
 
 fn table(r: &Report) -> String {
@@ -357,16 +255,16 @@ pub struct OutputChoice {
 /// Writes the spectrum, the peaks, the spectrum with the carriers marked and zooms around the
 /// carriers of n = 4, 8, 10; returns the manifest entries of the files.
 pub fn write_outputs(
-    staging: &Staging,
+    dir: &Path,
     title: &str,
-    signal: &crate::readers::Signal,
+    unit: Option<&str>,
     analysis: &Analysis,
     choice: OutputChoice,
 ) -> Result<Vec<serde_json::Value>> {
     let (s, report, features) = (&analysis.spectrum, &analysis.report, &analysis.features);
     let both_scales = choice.both_scales;
-    write_spectrum_files(staging, "spectrum", s, choice.spectrum_csv)?;
-    write_peaks(staging, &analysis.peaks)?;
+    write_spectrum_files(dir, "spectrum", s, choice.spectrum_csv)?;
+    write_peaks(dir, &analysis.peaks)?;
     let legend: Vec<(usize, &str)> = FAMILY_GROUPS.iter().map(|g| (g.1, g.2)).collect();
     // Carriers (k = 0) marked over the whole spectrum; every line in the zooms.
     let carriers = markers_of(
@@ -376,11 +274,14 @@ pub fn write_outputs(
             .filter(|l| l.k == 0 && l.family != Family::OutputHarmonic),
     );
     let mut files = vec![
-        json!({"name": "spectrum.npy", "holds": "frequency_hz, amplitude: float64, shape (bins, 2)"}),
-        json!({"name": "peaks.csv", "holds": "detected peaks"}),
+        file(
+            "spectrum.npy",
+            "frequency_hz, amplitude: float64, shape (bins, 2)",
+        ),
+        file("peaks.csv", "detected peaks"),
     ];
     if choice.spectrum_csv {
-        files.push(json!({"name": "spectrum.csv", "holds": "the same as CSV"}));
+        files.push(file("spectrum.csv", "the same as CSV"));
     }
     let top = features
         .lines
@@ -389,10 +290,10 @@ pub fn write_outputs(
         .map(|l| l.hz)
         .fold(0.0, f64::max);
     for f in plot_both_scales(
-        staging,
+        dir,
         "spectrum",
         title,
-        signal,
+        unit,
         s,
         &Decorations {
             band: Some((0.0, 1.1 * top)),
@@ -417,10 +318,10 @@ pub fn write_outputs(
         let hi = lines.iter().map(|m| m.hz).fold(0.0, f64::max) + report.output_hz;
         let stem = format!("zoom_n{n}");
         for f in plot_both_scales(
-            staging,
+            dir,
             &stem,
             title,
-            signal,
+            unit,
             s,
             &Decorations {
                 band: Some((lo, hi)),

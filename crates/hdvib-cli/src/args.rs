@@ -1,11 +1,15 @@
-//! The arguments that choose a configuration (`--preset`, `--config`, `--set`) and `config show`.
+//! The argument groups that commands share: how a configuration is chosen (`--preset`,
+//! `--config`, `--set`), where the outputs go (`--out`, `--force`), and `--quiet`; and the
+//! `config show` and `config list` commands.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
 use hdvib::config::{self, ConfigText};
-use hdvib::parameters::{Config, Preset};
+use hdvib::{Config, Model, Preset};
+use hdvib_io::manifest::Provenance;
+use hdvib_io::staging::Staging;
 
 /// How a configuration is chosen: a preset, a TOML file laid over it, then single-key overrides.
 #[derive(Debug, Clone, Args)]
@@ -46,53 +50,69 @@ impl ConfigArgs {
         };
         Ok(config::load(preset, file, &self.overrides)?)
     }
+
+    /// Loads the configuration and builds its model (validated, contact models resolved).
+    pub fn model(&self) -> Result<Model> {
+        Ok(Model::new(&self.load()?)?)
+    }
+
+    /// Where the configuration came from, as a manifest records it.
+    pub fn provenance(&self) -> Provenance {
+        Provenance {
+            preset: self.preset.clone(),
+            config_file: self.config.as_ref().map(|p| p.display().to_string()),
+            overrides: self.overrides.clone(),
+        }
+    }
 }
 
-/// A `run.json` manifest: hdvib's version, the command, what configuration ran (preset, config
-/// file, overrides, the full config and, given `resolved`, the contact-model coefficients it
-/// resolved to: derived mesh values, fitted roller series), then the fields of `rest` (an
-/// object; anything else is ignored).
-pub fn manifest(
-    command: &str,
-    args: &ConfigArgs,
-    config: &Config,
-    resolved: Option<&Config>,
-    rest: serde_json::Value,
-) -> Result<serde_json::Value> {
-    use serde_json::{json, Value};
-    let mut m = serde_json::Map::new();
-    m.insert("hdvib_version".into(), json!(hdvib::VERSION));
-    m.insert("command".into(), json!(command));
-    m.insert("preset".into(), json!(args.preset));
-    m.insert(
-        "config_file".into(),
-        json!(args.config.as_ref().map(|p| p.display().to_string())),
-    );
-    m.insert("overrides".into(), json!(args.overrides));
-    m.insert("config".into(), serde_json::to_value(config)?);
-    if let Some(r) = resolved {
-        m.insert(
-            "resolved".into(),
-            json!({
-                "mesh": {
-                    "source": config.mesh.source,
-                    "stiffness": r.mesh.stiffness,
-                    "angle": r.mesh.angle,
-                    "radius": r.mesh.radius,
-                },
-                "rollers": {
-                    "source": config.rollers.source,
-                    "x": r.rollers.x,
-                    "y": r.rollers.y,
-                    "tau": r.rollers.tau,
-                },
-            }),
-        );
+/// A required output directory.
+#[derive(Debug, Clone, Args)]
+pub struct OutArgs {
+    /// Output directory (created; must be empty or absent unless --force; written atomically).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Replace a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl OutArgs {
+    /// Prepares the output directory.
+    pub fn staging(&self) -> Result<Staging> {
+        Ok(Staging::new(&self.out, self.force)?)
     }
-    if let Value::Object(rest) = rest {
-        m.extend(rest);
+}
+
+/// An optional output directory.
+#[derive(Debug, Clone, Args)]
+pub struct MaybeOutArgs {
+    /// Also write the results into DIR (created; must be empty or absent unless --force; written
+    /// atomically).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Replace a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl MaybeOutArgs {
+    /// Prepares the output directory, if one is asked for.
+    pub fn staging(&self) -> Result<Option<Staging>> {
+        Ok(self
+            .out
+            .as_ref()
+            .map(|d| Staging::new(d, self.force))
+            .transpose()?)
     }
-    Ok(Value::Object(m))
+}
+
+/// `--quiet`.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct QuietArgs {
+    /// Show no progress bar and print nothing on success.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// `hdvib config show`.

@@ -4,12 +4,12 @@
 //! and output files (npy, csv, wav, json) written atomically.
 
 mod analyze_cmd;
-mod config_args;
+mod args;
 mod features_cmd;
 mod modes_cmd;
 mod output;
 mod plot;
-mod readers;
+mod progress;
 mod reproduce;
 mod simulate_cmd;
 mod spectrum_cmd;
@@ -134,7 +134,7 @@ enum Command {
 enum ConfigCommand {
     /// Print the complete configuration as commented TOML: every key with its meaning, unit,
     /// default and source. Save it, edit it, and pass it back with --config.
-    Show(config_args::ConfigArgs),
+    Show(args::ConfigArgs),
     /// List the built-in presets.
     List,
 }
@@ -150,8 +150,8 @@ fn main() -> ExitCode {
         Command::Theory(args) => theory_cmd::run(&args),
         Command::Modes(args) => modes_cmd::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
-        Command::Config(ConfigCommand::Show(args)) => config_args::show(&args),
-        Command::Config(ConfigCommand::List) => config_args::list(),
+        Command::Config(ConfigCommand::Show(args)) => args::show(&args),
+        Command::Config(ConfigCommand::List) => args::list(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

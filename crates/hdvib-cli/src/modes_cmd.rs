@@ -1,17 +1,18 @@
-//! `hdvib modes`: modal analysis of the time-averaged model (MODEL.md §5) and a frequency
+//! `hdvib modes`: modal analysis of the time-averaged model (docs/model.md §5) and a frequency
 //! response function, like the paper's Fig. 22a.
 
-use std::path::PathBuf;
+use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use hdvib::dynamics::DOF_NAMES;
 use hdvib::modal::{LinearModel, Mode, ModeKind};
-use hdvib::simulate::Channel;
+use hdvib::{Channel, Dof, Model};
+use hdvib_io::manifest::{file, Manifest, Provenance};
+use hdvib_io::write::{write_csv_table, write_json};
 use serde_json::json;
 
-use crate::config_args::ConfigArgs;
-use crate::output::{self, Staging};
+use crate::args::{ConfigArgs, MaybeOutArgs};
+use crate::output;
 use crate::plot::{write_spectrum_plot, Marker, SpectrumPlot};
 
 /// Arguments of `hdvib modes`.
@@ -21,11 +22,8 @@ pub struct ModesArgs {
     pub config: ConfigArgs,
     /// Also write modes.json, modes.csv, frf.csv, frf.png, frf.svg and run.json into DIR (created;
     /// must be empty or absent unless --force; written atomically).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Replace a non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
+    #[command(flatten)]
+    pub out: MaybeOutArgs,
     /// DoF the FRF's unit harmonic load acts on: a force of 1 N on xw, yw, xf, yf, xc, yc, a
     /// torque of 1 N·m on tw, tf, tc (w cam, f flexspline, c circular spline; t torsion).
     #[arg(long, value_name = "DOF", default_value = "yf")]
@@ -50,10 +48,10 @@ pub struct ModesArgs {
     #[arg(long, value_name = "N", default_value_t = 35_001)]
     pub points: usize,
     /// Print the modes as JSON (what modes.json holds) instead of the table.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "quiet")]
     pub json: bool,
     /// Print nothing on success (no table, no warnings).
-    #[arg(long, conflicts_with = "json")]
+    #[arg(long, short)]
     pub quiet: bool,
 }
 
@@ -61,11 +59,11 @@ pub struct ModesArgs {
 const MAX_POINTS: usize = 10_000_000;
 
 /// The load unit on a DoF.
-fn load_unit(dof: usize) -> &'static str {
-    if DOF_NAMES[dof].starts_with('t') {
-        "N*m"
-    } else {
+fn load_unit(dof: Dof) -> &'static str {
+    if dof.is_translational() {
         "N"
+    } else {
+        "N*m"
     }
 }
 
@@ -81,16 +79,13 @@ fn frf_unit(response: &str, load: &str) -> String {
     format!("{}/{}", wrap(response, '/'), wrap(load, '*'))
 }
 
-fn parse_input(name: &str) -> Result<usize> {
-    DOF_NAMES
-        .iter()
-        .position(|d| *d == name.trim())
-        .with_context(|| {
-            format!(
-                "--input {name:?}: unknown DoF; valid DoFs are {}",
-                DOF_NAMES.join(", ")
-            )
-        })
+fn parse_input(name: &str) -> Result<Dof> {
+    Dof::from_name(name.trim()).with_context(|| {
+        format!(
+            "--input {name:?}: unknown DoF; valid DoFs are {}",
+            Dof::NAMES.join(", ")
+        )
+    })
 }
 
 /// The FRF grid: `points` uniform points from 0 to `max_hz`, with the damped frequencies of the
@@ -186,9 +181,7 @@ fn table(model: &LinearModel, modes: &[Mode], preset: &str) -> String {
     t
 }
 
-fn write_modes_csv(path: &std::path::Path, model: &LinearModel, modes: &[Mode]) -> Result<()> {
-    let mut w = csv::Writer::from_path(path)
-        .with_context(|| format!("cannot create {}", path.display()))?;
+fn write_modes_csv(path: &Path, model: &LinearModel, modes: &[Mode]) -> Result<()> {
     let names: Vec<&str> = model.dofs().iter().map(|d| d.name.as_str()).collect();
     let mut header: Vec<String> = [
         "mode",
@@ -207,8 +200,8 @@ fn write_modes_csv(path: &std::path::Path, model: &LinearModel, modes: &[Mode]) 
     header.extend(names.iter().map(|n| format!("share_{n}")));
     header.extend(names.iter().map(|n| format!("shape_re_{n}")));
     header.extend(names.iter().map(|n| format!("shape_im_{n}")));
-    w.write_record(&header)?;
-    for (k, m) in modes.iter().enumerate() {
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    let rows = modes.iter().enumerate().map(|(k, m)| {
         let mut row = vec![
             (k + 1).to_string(),
             format!("{}", m.natural_hz),
@@ -223,11 +216,23 @@ fn write_modes_csv(path: &std::path::Path, model: &LinearModel, modes: &[Mode]) 
         row.extend(m.energy_share.iter().map(|s| format!("{s:e}")));
         row.extend(m.shape.iter().map(|p| format!("{:e}", p.re)));
         row.extend(m.shape.iter().map(|p| format!("{:e}", p.im)));
-        w.write_record(&row)?;
-    }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+        row
+    });
+    Ok(write_csv_table(path, &header, rows)?)
+}
+
+/// The FRF that `hdvib modes` writes: a unit load on `input` to `output`, on a uniform grid of
+/// `points` from 0 to `max_hz` Hz plus the damped frequencies of the modes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrfChoice {
+    /// The DoF the load acts on.
+    pub input: Dof,
+    /// The response.
+    pub output: Channel,
+    /// Highest frequency, Hz.
+    pub max_hz: f64,
+    /// Points of the uniform grid.
+    pub points: usize,
 }
 
 /// Runs `hdvib modes`.
@@ -246,86 +251,116 @@ pub fn run(args: &ModesArgs) -> Result<()> {
             args.points
         );
     }
-    let config = args.config.load()?;
-    let model = LinearModel::of_config(&config)?;
-    let modes = model.modes();
-    let report = report(&model, &modes)?;
-    let staging = args
-        .out
-        .as_ref()
-        .map(|d| Staging::new(d, args.force))
-        .transpose()?;
-
-    let step = args.max_hz / (args.points - 1) as f64;
-    let narrowest = modes
-        .iter()
-        .filter(|m| m.oscillatory && m.natural_hz <= args.max_hz)
-        .map(|m| (2.0 * m.damping_ratio * m.natural_hz, m.natural_hz))
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    let input_translational = !DOF_NAMES[input].starts_with('t');
-    let output_translational = output.is_translational();
+    let model = args.config.model()?;
+    let linear = model.linear_model()?;
+    let modes = linear.modes();
+    let staging = args.out.staging()?;
+    let frf = FrfChoice {
+        input,
+        output,
+        max_hz: args.max_hz,
+        points: args.points,
+    };
     if !args.quiet {
         if args.json {
-            output::print(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
+            output::print(&format!(
+                "{}\n",
+                serde_json::to_string_pretty(&report(&linear, &modes)?)?
+            ))?;
         } else {
-            output::print(&table(&model, &modes, &args.config.preset))?;
+            output::print(&table(&linear, &modes, &args.config.preset))?;
         }
         if staging.is_some() {
-            if let Some((width, at)) = narrowest {
-                if step > 0.25 * width {
-                    eprintln!(
-                        "warning: --points {} gives a {step:.4} Hz step, coarser than a quarter of the \
-                         narrowest half-power band ({width:.3} Hz at {at:.1} Hz); the damped frequencies \
-                         are on the grid, but the peaks' shapes are not resolved",
-                        args.points
-                    );
-                }
-            }
-            if input_translational != output_translational {
-                eprintln!(
-                    "warning: the FRF from {} to {} is identically zero: translation and torsion \
-                     decouple (MODEL.md §5)",
-                    DOF_NAMES[input],
-                    output.name()
-                );
+            for w in warnings(&modes, &frf) {
+                eprintln!("warning: {w}");
             }
         }
     }
     let Some(staging) = staging else {
         return Ok(());
     };
+    write_dir(
+        staging.dir(),
+        &model,
+        &args.config.provenance(),
+        &linear,
+        &modes,
+        &frf,
+    )?;
+    Ok(staging.commit()?)
+}
 
-    output::write_json(&staging.path("modes.json"), &report)?;
-    write_modes_csv(&staging.path("modes.csv"), &model, &modes)?;
-
-    let hz = grid(args.max_hz, args.points, &modes);
-    let h = model.frf(input, output.dof, output.quantity, &hz);
-    let path = staging.path("frf.csv");
-    let mut w = csv::Writer::from_path(&path)
-        .with_context(|| format!("cannot create {}", path.display()))?;
-    w.write_record(["hz", "magnitude", "phase_rad", "real", "imag"])?;
-    for (f, v) in hz.iter().zip(&h) {
-        // An exact zero (0 Hz velocity or acceleration, a decoupled pair) as +0 with phase 0.
-        let v = if v.norm() == 0.0 {
-            hdvib::modal::Complex::new(0.0, 0.0)
-        } else {
-            *v
-        };
-        w.write_record([
-            format!("{f}"),
-            format!("{:e}", v.norm()),
-            format!("{:e}", v.arg()),
-            format!("{:e}", v.re),
-            format!("{:e}", v.im),
-        ])?;
+/// What is worth a warning about an FRF: a grid too coarse for the narrowest resonance, or a
+/// pair of DoFs that translation and torsion decouple.
+fn warnings(modes: &[Mode], frf: &FrfChoice) -> Vec<String> {
+    let mut out = Vec::new();
+    let step = frf.max_hz / (frf.points - 1) as f64;
+    let narrowest = modes
+        .iter()
+        .filter(|m| m.oscillatory && m.natural_hz <= frf.max_hz)
+        .map(|m| (2.0 * m.damping_ratio * m.natural_hz, m.natural_hz))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((width, at)) = narrowest {
+        if step > 0.25 * width {
+            out.push(format!(
+                "--points {} gives a {step:.4} Hz step, coarser than a quarter of the \
+                 narrowest half-power band ({width:.3} Hz at {at:.1} Hz); the damped frequencies \
+                 are on the grid, but the peaks' shapes are not resolved",
+                frf.points
+            ));
+        }
     }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    if frf.input.is_translational() != frf.output.is_translational() {
+        out.push(format!(
+            "the FRF from {} to {} is identically zero: translation and torsion \
+             decouple (docs/model.md §5)",
+            frf.input,
+            frf.output.name()
+        ));
+    }
+    out
+}
+
+/// Writes what `hdvib modes --out DIR` writes into the existing directory `dir`: modes.json,
+/// modes.csv, the FRF as frf.csv, frf.png and frf.svg, and run.json.
+pub fn write_dir(
+    dir: &Path,
+    model: &Model,
+    provenance: &Provenance,
+    linear: &LinearModel,
+    modes: &[Mode],
+    frf: &FrfChoice,
+) -> Result<()> {
+    let (input, output) = (frf.input, frf.output);
+    write_json(&dir.join("modes.json"), &report(linear, modes)?)?;
+    write_modes_csv(&dir.join("modes.csv"), linear, modes)?;
+
+    let hz = grid(frf.max_hz, frf.points, modes);
+    let h = linear.frf(input.index(), output.dof.index(), output.quantity, &hz);
+    write_csv_table(
+        &dir.join("frf.csv"),
+        &["hz", "magnitude", "phase_rad", "real", "imag"],
+        hz.iter().zip(&h).map(|(f, v)| {
+            // An exact zero (0 Hz velocity or acceleration, a decoupled pair) as +0 with phase 0.
+            let v = if v.norm() == 0.0 {
+                hdvib::modal::Complex::new(0.0, 0.0)
+            } else {
+                *v
+            };
+            [
+                format!("{f}"),
+                format!("{:e}", v.norm()),
+                format!("{:e}", v.arg()),
+                format!("{:e}", v.re),
+                format!("{:e}", v.im),
+            ]
+        }),
+    )?;
 
     let frf_unit = frf_unit(output.unit(), load_unit(input));
     let magnitudes: Vec<f64> = h.iter().map(|v| v.norm()).collect();
     let mut markers: Vec<Marker> = Vec::new();
-    for m in modes.iter().filter(|m| m.natural_hz <= args.max_hz) {
+    for m in modes.iter().filter(|m| m.natural_hz <= frf.max_hz) {
         if markers.iter().any(|k| (k.hz - m.natural_hz).abs() < 0.5) {
             continue;
         }
@@ -338,13 +373,13 @@ pub fn run(args: &ModesArgs) -> Result<()> {
     let title = format!(
         "FRF {} per unit {} at {} ({}, averaged model)",
         output.name(),
-        if input_translational {
+        if input.is_translational() {
             "force"
         } else {
             "torque"
         },
-        DOF_NAMES[input],
-        args.config.preset
+        input,
+        provenance.preset
     );
     let legend = [
         (0usize, "translational mode (natural frequency)"),
@@ -358,46 +393,40 @@ pub fn run(args: &ModesArgs) -> Result<()> {
             frequencies: &hz,
             amplitudes: &magnitudes,
             log_y: true,
-            band: Some((0.0, args.max_hz)),
+            band: Some((0.0, frf.max_hz)),
             markers: &markers,
             legend: &legend,
         },
-        &staging.path("frf.png"),
-        &staging.path("frf.svg"),
+        &dir.join("frf.png"),
+        &dir.join("frf.svg"),
     )?;
 
-    let resolved = hdvib::contact::resolve(&config)?;
     let files = vec![
-        json!({"name": "modes.json", "holds": "what --json prints: the DoF names, masses (kg, kg*m^2), the mass-normalised stiffness A (1/s^2) and damping C (1/s) as lists of rows, and the modes (natural_hz, damped_hz, damping_ratio, eigenvalues, shape, energy_share, dominant, description, kind, whirl, residual)"}),
-        json!({"name": "modes.csv", "holds": "one row per mode: mode, natural_hz, damped_hz, damping_ratio, kind, whirl, dominant, description, residual, then share_<dof>, shape_re_<dof>, shape_im_<dof> for each DoF"}),
-        json!({"name": "frf.csv", "holds": format!("the FRF of {} per unit load at {}: hz, magnitude ({frf_unit}), phase_rad, real, imag; {} uniform points from 0 to {} Hz plus the damped frequencies of the modes", output.name(), DOF_NAMES[input], args.points, args.max_hz)}),
-        json!({"name": "frf.png", "holds": "|FRF| on a log axis against frequency, the natural frequencies marked (like the paper's Fig. 22a)"}),
-        json!({"name": "frf.svg", "holds": "the same as SVG"}),
-        json!({"name": "run.json", "holds": "this manifest"}),
+        file("modes.json", "what --json prints: the DoF names, masses (kg, kg*m^2), the mass-normalised stiffness A (1/s^2) and damping C (1/s) as lists of rows, and the modes (natural_hz, damped_hz, damping_ratio, eigenvalues, shape, energy_share, dominant, description, kind, whirl, residual)"),
+        file("modes.csv", "one row per mode: mode, natural_hz, damped_hz, damping_ratio, kind, whirl, dominant, description, residual, then share_<dof>, shape_re_<dof>, shape_im_<dof> for each DoF"),
+        file("frf.csv", &format!("the FRF of {} per unit load at {input}: hz, magnitude ({frf_unit}), phase_rad, real, imag; {} uniform points from 0 to {} Hz plus the damped frequencies of the modes", output.name(), frf.points, frf.max_hz)),
+        file("frf.png", "|FRF| on a log axis against frequency, the natural frequencies marked (like the paper's Fig. 22a)"),
+        file("frf.svg", "the same as SVG"),
+        file("run.json", "this manifest"),
     ];
-    let manifest = crate::config_args::manifest(
-        "modes",
-        &args.config,
-        &config,
-        Some(&resolved),
-        json!({
+    let step = frf.max_hz / (frf.points - 1) as f64;
+    let manifest = Manifest::new("modes").model(provenance, model).extend(json!({
         "frf": {
-            "input": DOF_NAMES[input],
-            "input_load": format!("1 {} harmonic {}", load_unit(input), if input_translational { "force" } else { "torque" }),
+            "input": input.name(),
+            "input_load": format!("1 {} harmonic {}", load_unit(input), if input.is_translational() { "force" } else { "torque" }),
             "output": output.name(),
             "unit": frf_unit,
             "definition": "H(w) = (A - w^2 I + j w C)^-1 M^-1, times 1, j w or -w^2 for disp, vel, acc",
-            "max_hz": args.max_hz,
-            "uniform_points": args.points,
+            "max_hz": frf.max_hz,
+            "uniform_points": frf.points,
             "step_hz": step,
             "grid_points": hz.len(),
         },
         "natural_frequencies_hz": modes.iter().map(|m| m.natural_hz).collect::<Vec<_>>(),
         "files": files,
-        }),
-    )?;
-    output::write_json(&staging.path("run.json"), &manifest)?;
-    staging.commit()
+    }));
+    write_json(&dir.join("run.json"), &manifest.into_value())?;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -406,7 +435,10 @@ mod tests {
 
     #[test]
     fn the_grid_holds_the_damped_frequencies() {
-        let model = LinearModel::of_config(&hdvib::parameters::Preset::Exp1.config()).unwrap();
+        let model = Model::new(&hdvib::Preset::Exp1.config())
+            .unwrap()
+            .linear_model()
+            .unwrap();
         let modes = model.modes();
         let hz = grid(35_000.0, 35_001, &modes);
         assert!(hz.windows(2).all(|w| w[0] < w[1]));
@@ -423,7 +455,7 @@ mod tests {
 
     #[test]
     fn dof_names_are_checked() {
-        assert_eq!(parse_input("yf").unwrap(), 4);
+        assert_eq!(parse_input("yf").unwrap(), Dof::Yf);
         let e = parse_input("zz").unwrap_err().to_string();
         assert_eq!(
             e,

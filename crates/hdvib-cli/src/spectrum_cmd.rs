@@ -1,18 +1,18 @@
 //! `hdvib spectrum`: the amplitude spectrum of a signal file, its peaks, and plots.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use hdvib::signal::{
-    amplitude_spectrum, find_peaks, welch_amplitude, zoom_spectrum, Detrend, Peak, PeakOptions,
-    Spectrum, WelchOptions, Window,
-};
+use hdvib::analysis::spectrum_of;
+use hdvib::signal::{find_peaks, zoom_spectrum, Detrend, Peak, PeakOptions, Spectrum, Window};
+use hdvib_io::manifest::Manifest;
+use hdvib_io::read::{read_signal, Signal};
+use hdvib_io::write::{write_csv_table, write_json, write_npy};
 use serde_json::json;
 
-use crate::output::{self, Staging};
+use crate::args::OutArgs;
 use crate::plot::{write_spectrum_plot, Marker, SpectrumPlot};
-use crate::readers::{read_signal, Signal};
 
 /// Which signal to read: a file (an hdvib run directory or run.json, `.npy`, `.csv`, `.wav`),
 /// a channel of it, and its sample rate where the file holds none.
@@ -41,7 +41,7 @@ impl SignalArgs {
                 bail!("--fs {fs}: must be a positive sample rate in Hz");
             }
         }
-        read_signal(&self.file, self.channel.as_deref(), self.fs)
+        Ok(read_signal(&self.file, self.channel.as_deref(), self.fs)?)
     }
 
     /// The window.
@@ -64,12 +64,8 @@ pub struct SpectrumArgs {
     /// (repeatable; files zoom_LO_HI.*).
     #[arg(long, value_name = "LO:HI")]
     pub band: Vec<String>,
-    /// Output directory (must be empty or absent unless --force).
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
-    /// Replace a non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
+    #[command(flatten)]
+    pub out: OutArgs,
 }
 
 /// Parses `LO:HI` and checks it lies in [0, fs/2].
@@ -86,68 +82,48 @@ pub fn parse_band(text: &str, sample_rate: f64) -> Result<(f64, f64)> {
     Ok((lo, hi))
 }
 
-/// The spectrum of `signal` with `window`, Welch-averaged over `welch` samples if given.
-pub fn spectrum_of(signal: &Signal, window: Window, welch: Option<usize>) -> Result<Spectrum> {
-    let s = match welch {
-        Some(seg) => {
-            let options = WelchOptions {
-                segment_length: seg,
-                overlap: seg / 2,
-                window,
-                detrend: Detrend::Mean,
-            };
-            welch_amplitude(&signal.samples, signal.sample_rate, &options)?
-        }
-        None => amplitude_spectrum(&signal.samples, signal.sample_rate, window, Detrend::Mean)?,
-    };
-    Ok(s)
-}
-
 /// Writes the spectrum as npy (shape (n, 2)) and, with `csv`, as CSV (`frequency_hz,amplitude`).
-pub fn write_spectrum_files(staging: &Staging, name: &str, s: &Spectrum, csv: bool) -> Result<()> {
+pub fn write_spectrum_files(dir: &Path, name: &str, s: &Spectrum, csv: bool) -> Result<()> {
     let freqs = s.frequencies();
     let mut data = Vec::with_capacity(2 * s.len());
     for (f, a) in freqs.iter().zip(&s.amplitude) {
         data.extend([*f, *a]);
     }
-    output::write_npy(&staging.path(&format!("{name}.npy")), &data, 2)?;
-    if !csv {
-        return Ok(());
+    write_npy(&dir.join(format!("{name}.npy")), &data, 2)?;
+    if csv {
+        write_csv_table(
+            &dir.join(format!("{name}.csv")),
+            &["frequency_hz", "amplitude"],
+            freqs
+                .iter()
+                .zip(&s.amplitude)
+                .map(|(f, a)| [format!("{f}"), format!("{a:e}")]),
+        )?;
     }
-    let path = staging.path(&format!("{name}.csv"));
-    let mut w = csv::Writer::from_path(&path)
-        .with_context(|| format!("cannot create {}", path.display()))?;
-    w.write_record(["frequency_hz", "amplitude"])?;
-    for (f, a) in freqs.iter().zip(&s.amplitude) {
-        w.write_record([format!("{f}"), format!("{a:e}")])?;
-    }
-    w.flush()?;
     Ok(())
 }
 
 /// Writes the peak table `frequency_hz,amplitude,floor,above_floor_db,prominence_db`.
-pub fn write_peaks(staging: &Staging, peaks: &[Peak]) -> Result<()> {
-    let path = staging.path("peaks.csv");
-    let mut w = csv::Writer::from_path(&path)
-        .with_context(|| format!("cannot create {}", path.display()))?;
-    w.write_record([
-        "frequency_hz",
-        "amplitude",
-        "floor",
-        "above_floor_db",
-        "prominence_db",
-    ])?;
-    for p in peaks {
-        w.write_record([
-            format!("{}", p.frequency),
-            format!("{:e}", p.amplitude),
-            format!("{:e}", p.floor),
-            format!("{:.2}", p.above_floor_db),
-            format!("{:.2}", p.prominence_db),
-        ])?;
-    }
-    w.flush()?;
-    Ok(())
+pub fn write_peaks(dir: &Path, peaks: &[Peak]) -> Result<()> {
+    Ok(write_csv_table(
+        &dir.join("peaks.csv"),
+        &[
+            "frequency_hz",
+            "amplitude",
+            "floor",
+            "above_floor_db",
+            "prominence_db",
+        ],
+        peaks.iter().map(|p| {
+            [
+                format!("{}", p.frequency),
+                format!("{:e}", p.amplitude),
+                format!("{:e}", p.floor),
+                format!("{:.2}", p.above_floor_db),
+                format!("{:.2}", p.prominence_db),
+            ]
+        }),
+    )?)
 }
 
 /// What is drawn over a spectrum: the band shown (default: all), markers and their legend.
@@ -165,14 +141,14 @@ pub struct Decorations<'a> {
 
 /// Plots a spectrum (both scales) into `<stem>_linear` and `<stem>_log` PNG and SVG files.
 pub fn plot_both_scales(
-    staging: &Staging,
+    dir: &Path,
     stem: &str,
     title: &str,
-    signal: &Signal,
+    unit: Option<&str>,
     s: &Spectrum,
     decorations: &Decorations<'_>,
 ) -> Result<Vec<String>> {
-    let y_label = match &signal.unit {
+    let y_label = match unit {
         Some(u) => format!("amplitude [{u}]"),
         None => "amplitude".to_string(),
     };
@@ -198,8 +174,8 @@ pub fn plot_both_scales(
         };
         write_spectrum_plot(
             &plot,
-            &staging.path(&format!("{name}.png")),
-            &staging.path(&format!("{name}.svg")),
+            &dir.join(format!("{name}.png")),
+            &dir.join(format!("{name}.svg")),
         )?;
         files.push(format!("{name}.png"));
         files.push(format!("{name}.svg"));
@@ -216,11 +192,12 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         .iter()
         .map(|b| parse_band(b, signal.sample_rate))
         .collect::<Result<Vec<_>>>()?;
-    let staging = Staging::new(&args.out, args.force)?;
-    let s = spectrum_of(&signal, window, args.welch)?;
+    let staging = args.out.staging()?;
+    let dir = staging.dir();
+    let s = spectrum_of(&signal.samples, signal.sample_rate, window, args.welch)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
-    write_spectrum_files(&staging, "spectrum", &s, true)?;
-    write_peaks(&staging, &peaks)?;
+    write_spectrum_files(dir, "spectrum", &s, true)?;
+    write_peaks(dir, &peaks)?;
     let title = format!(
         "{} ({}), {} window",
         args.signal.file.display(),
@@ -233,10 +210,10 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         json!({"name": "peaks.csv", "holds": "detected peaks (refined frequency and amplitude, noise floor, height and prominence in dB)"}),
     ];
     for f in plot_both_scales(
-        &staging,
+        dir,
         "spectrum",
         &title,
-        &signal,
+        signal.unit.as_deref(),
         &s,
         &Decorations::default(),
     )? {
@@ -256,14 +233,14 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
             window,
             Detrend::Mean,
         )?;
-        write_spectrum_files(&staging, &stem, &zoom, true)?;
+        write_spectrum_files(dir, &stem, &zoom, true)?;
         files.push(json!({"name": format!("{stem}.csv"), "holds": format!("the spectrum on a grid of {} Hz over {lo}..{hi} Hz (chirp-z)", zoom.frequency_step)}));
         files.push(json!({"name": format!("{stem}.npy"), "holds": "the same as float64, shape (points, 2)"}));
         for f in plot_both_scales(
-            &staging,
+            dir,
             &stem,
             &title,
-            &signal,
+            signal.unit.as_deref(),
             &zoom,
             &Decorations {
                 band: Some((lo, hi)),
@@ -274,9 +251,7 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         }
     }
     files.push(json!({"name": "run.json", "holds": "this manifest"}));
-    let manifest = json!({
-        "hdvib_version": hdvib::VERSION,
-        "command": "spectrum",
+    let manifest = Manifest::new("spectrum").extend(json!({
         "input": args.signal.file.display().to_string(),
         "channel": signal.channel,
         "unit": signal.unit,
@@ -287,7 +262,7 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         "frequency_step": s.frequency_step,
         "peaks": peaks.len(),
         "files": files,
-    });
-    output::write_json(&staging.path("run.json"), &manifest)?;
-    staging.commit()
+    }));
+    write_json(&dir.join("run.json"), &manifest.into_value())?;
+    Ok(staging.commit()?)
 }

@@ -1,15 +1,20 @@
-//! `hdvib stiffness`: the contact models' equivalent stiffnesses (paper Sec. 3, MODEL.md §2-§3).
+//! `hdvib stiffness`: the contact models' equivalent stiffnesses (paper Sec. 3, docs/model.md
+//! §2-§3).
 
 use std::f64::consts::TAU;
-use std::path::PathBuf;
+use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use hdvib::contact::{self, mesh, rollers::RollerForm};
-use serde_json::json;
+use hdvib::contact::rollers::{FittedSeries, RollerFit, RollerForm};
+use hdvib::contact::without_roundoff;
+use hdvib::model::{stiffness_report, StiffnessReport};
+use hdvib::Config;
+use hdvib_io::manifest::{file, Manifest, Provenance};
+use hdvib_io::write::{write_csv_table, write_json};
+use serde_json::{json, Value};
 
-use crate::config_args::ConfigArgs;
-use crate::output::{self, Staging};
+use crate::args::{ConfigArgs, OutArgs};
 use crate::plot::{write_spectrum_plot, write_stem_plot, SpectrumPlot};
 
 /// Arguments of `hdvib stiffness`.
@@ -17,12 +22,8 @@ use crate::plot::{write_spectrum_plot, write_stem_plot, SpectrumPlot};
 pub struct StiffnessArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
-    /// Output directory (must be empty or absent unless --force).
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
-    /// Replace a non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
+    #[command(flatten)]
+    pub out: OutArgs,
 }
 
 /// Samples of the roller stiffnesses per input revolution in the CSV and the plots.
@@ -31,67 +32,80 @@ const SAMPLES_PER_REVOLUTION: usize = 4096;
 /// Runs `hdvib stiffness`.
 pub fn run(args: &StiffnessArgs) -> Result<()> {
     let config = args.config.load()?;
-    let geometry = contact::mesh_geometry(&config);
-    let mesh_model =
-        mesh::mesh_model(&geometry).context("the meshing force model of the config's geometry")?;
-    let set = contact::roller_set(&config);
+    let report = stiffness_report(&config)?;
+    let staging = args.out.staging()?;
+    write_dir(staging.dir(), &config, &args.config.provenance(), &report)?;
+    Ok(staging.commit()?)
+}
+
+fn form_json(fit: &RollerFit) -> Value {
+    let series = |s: &FittedSeries| without_roundoff(s.to_series());
+    json!({
+        "x": series(&fit.x),
+        "y": series(&fit.y),
+        "tau": series(&fit.tau),
+        "truncation_error": {"x": fit.x.truncation_error, "y": fit.y.truncation_error, "tau": fit.tau.truncation_error},
+    })
+}
+
+/// Writes what `hdvib stiffness` writes into the existing directory `dir`: stiffness.json,
+/// rollers.csv, the plots like the paper's Fig. 12 and Fig. 4b, and run.json.
+pub fn write_dir(
+    dir: &Path,
+    config: &Config,
+    provenance: &Provenance,
+    report: &StiffnessReport,
+) -> Result<()> {
+    let m = &report.mesh;
     let mut forms = serde_json::Map::new();
     for form in [RollerForm::Stiffness, RollerForm::Literal] {
-        let mut c = config.clone();
-        c.rollers.form = form;
-        let fit = contact::fit_rollers_sampled(&c, hdvib::contact::rollers::DEFAULT_SAMPLES)?;
         forms.insert(
             format!("{form:?}").to_lowercase(),
-            json!({
-                "x": contact::without_roundoff(fit.x.to_series()),
-                "y": contact::without_roundoff(fit.y.to_series()),
-                "tau": contact::without_roundoff(fit.tau.to_series()),
-                "truncation_error": {"x": fit.x.truncation_error, "y": fit.y.truncation_error, "tau": fit.tau.truncation_error},
-            }),
+            form_json(report.fit(form)),
         );
     }
-    let staging = Staging::new(&args.out, args.force)?;
     let summary = json!({
         "hdvib_version": hdvib::VERSION,
         "mesh": {
-            "inputs": geometry,
-            "teeth": mesh_model.teeth,
-            "force_x": mesh_model.force_x, "force_y": mesh_model.force_y, "moment": mesh_model.moment,
-            "stiffness": mesh_model.stiffness, "angle": mesh_model.angle, "radius": mesh_model.radius,
-            "tangential_torque": mesh_model.tangential_torque,
+            "inputs": report.mesh_geometry,
+            "teeth": m.teeth,
+            "force_x": m.force_x, "force_y": m.force_y, "moment": m.moment,
+            "stiffness": m.stiffness, "angle": m.angle, "radius": m.radius,
+            "tangential_torque": m.tangential_torque,
             "given": {"stiffness": config.mesh.stiffness, "angle": config.mesh.angle, "radius": config.mesh.radius},
         },
         "rollers": {
-            "undeformed_radius": set.undeformed_radius,
-            "mean_deflection": set.mean_deflection(),
+            "undeformed_radius": report.rollers.undeformed_radius,
+            "mean_deflection": report.mean_deflection,
             "forms": forms,
         },
     });
-    output::write_json(&staging.path("stiffness.json"), &summary)?;
+    write_json(&dir.join("stiffness.json"), &summary)?;
 
-    let used = contact::fit_rollers_sampled(&config, hdvib::contact::rollers::DEFAULT_SAMPLES)?;
+    let used = report.fit(config.rollers.form);
     // kwfx, kwfy, kwfτ over one input revolution.
     let fin = config.kinematics().input_hz;
-    let samples = set.sample(config.rollers.form, TAU, SAMPLES_PER_REVOLUTION);
+    let samples = report
+        .rollers
+        .sample(config.rollers.form, TAU, SAMPLES_PER_REVOLUTION);
     let times: Vec<f64> = (0..samples.len())
         .map(|k| k as f64 / (fin * samples.len() as f64))
         .collect();
-    let path = staging.path("rollers.csv");
-    let mut w = csv::Writer::from_path(&path)
-        .with_context(|| format!("cannot create {}", path.display()))?;
-    w.write_record(["time", "kwfx", "kwfy", "kwftau"])?;
-    for (t, s) in times.iter().zip(&samples) {
-        w.write_record([
-            format!("{t}"),
-            format!("{:e}", s.x),
-            format!("{:e}", s.y),
-            format!("{:e}", s.tau),
-        ])?;
-    }
-    w.flush()?;
+    write_csv_table(
+        &dir.join("rollers.csv"),
+        &["time", "kwfx", "kwfy", "kwftau"],
+        times.iter().zip(&samples).map(|(t, s)| {
+            [
+                format!("{t}"),
+                format!("{:e}", s.x),
+                format!("{:e}", s.y),
+                format!("{:e}", s.tau),
+            ]
+        }),
+    )?;
     let mut files = vec![
-        json!({"name": "stiffness.json", "holds": "mesh model (inputs, per-tooth forces, Fx1, Fy1, M1, kfc, alpha_fc, r_fc) and, for both roller forms, the Eq. 16 series of x, y, tau (paste into [rollers.x] etc.), the mean deflection and the undeformed radius"}),
-        json!({"name": "rollers.csv", "holds": format!("kwfx, kwfy, kwftau (N/m, {:?} form) over one input revolution", config.rollers.form)}),
+        file("stiffness.json", "mesh model (inputs, per-tooth forces, Fx1, Fy1, M1, kfc, alpha_fc, r_fc) and, for both roller forms, the Eq. 16 series of x, y, tau (paste into [rollers.x] etc.), the mean deflection and the undeformed radius"),
+        file("rollers.csv", &format!("kwfx, kwfy, kwftau (N/m, {:?} form) over one input revolution", config.rollers.form)),
     ];
     // Fig. 12: each stiffness against time, and its spectrum up to 14 fn with the orders labelled.
     for (name, pick) in [("kwfx", 0usize), ("kwfy", 1), ("kwftau", 2)] {
@@ -109,11 +123,11 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
         };
         write_spectrum_plot(
             &plot,
-            &staging.path(&format!("{name}_time.png")),
-            &staging.path(&format!("{name}_time.svg")),
+            &dir.join(format!("{name}_time.png")),
+            &dir.join(format!("{name}_time.svg")),
         )?;
         // The exact (piecewise) fit, not a DFT of the samples: the switching steps would alias
-        // into every order (MODEL.md §3).
+        // into every order (docs/model.md §3).
         let series = [&used.x, &used.y, &used.tau][pick];
         let mut lines = vec![(0.0, series.mean)];
         lines.extend(
@@ -129,16 +143,24 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
             &format!("{name} amplitude [N/m]"),
             &lines,
             true,
-            &staging.path(&format!("{name}_spectrum.png")),
-            &staging.path(&format!("{name}_spectrum.svg")),
+            &dir.join(format!("{name}_spectrum.png")),
+            &dir.join(format!("{name}_spectrum.svg")),
         )?;
         for f in [format!("{name}_time"), format!("{name}_spectrum")] {
-            files.push(json!({"name": format!("{f}.png"), "holds": format!("{name}: {}", if f.ends_with("time") { "against time" } else { "amplitudes of orders 0..14 of fn" })}));
-            files.push(json!({"name": format!("{f}.svg"), "holds": "the same as SVG"}));
+            let holds = format!(
+                "{name}: {}",
+                if f.ends_with("time") {
+                    "against time"
+                } else {
+                    "amplitudes of orders 0..14 of fn"
+                }
+            );
+            files.push(file(&format!("{f}.png"), &holds));
+            files.push(file(&format!("{f}.svg"), "the same as SVG"));
         }
     }
     // Fig. 4b: the per-tooth force distribution of a meshing zone.
-    let teeth: Vec<(f64, f64)> = mesh_model
+    let teeth: Vec<(f64, f64)> = m
         .teeth
         .iter()
         .map(|t| (t.start_angle.to_degrees(), t.force))
@@ -149,21 +171,21 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
         "force [N]",
         &teeth,
         false,
-        &staging.path("tooth_forces.png"),
-        &staging.path("tooth_forces.svg"),
+        &dir.join("tooth_forces.png"),
+        &dir.join("tooth_forces.svg"),
     )?;
-    files.push(json!({"name": "tooth_forces.png", "holds": "per-tooth forces of a meshing zone (Fig. 4b)"}));
-    files.push(json!({"name": "tooth_forces.svg", "holds": "the same as SVG"}));
-    files.push(json!({"name": "run.json", "holds": "this manifest"}));
-    output::write_json(
-        &staging.path("run.json"),
-        &crate::config_args::manifest(
-            "stiffness",
-            &args.config,
-            &config,
-            None,
-            json!({"files": files}),
-        )?,
+    files.push(file(
+        "tooth_forces.png",
+        "per-tooth forces of a meshing zone (Fig. 4b)",
+    ));
+    files.push(file("tooth_forces.svg", "the same as SVG"));
+    files.push(file("run.json", "this manifest"));
+    write_json(
+        &dir.join("run.json"),
+        &Manifest::new("stiffness")
+            .config(provenance, config)
+            .set("files", files)
+            .into_value(),
     )?;
-    staging.commit()
+    Ok(())
 }

@@ -1,16 +1,18 @@
 //! `hdvib theory`: the paper's line-spectrum theory of the vibration (Sec. 4.3, Eq. 33-43,
 //! Fig. 10-11; MODEL.md §6) for the config's drive, as JSON, CSV tables and stem plots.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
-use hdvib::theory::lines::OneSidedLine;
-use hdvib::theory::spectra::{theory_spectra, Direction, TheoryOptions};
+use hdvib::lines::OneSidedLine;
+use hdvib::theory::spectra::{Direction, TheoryOptions, TheorySpectra};
+use hdvib::Model;
+use hdvib_io::manifest::{Manifest, Provenance};
+use hdvib_io::write::{write_csv_table, write_json};
 use serde_json::json;
 
-use crate::config_args::ConfigArgs;
-use crate::output::{self, Staging};
+use crate::args::{ConfigArgs, OutArgs, QuietArgs};
 use crate::plot::write_stem_plot;
 
 /// Direction of the projection of the mesh force.
@@ -40,14 +42,10 @@ const DEFAULT_MAX_HZ: f64 = 1100.0;
 pub struct TheoryArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
-    /// Output directory (must be empty or absent unless --force). Receives theory.json, one CSV
-    /// per spectrum (kfc, e, s, xe, f1, kwfy, c2, f2, f3), stem plots of Kfc, E, Xe, F1 (Fig. 10)
-    /// and Kwfy, F2, F3 (Fig. 11) as PNG and SVG, and run.json.
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
-    /// Replace a non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
+    /// Receives theory.json, one CSV per spectrum (kfc, e, s, xe, f1, kwfy, c2, f2, f3), stem
+    /// plots of Kfc, E, Xe, F1 (Fig. 10) and Kwfy, F2, F3 (Fig. 11) as PNG and SVG, and run.json.
+    #[command(flatten)]
+    pub out: OutArgs,
     /// Direction of the projection: y (default; the paper's analysis and the accelerometer's
     /// axis) or x. With x the roller spectrum is kwfx and its files are kwfx.*.
     #[arg(long, value_enum, default_value = "y")]
@@ -62,9 +60,18 @@ pub struct TheoryArgs {
     /// (default 4: 200, 198.5, 197.5 Hz for exp1; 0 = no zoomed plots).
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub zoom_order: u32,
-    /// Print nothing (the command prints nothing on success anyway; accepted like simulate's).
-    #[arg(long, short)]
-    pub quiet: bool,
+    /// (The command prints nothing on success anyway; accepted like simulate's.)
+    #[command(flatten)]
+    pub quiet: QuietArgs,
+}
+
+/// What the plots of `hdvib theory` show.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotRange {
+    /// Highest frequency shown, Hz.
+    pub max_hz: f64,
+    /// The even order whose carriers get zoomed plots (0: none).
+    pub zoom_order: u32,
 }
 
 /// The spectra plotted, with the paper's panel and whether the amplitude axis is logarithmic
@@ -94,34 +101,31 @@ fn line_json(l: &OneSidedLine) -> serde_json::Value {
 }
 
 fn write_lines_csv(path: &Path, lines: &[OneSidedLine]) -> Result<()> {
-    let err = || format!("cannot write {}", path.display());
-    let mut w = csv::Writer::from_path(path).with_context(err)?;
-    w.write_record([
-        "hz",
-        "amplitude",
-        "phase_rad",
-        "input_order",
-        "output_order",
-        "family",
-        "n",
-        "k",
-    ])
-    .with_context(err)?;
-    for l in lines {
-        w.write_record([
-            format!("{}", l.hz),
-            format!("{:e}", l.amplitude),
-            format!("{}", l.phase_rad),
-            l.origin.input_order.to_string(),
-            l.origin.output_order.to_string(),
-            l.label.family.name().to_string(),
-            l.label.n.to_string(),
-            l.label.k.to_string(),
-        ])
-        .with_context(err)?;
-    }
-    w.flush().with_context(err)?;
-    Ok(())
+    Ok(write_csv_table(
+        path,
+        &[
+            "hz",
+            "amplitude",
+            "phase_rad",
+            "input_order",
+            "output_order",
+            "family",
+            "n",
+            "k",
+        ],
+        lines.iter().map(|l| {
+            [
+                format!("{}", l.hz),
+                format!("{:e}", l.amplitude),
+                format!("{}", l.phase_rad),
+                l.origin.input_order.to_string(),
+                l.origin.output_order.to_string(),
+                l.label.family.name().to_string(),
+                l.label.n.to_string(),
+                l.label.k.to_string(),
+            ]
+        }),
+    )?)
 }
 
 /// Runs `hdvib theory`.
@@ -137,14 +141,36 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
     }
     // Nothing is printed on success, with or without --quiet.
     let _ = args.quiet;
-    let config = args.config.load()?;
+    let model = args.config.model()?;
     let options = TheoryOptions {
         direction: args.direction.into(),
         ..TheoryOptions::default()
     };
-    let theory = theory_spectra(&config, &options)?;
-    let resolved = hdvib::contact::resolve(&config)?;
-    let staging = Staging::new(&args.out, args.force)?;
+    let theory = model.theory(&options)?;
+    let staging = args.out.staging()?;
+    let range = PlotRange {
+        max_hz: args.max_hz,
+        zoom_order: args.zoom_order,
+    };
+    write_dir(
+        staging.dir(),
+        &model,
+        &args.config.provenance(),
+        &theory,
+        range,
+    )?;
+    Ok(staging.commit()?)
+}
+
+/// Writes what `hdvib theory` writes into the existing directory `dir`; returns the names of the
+/// stem plots written (PNG and SVG), in the order of the paper's panels.
+pub fn write_dir(
+    dir: &Path,
+    model: &Model,
+    provenance: &Provenance,
+    theory: &TheorySpectra,
+    range: PlotRange,
+) -> Result<Vec<String>> {
     let named = theory.named();
     let mut files = vec![
         json!({"name": "theory.json", "holds": "every spectrum's one-sided lines (hz, amplitude, phase_rad, input_order, output_order, family, n, k), with fn, fc, alpha_fc, the direction and each spectrum's unit and meaning"}),
@@ -160,8 +186,8 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
         );
         one_sided.push((n, lines));
     }
-    output::write_json(
-        &staging.path("theory.json"),
+    write_json(
+        &dir.join("theory.json"),
         &json!({
             "hdvib_version": hdvib::VERSION,
             "fn": theory.input_hz,
@@ -175,11 +201,12 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
 
     for (n, lines) in &one_sided {
         let file = format!("{}.csv", n.name);
-        write_lines_csv(&staging.path(&file), lines)?;
+        write_lines_csv(&dir.join(&file), lines)?;
         files.push(json!({"name": file, "holds": format!("{} [{}]: one-sided lines, columns hz, amplitude, phase_rad, input_order, output_order, family, n, k", n.meaning, n.unit)}));
     }
 
     let mut skipped = Vec::new();
+    let mut svgs = Vec::new();
     for (key, panel, log_y) in PLOTS {
         let Some((n, lines)) = one_sided
             .iter()
@@ -189,7 +216,7 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
         };
         let points: Vec<(f64, f64)> = lines
             .iter()
-            .filter(|l| l.hz <= args.max_hz)
+            .filter(|l| l.hz <= range.max_hz)
             .map(|l| (l.hz, l.amplitude))
             .collect();
         if points.is_empty() {
@@ -213,14 +240,15 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
             &y_label,
             &points,
             log_y,
-            &staging.path(&format!("{}.png", n.name)),
-            &staging.path(&format!("{}.svg", n.name)),
+            &dir.join(format!("{}.png", n.name)),
+            &dir.join(format!("{}.svg", n.name)),
         )?;
         files.push(json!({"name": format!("{}.png", n.name), "holds": format!(
-            "stem plot of {} up to {} Hz, {} amplitude ({panel})", n.name, args.max_hz, if log_y { "log" } else { "linear" })}));
+            "stem plot of {} up to {} Hz, {} amplitude ({panel})", n.name, range.max_hz, if log_y { "log" } else { "linear" })}));
         files.push(json!({"name": format!("{}.svg", n.name), "holds": "the same as SVG"}));
-        if args.zoom_order > 0 && matches!(key, "xe" | "f1" | "f2" | "f3") {
-            let order = f64::from(args.zoom_order);
+        svgs.push(format!("{}.svg", n.name));
+        if range.zoom_order > 0 && matches!(key, "xe" | "f1" | "f2" | "f3") {
+            let order = f64::from(range.zoom_order);
             let (fin, fout) = (theory.input_hz, theory.output_hz);
             let (lo, hi) = (
                 order * fin - (order + 12.0) * fout,
@@ -231,7 +259,7 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
                 .filter(|l| (lo..=hi).contains(&l.hz))
                 .map(|l| (l.hz, l.amplitude))
                 .collect();
-            let stem = format!("{}_n{}", n.name, args.zoom_order);
+            let stem = format!("{}_n{}", n.name, range.zoom_order);
             if band.is_empty() {
                 skipped.push(stem);
                 continue;
@@ -239,36 +267,34 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
             write_stem_plot(
                 &format!(
                     "{short} around n = {} ({} direction)",
-                    args.zoom_order,
+                    range.zoom_order,
                     theory.direction.name()
                 ),
                 "frequency [Hz]",
                 &y_label,
                 &band,
                 log_y,
-                &staging.path(&format!("{stem}.png")),
-                &staging.path(&format!("{stem}.svg")),
+                &dir.join(format!("{stem}.png")),
+                &dir.join(format!("{stem}.svg")),
             )?;
             files.push(json!({"name": format!("{stem}.png"), "holds": format!(
-                "stem plot of {} from {lo:.3} to {hi:.3} Hz: the carriers of n = {} with their sidebands", n.name, args.zoom_order)}));
+                "stem plot of {} from {lo:.3} to {hi:.3} Hz: the carriers of n = {} with their sidebands", n.name, range.zoom_order)}));
             files.push(json!({"name": format!("{stem}.svg"), "holds": "the same as SVG"}));
+            svgs.push(format!("{stem}.svg"));
         }
     }
     files.push(json!({"name": "run.json", "holds": "this manifest"}));
-    output::write_json(
-        &staging.path("run.json"),
-        &crate::config_args::manifest(
-            "theory",
-            &args.config,
-            &config,
-            Some(&resolved),
-            json!({
-            "direction": theory.direction.name(),
-            "max_hz": args.max_hz,
-            "plots_skipped": skipped,
-            "files": files,
-            }),
-        )?,
+    write_json(
+        &dir.join("run.json"),
+        &Manifest::new("theory")
+            .model(provenance, model)
+            .extend(json!({
+                "direction": theory.direction.name(),
+                "max_hz": range.max_hz,
+                "plots_skipped": skipped,
+                "files": files,
+            }))
+            .into_value(),
     )?;
-    staging.commit()
+    Ok(svgs)
 }

@@ -1,4 +1,4 @@
-//! Readers of single-channel sampled signals, for the analysis commands.
+//! Readers of single-channel sampled signals, for the analysis of recorded or simulated data.
 //!
 //! [`read_signal`] picks the format from the path: a directory or a `.json` file is an hdvib run
 //! (the `run.json` manifest written by `hdvib simulate`, with its `response.npy` or
@@ -6,14 +6,25 @@
 //! Every error is one line that names the file and what would be valid; nothing panics on bad
 //! input.
 
-// The coming `hdvib spectrum` and `hdvib analyze` commands will use this module; until they
-// land nothing calls it.
-
 use std::fs::{self, File};
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::{Component, Path};
 
-use anyhow::{anyhow, bail, Result};
+use crate::{Error, Result};
+
+/// A read error: one line naming the file (as `format!`).
+macro_rules! read_error {
+    ($($t:tt)*) => {
+        Error::Read(format!($($t)*))
+    };
+}
+
+/// Returns a read error (as `format!`).
+macro_rules! fail {
+    ($($t:tt)*) => {
+        return Err(read_error!($($t)*))
+    };
+}
 use npyz::{DType, NpyFile, NpyHeader, Order, TypeChar};
 use serde::Deserialize;
 
@@ -48,21 +59,21 @@ const TIME_TOLERANCE: f64 = 1e-6;
 pub fn read_signal(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Result<Signal> {
     if let Some(fs) = sample_rate {
         if !(fs.is_finite() && fs > 0.0) {
-            bail!("--fs {fs}: the sample rate must be a positive, finite number of Hz");
+            fail!("--fs {fs}: the sample rate must be a positive, finite number of Hz");
         }
     }
     let shown = path.display();
     let meta = match fs::metadata(path) {
         Ok(m) => m,
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            bail!("{shown}: no such file or directory")
+            fail!("{shown}: no such file or directory")
         }
-        Err(e) => bail!("{shown}: cannot read: {e}"),
+        Err(e) => fail!("{shown}: cannot read: {e}"),
     };
     if meta.is_dir() {
         let manifest = path.join("run.json");
         if !manifest.is_file() {
-            bail!("{shown}: a directory is read as an hdvib run, but it has no run.json");
+            fail!("{shown}: a directory is read as an hdvib run, but it has no run.json");
         }
         return read_run(&manifest, channel, sample_rate);
     }
@@ -76,7 +87,7 @@ pub fn read_signal(path: &Path, channel: Option<&str>, sample_rate: Option<f64>)
         "npy" => read_npy(path, channel, sample_rate),
         "csv" => read_csv(path, channel, sample_rate),
         "wav" | "wave" => read_wav(path, channel, sample_rate),
-        _ => bail!(
+        _ => fail!(
             "{shown}: unknown file type; expected an hdvib run (its directory or run.json), \
              a .npy, a .csv or a .wav file"
         ),
@@ -92,10 +103,10 @@ fn finish(
     unit: Option<String>,
 ) -> Result<Signal> {
     if samples.is_empty() {
-        bail!("{}: {channel} has no samples", path.display());
+        fail!("{}: {channel} has no samples", path.display());
     }
     if let Some(i) = samples.iter().position(|v| !v.is_finite()) {
-        bail!(
+        fail!(
             "{}: sample {i} of {channel} is {}; samples must be finite",
             path.display(),
             samples[i]
@@ -113,15 +124,15 @@ fn finish(
 fn open_nonempty(path: &Path) -> Result<(File, u64)> {
     let shown = path.display();
     let file = File::open(path).map_err(|e| match e.kind() {
-        io::ErrorKind::NotFound => anyhow!("{shown}: no such file"),
-        _ => anyhow!("{shown}: cannot open: {e}"),
+        io::ErrorKind::NotFound => read_error!("{shown}: no such file"),
+        _ => read_error!("{shown}: cannot open: {e}"),
     })?;
     let len = file
         .metadata()
-        .map_err(|e| anyhow!("{shown}: cannot read: {e}"))?
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?
         .len();
     if len == 0 {
-        bail!("{shown}: empty file");
+        fail!("{shown}: empty file");
     }
     Ok((file, len))
 }
@@ -142,7 +153,7 @@ fn pick_index(path: &Path, channel: Option<&str>, n: usize, what: &str) -> Resul
     };
     match c.trim().parse::<usize>() {
         Ok(i) if i < n => Ok(i),
-        _ => bail!(
+        _ => fail!(
             "{}: no {what} '{c}'; valid {what}s (0-based) are: {}",
             path.display(),
             valid_indices(n)
@@ -179,30 +190,30 @@ fn read_run(
     let (mut file, _) = open_nonempty(manifest_path)?;
     let mut text = String::new();
     file.read_to_string(&mut text)
-        .map_err(|e| anyhow!("{shown}: cannot read: {e}"))?;
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
     let m: Manifest = serde_json::from_str(&text)
-        .map_err(|e| anyhow!("{shown}: not an hdvib run manifest: {e}"))?;
+        .map_err(|e| read_error!("{shown}: not an hdvib run manifest: {e}"))?;
     if !(m.sample_rate.is_finite() && m.sample_rate > 0.0) {
-        bail!(
+        fail!(
             "{shown}: sample_rate {} is not a positive number of Hz",
             m.sample_rate
         );
     }
     if let Some(fs) = sample_rate {
         if (fs - m.sample_rate).abs() > 1e-9 * m.sample_rate {
-            bail!(
+            fail!(
                 "{shown}: --fs {fs} disagrees with the run's sample_rate of {} Hz; omit --fs",
                 m.sample_rate
             );
         }
     }
     if m.channels.is_empty() {
-        bail!("{shown}: the run lists no channels");
+        fail!("{shown}: the run lists no channels");
     }
     let names: Vec<&str> = m.channels.iter().map(|c| c.name.as_str()).collect();
     let index = match channel {
         Some(c) => names.iter().position(|n| *n == c.trim()).ok_or_else(|| {
-            anyhow!(
+            read_error!(
                 "{shown}: no channel '{c}' in this run; valid channels are: {}",
                 names.join(", ")
             )
@@ -213,21 +224,21 @@ fn read_run(
     let plain_name = data.components().count() == 1
         && matches!(data.components().next(), Some(Component::Normal(_)));
     if !plain_name {
-        bail!(
+        fail!(
             "{shown}: data {:?} is not a file name next to run.json",
             m.data
         );
     }
     let data_path = manifest_path.parent().unwrap_or(Path::new("")).join(data);
     if !data_path.is_file() {
-        bail!("{shown}: its data file {} is missing", data_path.display());
+        fail!("{shown}: its data file {} is missing", data_path.display());
     }
     let name = names[index];
     let samples = match m.format.as_str() {
         "npy" => {
             let col = npy_column(&data_path, Some(&index.to_string()))?;
             if col.columns != names.len() {
-                bail!(
+                fail!(
                     "{}: has {} columns, but {shown} lists {} channels",
                     data_path.display(),
                     col.columns,
@@ -237,11 +248,11 @@ fn read_run(
             col.samples
         }
         "csv" => csv_column(&data_path, Some(name), false)?.samples,
-        other => bail!("{shown}: unknown data format '{other}'; valid formats are npy, csv"),
+        other => fail!("{shown}: unknown data format '{other}'; valid formats are npy, csv"),
     };
     if let Some(n) = m.samples {
         if samples.len() as u64 != n {
-            bail!(
+            fail!(
                 "{}: holds {} samples, but {shown} says {n}",
                 data_path.display(),
                 samples.len()
@@ -256,7 +267,7 @@ fn read_run(
 
 fn read_npy(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Result<Signal> {
     let Some(fs) = sample_rate else {
-        bail!(
+        fail!(
             "{}: a .npy file has no sample rate: pass --fs HZ",
             path.display()
         );
@@ -314,22 +325,22 @@ fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn> {
     let mut reader = BufReader::new(file);
     check_npy_shape(path, &mut reader)?;
     let header = NpyHeader::from_reader(&mut reader)
-        .map_err(|e| anyhow!("{shown}: not a valid .npy file: {e}"))?;
+        .map_err(|e| read_error!("{shown}: not a valid .npy file: {e}"))?;
     let data_start = reader
         .stream_position()
-        .map_err(|e| anyhow!("{shown}: cannot read: {e}"))?;
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
     let shape = header.shape().to_vec();
     let (rows, cols) = match shape.as_slice() {
         [n] => (*n, 1),
         [n, m] => (*n, *m),
-        _ => bail!(
+        _ => fail!(
             "{shown}: array of shape {}; expected 1-D (samples) or 2-D (samples, channels)",
             fmt_shape(&shape)
         ),
     };
     let dtype = header.dtype();
     let DType::Plain(ts) = &dtype else {
-        bail!(
+        fail!(
             "{shown}: unsupported dtype {}; supported: float64, float32 and integers",
             dtype.descr()
         );
@@ -345,7 +356,7 @@ fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn> {
         (TypeChar::Uint, 2) => NpyKind::U16,
         (TypeChar::Uint, 4) => NpyKind::U32,
         (TypeChar::Uint, 8) => NpyKind::U64,
-        _ => bail!(
+        _ => fail!(
             "{shown}: unsupported dtype '{ts}'; supported: float64, float32 and integers \
              (int8 to int64, uint8 to uint64)"
         ),
@@ -355,14 +366,14 @@ fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn> {
         .checked_mul(cols)
         .and_then(|n| n.checked_mul(item))
         .ok_or_else(|| {
-            anyhow!(
+            read_error!(
                 "{shown}: corrupt .npy header: shape {} is too large",
                 fmt_shape(&shape)
             )
         })?;
     let have = file_len.saturating_sub(data_start);
     if have < need {
-        bail!(
+        fail!(
             "{shown}: truncated .npy file: shape {} of '{ts}' needs {need} bytes of data, the file holds {have}",
             fmt_shape(&shape)
         );
@@ -370,7 +381,7 @@ fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn> {
     // `need` fits in the file, so `rows` and `cols` fit in usize.
     let (rows, cols) = (rows as usize, cols as usize);
     if rows == 0 || cols == 0 {
-        bail!(
+        fail!(
             "{shown}: array of shape {} has no samples",
             fmt_shape(&shape)
         );
@@ -390,7 +401,7 @@ fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn> {
         NpyKind::U32 => npy_read::<u32>(npy, at, f64::from),
         NpyKind::U64 => npy_read::<u64>(npy, at, |v| v as f64),
     };
-    let samples = read.map_err(|e| anyhow!("{shown}: cannot read the array data: {e}"))?;
+    let samples = read.map_err(|e| read_error!("{shown}: cannot read the array data: {e}"))?;
     Ok(NpyColumn {
         samples,
         column,
@@ -443,30 +454,30 @@ fn check_npy_shape(path: &Path, reader: &mut BufReader<File>) -> Result<()> {
     let shown = path.display();
     let mut pre = [0u8; 10];
     if reader.read_exact(&mut pre).is_err() || &pre[..6] != b"\x93NUMPY" {
-        bail!("{shown}: not a valid .npy file: no \\x93NUMPY header");
+        fail!("{shown}: not a valid .npy file: no \\x93NUMPY header");
     }
     let len = match pre[6] {
         1 => u64::from(u16::from_le_bytes([pre[8], pre[9]])),
         2 | 3 => {
             let mut rest = [0u8; 2];
             if reader.read_exact(&mut rest).is_err() {
-                bail!("{shown}: truncated .npy header");
+                fail!("{shown}: truncated .npy header");
             }
             u64::from(u32::from_le_bytes([pre[8], pre[9], rest[0], rest[1]]))
         }
-        v => bail!("{shown}: not a valid .npy file: unknown format version {v}"),
+        v => fail!("{shown}: not a valid .npy file: unknown format version {v}"),
     };
     if len > 1 << 20 {
-        bail!("{shown}: corrupt .npy header: it claims {len} bytes");
+        fail!("{shown}: corrupt .npy header: it claims {len} bytes");
     }
     let mut text = Vec::new();
     let got = reader
         .by_ref()
         .take(len)
         .read_to_end(&mut text)
-        .map_err(|e| anyhow!("{shown}: cannot read: {e}"))?;
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
     if (got as u64) < len {
-        bail!("{shown}: truncated .npy header");
+        fail!("{shown}: truncated .npy header");
     }
     let text = String::from_utf8_lossy(&text);
     if let Some(at) = text.find("shape") {
@@ -480,7 +491,7 @@ fn check_npy_shape(path: &Path, reader: &mut BufReader<File>) -> Result<()> {
                     }
                 }
                 if count.is_none() {
-                    bail!(
+                    fail!(
                         "{shown}: corrupt .npy header: shape {} is too large",
                         &tail[open..=close]
                     );
@@ -490,7 +501,7 @@ fn check_npy_shape(path: &Path, reader: &mut BufReader<File>) -> Result<()> {
     }
     reader
         .seek(SeekFrom::Start(0))
-        .map_err(|e| anyhow!("{shown}: cannot read: {e}"))?;
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
     Ok(())
 }
 
@@ -499,7 +510,7 @@ fn check_npy_shape(path: &Path, reader: &mut BufReader<File>) -> Result<()> {
 fn read_csv(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Result<Signal> {
     let col = csv_column(path, channel, sample_rate.is_none())?;
     if col.samples.is_empty() {
-        bail!(
+        fail!(
             "{}: no samples: the CSV has only a header row",
             path.display()
         );
@@ -536,26 +547,26 @@ fn csv_column(path: &Path, channel: Option<&str>, want_time: bool) -> Result<Csv
         .from_reader(BufReader::new(file));
     let headers: Vec<String> = rdr
         .headers()
-        .map_err(|e| anyhow!("{shown}: cannot read the CSV header row: {e}"))?
+        .map_err(|e| read_error!("{shown}: cannot read the CSV header row: {e}"))?
         .iter()
         .map(str::to_string)
         .collect();
     if headers.iter().all(String::is_empty) {
-        bail!("{shown}: no header row (expected column names, e.g. time,value)");
+        fail!("{shown}: no header row (expected column names, e.g. time,value)");
     }
     let index = match channel {
         Some(c) => match headers.iter().position(|h| h == c.trim()) {
             Some(i) => i,
             None => match c.trim().parse::<usize>() {
                 Ok(i) if i < headers.len() => i,
-                _ => bail!(
+                _ => fail!(
                     "{shown}: no column '{c}'; valid columns are: {} (by name or 0-based index)",
                     headers.join(", ")
                 ),
             },
         },
         None => headers.iter().position(|h| !is_time(h)).ok_or_else(|| {
-            anyhow!(
+            read_error!(
                 "{shown}: no data column: the only column is {}",
                 headers.join(", ")
             )
@@ -582,7 +593,7 @@ fn csv_column(path: &Path, channel: Option<&str>, want_time: bool) -> Result<Csv
         match rdr.read_byte_record(&mut record) {
             Ok(true) => {}
             Ok(false) => break,
-            Err(e) => bail!("{shown}: {e}"),
+            Err(e) => fail!("{shown}: {e}"),
         }
         let line = record.position().map_or(0, csv::Position::line);
         samples.push(csv_number(path, &record, index, &name, line)?);
@@ -610,7 +621,7 @@ fn csv_number(
     let text = String::from_utf8_lossy(raw);
     let text = text.trim();
     text.parse::<f64>().map_err(|_| {
-        anyhow!(
+        read_error!(
             "{}: line {line}, column '{name}': '{text}' is not a number",
             path.display()
         )
@@ -621,11 +632,11 @@ fn csv_number(
 fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<f64> {
     let shown = path.display();
     let Some(t) = time else {
-        bail!("{shown}: no sample rate: the CSV has no time (or t) column; pass --fs HZ");
+        fail!("{shown}: no sample rate: the CSV has no time (or t) column; pass --fs HZ");
     };
     let (name, v) = (&t.name, &t.values);
     if let Some(k) = v.iter().position(|x| !x.is_finite()) {
-        bail!(
+        fail!(
             "{shown}: line {}: {name} {} is not finite",
             t.lines[k],
             v[k]
@@ -633,11 +644,11 @@ fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<f64> {
     }
     let n = v.len();
     if n < 2 {
-        bail!("{shown}: cannot infer the sample rate from a single {name} value; pass --fs HZ");
+        fail!("{shown}: cannot infer the sample rate from a single {name} value; pass --fs HZ");
     }
     let dt = (v[n - 1] - v[0]) / (n - 1) as f64;
     if !(dt.is_finite() && dt > 0.0) {
-        bail!("{shown}: the {name} column does not increase; pass --fs HZ");
+        fail!("{shown}: the {name} column does not increase; pass --fs HZ");
     }
     // Each step is compared with the median step, so that an irregular row is the one named.
     let mut steps: Vec<f64> = v.windows(2).map(|w| w[1] - w[0]).collect();
@@ -646,7 +657,7 @@ fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<f64> {
     for k in 1..n {
         let step = v[k] - v[k - 1];
         if (step - typical).abs() > TIME_TOLERANCE * typical {
-            bail!(
+            fail!(
                 "{shown}: line {}: the {name} column is not uniformly spaced (step {step:e} s, \
                  typical step {typical:e} s, tolerance {TIME_TOLERANCE:e} relative); pass --fs HZ",
                 t.lines[k]
@@ -681,13 +692,17 @@ fn read_wav(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Res
     }
     let mut file = file;
     file.seek(SeekFrom::Start(0))
-        .map_err(|e| anyhow!("{shown}: cannot read: {e}"))?;
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
     let reader = hound::WavReader::new(BufReader::new(file)).map_err(|e| match e {
         // hound reports a short read as an `Other` I/O error.
-        hound::Error::IoError(io) => anyhow!("{shown}: truncated or unreadable WAV header: {io}"),
-        hound::Error::FormatError(m) => anyhow!("{shown}: not a valid WAV file: {m}"),
-        hound::Error::Unsupported => anyhow!("{shown}: unsupported WAV encoding; {WAV_SUPPORTED}"),
-        other => anyhow!("{shown}: cannot read the WAV file: {other}"),
+        hound::Error::IoError(io) => {
+            read_error!("{shown}: truncated or unreadable WAV header: {io}")
+        }
+        hound::Error::FormatError(m) => read_error!("{shown}: not a valid WAV file: {m}"),
+        hound::Error::Unsupported => {
+            read_error!("{shown}: unsupported WAV encoding; {WAV_SUPPORTED}")
+        }
+        other => read_error!("{shown}: cannot read the WAV file: {other}"),
     })?;
     let spec = reader.spec();
     let nch = usize::from(spec.channels);
@@ -707,7 +722,7 @@ fn read_wav(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Res
         )?,
         hound::SampleFormat::Int => {
             if !matches!(spec.bits_per_sample, 8 | 16 | 24 | 32) {
-                bail!(
+                fail!(
                     "{shown}: unsupported WAV encoding: {}-bit integer PCM; {WAV_SUPPORTED}",
                     spec.bits_per_sample
                 );
@@ -747,13 +762,13 @@ fn wav_channel<S>(
     let mut out = Vec::with_capacity(capacity);
     for (i, s) in samples.enumerate() {
         let s = s.map_err(|e| match e {
-            hound::Error::IoError(io) => anyhow!(
+            hound::Error::IoError(io) => read_error!(
                 "{}: truncated or unreadable WAV file: the data chunk declares {frames} frames, \
                  reading frame {} failed: {io}",
                 path.display(),
                 i / nch
             ),
-            other => anyhow!(
+            other => read_error!(
                 "{}: cannot read WAV sample {} of channel {}: {other}",
                 path.display(),
                 i / nch,
@@ -775,7 +790,7 @@ fn check_wav_data_len(path: &Path, l: &RiffLayout) -> Result<()> {
             0 => String::new(),
             b => format!("{} frames, ", l.data_len / u64::from(b)),
         };
-        bail!(
+        fail!(
             "{}: truncated WAV file: the data chunk declares {frames}{} bytes, the file holds {held} bytes of it",
             path.display(),
             l.data_len
@@ -786,14 +801,14 @@ fn check_wav_data_len(path: &Path, l: &RiffLayout) -> Result<()> {
 
 fn check_wav_rate(path: &Path, rate: u32, given: Option<f64>) -> Result<()> {
     if rate == 0 {
-        bail!(
+        fail!(
             "{}: corrupt WAV header: a sample rate of 0 Hz",
             path.display()
         );
     }
     if let Some(fs) = given {
         if fs != f64::from(rate) {
-            bail!(
+            fail!(
                 "{}: --fs {fs} disagrees with the file's sample rate of {rate} Hz; omit --fs",
                 path.display()
             );
@@ -827,9 +842,9 @@ struct RiffLayout {
 fn riff_layout(mut r: impl Read + Seek, file_len: u64) -> Result<RiffLayout> {
     let mut head = [0u8; 12];
     r.read_exact(&mut head)
-        .map_err(|_| anyhow!("truncated RIFF header"))?;
+        .map_err(|_| read_error!("truncated RIFF header"))?;
     if &head[..4] != b"RIFF" || &head[8..] != b"WAVE" {
-        bail!("not a RIFF/WAVE file");
+        fail!("not a RIFF/WAVE file");
     }
     let mut pos = 12u64;
     let mut fmt: Option<[u16; 4]> = None;
@@ -837,22 +852,22 @@ fn riff_layout(mut r: impl Read + Seek, file_len: u64) -> Result<RiffLayout> {
     loop {
         let mut chunk = [0u8; 8];
         r.read_exact(&mut chunk)
-            .map_err(|_| anyhow!("no data chunk"))?;
+            .map_err(|_| read_error!("no data chunk"))?;
         let len = u64::from(u32::from_le_bytes([chunk[4], chunk[5], chunk[6], chunk[7]]));
         pos += 8;
         match &chunk[..4] {
             b"fmt " => {
                 if len < 16 {
-                    bail!("fmt chunk of {len} bytes is too short");
+                    fail!("fmt chunk of {len} bytes is too short");
                 }
                 let mut b = vec![0u8; len.min(40) as usize];
                 r.read_exact(&mut b)
-                    .map_err(|_| anyhow!("truncated fmt chunk"))?;
+                    .map_err(|_| read_error!("truncated fmt chunk"))?;
                 let u16_at = |i: usize| u16::from_le_bytes([b[i], b[i + 1]]);
                 let mut format = u16_at(0);
                 if format == WAVE_FORMAT_EXTENSIBLE {
                     if b.len() < 40 || b[26..40] != KSDATAFORMAT_TAIL {
-                        bail!("unknown WAVE_FORMAT_EXTENSIBLE sub-format");
+                        fail!("unknown WAVE_FORMAT_EXTENSIBLE sub-format");
                     }
                     format = u16_at(24);
                 }
@@ -861,7 +876,7 @@ fn riff_layout(mut r: impl Read + Seek, file_len: u64) -> Result<RiffLayout> {
             }
             b"data" => {
                 let Some([format, channels, block_align, bits]) = fmt else {
-                    bail!("data chunk before the fmt chunk");
+                    fail!("data chunk before the fmt chunk");
                 };
                 return Ok(RiffLayout {
                     format,
@@ -879,7 +894,7 @@ fn riff_layout(mut r: impl Read + Seek, file_len: u64) -> Result<RiffLayout> {
         // Chunks are padded to an even length.
         pos += len + (len & 1);
         r.seek(SeekFrom::Start(pos))
-            .map_err(|e| anyhow!("cannot read: {e}"))?;
+            .map_err(|e| read_error!("cannot read: {e}"))?;
     }
 }
 
@@ -893,11 +908,11 @@ fn read_wav_f64(
     let shown = path.display();
     let nch = usize::from(l.channels);
     if nch == 0 {
-        bail!("{shown}: corrupt WAV header: zero channels");
+        fail!("{shown}: corrupt WAV header: zero channels");
     }
     let block = 8 * nch;
     if usize::from(l.block_align) != block {
-        bail!(
+        fail!(
             "{shown}: corrupt WAV header: 64-bit float with {nch} channels needs a block align of {block}, the header says {}",
             l.block_align
         );
@@ -905,7 +920,7 @@ fn read_wav_f64(
     let ch = pick_index(path, channel, nch, "channel")?;
     check_wav_rate(path, l.sample_rate, sample_rate)?;
     if l.data_len % block as u64 != 0 {
-        bail!(
+        fail!(
             "{shown}: corrupt WAV file: a data chunk of {} bytes is not a whole number of {block}-byte frames",
             l.data_len
         );
@@ -914,13 +929,13 @@ fn read_wav_f64(
     check_wav_data_len(path, l)?;
     let mut r = BufReader::new(file);
     r.seek(SeekFrom::Start(l.data_offset))
-        .map_err(|e| anyhow!("{shown}: cannot read: {e}"))?;
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
     // `frames` fits in the file, so in usize.
     let mut out = Vec::with_capacity(frames as usize);
     let mut frame = vec![0u8; block];
     for k in 0..frames {
         r.read_exact(&mut frame)
-            .map_err(|e| anyhow!("{shown}: cannot read frame {k}: {e}"))?;
+            .map_err(|e| read_error!("{shown}: cannot read frame {k}: {e}"))?;
         let b = &frame[8 * ch..8 * ch + 8];
         out.push(f64::from_le_bytes([
             b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7],
@@ -1410,20 +1425,22 @@ mod tests {
     fn write_run(format: &str) -> tempfile::TempDir {
         let dir = tempfile::tempdir().unwrap();
         let names = ["xf.acc", "yf.acc", "yf.disp"];
-        let data: Vec<f64> = (0..64)
-            .flat_map(|k| (0..3).map(move |j| (100 * j + k) as f64))
+        let columns: Vec<Vec<f64>> = (0..3)
+            .map(|j| (0..64).map(|k| (100 * j + k) as f64).collect())
             .collect();
+        let columns: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
         let file = match format {
             "npy" => {
-                crate::output::write_npy(&dir.path().join("response.npy"), &data, 3).unwrap();
+                crate::write::write_npy_columns(&dir.path().join("response.npy"), &columns)
+                    .unwrap();
                 "response.npy"
             }
             _ => {
                 let names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
-                crate::output::write_csv(
+                crate::write::write_csv_columns(
                     &dir.path().join("response.csv"),
                     &names,
-                    &data,
+                    &columns,
                     0.5,
                     512.0,
                 )
@@ -1444,7 +1461,7 @@ mod tests {
             "data": file,
             "format": format,
         });
-        crate::output::write_json(&dir.path().join("run.json"), &manifest).unwrap();
+        crate::write::write_json(&dir.path().join("run.json"), &manifest).unwrap();
         dir
     }
 
@@ -1492,13 +1509,13 @@ mod tests {
         assert_has(&e, &["run.json", "--fs 1000 disagrees", "512"]);
 
         // Columns disagreeing with the channels.
-        crate::output::write_npy(&dir.path().join("response.npy"), &[1.0; 128], 2).unwrap();
+        crate::write::write_npy(&dir.path().join("response.npy"), &[1.0; 128], 2).unwrap();
         assert_has(
             &err(dir.path(), None, None),
             &["response.npy", "2 columns", "3 channels"],
         );
         // A sample count disagreeing with the manifest.
-        crate::output::write_npy(&dir.path().join("response.npy"), &[1.0; 96], 3).unwrap();
+        crate::write::write_npy(&dir.path().join("response.npy"), &[1.0; 96], 3).unwrap();
         assert_has(
             &err(dir.path(), None, None),
             &["response.npy", "32 samples", "says 64"],
@@ -1506,7 +1523,7 @@ mod tests {
         // A NaN in the data names the sample.
         let mut data = vec![1.0; 192];
         data[3 * 10 + 1] = f64::NAN;
-        crate::output::write_npy(&dir.path().join("response.npy"), &data, 3).unwrap();
+        crate::write::write_npy(&dir.path().join("response.npy"), &data, 3).unwrap();
         assert_has(
             &err(dir.path(), None, None),
             &["response.npy", "sample 10 of yf.acc", "NaN"],

@@ -1,9 +1,9 @@
 //! Accuracy of a run against a converged reference: `cargo run --release --example accuracy --
 //! PRESET SUBSTEPS [REFERENCE_SUBSTEPS]`; prints, per translational channel, max |x − x_ref| / max |x_ref|.
-use std::ops::ControlFlow;
 
 use hdvib::parameters::Preset;
-use hdvib::simulate::{simulate, Channel};
+use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::{Channel, Model};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -16,7 +16,7 @@ fn main() {
         .into_iter()
         .filter(|c| c.is_translational())
         .collect();
-    let run = |s: u32| {
+    let with_substeps = |s: u32| {
         let mut c = preset.config();
         c.simulation.substeps = s;
         if s == substeps {
@@ -32,23 +32,30 @@ fn main() {
         if let Ok(v) = std::env::var("PERIODS") {
             c.simulation.periods = v.parse().unwrap();
         }
-        simulate(&c, &channels, &mut |_| ControlFlow::Continue(())).expect("simulate")
+        Model::new(&c)
+            .expect("model")
+            .simulate(
+                &SimOptions::from_config(&c.simulation),
+                &channels,
+                &mut no_progress,
+            )
+            .expect("simulate")
     };
     let start = std::time::Instant::now();
-    let a = run(substeps);
+    let a = with_substeps(substeps);
     println!(
         "test run: {:.3} s, {:?}",
         start.elapsed().as_secs_f64(),
         a.stats.translational
     );
-    let b = run(reference);
+    let b = with_substeps(reference);
     let mut worst: f64 = 0.0;
     for c in &channels {
         let (x, r) = (a.channel(&c.name()).unwrap(), b.channel(&c.name()).unwrap());
         let peak = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let err = x
             .iter()
-            .zip(&r)
+            .zip(r)
             .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
         worst = worst.max(err / peak);
         println!(

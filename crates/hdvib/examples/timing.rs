@@ -1,9 +1,9 @@
 //! Times a simulation of a preset: `cargo run --release --example timing -- exp1 [substeps] [method]`.
-use std::ops::ControlFlow;
 use std::time::Instant;
 
 use hdvib::parameters::{Method, Preset};
-use hdvib::simulate::{simulate, Channel};
+use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::{Channel, Model};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -28,7 +28,14 @@ fn main() {
         }
     }
     let start = Instant::now();
-    let r = simulate(&config, &channels(), &mut |_| ControlFlow::Continue(())).expect("simulate");
+    let r = Model::new(&config)
+        .expect("model")
+        .simulate(
+            &SimOptions::from_config(&config.simulation),
+            &channels(),
+            &mut no_progress,
+        )
+        .expect("simulate");
     let wall = start.elapsed().as_secs_f64();
     println!(
         "{} samples, record {:.3} s, wall {:.3} s, real-time factor {:.1}, stats {:?}",

@@ -9,8 +9,9 @@ use std::collections::BTreeSet;
 
 use toml::{Table, Value};
 
-use crate::error::ConfigError;
+use crate::error::{ConfigError, IntegrationError, OptionError, SimulateError};
 use crate::parameters::{Config, Preset};
+use crate::simulate::SimOptions;
 
 /// Documentation of one config key.
 #[derive(Debug, Clone, Copy)]
@@ -21,7 +22,7 @@ pub struct KeyDoc {
     pub meaning: &'static str,
     /// SI unit, or `-` for numbers without one and choices.
     pub unit: &'static str,
-    /// Where the default comes from: a paper table or equation, MODEL.md, or "assumed".
+    /// Where the default comes from: a paper table or equation, docs/model.md, or "assumed".
     pub source: &'static str,
     /// For an optional key absent from the defaults: an example value to print commented out.
     pub example: Option<&'static str>,
@@ -55,7 +56,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("operation.input_speed_rpm", "input (wave generator) speed; fn = rpm/60", "rpm", "paper Table 5"),
     doc("operation.load", "output torque Tout(t): \"cyclic\" = T cos(2 pi fc t), \"constant\" = T, \"none\" = 0 (kfc(t) is set by [mesh] series either way)", "-", "paper Eq. 7, Sec. 5.1"),
     doc("operation.load_torque", "output torque amplitude T", "N·m", "paper Sec. 5.1"),
-    doc("operation.input_torque", "constant input torque Tin on the cam (only shifts tw statically)", "N·m", "assumed (MODEL.md §5)"),
+    doc("operation.input_torque", "constant input torque Tin on the cam (only shifts tw statically)", "N·m", "assumed (docs/model.md §5)"),
     doc("cam", "Equivalent cam EC (wave generator cam + bearing inner ring), index w", "", "paper Tables 1, 3, 4"),
     doc("cam.mass", "mass mw", "kg", "paper Table 1"),
     doc("cam.inertia", "polar moment of inertia Iw", "kg·m²", "paper Table 1"),
@@ -71,59 +72,59 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("circular_spline.inertia", "polar moment of inertia Ic", "kg·m²", "paper Table 1"),
     doc("circular_spline.support_stiffness", "support stiffness [kx, ky, ktau] to the housing", "N/m, N/m, N·m/rad", "paper Table 3 (ktau printed in N/m)"),
     doc("circular_spline.support_damping", "support damping [cx, cy, ctau] to the housing", "N·s/m, N·s/m, N·m·s/rad", "paper Table 4"),
-    doc("mesh", "Equivalent meshing spring EFS-CS: kfc(t) = stiffness * (series[0] + sum_m series[m] cos(2 pi m fc t + series_phase[m-1]))", "", "paper Eq. 6-8, Sec. 5.1; MODEL.md §2"),
-    doc("mesh.source", "where kfc, alpha_fc, r_fc come from: \"given\" (the paper's printed values below) or \"derived\" (the meshing force model, Eq. 1-6, of zone_centre .. reference_deflection, the drive geometry and operation.load_torque; the relative series stays)", "-", "MODEL.md §2"),
+    doc("mesh", "Equivalent meshing spring EFS-CS: kfc(t) = stiffness * (series[0] + sum_m series[m] cos(2 pi m fc t + series_phase[m-1]))", "", "paper Eq. 6-8, Sec. 5.1; docs/model.md §2"),
+    doc("mesh.source", "where kfc, alpha_fc, r_fc come from: \"given\" (the paper's printed values below) or \"derived\" (the meshing force model, Eq. 1-6, of zone_centre .. reference_deflection, the drive geometry and operation.load_torque; the relative series stays)", "-", "docs/model.md §2"),
     doc("mesh.stiffness", "reference mesh stiffness kfc (the printed series has mean stiffness * series[0])", "N/m", "paper Sec. 5.1"),
     doc("mesh.angle", "angle alpha_fc of the equivalent spring in the rotating frame; psi = 2 pi fn t - alpha_fc", "rad", "paper Sec. 5.1"),
     doc("mesh.radius", "moment arm r_fc of the equivalent spring", "m", "paper Sec. 5.1"),
     doc("mesh.damping", "mesh damping: the coefficient cfc, or a ratio zeta (see damping_model)", "N·s/m or -", "paper Sec. 5.1 (\"0.1\")"),
-    doc("mesh.damping_model", "how damping is read: \"coefficient\" (cfc in N·s/m) or \"ratio\" (cfc = 2 zeta sqrt(mean kfc * mf mc/(mf + mc)))", "-", "MODEL.md §2"),
+    doc("mesh.damping_model", "how damping is read: \"coefficient\" (cfc in N·s/m) or \"ratio\" (cfc = 2 zeta sqrt(mean kfc * mf mc/(mf + mc)))", "-", "docs/model.md §2"),
     doc("mesh.series", "kfc(t) relative to stiffness: [mean factor, order 1 of fc, order 2, ...]", "-", "paper Sec. 5.1 as printed"),
     doc("mesh.series_phase", "phases psi_m of orders 1.. of series (one fewer than series)", "rad", "assumed 0"),
-    doc("mesh.zone_centre", "derived source: centre phi1 of a meshing zone, lagging OY'", "rad", "assumed (MODEL.md §7: 10 deg)"),
-    doc("mesh.zone_half_width", "derived source: half-width phi2 of a meshing zone (2 phi2 <= pi)", "rad", "assumed (MODEL.md §7: 25 deg)"),
-    doc("mesh.tooth_width", "derived source: tooth width bR", "m", "assumed (MODEL.md §7)"),
-    doc("mesh.pressure_angle", "derived source: pressure angle alpha", "rad", "assumed (MODEL.md §7: 20 deg)"),
+    doc("mesh.zone_centre", "derived source: centre phi1 of a meshing zone, lagging OY'", "rad", "assumed (docs/model.md §7: 10 deg)"),
+    doc("mesh.zone_half_width", "derived source: half-width phi2 of a meshing zone (2 phi2 <= pi)", "rad", "assumed (docs/model.md §7: 25 deg)"),
+    doc("mesh.tooth_width", "derived source: tooth width bR", "m", "assumed (docs/model.md §7)"),
+    doc("mesh.pressure_angle", "derived source: pressure angle alpha", "rad", "assumed (docs/model.md §7: 20 deg)"),
     doc("mesh.reference_deflection", "derived source: deflection delta_fc of the equivalent spring (Eq. 6)", "m", "paper Sec. 5.1"),
-    doc("rollers", "Equivalent roller springs EC-EFS: k(t) = mean + sum_j even_orders[j] cos(2 pi 2(j+1) fn t + phases[j])", "", "paper Eq. 14-16; MODEL.md §3"),
-    doc("rollers.source", "where the stiffness series come from: \"model\" (fitted exactly to the roller contact model, Eq. 9-16, of count .. orders; the fitted coefficients are recorded in run.json) or \"series\" (x, y, tau typed in below)", "-", "MODEL.md §3"),
+    doc("rollers", "Equivalent roller springs EC-EFS: k(t) = mean + sum_j even_orders[j] cos(2 pi 2(j+1) fn t + phases[j])", "", "paper Eq. 14-16; docs/model.md §3"),
+    doc("rollers.source", "where the stiffness series come from: \"model\" (fitted exactly to the roller contact model, Eq. 9-16, of count .. orders; the fitted coefficients are recorded in run.json) or \"series\" (x, y, tau typed in below)", "-", "docs/model.md §3"),
     doc("rollers.effective_radius", "effective radius r_wf of the roller forces", "m", "paper Sec. 5.1"),
-    doc("rollers.damping", "roller damping [cwfx, cwfy, cwftau]; the torsional one acts at r_wf (torque damping r_wf² cwftau)", "N·s/m", "assumed (MODEL.md §7)"),
-    doc("rollers.x", "kwfx(t): stiffness form of MODEL.md §3's assumed roller data (21 rollers, kf = 1e7 N/m)", "", "MODEL.md §3, assumed"),
-    doc("rollers.x.mean", "mean kx0", "N/m", "MODEL.md §3, assumed"),
-    doc("rollers.x.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "MODEL.md §3, assumed"),
-    doc("rollers.x.phases", "phases of those orders (pi: kwfx = mean - 2.903e7 cos(2 wn t))", "rad", "MODEL.md §3, assumed"),
-    doc("rollers.y", "kwfy(t)", "", "MODEL.md §3, assumed"),
-    doc("rollers.y.mean", "mean ky0", "N/m", "MODEL.md §3, assumed"),
-    doc("rollers.y.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "MODEL.md §3, assumed"),
-    doc("rollers.y.phases", "phases of those orders", "rad", "MODEL.md §3, assumed"),
-    doc("rollers.tau", "kwftau(t), acting at r_wf (torsional stiffness r_wf² kwftau)", "", "MODEL.md §3, assumed"),
-    doc("rollers.tau.mean", "mean ktau0", "N/m", "MODEL.md §3, assumed"),
-    doc("rollers.tau.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "MODEL.md §3, assumed"),
-    doc("rollers.tau.phases", "phases of those orders", "rad", "MODEL.md §3, assumed"),
-    doc("rollers.count", "model source: number of rollers Nr at fixed, evenly spaced absolute angles", "-", "assumed (MODEL.md §3)"),
-    doc("rollers.first_angle", "model source: absolute angle theta0 of the first roller from OX", "rad", "assumed (MODEL.md §3)"),
-    doc("rollers.contact_stiffness", "model source: contact stiffness kf of one roller (Eq. 9)", "N/m", "assumed (MODEL.md §3)"),
-    doc("rollers.friction", "model source: friction coefficient mu (Eq. 9)", "-", "assumed (MODEL.md §3)"),
+    doc("rollers.damping", "roller damping [cwfx, cwfy, cwftau]; the torsional one acts at r_wf (torque damping r_wf² cwftau)", "N·s/m", "assumed (docs/model.md §7)"),
+    doc("rollers.x", "kwfx(t): stiffness form of docs/model.md §3's assumed roller data (21 rollers, kf = 1e7 N/m)", "", "docs/model.md §3, assumed"),
+    doc("rollers.x.mean", "mean kx0", "N/m", "docs/model.md §3, assumed"),
+    doc("rollers.x.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "docs/model.md §3, assumed"),
+    doc("rollers.x.phases", "phases of those orders (pi: kwfx = mean - 2.903e7 cos(2 wn t))", "rad", "docs/model.md §3, assumed"),
+    doc("rollers.y", "kwfy(t)", "", "docs/model.md §3, assumed"),
+    doc("rollers.y.mean", "mean ky0", "N/m", "docs/model.md §3, assumed"),
+    doc("rollers.y.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "docs/model.md §3, assumed"),
+    doc("rollers.y.phases", "phases of those orders", "rad", "docs/model.md §3, assumed"),
+    doc("rollers.tau", "kwftau(t), acting at r_wf (torsional stiffness r_wf² kwftau)", "", "docs/model.md §3, assumed"),
+    doc("rollers.tau.mean", "mean ktau0", "N/m", "docs/model.md §3, assumed"),
+    doc("rollers.tau.even_orders", "amplitudes of orders 2, 4, 6, ... of fn", "N/m", "docs/model.md §3, assumed"),
+    doc("rollers.tau.phases", "phases of those orders", "rad", "docs/model.md §3, assumed"),
+    doc("rollers.count", "model source: number of rollers Nr at fixed, evenly spaced absolute angles", "-", "assumed (docs/model.md §3)"),
+    doc("rollers.first_angle", "model source: absolute angle theta0 of the first roller from OX", "rad", "assumed (docs/model.md §3)"),
+    doc("rollers.contact_stiffness", "model source: contact stiffness kf of one roller (Eq. 9)", "N/m", "assumed (docs/model.md §3)"),
+    doc("rollers.friction", "model source: friction coefficient mu (Eq. 9)", "-", "assumed (docs/model.md §3)"),
     KeyDoc {
         key: "rollers.undeformed_radius",
         meaning: "model source: undeformed EFS radius R (Eq. 10), in [b, a]; absent: the perimeter-preserving P/(2 pi) (0.029763 m)",
         unit: "m",
-        source: "assumed (MODEL.md §3)",
+        source: "assumed (docs/model.md §3)",
         example: Some("0.029763"),
     },
-    doc("rollers.form", "model source: \"stiffness\" (each loaded roller a spring kf along its normal) or \"literal\" (Eq. 11-15 as printed; degenerate, MODEL.md §3)", "-", "MODEL.md §3"),
-    doc("rollers.orders", "model source: even orders of fn kept in the fitted series", "-", "MODEL.md §3 (Fig. 12: seven)"),
-    doc("installation_error", "Eccentricity along the meshing direction: ef1 = Ef0 + sum_n Efn cos(2 pi n fn t + phase_n), ef2 = the same with (-1)^n and phase_n + n asymmetry; ec1, ec2 likewise at n (fn - fc)", "", "paper Eq. 17-26, Table 2; MODEL.md §4"),
+    doc("rollers.form", "model source: \"stiffness\" (each loaded roller a spring kf along its normal) or \"literal\" (Eq. 11-15 as printed; degenerate, docs/model.md §3)", "-", "docs/model.md §3"),
+    doc("rollers.orders", "model source: even orders of fn kept in the fitted series", "-", "docs/model.md §3 (Fig. 12: seven)"),
+    doc("installation_error", "Eccentricity along the meshing direction: ef1 = Ef0 + sum_n Efn cos(2 pi n fn t + phase_n), ef2 = the same with (-1)^n and phase_n + n asymmetry; ec1, ec2 likewise at n (fn - fc)", "", "paper Eq. 17-26, Table 2; docs/model.md §4"),
     doc("installation_error.flexspline", "Ef0..EfN, orders 0..N of fn", "m", "paper Table 2 (orders 3 and 7 reconstructed)"),
     doc("installation_error.flexspline_phase", "phases of orders 1..N (one fewer than flexspline)", "rad", "assumed 0"),
     doc("installation_error.circular_spline", "Ec0..EcN, orders 0..N of fn - fc", "m", "paper Table 2, assumed equal to the flexspline's"),
     doc("installation_error.circular_spline_phase", "phases of orders 1..N (one fewer than circular_spline)", "rad", "assumed 0"),
-    doc("installation_error.asymmetry", "extra lag delta of meshing zone 2 beyond pi (0 = centrosymmetric; nonzero lets odd orders of fn through)", "rad", "extension, MODEL.md §4"),
-    doc("simulation", "Time integration and sampling", "", "MODEL.md §5"),
+    doc("installation_error.asymmetry", "extra lag delta of meshing zone 2 beyond pi (0 = centrosymmetric; nonzero lets odd orders of fn through)", "rad", "extension, docs/model.md §4"),
+    doc("simulation", "Time integration and sampling", "", "docs/model.md §5"),
     doc("simulation.sample_rate", "output sample rate", "Hz", "paper Sec. 6 (accelerometer)"),
-    doc("simulation.periods", "record length in periods of the steady response p/fn (2.0202 s for exp1); whole periods give a leakage-free spectrum", "-", "MODEL.md §1"),
-    doc("simulation.settle", "time integrated and discarded before the first sample (rounded to the sample grid); the slowest mode decays as exp(-t/19.6 ms), and accelerations need 0.5 s: at MODEL.md §5's 0.2 s about 1e-4 of their peak is still start-up transient", "s", "chosen (MODEL.md §5 suggests 0.2)"),
+    doc("simulation.periods", "record length in periods of the steady response p/fn (2.0202 s for exp1); whole periods give a leakage-free spectrum", "-", "docs/model.md §1"),
+    doc("simulation.settle", "time integrated and discarded before the first sample (rounded to the sample grid); the slowest mode decays as exp(-t/19.6 ms), and accelerations need 0.5 s: at docs/model.md §5's 0.2 s about 1e-4 of their peak is still start-up transient", "s", "chosen (docs/model.md §5 suggests 0.2)"),
     KeyDoc {
         key: "simulation.duration",
         meaning: "record length; overrides periods when given",
@@ -135,7 +136,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation.substeps", "RK4 steps per output sample; 12 keeps every translational channel of exp1 within 1e-6 of its peak against a converged run (accelerations need it: they are the small difference of large stiffness and mesh forces); at least 2 at 51.2 kHz, or RK4 is unstable for the 30.8 kHz torsional mode", "-", "chosen (README, Accuracy)"),
     doc("simulation.rtol", "relative tolerance of dopri5", "-", "chosen"),
     doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
-    doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "MODEL.md §5"),
+    doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "docs/model.md §5"),
     doc("simulation.threads", "threads for the decoupled translational and torsional subsystems: 0 = two when channels of both are wanted and two cores exist, 1 = one thread integrating the coupled system; results are identical to the bit", "-", "chosen"),
 ];
 
@@ -276,11 +277,83 @@ pub fn load(
     overrides: &[String],
 ) -> Result<Config, ConfigError> {
     let config = load_unvalidated(preset, file, overrides)?;
-    config.validate()?;
+    validate(&config)?;
     Ok(config)
 }
 
-/// As [`load`], without the value checks of [`Config::validate`].
+/// Checks every value of `config`: the physical model's sections ([`Config::validate_model`])
+/// and the `[simulation]` section's own settings ([`SimOptions::validate`], named by their keys).
+///
+/// What depends on the model as well (a sample rate that cannot resolve its highest excitation
+/// line, a record of fewer than two samples, an unstable RK4 step) is checked when a simulation
+/// is planned ([`crate::Model::plan`]); [`explain`] names their keys.
+pub fn validate(config: &Config) -> Result<(), ConfigError> {
+    config.validate_model()?;
+    SimOptions::from_config(&config.simulation)
+        .validate()
+        .map_err(option_error)
+}
+
+/// An option error as the error of its `[simulation]` key.
+fn option_error(e: OptionError) -> ConfigError {
+    ConfigError::Invalid {
+        key: format!("simulation.{}", e.option),
+        value: e.value,
+        expected: e.expected,
+    }
+}
+
+/// A simulation error in the terms of the config that set it up: the `[simulation]` key of an
+/// option at fault, and what to change for a failed integration (one line).
+pub fn explain(error: &SimulateError) -> String {
+    match error {
+        SimulateError::Option(e) => option_error(e.clone()).to_string(),
+        SimulateError::Integration { subsystem, error } => match error {
+            IntegrationError::Unstable {
+                step,
+                mode_hz,
+                omega_h,
+                limit,
+                steps,
+                steps_needed,
+            } => ConfigError::invalid(
+                "simulation.substeps",
+                steps,
+                format!(
+                    "RK4 with step {step:.3e} s is unstable for the {} mode at {mode_hz:.0} Hz \
+                     (omega h = {omega_h:.2} > {limit}); use substeps >= {steps_needed}",
+                    if *subsystem == "coupled" {
+                        "highest"
+                    } else {
+                        subsystem
+                    }
+                ),
+            )
+            .to_string(),
+            IntegrationError::NonFinite { time, state, value } => format!(
+                "integration blew up at t = {time:.6e} s: state `{state}` = {value} (reduce the \
+                 step: raise simulation.substeps, or use method = \"dopri5\")"
+            ),
+            IntegrationError::StepUnderflow { time, step } => format!(
+                "adaptive step size underflow at t = {time:.6e} s (h = {step:.3e} s): the problem \
+                 is too stiff for simulation.rtol/atol; loosen them or use method = \"rk4\""
+            ),
+            IntegrationError::Setting {
+                setting,
+                value,
+                expected,
+            } => option_error(OptionError {
+                option: setting,
+                value: value.clone(),
+                expected: expected.clone(),
+            })
+            .to_string(),
+            IntegrationError::Stopped { .. } => error.to_string(),
+        },
+    }
+}
+
+/// As [`load`], without the value checks of [`validate`].
 pub fn load_unvalidated(
     preset: Preset,
     file: Option<ConfigText<'_>>,

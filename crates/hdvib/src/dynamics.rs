@@ -1,4 +1,4 @@
-//! The 9-DoF lumped-parameter model (MODEL.md §5, paper Eq. 27-30): equivalent cam (w), equivalent
+//! The 9-DoF lumped-parameter model (docs/model.md §5, paper Eq. 27-30): equivalent cam (w), equivalent
 //! flexspline (f) and circular spline (c), each with x, y and torsion.
 //!
 //! With `ψ = 2π fn t − αfc` and `u = (cos ψ, sin ψ)`, the projected mesh deflections are
@@ -21,9 +21,10 @@
 
 use std::f64::consts::TAU;
 
+use crate::dof::Dof;
 use crate::excitation::{Excitation, ExcitationState, Parts};
 use crate::integrate::OdeSystem;
-use crate::parameters::{Body, Config, MeshDampingModel};
+use crate::parameters::Body;
 
 /// Inverse mass, support stiffness and support damping of one body in one direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,8 +55,23 @@ impl Support {
     }
 }
 
-/// The harmonic drive model: constant parameters and the time-dependent [`Excitation`].
-#[derive(Debug, Clone, PartialEq)]
+/// The constants of the couplings between the bodies (docs/model.md §5), after the config's
+/// choices are resolved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Couplings {
+    /// Mesh damping coefficient cfc, N·s/m.
+    pub mesh_damping: f64,
+    /// Mesh spring moment arm rfc, m.
+    pub mesh_radius: f64,
+    /// Roller effective radius rwf, m.
+    pub roller_radius: f64,
+    /// Roller damping `[cwfx, cwfy, cwfτ]`, N·s/m (the torsional one acts at rwf).
+    pub roller_damping: [f64; 3],
+}
+
+/// The harmonic drive model: the bodies on their supports, the couplings, and the
+/// time-dependent [`Excitation`].
+#[derive(Debug, Clone)]
 pub struct DriveModel {
     /// All excitations.
     pub excitation: Excitation,
@@ -76,34 +92,25 @@ pub struct DriveModel {
 }
 
 impl DriveModel {
-    /// The model of a (valid) config.
-    pub fn new(config: &Config) -> Self {
-        let excitation = Excitation::from_config(config);
+    /// The model of the bodies `[cam, flexspline, circular spline]` (masses, inertias,
+    /// supports), coupled by `couplings` and driven by `excitation`.
+    pub fn new(excitation: Excitation, bodies: [&Body; 3], couplings: Couplings) -> Self {
         let supports = |b: &Body| [Support::of(b, 0), Support::of(b, 1), Support::of(b, 2)];
-        let m = &config.mesh;
-        let mesh_damping = match m.damping_model {
-            MeshDampingModel::Coefficient => m.damping,
-            MeshDampingModel::Ratio => {
-                let (mf, mc) = (config.flexspline.mass, config.circular_spline.mass);
-                let reduced = mf * mc / (mf + mc);
-                2.0 * m.damping * (excitation.mesh_stiffness.mean() * reduced).sqrt()
-            }
-        };
         DriveModel {
-            input_angular_speed: TAU * excitation.input_hz,
+            input_angular_speed: TAU * excitation.input_hz(),
             excitation,
-            mesh_damping,
-            mesh_radius: m.radius,
-            roller_radius: config.rollers.effective_radius,
-            roller_damping: config.rollers.damping,
-            cam: supports(&config.cam),
-            flexspline: supports(&config.flexspline),
-            circular_spline: supports(&config.circular_spline),
+            mesh_damping: couplings.mesh_damping,
+            mesh_radius: couplings.mesh_radius,
+            roller_radius: couplings.roller_radius,
+            roller_damping: couplings.roller_damping,
+            cam: supports(bodies[0]),
+            flexspline: supports(bodies[1]),
+            circular_spline: supports(bodies[2]),
         }
     }
 
     /// Translational accelerations `[ẍw, ÿw, ẍf, ÿf, ẍc, ÿc]` from displacements
-    /// `q = [xw, yw, xf, yf, xc, yc]` and velocities `v` (MODEL.md §5).
+    /// `q = [xw, yw, xf, yf, xc, yc]` and velocities `v` (docs/model.md §5).
     #[inline(always)]
     pub fn translational_accelerations(
         &self,
@@ -156,14 +163,6 @@ impl DriveModel {
     }
 }
 
-/// Names of the nine DoFs in the order of MODEL.md §0.
-pub const DOF_NAMES: [&str; 9] = ["xw", "yw", "tw", "xf", "yf", "tf", "xc", "yc", "tc"];
-
-/// Positions in the 9-DoF order of the translational DoFs `[xw, yw, xf, yf, xc, yc]`.
-pub const TRANSLATIONAL_DOFS: [usize; 6] = [0, 1, 3, 4, 6, 7];
-/// Positions in the 9-DoF order of the torsional DoFs `[θw, θf, θc]`.
-pub const TORSIONAL_DOFS: [usize; 3] = [2, 5, 8];
-
 /// The translational subsystem: state `[xw, yw, xf, yf, xc, yc, ẋw, ẏw, ẋf, ẏf, ẋc, ẏc]`.
 #[derive(Debug, Clone, Copy)]
 pub struct Translational<'a>(pub &'a DriveModel);
@@ -179,15 +178,13 @@ pub struct Torsional<'a>(pub &'a DriveModel);
 pub struct Coupled<'a>(pub &'a DriveModel);
 
 impl Coupled<'_> {
-    /// Indices in the coupled state of the displacement and the velocity of DoF `dof`
-    /// ([`DOF_NAMES`] order).
-    pub fn state_index(dof: usize) -> (usize, usize) {
-        match TRANSLATIONAL_DOFS.iter().position(|&d| d == dof) {
-            Some(j) => (j, 6 + j),
-            None => {
-                let k = TORSIONAL_DOFS.iter().position(|&d| d == dof).unwrap_or(0);
-                (12 + k, 15 + k)
-            }
+    /// Indices in the coupled state of the displacement and the velocity of `dof`.
+    pub fn state_index(dof: Dof) -> (usize, usize) {
+        let j = dof.subsystem_position();
+        if dof.is_translational() {
+            (j, 6 + j)
+        } else {
+            (12 + j, 15 + j)
         }
     }
 }
@@ -222,7 +219,7 @@ impl OdeSystem<12> for Translational<'_> {
         join(&v, &self.0.translational_accelerations(e, &q, &v))
     }
     fn state_name(&self, i: usize) -> String {
-        let dof = DOF_NAMES[TRANSLATIONAL_DOFS[i % 6]];
+        let dof = Dof::TRANSLATIONAL[i % 6];
         format!("{dof}.{}", if i < 6 { "disp" } else { "vel" })
     }
 }
@@ -242,7 +239,7 @@ impl OdeSystem<6> for Torsional<'_> {
         join(&v, &self.0.torsional_accelerations(e, &q, &v))
     }
     fn state_name(&self, i: usize) -> String {
-        let dof = DOF_NAMES[TORSIONAL_DOFS[i % 3]];
+        let dof = Dof::TORSIONAL[i % 3];
         format!("{dof}.{}", if i < 3 { "disp" } else { "vel" })
     }
 }

@@ -69,13 +69,13 @@ impl ConfigError {
     }
 }
 
-/// A failure of a time integration.
+/// A failure of a time integration, in the integrator's own terms.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum IntegrationError {
     /// The state stopped being finite: the integration blew up.
     #[error(
-        "integration blew up at t = {time:.6e} s: state `{state}` = {value} \
-         (reduce the step: raise simulation.substeps, or use method = \"dopri5\")"
+        "integration blew up at t = {time:.6e} s: state `{state}` = {value} (the step is too \
+         large for the system's fastest mode, or the system is unstable)"
     )]
     NonFinite {
         /// Time at which the non-finite value was seen, s.
@@ -87,8 +87,8 @@ pub enum IntegrationError {
     },
     /// The adaptive step size fell below what floating point can resolve.
     #[error(
-        "adaptive step size underflow at t = {time:.6e} s (h = {step:.3e} s): \
-         the problem is too stiff for rtol/atol; loosen them or use method = \"rk4\""
+        "adaptive step size underflow at t = {time:.6e} s (h = {step:.3e} s): the problem is too \
+         stiff for the tolerances"
     )]
     StepUnderflow {
         /// Time at which it happened, s.
@@ -102,15 +102,100 @@ pub enum IntegrationError {
         /// Time at which it stopped, s.
         time: f64,
     },
+    /// A fixed step beyond the method's stability limit for the system's fastest mode.
+    #[error(
+        "RK4 with step {step:.3e} s is unstable for a mode at {mode_hz:.0} Hz (omega h = \
+         {omega_h:.2} > {limit}); use {steps_needed} or more steps per sample"
+    )]
+    Unstable {
+        /// The step, s.
+        step: f64,
+        /// The fastest mode's frequency, Hz.
+        mode_hz: f64,
+        /// `ω h` of that mode.
+        omega_h: f64,
+        /// The method's limit of `ω h`.
+        limit: f64,
+        /// The steps per sample given.
+        steps: u32,
+        /// The fewest steps per sample that are stable.
+        steps_needed: f64,
+    },
+    /// A setting of the method out of its range.
+    #[error("{setting} = {value}: {expected}")]
+    Setting {
+        /// The setting, e.g. `substeps` or `rtol`.
+        setting: &'static str,
+        /// Its value as given.
+        value: String,
+        /// What would be valid.
+        expected: String,
+    },
 }
 
-/// Any error of a simulation: a bad configuration or a failed integration.
+/// A simulation option that is invalid, or that does not suit the model (a sample rate that
+/// cannot resolve its excitation, a record without samples), in the options' own terms: `option`
+/// is a field of [`crate::simulate::SimOptions`], named like the config key of the `[simulation]`
+/// section it comes from.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{option} = {value}: {expected}")]
+pub struct OptionError {
+    /// The option, e.g. `sample_rate`.
+    pub option: &'static str,
+    /// Its value, as it would be written in TOML.
+    pub value: String,
+    /// What would be valid.
+    pub expected: String,
+}
+
+impl OptionError {
+    /// An [`OptionError`] of `option` at `value`.
+    pub fn new(
+        option: &'static str,
+        value: impl std::fmt::Display,
+        expected: impl Into<String>,
+    ) -> Self {
+        OptionError {
+            option,
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+}
+
+/// Any error of a simulation: options that do not suit the model, or a failed integration.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimulateError {
-    /// The configuration is invalid.
+    /// An option is invalid, or does not suit the model.
     #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// The integration failed.
-    #[error(transparent)]
-    Integration(#[from] IntegrationError),
+    Option(#[from] OptionError),
+    /// The integration of one subsystem failed.
+    #[error("{}", integration_message(subsystem, error))]
+    Integration {
+        /// Which subsystem was integrated: `translational`, `torsional`, or `coupled` (both as
+        /// one system).
+        subsystem: &'static str,
+        /// What failed.
+        error: IntegrationError,
+    },
+}
+
+fn integration_message(subsystem: &str, error: &IntegrationError) -> String {
+    match error {
+        IntegrationError::Unstable {
+            step,
+            mode_hz,
+            omega_h,
+            limit,
+            steps_needed,
+            ..
+        } => {
+            format!(
+            "RK4 with step {step:.3e} s is unstable for the {} mode at {mode_hz:.0} Hz (omega h = \
+             {omega_h:.2} > {limit}); use {steps_needed} or more steps per sample",
+            if subsystem == "coupled" { "highest" } else { subsystem }
+        )
+        }
+        other => other.to_string(),
+    }
 }

@@ -1,55 +1,70 @@
 //! # hdvib: vibration of harmonic drives
 //!
 //! The dynamic model of He et al., "Unraveling the Vibration Mechanism in Robotic Harmonic Drive"
-//! (Machines 2025, 13, 1083), as specified in the project's `MODEL.md`: a 9-DoF lumped-parameter
-//! model of the equivalent cam, flexspline and circular spline, excited by a cyclic inertial load
-//! through the mesh stiffness and by installation errors, integrated in time and sampled like the
-//! paper's accelerometer.
-//!
-//! - [`parameters`]: every parameter as typed structs, the presets (paper Sec. 5, Table 5);
-//! - [`config`]: TOML loading with overrides, and the commented config printout;
-//! - [`kinematics`]: input, output and meshing frequencies, the response period;
-//! - [`series`], [`excitation`]: kfc(t), efc1/2(t), kwf(t), Tout(t);
-//! - [`dynamics`]: the equations of motion (MODEL.md §5);
-//! - [`integrate`]: RK4 and Dormand-Prince 5(4) with dense output;
-//! - [`modal`]: the time-averaged system (static state, natural frequencies);
-//! - [`paper`]: what the paper reports (Table 5, the measured peaks, the rig resonance);
-//! - [`simulate`]: the record plan, channels and the sampled response;
-//! - [`theory`]: the paper's line-spectrum theory (Sec. 4.3) and its prediction of the response.
-//!
-//! SI units throughout.
+//! (Machines 2025, 13, 1083), as the repository's `docs/model.md` specifies it: a 9-DoF
+//! lumped-parameter model of the equivalent cam, flexspline and circular spline, excited by a
+//! cyclic inertial load through the mesh stiffness and by installation errors, integrated in time
+//! and sampled like the paper's accelerometer; the paper's line-spectrum theory, modal analysis,
+//! and the analysis of spectra against the drive's feature frequencies. SI units throughout.
 //!
 //! ```
-//! use hdvib::parameters::Preset;
-//! use hdvib::simulate::{simulate, Channel};
-//! let mut config = Preset::Exp1.config();
-//! config.simulation.duration = Some(0.01);
-//! config.simulation.settle = 0.0;
-//! let channels = Channel::parse_list("yf.acc").unwrap();
-//! let response = simulate(&config, &channels, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
-//! assert_eq!(response.samples(), 512);
+//! use hdvib::{Channel, Model, Preset, SimOptions};
+//! let mut config = Preset::Exp1.config();                  // the paper's drive, Exp. 1
+//! config.mesh.stiffness = 2.5e5;                           // N/m
+//! let model = Model::new(&config).unwrap();                // validated, resolved, built once
+//! let options = SimOptions::from_config(&config.simulation).with_periods(1);
+//! let yf_acc = [Channel::parse("yf.acc").unwrap()];
+//! let run = model.simulate(&options, &yf_acc, &mut hdvib::simulate::no_progress).unwrap();
+//! let yf: &[f64] = run.channel("yf.acc").unwrap();         // a view into the record, no copy
+//! assert_eq!(yf.len(), 103_424);                           // 2.02 s at 51.2 kHz
 //! ```
+//!
+//! The library has no I/O: file formats live in the `hdvib-io` crate, the command line in
+//! `hdvib-cli`. Its layout, lowest layer first (a module imports only from those above it):
+//!
+//! - [`series`], [`kinematics`], [`dof`], [`error`]: Fourier series, the drive's frequencies,
+//!   degrees of freedom and channels, error types;
+//! - [`contact`]: the meshing force model and the roller model (paper Sec. 3);
+//! - [`integrate`]: the [`integrate::Integrator`]s RK4 and Dormand-Prince 5(4), with test
+//!   problems;
+//! - [`features`], [`lines`], [`signal`], [`analysis`]: feature frequencies, line spectra,
+//!   spectral analysis and the matching of peaks to the drive's families;
+//! - [`parameters`]: the config's typed sections, the presets, the value checks;
+//! - [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
+//!   stiffness, loads);
+//! - [`dynamics`]: the equations of motion;
+//! - [`model`]: [`Model`], the validated, resolved and built model;
+//! - [`modal`], [`simulate`], [`theory`]: the analyses of a model (modes and FRFs, time
+//!   integration, the line-spectrum theory and the periodic steady state);
+//! - [`config`]: TOML loading, the documented printout, the config-key view of errors;
+//! - [`paper`]: what the paper reports, as data.
 
 pub mod analysis;
+mod checks;
 pub mod config;
 pub mod contact;
+pub mod dof;
 pub mod dynamics;
 pub mod error;
 pub mod excitation;
 pub mod features;
 pub mod integrate;
 pub mod kinematics;
+pub mod lines;
 pub mod modal;
+pub mod model;
 pub mod paper;
 pub mod parameters;
 pub mod series;
 pub mod signal;
 pub mod simulate;
 pub mod theory;
-mod validate;
 
-pub use error::{ConfigError, IntegrationError, SimulateError};
-pub use validate::highest_excitation_hz;
+pub use dof::{Channel, Dof, Quantity};
+pub use error::{ConfigError, IntegrationError, OptionError, SimulateError};
+pub use model::Model;
+pub use parameters::{Config, Preset};
+pub use simulate::{Response, SimOptions};
 
 /// The library's version (the crate version).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

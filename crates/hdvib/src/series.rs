@@ -1,5 +1,5 @@
 //! Truncated Fourier (cosine) series with their time derivatives: the building block of every
-//! periodic excitation (MODEL.md §2 Eq. 8, §3 Eq. 16, §4 Eq. 17-25).
+//! periodic excitation (docs/model.md §2 Eq. 8, §3 Eq. 16, §4 Eq. 17-25).
 //!
 //! A series is `f(t) = mean + Σ_{m=1}^{M} a_m cos(2π m f0 t + φ_m)`. It is evaluated from one
 //! `sin_cos` of the fundamental angle and the recurrence `z^m = z^{m−1} z` (`z = e^{jθ}`), which is
@@ -7,6 +7,25 @@
 //! `cos`.
 
 use serde::{Deserialize, Serialize};
+
+/// A periodic stiffness as the series of paper Eq. 16 (docs/model.md §3): a mean and the
+/// amplitudes and phases of the even orders of the input frequency fn,
+/// `k(t) = mean + Σ_j even_orders[j] cos(2π·2(j+1)·fn t + phases[j])`.
+///
+/// The roller stiffnesses kwfx, kwfy, kwfτ take this form, typed into a config or fitted to the
+/// roller contact model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StiffnessSeries {
+    /// Mean `kl0`, N/m.
+    pub mean: f64,
+    /// Amplitudes of orders 2, 4, 6, ... of fn, N/m.
+    #[serde(default)]
+    pub even_orders: Vec<f64>,
+    /// Phases of those orders, rad.
+    #[serde(default)]
+    pub phases: Vec<f64>,
+}
 
 /// A truncated cosine series in time with fundamental frequency `fundamental_hz`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -119,10 +138,11 @@ impl FourierSeries {
         sum
     }
 
-    /// Values at many instants whose fundamental angles have cosines `c[p]` and sines `s[p]`,
-    /// written to `out[p]`: [`FourierSeries::value_at_angle`] with the instants innermost, so
-    /// they vectorise (in blocks of 32 instants).
-    pub fn values_on(&self, c: &[f64], s: &[f64], out: &mut [f64]) {
+    /// Adds to `out[p]` the values at many instants whose fundamental angles have cosines `c[p]`
+    /// and sines `s[p]`: [`FourierSeries::value_at_angle`] with the instants innermost, so they
+    /// vectorise (in blocks of 32 instants), summed in the same order (mean first, then the
+    /// orders), so that adding to −0.0 gives `value_at_angle` to the bit.
+    pub fn add_values_on(&self, c: &[f64], s: &[f64], out: &mut [f64]) {
         const BLOCK: usize = 32;
         for ((c, s), out) in c
             .chunks(BLOCK)
@@ -130,7 +150,9 @@ impl FourierSeries {
             .zip(out.chunks_mut(BLOCK))
         {
             let n = c.len();
-            out.fill(self.mean);
+            for o in out.iter_mut() {
+                *o += self.mean;
+            }
             let (mut zc, mut zs) = ([0.0; BLOCK], [0.0; BLOCK]);
             zc[..n].copy_from_slice(c);
             zs[..n].copy_from_slice(s);
@@ -201,8 +223,8 @@ mod tests {
             // Many instants at once (more than one block of 32) equal one at a time.
             let times: Vec<f64> = (0..70).map(|i| t + 1e-3 * i as f64).collect();
             let (sin, cos): (Vec<f64>, Vec<f64>) = times.iter().map(|&x| (std::f64::consts::TAU * f0 * x).sin_cos()).unzip();
-            let mut out = vec![0.0; 70];
-            s.values_on(&cos, &sin, &mut out);
+            let mut out = vec![-0.0; 70];
+            s.add_values_on(&cos, &sin, &mut out);
             for (k, &x) in times.iter().enumerate() {
                 prop_assert_eq!(out[k], s.value(x));
             }

@@ -1,26 +1,28 @@
 //! Analysis of a simulated exp1 record against the feature frequencies (issue 4's acceptance
 //! case): the carriers C0, C−, C+ at n = 4, 8, 10 are found, nothing at the meshing frequency.
 
-use std::ops::ControlFlow;
-
 use hdvib::analysis::{energy_share, estimate_input_hz, match_peaks};
 use hdvib::features::{feature_lines, Family, FeatureOptions};
-use hdvib::parameters::Preset;
 use hdvib::signal::{amplitude_spectrum, find_peaks, Detrend, PeakOptions, Window};
-use hdvib::simulate::{simulate, Channel};
+use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::{Channel, Model, Preset};
 
 #[test]
 fn simulated_exp1_shows_the_carriers_and_no_mesh_line() {
     let c = Preset::Exp1.config();
     // The default 10 periods (20.2 s): fc sidebands are 10 bins apart, so each line is a peak.
-    let r = simulate(&c, &Channel::parse_list("yf.acc").unwrap(), &mut |_| {
-        ControlFlow::Continue(())
-    })
-    .unwrap();
+    let r = Model::new(&c)
+        .unwrap()
+        .simulate(
+            &SimOptions::from_config(&c.simulation),
+            &Channel::parse_list("yf.acc").unwrap(),
+            &mut no_progress,
+        )
+        .unwrap();
     let x = r.channel("yf.acc").unwrap();
     let fs = r.plan.sample_rate;
     // A synchronous record: every line sits on a bin, so no window is needed.
-    let s = amplitude_spectrum(&x, fs, Window::Rectangular, Detrend::Mean).unwrap();
+    let s = amplitude_spectrum(x, fs, Window::Rectangular, Detrend::Mean).unwrap();
     let peaks = find_peaks(&s, &PeakOptions::default());
     let features = feature_lines(&c.kinematics(), FeatureOptions::default());
     let tolerance = 2.0 * s.frequency_step;

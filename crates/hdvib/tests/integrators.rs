@@ -4,7 +4,7 @@
 use std::ops::ControlFlow;
 
 use hdvib::integrate::test_problems::DampedOscillator;
-use hdvib::integrate::{dopri5, rk4, SampleGrid};
+use hdvib::integrate::{Dopri5, Integrator, Rk4, SampleGrid};
 
 const OSC: DampedOscillator = DampedOscillator {
     mass: 1.0,
@@ -50,7 +50,9 @@ fn grid(sample_rate: f64, samples: usize) -> SampleGrid {
 fn rk4_error(substeps: u32) -> f64 {
     let (e, peak, n) = max_error(|obs| {
         let mut obs = |k: usize, t: f64, y: &[f64; 2], d: &[f64; 2]| obs(k, t, y, d);
-        rk4::integrate(&OSC, [X0, V0], grid(200.0, 401), substeps, &mut obs).unwrap();
+        Rk4 { substeps }
+            .integrate(&OSC, [X0, V0], grid(200.0, 401), &mut obs)
+            .unwrap();
     });
     assert_eq!(n, 401);
     e / peak
@@ -89,7 +91,7 @@ fn rk4_converges_with_order_four() {
 #[test]
 fn dopri5_matches_closed_form_with_dense_output() {
     for (rtol, bound) in [(1e-6, 1e-5), (1e-10, 1e-8)] {
-        let options = dopri5::Options {
+        let options = Dopri5 {
             rtol,
             atol: 1e-14,
             ..Default::default()
@@ -98,7 +100,9 @@ fn dopri5_matches_closed_form_with_dense_output() {
         let (e, peak, n) = max_error(|obs| {
             let mut obs = |k: usize, t: f64, y: &[f64; 2], d: &[f64; 2]| obs(k, t, y, d);
             stats = Some(
-                dopri5::integrate(&OSC, [X0, V0], grid(200.0, 401), options, &mut obs).unwrap(),
+                options
+                    .integrate(&OSC, [X0, V0], grid(200.0, 401), &mut obs)
+                    .unwrap(),
             );
         });
         assert_eq!(n, 401);
@@ -111,20 +115,20 @@ fn dopri5_matches_closed_form_with_dense_output() {
         assert!(stats.unwrap().steps > 10);
     }
     let steps = |rtol: f64| {
-        let options = dopri5::Options {
+        let options = Dopri5 {
             rtol,
             atol: 1e-14,
             ..Default::default()
         };
-        dopri5::integrate(
-            &OSC,
-            [X0, V0],
-            grid(200.0, 401),
-            options,
-            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
-        )
-        .unwrap()
-        .steps
+        options
+            .integrate(
+                &OSC,
+                [X0, V0],
+                grid(200.0, 401),
+                &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+            )
+            .unwrap()
+            .steps
     };
     assert!(steps(1e-10) > 3 * steps(1e-6));
 }
@@ -137,15 +141,15 @@ fn a_blown_up_state_is_an_error_naming_time_and_state() {
         damping: 0.0,
         ..OSC
     };
-    let err = rk4::integrate(
-        &stiff,
-        [X0, V0],
-        grid(100.0, 100_000),
-        1,
-        &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
-    )
-    .unwrap_err()
-    .to_string();
+    let err = Rk4 { substeps: 1 }
+        .integrate(
+            &stiff,
+            [X0, V0],
+            grid(100.0, 100_000),
+            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+        )
+        .unwrap_err()
+        .to_string();
     assert!(err.starts_with("integration blew up at t = "), "{err}");
     assert!(
         err.contains("state `x`") || err.contains("state `v`"),
@@ -155,20 +159,20 @@ fn a_blown_up_state_is_an_error_naming_time_and_state() {
 
 #[test]
 fn the_observer_can_stop_an_integration() {
-    let err = rk4::integrate(
-        &OSC,
-        [X0, V0],
-        grid(200.0, 100),
-        2,
-        &mut |k, _, _: &[f64; 2], _: &[f64; 2]| {
-            if k == 10 {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        },
-    )
-    .unwrap_err();
+    let err = Rk4 { substeps: 2 }
+        .integrate(
+            &OSC,
+            [X0, V0],
+            grid(200.0, 100),
+            &mut |k, _, _: &[f64; 2], _: &[f64; 2]| {
+                if k == 10 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+        )
+        .unwrap_err();
     assert!(err.to_string().contains("stopped by the caller"));
 }
 
@@ -177,32 +181,32 @@ fn step_counts_are_pinned() {
     // Pinned like diffsol's: a change to the step controller or the stage count shows up here.
     let mut counts = Vec::new();
     for rtol in [1e-6, 1e-10] {
-        let options = dopri5::Options {
+        let options = Dopri5 {
             rtol,
             atol: 1e-14,
             ..Default::default()
         };
-        let s = dopri5::integrate(
-            &OSC,
-            [X0, V0],
-            grid(200.0, 401),
-            options,
-            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
-        )
-        .unwrap();
+        let s = options
+            .integrate(
+                &OSC,
+                [X0, V0],
+                grid(200.0, 401),
+                &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+            )
+            .unwrap();
         counts.push(format!(
             "dopri5 rtol {rtol:e}: {} steps, {} rejected, {} evaluations",
             s.steps, s.rejected, s.derivative_evaluations
         ));
     }
-    let s = rk4::integrate(
-        &OSC,
-        [X0, V0],
-        grid(200.0, 401),
-        8,
-        &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
-    )
-    .unwrap();
+    let s = Rk4 { substeps: 8 }
+        .integrate(
+            &OSC,
+            [X0, V0],
+            grid(200.0, 401),
+            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+        )
+        .unwrap();
     counts.push(format!(
         "rk4 8 substeps: {} steps, {} evaluations",
         s.steps, s.derivative_evaluations

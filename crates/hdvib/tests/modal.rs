@@ -1,21 +1,25 @@
-//! Modal analysis and frequency response functions of the averaged model (MODEL.md §5) against
+//! Modal analysis and frequency response functions of the averaged model (docs/model.md §5) against
 //! oracles: the simulator's natural frequencies, uncoupled single bodies, a 2-DoF chain in closed
 //! form, resonance peaks, eigenvector residuals, reciprocity and the static compliance of the
 //! spring network.
 
 use std::f64::consts::TAU;
-use std::ops::ControlFlow;
 
-use hdvib::dynamics::{DriveModel, TORSIONAL_DOFS, TRANSLATIONAL_DOFS};
-use hdvib::modal::{AveragedSystem, DofDirection, DofInfo, LinearModel, Mode, ModeKind, Whirl};
-use hdvib::parameters::{Config, MeshSource, Preset, RollerSource, StiffnessSeries};
-use hdvib::simulate::{simulate, Quantity};
+use hdvib::dof::Axis;
+use hdvib::modal::{AveragedSystem, DofInfo, LinearModel, Mode, ModeKind, Whirl};
+use hdvib::parameters::{MeshSource, RollerSource, StiffnessSeries};
+use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::{Config, Dof, Model, Preset, Quantity};
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;
 
+fn linear(config: &Config) -> LinearModel {
+    Model::new(config).unwrap().linear_model().unwrap()
+}
+
 fn exp1() -> LinearModel {
-    LinearModel::of_config(&Preset::Exp1.config()).unwrap()
+    linear(&Preset::Exp1.config())
 }
 
 fn complex(m: &DMatrix<f64>) -> DMatrix<C64> {
@@ -39,16 +43,16 @@ const EXP1_HZ: [f64; 9] = [
 #[test]
 fn exp1_natural_frequencies_are_the_simulators() {
     let config = Preset::Exp1.config();
-    let model = LinearModel::of_config(&config).unwrap();
+    let built = Model::new(&config).unwrap();
+    let model = built.linear_model().unwrap();
     let modes = model.modes();
     assert_eq!(modes.len(), 9);
     assert!(modes.iter().all(|m| m.oscillatory));
 
     // What `simulate` reports (from AveragedSystem::natural_angular_frequencies).
-    let mut short = config.clone();
-    short.simulation.duration = Some(0.001);
-    short.simulation.settle = 0.0;
-    let reported = simulate(&short, &[], &mut |_| ControlFlow::Continue(()))
+    let short = SimOptions::default().with_duration(0.001).with_settle(0.0);
+    let reported = built
+        .simulate(&short, &[], &mut no_progress)
         .unwrap()
         .stats
         .natural_frequencies_hz;
@@ -58,15 +62,14 @@ fn exp1_natural_frequencies_are_the_simulators() {
         assert!((u / r - 1.0).abs() < 1e-12, "{u} vs {r}");
     }
     // And AveragedSystem of the two subsystems, computed here.
-    let resolved = hdvib::contact::resolve(&config).unwrap();
-    let drive = DriveModel::new(&resolved);
+    let drive = built.drive();
     let period = config.kinematics().response_period;
     let mut direct: Vec<f64> =
-        AveragedSystem::of(&hdvib::dynamics::Translational(&drive), period, 6000)
+        AveragedSystem::of(&hdvib::dynamics::Translational(drive), period, 6000)
             .natural_angular_frequencies()
             .into_iter()
             .chain(
-                AveragedSystem::of(&hdvib::dynamics::Torsional(&drive), period, 6000)
+                AveragedSystem::of(&hdvib::dynamics::Torsional(drive), period, 6000)
                     .natural_angular_frequencies(),
             )
             .map(|w| w / TAU)
@@ -167,13 +170,13 @@ fn uncoupled(mut c: Config) -> Config {
 fn uncoupled_bodies_are_single_oscillators() {
     let mut c = uncoupled(Preset::Exp1.config());
     assert!(
-        c.validate().is_err(),
+        c.validate_model().is_err() && Model::new(&c).is_err(),
         "zero couplings are refused by the checks"
     );
     // Make two supports overdamped to cover that branch too: ζ = c / (2 sqrt(k m)) > 1.
     c.cam.support_damping[2] = 20.0; // ζ = 1.56
     c.flexspline.support_damping[0] = 5e4; // ζ = 1.23
-    let model = LinearModel::of_drive(&DriveModel::new(&c), &c).unwrap();
+    let model = Model::unvalidated(&c).unwrap().linear_model().unwrap();
     let modes = model.modes();
     assert_eq!(modes.len(), 9);
     let mut seen: Vec<usize> = modes.iter().map(|m| m.dominant_index).collect();
@@ -209,8 +212,8 @@ fn uncoupled_bodies_are_single_oscillators() {
 
 fn chain_dofs() -> Vec<DofInfo> {
     vec![
-        DofInfo::new("x1", "mass 1", DofDirection::X),
-        DofInfo::new("x2", "mass 2", DofDirection::X),
+        DofInfo::new("x1", "mass 1", Axis::X),
+        DofInfo::new("x2", "mass 2", Axis::X),
     ]
 }
 
@@ -367,13 +370,13 @@ fn eigenvectors_satisfy_the_quadratic_eigenproblem() {
             c
         },
     ] {
-        let model = LinearModel::of_config(&config).unwrap();
+        let model = linear(&config);
         let modes = model.modes();
         assert_eq!(modes.len(), 9);
         check(&model, &modes);
     }
     let c = uncoupled(Preset::Exp1.config());
-    let model = LinearModel::of_drive(&DriveModel::new(&c), &c).unwrap();
+    let model = Model::unvalidated(&c).unwrap().linear_model().unwrap();
     check(&model, &model.modes());
 }
 
@@ -383,7 +386,7 @@ fn receptance_is_reciprocal_without_the_rotating_mesh_damping() {
     // H = (K − ω²M + jωC)⁻¹ = Hᵀ (Maxwell-Betti).
     let mut config = Preset::Exp1.config();
     config.mesh.damping = 0.0;
-    let model = LinearModel::of_config(&config).unwrap();
+    let model = linear(&config);
     let k = model.stiffness();
     assert!((&k - k.transpose()).amax() <= 1e-12 * k.amax());
     let c = model.damping();
@@ -415,7 +418,7 @@ fn receptance_is_reciprocal_without_the_rotating_mesh_damping() {
 #[test]
 fn static_limit_is_the_spring_network() {
     let config = Preset::Exp1.config();
-    let model = LinearModel::of_config(&config).unwrap();
+    let model = linear(&config);
     // H(0) = (M Ā)⁻¹.
     let h0 = model.receptance(0.0);
     let compliance = model.stiffness().try_inverse().unwrap();
@@ -443,7 +446,7 @@ fn static_limit_is_the_spring_network() {
     // The spring network of y: yf to ground (kfy), to yw (kwfy, yw to ground by kwy), to yc
     // (the mean mesh stiffness k̄fc = 2⟨kfc sin²ψ⟩, yc to ground by kcy). The circulatory x-y
     // term changes it by (ωn cfc)² / (kx ky) ≈ 1e-15.
-    let resolved = hdvib::contact::resolve(&config).unwrap();
+    let resolved = hdvib::model::resolve(&config).unwrap();
     let series = |a: f64, b: f64| a * b / (a + b);
     let mean_mesh = config.mesh.stiffness * config.mesh.series[0];
     let stiffness = config.flexspline.support_stiffness[1]
@@ -456,18 +459,18 @@ fn static_limit_is_the_spring_network() {
         q[yf]
     );
     // Nothing torsional moves.
-    for &i in &TORSIONAL_DOFS {
-        assert_eq!(q[i], 0.0);
+    for d in Dof::TORSIONAL {
+        assert_eq!(q[d.index()], 0.0);
     }
-    assert!(TRANSLATIONAL_DOFS.iter().all(|&i| q[i].is_finite()));
+    assert!(Dof::TRANSLATIONAL.iter().all(|d| q[d.index()].is_finite()));
 }
 
 #[test]
 fn translation_does_not_drive_torsion() {
     let model = exp1();
     let hz: Vec<f64> = (0..100).map(|k| 400.0 * k as f64).collect();
-    for &t in &TORSIONAL_DOFS {
-        for &x in &TRANSLATIONAL_DOFS {
+    for t in Dof::TORSIONAL.map(Dof::index) {
+        for x in Dof::TRANSLATIONAL.map(Dof::index) {
             assert!(model
                 .frf(x, t, Quantity::Acceleration, &hz)
                 .iter()

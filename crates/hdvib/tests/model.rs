@@ -1,13 +1,14 @@
 //! The 9-DoF model against the laws it must obey: exact decoupling of translation and torsion
-//! (MODEL.md §5, Eq. 30), the sign structure of Eq. 32, determinism, and the line spectrum of
-//! MODEL.md §6 in a synchronous record of exp1.
+//! (docs/model.md §5, Eq. 30), the sign structure of Eq. 32, determinism, and the line spectrum of
+//! docs/model.md §6 in a synchronous record of exp1.
 
 use std::ops::ControlFlow;
 
-use hdvib::dynamics::{Coupled, DriveModel, TORSIONAL_DOFS, TRANSLATIONAL_DOFS};
-use hdvib::integrate::{rk4, SampleGrid};
-use hdvib::parameters::{Config, Initial, LoadKind, Preset};
-use hdvib::simulate::{simulate, Channel, Response};
+use hdvib::dynamics::Coupled;
+use hdvib::integrate::{Integrator, Rk4, SampleGrid};
+use hdvib::parameters::{Initial, LoadKind, RollerSource};
+use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::{Channel, Config, Dof, Model, Preset, Response};
 
 fn run(config: &Config, channels: &str) -> Response {
     let channels = if channels.is_empty() {
@@ -15,29 +16,33 @@ fn run(config: &Config, channels: &str) -> Response {
     } else {
         Channel::parse_list(channels).unwrap()
     };
-    simulate(config, &channels, &mut |_| ControlFlow::Continue(())).unwrap()
+    let options = SimOptions::from_config(&config.simulation);
+    Model::new(config)
+        .unwrap()
+        .simulate(&options, &channels, &mut no_progress)
+        .unwrap()
 }
 
 /// Integrates the coupled 18-state system and returns every sampled state.
 fn coupled_states(config: &Config, samples: usize) -> Vec<[f64; 18]> {
-    let model = DriveModel::new(config);
+    let model = Model::new(config).unwrap();
     let grid = SampleGrid {
         sample_rate: config.simulation.sample_rate,
         first: 0,
         samples,
     };
     let mut out = Vec::new();
-    rk4::integrate(
-        &Coupled(&model),
-        [0.0; 18],
-        grid,
-        12,
-        &mut |_, _, y: &[f64; 18], _: &[f64; 18]| {
-            out.push(*y);
-            ControlFlow::Continue(())
-        },
-    )
-    .unwrap();
+    Rk4 { substeps: 12 }
+        .integrate(
+            &Coupled(model.drive()),
+            [0.0; 18],
+            grid,
+            &mut |_, _, y: &[f64; 18], _: &[f64; 18]| {
+                out.push(*y);
+                ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
     out
 }
 
@@ -49,7 +54,7 @@ fn only_orders(amplitudes: &mut [f64], keep: impl Fn(usize) -> bool) {
     }
 }
 
-fn max_abs(states: &[[f64; 18]], dofs: &[usize]) -> f64 {
+fn max_abs(states: &[[f64; 18]], dofs: &[Dof]) -> f64 {
     states
         .iter()
         .flat_map(|y| {
@@ -69,8 +74,8 @@ fn torsional_excitation_alone_leaves_translation_exactly_zero() {
     only_orders(&mut c.installation_error.flexspline, |n| n % 2 == 0);
     only_orders(&mut c.installation_error.circular_spline, |n| n % 2 == 0);
     let states = coupled_states(&c, 5120);
-    assert_eq!(max_abs(&states, &TRANSLATIONAL_DOFS), 0.0);
-    assert!(max_abs(&states, &TORSIONAL_DOFS) > 1e-9);
+    assert_eq!(max_abs(&states, &Dof::TRANSLATIONAL), 0.0);
+    assert!(max_abs(&states, &Dof::TORSIONAL) > 1e-9);
 }
 
 #[test]
@@ -81,8 +86,8 @@ fn translational_excitation_alone_leaves_torsion_exactly_zero() {
     only_orders(&mut c.installation_error.circular_spline, |n| n % 2 == 1);
     c.operation.load = LoadKind::None;
     let states = coupled_states(&c, 5120);
-    assert_eq!(max_abs(&states, &TORSIONAL_DOFS), 0.0);
-    assert!(max_abs(&states, &TRANSLATIONAL_DOFS) > 1e-12);
+    assert_eq!(max_abs(&states, &Dof::TORSIONAL), 0.0);
+    assert!(max_abs(&states, &Dof::TRANSLATIONAL) > 1e-12);
 }
 
 #[test]
@@ -91,9 +96,9 @@ fn without_installation_errors_translation_stays_exactly_zero() {
     c.installation_error.flexspline.fill(0.0);
     c.installation_error.circular_spline.fill(0.0);
     let states = coupled_states(&c, 5120);
-    assert_eq!(max_abs(&states, &TRANSLATIONAL_DOFS), 0.0);
+    assert_eq!(max_abs(&states, &Dof::TRANSLATIONAL), 0.0);
     assert!(
-        max_abs(&states, &TORSIONAL_DOFS) > 1e-9,
+        max_abs(&states, &Dof::TORSIONAL) > 1e-9,
         "the cyclic load still drives torsion"
     );
 }
@@ -134,7 +139,9 @@ fn eq32_signs_restoring_mesh_and_equal_opposite_loads() {
     // kwfy (yw − yf); the circular spline feels the opposite mesh force.
     let mut c = Preset::Exp1.config();
     c.mesh.damping = 0.0;
-    let model = DriveModel::new(&c);
+    c.rollers.source = RollerSource::Series;
+    let built = Model::new(&c).unwrap();
+    let model = built.drive();
     let (mf, mc) = (c.flexspline.mass, c.circular_spline.mass);
     for i in 0..20 {
         let t = 0.0031 * i as f64;
@@ -176,9 +183,20 @@ fn rk4_step_beyond_stability_is_refused_with_the_substeps_needed() {
     let mut c = Preset::Exp1.config();
     c.simulation.substeps = 1;
     c.simulation.duration = Some(0.01);
-    let err = simulate(&c, &[], &mut |_| ControlFlow::Continue(()))
-        .unwrap_err()
-        .to_string();
+    let error = Model::new(&c)
+        .unwrap()
+        .simulate(
+            &SimOptions::from_config(&c.simulation),
+            &[],
+            &mut no_progress,
+        )
+        .unwrap_err();
+    // In the integrator's terms, and in the config's.
+    assert!(
+        error.to_string().contains("use 2 or more steps per sample"),
+        "{error}"
+    );
+    let err = hdvib::config::explain(&error);
     assert!(
         err.starts_with("simulation.substeps = 1: RK4 with step"),
         "{err}"
@@ -205,7 +223,7 @@ fn static_initial_state_is_the_equilibrium_of_a_time_invariant_torsion() {
     let r = run(&c, "tc.disp,tf.disp,tc.vel");
     let tc = r.channel("tc.disp").unwrap();
     assert!(tc[0].abs() > 1e-9, "a static twist exists: {}", tc[0]);
-    for v in &tc {
+    for v in tc {
         assert!(
             (v - tc[0]).abs() <= 1e-12 * tc[0].abs(),
             "drifted: {v} vs {}",
@@ -254,7 +272,7 @@ mod spectrum {
         // One response period: bin k is k / 2.0202 s; fn = bin 101, fc = bin 1 (MODEL.md §1).
         let (fn_bin, fc_bin) = (101usize, 1usize);
         for name in ["yf.disp", "yf.acc"] {
-            let a = amplitudes(&r.channel(name).unwrap());
+            let a = amplitudes(r.channel(name).unwrap());
             let largest = a[1..].iter().cloned().fold(0.0, f64::max);
             for n in (2..=10).step_by(2) {
                 let carriers = [
@@ -296,8 +314,8 @@ mod spectrum {
         // x and y carry the same lines (different amplitudes): the 40 strongest of each are
         // present in the other at no less than 1e-6 of its largest line.
         let (ax, ay) = (
-            amplitudes(&r.channel("xf.disp").unwrap()),
-            amplitudes(&r.channel("yf.disp").unwrap()),
+            amplitudes(r.channel("xf.disp").unwrap()),
+            amplitudes(r.channel("yf.disp").unwrap()),
         );
         for (a, b, label) in [(&ay, &ax, "y in x"), (&ax, &ay, "x in y")] {
             let mut order: Vec<usize> = (1..a.len()).collect();
@@ -320,17 +338,18 @@ fn a_run_fed_by_the_roller_model_equals_one_fed_by_its_fitted_series_typed_in() 
     let mut c = Preset::Exp1.config();
     c.simulation.duration = Some(0.02);
     c.simulation.settle = 0.01;
-    assert_eq!(c.rollers.source, hdvib::parameters::RollerSource::Model);
-    let resolved = hdvib::contact::resolve(&c).unwrap();
+    assert_eq!(c.rollers.source, RollerSource::Model);
+    let resolved = hdvib::model::resolve(&c).unwrap();
     let mut typed = c.clone();
-    typed.rollers.source = hdvib::parameters::RollerSource::Series;
+    typed.rollers.source = RollerSource::Series;
     typed.rollers.x = resolved.rollers.x.clone();
     typed.rollers.y = resolved.rollers.y.clone();
     typed.rollers.tau = resolved.rollers.tau.clone();
     let fed_by_model = run(&c, "");
     assert_eq!(
-        fed_by_model.resolved, resolved,
-        "the response reports the coefficients it used"
+        Model::new(&c).unwrap().resolved(),
+        &resolved,
+        "the model reports the coefficients it used"
     );
     assert_eq!(fed_by_model.data, run(&typed, "").data);
     // And through the TOML a user would paste: the series survive the round trip exactly.

@@ -1,22 +1,27 @@
 //! The harmonic-balance steady state (theory::predict) against the time integration: an oracle
 //! for both, and the first-order prediction's distance from them.
 
-use hdvib::parameters::{Config, Preset};
-use hdvib::simulate::{simulate, Channel, Response};
-use hdvib::theory::predict::{
-    compare_lines, period_lines, steady_state, SteadyState, SteadyStateOptions,
-};
+use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::theory::predict::{compare_lines, period_lines, SteadyState, SteadyStateOptions};
+use hdvib::{Channel, Config, Dof, Model, Preset, Quantity, Response};
 
 fn one_period(substeps: u32) -> (Config, Response) {
     let mut config = Preset::Exp1.config();
     config.simulation.periods = 1;
     config.simulation.substeps = substeps;
     let channels = Channel::parse_list("yf.disp,yf.acc,xf.acc,xc.acc,yw.acc").unwrap();
-    let r = simulate(&config, &channels, &mut |_| {
-        std::ops::ControlFlow::Continue(())
-    })
-    .unwrap();
+    let r = model(&config)
+        .simulate(
+            &SimOptions::from_config(&config.simulation),
+            &channels,
+            &mut no_progress,
+        )
+        .unwrap();
     (config, r)
+}
+
+fn model(config: &Config) -> Model {
+    Model::new(config).unwrap()
 }
 
 /// Largest difference between the record's channel and the steady-state series, relative to
@@ -34,7 +39,9 @@ fn distance(r: &Response, name: &str, series: &[f64], ss: &SteadyState) -> f64 {
 
 #[test]
 fn harmonic_balance_converges_to_a_periodic_solution_of_the_equations() {
-    let ss = steady_state(&Preset::Exp1.config(), &SteadyStateOptions::default()).unwrap();
+    let ss = model(&Preset::Exp1.config())
+        .steady_state(&SteadyStateOptions::default())
+        .unwrap();
     assert_eq!(ss.points, 103_424); // 51.2 kHz × 2.02 s
     assert!(ss.residual < 1e-10, "residual {:e}", ss.residual);
     assert!(ss.iterations() < 30, "{:?}", ss.history);
@@ -49,7 +56,9 @@ fn harmonic_balance_converges_to_a_periodic_solution_of_the_equations() {
 fn the_time_integration_converges_to_the_harmonic_balance_at_fourth_order() {
     let (config, coarse) = one_period(8);
     let (_, fine) = one_period(16);
-    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    let ss = model(&config)
+        .steady_state(&SteadyStateOptions::default())
+        .unwrap();
     let d = |name: &str, r: &Response| {
         let dof = ss.dof(&name[..2]).unwrap();
         let series = if name.ends_with("disp") {
@@ -73,10 +82,12 @@ fn the_time_integration_converges_to_the_harmonic_balance_at_fourth_order() {
 #[test]
 fn first_order_lines_against_the_exact_response() {
     let (config, r) = one_period(12);
-    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    let ss = model(&config)
+        .steady_state(&SteadyStateOptions::default())
+        .unwrap();
     let dof = ss.dof("yf").unwrap();
     let sim = r.channel("yf.acc").unwrap();
-    let measured = period_lines(&sim, ss.period, 1e-6);
+    let measured = period_lines(sim, ss.period, 1e-6);
     let exact = period_lines(&ss.acceleration[dof], ss.period, 1e-9);
     let first = period_lines(&ss.first_order_acceleration[dof], ss.period, 1e-9);
     let tol = 1e-6;
@@ -98,9 +109,9 @@ fn first_order_lines_against_the_exact_response() {
 
 #[test]
 fn the_simulated_spectrum_holds_no_strong_line_the_theory_does_not_predict() {
-    use hdvib::theory::spectra::{theory_spectra, TheoryOptions};
+    use hdvib::theory::spectra::TheoryOptions;
     let (config, r) = one_period(12);
-    let theory = theory_spectra(&config, &TheoryOptions::default()).unwrap();
+    let theory = model(&config).theory(&TheoryOptions::default()).unwrap();
     let predicted: Vec<f64> = [&theory.f1, &theory.f2, &theory.f3]
         .iter()
         .flat_map(|s| s.one_sided())
@@ -108,7 +119,7 @@ fn the_simulated_spectrum_holds_no_strong_line_the_theory_does_not_predict() {
         .collect();
     let f1: Vec<f64> = theory.f1.one_sided().iter().map(|l| l.hz).collect();
     let sim = r.channel("yf.acc").unwrap();
-    let lines = period_lines(&sim, r.plan.duration, 1e-12);
+    let lines = period_lines(sim, r.plan.duration, 1e-12);
     let largest = lines.iter().map(|l| l.1).fold(0.0, f64::max);
     let has = |set: &[f64], hz: f64| set.iter().any(|p| (p - hz).abs() < 1e-6);
     // The strongest simulated line outside F1 ∪ F2 ∪ F3, and outside F1 alone, in dB.
@@ -135,28 +146,28 @@ fn the_simulated_spectrum_holds_no_strong_line_the_theory_does_not_predict() {
 
 #[test]
 fn theory_f1_times_the_frf_is_the_first_order_response() {
-    use hdvib::simulate::Quantity;
-    use hdvib::theory::predict::first_order_from_theory;
     // Without mesh damping the load at rest is exactly F1 on the EFS and −F1 on the CS, so the
     // theory's lines through the averaged model's FRF are the balance's first iterate.
     let mut config = Preset::Exp1.config();
     config.mesh.damping = 0.0;
-    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    let ss = model(&config)
+        .steady_state(&SteadyStateOptions::default())
+        .unwrap();
     for (dof, quantity) in [
-        ("yf", Quantity::Acceleration),
-        ("xc", Quantity::Displacement),
+        (Dof::Yf, Quantity::Acceleration),
+        (Dof::Xc, Quantity::Displacement),
     ] {
-        let d = ss.dof(dof).unwrap();
+        let d = ss.dof(dof.name()).unwrap();
         let series = match quantity {
             Quantity::Acceleration => &ss.first_order_acceleration[d],
             _ => &ss.first_order_displacement[d],
         };
-        // (first_order_from_theory gives the lines above 0 Hz)
+        // (first_order_lines gives the lines above 0 Hz)
         let balance: Vec<_> = period_lines(series, ss.period, 1e-10)
             .into_iter()
             .filter(|l| l.0 > 0.0)
             .collect();
-        let theory = first_order_from_theory(&config, dof, quantity).unwrap();
+        let theory = model(&config).first_order_lines(dof, quantity).unwrap();
         let a = compare_lines(&theory, &balance, 120.0, 1e-6);
         eprintln!(
             "{dof}: {} lines, {} missing, max {:.2e} dB",
@@ -173,10 +184,14 @@ fn theory_f1_times_the_frf_is_the_first_order_response() {
     // With the default mesh damping the theory misses its cfc·ė share, cfc ω / kfc ≈ 2.6e-4 at
     // 100 Hz (cfc = 0.1 N·s/m, kfc = 241 890 N/m): hundredths of a dB, no more.
     let config = Preset::Exp1.config();
-    let ss = steady_state(&config, &SteadyStateOptions::default()).unwrap();
+    let ss = model(&config)
+        .steady_state(&SteadyStateOptions::default())
+        .unwrap();
     let d = ss.dof("yf").unwrap();
     let balance = period_lines(&ss.first_order_acceleration[d], ss.period, 1e-10);
-    let theory = first_order_from_theory(&config, "yf", Quantity::Acceleration).unwrap();
+    let theory = model(&config)
+        .first_order_lines(Dof::Yf, Quantity::Acceleration)
+        .unwrap();
     let a = compare_lines(&theory, &balance, 60.0, 1e-6);
     eprintln!(
         "default damping: median {:.3} dB, max {:.3} dB",

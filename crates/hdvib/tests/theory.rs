@@ -1,4 +1,4 @@
-//! The line-spectrum theory (MODEL.md §6, paper Sec. 4.3) against independent oracles: products
+//! The line-spectrum theory (docs/model.md §6, paper Sec. 4.3) against independent oracles: products
 //! in time at random instants, the simulator's own excitations (`Excitation::at`), the feature
 //! families, and a small case written out by hand.
 
@@ -8,20 +8,27 @@ use std::collections::BTreeSet;
 use std::f64::consts::FRAC_PI_2;
 
 use common::Lcg;
-use hdvib::contact;
-use hdvib::excitation::{Excitation, ExcitationState};
+use hdvib::excitation::ExcitationState;
 use hdvib::features::{feature_lines, Family, FeatureOptions};
-use hdvib::parameters::{Config, Preset, RollerSource, StiffnessSeries};
+use hdvib::lines::{label, Label, LineSpectrum, Origin};
+use hdvib::parameters::{RollerSource, StiffnessSeries};
 use hdvib::series::FourierSeries;
-use hdvib::theory::lines::{label, Label, LineSpectrum, Origin};
-use hdvib::theory::spectra::{theory_spectra, Direction, TheoryOptions, TheorySpectra};
+use hdvib::theory::spectra::{Direction, TheoryOptions, TheorySpectra};
+use hdvib::{Config, Model, Preset};
 use nalgebra::Complex;
 
 /// A spectrum's name, the spectrum, and the time function it must equal.
 type Check<'a> = (&'static str, &'a LineSpectrum, Box<dyn Fn(f64) -> f64 + 'a>);
 
 fn spectra(config: &Config) -> TheorySpectra {
-    theory_spectra(config, &TheoryOptions::default()).expect("theory spectra")
+    theory(config, &TheoryOptions::default())
+}
+
+fn theory(config: &Config, options: &TheoryOptions) -> TheorySpectra {
+    Model::new(config)
+        .unwrap()
+        .theory(options)
+        .expect("theory spectra")
 }
 
 fn origins(s: &LineSpectrum) -> BTreeSet<Origin> {
@@ -171,7 +178,8 @@ fn spectra_equal_the_simulators_excitations_in_time() {
     };
     let times = instants(11, 300);
     for (name, config) in [("exp1", Preset::Exp1.config()), ("phased", phased)] {
-        let ex = Excitation::from_config(&contact::resolve(&config).unwrap());
+        let model = Model::new(&config).unwrap();
+        let ex = model.excitation();
         let at: Vec<(f64, ExcitationState)> = times.iter().map(|&t| (t, ex.at(t))).collect();
         let x = |t: f64| at.iter().find(|p| p.0 == t).unwrap().1;
         for direction in [Direction::Y, Direction::X] {
@@ -179,7 +187,7 @@ fn spectra_equal_the_simulators_excitations_in_time() {
                 direction,
                 ..TheoryOptions::default()
             };
-            let s = theory_spectra(&config, &o).unwrap();
+            let s = model.theory(&o).unwrap();
             let y = direction == Direction::Y;
             let proj = |e: ExcitationState| if y { e.sin_psi } else { e.cos_psi };
             let kwf = |e: ExcitationState| e.roller_stiffness[if y { 1 } else { 0 }];
@@ -276,7 +284,7 @@ fn xe_holds_only_the_three_carrier_families() {
                 assert_eq!(lab.k, 0, "{l:?}");
                 assert_eq!(lab.n % 2, 0);
             }
-            // n = 0: DC and fc (MODEL.md §6: the CS term at fn − fc shifted by fn).
+            // n = 0: DC and fc (docs/model.md §6: the CS term at fn − fc shifted by fn).
             Family::OutputHarmonic => assert!(lab.n <= 1, "{l:?}"),
             _ => panic!("Xe line outside the carrier families: {l:?}"),
         }
@@ -573,14 +581,13 @@ fn asymmetry_adds_even_error_orders_and_odd_lines() {
 fn x_and_y_share_frequencies() {
     let c = Preset::Exp1.config();
     let y = spectra(&c);
-    let x = theory_spectra(
+    let x = theory(
         &c,
         &TheoryOptions {
             direction: Direction::X,
             ..TheoryOptions::default()
         },
-    )
-    .unwrap();
+    );
     assert_eq!(origins(&x.f1), origins(&y.f1));
     assert_eq!(origins(&x.xe), origins(&y.xe));
     // Amplitudes differ.

@@ -9,54 +9,52 @@
 mod html;
 mod summary;
 
-use std::ops::ControlFlow;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
 use clap::Args;
+use hdvib::analysis::{analyze_spectrum, spectrum_of, Analysis};
 use hdvib::config::KEY_DOCS;
 use hdvib::features::{Family, FeatureOptions};
+use hdvib::modal::ModeKind;
 use hdvib::paper::{self, EXPERIMENTS, REPORTED_PEAKS};
-use hdvib::parameters::{Config, Preset};
 use hdvib::signal::{find_peaks, PeakOptions, Window};
-use hdvib::simulate::{simulate, Channel, Quantity};
-use hdvib::theory::predict::{
-    compare_lines, first_order_from_theory, period_lines, steady_state, SteadyStateOptions,
-};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::theory::predict::{compare_lines, period_lines, SteadyStateOptions};
+use hdvib::theory::spectra::TheoryOptions;
+use hdvib::{Channel, Config, Dof, Model, Preset, Quantity};
+use hdvib_io::manifest::Provenance;
+use hdvib_io::staging::Staging;
+use hdvib_io::write::write_json;
 
-use crate::analyze_cmd::{analyze_spectrum, write_outputs, Analysis, OutputChoice};
-use crate::config_args::ConfigArgs;
-use crate::output::{self, Staging};
-use crate::readers::Signal;
-use crate::spectrum_cmd::{plot_both_scales, spectrum_of, Decorations};
+use crate::analyze_cmd::{write_outputs, OutputChoice};
+use crate::args::{OutArgs, QuietArgs};
+use crate::modes_cmd::FrfChoice;
+use crate::simulate_cmd::explained;
+use crate::spectrum_cmd::{plot_both_scales, Decorations};
+use crate::theory_cmd::PlotRange;
 use summary::*;
 
 /// Arguments of `hdvib reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// Output directory for the report (must be empty or absent unless --force).
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    /// The report's directory.
+    #[command(flatten)]
+    pub out: OutArgs,
     /// Shorter records (4 response periods instead of 10) and log-scale figures only.
     #[arg(long)]
     pub quick: bool,
-    /// Replace a non-empty output directory.
-    #[arg(long)]
-    pub force: bool,
-    /// Show no progress bar.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub quiet: QuietArgs,
 }
 
 /// Response periods of each experiment's record: full and quick.
 const PERIODS_FULL: u32 = 10;
 const PERIODS_QUICK: u32 = 4;
 /// Feature lines searched: carriers up to this order, with this many fc sidebands (the
-/// simulated spectra hold visible lines up to here; MODEL.md §6).
+/// simulated spectra hold visible lines up to here; docs/model.md §6).
 const ORDERS: u32 = 14;
 const SIDEBANDS: u32 = 6;
 /// Lines within this range of the largest are compared with the theory, dB.
@@ -65,19 +63,9 @@ const COMPARE_RANGE_DB: f64 = 60.0;
 /// Runs `hdvib reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let start = Instant::now();
-    let staging = Staging::new(&args.out, args.force)?;
+    let staging = args.out.staging()?;
     let steps = EXPERIMENTS.len() as u64 + 4;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template("{spinner} reproduce [{bar:30}] {pos}/{len} {msg}")
-                .map_err(|e| anyhow!("{e}"))?
-                .progress_chars("=> "),
-        );
-        b
-    };
+    let bar = crate::progress::steps(steps, args.quiet.quiet);
     let periods = if args.quick {
         PERIODS_QUICK
     } else {
@@ -117,38 +105,51 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         experiments.push(r.with_context(|| format!("reproducing {}", e.preset.name()))?);
     }
 
+    // The paper's drive, built once for the theory, the stiffness and the modes.
+    let exp1 = Model::new(&Preset::Exp1.config())?;
+    let provenance = Provenance::preset(Preset::Exp1.name());
     bar.set_message("decoupling");
-    let decoupling = decoupling_check()?;
+    let decoupling = decoupling_check(&exp1)?;
     bar.inc(1);
     bar.set_message("theory");
-    let theory_files = theory_figures(&staging)?;
+    let theory_files = crate::theory_cmd::write_dir(
+        &staging.subdir("theory")?,
+        &exp1,
+        &provenance,
+        &exp1.theory(&TheoryOptions::default())?,
+        PlotRange {
+            max_hz: 1100.0,
+            zoom_order: 4,
+        },
+    )?;
     bar.inc(1);
     bar.set_message("stiffness");
-    crate::stiffness_cmd::run(&crate::stiffness_cmd::StiffnessArgs {
-        config: preset_args(Preset::Exp1),
-        out: staging.path("stiffness"),
-        force: false,
-    })?;
+    crate::stiffness_cmd::write_dir(
+        &staging.subdir("stiffness")?,
+        exp1.config(),
+        &provenance,
+        &hdvib::model::stiffness_report(exp1.config())?,
+    )?;
     bar.inc(1);
     bar.set_message("modes");
-    let modes = modal_summary(&staging)?;
+    let modes = modal_summary(&staging, &exp1, &provenance)?;
     bar.inc(1);
 
     let mut summary = Summary {
         hdvib_version: hdvib::VERSION.to_string(),
         mode: if args.quick { "quick" } else { "full" }.to_string(),
         wall_time_s: 0.0,
-        parameters: parameter_rows(&hdvib::contact::resolve(&Preset::Exp1.config())?)?,
+        parameters: parameter_rows(exp1.resolved())?,
         disagreements: Vec::new(),
         experiments,
         decoupling,
         modes,
         files: Vec::new(),
     };
-    summary.disagreements = disagreements(&summary);
+    summary.disagreements = disagreements(&summary, &exp1);
     summary.files = report_files(&summary, &theory_files, !args.quick);
     summary.wall_time_s = start.elapsed().as_secs_f64();
-    output::write_json(
+    write_json(
         &staging.path("summary.json"),
         &serde_json::to_value(&summary)?,
     )?;
@@ -156,19 +157,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     std::fs::write(staging.path("index.html"), page)
         .with_context(|| format!("cannot write {}", staging.path("index.html").display()))?;
     bar.finish_and_clear();
-    staging.commit()
-}
-
-fn preset_args(p: Preset) -> ConfigArgs {
-    ConfigArgs {
-        preset: p.name().to_string(),
-        config: None,
-        overrides: Vec::new(),
-    }
-}
-
-fn never_stop(_: hdvib::simulate::Progress) -> ControlFlow<()> {
-    ControlFlow::Continue(())
+    Ok(staging.commit()?)
 }
 
 /// Simulates, analyses and predicts one experiment; writes its figures into `<preset>/`.
@@ -178,38 +167,37 @@ fn experiment(
     periods: u32,
     both_scales: bool,
 ) -> Result<ExperimentResult> {
-    let mut config = e.preset.config();
-    config.simulation.periods = periods;
-    let k = config.kinematics();
+    let config = e.preset.config();
+    let model = Model::new(&config)?;
+    let k = *model.kinematics();
+    let options = SimOptions::from_config(&config.simulation).with_periods(periods);
     let t = Instant::now();
-    let channels = Channel::parse_list("yf.acc,xf.acc").map_err(|e| anyhow!(e))?;
-    let response = simulate(&config, &channels, &mut never_stop)?;
+    let (yf_acc, xf_acc) = (
+        Channel::new(Dof::Yf, Quantity::Acceleration),
+        Channel::new(Dof::Xf, Quantity::Acceleration),
+    );
+    let response = model
+        .simulate(&options, &[yf_acc, xf_acc], &mut no_progress)
+        .map_err(explained)?;
     let simulate_s = t.elapsed().as_secs_f64();
     let plan = response.plan;
-    let xf = response
-        .channel("xf.acc")
-        .ok_or_else(|| anyhow!("xf.acc missing"))?;
-    let signal = Signal {
-        samples: response
-            .channel("yf.acc")
-            .ok_or_else(|| anyhow!("yf.acc missing"))?,
-        sample_rate: plan.sample_rate,
-        channel: "yf.acc".to_string(),
-        unit: Some("m/s^2".to_string()),
-    };
+    let missing = |c: Channel| anyhow!("{c} missing");
+    let xf = response.get(xf_acc).ok_or_else(|| missing(xf_acc))?;
+    let yf = response.get(yf_acc).ok_or_else(|| missing(yf_acc))?;
+    let unit = Some(yf_acc.unit());
     // A synchronous record has every line on a bin: the rectangular window reads them exactly.
     let window = if plan.synchronous {
         Window::Rectangular
     } else {
         Window::Hann
     };
-    let yf = &signal.samples;
-    let s = spectrum_of(&signal, window, None)?;
+    let s = spectrum_of(yf, plan.sample_rate, window, None)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
     let analysis = analyze_spectrum(
         s,
         peaks,
-        &signal,
+        yf.len(),
+        plan.sample_rate,
         window,
         &k,
         FeatureOptions {
@@ -222,7 +210,7 @@ fn experiment(
 
     // Figures: the spectrum with the carriers, zooms at n = 4, 8, 10, and up past the mesh.
     let name = e.preset.name();
-    let sub = Staging::new(&staging.path(name), false)?;
+    let sub = staging.subdir(name)?;
     let title = format!(
         "{name} simulated yf.acc: {} rpm, fn = {:.4} Hz, fc = {:.4} Hz",
         e.rpm, k.input_hz, k.output_hz
@@ -230,7 +218,7 @@ fn experiment(
     write_outputs(
         &sub,
         &title,
-        &signal,
+        unit,
         &analysis,
         OutputChoice {
             orders: ORDERS,
@@ -247,7 +235,7 @@ fn experiment(
         &sub,
         "spectrum_wide",
         &title,
-        &signal,
+        unit,
         &analysis.spectrum,
         &Decorations {
             band: Some((0.0, 1.2 * k.mesh_hz)),
@@ -259,7 +247,10 @@ fn experiment(
 
     // Theory weighted by the model.
     let t = Instant::now();
-    let ss = steady_state(&config, &SteadyStateOptions::default())?;
+    let ss = model.steady_state(&SteadyStateOptions {
+        sample_rate: plan.sample_rate,
+        ..SteadyStateOptions::default()
+    })?;
     let balance_s = t.elapsed().as_secs_f64();
     let dof = ss.dof("yf").ok_or_else(|| anyhow!("yf missing"))?;
     let measured = period_lines(yf, plan.duration, 1e-9);
@@ -267,7 +258,7 @@ fn experiment(
     let first = period_lines(&ss.first_order_acceleration[dof], ss.period, 1e-12);
     let tolerance = 1e-6 * k.input_hz;
     let mut first_order = compare_lines(&first, &measured, COMPARE_RANGE_DB, tolerance);
-    let f1_lines = first_order_from_theory(&config, "yf", Quantity::Acceleration)?;
+    let f1_lines = model.first_order_lines(Dof::Yf, Quantity::Acceleration)?;
     let mut f1_frf = compare_lines(&f1_lines, &measured, COMPARE_RANGE_DB, tolerance);
     f1_frf.pairs.truncate(30);
     let mut exact_agreement = compare_lines(&exact, &measured, COMPARE_RANGE_DB, tolerance);
@@ -309,11 +300,10 @@ fn experiment(
                 ("exact periodic solution", &exact_band),
             ],
             true,
-            &sub.path("theory_vs_simulation_n4.png"),
-            &sub.path("theory_vs_simulation_n4.svg"),
+            &sub.join("theory_vs_simulation_n4.png"),
+            &sub.join("theory_vs_simulation_n4.svg"),
         )?;
     }
-    sub.commit()?;
     first_order.pairs.truncate(30);
     exact_agreement.pairs.truncate(30);
 
@@ -340,7 +330,7 @@ fn experiment(
         largest: (largest.1, largest.0),
     };
 
-    let xy_shared = shared_lines(&measured, &xf, plan.duration, 40);
+    let xy_shared = shared_lines(&measured, xf, plan.duration, 40);
     Ok(ExperimentResult {
         preset: name.to_string(),
         rpm: e.rpm,
@@ -468,74 +458,51 @@ fn shared_lines(a: &[(f64, f64)], b: &[f64], duration: f64, count: usize) -> f64
 }
 
 /// One period of exp1 integrated as the coupled 18-state system and as the translational one.
-fn decoupling_check() -> Result<Decoupling> {
-    let mut config = Preset::Exp1.config();
-    config.simulation.periods = 1;
-    config.simulation.threads = 1;
-    let both = simulate(
-        &config,
-        &Channel::parse_list("yf.acc,tf.acc").map_err(|e| anyhow!(e))?,
-        &mut never_stop,
-    )?;
-    let alone = simulate(
-        &config,
-        &Channel::parse_list("yf.acc").map_err(|e| anyhow!(e))?,
-        &mut never_stop,
-    )?;
+fn decoupling_check(exp1: &Model) -> Result<Decoupling> {
+    let mut options = SimOptions::from_config(&exp1.config().simulation).with_periods(1);
+    options.threads = 1;
+    let (yf, tf) = (
+        Channel::new(Dof::Yf, Quantity::Acceleration),
+        Channel::new(Dof::Tf, Quantity::Acceleration),
+    );
+    let both = exp1
+        .simulate(&options, &[yf, tf], &mut no_progress)
+        .map_err(explained)?;
+    let alone = exp1
+        .simulate(&options, &[yf], &mut no_progress)
+        .map_err(explained)?;
     let (a, b) = (
-        both.channel("yf.acc").unwrap_or_default(),
-        alone.channel("yf.acc").unwrap_or_default(),
+        both.get(yf).unwrap_or_default(),
+        alone.get(yf).unwrap_or_default(),
     );
     Ok(Decoupling {
         coupled_vs_translational: a
             .iter()
-            .zip(&b)
+            .zip(b)
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max),
         peak: b.iter().fold(0.0, |m, x| m.max(x.abs())),
     })
 }
 
-/// The theory line spectra of exp1 (Fig. 10-11) into `theory/`, as `hdvib theory` writes them;
-/// returns the SVG names there in the paper's panel order.
-fn theory_figures(staging: &Staging) -> Result<Vec<String>> {
-    let dir = staging.path("theory");
-    crate::theory_cmd::run(&crate::theory_cmd::TheoryArgs {
-        config: preset_args(Preset::Exp1),
-        out: dir.clone(),
-        force: false,
-        direction: crate::theory_cmd::DirectionArg::Y,
-        max_hz: 1100.0,
-        zoom_order: 4,
-        quiet: true,
-    })?;
-    let order = ["kfc", "e", "xe", "f1", "kwfy", "f2", "f3"];
-    let mut names = Vec::new();
-    for stem in order {
-        for name in [format!("{stem}.svg"), format!("{stem}_n4.svg")] {
-            if dir.join(&name).exists() {
-                names.push(name);
-            }
-        }
-    }
-    Ok(names)
-}
-
-/// The modal table of exp1, and its FRF figure into `modes/` as `hdvib modes` writes them.
-fn modal_summary(staging: &Staging) -> Result<ModalSummary> {
-    crate::modes_cmd::run(&crate::modes_cmd::ModesArgs {
-        config: preset_args(Preset::Exp1),
-        out: Some(staging.path("modes")),
-        force: false,
-        input: "yf".to_string(),
-        output: "yf.acc".to_string(),
-        max_hz: 35_000.0,
-        points: 35_001,
-        json: false,
-        quiet: true,
-    })?;
-    let model = hdvib::modal::LinearModel::of_config(&Preset::Exp1.config())?;
+/// The modal table of exp1, its FRF figure into `modes/` as `hdvib modes` writes it, and the
+/// FRF against the rig's resonance.
+fn modal_summary(staging: &Staging, exp1: &Model, provenance: &Provenance) -> Result<ModalSummary> {
+    let model = exp1.linear_model()?;
     let model_modes = model.modes();
+    crate::modes_cmd::write_dir(
+        &staging.subdir("modes")?,
+        exp1,
+        provenance,
+        &model,
+        &model_modes,
+        &FrfChoice {
+            input: Dof::Yf,
+            output: Channel::new(Dof::Yf, Quantity::Acceleration),
+            max_hz: 35_000.0,
+            points: 35_001,
+        },
+    )?;
     let modes: Vec<ModeRow> = model_modes
         .iter()
         .map(|m| ModeRow {
@@ -551,13 +518,11 @@ fn modal_summary(staging: &Staging) -> Result<ModalSummary> {
         .map(|m| m.natural_hz)
         .min_by(|a, b| (a - rig).abs().total_cmp(&(b - rig).abs()))
         .unwrap_or(f64::NAN);
-    let yf = model
-        .dof_index("yf")
-        .ok_or_else(|| anyhow!("the model has no yf"))?;
+    let yf = Dof::Yf.index();
     let gain = model.receptance(rig)[(yf, yf)].norm() / model.receptance(0.0)[(yf, yf)].norm();
     let lowest_translational = model_modes
         .iter()
-        .filter(|m| m.kind == hdvib::modal::ModeKind::Translational)
+        .filter(|m| m.kind == ModeKind::Translational)
         .map(|m| m.natural_hz)
         .fold(f64::INFINITY, f64::min);
     // The FRF below 12 kHz with the rig's resonance marked.
@@ -648,7 +613,7 @@ fn parameter_rows(config: &Config) -> Result<Vec<ParameterRow>> {
 }
 
 /// What disagrees with the paper, from the numbers.
-fn disagreements(s: &Summary) -> Vec<String> {
+fn disagreements(s: &Summary, exp1: &Model) -> Vec<String> {
     let mut out = Vec::new();
     for e in &s.experiments {
         let reported: Vec<(&CarrierRow, f64)> = e
@@ -720,8 +685,8 @@ fn disagreements(s: &Summary) -> Vec<String> {
     if !s.modes.statement.is_empty() {
         out.push(s.modes.statement.clone());
     }
-    let config = Preset::Exp1.config();
-    if let Ok(m) = hdvib::contact::mesh::mesh_model(&hdvib::contact::mesh_geometry(&config)) {
+    let config = exp1.config();
+    if let Ok(m) = hdvib::contact::mesh::mesh_model(&config.mesh_geometry()) {
         out.push(format!(
             "The paper's mesh stiffness kfc = {:.0} N/m, αfc = {:.3} rad and rfc = {:.4} m are used as \
              given (mesh.source = \"given\"). hdvib's meshing-force model (Eq. 1-6) with the assumed \

@@ -1,6 +1,6 @@
-//! Analysis of a spectrum against the feature frequencies of a drive (MODEL.md §6, §8): which
-//! detected peaks are carriers, sidebands, odd orders, output harmonics or the meshing frequency;
-//! how the spectral energy divides among them; and the input speed estimated from the spectrum.
+//! Matching a spectrum's peaks to the feature frequencies of a drive: which detected peaks are
+//! carriers, sidebands, odd orders, output harmonics or the meshing frequency; how the spectral
+//! energy divides among them; and the input speed estimated from the spectrum.
 
 use serde::{Deserialize, Serialize};
 

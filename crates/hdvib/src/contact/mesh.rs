@@ -1,11 +1,11 @@
 //! Tooth meshing force between the equivalent flexspline (EFS) and the circular spline (CS):
-//! paper Sec. 3.1, Eq. 1-6 (MODEL.md §2), as pure quasi-static library code.
+//! paper Sec. 3.1, Eq. 1-6 (docs/model.md §2), as pure quasi-static library code.
 //!
 //! One meshing zone (the one near the +Y' end of the cam's major axis) is modelled; the other is its
 //! centrosymmetric image. Angles `φ` in the zone lag the OY' axis clockwise; tooth positions `θ` are
-//! polar angles from OX' in the rotating frame OX'Y' (MODEL.md §0).
+//! polar angles from OX' in the rotating frame OX'Y' (docs/model.md §0).
 //!
-//! Interpretations (MODEL.md §2, kept literal):
+//! Interpretations (docs/model.md §2, kept literal):
 //! - the tooth pitch is `Δϕ = 2π/nf`; teeth are laid from `φ1 − φ2`, the last one clipped at
 //!   `φ1 + φ2` (when the zone is, to 1e-9 relative, a whole number of pitches, no sliver tooth is made);
 //! - every tooth, the clipped one included, sits at the middle of its *full* pitch,
@@ -46,7 +46,7 @@ pub struct MeshGeometry {
 }
 
 impl MeshGeometry {
-    /// The paper's drive with MODEL.md §7's assumed values for what the paper does not give:
+    /// The paper's drive with docs/model.md §7's assumed values for what the paper does not give:
     /// T = 80 N·m, φ1 = 10°, φ2 = 25°, bR = 8 mm, dg = 0.0647 m, α = 20°, a = 0.031 m,
     /// b = 0.0285 m, nf = 200, δfc = 0.001 m (φ1, φ2, bR and α are assumptions).
     pub fn assumed() -> Self {
@@ -480,7 +480,7 @@ mod tests {
         // the resultant is at most the sum of tooth forces
         let sum: f64 = m.teeth.iter().map(|t| t.force).sum();
         assert!(resultant <= sum);
-        // MODEL.md §2: about 1.28 kN per zone and rfc ≈ 0.030 m with the assumed defaults
+        // docs/model.md §2: about 1.28 kN per zone and rfc ≈ 0.030 m with the assumed defaults
         assert!(rel(resultant, 1280.0) < 0.05, "resultant {resultant}");
         assert!(rel(m.radius, 0.030) < 0.05, "rfc {}", m.radius);
         // serialisable

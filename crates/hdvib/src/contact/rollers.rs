@@ -1,5 +1,5 @@
 //! The thin-wall bearing roller model between the equivalent cam (EC) and the equivalent
-//! flexspline (EFS): paper Sec. 3.2, Eq. 9-16, MODEL.md §3.
+//! flexspline (EFS): paper Sec. 3.2, Eq. 9-16, docs/model.md §3.
 //!
 //! Rollers sit at fixed absolute angles `θi = θ0 + 2π (i − 1)/Nr`; the deformed EFS is the ellipse
 //! `ρ(θ') = a b / sqrt(a² cos²θ' + b² sin²θ')` of the rotating frame OX'Y' (major axis `a` along
@@ -7,7 +7,7 @@
 //! `Fri = kf max(Δρi, 0)` along the ellipse's outward normal, plus a friction force `μ Fri`
 //! (Eq. 9, 13). Two compositions into the equivalent stiffnesses `kwfx, kwfy, kwfτ` are offered
 //! ([`RollerForm`]): the paper's literal one (Eq. 11, 14, 15), which degenerates for evenly spaced
-//! rollers, and the stiffness form (the default; MODEL.md §3), a sum of the loaded rollers' normal
+//! rollers, and the stiffness form (the default; docs/model.md §3), a sum of the loaded rollers' normal
 //! springs. [`RollerSet::fit`] fits either to the Eq. 16 series by an exact DFT over one period.
 //!
 //! Everything is a function of the wave angle `s = ωn t`, rad; the stiffness has period `π` of
@@ -19,9 +19,9 @@ use realfft::num_complex::Complex64;
 use realfft::RealFftPlanner;
 use thiserror::Error;
 
-use crate::parameters::StiffnessSeries;
+use crate::series::StiffnessSeries;
 
-/// An invalid roller model input (MODEL.md §3); each names the field and its valid range.
+/// An invalid roller model input (docs/model.md §3); each names the field and its valid range.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RollerError {
     /// The semi-axes must satisfy `a > b > 0` (major axis `a` along Y', Eq. 10).
@@ -90,13 +90,13 @@ pub fn ellipse_perimeter(a: f64, b: f64) -> f64 {
     2.0 * PI * (a0 * a0 - sum) / (0.5 * (an + bn))
 }
 
-/// The perimeter-preserving radius `P/(2π)` of the ellipse (MODEL.md §3: the assumed undeformed
+/// The perimeter-preserving radius `P/(2π)` of the ellipse (docs/model.md §3: the assumed undeformed
 /// EFS radius `R`; 0.029763 m for a = 0.031, b = 0.0285 m), m.
 pub fn perimeter_preserving_radius(a: f64, b: f64) -> f64 {
     ellipse_perimeter(a, b) / (2.0 * PI)
 }
 
-/// How the roller forces are composed into equivalent stiffnesses (MODEL.md §3).
+/// How the roller forces are composed into equivalent stiffnesses (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RollerForm {
@@ -204,13 +204,13 @@ pub struct RollerFit {
     pub tau: FittedSeries,
 }
 
-/// Default number of even orders kept in a fit (MODEL.md §3; Fig. 12 shows seven).
+/// Default number of even orders kept in a fit (docs/model.md §3; Fig. 12 shows seven).
 pub const DEFAULT_ORDERS: usize = 7;
 /// Default DFT samples per period: large against `Nr` so that the loaded/unloaded switching does
-/// not alias into the kept orders (MODEL.md §3).
+/// not alias into the kept orders (docs/model.md §3).
 pub const DEFAULT_SAMPLES: usize = 1 << 16;
 
-/// The thin-wall bearing roller set and the deformed EFS (paper Sec. 3.2, MODEL.md §3).
+/// The thin-wall bearing roller set and the deformed EFS (paper Sec. 3.2, docs/model.md §3).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RollerSet {
     /// Semi-major axis `a` of the deformed EFS, along Y', m (0.031).
@@ -232,7 +232,7 @@ pub struct RollerSet {
 }
 
 impl RollerSet {
-    /// MODEL.md §3's assumed defaults: a = 0.031, b = 0.0285 m, Nr = 21, θ0 = 0, kf = 1e7 N/m,
+    /// docs/model.md §3's assumed defaults: a = 0.031, b = 0.0285 m, Nr = 21, θ0 = 0, kf = 1e7 N/m,
     /// μ = 0.001, R = P/(2π), rwf = 0.048 m.
     pub fn assumed() -> Self {
         let (a, b) = (0.031, 0.0285);
@@ -401,7 +401,7 @@ impl RollerSet {
         }
     }
 
-    /// The stiffness form at wave angle `s` (MODEL.md §3, the default): over the loaded rollers
+    /// The stiffness form at wave angle `s` (docs/model.md §3, the default): over the loaded rollers
     /// (`Δρi > 0`), `kwfx = kf Σ cos²φi`, `kwfy = kf Σ sin²φi`,
     /// `kwfτ = (kf/rwf²) Σ (xi sin φi − yi cos φi)²`.
     pub fn spring_stiffness(&self, wave_angle: f64) -> RollerStiffness {
@@ -486,7 +486,7 @@ impl RollerSet {
     }
 
     /// As [`RollerSet::fit`], but the mean and the orders are integrated exactly, piecewise between
-    /// the switching instants (MODEL.md §3): `C_k = (1/π) ∫₀^π k(s) e^{−2iks} ds`, summed over the
+    /// the switching instants (docs/model.md §3): `C_k = (1/π) ∫₀^π k(s) e^{−2iks} ds`, summed over the
     /// rollers, each over its loaded interval ([`RollerSet::loaded_interval`]) with 64-point
     /// Gauss-Legendre (the integrand is smooth there). `samples` only sets the samples over which
     /// the truncation error is measured. Agrees with the DFT fit to `O(kf Nr / samples)`.
@@ -668,7 +668,7 @@ mod tests {
     fn literal_form_degenerates() {
         let mut set = RollerSet::assumed();
         let dr = set.mean_deflection();
-        // MODEL.md: Δρ̄ = −5.25e-5 m.
+        // docs/model.md: Δρ̄ = −5.25e-5 m.
         assert!(dr < 0.0);
         assert!((dr - (-5.25e-5)).abs() < 0.005e-5, "mean deflection {dr}");
         let fmax = set.contact_stiffness * (set.semi_major - set.undeformed_radius);
@@ -803,7 +803,7 @@ mod tests {
         for fit in [&dft_fit, &exact] {
             assert_eq!(fit.x.even_orders.len(), DEFAULT_ORDERS);
             assert!(fit.x.mean > 0.0 && fit.y.mean > 0.0 && fit.tau.mean > 0.0);
-            // MODEL.md: kwfx ≈ 5.0043e7 − 2.9027e7 cos 2s, kwfy ≈ 5.0043e7 + 2.9027e7 cos 2s,
+            // docs/model.md: kwfx ≈ 5.0043e7 − 2.9027e7 cos 2s, kwfy ≈ 5.0043e7 + 2.9027e7 cos 2s,
             // kwfτ ≈ 1.4381e5.
             assert!(five(fit.x.mean, 5.0043e7), "x mean {}", fit.x.mean);
             assert!(five(fit.y.mean, 5.0043e7), "y mean {}", fit.y.mean);

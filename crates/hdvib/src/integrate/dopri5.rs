@@ -3,27 +3,73 @@
 
 use std::ops::ControlFlow;
 
-use super::{axpy, check_finite, IntegrationStats, Observer, OdeSystem, SampleGrid};
+use super::{axpy, check_finite, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid};
+use crate::checks;
 use crate::error::IntegrationError;
 
-/// Options of the adaptive method.
+/// Adaptive Dormand-Prince 5(4) with error control per component and Shampine's 4th-order dense
+/// output at the sample instants.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Options {
-    /// Relative tolerance (per component).
+pub struct Dopri5 {
+    /// Relative tolerance per component, in `[1e-14, 1)` (default 1e-9).
     pub rtol: f64,
-    /// Absolute tolerance (per component, in state units).
+    /// Absolute tolerance per component, in state units, > 0 (default 1e-15).
     pub atol: f64,
-    /// Largest step, s (default: unbounded).
+    /// Largest step, s, > 0 (default: unbounded, `f64::INFINITY`).
     pub max_step: f64,
 }
 
-impl Default for Options {
+impl Default for Dopri5 {
     fn default() -> Self {
-        Options {
+        Dopri5 {
             rtol: 1e-9,
             atol: 1e-15,
             max_step: f64::INFINITY,
         }
+    }
+}
+
+impl Integrator for Dopri5 {
+    fn name(&self) -> &'static str {
+        "dopri5"
+    }
+
+    /// Refuses tolerances out of range; the error control keeps any mode stable.
+    fn check(&self, _omega_max: f64, _sample_rate: f64) -> Result<(), IntegrationError> {
+        let setting = |name| {
+            move |e: checks::Invalid| IntegrationError::Setting {
+                setting: name,
+                value: e.value,
+                expected: e.expected,
+            }
+        };
+        checks::positive(self.rtol, "relative tolerance").map_err(setting("rtol"))?;
+        if self.rtol >= 1.0 || self.rtol < 1e-14 {
+            return Err(setting("rtol")(checks::Invalid::new(
+                self.rtol,
+                "must lie in [1e-14, 1)",
+            )));
+        }
+        checks::positive(self.atol, "state units").map_err(setting("atol"))?;
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
+            return Err(setting("max_step")(checks::Invalid::new(
+                self.max_step,
+                "must be > 0 (s)",
+            )));
+        }
+        Ok(())
+    }
+
+    /// Integrates from `t = 0`, calling `observer` at every instant of `grid` with the
+    /// dense-output state and its derivative.
+    fn integrate<S: OdeSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        y0: [f64; N],
+        grid: SampleGrid,
+        observer: &mut impl Observer<N>,
+    ) -> Result<IntegrationStats, IntegrationError> {
+        integrate(system, y0, grid, *self, observer)
     }
 }
 
@@ -78,7 +124,7 @@ fn lin<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64
     out
 }
 
-fn error_norm<const N: usize>(err: &[f64; N], y0: &[f64; N], y1: &[f64; N], o: &Options) -> f64 {
+fn error_norm<const N: usize>(err: &[f64; N], y0: &[f64; N], y1: &[f64; N], o: &Dopri5) -> f64 {
     let mut s = 0.0;
     for i in 0..N {
         let sc = o.atol + o.rtol * y0[i].abs().max(y1[i].abs());
@@ -87,13 +133,11 @@ fn error_norm<const N: usize>(err: &[f64; N], y0: &[f64; N], y1: &[f64; N], o: &
     (s / N as f64).sqrt()
 }
 
-/// Integrates `system` from `y0` at `t = 0`, calling `observer` at every instant of `grid` with
-/// the dense-output state and its derivative.
-pub fn integrate<S: OdeSystem<N>, const N: usize>(
+fn integrate<S: OdeSystem<N>, const N: usize>(
     system: &S,
     y0: [f64; N],
     grid: SampleGrid,
-    options: Options,
+    options: Dopri5,
     observer: &mut impl Observer<N>,
 ) -> Result<IntegrationStats, IntegrationError> {
     let mut stats = IntegrationStats::default();
@@ -231,7 +275,7 @@ fn initial_step<const N: usize>(
     f: &impl Fn(f64, &[f64; N]) -> [f64; N],
     y0: &[f64; N],
     f0: &[f64; N],
-    o: &Options,
+    o: &Dopri5,
     span: f64,
     stats: &mut IntegrationStats,
 ) -> f64 {

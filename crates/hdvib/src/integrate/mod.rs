@@ -7,16 +7,80 @@
 //!
 //! A system separates its time-dependent inputs ([`OdeSystem::forcing`]) from the state map
 //! ([`OdeSystem::derivative`]) so an integrator evaluates the excitations once per distinct time
-//! (RK4's two middle stages share one). Both integrators stop with
+//! (RK4's two middle stages share one). Every method is an [`Integrator`]: it checks its own
+//! settings and its stability for the system's fastest mode ([`Integrator::check`]), integrates
+//! over a [`SampleGrid`] calling an [`Observer`] at each sample, and reports failures in its own
+//! terms ([`IntegrationError`]); [`Solver`] is the choice between them. Both stop with
 //! [`IntegrationError::NonFinite`] when the state stops being finite.
 
 pub mod dopri5;
 pub mod rk4;
 pub mod test_problems;
 
+pub use dopri5::Dopri5;
+pub use rk4::{Rk4, RK4_STABILITY_LIMIT};
+
 use std::ops::ControlFlow;
 
 use crate::error::IntegrationError;
+
+/// A time integration method for first-order systems sampled on a uniform grid.
+pub trait Integrator {
+    /// Short name, e.g. `rk4`.
+    fn name(&self) -> &'static str;
+
+    /// Checks the method's settings, and that it is stable when sampling at `sample_rate` (Hz)
+    /// a system whose fastest mode has angular frequency `omega_max` (rad/s).
+    fn check(&self, omega_max: f64, sample_rate: f64) -> Result<(), IntegrationError>;
+
+    /// Integrates `system` from `y0` at `t = 0`, calling `observer` at every instant of `grid`
+    /// with the state and its derivative.
+    fn integrate<S: OdeSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        y0: [f64; N],
+        grid: SampleGrid,
+        observer: &mut impl Observer<N>,
+    ) -> Result<IntegrationStats, IntegrationError>;
+}
+
+/// The integration method and its settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Solver {
+    /// Classical fixed-step Runge-Kutta 4 (the paper's method).
+    Rk4(Rk4),
+    /// Adaptive Dormand-Prince 5(4) with dense output.
+    Dopri5(Dopri5),
+}
+
+impl Integrator for Solver {
+    fn name(&self) -> &'static str {
+        match self {
+            Solver::Rk4(m) => m.name(),
+            Solver::Dopri5(m) => m.name(),
+        }
+    }
+
+    fn check(&self, omega_max: f64, sample_rate: f64) -> Result<(), IntegrationError> {
+        match self {
+            Solver::Rk4(m) => m.check(omega_max, sample_rate),
+            Solver::Dopri5(m) => m.check(omega_max, sample_rate),
+        }
+    }
+
+    fn integrate<S: OdeSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        y0: [f64; N],
+        grid: SampleGrid,
+        observer: &mut impl Observer<N>,
+    ) -> Result<IntegrationStats, IntegrationError> {
+        match self {
+            Solver::Rk4(m) => m.integrate(system, y0, grid, observer),
+            Solver::Dopri5(m) => m.integrate(system, y0, grid, observer),
+        }
+    }
+}
 
 /// A system of `N` first-order ODEs `ẏ = f(t, y)`.
 pub trait OdeSystem<const N: usize> {

@@ -2,25 +2,78 @@
 
 use std::ops::ControlFlow;
 
-use super::{axpy, check_finite, IntegrationStats, Observer, OdeSystem, SampleGrid};
+use super::{axpy, check_finite, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid};
 use crate::error::IntegrationError;
 
-/// Integrates `system` from `y0` at `t = 0` over `grid` with step `h = 1/(sample_rate·substeps)`,
-/// calling `observer` at every output sample with the state and its derivative (the derivative at
-/// a sample is the next step's first stage, so it costs nothing extra).
-///
-/// The excitations are needed at the half-step instants only; they are asked for once per output
-/// sample, for the `2·substeps + 1` instants of the sample interval, with
-/// [`OdeSystem::forcing_on_grid`] (stages 2 and 3 share the midpoint, a step's end is the next
-/// step's start). Sample times are `k / sample_rate` from the integer index, so they do not drift.
-pub fn integrate<S: OdeSystem<N>, const N: usize>(
+/// RK4 is stable for an undamped mode while `ω h < 2√2 ≈ 2.83`; [`Rk4::check`] keeps a margin
+/// for the time variation of the stiffnesses about their means.
+pub const RK4_STABILITY_LIMIT: f64 = 2.6;
+
+/// Classical Runge-Kutta 4 with `substeps` fixed steps per output sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rk4 {
+    /// Steps per output sample, at least 1 (the simulator's default is 12, docs/model.md §9).
+    pub substeps: u32,
+}
+
+impl Integrator for Rk4 {
+    fn name(&self) -> &'static str {
+        "rk4"
+    }
+
+    /// Refuses `substeps = 0`, and a step `h = 1/(sample_rate·substeps)` with
+    /// `ω_max h > RK4_STABILITY_LIMIT` ([`IntegrationError::Unstable`], which says the substeps
+    /// that would do).
+    fn check(&self, omega_max: f64, sample_rate: f64) -> Result<(), IntegrationError> {
+        if self.substeps == 0 {
+            return Err(IntegrationError::Setting {
+                setting: "substeps",
+                value: "0".to_string(),
+                expected: "must be >= 1".to_string(),
+            });
+        }
+        let h = 1.0 / (sample_rate * self.substeps as f64);
+        if omega_max * h > RK4_STABILITY_LIMIT {
+            return Err(IntegrationError::Unstable {
+                step: h,
+                mode_hz: omega_max / std::f64::consts::TAU,
+                omega_h: omega_max * h,
+                limit: RK4_STABILITY_LIMIT,
+                steps: self.substeps,
+                steps_needed: (omega_max / (RK4_STABILITY_LIMIT * sample_rate)).ceil(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Integrates with step `h = 1/(sample_rate·substeps)`, calling `observer` at every output
+    /// sample with the state and its derivative (the derivative at a sample is the next step's
+    /// first stage, so it costs nothing extra).
+    ///
+    /// The excitations are needed at the half-step instants only; they are asked for once per
+    /// output sample, for the `2·substeps + 1` instants of the sample interval, with
+    /// [`OdeSystem::forcing_on_grid`] (stages 2 and 3 share the midpoint, a step's end is the next
+    /// step's start). Sample times are `k / sample_rate` from the integer index, so they do not
+    /// drift.
+    fn integrate<S: OdeSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        y0: [f64; N],
+        grid: SampleGrid,
+        observer: &mut impl Observer<N>,
+    ) -> Result<IntegrationStats, IntegrationError> {
+        integrate(system, y0, grid, self.substeps, observer)
+    }
+}
+
+fn integrate<S: OdeSystem<N>, const N: usize>(
     system: &S,
     y0: [f64; N],
     grid: SampleGrid,
     substeps: u32,
     observer: &mut impl Observer<N>,
 ) -> Result<IntegrationStats, IntegrationError> {
-    assert!(substeps >= 1, "substeps must be >= 1");
+    Rk4 { substeps }.check(0.0, grid.sample_rate)?;
     let s = substeps as usize;
     let h = 1.0 / (grid.sample_rate * s as f64);
     let mut stats = IntegrationStats::default();

@@ -1,9 +1,9 @@
-//! [`AveragedSystem`]: the time-averaged linear system of a second-order model (MODEL.md §5):
+//! [`AveragedSystem`]: the time-averaged linear system of a second-order model (docs/model.md §5):
 //! mean stiffness, damping and load, its static equilibrium and its natural frequencies.
 //!
 //! For a system with state `[q, q̇]` whose accelerations are linear in `q` at `q̇ = 0`,
 //! `q̈(t) = b(t) − A(t) q` with `A = M⁻¹K(t)`, `b = M⁻¹F(t)`. Averaging over a period of the
-//! excitations (the response period, MODEL.md §1) by the trapezoidal rule, which is exact for the
+//! excitations (the response period, docs/model.md §1) by the trapezoidal rule, which is exact for the
 //! trigonometric polynomials here when the points outnumber twice the highest order, gives `Ā` and
 //! `b̄` (and `C̄ = ⟨M⁻¹ C(t)⟩` from the velocities): the mean stiffnesses and dampings, the mesh
 //! projection averaged over a revolution, and the mean loads.
@@ -11,17 +11,6 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::integrate::OdeSystem;
-use crate::parameters::Config;
-
-/// Points for averaging the drive of `config` over a response period: enough for the trapezoidal
-/// rule to integrate its highest product of excitation orders (excitation lines, the mesh
-/// projection's 2 fn, fc) exactly. The simulator, the modal model and the harmonic balance all
-/// use this rule, so their averaged matrices are the same to the bit.
-pub(crate) fn averaging_points(config: &Config) -> usize {
-    let k = config.kinematics();
-    let f_high = crate::validate::highest_excitation_hz(config) + 2.0 * k.input_hz + k.output_hz;
-    (4.0 * f_high * k.response_period).ceil() as usize + 64
-}
 
 /// The averaged system `q̈ = b̄ − Ā q` of `H = N/2` degrees of freedom.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,5 +1,5 @@
 //! Frequency response functions of a [`LinearModel`]: the receptance
-//! `H(ω) = (Ā − ω²I + jωC̄)⁻¹ M⁻¹` and its velocity and acceleration forms (MODEL.md §5, averaged).
+//! `H(ω) = (Ā − ω²I + jωC̄)⁻¹ M⁻¹` and its velocity and acceleration forms (docs/model.md §5, averaged).
 //!
 //! A harmonic load `f e^{jωt}` (forces in N on x and y DoFs, torques in N·m on torsional ones)
 //! gives the steady response `q = H(ω) f e^{jωt}` of `q̈ + C̄ q̇ + Ā q = M⁻¹ f`: `H[i, j]` is the
@@ -11,7 +11,7 @@ use std::f64::consts::TAU;
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::LinearModel;
-use crate::simulate::Quantity;
+use crate::dof::Quantity;
 
 type C64 = Complex<f64>;
 
@@ -54,7 +54,7 @@ impl LinearModel {
     /// `H[output, input]` times 1 (displacement: m/N, rad/(N·m), ...), `jω` (velocity: m/(s·N),
     /// ...) or `−ω²` (acceleration: m/(s²·N), ...). NaN where the dynamic stiffness is singular.
     ///
-    /// The DoF indices are in [`LinearModel::dofs`] order ([`crate::dynamics::DOF_NAMES`] for the
+    /// The DoF indices are in [`LinearModel::dofs`] order ([`crate::dof::Dof::ALL`] for the
     /// drive; see [`LinearModel::dof_index`]). Panics if one is `>= dof_count()`.
     pub fn frf(
         &self,
@@ -90,7 +90,7 @@ impl LinearModel {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{DofDirection, DofInfo};
+    use super::super::{Axis, DofInfo};
     use super::*;
 
     #[test]
@@ -100,7 +100,7 @@ mod tests {
             vec![m],
             DMatrix::from_element(1, 1, k / m),
             DMatrix::from_element(1, 1, c / m),
-            vec![DofInfo::new("x", "mass", DofDirection::X)],
+            vec![DofInfo::new("x", "mass", Axis::X)],
         )
         .unwrap();
         for hz in [0.0, 10.0, 25.1, 100.0] {
@@ -118,7 +118,7 @@ mod tests {
             vec![1.0],
             DMatrix::from_element(1, 1, TAU * TAU),
             DMatrix::zeros(1, 1),
-            vec![DofInfo::new("x", "mass", DofDirection::X)],
+            vec![DofInfo::new("x", "mass", Axis::X)],
         )
         .unwrap();
         assert!(undamped.receptance(1.0)[(0, 0)].re.is_nan());

@@ -1,13 +1,13 @@
-//! Modal analysis of the time-averaged model (MODEL.md §5): natural frequencies, damping ratios,
+//! Modal analysis of the time-averaged model (docs/model.md §5): natural frequencies, damping ratios,
 //! mode shapes and frequency response functions.
 //!
-//! The equations of motion of MODEL.md §5 have time-periodic coefficients (kfc(t), the rotating
+//! The equations of motion of docs/model.md §5 have time-periodic coefficients (kfc(t), the rotating
 //! mesh direction `u(ψ)`, the roller stiffness series). Averaged over the period of the steady
-//! response (MODEL.md §1) they give the linear time-invariant system
+//! response (docs/model.md §1) they give the linear time-invariant system
 //!
 //! `q̈ + C̄ q̇ + Ā q = M⁻¹ f`,
 //!
-//! in the vibratory coordinates `q = [xw, yw, θw, xf, yf, θf, xc, yc, θc]` ([`DOF_NAMES`] order),
+//! in the vibratory coordinates `q = [xw, yw, θw, xf, yf, θf, xc, yc, θc]` ([`Dof::ALL`] order),
 //! with `Ā = ⟨M⁻¹K(t)⟩` (1/s²) and `C̄ = ⟨M⁻¹C(t)⟩` (1/s) taken from the simulator's own equations
 //! ([`AveragedSystem`]): exactly the accelerations the simulator integrates, linearised by
 //! construction, averaged. [`LinearModel`] holds them with the diagonal masses and inertias `M`;
@@ -27,16 +27,14 @@
 //! harmonic-balance solver of the periodic model needs about the same mean.
 //!
 //! ```
-//! use hdvib::modal::LinearModel;
-//! use hdvib::parameters::Preset;
-//! use hdvib::simulate::Quantity;
-//! let model = LinearModel::of_config(&Preset::Exp1.config()).unwrap();
+//! use hdvib::{Dof, Model, Preset, Quantity};
+//! let model = Model::new(&Preset::Exp1.config()).unwrap().linear_model().unwrap();
 //! let modes = model.modes();
 //! assert_eq!(modes.len(), 9);
 //! assert_eq!(modes[0].dominant, "tw"); // the cam's torsion, 1527 Hz, ζ = 0.41
 //! assert!((modes[0].natural_hz - 1527.0).abs() < 0.5);
 //! // Acceleration of yf per newton at yf, at the flexspline's x-y modes: about 330 (m/s²)/N.
-//! let yf = model.dof_index("yf").unwrap();
+//! let yf = Dof::Yf.index();
 //! let h = model.frf(yf, yf, Quantity::Acceleration, &[modes[5].damped_hz]);
 //! assert!(h[0].norm() > 100.0);
 //! ```
@@ -45,8 +43,8 @@ mod averaged;
 mod frf;
 mod modes;
 
-pub(crate) use averaged::averaging_points;
 pub use averaged::AveragedSystem;
+
 pub use modes::{Mode, ModeKind, Whirl, COUPLING_ROUNDOFF, DEGENERATE, SHIFT};
 /// The complex numbers of the FRFs and mode shapes (nalgebra's re-export of `num_complex`).
 pub use nalgebra::Complex;
@@ -55,49 +53,24 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::dynamics::{
-    DriveModel, Torsional, Translational, DOF_NAMES, TORSIONAL_DOFS, TRANSLATIONAL_DOFS,
-};
-use crate::error::ConfigError;
-use crate::parameters::Config;
-
-/// The direction a degree of freedom moves in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DofDirection {
-    /// Translation along the fixed X axis (m).
-    X,
-    /// Translation along the fixed Y axis (m).
-    Y,
-    /// Rotation about the drive axis (rad).
-    Torsion,
-}
-
-impl DofDirection {
-    /// `x`, `y` or `torsion`.
-    pub fn name(self) -> &'static str {
-        match self {
-            DofDirection::X => "x",
-            DofDirection::Y => "y",
-            DofDirection::Torsion => "torsion",
-        }
-    }
-}
+use crate::dof::{Axis, Dof};
+use crate::dynamics::{Torsional, Translational};
+use crate::model::Model;
 
 /// One degree of freedom of a [`LinearModel`]: its name, the body it belongs to and its direction.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct DofInfo {
-    /// Short name, e.g. `yc` (the drive's names are [`DOF_NAMES`]).
+    /// Short name, e.g. `yc` (the drive's are [`Dof::NAMES`]).
     pub name: String,
     /// The body, e.g. `circular spline`.
     pub body: String,
     /// Its direction.
-    pub direction: DofDirection,
+    pub direction: Axis,
 }
 
 impl DofInfo {
     /// A degree of freedom named `name` of `body` in `direction`.
-    pub fn new(name: &str, body: &str, direction: DofDirection) -> Self {
+    pub fn new(name: &str, body: &str, direction: Axis) -> Self {
         DofInfo {
             name: name.to_string(),
             body: body.to_string(),
@@ -105,21 +78,18 @@ impl DofInfo {
         }
     }
 
-    /// The nine DoFs of the drive model in [`DOF_NAMES`] order: cam (EC, `w`), flexspline (EFS,
+    /// The nine DoFs of the drive model in [`Dof::ALL`] order: cam (EC, `w`), flexspline (EFS,
     /// `f`) and circular spline (CS, `c`), each in x, y and torsion.
     pub fn drive() -> Vec<DofInfo> {
-        let bodies = ["cam", "flexspline", "circular spline"];
-        let directions = [DofDirection::X, DofDirection::Y, DofDirection::Torsion];
-        DOF_NAMES
+        Dof::ALL
             .iter()
-            .enumerate()
-            .map(|(i, name)| DofInfo::new(name, bodies[i / 3], directions[i % 3]))
+            .map(|d| DofInfo::new(d.name(), d.part().name(), d.axis()))
             .collect()
     }
 
     /// True for x and y (a mass in kg), false for torsion (an inertia in kg·m²).
     pub fn is_translational(&self) -> bool {
-        self.direction != DofDirection::Torsion
+        self.direction != Axis::Torsion
     }
 
     /// Human description, e.g. `circular spline, y` or `cam, torsion`.
@@ -169,10 +139,10 @@ pub enum LinearModelError {
     Empty,
 }
 
-/// The time-averaged linear model `q̈ + C̄ q̇ + Ā q = M⁻¹ f` (MODEL.md §5, averaged over the
+/// The time-averaged linear model `q̈ + C̄ q̇ + Ā q = M⁻¹ f` (docs/model.md §5, averaged over the
 /// response period): what [`LinearModel::modes`] and the frequency response functions analyse.
 ///
-/// For the drive ([`LinearModel::of_config`]) the DoFs are the nine of [`DOF_NAMES`] in that order,
+/// For the drive ([`Model::linear_model`]) the DoFs are the nine of [`Dof::ALL`] in that order,
 /// `f` is the vector of external forces (N) and torques (N·m) on them, and the matrices are block
 /// separate: translation `[xw, yw, xf, yf, xc, yc]` and torsion `[θw, θf, θc]` never couple.
 ///
@@ -306,60 +276,6 @@ impl LinearModel {
         })
     }
 
-    /// The averaged model of a config: validates it, resolves the contact models
-    /// ([`crate::contact::resolve`]: the derived mesh values and the fitted roller series), builds
-    /// the [`DriveModel`] and averages it with [`LinearModel::of_drive`], as the simulator does.
-    ///
-    /// Fails on an invalid config, and for `drive.fixed = "circular_spline"`, which the dynamic
-    /// model (MODEL.md §5) does not cover.
-    pub fn of_config(config: &Config) -> Result<LinearModel, ConfigError> {
-        let resolved = crate::validate::for_dynamics(config)?;
-        // A validated config has finite parameters and positive masses.
-        LinearModel::of_drive(&DriveModel::new(&resolved), &resolved)
-            .map_err(|e| ConfigError::invalid("config", "(validated)", e.to_string()))
-    }
-
-    /// Averages a built drive model: its [`Translational`] and [`Torsional`] systems over the
-    /// response period of `config` with [`AveragedSystem::of`] (the trapezoidal rule with the
-    /// simulator's number of points, exact for these trigonometric polynomials), embedded in the
-    /// nine DoFs of [`DOF_NAMES`]; the masses and inertias are those of `config`.
-    ///
-    /// `config` should be the one `model` was built from, resolved ([`crate::contact::resolve`]).
-    /// The config is not validated, so that limits its checks refuse (zero mesh or roller
-    /// stiffness, say) can still be studied; what [`LinearModel::new`] refuses (a non-finite
-    /// average, a mass that is not positive) is an error.
-    pub fn of_drive(model: &DriveModel, config: &Config) -> Result<LinearModel, LinearModelError> {
-        let period = config.kinematics().response_period;
-        let points = averaging_points(config);
-        let translational = AveragedSystem::of(&Translational(model), period, points);
-        let torsional = AveragedSystem::of(&Torsional(model), period, points);
-        let mut a = DMatrix::zeros(9, 9);
-        let mut c = DMatrix::zeros(9, 9);
-        for (avg, dofs) in [
-            (&translational, &TRANSLATIONAL_DOFS[..]),
-            (&torsional, &TORSIONAL_DOFS[..]),
-        ] {
-            for (r, &i) in dofs.iter().enumerate() {
-                for (s, &j) in dofs.iter().enumerate() {
-                    a[(i, j)] = avg.stiffness_over_mass[(r, s)];
-                    c[(i, j)] = avg.damping_over_mass[(r, s)];
-                }
-            }
-        }
-        let bodies = [&config.cam, &config.flexspline, &config.circular_spline];
-        let masses = (0..9)
-            .map(|i| {
-                let b = bodies[i / 3];
-                if i % 3 == 2 {
-                    b.inertia
-                } else {
-                    b.mass
-                }
-            })
-            .collect();
-        LinearModel::new(masses, a, c, DofInfo::drive())
-    }
-
     /// The degrees of freedom, in matrix order.
     pub fn dofs(&self) -> &[DofInfo] {
         &self.dofs
@@ -428,6 +344,42 @@ impl LinearModel {
     }
 }
 
+impl Model {
+    /// The time-averaged linear model of this model: its [`Translational`] and [`Torsional`]
+    /// systems averaged over the response period with [`AveragedSystem::of`] (the trapezoidal
+    /// rule with the simulator's number of points, exact for these trigonometric polynomials),
+    /// embedded in the nine DoFs of [`Dof::ALL`], with the model's masses and inertias.
+    ///
+    /// Fails where [`LinearModel::new`] refuses the averages (a non-finite entry, which a model
+    /// from [`Model::unvalidated`] or an extreme parameter can give).
+    pub fn linear_model(&self) -> Result<LinearModel, LinearModelError> {
+        let period = self.kinematics().response_period;
+        let points = self.averaging_points();
+        let drive = self.drive();
+        let translational = AveragedSystem::of(&Translational(drive), period, points);
+        let torsional = AveragedSystem::of(&Torsional(drive), period, points);
+        let mut a = DMatrix::zeros(9, 9);
+        let mut c = DMatrix::zeros(9, 9);
+        for (avg, dofs) in [
+            (&translational, &Dof::TRANSLATIONAL[..]),
+            (&torsional, &Dof::TORSIONAL[..]),
+        ] {
+            for (r, i) in dofs.iter().enumerate() {
+                for (s, j) in dofs.iter().enumerate() {
+                    a[(i.index(), j.index())] = avg.stiffness_over_mass[(r, s)];
+                    c[(i.index(), j.index())] = avg.damping_over_mass[(r, s)];
+                }
+            }
+        }
+        LinearModel::new(self.masses().to_vec(), a, c, DofInfo::drive())
+    }
+
+    /// The modes of [`Model::linear_model`], by increasing natural frequency.
+    pub fn modes(&self) -> Result<Vec<Mode>, LinearModelError> {
+        Ok(self.linear_model()?.modes())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -435,12 +387,15 @@ mod tests {
 
     #[test]
     fn the_drive_model_is_block_separate_with_the_configs_masses() {
-        let m = LinearModel::of_config(&Preset::Exp1.config()).unwrap();
+        let m = Model::new(&Preset::Exp1.config())
+            .unwrap()
+            .linear_model()
+            .unwrap();
         assert_eq!(m.dof_count(), 9);
         assert_eq!(m.masses()[7], 0.735);
         assert_eq!(m.masses()[2], 6.695e-4);
-        for &i in &TRANSLATIONAL_DOFS {
-            for &j in &TORSIONAL_DOFS {
+        for i in Dof::TRANSLATIONAL.map(Dof::index) {
+            for j in Dof::TORSIONAL.map(Dof::index) {
                 assert_eq!(m.stiffness_over_mass()[(i, j)], 0.0);
                 assert_eq!(m.damping_over_mass()[(j, i)], 0.0);
             }
@@ -462,7 +417,10 @@ mod tests {
 
     #[test]
     fn serde_round_trip_and_bad_matrices() {
-        let m = LinearModel::of_config(&Preset::Exp1.config()).unwrap();
+        let m = Model::new(&Preset::Exp1.config())
+            .unwrap()
+            .linear_model()
+            .unwrap();
         let text = serde_json::to_string(&m).unwrap();
         let back: LinearModel = serde_json::from_str(&text).unwrap();
         assert_eq!(back.dofs(), m.dofs());
@@ -476,8 +434,8 @@ mod tests {
             DMatrix::zeros(2, 2),
             DMatrix::zeros(2, 2),
             vec![
-                DofInfo::new("a", "A", DofDirection::X),
-                DofInfo::new("b", "B", DofDirection::X),
+                DofInfo::new("a", "A", Axis::X),
+                DofInfo::new("b", "B", Axis::X),
             ],
         )
         .unwrap_err();
@@ -489,7 +447,7 @@ mod tests {
             vec![1.0],
             DMatrix::zeros(2, 2),
             DMatrix::zeros(1, 1),
-            vec![DofInfo::new("a", "A", DofDirection::X)],
+            vec![DofInfo::new("a", "A", Axis::X)],
         )
         .unwrap_err();
         assert_eq!(
@@ -500,7 +458,7 @@ mod tests {
             vec![1.0],
             DMatrix::from_element(1, 1, f64::NAN),
             DMatrix::zeros(1, 1),
-            vec![DofInfo::new("a", "A", DofDirection::X)],
+            vec![DofInfo::new("a", "A", Axis::X)],
         )
         .unwrap_err();
         assert!(e.to_string().starts_with("stiffness_over_mass[0, 0] = NaN"));

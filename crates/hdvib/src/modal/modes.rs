@@ -32,7 +32,7 @@ use std::f64::consts::TAU;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::{DofDirection, LinearModel};
+use super::{Axis, LinearModel};
 
 type C64 = Complex<f64>;
 
@@ -72,7 +72,7 @@ pub enum ModeKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Whirl {
-    /// Counter-clockwise, the sense of the input rotation (MODEL.md §0).
+    /// Counter-clockwise, the sense of the input rotation (docs/model.md §0).
     Forward,
     /// Clockwise, against the input rotation.
     Backward,
@@ -88,7 +88,7 @@ impl Whirl {
     }
 }
 
-/// One mode of a [`LinearModel`] (MODEL.md §5, averaged): free vibration `q(t) = Re(φ e^{λt})`.
+/// One mode of a [`LinearModel`] (docs/model.md §5, averaged): free vibration `q(t) = Re(φ e^{λt})`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Mode {
     /// Natural frequency `|λ| / 2π`, Hz (for an overdamped pair `sqrt(λ1 λ2) / 2π`).
@@ -264,10 +264,10 @@ impl LinearModel {
         let body = &dofs[dominant_index].body;
         let x = dofs
             .iter()
-            .position(|d| &d.body == body && d.direction == DofDirection::X);
+            .position(|d| &d.body == body && d.direction == Axis::X);
         let y = dofs
             .iter()
-            .position(|d| &d.body == body && d.direction == DofDirection::Y);
+            .position(|d| &d.body == body && d.direction == Axis::Y);
         if let (Some(x), Some(y)) = (x, y) {
             let (larger, smaller) = (
                 energy_share[x].max(energy_share[y]),
@@ -615,7 +615,7 @@ mod tests {
 
     fn dofs(n: usize) -> Vec<DofInfo> {
         (0..n)
-            .map(|i| DofInfo::new(&format!("q{i}"), &format!("body {i}"), DofDirection::X))
+            .map(|i| DofInfo::new(&format!("q{i}"), &format!("body {i}"), Axis::X))
             .collect()
     }
 

@@ -1,15 +1,24 @@
-//! Every parameter of the model as typed, serde-able structs (MODEL.md §2-§5, §7), the built-in
+//! Every parameter of the model as typed, serde-able structs (docs/model.md §2-§5, §7), the built-in
 //! presets of the paper's drive and experiments, and the validation of values.
 //!
 //! The documentation of each key as it appears in a TOML config (meaning, unit, default, source) is
 //! kept in one table, [`crate::config::KEY_DOCS`], which `hdvib config show` prints as comments; the
 //! field docs here give meaning and unit.
 
+mod preset;
+mod validate;
+
+pub use preset::{Preset, TABLE2_INSTALLATION_ERROR};
+
 use serde::{Deserialize, Serialize};
 
+use crate::contact::mesh::MeshGeometry;
+use crate::contact::rollers::{perimeter_preserving_radius, RollerForm, RollerSet};
 use crate::error::ConfigError;
+pub use crate::excitation::LoadKind;
 pub use crate::kinematics::FixedPart;
 use crate::kinematics::Kinematics;
+pub use crate::series::StiffnessSeries;
 
 /// A complete model and simulation configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -25,11 +34,11 @@ pub struct Config {
     pub flexspline: Body,
     /// Circular spline (CS), index `c`.
     pub circular_spline: Body,
-    /// Equivalent meshing spring between EFS and CS (MODEL.md §2).
+    /// Equivalent meshing spring between EFS and CS (docs/model.md §2).
     pub mesh: Mesh,
-    /// Equivalent roller springs between EC and EFS (MODEL.md §3).
+    /// Equivalent roller springs between EC and EFS (docs/model.md §3).
     pub rollers: Rollers,
-    /// Installation (eccentricity) errors of EFS and CS (MODEL.md §4).
+    /// Installation (eccentricity) errors of EFS and CS (docs/model.md §4).
     pub installation_error: InstallationError,
     /// Time integration and sampling.
     pub simulation: Simulation,
@@ -51,18 +60,6 @@ pub struct Drive {
     pub major_semi_axis: f64,
     /// Semi-minor axis `b` of the deformed flexspline, m (0.0285).
     pub minor_semi_axis: f64,
-}
-
-/// What loads the output (MODEL.md §5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LoadKind {
-    /// `Tout(t) = T cos(2π fc t)`: the swing arm's cyclic inertial load (paper Eq. 7).
-    Cyclic,
-    /// `Tout(t) = T`.
-    Constant,
-    /// `Tout(t) = 0`.
-    None,
 }
 
 /// Operating point.
@@ -103,7 +100,7 @@ pub enum MeshSource {
     Derived,
 }
 
-/// How `mesh.damping` is read (MODEL.md §2: the paper's "0.1" is ambiguous).
+/// How `mesh.damping` is read (docs/model.md §2: the paper's "0.1" is ambiguous).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MeshDampingModel {
@@ -114,7 +111,7 @@ pub enum MeshDampingModel {
     Ratio,
 }
 
-/// The equivalent meshing spring (MODEL.md §2, paper Eq. 6-8).
+/// The equivalent meshing spring (docs/model.md §2, paper Eq. 6-8).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mesh {
@@ -157,22 +154,7 @@ pub enum RollerSource {
     Model,
 }
 
-/// One equivalent roller stiffness as the series of paper Eq. 16:
-/// `k(t) = mean + Σ_j even_orders[j] cos(2π·2(j+1)·fn t + phases[j])`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StiffnessSeries {
-    /// Mean `kl0`, N/m.
-    pub mean: f64,
-    /// Amplitudes of orders 2, 4, 6, ... of fn, N/m.
-    #[serde(default)]
-    pub even_orders: Vec<f64>,
-    /// Phases of those orders, rad.
-    #[serde(default)]
-    pub phases: Vec<f64>,
-}
-
-/// The roller springs between EC and EFS (MODEL.md §3).
+/// The roller springs between EC and EFS (docs/model.md §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Rollers {
@@ -201,12 +183,12 @@ pub struct Rollers {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub undeformed_radius: Option<f64>,
     /// Model source: composition of the roller forces ("stiffness"; or "literal", Eq. 11-15).
-    pub form: crate::contact::rollers::RollerForm,
+    pub form: RollerForm,
     /// Model source: even orders of fn kept in the fitted series (7).
     pub orders: u32,
 }
 
-/// Installation errors along the meshing direction (MODEL.md §4, paper Table 2).
+/// Installation errors along the meshing direction (docs/model.md §4, paper Table 2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InstallationError {
@@ -271,199 +253,7 @@ pub struct Simulation {
     pub threads: u32,
 }
 
-/// The built-in presets: the paper's drive under the conditions of Table 5.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Preset {
-    /// Exp. 1: 3000 rpm, 200/202 teeth (101:1): the Sec. 5 simulation and the default.
-    Exp1,
-    /// Exp. 2: 4000 rpm, 200/202 teeth.
-    Exp2,
-    /// Exp. 3: 3000 rpm, 51:1 (100/102 teeth assumed).
-    Exp3,
-    /// Exp. 4: 3000 rpm, 121:1 (240/242 teeth assumed).
-    Exp4,
-}
-
-/// A preset serialises as its name (`"exp1"`).
-impl Serialize for Preset {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        serializer.serialize_str(self.name())
-    }
-}
-
-impl Preset {
-    /// All presets, in order.
-    pub const ALL: [Preset; 4] = [Preset::Exp1, Preset::Exp2, Preset::Exp3, Preset::Exp4];
-
-    /// The preset's name as used on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Preset::Exp1 => "exp1",
-            Preset::Exp2 => "exp2",
-            Preset::Exp3 => "exp3",
-            Preset::Exp4 => "exp4",
-        }
-    }
-
-    /// One-line description.
-    pub fn description(self) -> &'static str {
-        match self {
-            Preset::Exp1 => "paper Sec. 5 / Table 5 Exp. 1: 3000 rpm, nf = 200, nc = 202 (101:1)",
-            Preset::Exp2 => "Table 5 Exp. 2: 4000 rpm, nf = 200, nc = 202 (101:1)",
-            Preset::Exp3 => "Table 5 Exp. 3: 3000 rpm, 51:1 (nf = 100, nc = 102 assumed)",
-            Preset::Exp4 => "Table 5 Exp. 4: 3000 rpm, 121:1 (nf = 240, nc = 242 assumed)",
-        }
-    }
-
-    /// Looks a preset up by name.
-    pub fn from_name(name: &str) -> Result<Preset, ConfigError> {
-        Preset::ALL
-            .into_iter()
-            .find(|p| p.name() == name)
-            .ok_or_else(|| ConfigError::UnknownPreset {
-                name: name.to_string(),
-                valid: Preset::ALL.map(Preset::name).join(", "),
-            })
-    }
-
-    /// The preset's configuration.
-    pub fn config(self) -> Config {
-        let mut c = Config::paper_drive();
-        match self {
-            Preset::Exp1 => {}
-            Preset::Exp2 => c.operation.input_speed_rpm = 4000.0,
-            Preset::Exp3 => {
-                c.drive.flexspline_teeth = 100;
-                c.drive.circular_spline_teeth = 102;
-            }
-            Preset::Exp4 => {
-                c.drive.flexspline_teeth = 240;
-                c.drive.circular_spline_teeth = 242;
-            }
-        }
-        c
-    }
-}
-
-/// Table 2 of the paper (orders 0..10, m); orders 3 and 7 lost in extraction are the halving
-/// pattern's 1.250e-6 and 7.813e-8 (MODEL.md §4).
-pub const TABLE2_INSTALLATION_ERROR: [f64; 11] = [
-    1.000e-4, 5.000e-6, 2.500e-6, 1.250e-6, 6.250e-7, 3.125e-7, 1.563e-7, 7.813e-8, 3.910e-8,
-    1.950e-8, 9.800e-9,
-];
-
-impl Default for Config {
-    fn default() -> Self {
-        Config::paper_drive()
-    }
-}
-
 impl Config {
-    /// The paper's drive (Sec. 5.1, Tables 1-4; MODEL.md §7) at Exp. 1 conditions.
-    pub fn paper_drive() -> Self {
-        let body = |mass, inertia, k: [f64; 3], c: [f64; 3]| Body {
-            mass,
-            inertia,
-            support_stiffness: k,
-            support_damping: c,
-        };
-        Config {
-            drive: Drive {
-                flexspline_teeth: 200,
-                circular_spline_teeth: 202,
-                fixed: FixedPart::Flexspline,
-                pitch_diameter: 0.0647,
-                major_semi_axis: 0.031,
-                minor_semi_axis: 0.0285,
-            },
-            operation: Operation {
-                input_speed_rpm: 3000.0,
-                load: LoadKind::Cyclic,
-                load_torque: 80.0,
-                input_torque: 0.0,
-            },
-            cam: body(
-                0.601,
-                6.695e-4,
-                [9.971e8, 9.971e8, 6.130e4],
-                [101.0, 101.0, 5.233],
-            ),
-            flexspline: body(
-                0.416,
-                9.189e-4,
-                [1.000e9, 1.000e9, 1.700e7],
-                [90.0, 90.0, 8.0],
-            ),
-            circular_spline: body(
-                0.735,
-                4.000e-3,
-                [1.084e9, 1.084e9, 1.500e8],
-                [75.0, 75.0, 0.9],
-            ),
-            mesh: Mesh {
-                source: MeshSource::Given,
-                stiffness: 241_890.0,
-                angle: 0.025,
-                radius: 0.0603,
-                damping: 0.1,
-                damping_model: MeshDampingModel::Coefficient,
-                series: vec![0.5, 0.25, 0.125, 0.0625, 0.03125],
-                series_phase: vec![0.0; 4],
-                zone_centre: 10f64.to_radians(),
-                zone_half_width: 25f64.to_radians(),
-                tooth_width: 0.008,
-                pressure_angle: 20f64.to_radians(),
-                reference_deflection: 0.001,
-            },
-            rollers: Rollers {
-                source: RollerSource::Model,
-                effective_radius: 0.048,
-                damping: [50.0, 50.0, 0.5],
-                x: StiffnessSeries {
-                    mean: 5.004e7,
-                    even_orders: vec![2.903e7],
-                    phases: vec![std::f64::consts::PI],
-                },
-                y: StiffnessSeries {
-                    mean: 5.004e7,
-                    even_orders: vec![2.903e7],
-                    phases: vec![0.0],
-                },
-                tau: StiffnessSeries {
-                    mean: 1.438e5,
-                    even_orders: vec![],
-                    phases: vec![],
-                },
-                count: 21,
-                first_angle: 0.0,
-                contact_stiffness: 1e7,
-                friction: 0.001,
-                undeformed_radius: None,
-                form: crate::contact::rollers::RollerForm::Stiffness,
-                orders: 7,
-            },
-            installation_error: InstallationError {
-                flexspline: TABLE2_INSTALLATION_ERROR.to_vec(),
-                flexspline_phase: vec![0.0; 10],
-                circular_spline: TABLE2_INSTALLATION_ERROR.to_vec(),
-                circular_spline_phase: vec![0.0; 10],
-                asymmetry: 0.0,
-            },
-            simulation: Simulation {
-                sample_rate: 51_200.0,
-                periods: 10,
-                settle: 0.5,
-                duration: None,
-                method: Method::Rk4,
-                substeps: 12,
-                rtol: 1e-9,
-                atol: 1e-15,
-                initial: Initial::Zero,
-                threads: 0,
-            },
-        }
-    }
-
     /// The drive's kinematics at the configured speed.
     pub fn kinematics(&self) -> Kinematics {
         Kinematics::new(
@@ -474,16 +264,52 @@ impl Config {
         )
     }
 
-    /// Length of the output record, s: `duration` if given, else `periods` response periods.
-    pub fn record_duration(&self) -> f64 {
-        self.simulation
-            .duration
-            .unwrap_or_else(|| self.simulation.periods as f64 * self.kinematics().response_period)
+    /// Checks every value of the physical model's sections (every section but `[simulation]`)
+    /// for physical possibility and consistency; the first problem found is returned as a
+    /// [`ConfigError::Invalid`] naming the key, the value and what is valid.
+    ///
+    /// [`crate::config::validate`] checks the `[simulation]` section too; what depends on the
+    /// model as well (a sample rate that cannot resolve its highest excitation line, a record of
+    /// fewer than two samples, an unstable RK4 step) is checked when a simulation is planned
+    /// ([`crate::Model::plan`]).
+    pub fn validate_model(&self) -> Result<(), ConfigError> {
+        validate::model(self)
     }
 
-    /// Checks every value for physical possibility and consistency; the first problem found is
-    /// returned as a [`ConfigError::Invalid`] naming the key, the value and what is valid.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        crate::validate::validate(self)
+    /// The meshing geometry of the `[mesh]` and `[drive]` sections and the load torque: the
+    /// input of the meshing force model (docs/model.md §2), used by `mesh.source = "derived"`.
+    pub fn mesh_geometry(&self) -> MeshGeometry {
+        MeshGeometry {
+            torque: self.operation.load_torque,
+            zone_centre: self.mesh.zone_centre,
+            zone_half_width: self.mesh.zone_half_width,
+            tooth_width: self.mesh.tooth_width,
+            pitch_diameter: self.drive.pitch_diameter,
+            pressure_angle: self.mesh.pressure_angle,
+            semi_major: self.drive.major_semi_axis,
+            semi_minor: self.drive.minor_semi_axis,
+            flexspline_teeth: self.drive.flexspline_teeth,
+            reference_deflection: self.mesh.reference_deflection,
+        }
+    }
+
+    /// The roller set of the `[rollers]` and `[drive]` sections: the input of the roller
+    /// contact model (docs/model.md §3), used by `rollers.source = "model"`. An absent
+    /// `rollers.undeformed_radius` is the perimeter-preserving radius of the ellipse.
+    pub fn roller_set(&self) -> RollerSet {
+        let (a, b) = (self.drive.major_semi_axis, self.drive.minor_semi_axis);
+        RollerSet {
+            semi_major: a,
+            semi_minor: b,
+            count: self.rollers.count as usize,
+            first_angle: self.rollers.first_angle,
+            contact_stiffness: self.rollers.contact_stiffness,
+            friction: self.rollers.friction,
+            undeformed_radius: self
+                .rollers
+                .undeformed_radius
+                .unwrap_or_else(|| perimeter_preserving_radius(a, b)),
+            effective_radius: self.rollers.effective_radius,
+        }
     }
 }

@@ -1,39 +1,20 @@
 //! Value checks of a [`Config`]: impossible or inconsistent values become one-line errors that
 //! name the key, the value and what would be valid.
 
+use crate::checks;
 use crate::error::ConfigError;
-use crate::parameters::{Body, Config, Method, StiffnessSeries};
+use crate::parameters::{Body, Config, StiffnessSeries};
 
 fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(ConfigError::invalid(key, v, "must be a finite number"))
-    }
+    checks::finite(v).map_err(|e| e.at(key))
 }
 
 fn positive(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
-    if finite(key, v)? > 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::invalid(
-            key,
-            v,
-            format!("must be > 0 ({unit})"),
-        ))
-    }
+    checks::positive(v, unit).map_err(|e| e.at(key))
 }
 
 fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
-    if finite(key, v)? >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::invalid(
-            key,
-            v,
-            format!("must be >= 0 ({unit})"),
-        ))
-    }
+    checks::non_negative(v, unit).map_err(|e| e.at(key))
 }
 
 fn all_finite(key: &str, values: &[f64]) -> Result<(), ConfigError> {
@@ -102,23 +83,8 @@ fn stiffness_series(key: &str, s: &StiffnessSeries) -> Result<(), ConfigError> {
     Ok(())
 }
 
-/// The config the dynamic model integrates: `c` validated, with its contact models resolved
-/// ([`crate::contact::resolve`]: derived mesh values, fitted roller series). Refuses a
-/// circular-spline-fixed drive, which the dynamic model (MODEL.md §5) does not cover.
-pub(crate) fn for_dynamics(c: &Config) -> Result<Config, ConfigError> {
-    c.validate()?;
-    if c.drive.fixed != crate::parameters::FixedPart::Flexspline {
-        return Err(ConfigError::invalid(
-            "drive.fixed",
-            "\"circular_spline\"",
-            "the dynamic model (MODEL.md §5) and its theory (§6) cover only the flexspline-fixed \
-             drive; use \"flexspline\"",
-        ));
-    }
-    crate::contact::resolve(c)
-}
-
-pub(crate) fn validate(c: &Config) -> Result<(), ConfigError> {
+/// Checks the sections of the physical model (every section but `[simulation]`).
+pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
     // [drive]
     let d = &c.drive;
     if d.flexspline_teeth == 0 {
@@ -232,82 +198,7 @@ pub(crate) fn validate(c: &Config) -> Result<(), ConfigError> {
     }
     finite("installation_error.asymmetry", e.asymmetry)?;
 
-    // [simulation]
-    let s = &c.simulation;
-    positive("simulation.sample_rate", s.sample_rate, "Hz")?;
-    if s.periods == 0 && s.duration.is_none() {
-        return Err(ConfigError::invalid(
-            "simulation.periods",
-            0,
-            "must be >= 1 (or give simulation.duration)",
-        ));
-    }
-    non_negative("simulation.settle", s.settle, "s")?;
-    if let Some(duration) = s.duration {
-        positive("simulation.duration", duration, "s")?;
-    }
-    if s.substeps == 0 {
-        return Err(ConfigError::invalid(
-            "simulation.substeps",
-            0,
-            "must be >= 1",
-        ));
-    }
-    if s.method == Method::Dopri5 {
-        positive("simulation.rtol", s.rtol, "relative tolerance")?;
-        if s.rtol >= 1.0 || s.rtol < 1e-14 {
-            return Err(ConfigError::invalid(
-                "simulation.rtol",
-                s.rtol,
-                "must lie in [1e-14, 1)",
-            ));
-        }
-        positive("simulation.atol", s.atol, "state units")?;
-    }
-
-    // The record must hold samples, and the sample rate must resolve what the model excites.
-    let duration = c.record_duration();
-    let samples = (duration * s.sample_rate).round();
-    if samples < 2.0 {
-        return Err(ConfigError::invalid(
-            "simulation.sample_rate",
-            s.sample_rate,
-            format!(
-                "gives {samples} samples in the {duration} s record; at least 2 are needed \
-                 (sample_rate >= {} Hz)",
-                2.0 / duration
-            ),
-        ));
-    }
-    let nyquist_needed = 2.0 * highest_excitation_hz(c);
-    if s.sample_rate <= nyquist_needed {
-        return Err(ConfigError::invalid(
-            "simulation.sample_rate",
-            s.sample_rate,
-            format!(
-                "cannot resolve the model's highest excitation line at {:.1} Hz; use more than {:.1} Hz",
-                nyquist_needed / 2.0,
-                nyquist_needed
-            ),
-        ));
-    }
     Ok(())
-}
-
-/// Highest frequency of the excitations' first-order lines, Hz: the installation errors projected
-/// on the rotating mesh direction and modulated by kfc(t), and the roller stiffness orders.
-pub fn highest_excitation_hz(c: &Config) -> f64 {
-    let k = c.kinematics();
-    let (f_in, f_out) = (k.input_hz, k.output_hz);
-    let orders = |v: &Vec<f64>| v.len().saturating_sub(1) as f64;
-    let e = &c.installation_error;
-    let eccentric = (orders(&e.flexspline) * f_in).max(orders(&e.circular_spline) * (f_in - f_out));
-    let mesh_mod = (c.mesh.series.len().saturating_sub(1)) as f64 * f_out;
-    let roller = [&c.rollers.x, &c.rollers.y, &c.rollers.tau]
-        .iter()
-        .map(|s| 2.0 * s.even_orders.len() as f64 * f_in)
-        .fold(0.0, f64::max);
-    (eccentric + f_in + mesh_mod).max(roller)
 }
 
 #[cfg(test)]
@@ -318,13 +209,13 @@ mod tests {
     fn err(mut f: impl FnMut(&mut Config)) -> String {
         let mut c = Config::default();
         f(&mut c);
-        c.validate().unwrap_err().to_string()
+        c.validate_model().unwrap_err().to_string()
     }
 
     #[test]
     fn presets_are_valid() {
         for p in Preset::ALL {
-            p.config().validate().unwrap();
+            p.config().validate_model().unwrap();
         }
     }
 
@@ -351,18 +242,6 @@ mod tests {
         assert!(err(|c| c.drive.circular_spline_teeth = 200)
             .starts_with("drive.circular_spline_teeth = 200: must exceed"));
         assert_eq!(
-            err(|c| c.simulation.sample_rate = 0.0),
-            "simulation.sample_rate = 0: must be > 0 (Hz)"
-        );
-        assert_eq!(
-            err(|c| c.simulation.duration = Some(-1.0)),
-            "simulation.duration = -1: must be > 0 (s)"
-        );
-        assert_eq!(
-            err(|c| c.simulation.settle = -0.1),
-            "simulation.settle = -0.1: must be >= 0 (s)"
-        );
-        assert_eq!(
             err(|c| c.mesh.damping = -0.1),
             "mesh.damping = -0.1: must be >= 0 (N·s/m, or a ratio)"
         );
@@ -383,21 +262,5 @@ mod tests {
             err(|c| c.mesh.series = vec![0.1, 0.25, 0.125, 0.0625, 0.03125])
                 .contains("must exceed the sum")
         );
-    }
-
-    #[test]
-    fn sample_rate_must_resolve_the_record() {
-        // Exp. 1's highest first-order line: order 10 of fn + fn + 4 fc = 551.98 Hz.
-        let e = err(|c| c.simulation.sample_rate = 1000.0);
-        assert!(
-            e.starts_with("simulation.sample_rate = 1000: cannot resolve"),
-            "{e}"
-        );
-        assert!(e.contains("551.98") || e.contains("552.0"), "{e}");
-        let e = err(|c| {
-            c.simulation.duration = Some(1e-4);
-            c.simulation.sample_rate = 2000.0;
-        });
-        assert!(e.contains("at least 2 are needed"), "{e}");
     }
 }

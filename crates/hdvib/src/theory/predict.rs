@@ -1,8 +1,8 @@
 //! Theory weighted by the model: the response lines that the excitations produce through the
 //! model's dynamics, to first order and exactly.
 //!
-//! The translational model (MODEL.md §5) is linear with periodic coefficients:
-//! `q̈ = b(t) − A(t) q − C(t) q̇`, all of period T (the response period, MODEL.md §1). Split each
+//! The translational model (docs/model.md §5) is linear with periodic coefficients:
+//! `q̈ = b(t) − A(t) q − C(t) q̇`, all of period T (the response period, docs/model.md §1). Split each
 //! coefficient into its mean and its fluctuation, `A = Ā + ΔA(t)`, `C = C̄ + ΔC(t)`
 //! ([`AveragedSystem`]); the time-averaged system has the receptance
 //! `H0(ω) = (Ā − ω² I + jω C̄)⁻¹` (per unit mass-normalised load).
@@ -30,20 +30,26 @@ use nalgebra::{Complex, Matrix6, Vector6};
 use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::{DriveModel, Translational, DOF_NAMES, TRANSLATIONAL_DOFS};
-use crate::error::ConfigError;
+use crate::dof::{Dof, Quantity};
+use crate::dynamics::Translational;
 use crate::integrate::OdeSystem;
-use crate::modal::{averaging_points, AveragedSystem};
-use crate::parameters::Config;
+use crate::lines::Origin;
+use crate::modal::{AveragedSystem, LinearModelError};
+use crate::model::Model;
+use crate::theory::spectra::{Direction, TheoryError, TheoryOptions};
 
 type C64 = Complex<f64>;
 
-/// Options of [`steady_state`].
+/// Options of [`Model::steady_state`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SteadyStateOptions {
-    /// Points per response period; `None` (the default) is the config's sample rate times the
-    /// period, rounded (the simulator's grid, so the two can be compared sample by sample).
+    /// Points per response period; `None` (the default) is `sample_rate` times the period,
+    /// rounded: the grid of a simulation at that sample rate, so the two can be compared sample
+    /// by sample.
     pub points_per_period: Option<usize>,
+    /// The sample rate whose grid the points follow when `points_per_period` is `None`, Hz
+    /// (default 51 200: the default simulation's).
+    pub sample_rate: f64,
     /// Stop when the largest change of any DoF's displacement over an iteration is below this
     /// fraction of that DoF's peak displacement (default 1e-13).
     pub tolerance: f64,
@@ -55,18 +61,19 @@ impl Default for SteadyStateOptions {
     fn default() -> Self {
         SteadyStateOptions {
             points_per_period: None,
+            sample_rate: 51_200.0,
             tolerance: 1e-13,
             max_iterations: 200,
         }
     }
 }
 
-/// Why [`steady_state`] failed.
+/// Why [`Model::steady_state`] or [`Model::first_order_lines`] failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SteadyStateError {
-    /// The config is invalid or not covered by the model.
+    /// The averaged model could not be formed (a non-finite average).
     #[error(transparent)]
-    Config(#[from] ConfigError),
+    Linear(#[from] LinearModelError),
     /// The iteration did not reach the tolerance.
     #[error(
         "the harmonic balance did not converge in {iterations} iterations (last relative change \
@@ -83,7 +90,7 @@ pub enum SteadyStateError {
     },
     /// The theory's line spectra could not be formed.
     #[error(transparent)]
-    Theory(#[from] crate::theory::spectra::TheoryError),
+    Theory(#[from] TheoryError),
     /// Fewer points per period than the excitations need.
     #[error(
         "{points} points per period cannot hold the excitations (highest line {highest_hz:.1} Hz \
@@ -177,109 +184,111 @@ pub fn period_lines(values: &[f64], period: f64, floor: f64) -> Vec<(f64, f64)> 
         .collect()
 }
 
-/// The periodic steady state of the translational model of `config` by harmonic balance (see
-/// the module docs), with its first-order part.
-pub fn steady_state(
-    config: &Config,
-    options: &SteadyStateOptions,
-) -> Result<SteadyState, SteadyStateError> {
-    let resolved = crate::validate::for_dynamics(config)?;
-    let model = DriveModel::new(&resolved);
-    let system = Translational(&model);
-    let period = resolved.kinematics().response_period;
-    let highest = crate::validate::highest_excitation_hz(&resolved);
-    // The coefficients reach 2 fn beyond the excitation lines (the mesh projection).
-    let needed = (2.0 * (highest + 2.0 * model.excitation.input_hz) * period).ceil() as usize + 2;
-    let points = options
-        .points_per_period
-        .unwrap_or_else(|| (resolved.simulation.sample_rate * period).round() as usize);
-    if points < needed {
-        return Err(SteadyStateError::TooFewPoints {
-            points,
-            highest_hz: highest,
-            needed,
-        });
-    }
-    let averaged = AveragedSystem::of(&system, period, averaging_points(&resolved));
-    let a_bar = Matrix6::from_fn(|r, c| averaged.stiffness_over_mass[(r, c)]);
-    let c_bar = Matrix6::from_fn(|r, c| averaged.damping_over_mass[(r, c)]);
-
-    let forcing: Vec<_> = (0..points)
-        .map(|i| system.forcing(period * i as f64 / points as f64))
-        .collect();
-    let mut solver = Balance::new(points, period, &a_bar, &c_bar);
-
-    // First order: the averaged system under the load at rest.
-    let zero = vec![[0.0; 6]; points];
-    let load = residual_load(&system, &forcing, &zero, &zero, &a_bar, &c_bar);
-    let mut response = solver.respond(&load);
-    let (mut q, mut v) = (
-        solver.time(&response, Derivative::None),
-        solver.time(&response, Derivative::First),
-    );
-    let first_order_displacement = columns(&q);
-    let first_order_acceleration = columns(&solver.time(&response, Derivative::Second));
-    let peak: Vec<f64> = (0..6)
-        .map(|d| q.iter().map(|x| x[d].abs()).fold(0.0, f64::max))
-        .collect();
-    let mut history = vec![1.0];
-    loop {
-        let load = residual_load(&system, &forcing, &q, &v, &a_bar, &c_bar);
-        response = solver.respond(&load);
-        let q2 = solver.time(&response, Derivative::None);
-        let change = (0..6)
-            .filter(|&d| peak[d] > 0.0)
-            .map(|d| {
-                q.iter()
-                    .zip(&q2)
-                    .map(|(x, y)| (x[d] - y[d]).abs())
-                    .fold(0.0, f64::max)
-                    / peak[d]
-            })
-            .fold(0.0, f64::max);
-        (q, v) = (q2, solver.time(&response, Derivative::First));
-        let previous = *history.last().unwrap_or(&1.0);
-        history.push(change);
-        if !change.is_finite() || history.len() > options.max_iterations {
-            return Err(SteadyStateError::NotConverged {
-                iterations: history.len(),
-                change,
-                contraction: change / previous,
+impl Model {
+    /// The periodic steady state of the translational model by harmonic balance (see the module
+    /// docs), with its first-order part.
+    pub fn steady_state(
+        &self,
+        options: &SteadyStateOptions,
+    ) -> Result<SteadyState, SteadyStateError> {
+        let model = self.drive();
+        let system = Translational(model);
+        let period = self.kinematics().response_period;
+        let highest = self.excitation().highest_line_hz();
+        // The coefficients reach 2 fn beyond the excitation lines (the mesh projection).
+        let needed =
+            (2.0 * (highest + 2.0 * model.excitation.input_hz()) * period).ceil() as usize + 2;
+        let points = options
+            .points_per_period
+            .unwrap_or_else(|| (options.sample_rate * period).round() as usize);
+        if points < needed {
+            return Err(SteadyStateError::TooFewPoints {
+                points,
+                highest_hz: highest,
+                needed,
             });
         }
-        if change <= options.tolerance {
-            break;
+        let averaged = AveragedSystem::of(&system, period, self.averaging_points());
+        let a_bar = Matrix6::from_fn(|r, c| averaged.stiffness_over_mass[(r, c)]);
+        let c_bar = Matrix6::from_fn(|r, c| averaged.damping_over_mass[(r, c)]);
+
+        let forcing: Vec<_> = (0..points)
+            .map(|i| system.forcing(period * i as f64 / points as f64))
+            .collect();
+        let mut solver = Balance::new(points, period, &a_bar, &c_bar);
+
+        // First order: the averaged system under the load at rest.
+        let zero = vec![[0.0; 6]; points];
+        let load = residual_load(&system, &forcing, &zero, &zero, &a_bar, &c_bar);
+        let mut response = solver.respond(&load);
+        let (mut q, mut v) = (
+            solver.time(&response, Derivative::None),
+            solver.time(&response, Derivative::First),
+        );
+        let first_order_displacement = columns(&q);
+        let first_order_acceleration = columns(&solver.time(&response, Derivative::Second));
+        let peak: Vec<f64> = (0..6)
+            .map(|d| q.iter().map(|x| x[d].abs()).fold(0.0, f64::max))
+            .collect();
+        let mut history = vec![1.0];
+        loop {
+            let load = residual_load(&system, &forcing, &q, &v, &a_bar, &c_bar);
+            response = solver.respond(&load);
+            let q2 = solver.time(&response, Derivative::None);
+            let change = (0..6)
+                .filter(|&d| peak[d] > 0.0)
+                .map(|d| {
+                    q.iter()
+                        .zip(&q2)
+                        .map(|(x, y)| (x[d] - y[d]).abs())
+                        .fold(0.0, f64::max)
+                        / peak[d]
+                })
+                .fold(0.0, f64::max);
+            (q, v) = (q2, solver.time(&response, Derivative::First));
+            let previous = *history.last().unwrap_or(&1.0);
+            history.push(change);
+            if !change.is_finite() || history.len() > options.max_iterations {
+                return Err(SteadyStateError::NotConverged {
+                    iterations: history.len(),
+                    change,
+                    contraction: change / previous,
+                });
+            }
+            if change <= options.tolerance {
+                break;
+            }
         }
-    }
-    let acc = solver.time(&response, Derivative::Second);
-    // Residual of the equations of motion at the result.
-    let mut worst = 0.0f64;
-    let mut scale = 0.0f64;
-    for i in 0..points {
-        let mut y = [0.0; 12];
-        y[..6].copy_from_slice(&q[i]);
-        y[6..].copy_from_slice(&v[i]);
-        let d = system.derivative(&forcing[i], &y);
-        for j in 0..6 {
-            worst = worst.max((acc[i][j] - d[6 + j]).abs());
-            scale = scale.max(d[6 + j].abs());
+        let acc = solver.time(&response, Derivative::Second);
+        // Residual of the equations of motion at the result.
+        let mut worst = 0.0f64;
+        let mut scale = 0.0f64;
+        for i in 0..points {
+            let mut y = [0.0; 12];
+            y[..6].copy_from_slice(&q[i]);
+            y[6..].copy_from_slice(&v[i]);
+            let d = system.derivative(&forcing[i], &y);
+            for j in 0..6 {
+                worst = worst.max((acc[i][j] - d[6 + j]).abs());
+                scale = scale.max(d[6 + j].abs());
+            }
         }
+        Ok(SteadyState {
+            period,
+            points,
+            dofs: Dof::TRANSLATIONAL
+                .iter()
+                .map(|d| d.name().to_string())
+                .collect(),
+            displacement: columns(&q),
+            velocity: columns(&v),
+            acceleration: columns(&acc),
+            first_order_acceleration,
+            first_order_displacement,
+            history,
+            residual: if scale > 0.0 { worst / scale } else { 0.0 },
+        })
     }
-    Ok(SteadyState {
-        period,
-        points,
-        dofs: TRANSLATIONAL_DOFS
-            .iter()
-            .map(|&d| DOF_NAMES[d].to_string())
-            .collect(),
-        displacement: columns(&q),
-        velocity: columns(&v),
-        acceleration: columns(&acc),
-        first_order_acceleration,
-        first_order_displacement,
-        history,
-        residual: if scale > 0.0 { worst / scale } else { 0.0 },
-    })
 }
 
 /// `b(t) − ΔA(t) q − ΔC(t) q̇ = f(t, q, q̇) + Ā q + C̄ q̇` at every point: the model's own
@@ -536,69 +545,62 @@ pub fn compare_lines(
     }
 }
 
-/// The first-order lines of one translational DoF built from the theory alone (MODEL.md §6):
-/// the paper's F1 in both directions (`F1y = Kfc ∗ E ∗ sin ψ` on yf and `−F1y` on yc, `F1x`
-/// with cos ψ on xf and `−F1x` on xc; Eq. 34, 38) times the time-averaged model's receptance
-/// ([`crate::modal::LinearModel::receptance`]). Returns `(hz, amplitude)` one-sided lines (a
-/// sinusoid of amplitude A reads A) of `quantity` at `output_dof` (`xw yw xf yf xc yc`), above
-/// 0 Hz.
-///
-/// This is the paper's argument weighted by the model. It leaves out the mesh damping's share
-/// of the excitation (`cfc ė u`), which the first order of [`steady_state`] keeps; with
-/// `mesh.damping = 0` the two are the same (a test checks it).
-pub fn first_order_from_theory(
-    config: &Config,
-    output_dof: &str,
-    quantity: crate::simulate::Quantity,
-) -> Result<Vec<(f64, f64)>, SteadyStateError> {
-    use crate::simulate::Quantity;
-    use crate::theory::spectra::{theory_spectra, Direction, TheoryOptions};
-    let spectra = |direction| {
-        theory_spectra(
-            config,
-            &TheoryOptions {
+impl Model {
+    /// The first-order lines of `output` built from the theory alone (docs/model.md §6): the
+    /// paper's F1 in both directions (`F1y = Kfc ∗ E ∗ sin ψ` on yf and `−F1y` on yc, `F1x` with
+    /// cos ψ on xf and `−F1x` on xc; Eq. 34, 38) times the time-averaged model's receptance
+    /// ([`crate::modal::LinearModel::receptance`]). Returns `(hz, amplitude)` one-sided lines (a
+    /// sinusoid of amplitude A reads A) of `quantity` at `output`, above 0 Hz (all zero for a
+    /// torsional DoF: translation and torsion decouple).
+    ///
+    /// This is the paper's argument weighted by the model. It leaves out the mesh damping's
+    /// share of the excitation (`cfc ė u`), which the first order of [`Model::steady_state`]
+    /// keeps; with `mesh.damping = 0` the two are the same (a test checks it).
+    pub fn first_order_lines(
+        &self,
+        output: Dof,
+        quantity: Quantity,
+    ) -> Result<Vec<(f64, f64)>, SteadyStateError> {
+        let spectra = |direction| {
+            self.theory(&TheoryOptions {
                 direction,
                 ..TheoryOptions::default()
-            },
-        )
-    };
-    let (y, x) = (spectra(Direction::Y)?, spectra(Direction::X)?);
-    let model = crate::modal::LinearModel::of_config(config)?;
-    let index = |name: &str| {
-        model.dof_index(name).ok_or_else(|| {
-            SteadyStateError::Config(ConfigError::invalid(
-                "dof",
-                name,
-                "one of xw, yw, xf, yf, xc, yc",
-            ))
-        })
-    };
-    let out = index(output_dof)?;
-    let (xf, yf, xc, yc) = (index("xf")?, index("yf")?, index("xc")?, index("yc")?);
-    let zero = C64::new(0.0, 0.0);
-    // Every positive-frequency origin of either direction (they coincide; kept general).
-    let mut origins: Vec<(crate::theory::lines::Origin, f64)> =
-        y.f1.lines
-            .iter()
-            .chain(&x.f1.lines)
-            .filter(|l| l.hz > 0.0)
-            .map(|l| (l.origin, l.hz))
-            .collect();
-    origins.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    origins.dedup_by(|a, b| a.0 == b.0);
-    let mut lines = Vec::new();
-    for (origin, hz) in origins {
-        let fy = y.f1.find(origin).map_or(zero, |l| l.amplitude);
-        let fx = x.f1.find(origin).map_or(zero, |l| l.amplitude);
-        let h = model.receptance(hz);
-        let response = (h[(out, yf)] - h[(out, yc)]) * fy + (h[(out, xf)] - h[(out, xc)]) * fx;
-        let w = TAU * hz;
-        let scale = match quantity {
-            Quantity::Displacement => 1.0,
-            Quantity::Velocity => w,
-            Quantity::Acceleration => w * w,
+            })
         };
-        lines.push((hz, 2.0 * response.norm() * scale));
+        let (y, x) = (spectra(Direction::Y)?, spectra(Direction::X)?);
+        let model = self.linear_model()?;
+        let out = output.index();
+        let (xf, yf, xc, yc) = (
+            Dof::Xf.index(),
+            Dof::Yf.index(),
+            Dof::Xc.index(),
+            Dof::Yc.index(),
+        );
+        let zero = C64::new(0.0, 0.0);
+        // Every positive-frequency origin of either direction (they coincide; kept general).
+        let mut origins: Vec<(Origin, f64)> =
+            y.f1.lines
+                .iter()
+                .chain(&x.f1.lines)
+                .filter(|l| l.hz > 0.0)
+                .map(|l| (l.origin, l.hz))
+                .collect();
+        origins.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        origins.dedup_by(|a, b| a.0 == b.0);
+        let mut lines = Vec::new();
+        for (origin, hz) in origins {
+            let fy = y.f1.find(origin).map_or(zero, |l| l.amplitude);
+            let fx = x.f1.find(origin).map_or(zero, |l| l.amplitude);
+            let h = model.receptance(hz);
+            let response = (h[(out, yf)] - h[(out, yc)]) * fy + (h[(out, xf)] - h[(out, xc)]) * fx;
+            let w = TAU * hz;
+            let scale = match quantity {
+                Quantity::Displacement => 1.0,
+                Quantity::Velocity => w,
+                Quantity::Acceleration => w * w,
+            };
+            lines.push((hz, 2.0 * response.norm() * scale));
+        }
+        Ok(lines)
     }
-    Ok(lines)
 }

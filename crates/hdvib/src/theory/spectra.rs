@@ -1,9 +1,9 @@
-//! The line spectra of the paper's theory (MODEL.md §6, paper Sec. 4.3, Eq. 33-43, Fig. 10-11),
+//! The line spectra of the paper's theory (docs/model.md §6, paper Sec. 4.3, Eq. 33-43, Fig. 10-11),
 //! built from the very coefficients the simulator uses.
 //!
 //! For the y direction (the accelerometer's, and the paper's, Eq. 31-32) the excitations of the
 //! EFS are `f1 = kfc(t)·e(t)·sin ψ`, `f2 = (cos 2ψ − 1)·kfc(t)·(yf − yc)` and
-//! `f3 = kwfy(t)·(yw − yf)`, `ψ = 2π fn t − αfc`, `e = efc1 − efc2` (MODEL.md §5). Their spectra:
+//! `f3 = kwfy(t)·(yw − yf)`, `ψ = 2π fn t − αfc`, `e = efc1 − efc2` (docs/model.md §5). Their spectra:
 //!
 //! - `Kfc` (Eq. 35): the mean at 0 and `(km/2)·e^{±jψm}` at `±m·fc`;
 //! - `E` (Eq. 36-37): odd multiples of fn (the EFS eccentricity) and of fn − fc (the CS's);
@@ -22,15 +22,14 @@
 //!
 //! The x direction swaps `sin ψ` for `cos ψ` (S), `cos 2ψ − 1` for `−(cos 2ψ + 1)` (C2, from
 //! the x row of the mesh force, `−2kfc (xf − xc) cos²ψ`), and kwfy for kwfx: the same
-//! frequencies with other amplitudes (MODEL.md §6, last bullet).
+//! frequencies with other amplitudes (docs/model.md §6, last bullet).
 
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
-use crate::error::ConfigError;
-use crate::excitation::Excitation;
-use crate::parameters::Config;
-use crate::theory::lines::{Line, LineSpectrum, Origin};
+use crate::excitation::Slot;
+use crate::lines::{Line, LineSpectrum, Origin};
+use crate::model::Model;
 
 /// Which translational direction of the EFS the excitations are projected on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -54,13 +53,13 @@ impl Direction {
     }
 }
 
-/// Options of [`theory_spectra`].
+/// Options of [`Model::theory`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TheoryOptions {
     /// The direction of the projection (default [`Direction::Y`]).
     pub direction: Direction,
     /// Lines closer than this are one line, Hz; `None` (the default) is `1e-9·fn`, far below the
-    /// spacing of distinct lines (fc/q, see [`theory_spectra`]) and far above the rounding of sums
+    /// spacing of distinct lines (fc/q, see [`Model::theory`]) and far above the rounding of sums
     /// of frequencies. Must be below a quarter of that spacing.
     pub merge_tolerance_hz: Option<f64>,
     /// Lines below this fraction of their spectrum's largest line are dropped from the results
@@ -82,12 +81,9 @@ impl Default for TheoryOptions {
 /// The default merge tolerance as a fraction of fn.
 pub const DEFAULT_MERGE_TOLERANCE: f64 = 1e-9;
 
-/// Why [`theory_spectra`] failed.
+/// Why [`Model::theory`] failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TheoryError {
-    /// The config is invalid, or not covered (a circular-spline-fixed drive).
-    #[error(transparent)]
-    Config(#[from] ConfigError),
     /// An option out of range.
     #[error("{option} = {value}: {expected}")]
     Option {
@@ -250,113 +246,92 @@ fn rotation_pair(input_hz: f64, order: i32, c: Complex<f64>) -> Vec<Line> {
     ]
 }
 
-/// The theory's line spectra of `config` (see the module docs).
-///
-/// The coefficients are exactly the simulator's: `Excitation::from_config(&contact::resolve(config)?)`.
-/// Kfc is its mesh series (fundamental fc, origin `(0, 1)`); E is `(ef1 − ef2) + (ec1 − ec2)` of
-/// its four zone series (EFS: fundamental fn, origin `(1, 0)`; CS: fn − fc, origin `(1, −1)`), so
-/// the orders that cancel in a centrosymmetric drive cancel exactly; the roller stiffness is its
-/// kwfy (or kwfx) series (fundamental 2fn, origin `(2, 0)`).
-///
-/// Errors: an invalid config, a circular-spline-fixed drive (the model, and so the theory,
-/// covers only the flexspline-fixed one), a merge tolerance that is not below a quarter of the
-/// spacing `fc/q` of distinct lines (`fn/fc = p/q` in lowest terms, MODEL.md §1), or a pruning
-/// fraction outside [0, 1).
-pub fn theory_spectra(
-    config: &Config,
-    options: &TheoryOptions,
-) -> Result<TheorySpectra, TheoryError> {
-    let resolved = crate::validate::for_dynamics(config)?;
-    let kinematics = config.kinematics();
-    let spacing = kinematics.output_hz / kinematics.output_revolutions_per_period as f64;
-    let tolerance = options
-        .merge_tolerance_hz
-        .unwrap_or(DEFAULT_MERGE_TOLERANCE * kinematics.input_hz);
-    if !(tolerance.is_finite() && tolerance >= 0.0 && tolerance < 0.25 * spacing) {
-        return Err(TheoryError::Option {
-            option: "merge_tolerance_hz",
-            value: tolerance,
-            expected: format!(
-                "a tolerance >= 0 Hz and below a quarter of the spacing of distinct lines, {:.6e} Hz",
-                0.25 * spacing
+impl Model {
+    /// The theory's line spectra of this model (see the module docs).
+    ///
+    /// The coefficients are exactly the simulator's: the lines of its excitation's slots
+    /// ([`crate::excitation::Excitation::lines`]). Kfc is the mesh stiffness (fundamental fc,
+    /// origin `(0, 1)`); E is the zone difference of the installation errors, `(ef1 − ef2) + (ec1
+    /// − ec2)` (flexspline: fundamental fn, origin `(1, 0)`; circular spline: fn − fc, origin
+    /// `(1, −1)`), so the orders that cancel in a centrosymmetric drive cancel exactly; the roller
+    /// stiffness is kwfy (or kwfx) (fundamental 2fn, origin `(2, 0)`).
+    ///
+    /// Errors: a merge tolerance that is not below a quarter of the spacing `fc/q` of distinct
+    /// lines (`fn/fc = p/q` in lowest terms, docs/model.md §1), or a pruning fraction outside
+    /// [0, 1).
+    pub fn theory(&self, options: &TheoryOptions) -> Result<TheorySpectra, TheoryError> {
+        let kinematics = self.kinematics();
+        let spacing = kinematics.output_hz / kinematics.output_revolutions_per_period as f64;
+        let tolerance = options
+            .merge_tolerance_hz
+            .unwrap_or(DEFAULT_MERGE_TOLERANCE * kinematics.input_hz);
+        if !(tolerance.is_finite() && tolerance >= 0.0 && tolerance < 0.25 * spacing) {
+            return Err(TheoryError::Option {
+                option: "merge_tolerance_hz",
+                value: tolerance,
+                expected: format!(
+                    "a tolerance >= 0 Hz and below a quarter of the spacing of distinct lines, {:.6e} Hz",
+                    0.25 * spacing
+                ),
+            });
+        }
+        let prune = options.prune_relative;
+        if !(0.0..1.0).contains(&prune) {
+            return Err(TheoryError::Option {
+                option: "prune_relative",
+                value: prune,
+                expected: "a fraction in [0, 1) of each spectrum's largest line".to_string(),
+            });
+        }
+        let ex = self.excitation();
+        let (fin, fout, alpha) = (ex.input_hz(), ex.output_hz(), ex.mesh_angle());
+
+        let kfc = ex.lines(Slot::MeshStiffness, tolerance);
+        let e = ex.lines(Slot::ErrorDifference, tolerance);
+        let (sa, ca) = alpha.sin_cos();
+        let (s2a, c2a) = (2.0 * alpha).sin_cos();
+        let (s_line, c2_line, roller) = match options.direction {
+            // sin(θ − α) = (e^{j(θ−α)} − e^{−j(θ−α)})/(2j): −(j/2)e^{−jα} at +fn.
+            // cos(2θ − 2α) − 1: ½e^{−2jα} at +2fn.
+            Direction::Y => (
+                Complex::new(-0.5 * sa, -0.5 * ca),
+                Complex::new(0.5 * c2a, -0.5 * s2a),
+                Slot::RollerY,
             ),
-        });
-    }
-    let prune = options.prune_relative;
-    if !(0.0..1.0).contains(&prune) {
-        return Err(TheoryError::Option {
-            option: "prune_relative",
-            value: prune,
-            expected: "a fraction in [0, 1) of each spectrum's largest line".to_string(),
-        });
-    }
-    let ex = Excitation::from_config(&resolved);
-    let (fin, fout, alpha) = (ex.input_hz, ex.output_hz, ex.mesh_angle);
+            // cos(θ − α): ½e^{−jα} at +fn; −(cos(2θ − 2α) + 1): −½e^{−2jα} at +2fn.
+            Direction::X => (
+                Complex::new(0.5 * ca, -0.5 * sa),
+                Complex::new(-0.5 * c2a, 0.5 * s2a),
+                Slot::RollerX,
+            ),
+        };
+        let s = LineSpectrum::new(rotation_pair(fin, 1, s_line));
+        let mut c2_lines = rotation_pair(fin, 2, c2_line);
+        c2_lines.extend(LineSpectrum::constant(-1.0).lines);
+        let c2 = LineSpectrum::new(c2_lines);
+        let kwf = ex.lines(roller, tolerance);
 
-    let kfc = LineSpectrum::from_series(&ex.mesh_stiffness.series, Origin::new(0, 1));
-    let errors = &ex.errors;
-    let difference = |zone1, zone2, origin| {
-        LineSpectrum::from_series(zone1, origin).sum(
-            &LineSpectrum::from_series(zone2, origin).scaled(Complex::new(-1.0, 0.0)),
-            tolerance,
-        )
-    };
-    let e = difference(
-        &errors.flexspline_zone1,
-        &errors.flexspline_zone2,
-        Origin::new(1, 0),
-    )
-    .sum(
-        &difference(
-            &errors.circular_spline_zone1,
-            &errors.circular_spline_zone2,
-            Origin::new(1, -1),
-        ),
-        tolerance,
-    );
-    let (sa, ca) = alpha.sin_cos();
-    let (s2a, c2a) = (2.0 * alpha).sin_cos();
-    let (s_line, c2_line, roller) = match options.direction {
-        // sin(θ − α) = (e^{j(θ−α)} − e^{−j(θ−α)})/(2j): −(j/2)e^{−jα} at +fn.
-        // cos(2θ − 2α) − 1: ½e^{−2jα} at +2fn.
-        Direction::Y => (
-            Complex::new(-0.5 * sa, -0.5 * ca),
-            Complex::new(0.5 * c2a, -0.5 * s2a),
-            &ex.rollers.y,
-        ),
-        // cos(θ − α): ½e^{−jα} at +fn; −(cos(2θ − 2α) + 1): −½e^{−2jα} at +2fn.
-        Direction::X => (
-            Complex::new(0.5 * ca, -0.5 * sa),
-            Complex::new(-0.5 * c2a, 0.5 * s2a),
-            &ex.rollers.x,
-        ),
-    };
-    let s = LineSpectrum::new(rotation_pair(fin, 1, s_line));
-    let mut c2_lines = rotation_pair(fin, 2, c2_line);
-    c2_lines.extend(LineSpectrum::constant(-1.0).lines);
-    let c2 = LineSpectrum::new(c2_lines);
-    let kwf = LineSpectrum::from_series(roller, Origin::new(2, 0));
-
-    let xe = e.convolve(&s, tolerance);
-    let f1 = kfc.convolve(&xe, tolerance);
-    let f2 = kfc.convolve(&f1, tolerance).convolve(&c2, tolerance);
-    let f3 = f1.convolve(&kwf, tolerance);
-    let finish = |l: LineSpectrum| l.retuned(fin, fout).pruned(prune);
-    Ok(TheorySpectra {
-        input_hz: fin,
-        output_hz: fout,
-        mesh_angle: alpha,
-        direction: options.direction,
-        kfc: finish(kfc),
-        e: finish(e),
-        s: finish(s),
-        xe: finish(xe),
-        f1: finish(f1),
-        kwf: finish(kwf),
-        c2: finish(c2),
-        f2: finish(f2),
-        f3: finish(f3),
-    })
+        let xe = e.convolve(&s, tolerance);
+        let f1 = kfc.convolve(&xe, tolerance);
+        let f2 = kfc.convolve(&f1, tolerance).convolve(&c2, tolerance);
+        let f3 = f1.convolve(&kwf, tolerance);
+        let finish = |l: LineSpectrum| l.retuned(fin, fout).pruned(prune);
+        Ok(TheorySpectra {
+            input_hz: fin,
+            output_hz: fout,
+            mesh_angle: alpha,
+            direction: options.direction,
+            kfc: finish(kfc),
+            e: finish(e),
+            s: finish(s),
+            xe: finish(xe),
+            f1: finish(f1),
+            kwf: finish(kwf),
+            c2: finish(c2),
+            f2: finish(f2),
+            f3: finish(f3),
+        })
+    }
 }
 
 #[cfg(test)]
@@ -364,18 +339,22 @@ mod tests {
     use super::*;
     use crate::parameters::Preset;
 
+    fn exp1() -> Model {
+        Model::new(&Preset::Exp1.config()).unwrap()
+    }
+
     #[test]
     fn refuses_a_circular_spline_fixed_drive_and_bad_options() {
         let mut c = Preset::Exp1.config();
         c.drive.fixed = crate::parameters::FixedPart::CircularSpline;
-        let e = theory_spectra(&c, &TheoryOptions::default()).unwrap_err();
+        let e = Model::new(&c).unwrap_err();
         let text = e.to_string();
         assert!(
             text.starts_with("drive.fixed = \"circular_spline\""),
             "{text}"
         );
         assert_eq!(text.lines().count(), 1);
-        let c = Preset::Exp1.config();
+        let model = Model::new(&Preset::Exp1.config()).unwrap();
         for (tol, prune) in [
             (Some(1.0), 0.0),
             (Some(-1e-9), 0.0),
@@ -387,16 +366,13 @@ mod tests {
                 prune_relative: prune,
                 ..TheoryOptions::default()
             };
-            assert!(matches!(
-                theory_spectra(&c, &o),
-                Err(TheoryError::Option { .. })
-            ));
+            assert!(matches!(model.theory(&o), Err(TheoryError::Option { .. })));
         }
     }
 
     #[test]
     fn spectra_are_conjugate_symmetric_with_exact_frequencies() {
-        let t = theory_spectra(&Preset::Exp1.config(), &TheoryOptions::default()).unwrap();
+        let t = exp1().theory(&TheoryOptions::default()).unwrap();
         for named in t.named() {
             for l in &named.spectrum.lines {
                 assert_eq!(l.hz, l.origin.hz(t.input_hz, t.output_hz), "{}", named.name);
@@ -417,12 +393,12 @@ mod tests {
 
     #[test]
     fn pruning_keeps_the_large_lines_only() {
-        let all = theory_spectra(&Preset::Exp1.config(), &TheoryOptions::default()).unwrap();
+        let all = exp1().theory(&TheoryOptions::default()).unwrap();
         let o = TheoryOptions {
             prune_relative: 1e-3,
             ..TheoryOptions::default()
         };
-        let some = theory_spectra(&Preset::Exp1.config(), &o).unwrap();
+        let some = exp1().theory(&o).unwrap();
         assert!(some.f1.len() < all.f1.len());
         let floor = 1e-3 * all.f1.max_amplitude();
         for l in &all.f1.lines {

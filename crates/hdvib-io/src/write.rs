@@ -1,0 +1,182 @@
+//! Writers of the files a user opens elsewhere: `.npy` (NEP 1, C-order little-endian float64),
+//! CSV, 32-bit float WAV, and pretty JSON. Each writes a whole file and names it in its errors.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use crate::{write_error, Error, Result};
+
+fn create(path: &Path) -> Result<BufWriter<File>> {
+    Ok(BufWriter::with_capacity(
+        1 << 20,
+        File::create(path)
+            .map_err(|e| Error::Write(format!("cannot create {}: {e}", path.display())))?,
+    ))
+}
+
+/// The header of a version 1.0 `.npy` file holding a little-endian float64 C-order array of
+/// `shape` (NEP 1): magic, version, header length, the dict, spaces and a newline padding the
+/// whole to a multiple of 64 bytes.
+fn npy_header(shape: &[usize]) -> Vec<u8> {
+    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+    let shape = match dims.len() {
+        1 => format!("({},)", dims[0]),
+        _ => format!("({})", dims.join(", ")),
+    };
+    let mut dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}");
+    let unpadded = 10 + dict.len() + 1;
+    dict.push_str(&" ".repeat((64 - unpadded % 64) % 64));
+    dict.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend_from_slice(&(dict.len() as u16).to_le_bytes());
+    out.extend_from_slice(dict.as_bytes());
+    out
+}
+
+/// Rows written per chunk.
+const CHUNK_ROWS: usize = 8192;
+
+/// Writes a row-major float64 matrix of `columns` columns as a C-order `.npy` array of shape
+/// `(rows, columns)`.
+pub fn write_npy(path: &Path, data: &[f64], columns: usize) -> Result<()> {
+    let rows = data.len() / columns.max(1);
+    let mut file = create(path)?;
+    file.write_all(&npy_header(&[rows, columns]))
+        .map_err(|e| write_error(path, e))?;
+    let mut bytes = Vec::with_capacity(8 * CHUNK_ROWS);
+    for chunk in data.chunks(CHUNK_ROWS) {
+        bytes.clear();
+        for v in chunk {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        file.write_all(&bytes).map_err(|e| write_error(path, e))?;
+    }
+    file.flush().map_err(|e| write_error(path, e))
+}
+
+/// Writes equal-length columns as a C-order `.npy` array of shape `(rows, columns.len())`: row
+/// `k` holds sample `k` of every column, in order.
+pub fn write_npy_columns(path: &Path, columns: &[&[f64]]) -> Result<()> {
+    let rows = columns.first().map_or(0, |c| c.len());
+    let mut file = create(path)?;
+    file.write_all(&npy_header(&[rows, columns.len()]))
+        .map_err(|e| write_error(path, e))?;
+    let mut bytes = Vec::with_capacity(8 * CHUNK_ROWS * columns.len());
+    for start in (0..rows).step_by(CHUNK_ROWS) {
+        bytes.clear();
+        for k in start..(start + CHUNK_ROWS).min(rows) {
+            for c in columns {
+                bytes.extend_from_slice(&c[k].to_le_bytes());
+            }
+        }
+        file.write_all(&bytes).map_err(|e| write_error(path, e))?;
+    }
+    file.flush().map_err(|e| write_error(path, e))
+}
+
+/// Writes equal-length columns as CSV with a header `time,<names...>`; time is
+/// `(round(t0·fs) + k) / fs` in seconds and the values are in the shortest exponent form that
+/// reads back exactly.
+pub fn write_csv_columns(
+    path: &Path,
+    names: &[String],
+    columns: &[&[f64]],
+    t0: f64,
+    sample_rate: f64,
+) -> Result<()> {
+    let err = |e: csv::Error| write_error(path, e);
+    let mut w = csv::Writer::from_writer(create(path)?);
+    let mut header = vec!["time".to_string()];
+    header.extend(names.iter().cloned());
+    w.write_record(&header).map_err(err)?;
+    let rows = columns.first().map_or(0, |c| c.len());
+    let first = (t0 * sample_rate).round();
+    let mut row: Vec<String> = Vec::with_capacity(columns.len() + 1);
+    for k in 0..rows {
+        row.clear();
+        row.push(format!("{}", (first + k as f64) / sample_rate));
+        row.extend(columns.iter().map(|c| format!("{:e}", c[k])));
+        w.write_record(&row).map_err(err)?;
+    }
+    w.flush().map_err(|e| write_error(path, e))
+}
+
+/// Writes a table: a header row, then one row of cells per record.
+pub fn write_csv_table<R, I, S>(path: &Path, header: &[&str], rows: R) -> Result<()>
+where
+    R: IntoIterator<Item = I>,
+    I: IntoIterator<Item = S>,
+    S: AsRef<[u8]>,
+{
+    let err = |e: csv::Error| write_error(path, e);
+    let mut w = csv::Writer::from_writer(create(path)?);
+    w.write_record(header).map_err(err)?;
+    for r in rows {
+        w.write_record(r).map_err(err)?;
+    }
+    w.flush().map_err(|e| write_error(path, e))
+}
+
+/// Writes one channel as mono 32-bit float WAV at `sample_rate` (an integer number of Hz).
+pub fn write_wav(path: &Path, samples: impl Iterator<Item = f64>, sample_rate: f64) -> Result<()> {
+    check_wav_rate(sample_rate)?;
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: sample_rate as u32,
+        bits_per_sample: 32,
+        sample_format: hound::SampleFormat::Float,
+    };
+    let mut w = hound::WavWriter::new(create(path)?, spec).map_err(|e| write_error(path, e))?;
+    for s in samples {
+        w.write_sample(s as f32).map_err(|e| write_error(path, e))?;
+    }
+    w.finalize().map_err(|e| write_error(path, e))
+}
+
+/// Checks that WAV can hold `sample_rate`: an integer number of Hz.
+pub fn check_wav_rate(sample_rate: f64) -> Result<()> {
+    if sample_rate.fract() != 0.0 || !(1.0..=f64::from(u32::MAX)).contains(&sample_rate) {
+        return Err(Error::Write(format!(
+            "--wav: WAV needs an integer sample rate, and simulation.sample_rate = {sample_rate}"
+        )));
+    }
+    Ok(())
+}
+
+/// Writes pretty JSON followed by a newline.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    let mut f = create(path)?;
+    serde_json::to_writer_pretty(&mut f, value).map_err(|e| write_error(path, e))?;
+    f.write_all(b"\n").map_err(|e| write_error(path, e))?;
+    f.flush().map_err(|e| write_error(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn npy_header_is_aligned_and_describes_the_array() {
+        for shape in [vec![1024, 27], vec![5], vec![3, 1, 2]] {
+            let h = npy_header(&shape);
+            assert_eq!(h.len() % 64, 0);
+            assert_eq!(&h[..8], b"\x93NUMPY\x01\x00");
+            assert_eq!(u16::from_le_bytes([h[8], h[9]]) as usize, h.len() - 10);
+            assert_eq!(*h.last().unwrap(), b'\n');
+            let text = std::str::from_utf8(&h[10..]).unwrap();
+            assert!(text.starts_with("{'descr': '<f8', 'fortran_order': False, 'shape': ("));
+        }
+        assert!(String::from_utf8_lossy(&npy_header(&[5])).contains("'shape': (5,)"));
+    }
+
+    #[test]
+    fn columns_are_written_as_rows() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.npy"), dir.path().join("b.npy"));
+        let (x, y) = ([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]);
+        write_npy_columns(&a, &[&x, &y]).unwrap();
+        write_npy(&b, &[1.0, 4.0, 2.0, 5.0, 3.0, 6.0], 2).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    }
+}

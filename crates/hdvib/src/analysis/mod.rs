@@ -1,0 +1,270 @@
+//! Analysis of a signal against the feature frequencies of a drive (docs/model.md §6, §8): its
+//! spectrum, the peaks, which of them are carriers, sidebands, odd orders, output harmonics or the
+//! meshing frequency, how the spectral energy divides among them, and the input speed estimated
+//! from the spectrum.
+//!
+//! - [`analyze`]: the whole pipeline from samples to an [`Analysis`] (what `hdvib analyze` and the
+//!   Python package run), with [`AnalyzeOptions`];
+//! - [`analyze_spectrum`]: its last step, the matching of a computed spectrum's peaks;
+//! - [`spectrum_of`]: the amplitude spectrum of a record, or its Welch average;
+//! - [`match_peaks`], [`energy_share`], [`estimate_input_hz`]: the parts (`matching.rs`).
+//!
+//! ```
+//! use hdvib::analysis::{analyze, AnalyzeOptions, Speed};
+//! // An 8 s record of the n = 4 carrier of a 101:1 drive at 3000 rpm: 200 Hz.
+//! let fs = 2048.0;
+//! let x: Vec<f64> = (0..16384).map(|k| (std::f64::consts::TAU * 200.0 * k as f64 / fs).sin()).collect();
+//! let a = analyze(&x, fs, &AnalyzeOptions::new((200, 202), Speed::Rpm(3000.0))).unwrap();
+//! assert_eq!(a.report.matched[0].family.name(), "C0");
+//! ```
+
+mod matching;
+
+pub use matching::{
+    energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,
+};
+
+use serde::{Deserialize, Serialize};
+
+use crate::features::{feature_lines, FeatureOptions, FeatureSet};
+use crate::kinematics::{FixedPart, Kinematics};
+use crate::signal::{
+    amplitude_spectrum, check_resolution, find_peaks, welch_amplitude, Detrend, Peak, PeakOptions,
+    SignalError, Spectrum, WelchOptions, Window,
+};
+
+/// The amplitude spectrum of `x` (sampled at `sample_rate` Hz) with `window`, mean removed: of
+/// the whole record, or Welch-averaged over segments of `welch` samples with 50 % overlap.
+pub fn spectrum_of(
+    x: &[f64],
+    sample_rate: f64,
+    window: Window,
+    welch: Option<usize>,
+) -> Result<Spectrum, SignalError> {
+    match welch {
+        Some(segment_length) => {
+            let options = WelchOptions {
+                segment_length,
+                overlap: segment_length / 2,
+                window,
+                detrend: Detrend::Mean,
+            };
+            welch_amplitude(x, sample_rate, &options)
+        }
+        None => amplitude_spectrum(x, sample_rate, window, Detrend::Mean),
+    }
+}
+
+/// How the input speed of an analysed record is known.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Speed {
+    /// Given, rpm.
+    Rpm(f64),
+    /// Estimated from the spectrum's carriers ([`estimate_input_hz`]), searched within ±2 % of
+    /// `near_rpm` if given, else over fn in 1..200 Hz.
+    Estimate {
+        /// Nominal speed, rpm.
+        near_rpm: Option<f64>,
+    },
+}
+
+/// The options of [`analyze`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnalyzeOptions {
+    /// Tooth counts `(nf, nc)` of flexspline and circular spline, `0 < nf < nc`.
+    pub teeth: (u32, u32),
+    /// Which part is fixed (default the flexspline).
+    pub fixed: FixedPart,
+    /// The input speed, given or estimated.
+    pub speed: Speed,
+    /// Window of the spectrum (default Hann).
+    pub window: Window,
+    /// Matching tolerance, Hz (default `None`: two bins of the record).
+    pub tolerance_hz: Option<f64>,
+    /// The feature lines matched against (default: carriers to order 10, ±4 fc sidebands, two
+    /// meshing harmonics).
+    pub features: FeatureOptions,
+}
+
+impl AnalyzeOptions {
+    /// The defaults for a drive of `teeth` at `speed`.
+    pub fn new(teeth: (u32, u32), speed: Speed) -> Self {
+        AnalyzeOptions {
+            teeth,
+            fixed: FixedPart::Flexspline,
+            speed,
+            window: Window::Hann,
+            tolerance_hz: None,
+            features: FeatureOptions::default(),
+        }
+    }
+}
+
+/// Why an analysis failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// The signal cannot be analysed (too short to resolve fc, not finite, ...).
+    #[error(transparent)]
+    Signal(#[from] SignalError),
+    /// An option out of range.
+    #[error("{option} = {value}: {expected}")]
+    Option {
+        /// The option: `teeth`, `rpm`, `rpm_near` or `tolerance_hz`.
+        option: &'static str,
+        /// The value given.
+        value: String,
+        /// What would be valid.
+        expected: &'static str,
+    },
+    /// The speed estimate found no carrier.
+    #[error("no carrier found in the spectrum between {low_hz:.3} and {high_hz:.3} Hz")]
+    NoCarrier {
+        /// Lower end of the search, Hz.
+        low_hz: f64,
+        /// Upper end, Hz.
+        high_hz: f64,
+    },
+}
+
+/// The result of an analysis, as `hdvib analyze --json` prints it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Input frequency used, Hz.
+    #[serde(rename = "fn")]
+    pub input_hz: f64,
+    /// Output frequency, Hz.
+    #[serde(rename = "fc")]
+    pub output_hz: f64,
+    /// Whether fn was estimated from the spectrum.
+    pub speed_estimated: bool,
+    /// Peaks matched to feature lines.
+    pub matched: Vec<Match>,
+    /// Peaks matching no feature line, strongest first.
+    pub unmatched: Vec<Unmatched>,
+    /// Shares of the spectral energy.
+    pub energy_share: EnergyShare,
+}
+
+/// A spectrum, its peaks and their match to a drive's feature lines.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// The report.
+    pub report: Report,
+    /// The amplitude spectrum (one-sided: a sinusoid of amplitude A reads A).
+    pub spectrum: Spectrum,
+    /// Its peaks.
+    pub peaks: Vec<Peak>,
+    /// The feature lines matched against.
+    pub features: FeatureSet,
+    /// Matching tolerance used, Hz.
+    pub tolerance: f64,
+}
+
+fn positive_rpm(option: &'static str, rpm: f64) -> Result<f64, AnalysisError> {
+    if !(rpm.is_finite() && rpm > 0.0) {
+        return Err(AnalysisError::Option {
+            option,
+            value: rpm.to_string(),
+            expected: "must be a positive number of revolutions per minute",
+        });
+    }
+    Ok(rpm)
+}
+
+/// Analyses the record `x` sampled at `sample_rate` Hz: its spectrum and peaks (default peak
+/// options), the input speed (given, or estimated from the carriers), and the match of the peaks
+/// to the drive's feature lines ([`analyze_spectrum`]).
+pub fn analyze(
+    x: &[f64],
+    sample_rate: f64,
+    options: &AnalyzeOptions,
+) -> Result<Analysis, AnalysisError> {
+    let (nf, nc) = options.teeth;
+    if nf == 0 || nc <= nf {
+        return Err(AnalysisError::Option {
+            option: "teeth",
+            value: format!("{nf},{nc}"),
+            expected: "must be NF,NC with 0 < NF < NC, e.g. 200,202",
+        });
+    }
+    let s = spectrum_of(x, sample_rate, options.window, None)?;
+    let peaks = find_peaks(&s, &PeakOptions::default());
+    let input_hz = match options.speed {
+        Speed::Rpm(rpm) => Kinematics::rpm_to_hz(positive_rpm("rpm", rpm)?),
+        Speed::Estimate { near_rpm } => {
+            let (low_hz, high_hz) = match near_rpm {
+                Some(r) => {
+                    let f = Kinematics::rpm_to_hz(positive_rpm("rpm_near", r)?);
+                    (0.98 * f, 1.02 * f)
+                }
+                None => (1.0, 200.0),
+            };
+            let unit = Kinematics::new(nf, nc, options.fixed, 1.0);
+            estimate_input_hz(
+                &s,
+                &peaks,
+                unit.ratio,
+                unit.output_same_direction,
+                (low_hz, high_hz),
+                options.features.max_order,
+            )
+            .ok_or(AnalysisError::NoCarrier { low_hz, high_hz })?
+        }
+    };
+    let k = Kinematics::new(nf, nc, options.fixed, input_hz);
+    let mut analysis = analyze_spectrum(
+        s,
+        peaks,
+        x.len(),
+        sample_rate,
+        options.window,
+        &k,
+        options.features,
+        options.tolerance_hz,
+    )?;
+    analysis.report.speed_estimated = matches!(options.speed, Speed::Estimate { .. });
+    Ok(analysis)
+}
+
+/// Matches the `peaks` of spectrum `s` of a record of `samples` samples at `sample_rate` Hz
+/// (windowed by `window`) to the feature lines `features` of kinematics `k`; `tolerance_hz`
+/// defaults to two bins. Refuses a record too short to resolve fc.
+#[allow(clippy::too_many_arguments)]
+pub fn analyze_spectrum(
+    s: Spectrum,
+    peaks: Vec<Peak>,
+    samples: usize,
+    sample_rate: f64,
+    window: Window,
+    k: &Kinematics,
+    features: FeatureOptions,
+    tolerance_hz: Option<f64>,
+) -> Result<Analysis, AnalysisError> {
+    // The fc sidebands must be resolvable.
+    check_resolution(samples, sample_rate, window, k.output_hz)?;
+    let features = feature_lines(k, features);
+    let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(AnalysisError::Option {
+            option: "tolerance_hz",
+            value: tolerance.to_string(),
+            expected: "must be a positive number of Hz",
+        });
+    }
+    let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
+    let report = Report {
+        input_hz: k.input_hz,
+        output_hz: k.output_hz,
+        speed_estimated: false,
+        matched,
+        unmatched,
+        energy_share: energy_share(&s, &features, tolerance),
+    };
+    Ok(Analysis {
+        report,
+        spectrum: s,
+        peaks,
+        features,
+        tolerance,
+    })
+}

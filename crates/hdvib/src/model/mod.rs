@@ -1,0 +1,235 @@
+//! The model as one object: [`Model::new`] validates a config's physical sections, resolves its
+//! contact models once (the derived mesh values, the roller fit), builds the excitation and the
+//! equations of motion once, and keeps the resolved parameters.
+//!
+//! A `Model` is a valid model: every analysis takes one, with its own options as a separate
+//! value. [`Model::simulate`] and [`Model::plan`] ([`crate::simulate`], with
+//! [`crate::simulate::SimOptions`]), [`Model::linear_model`] and [`Model::modes`]
+//! ([`crate::modal`]), [`Model::theory`], [`Model::steady_state`] and
+//! [`Model::first_order_lines`] ([`crate::theory`]).
+//!
+//! The config's `[simulation]` section is not part of the model: it holds the record and solver
+//! settings a user writes in the same file, which [`crate::simulate::SimOptions::from_config`]
+//! turns into options.
+
+mod resolve;
+mod stiffness;
+
+pub use resolve::{fit_rollers, resolve, Resolution, ResolvedMesh, ResolvedRollers};
+pub use stiffness::{stiffness_report, StiffnessError, StiffnessReport};
+
+use std::sync::Arc;
+
+use crate::dynamics::{Couplings, DriveModel};
+use crate::error::ConfigError;
+use crate::excitation::{
+    Eccentricity, Excitation, InputTorque, MeshStiffness, OutputLoad, RollerStiffness, Slot, Source,
+};
+use crate::kinematics::Kinematics;
+use crate::parameters::{Config, FixedPart, MeshDampingModel};
+
+/// A validated, resolved and built model of a harmonic drive (see the module docs).
+///
+/// ```
+/// use hdvib::{Model, Preset};
+/// let mut config = Preset::Exp1.config();
+/// config.mesh.stiffness = 2.5e5;
+/// let model = Model::new(&config).unwrap();
+/// // The roller series fitted to the roller model (rollers.source = "model"), once.
+/// let kwfy = &model.resolved().rollers.y;
+/// assert!((kwfy.mean - 5.0043e7).abs() < 1e3);
+/// assert_eq!(model.kinematics().input_hz, 50.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Model {
+    config: Config,
+    resolved: Config,
+    kinematics: Kinematics,
+    drive: DriveModel,
+}
+
+impl Model {
+    /// The model of `config`: checks its physical sections (every section but `[simulation]`,
+    /// see [`Config::validate_model`]), refuses a circular-spline-fixed drive (the dynamic model,
+    /// docs/model.md §5, covers the flexspline-fixed one), resolves the contact models
+    /// ([`resolve`]) and builds the excitation and the equations of motion.
+    ///
+    /// Errors name the key, the value and what would be valid.
+    pub fn new(config: &Config) -> Result<Model, ConfigError> {
+        config.validate_model()?;
+        if config.drive.fixed != FixedPart::Flexspline {
+            return Err(ConfigError::invalid(
+                "drive.fixed",
+                "\"circular_spline\"",
+                "the dynamic model (docs/model.md §5) and its theory (§6) cover only the \
+                 flexspline-fixed drive; use \"flexspline\"",
+            ));
+        }
+        Model::unvalidated(config)
+    }
+
+    /// As [`Model::new`] without the value checks, so that limits the checks refuse (a zero
+    /// mesh or roller stiffness, uncoupled bodies) can still be studied, e.g. with
+    /// [`Model::linear_model`]. The contact models are still resolved (and can fail); a
+    /// simulation of such a model may blow up.
+    pub fn unvalidated(config: &Config) -> Result<Model, ConfigError> {
+        let resolved = resolve(config)?;
+        let kinematics = resolved.kinematics();
+        let drive = drive_model(&resolved, &kinematics);
+        Ok(Model {
+            config: config.clone(),
+            resolved,
+            kinematics,
+            drive,
+        })
+    }
+
+    /// The config as given.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The config as the model uses it: the derived mesh values and the fitted roller series in
+    /// place of what their sources replace ([`resolve`]).
+    pub fn resolved(&self) -> &Config {
+        &self.resolved
+    }
+
+    /// What the contact models resolved to, as a run manifest records it.
+    pub fn resolution(&self) -> Resolution {
+        let (c, r) = (&self.config, &self.resolved);
+        Resolution {
+            mesh: ResolvedMesh {
+                source: c.mesh.source,
+                stiffness: r.mesh.stiffness,
+                angle: r.mesh.angle,
+                radius: r.mesh.radius,
+            },
+            rollers: ResolvedRollers {
+                source: c.rollers.source,
+                x: r.rollers.x.clone(),
+                y: r.rollers.y.clone(),
+                tau: r.rollers.tau.clone(),
+            },
+        }
+    }
+
+    /// The drive's kinematics: fn, fc, the meshing frequency, the response period.
+    pub fn kinematics(&self) -> &Kinematics {
+        &self.kinematics
+    }
+
+    /// The excitations.
+    pub fn excitation(&self) -> &Excitation {
+        &self.drive.excitation
+    }
+
+    /// The equations of motion.
+    pub fn drive(&self) -> &DriveModel {
+        &self.drive
+    }
+
+    /// The diagonal of the mass matrix in [`crate::dof::Dof::ALL`] order: kg for x and y,
+    /// kg·m² for torsion.
+    pub fn masses(&self) -> [f64; 9] {
+        let c = &self.resolved;
+        let bodies = [&c.cam, &c.flexspline, &c.circular_spline];
+        std::array::from_fn(|i| {
+            let b = bodies[i / 3];
+            if i % 3 == 2 {
+                b.inertia
+            } else {
+                b.mass
+            }
+        })
+    }
+
+    /// Points for averaging the model over a response period: enough for the trapezoidal rule to
+    /// integrate its highest product of excitation orders exactly (the configured orders, zero
+    /// ones included, plus the mesh projection's 2 fn and fc). The simulator, the modal model and
+    /// the harmonic balance all use it, so their averaged matrices are the same to the bit.
+    pub(crate) fn averaging_points(&self) -> usize {
+        let k = &self.kinematics;
+        let f_high = configured_highest_hz(&self.resolved) + 2.0 * k.input_hz + k.output_hz;
+        (4.0 * f_high * k.response_period).ceil() as usize + 64
+    }
+}
+
+/// The highest first-order excitation line that the configured orders could hold, Hz (zero
+/// orders included): the installation errors projected on the mesh direction (± fn) and
+/// modulated by kfc(t), or the roller orders. [`Excitation::highest_line_hz`] is what the model
+/// does hold.
+fn configured_highest_hz(c: &Config) -> f64 {
+    let k = c.kinematics();
+    let (f_in, f_out) = (k.input_hz, k.output_hz);
+    let orders = |v: &Vec<f64>| v.len().saturating_sub(1) as f64;
+    let e = &c.installation_error;
+    let eccentric = (orders(&e.flexspline) * f_in).max(orders(&e.circular_spline) * (f_in - f_out));
+    let mesh_mod = (c.mesh.series.len().saturating_sub(1)) as f64 * f_out;
+    let roller = [&c.rollers.x, &c.rollers.y, &c.rollers.tau]
+        .iter()
+        .map(|s| 2.0 * s.even_orders.len() as f64 * f_in)
+        .fold(0.0, f64::max);
+    (eccentric + f_in + mesh_mod).max(roller)
+}
+
+/// The sources of excitation of a resolved config, in the order they add up: the one place a
+/// new source is registered.
+fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
+    let (fin, fout) = (k.input_hz, k.output_hz);
+    let (m, r, e, o) = (&c.mesh, &c.rollers, &c.installation_error, &c.operation);
+    vec![
+        Arc::new(MeshStiffness::new(
+            m.stiffness,
+            &m.series,
+            &m.series_phase,
+            fout,
+        )),
+        Arc::new(Eccentricity::flexspline(
+            &e.flexspline,
+            &e.flexspline_phase,
+            e.asymmetry,
+            fin,
+        )),
+        Arc::new(Eccentricity::circular_spline(
+            &e.circular_spline,
+            &e.circular_spline_phase,
+            e.asymmetry,
+            fin,
+            fout,
+        )),
+        Arc::new(RollerStiffness::new(&r.x, &r.y, &r.tau, fin)),
+        Arc::new(OutputLoad {
+            kind: o.load,
+            torque: o.load_torque,
+            output_hz: fout,
+        }),
+        Arc::new(InputTorque {
+            torque: o.input_torque,
+        }),
+    ]
+}
+
+/// The equations of motion of a resolved config.
+fn drive_model(c: &Config, k: &Kinematics) -> DriveModel {
+    let excitation = Excitation::new(k.input_hz, k.output_hz, c.mesh.angle, sources(c, k));
+    let m = &c.mesh;
+    let mesh_damping = match m.damping_model {
+        MeshDampingModel::Coefficient => m.damping,
+        MeshDampingModel::Ratio => {
+            let (mf, mc) = (c.flexspline.mass, c.circular_spline.mass);
+            let reduced = mf * mc / (mf + mc);
+            2.0 * m.damping * (excitation.mean(Slot::MeshStiffness) * reduced).sqrt()
+        }
+    };
+    DriveModel::new(
+        excitation,
+        [&c.cam, &c.flexspline, &c.circular_spline],
+        Couplings {
+            mesh_damping,
+            mesh_radius: m.radius,
+            roller_radius: c.rollers.effective_radius,
+            roller_damping: c.rollers.damping,
+        },
+    )
+}

@@ -1,0 +1,264 @@
+//! Running the model in time: the options of a simulation ([`SimOptions`]: the record, the
+//! integrator, the initial state, the threads), the record plan ([`RecordPlan`]: settle time,
+//! synchronous record length, sample grid), and the sampled [`Response`].
+//!
+//! ```
+//! use hdvib::simulate::SimOptions;
+//! use hdvib::{Channel, Model, Preset};
+//! let model = Model::new(&Preset::Exp1.config()).unwrap();
+//! let options = SimOptions::default().with_duration(0.01).with_settle(0.0);
+//! let channels = [Channel::parse("yf.acc").unwrap()];
+//! let response = model.simulate(&options, &channels, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
+//! assert_eq!(response.samples(), 512);
+//! ```
+
+mod record;
+mod response;
+mod runner;
+
+pub use record::RecordPlan;
+pub use response::{Progress, Response, SimulationStats};
+
+use std::ops::ControlFlow;
+
+use crate::checks;
+use crate::dof::Channel;
+use crate::error::{OptionError, SimulateError};
+use crate::integrate::{Dopri5, Integrator, Rk4, Solver};
+use crate::model::Model;
+use crate::parameters::{Config, Initial, Method, Simulation};
+
+/// How long the record is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RecordLength {
+    /// Whole periods of the steady response (docs/model.md §1), at least 1: a synchronous record
+    /// whose spectrum has every line on a bin.
+    Periods(u32),
+    /// A length in seconds, > 0.
+    Duration(f64),
+}
+
+/// The options of a simulation: what to record and how to integrate. Separate from the physical
+/// [`Model`]; the `[simulation]` section of a config holds them ([`SimOptions::from_config`]).
+///
+/// The defaults are the exp1 preset's: 51 200 Hz, 10 response periods after 0.5 s of settling,
+/// RK4 with 12 substeps per sample, a zero initial state, threads chosen automatically.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimOptions {
+    /// Output sample rate, Hz (51 200: the paper's accelerometer).
+    pub sample_rate: f64,
+    /// Record length (10 response periods).
+    pub length: RecordLength,
+    /// Time integrated and discarded before the first sample, s, rounded to the sample grid
+    /// (0.5).
+    pub settle: f64,
+    /// The integrator and its settings (RK4, 12 substeps).
+    pub solver: Solver,
+    /// Initial state (zero).
+    pub initial: Initial,
+    /// Threads for the two decoupled subsystems: 0 = two when channels of both are wanted and
+    /// the machine has two cores, 1 = one thread integrating the coupled system, 2 or more = two
+    /// (0). Results are identical to the bit either way.
+    pub threads: u32,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions::from_config(&Config::default().simulation)
+    }
+}
+
+impl SimOptions {
+    /// The options that a config's `[simulation]` section holds (unchecked; see
+    /// [`SimOptions::validate`]). `duration`, when given, overrides `periods`; the tolerances of
+    /// `dopri5` and the substeps of `rk4` are read for the method chosen.
+    pub fn from_config(s: &Simulation) -> Self {
+        SimOptions {
+            sample_rate: s.sample_rate,
+            length: match s.duration {
+                Some(d) => RecordLength::Duration(d),
+                None => RecordLength::Periods(s.periods),
+            },
+            settle: s.settle,
+            solver: match s.method {
+                Method::Rk4 => Solver::Rk4(Rk4 {
+                    substeps: s.substeps,
+                }),
+                Method::Dopri5 => Solver::Dopri5(Dopri5 {
+                    rtol: s.rtol,
+                    atol: s.atol,
+                    ..Dopri5::default()
+                }),
+            },
+            initial: s.initial,
+            threads: s.threads,
+        }
+    }
+
+    /// These options with a record of `periods` response periods.
+    pub fn with_periods(mut self, periods: u32) -> Self {
+        self.length = RecordLength::Periods(periods);
+        self
+    }
+
+    /// These options with a record of `duration` seconds.
+    pub fn with_duration(mut self, duration: f64) -> Self {
+        self.length = RecordLength::Duration(duration);
+        self
+    }
+
+    /// These options with `settle` seconds of settling before the first sample.
+    pub fn with_settle(mut self, settle: f64) -> Self {
+        self.settle = settle;
+        self
+    }
+
+    /// Checks the options' own values (what does not depend on the model): the first problem
+    /// found, naming the option, the value and what is valid.
+    pub fn validate(&self) -> Result<(), OptionError> {
+        checks::positive(self.sample_rate, "Hz").map_err(|e| e.option("sample_rate"))?;
+        match self.length {
+            RecordLength::Periods(0) => {
+                return Err(OptionError::new(
+                    "periods",
+                    0,
+                    "must be >= 1 (or give a duration)",
+                ))
+            }
+            RecordLength::Periods(_) => {}
+            RecordLength::Duration(d) => {
+                checks::positive(d, "s").map_err(|e| e.option("duration"))?;
+            }
+        }
+        checks::non_negative(self.settle, "s").map_err(|e| e.option("settle"))?;
+        // The solver's settings alone (no mode: its stability is the plan's business).
+        self.solver
+            .check(0.0, self.sample_rate)
+            .map_err(|e| match e {
+                crate::error::IntegrationError::Setting {
+                    setting,
+                    value,
+                    expected,
+                } => OptionError {
+                    option: setting,
+                    value,
+                    expected,
+                },
+                other => OptionError::new("solver", self.solver.name(), other.to_string()),
+            })
+    }
+}
+
+/// A do-nothing progress callback: never stops the run.
+pub fn no_progress(_: Progress) -> ControlFlow<()> {
+    ControlFlow::Continue(())
+}
+
+impl Model {
+    /// The record plan of a simulation of this model with `options`, after checking that they
+    /// suit it: valid options, a record of at least two samples, and a sample rate above twice
+    /// the highest excitation line ([`crate::excitation::Excitation::highest_line_hz`]).
+    pub fn plan(&self, options: &SimOptions) -> Result<RecordPlan, SimulateError> {
+        options.validate()?;
+        let plan = RecordPlan::new(options, self.kinematics());
+        let fs = options.sample_rate;
+        let duration = match options.length {
+            RecordLength::Duration(d) => d,
+            RecordLength::Periods(p) => p as f64 * self.kinematics().response_period,
+        };
+        let samples = (duration * fs).round();
+        if samples < 2.0 {
+            return Err(OptionError::new(
+                "sample_rate",
+                fs,
+                format!(
+                    "gives {samples} samples in the {duration} s record; at least 2 are needed \
+                     (sample_rate >= {} Hz)",
+                    2.0 / duration
+                ),
+            )
+            .into());
+        }
+        let nyquist_needed = 2.0 * self.excitation().highest_line_hz();
+        if fs <= nyquist_needed {
+            return Err(OptionError::new(
+                "sample_rate",
+                fs,
+                format!(
+                    "cannot resolve the model's highest excitation line at {:.1} Hz; use more than {:.1} Hz",
+                    nyquist_needed / 2.0,
+                    nyquist_needed
+                ),
+            )
+            .into());
+        }
+        Ok(plan)
+    }
+
+    /// Simulates the model with `options`, recording `channels` (all 27 if empty) and
+    /// reporting progress to `progress` (return `ControlFlow::Break` to stop; the run then ends
+    /// with [`crate::IntegrationError::Stopped`]).
+    ///
+    /// The translational and torsional subsystems are exactly decoupled (docs/model.md §5): each
+    /// is integrated only if one of its channels is asked for; when both are, they run on two
+    /// threads (or, with `threads = 1`, as one coupled system sharing the excitations). All routes
+    /// give the same numbers to the bit.
+    pub fn simulate(
+        &self,
+        options: &SimOptions,
+        channels: &[Channel],
+        progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    ) -> Result<Response, SimulateError> {
+        let plan = self.plan(options)?;
+        runner::run(self, options, plan, channels, progress)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parameters::Preset;
+
+    fn plan_error(f: impl FnOnce(&mut SimOptions)) -> String {
+        let model = Model::new(&Preset::Exp1.config()).unwrap();
+        let mut options = SimOptions::default();
+        f(&mut options);
+        model.plan(&options).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn sample_rate_must_resolve_the_record() {
+        // Exp. 1's highest first-order line: order 10 of fn + fn + 4 fc = 551.98 Hz.
+        let e = plan_error(|o| o.sample_rate = 1000.0);
+        assert!(e.starts_with("sample_rate = 1000: cannot resolve"), "{e}");
+        assert!(e.contains("551.98") || e.contains("552.0"), "{e}");
+        let e = plan_error(|o| {
+            o.length = RecordLength::Duration(1e-4);
+            o.sample_rate = 2000.0;
+        });
+        assert!(e.contains("at least 2 are needed"), "{e}");
+    }
+
+    #[test]
+    fn options_name_the_option_at_fault() {
+        assert_eq!(
+            plan_error(|o| o.sample_rate = 0.0),
+            "sample_rate = 0: must be > 0 (Hz)"
+        );
+        assert_eq!(
+            plan_error(|o| o.solver = Solver::Rk4(Rk4 { substeps: 0 })),
+            "substeps = 0: must be >= 1"
+        );
+        assert_eq!(
+            plan_error(|o| o.solver = Solver::Dopri5(Dopri5 {
+                rtol: 2.0,
+                ..Dopri5::default()
+            })),
+            "rtol = 2: must lie in [1e-14, 1)"
+        );
+        assert_eq!(
+            plan_error(|o| o.length = RecordLength::Periods(0)),
+            "periods = 0: must be >= 1 (or give a duration)"
+        );
+    }
+}

@@ -1,0 +1,82 @@
+//! The sampled response of a simulation.
+
+use serde::{Deserialize, Serialize};
+
+use super::RecordPlan;
+use crate::dof::Channel;
+use crate::integrate::IntegrationStats;
+
+/// Work done by a simulation.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct SimulationStats {
+    /// Translational subsystem, if it was integrated (the same counts as `torsional` when both
+    /// were integrated together as the coupled system).
+    pub translational: Option<IntegrationStats>,
+    /// Torsional subsystem, if it was integrated.
+    pub torsional: Option<IntegrationStats>,
+    /// Natural frequencies of the time-averaged subsystems that were integrated, Hz, ascending.
+    pub natural_frequencies_hz: Vec<f64>,
+}
+
+/// Progress of a simulation, passed to the caller's callback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Output samples done (of the subsystem that reports progress when two run in parallel).
+    pub done: u64,
+    /// Output samples to do.
+    pub total: u64,
+}
+
+/// A sampled response: one column of samples per channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// When it was sampled.
+    pub plan: RecordPlan,
+    /// The channels, in column order.
+    pub channels: Vec<Channel>,
+    /// The samples, channel by channel (column-major): channel `j` at `t0 + k / sample_rate` is
+    /// `data[j * samples + k]`, so each channel is a contiguous slice ([`Response::column`]) and
+    /// the whole is a `(samples, channels)` array in Fortran order.
+    pub data: Vec<f64>,
+    /// Work done.
+    pub stats: SimulationStats,
+}
+
+impl Response {
+    /// Number of samples.
+    pub fn samples(&self) -> usize {
+        self.plan.samples
+    }
+
+    /// The samples of column `j` (a view, no copy). Panics if `j >= channels.len()`.
+    pub fn column(&self, j: usize) -> &[f64] {
+        let n = self.plan.samples;
+        &self.data[j * n..(j + 1) * n]
+    }
+
+    /// The samples of `channel`, or `None` if it was not recorded.
+    pub fn get(&self, channel: Channel) -> Option<&[f64]> {
+        let j = self.channels.iter().position(|c| *c == channel)?;
+        Some(self.column(j))
+    }
+
+    /// The samples of the channel named `name` (e.g. `yf.acc`), or `None` if it was not
+    /// recorded (or is no channel).
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.get(Channel::parse(name).ok()?)
+    }
+
+    /// Every channel with its samples, in column order.
+    pub fn columns(&self) -> impl Iterator<Item = (Channel, &[f64])> {
+        self.channels
+            .iter()
+            .enumerate()
+            .map(|(j, c)| (*c, self.column(j)))
+    }
+
+    /// Sample `k` of every channel, in column order.
+    pub fn row(&self, k: usize) -> impl Iterator<Item = f64> + '_ {
+        let n = self.plan.samples;
+        (0..self.channels.len()).map(move |j| self.data[j * n + k])
+    }
+}
