@@ -46,7 +46,7 @@ enum Command {
     /// Integrate the model in time and write the sampled response (npy or csv, optional wav).
     ///
     /// The record starts after `simulation.settle` seconds and holds `simulation.periods` whole
-    /// periods of the steady response (2.0202 s each for exp1), so its spectrum is leakage free.
+    /// periods of the steady response (2.02 s each for exp1), so its spectrum is leakage free.
     /// DIR receives run.json (what was run, and what each file holds) and response.npy: float64,
     /// shape (samples, channels), channels named DOF.QUANTITY with DOF in
     /// xw yw tw xf yf tf xc yc tc (w cam, f flexspline, c circular spline; t = torsion) and

@@ -1,5 +1,5 @@
 //! `hdvib theory`: the paper's line-spectrum theory of the vibration (Sec. 4.3, Eq. 33-43,
-//! Fig. 10-11; MODEL.md §6) for the config's drive, as JSON, CSV tables and stem plots.
+//! Fig. 10-11; docs/model.md §6) for the config's drive, as JSON, CSV tables and stem plots.
 
 use std::path::Path;
 

@@ -272,7 +272,7 @@ fn features_lists_the_paper_carriers() {
             .find(|l| l["family"] == family && l["n"] == n && l["k"] == k)
             .map(|l| l["hz"].as_f64().unwrap())
     };
-    // MODEL.md §8, Exp. 1, n = 4: 200.05, 198.52, 197.53 Hz reported; nominal within 0.06 Hz.
+    // docs/model.md §8, Exp. 1, n = 4: 200.05, 198.52, 197.53 Hz reported; nominal within 0.06 Hz.
     for (family, paper) in [("C0", 200.05), ("C-", 198.52), ("C+", 197.53)] {
         let hz = find(family, 4, 0).unwrap();
         assert!((hz - paper).abs() < 0.06, "{family}: {hz}");
@@ -497,7 +497,7 @@ fn stiffness_reports_both_contact_models_and_plots_them() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("stiffness.json")).unwrap())
             .unwrap();
-    // One zone carries T/2 = 40 N·m; the derived spring, as MODEL.md §2 says, has rfc ≈ 0.030 m.
+    // One zone carries T/2 = 40 N·m; the derived spring, as docs/model.md §2 says, has rfc ≈ 0.030 m.
     assert!((v["mesh"]["tangential_torque"].as_f64().unwrap() - 40.0).abs() < 1e-9);
     assert!((v["mesh"]["radius"].as_f64().unwrap() - 0.030).abs() < 0.001);
     let x = &v["rollers"]["forms"]["stiffness"]["x"];

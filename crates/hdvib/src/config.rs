@@ -123,7 +123,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("installation_error.asymmetry", "extra lag delta of meshing zone 2 beyond pi (0 = centrosymmetric; nonzero lets odd orders of fn through)", "rad", "extension, docs/model.md §4"),
     doc("simulation", "Time integration and sampling", "", "docs/model.md §5"),
     doc("simulation.sample_rate", "output sample rate", "Hz", "paper Sec. 6 (accelerometer)"),
-    doc("simulation.periods", "record length in periods of the steady response p/fn (2.0202 s for exp1); whole periods give a leakage-free spectrum", "-", "docs/model.md §1"),
+    doc("simulation.periods", "record length in periods of the steady response p/fn (2.02 s for exp1); whole periods give a leakage-free spectrum", "-", "docs/model.md §1"),
     doc("simulation.settle", "time integrated and discarded before the first sample (rounded to the sample grid); the slowest mode decays as exp(-t/19.6 ms), and accelerations need 0.5 s: at docs/model.md §5's 0.2 s about 1e-4 of their peak is still start-up transient", "s", "chosen (docs/model.md §5 suggests 0.2)"),
     KeyDoc {
         key: "simulation.duration",

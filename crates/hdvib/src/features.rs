@@ -1,4 +1,4 @@
-//! The feature frequencies of a harmonic drive's vibration spectrum (MODEL.md §6, paper Sec. 4.3):
+//! The feature frequencies of a harmonic drive's vibration spectrum (docs/model.md §6, paper Sec. 4.3):
 //! the carrier families at even orders of the input frequency, their sidebands at multiples of
 //! the output frequency, the odd orders of fn, the output harmonics and the meshing frequency.
 //!
@@ -198,7 +198,7 @@ mod tests {
         )
     }
 
-    /// MODEL.md §8: the paper's reported peaks lie within 0.06 Hz of the nominal carriers.
+    /// docs/model.md §8: the paper's reported peaks lie within 0.06 Hz of the nominal carriers.
     #[test]
     fn reproduces_the_nominal_carriers_of_table5() {
         for p in crate::paper::REPORTED_PEAKS {

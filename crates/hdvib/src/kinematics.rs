@@ -1,4 +1,4 @@
-//! Kinematics of a harmonic drive (MODEL.md §1, paper Sec. 2.1): input, output and meshing
+//! Kinematics of a harmonic drive (docs/model.md §1, paper Sec. 2.1): input, output and meshing
 //! frequencies, and the period of the steady response.
 
 use serde::{Deserialize, Serialize};
@@ -28,7 +28,7 @@ pub struct Kinematics {
     /// Tooth-passing (meshing) frequency, Hz: `nf fn` (FS fixed) or `nc fn` (CS fixed).
     pub mesh_hz: f64,
     /// Period of the steady response, s: `p / fn` with `p/q` the ratio in lowest terms
-    /// (MODEL.md §1; 2.0202 s for Exp. 1).
+    /// (docs/model.md §1; 2.02 s for Exp. 1).
     pub response_period: f64,
     /// Number `p` of input revolutions in one response period.
     pub input_revolutions_per_period: u64,
@@ -90,7 +90,7 @@ mod tests {
 
     #[test]
     fn table5_frequencies() {
-        // MODEL.md §8 / paper Table 5.
+        // docs/model.md §8 / paper Table 5.
         let cases = [
             (3000.0, 200, 202, 50.0, 0.4950, 101.0, 2.02),
             (4000.0, 200, 202, 66.6667, 0.6601, 101.0, 1.515),

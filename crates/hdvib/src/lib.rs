@@ -20,24 +20,25 @@
 //! ```
 //!
 //! The library has no I/O: file formats live in the `hdvib-io` crate, the command line in
-//! `hdvib-cli`. Its layout, lowest layer first (a module imports only from those above it):
+//! `hdvib-cli`. Its layout, lowest layer first; a module imports only from the layers above it
+//! (a test checks it, so there is no import cycle):
 //!
-//! - [`series`], [`kinematics`], [`dof`], [`error`]: Fourier series, the drive's frequencies,
-//!   degrees of freedom and channels, error types;
-//! - [`contact`]: the meshing force model and the roller model (paper Sec. 3);
-//! - [`integrate`]: the [`integrate::Integrator`]s RK4 and Dormand-Prince 5(4), with test
-//!   problems;
-//! - [`features`], [`lines`], [`signal`], [`analysis`]: feature frequencies, line spectra,
-//!   spectral analysis and the matching of peaks to the drive's families;
-//! - [`parameters`]: the config's typed sections, the presets, the value checks;
-//! - [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
-//!   stiffness, loads);
-//! - [`dynamics`]: the equations of motion;
-//! - [`model`]: [`Model`], the validated, resolved and built model;
-//! - [`modal`], [`simulate`], [`theory`]: the analyses of a model (modes and FRFs, time
-//!   integration, the line-spectrum theory and the periodic steady state);
-//! - [`config`]: TOML loading, the documented printout, the config-key view of errors;
-//! - [`paper`]: what the paper reports, as data.
+//! 1. [`series`], [`kinematics`], [`dof`], [`error`], [`signal`]: Fourier series, the drive's
+//!    frequencies, degrees of freedom and channels, error types, spectral analysis;
+//! 2. [`contact`], [`features`]: the meshing force model and the roller model (paper Sec. 3);
+//!    the feature frequencies of a drive;
+//! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s RK4 and
+//!    Dormand-Prince 5(4) with test problems; line spectra; the matching of a spectrum's peaks
+//!    to the drive's families;
+//! 4. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
+//!    stiffness, loads), behind [`excitation::Source`];
+//! 5. [`parameters`]: the config's typed sections, the presets, the value checks;
+//! 6. [`dynamics`], [`paper`]: the equations of motion; what the paper reports, as data;
+//! 7. [`model`]: [`Model`], the validated, resolved and built model;
+//! 8. [`modal`]: the time-averaged model, its modes and FRFs;
+//! 9. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
+//!    and the periodic steady state;
+//! 10. [`config`]: TOML loading, the documented printout, the config-key view of errors.
 
 pub mod analysis;
 mod checks;

@@ -1,4 +1,4 @@
-//! Line spectra: sets of `(frequency, complex amplitude)` and their algebra (MODEL.md §6, paper
+//! Line spectra: sets of `(frequency, complex amplitude)` and their algebra (docs/model.md §6, paper
 //! Sec. 4.3, Eq. 33-43).
 //!
 //! A [`LineSpectrum`] stands for the signal `x(t) = Σ c·exp(j2π f t)` over its [`Line`]s: the
@@ -10,7 +10,7 @@
 //!
 //! Every line carries its [`Origin`]: the integer orders `(n, b)` of the input frequency fn and
 //! the output frequency fc whose combination `n·fn + b·fc` it sits at (flexspline fixed, the
-//! arrangement the dynamic model covers, MODEL.md §1). A convolution adds origins, so each line of
+//! arrangement the dynamic model covers, docs/model.md §1). A convolution adds origins, so each line of
 //! a product says which carrier and sideband it is; [`label`] names it as `hdvib features` and
 //! `hdvib analyze` do.
 
@@ -124,7 +124,7 @@ pub struct OneSidedLine {
 }
 
 /// The name of a line in the feature families of `hdvib features` / `hdvib analyze`
-/// (MODEL.md §6, §8; [`crate::features`]).
+/// (docs/model.md §6, §8; [`crate::features`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Label {
     /// The family: `C0`, `C-`, `C+` (n even, n ≥ 2), `odd` (n odd), `fc` (n = 0).
@@ -152,7 +152,7 @@ pub struct Label {
 /// - `n` odd: [`Family::OddOrder`] with `k = b` (the line `n·fn + b·fc`; features lists the
 ///   carriers `k = 0` only).
 /// - `n = 0`: [`Family::OutputHarmonic`] with `n = |b|`, `k = 0` (`n = 0` is the DC line). These
-///   are the `n = 0` members of the carrier families (MODEL.md §6).
+///   are the `n = 0` members of the carrier families (docs/model.md §6).
 pub fn label(origin: Origin) -> Label {
     let o = if origin.input_order < 0 || (origin.input_order == 0 && origin.output_order < 0) {
         origin.conjugate()

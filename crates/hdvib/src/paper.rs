@@ -1,8 +1,8 @@
 //! What the paper reports, as data: the experiments of Table 5, the spectral peaks of Sec. 6
-//! (MODEL.md §8) and the rig's measured resonance (Fig. 22), for setting hdvib's results beside
+//! (docs/model.md §8) and the rig's measured resonance (Fig. 22), for setting hdvib's results beside
 //! them.
 //!
-//! The numbers are copied from the paper's text (Sec. 6.1-6.2); MODEL.md §8 notes that the paper
+//! The numbers are copied from the paper's text (Sec. 6.1-6.2); docs/model.md §8 notes that the paper
 //! prints the third carrier family as "n fn − (n − 1) fc" twice, a typo for `n fn − (n + 1) fc`,
 //! which its numbers confirm (197.53 = 4·50 − 5·0.495).
 
@@ -115,7 +115,7 @@ pub const REPORTED_PEAKS: [ReportedPeak; 18] = {
 };
 
 /// Tolerance for comparing the reported peaks with nominal formulas, Hz: the printed peaks sit
-/// up to 0.055 Hz off them (MODEL.md §8; `features`' tests check every one).
+/// up to 0.055 Hz off them (docs/model.md §8; `features`' tests check every one).
 pub const PEAK_TOLERANCE_HZ: f64 = 0.06;
 
 /// The resonance of the rig's measured frequency response (Fig. 22), Hz, near which the

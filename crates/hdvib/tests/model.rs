@@ -135,7 +135,7 @@ fn coupled_and_split_integration_agree_to_the_bit() {
 
 #[test]
 fn eq32_signs_restoring_mesh_and_equal_opposite_loads() {
-    // Paper Eq. 32 (MODEL.md §5): for yf alone, the mesh adds (cos 2ψ − 1) kfc yf and the rollers
+    // Paper Eq. 32 (docs/model.md §5): for yf alone, the mesh adds (cos 2ψ − 1) kfc yf and the rollers
     // kwfy (yw − yf); the circular spline feels the opposite mesh force.
     let mut c = Preset::Exp1.config();
     c.mesh.damping = 0.0;
@@ -269,7 +269,7 @@ mod spectrum {
         c.simulation.settle = 1.0; // steady state: the start-up transient decays as e^{-t/19.6 ms}
         let r = run(&c, "yf.disp,xf.disp,yf.acc");
         assert!(r.plan.synchronous);
-        // One response period: bin k is k / 2.0202 s; fn = bin 101, fc = bin 1 (MODEL.md §1).
+        // One response period: bin k is k / 2.02 s; fn = bin 101, fc = bin 1 (docs/model.md §1).
         let (fn_bin, fc_bin) = (101usize, 1usize);
         for name in ["yf.disp", "yf.acc"] {
             let a = amplitudes(r.channel(name).unwrap());

@@ -52,7 +52,7 @@ pub fn render(s: &Summary, theory: &[String], both_scales: bool) -> String {
     let _ = writeln!(
         o,
         "<p>Mode: <b>{}</b>; wall time {:.1} s. Every number below is in <a href=\"summary.json\">summary.json</a>. \
-         The model is MODEL.md's reading of the paper; where the paper gives no value hdvib assumes one (marked in the parameter table).</p>",
+         The model is docs/model.md's reading of the paper; where the paper gives no value hdvib assumes one (marked in the parameter table).</p>",
         esc(&s.mode),
         s.wall_time_s
     );
@@ -109,7 +109,7 @@ fn checks(o: &mut String, s: &Summary) {
 }
 
 fn parameters(o: &mut String, s: &Summary) {
-    let _ = writeln!(o, "<h2 id=\"parameters\">Parameters (paper Sec. 5.1, Tables 1-4; MODEL.md §7)</h2>\
+    let _ = writeln!(o, "<h2 id=\"parameters\">Parameters (paper Sec. 5.1, Tables 1-4; docs/model.md §7)</h2>\
         <p>The values the exp1 simulation uses (the roller series are those fitted to the roller contact model, as <code>rollers.source = \"model\"</code> makes them). Rows shaded are <b>assumed</b>: the paper does not give them.</p>\
         <table><tr><th class=\"l\">key</th><th class=\"l\">meaning</th><th class=\"l\">value</th><th class=\"l\">unit</th><th class=\"l\">source</th></tr>");
     for p in &s.parameters {
@@ -129,7 +129,7 @@ fn parameters(o: &mut String, s: &Summary) {
 
 fn theory_section(o: &mut String, theory: &[String]) {
     let _ = writeln!(o, "<h2 id=\"theory\">Theory line spectra (Sec. 4.3, Fig. 10-11)</h2>\
-        <p>The spectra of MODEL.md §6 for exp1 as line sets: Kfc, E, Xe = E∗S, F1 = Kfc∗Xe (Fig. 10), Kwfy, F2, F3 (Fig. 11). Tables are in <code>theory/</code>.</p><div class=\"grid\">");
+        <p>The spectra of docs/model.md §6 for exp1 as line sets: Kfc, E, Xe = E∗S, F1 = Kfc∗Xe (Fig. 10), Kwfy, F2, F3 (Fig. 11). Tables are in <code>theory/</code>.</p><div class=\"grid\">");
     for t in theory {
         figure(o, &format!("theory/{t}"), t);
     }
@@ -320,7 +320,7 @@ fn experiment_section(o: &mut String, e: &ExperimentResult, both_scales: bool) {
 }
 
 fn peak_table(o: &mut String, s: &Summary) {
-    let _ = writeln!(o, "<h2 id=\"peaks\">The paper's reported peaks (Sec. 6, MODEL.md §8) against hdvib</h2>\
+    let _ = writeln!(o, "<h2 id=\"peaks\">The paper's reported peaks (Sec. 6, docs/model.md §8) against hdvib</h2>\
         <p>The paper reports carriers for Exp. 1 and 2; for Exp. 3 and 4 it says only that they are those of Exp. 1 with other modulation frequencies, so those rows show hdvib's alone. \
         The reported peaks sit up to 0.055 Hz from the nominal formulas (the rig's speed was off nominal); the simulation runs at the nominal speed.</p>\
         <table><tr><th class=\"l\">experiment</th><th class=\"l\">family</th><th>n</th><th>paper [Hz]</th><th>nominal [Hz]</th><th>paper − nominal [Hz]</th><th>hdvib peak [Hz]</th><th>hdvib amplitude [m/s²]</th><th>relative [dB]</th></tr>");
@@ -365,7 +365,7 @@ fn decoupling_section(o: &mut String, s: &Summary) {
     };
     let _ = writeln!(o, "<h2 id=\"decoupling\">Decoupling of translation and torsion (Eq. 30)</h2>\
         <p>One response period of exp1 integrated as the full 18-state system (with torsion) and as the 12-state translational system alone: yf.acc is {verdict}. \
-        Torsion does not reach the accelerometer's channel, as MODEL.md §5 derives.</p>");
+        Torsion does not reach the accelerometer's channel, as docs/model.md §5 derives.</p>");
 }
 
 fn modes_section(o: &mut String, s: &Summary) {

@@ -72,6 +72,17 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         PERIODS_FULL
     };
 
+    // Each experiment's model, built once; exp1's serves the theory, stiffness and modes too.
+    let models = EXPERIMENTS
+        .iter()
+        .map(|e| Model::new(&e.preset.config()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let exp1 = EXPERIMENTS
+        .iter()
+        .position(|e| e.preset == Preset::Exp1)
+        .map(|i| &models[i])
+        .ok_or_else(|| anyhow!("the paper's experiments hold no exp1"))?;
+
     // The experiments, two at a time (each simulation and balance is single-threaded).
     bar.set_message("experiments");
     let next = AtomicUsize::new(0);
@@ -87,7 +98,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                 if i >= EXPERIMENTS.len() {
                     break;
                 }
-                let r = experiment(&staging, &EXPERIMENTS[i], periods, !args.quick);
+                let r = experiment(&staging, &EXPERIMENTS[i], &models[i], periods, !args.quick);
                 bar.inc(1);
                 if let Ok(mut slots) = results.lock() {
                     slots[i] = Some(r);
@@ -105,16 +116,14 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         experiments.push(r.with_context(|| format!("reproducing {}", e.preset.name()))?);
     }
 
-    // The paper's drive, built once for the theory, the stiffness and the modes.
-    let exp1 = Model::new(&Preset::Exp1.config())?;
     let provenance = Provenance::preset(Preset::Exp1.name());
     bar.set_message("decoupling");
-    let decoupling = decoupling_check(&exp1)?;
+    let decoupling = decoupling_check(exp1)?;
     bar.inc(1);
     bar.set_message("theory");
     let theory_files = crate::theory_cmd::write_dir(
         &staging.subdir("theory")?,
-        &exp1,
+        exp1,
         &provenance,
         &exp1.theory(&TheoryOptions::default())?,
         PlotRange {
@@ -132,7 +141,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     )?;
     bar.inc(1);
     bar.set_message("modes");
-    let modes = modal_summary(&staging, &exp1, &provenance)?;
+    let modes = modal_summary(&staging, exp1, &provenance)?;
     bar.inc(1);
 
     let mut summary = Summary {
@@ -146,7 +155,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         modes,
         files: Vec::new(),
     };
-    summary.disagreements = disagreements(&summary, &exp1);
+    summary.disagreements = disagreements(&summary, exp1);
     summary.files = report_files(&summary, &theory_files, !args.quick);
     summary.wall_time_s = start.elapsed().as_secs_f64();
     write_json(
@@ -164,11 +173,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
 fn experiment(
     staging: &Staging,
     e: &paper::Experiment,
+    model: &Model,
     periods: u32,
     both_scales: bool,
 ) -> Result<ExperimentResult> {
-    let config = e.preset.config();
-    let model = Model::new(&config)?;
+    let config = model.config();
     let k = *model.kinematics();
     let options = SimOptions::from_config(&config.simulation).with_periods(periods);
     let t = Instant::now();

@@ -18,7 +18,7 @@ pub struct Summary {
     pub parameters: Vec<ParameterRow>,
     /// One entry per experiment of Table 5.
     pub experiments: Vec<ExperimentResult>,
-    /// Translation and torsion decouple (MODEL.md §5, Eq. 30).
+    /// Translation and torsion decouple (docs/model.md §5, Eq. 30).
     pub decoupling: Decoupling,
     /// The time-averaged model's modes beside the rig's resonance.
     pub modes: ModalSummary,
@@ -48,7 +48,7 @@ pub struct ParameterRow {
     pub value: String,
     /// SI unit.
     pub unit: String,
-    /// Where it comes from (a paper table, MODEL.md, or "assumed").
+    /// Where it comes from (a paper table, docs/model.md, or "assumed").
     pub source: String,
     /// True when the paper does not give it.
     pub assumed: bool,
@@ -98,7 +98,7 @@ pub struct ExperimentResult {
     /// The first-order theory and the exact periodic solution against the simulation.
     pub theory: TheoryAgreement,
     /// Fraction of the 40 strongest yf lines that are also lines of xf (x and y share
-    /// frequencies, MODEL.md §6).
+    /// frequencies, docs/model.md §6).
     pub xy_shared: f64,
 }
 

@@ -158,7 +158,7 @@ pub enum RollerSource {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Rollers {
-    /// Source of the stiffness series ("series").
+    /// Source of the stiffness series ("model": fitted to the roller model; or "series").
     pub source: RollerSource,
     /// Effective radius `rwf` of the roller forces, m (0.048).
     pub effective_radius: f64,

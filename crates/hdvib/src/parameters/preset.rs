@@ -96,7 +96,7 @@ impl Default for Config {
 }
 
 impl Config {
-    /// The paper's drive (Sec. 5.1, Tables 1-4; MODEL.md §7) at Exp. 1 conditions.
+    /// The paper's drive (Sec. 5.1, Tables 1-4; docs/model.md §7) at Exp. 1 conditions.
     pub fn paper_drive() -> Self {
         let body = |mass, inertia, k: [f64; 3], c: [f64; 3]| Body {
             mass,
