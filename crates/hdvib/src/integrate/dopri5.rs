@@ -29,50 +29,6 @@ impl Default for Dopri5 {
     }
 }
 
-impl Integrator for Dopri5 {
-    fn name(&self) -> &'static str {
-        "dopri5"
-    }
-
-    /// Refuses tolerances out of range; the error control keeps any mode stable.
-    fn check(&self, _omega_max: f64, _sample_rate: f64) -> Result<(), IntegrationError> {
-        let setting = |name| {
-            move |e: checks::Invalid| IntegrationError::Setting {
-                setting: name,
-                value: e.value,
-                expected: e.expected,
-            }
-        };
-        checks::positive(self.rtol, "relative tolerance").map_err(setting("rtol"))?;
-        if self.rtol >= 1.0 || self.rtol < 1e-14 {
-            return Err(setting("rtol")(checks::Invalid::new(
-                self.rtol,
-                "must lie in [1e-14, 1)",
-            )));
-        }
-        checks::positive(self.atol, "state units").map_err(setting("atol"))?;
-        if self.max_step.is_nan() || self.max_step <= 0.0 {
-            return Err(setting("max_step")(checks::Invalid::new(
-                self.max_step,
-                "must be > 0 (s)",
-            )));
-        }
-        Ok(())
-    }
-
-    /// Integrates from `t = 0`, calling `observer` at every instant of `grid` with the
-    /// dense-output state and its derivative.
-    fn integrate<S: OdeSystem<N>, const N: usize>(
-        &self,
-        system: &S,
-        y0: [f64; N],
-        grid: SampleGrid,
-        observer: &mut impl Observer<N>,
-    ) -> Result<IntegrationStats, IntegrationError> {
-        integrate(system, y0, grid, *self, observer)
-    }
-}
-
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
 const C4: f64 = 4.0 / 5.0;
@@ -133,126 +89,166 @@ fn error_norm<const N: usize>(err: &[f64; N], y0: &[f64; N], y1: &[f64; N], o: &
     (s / N as f64).sqrt()
 }
 
-fn integrate<S: OdeSystem<N>, const N: usize>(
-    system: &S,
-    y0: [f64; N],
-    grid: SampleGrid,
-    options: Dopri5,
-    observer: &mut impl Observer<N>,
-) -> Result<IntegrationStats, IntegrationError> {
-    let mut stats = IntegrationStats::default();
-    if grid.samples == 0 {
-        return Ok(stats);
-    }
-    let t_end = grid.time(grid.samples - 1);
-    let f = |t: f64, y: &[f64; N]| system.derivative(&system.forcing(t), y);
-
-    let mut t = 0.0;
-    let mut y = y0;
-    let mut k1 = f(t, &y);
-    stats.derivative_evaluations += 1;
-    let mut h = initial_step(&f, &y, &k1, &options, t_end.max(1e-300), &mut stats);
-    let mut next_sample = 0usize;
-    let mut facold: f64 = 1e-4; // PI step control memory (Hairer's DOPRI5).
-
-    // Samples at t = 0 exactly.
-    while next_sample < grid.samples && grid.time(next_sample) <= t {
-        emit(system, observer, next_sample, t, &y, &k1)?;
-        next_sample += 1;
+impl Integrator for Dopri5 {
+    fn name(&self) -> &'static str {
+        "dopri5"
     }
 
-    while next_sample < grid.samples {
-        check_finite(system, t, &y)?;
-        h = h.min(options.max_step).min(t_end - t);
-        if h <= 1e-14 * t.abs().max(1e-300) || h.is_nan() {
-            return Err(IntegrationError::StepUnderflow { time: t, step: h });
+    /// Refuses tolerances out of range; the error control keeps any mode stable.
+    fn check(&self, _omega_max: f64, _sample_rate: f64) -> Result<(), IntegrationError> {
+        let setting = |name| {
+            move |e: checks::Invalid| IntegrationError::Setting {
+                setting: name,
+                value: e.value,
+                expected: e.expected,
+            }
+        };
+        checks::positive(self.rtol, "relative tolerance").map_err(setting("rtol"))?;
+        if self.rtol >= 1.0 || self.rtol < 1e-14 {
+            return Err(setting("rtol")(checks::Invalid::new(
+                self.rtol,
+                "must lie in [1e-14, 1)",
+            )));
         }
-        let k2 = f(t + C2 * h, &axpy(&y, h * A21, &k1));
-        let k3 = f(t + C3 * h, &lin(&y, h, &[(A31, &k1), (A32, &k2)]));
-        let k4 = f(
-            t + C4 * h,
-            &lin(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
-        );
-        let k5 = f(
-            t + C5 * h,
-            &lin(&y, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
-        );
-        let k6 = f(
-            t + h,
-            &lin(
+        checks::positive(self.atol, "state units").map_err(setting("atol"))?;
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
+            return Err(setting("max_step")(checks::Invalid::new(
+                self.max_step,
+                "must be > 0 (s)",
+            )));
+        }
+        Ok(())
+    }
+
+    /// Integrates from `t = 0`, calling `observer` at every instant of `grid` with the
+    /// dense-output state and its derivative.
+    fn integrate<S: OdeSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        y0: [f64; N],
+        grid: SampleGrid,
+        observer: &mut impl Observer<N>,
+    ) -> Result<IntegrationStats, IntegrationError> {
+        let options = *self;
+        let mut stats = IntegrationStats::default();
+        if grid.samples == 0 {
+            return Ok(stats);
+        }
+        let t_end = grid.time(grid.samples - 1);
+        let f = |t: f64, y: &[f64; N]| system.derivative(&system.forcing(t), y);
+
+        let mut t = 0.0;
+        let mut y = y0;
+        let mut k1 = f(t, &y);
+        stats.derivative_evaluations += 1;
+        let mut h = initial_step(&f, &y, &k1, &options, t_end.max(1e-300), &mut stats);
+        let mut next_sample = 0usize;
+        let mut facold: f64 = 1e-4; // PI step control memory (Hairer's DOPRI5).
+
+        // Samples at t = 0 exactly.
+        while next_sample < grid.samples && grid.time(next_sample) <= t {
+            emit(system, observer, next_sample, t, &y, &k1)?;
+            next_sample += 1;
+        }
+
+        while next_sample < grid.samples {
+            check_finite(system, t, &y)?;
+            h = h.min(options.max_step).min(t_end - t);
+            if h <= 1e-14 * t.abs().max(1e-300) || h.is_nan() {
+                return Err(IntegrationError::StepUnderflow { time: t, step: h });
+            }
+            let k2 = f(t + C2 * h, &axpy(&y, h * A21, &k1));
+            let k3 = f(t + C3 * h, &lin(&y, h, &[(A31, &k1), (A32, &k2)]));
+            let k4 = f(
+                t + C4 * h,
+                &lin(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
+            );
+            let k5 = f(
+                t + C5 * h,
+                &lin(&y, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
+            );
+            let k6 = f(
+                t + h,
+                &lin(
+                    &y,
+                    h,
+                    &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+                ),
+            );
+            let y1 = lin(
                 &y,
                 h,
-                &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
-            ),
-        );
-        let y1 = lin(
-            &y,
-            h,
-            &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
-        );
-        let k7 = f(t + h, &y1);
-        stats.derivative_evaluations += 6;
-        let mut err = [0.0; N];
-        for i in 0..N {
-            err[i] =
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-        }
-        let e = error_norm(&err, &y, &y1, &options);
-        if !e.is_finite() {
-            // A blown-up stage: report it where it happened.
-            check_finite(system, t + h, &y1)?;
-            return Err(IntegrationError::NonFinite {
-                time: t + h,
-                state: system.state_name(0),
-                value: e,
-            });
-        }
-        // PI controller (beta = 0.04, safety 0.9, factor in [0.2, 10]).
-        let fac11 = e.powf(0.2 - 0.04 * 0.75);
-        let fac = (fac11 / facold.powf(0.04) / 0.9).clamp(0.1, 5.0);
-        let h_new = h / fac;
-        if e <= 1.0 {
-            facold = e.max(1e-4);
-            stats.steps += 1;
-            let t1 = t + h;
-            // Dense output coefficients on [t, t1].
-            let mut r2 = [0.0; N];
-            let mut r3 = [0.0; N];
-            let mut r4 = [0.0; N];
-            let mut r5 = [0.0; N];
+                &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
+            );
+            let k7 = f(t + h, &y1);
+            stats.derivative_evaluations += 6;
+            let mut err = [0.0; N];
             for i in 0..N {
-                let ydiff = y1[i] - y[i];
-                let bspl = h * k1[i] - ydiff;
-                r2[i] = ydiff;
-                r3[i] = bspl;
-                r4[i] = ydiff - h * k7[i] - bspl;
-                r5[i] = h
-                    * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+                err[i] = h
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             }
-            while next_sample < grid.samples && grid.time(next_sample) <= t1 {
-                let ts = grid.time(next_sample);
-                let theta = (ts - t) / h;
-                let theta1 = 1.0 - theta;
-                let mut ys = [0.0; N];
+            let e = error_norm(&err, &y, &y1, &options);
+            if !e.is_finite() {
+                // A blown-up stage: report it where it happened.
+                check_finite(system, t + h, &y1)?;
+                return Err(IntegrationError::NonFinite {
+                    time: t + h,
+                    state: system.state_name(0),
+                    value: e,
+                });
+            }
+            // PI controller (beta = 0.04, safety 0.9, factor in [0.2, 10]).
+            let fac11 = e.powf(0.2 - 0.04 * 0.75);
+            let fac = (fac11 / facold.powf(0.04) / 0.9).clamp(0.1, 5.0);
+            let h_new = h / fac;
+            if e <= 1.0 {
+                facold = e.max(1e-4);
+                stats.steps += 1;
+                let t1 = t + h;
+                // Dense output coefficients on [t, t1].
+                let mut r2 = [0.0; N];
+                let mut r3 = [0.0; N];
+                let mut r4 = [0.0; N];
+                let mut r5 = [0.0; N];
                 for i in 0..N {
-                    ys[i] = y[i]
-                        + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
+                    let ydiff = y1[i] - y[i];
+                    let bspl = h * k1[i] - ydiff;
+                    r2[i] = ydiff;
+                    r3[i] = bspl;
+                    r4[i] = ydiff - h * k7[i] - bspl;
+                    r5[i] = h
+                        * (D1 * k1[i]
+                            + D3 * k3[i]
+                            + D4 * k4[i]
+                            + D5 * k5[i]
+                            + D6 * k6[i]
+                            + D7 * k7[i]);
                 }
-                let dys = f(ts, &ys);
-                stats.derivative_evaluations += 1;
-                emit(system, observer, next_sample, ts, &ys, &dys)?;
-                next_sample += 1;
+                while next_sample < grid.samples && grid.time(next_sample) <= t1 {
+                    let ts = grid.time(next_sample);
+                    let theta = (ts - t) / h;
+                    let theta1 = 1.0 - theta;
+                    let mut ys = [0.0; N];
+                    for i in 0..N {
+                        ys[i] = y[i]
+                            + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
+                    }
+                    let dys = f(ts, &ys);
+                    stats.derivative_evaluations += 1;
+                    emit(system, observer, next_sample, ts, &ys, &dys)?;
+                    next_sample += 1;
+                }
+                t = t1;
+                y = y1;
+                k1 = k7;
+                h = h_new;
+            } else {
+                stats.rejected += 1;
+                h /= (fac11 / 0.9).min(5.0);
             }
-            t = t1;
-            y = y1;
-            k1 = k7;
-            h = h_new;
-        } else {
-            stats.rejected += 1;
-            h /= (fac11 / 0.9).min(5.0);
         }
+        Ok(stats)
     }
-    Ok(stats)
 }
 
 fn emit<S: OdeSystem<N>, const N: usize>(
