@@ -64,7 +64,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             .transpose()
             .map_err(|e| anyhow!("--wav: {e}"))?,
     };
-    let options = SimOptions::from_config(&model.config().simulation);
+    let options = SimOptions::from(&model.config().simulation);
     files.check(&channels, options.sample_rate)?;
     model.plan(&options).map_err(explained)?;
     let staging = args.out.staging()?;

@@ -35,7 +35,7 @@ fn main() {
         Model::new(&c)
             .expect("model")
             .simulate(
-                &SimOptions::from_config(&c.simulation),
+                &SimOptions::from(&c.simulation),
                 &channels,
                 &mut no_progress,
             )

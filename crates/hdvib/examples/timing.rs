@@ -31,7 +31,7 @@ fn main() {
     let r = Model::new(&config)
         .expect("model")
         .simulate(
-            &SimOptions::from_config(&config.simulation),
+            &SimOptions::from(&config.simulation),
             &channels(),
             &mut no_progress,
         )

@@ -289,7 +289,7 @@ pub fn load(
 /// is planned ([`crate::Model::plan`]); [`explain`] names their keys.
 pub fn validate(config: &Config) -> Result<(), ConfigError> {
     config.validate_model()?;
-    SimOptions::from_config(&config.simulation)
+    SimOptions::from(&config.simulation)
         .validate()
         .map_err(option_error)
 }

@@ -162,6 +162,20 @@ impl fmt::Display for Dof {
     }
 }
 
+/// A DoF serialises as its name (`"yf"`).
+impl Serialize for Dof {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for Dof {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Dof, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        name.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 impl FromStr for Dof {
     type Err = String;
     /// Parses a name like `yf`; the error lists the valid names.

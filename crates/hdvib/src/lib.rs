@@ -12,7 +12,7 @@
 //! let mut config = Preset::Exp1.config();                  // the paper's drive, Exp. 1
 //! config.mesh.stiffness = 2.5e5;                           // N/m
 //! let model = Model::new(&config).unwrap();                // validated, resolved, built once
-//! let options = SimOptions::from_config(&config.simulation).with_periods(1);
+//! let options = SimOptions::from(&config.simulation).with_periods(1);
 //! let yf_acc = [Channel::parse("yf.acc").unwrap()];
 //! let run = model.simulate(&options, &yf_acc, &mut hdvib::simulate::no_progress).unwrap();
 //! let yf: &[f64] = run.channel("yf.acc").unwrap();         // a view into the record, no copy

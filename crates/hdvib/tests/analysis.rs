@@ -14,7 +14,7 @@ fn simulated_exp1_shows_the_carriers_and_no_mesh_line() {
     let r = Model::new(&c)
         .unwrap()
         .simulate(
-            &SimOptions::from_config(&c.simulation),
+            &SimOptions::from(&c.simulation),
             &Channel::parse_list("yf.acc").unwrap(),
             &mut no_progress,
         )

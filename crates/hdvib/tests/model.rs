@@ -16,7 +16,7 @@ fn run(config: &Config, channels: &str) -> Response {
     } else {
         Channel::parse_list(channels).unwrap()
     };
-    let options = SimOptions::from_config(&config.simulation);
+    let options = SimOptions::from(&config.simulation);
     Model::new(config)
         .unwrap()
         .simulate(&options, &channels, &mut no_progress)
@@ -185,11 +185,7 @@ fn rk4_step_beyond_stability_is_refused_with_the_substeps_needed() {
     c.simulation.duration = Some(0.01);
     let error = Model::new(&c)
         .unwrap()
-        .simulate(
-            &SimOptions::from_config(&c.simulation),
-            &[],
-            &mut no_progress,
-        )
+        .simulate(&SimOptions::from(&c.simulation), &[], &mut no_progress)
         .unwrap_err();
     // In the integrator's terms, and in the config's.
     assert!(

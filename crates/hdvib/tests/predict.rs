@@ -12,7 +12,7 @@ fn one_period(substeps: u32) -> (Config, Response) {
     let channels = Channel::parse_list("yf.disp,yf.acc,xf.acc,xc.acc,yw.acc").unwrap();
     let r = model(&config)
         .simulate(
-            &SimOptions::from_config(&config.simulation),
+            &SimOptions::from(&config.simulation),
             &channels,
             &mut no_progress,
         )
@@ -60,7 +60,7 @@ fn the_time_integration_converges_to_the_harmonic_balance_at_fourth_order() {
         .steady_state(&SteadyStateOptions::default())
         .unwrap();
     let d = |name: &str, r: &Response| {
-        let dof = ss.dof(&name[..2]).unwrap();
+        let dof = ss.dof(name[..2].parse().unwrap()).unwrap();
         let series = if name.ends_with("disp") {
             &ss.displacement[dof]
         } else {
@@ -85,7 +85,7 @@ fn first_order_lines_against_the_exact_response() {
     let ss = model(&config)
         .steady_state(&SteadyStateOptions::default())
         .unwrap();
-    let dof = ss.dof("yf").unwrap();
+    let dof = ss.dof(Dof::Yf).unwrap();
     let sim = r.channel("yf.acc").unwrap();
     let measured = period_lines(sim, ss.period, 1e-6);
     let exact = period_lines(&ss.acceleration[dof], ss.period, 1e-9);
@@ -157,7 +157,7 @@ fn theory_f1_times_the_frf_is_the_first_order_response() {
         (Dof::Yf, Quantity::Acceleration),
         (Dof::Xc, Quantity::Displacement),
     ] {
-        let d = ss.dof(dof.name()).unwrap();
+        let d = ss.dof(dof).unwrap();
         let series = match quantity {
             Quantity::Acceleration => &ss.first_order_acceleration[d],
             _ => &ss.first_order_displacement[d],
@@ -187,7 +187,7 @@ fn theory_f1_times_the_frf_is_the_first_order_response() {
     let ss = model(&config)
         .steady_state(&SteadyStateOptions::default())
         .unwrap();
-    let d = ss.dof("yf").unwrap();
+    let d = ss.dof(Dof::Yf).unwrap();
     let balance = period_lines(&ss.first_order_acceleration[d], ss.period, 1e-10);
     let theory = model(&config)
         .first_order_lines(Dof::Yf, Quantity::Acceleration)

@@ -179,7 +179,7 @@ fn experiment(
 ) -> Result<ExperimentResult> {
     let config = model.config();
     let k = *model.kinematics();
-    let options = SimOptions::from_config(&config.simulation).with_periods(periods);
+    let options = SimOptions::from(&config.simulation).with_periods(periods);
     let t = Instant::now();
     let (yf_acc, xf_acc) = (
         Channel::new(Dof::Yf, Quantity::Acceleration),
@@ -261,7 +261,7 @@ fn experiment(
         ..SteadyStateOptions::default()
     })?;
     let balance_s = t.elapsed().as_secs_f64();
-    let dof = ss.dof("yf").ok_or_else(|| anyhow!("yf missing"))?;
+    let dof = ss.dof(Dof::Yf).ok_or_else(|| anyhow!("yf missing"))?;
     let measured = period_lines(yf, plan.duration, 1e-9);
     let exact = period_lines(&ss.acceleration[dof], ss.period, 1e-12);
     let first = period_lines(&ss.first_order_acceleration[dof], ss.period, 1e-12);
@@ -468,7 +468,7 @@ fn shared_lines(a: &[(f64, f64)], b: &[f64], duration: f64, count: usize) -> f64
 
 /// One period of exp1 integrated as the coupled 18-state system and as the translational one.
 fn decoupling_check(exp1: &Model) -> Result<Decoupling> {
-    let mut options = SimOptions::from_config(&exp1.config().simulation).with_periods(1);
+    let mut options = SimOptions::from(&exp1.config().simulation).with_periods(1);
     options.threads = 1;
     let (yf, tf) = (
         Channel::new(Dof::Yf, Quantity::Acceleration),

@@ -9,7 +9,7 @@
 //! [`Model::first_order_lines`] ([`crate::theory`]).
 //!
 //! The config's `[simulation]` section is not part of the model: it holds the record and solver
-//! settings a user writes in the same file, which [`crate::simulate::SimOptions::from_config`]
+//! settings a user writes in the same file, which `SimOptions::from(&config.simulation)`
 //! turns into options.
 
 mod resolve;

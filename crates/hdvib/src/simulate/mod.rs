@@ -39,7 +39,7 @@ pub enum RecordLength {
 }
 
 /// The options of a simulation: what to record and how to integrate. Separate from the physical
-/// [`Model`]; the `[simulation]` section of a config holds them ([`SimOptions::from_config`]).
+/// [`Model`]; the `[simulation]` section of a config holds them (`SimOptions::from(&config.simulation)`).
 ///
 /// The defaults are the exp1 preset's: 51 200 Hz, 10 response periods after 0.5 s of settling,
 /// RK4 with 12 substeps per sample, a zero initial state, threads chosen automatically.
@@ -64,15 +64,15 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions::from_config(&Config::default().simulation)
+        SimOptions::from(&Config::default().simulation)
     }
 }
 
-impl SimOptions {
+impl From<&Simulation> for SimOptions {
     /// The options that a config's `[simulation]` section holds (unchecked; see
     /// [`SimOptions::validate`]). `duration`, when given, overrides `periods`; the tolerances of
     /// `dopri5` and the substeps of `rk4` are read for the method chosen.
-    pub fn from_config(s: &Simulation) -> Self {
+    fn from(s: &Simulation) -> Self {
         SimOptions {
             sample_rate: s.sample_rate,
             length: match s.duration {
@@ -94,7 +94,9 @@ impl SimOptions {
             threads: s.threads,
         }
     }
+}
 
+impl SimOptions {
     /// These options with a record of `periods` response periods.
     pub fn with_periods(mut self, periods: u32) -> Self {
         self.length = RecordLength::Periods(periods);

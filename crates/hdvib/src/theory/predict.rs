@@ -113,8 +113,8 @@ pub struct SteadyState {
     pub period: f64,
     /// Points N per period; point i is at `t = i T / N` (t = 0 is the model's time origin).
     pub points: usize,
-    /// Names of the DoFs: `xw yw xf yf xc yc`.
-    pub dofs: Vec<String>,
+    /// The DoFs, in the order of the series: `xw yw xf yf xc yc` (serialised by name).
+    pub dofs: Vec<Dof>,
     /// Displacement `[dof][i]`, m, of the periodic steady state.
     pub displacement: Vec<Vec<f64>>,
     /// Velocity `[dof][i]`, m/s.
@@ -139,9 +139,9 @@ impl SteadyState {
         self.history.len()
     }
 
-    /// Index of DoF `name` (`xw yw xf yf xc yc`).
-    pub fn dof(&self, name: &str) -> Option<usize> {
-        self.dofs.iter().position(|d| d == name)
+    /// Index of `dof` in the series (`None` for a torsional DoF).
+    pub fn dof(&self, dof: Dof) -> Option<usize> {
+        self.dofs.iter().position(|d| *d == dof)
     }
 
     /// The value at time `t` (s) of series `values` (one period), by sample index
@@ -276,10 +276,7 @@ impl Model {
         Ok(SteadyState {
             period,
             points,
-            dofs: Dof::TRANSLATIONAL
-                .iter()
-                .map(|d| d.name().to_string())
-                .collect(),
+            dofs: Dof::TRANSLATIONAL.to_vec(),
             displacement: columns(&q),
             velocity: columns(&v),
             acceleration: columns(&acc),
