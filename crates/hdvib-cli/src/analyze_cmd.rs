@@ -56,8 +56,6 @@ pub struct AnalyzeArgs {
     /// Print JSON: {"fn", "fc", "speed_estimated", "matched", "unmatched", "energy_share"}.
     #[arg(long)]
     pub json: bool,
-    /// Also write analysis.json, the spectrum, the peaks and plots with the families marked into
-    /// DIR (created; must be empty or absent unless --force; written atomically).
     #[command(flatten)]
     pub out: MaybeOutArgs,
 }

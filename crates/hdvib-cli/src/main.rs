@@ -91,6 +91,9 @@ enum Command {
     /// Match a signal's spectral peaks to the drive's feature frequencies, and report the
     /// families found, the unmatched peaks and the energy shares.
     ///
+    /// With --out DIR: analysis.json (what --json prints), the spectrum (npy, csv), peaks.csv,
+    /// plots with the families marked (PNG, SVG), and run.json.
+    ///
     /// Examples:
     ///   hdvib analyze out/exp1 --teeth 200,202 --rpm 3000
     ///   hdvib analyze rig.wav --teeth 200,202 --estimate-speed --rpm-near 3000 --json
@@ -100,6 +103,9 @@ enum Command {
     /// The paper's theory of the spectrum (Sec. 4.3, Fig. 10-11): the line spectra Kfc, E, Xe,
     /// F1, Kwfy, F2, F3 of the config's drive, as tables and stem plots.
     ///
+    /// DIR receives theory.json, one CSV per spectrum (kfc, e, s, xe, f1, kwfy, c2, f2, f3), stem
+    /// plots of Kfc, E, Xe, F1 (Fig. 10) and Kwfy, F2, F3 (Fig. 11) as PNG and SVG, and run.json.
+    ///
     /// Examples:
     ///   hdvib theory --out out/theory
     ///   hdvib theory --preset exp3 --out out/theory3
@@ -107,6 +113,9 @@ enum Command {
     Theory(theory_cmd::TheoryArgs),
     /// Modal analysis of the time-averaged model: natural frequencies, damping ratios, mode
     /// shapes, and frequency response functions (like the paper's Fig. 22a).
+    ///
+    /// Prints the modes (a table, or --json). With --out DIR: modes.json, modes.csv, frf.csv,
+    /// frf.png, frf.svg and run.json.
     ///
     /// Examples:
     ///   hdvib modes --out out/modes

@@ -20,8 +20,6 @@ use crate::plot::{write_spectrum_plot, Marker, SpectrumPlot};
 pub struct ModesArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
-    /// Also write modes.json, modes.csv, frf.csv, frf.png, frf.svg and run.json into DIR (created;
-    /// must be empty or absent unless --force; written atomically).
     #[command(flatten)]
     pub out: MaybeOutArgs,
     /// DoF the FRF's unit harmonic load acts on: a force of 1 N on xw, yw, xf, yf, xc, yc, a

@@ -42,8 +42,6 @@ const DEFAULT_MAX_HZ: f64 = 1100.0;
 pub struct TheoryArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
-    /// Receives theory.json, one CSV per spectrum (kfc, e, s, xe, f1, kwfy, c2, f2, f3), stem
-    /// plots of Kfc, E, Xe, F1 (Fig. 10) and Kwfy, F2, F3 (Fig. 11) as PNG and SVG, and run.json.
     #[command(flatten)]
     pub out: OutArgs,
     /// Direction of the projection: y (default; the paper's analysis and the accelerometer's
@@ -60,7 +58,6 @@ pub struct TheoryArgs {
     /// (default 4: 200, 198.5, 197.5 Hz for exp1; 0 = no zoomed plots).
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub zoom_order: u32,
-    /// (The command prints nothing on success anyway; accepted like simulate's.)
     #[command(flatten)]
     pub quiet: QuietArgs,
 }

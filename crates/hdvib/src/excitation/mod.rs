@@ -233,7 +233,7 @@ pub trait Source: fmt::Debug + Send + Sync {
     fn highest_hz(&self, slot: Slot) -> f64;
 }
 
-/// The two projected errors and their rates are [`MeshErrors`]; all excitations at one instant:
+/// All excitations at one instant: what the equations of motion read.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ExcitationState {
     /// cos ψ, ψ = 2π fn t − αfc: direction of the mesh force (docs/model.md §5).

@@ -6,6 +6,7 @@ use std::f64::consts::TAU;
 use approx::assert_relative_eq;
 
 use super::*;
+use crate::lines::LineSpectrum;
 use crate::parameters::{Config, Preset, RollerSource};
 use crate::Model;
 
@@ -127,4 +128,72 @@ fn roller_series_default_matches_model_md() {
         assert_relative_eq!(cp, psi.cos(), epsilon = 1e-13);
         assert_relative_eq!(sp, psi.sin(), epsilon = 1e-13);
     }
+}
+
+/// A source a test adds: a constant extra mesh stiffness, N/m.
+#[derive(Debug)]
+struct StiffnessOffset(f64);
+
+impl Source for StiffnessOffset {
+    fn name(&self) -> &'static str {
+        "test offset"
+    }
+    fn slots(&self) -> &'static [Slot] {
+        &[Slot::MeshStiffness]
+    }
+    fn add_at(&self, _: &Phases, _: Parts, state: &mut ExcitationState) {
+        state.mesh_stiffness += self.0;
+    }
+    fn add_on(&self, _: &PhaseBlock, _: Parts, block: &mut StateBlock) {
+        let n = block.len;
+        for k in &mut block.mesh_stiffness[..n] {
+            *k += self.0;
+        }
+    }
+    fn lines(&self, slot: Slot, _: f64) -> Option<LineSpectrum> {
+        (slot == Slot::MeshStiffness).then(|| LineSpectrum::constant(self.0))
+    }
+    fn mean(&self, slot: Slot) -> f64 {
+        if slot == Slot::MeshStiffness {
+            self.0
+        } else {
+            0.0
+        }
+    }
+    fn highest_hz(&self, _: Slot) -> f64 {
+        0.0
+    }
+}
+
+#[test]
+fn a_registered_source_adds_to_its_slot_everywhere() {
+    let base = excitation_of(&Preset::Exp1.config());
+    let mut sources = base.sources().to_vec();
+    sources.push(std::sync::Arc::new(StiffnessOffset(1000.0)));
+    let more = Excitation::new(
+        base.input_hz(),
+        base.output_hz(),
+        base.mesh_angle(),
+        sources,
+    );
+    // In time, on the grid, in the mean and in the lines; nothing else moves.
+    let (a, b) = (base.at(0.123), more.at(0.123));
+    assert!((b.mesh_stiffness - a.mesh_stiffness - 1000.0).abs() < 1e-9);
+    assert_eq!(a.errors, b.errors);
+    assert_eq!(a.roller_stiffness, b.roller_stiffness);
+    let mut grid = vec![ExcitationState::default(); 40];
+    more.on_grid(0.123, 1e-5, Parts::ALL, &mut grid);
+    assert!((grid[0].mesh_stiffness - b.mesh_stiffness).abs() < 1e-6);
+    assert_eq!(
+        more.mean(Slot::MeshStiffness),
+        base.mean(Slot::MeshStiffness) + 1000.0
+    );
+    let dc = |e: &Excitation| {
+        e.lines(Slot::MeshStiffness, 1e-9)
+            .find(crate::lines::Origin::DC)
+            .map(|l| l.amplitude.re)
+            .unwrap()
+    };
+    assert!((dc(&more) - dc(&base) - 1000.0).abs() < 1e-9);
+    assert_eq!(more.highest_line_hz(), base.highest_line_hz());
 }
