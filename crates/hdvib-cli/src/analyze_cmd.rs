@@ -144,7 +144,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             "files": files,
         }));
         write_json(&dir.join("run.json"), &manifest.into_value())?;
-        staging.commit()?;
+        crate::interrupt::commit(staging)?;
     }
     Ok(())
 }

@@ -6,6 +6,7 @@
 mod analyze_cmd;
 mod args;
 mod features_cmd;
+mod interrupt;
 mod modes_cmd;
 mod output;
 mod plot;
@@ -150,6 +151,7 @@ enum ConfigCommand {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    interrupt::install();
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Features(args) => features_cmd::run(&args),
@@ -162,6 +164,14 @@ fn main() -> ExitCode {
         Command::Config(ConfigCommand::Show(args)) => args::show(&args),
         Command::Config(ConfigCommand::List) => args::list(),
     };
+    if let Some(sig) = interrupt::received() {
+        // Whatever the command was doing, it stopped and removed its partial output.
+        eprintln!(
+            "error: interrupted by {}: stopped, and the partial output was removed",
+            interrupt::name(sig)
+        );
+        return ExitCode::from((128 + sig) as u8);
+    }
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

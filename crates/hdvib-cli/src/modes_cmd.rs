@@ -285,7 +285,7 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         &modes,
         &frf,
     )?;
-    Ok(staging.commit()?)
+    crate::interrupt::commit(staging)
 }
 
 /// What is worth a warning about an FRF: a grid too coarse for the narrowest resonance, or a

@@ -215,7 +215,7 @@ impl<'a> Figure<'a> {
             .zip(plot.amplitudes)
             .map(|(&f, &a)| (f, a))
             .filter(|&(f, a)| f.is_finite() && a.is_finite())
-            .filter(|&(f, _)| band.as_ref().map_or(true, |b| b.start <= f && f <= b.end))
+            .filter(|&(f, _)| band.as_ref().is_none_or(|b| b.start <= f && f <= b.end))
             .collect();
         if points.is_empty() {
             bail!("nothing to plot: no finite (frequency, amplitude) pair in the band");

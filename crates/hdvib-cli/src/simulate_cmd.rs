@@ -6,7 +6,8 @@ use anyhow::{anyhow, Result};
 use clap::{Args, ValueEnum};
 use hdvib::simulate::{Progress, SimOptions};
 use hdvib::Channel;
-use hdvib_io::run::{simulation_manifest, write_run, DataFormat, RunFiles};
+use hdvib_io::run::{simulation_manifest, DataFormat, RunFiles, RunWriter};
+use hdvib_io::write::write_json;
 
 use crate::args::{ConfigArgs, OutArgs, QuietArgs};
 use crate::progress::DelayedBar;
@@ -36,6 +37,11 @@ pub struct SimulateArgs {
     /// Also write this channel as 32-bit float WAV at the sample rate (e.g. yf.acc).
     #[arg(long, value_name = "CHANNEL")]
     pub wav: Option<String>,
+    /// Refuse a run estimated to take more integration steps than this (settling included; the
+    /// default exp1 run takes 1.3e7). The output is written as the run goes, so its length needs
+    /// no memory, but time and disk space grow with it.
+    #[arg(long, value_name = "STEPS", default_value_t = 1e10)]
+    pub max_steps: f64,
     #[command(flatten)]
     pub quiet: QuietArgs,
 }
@@ -64,23 +70,30 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             .transpose()
             .map_err(|e| anyhow!("--wav: {e}"))?,
     };
-    let options = SimOptions::from(&model.config().simulation);
+    let mut options = SimOptions::from(&model.config().simulation);
+    options.limits.max_steps = args.max_steps;
     files.check(&channels, options.sample_rate)?;
-    model.plan(&options).map_err(explained)?;
+    let plan = model.plan(&options).map_err(explained)?;
     let staging = args.out.staging()?;
+    let mut writer = RunWriter::create(staging.dir(), &files, &channels, &plan)?;
 
     let mut bar = DelayedBar::new("simulating", args.quiet.quiet);
     let mut on_progress = |p: Progress| {
         bar.update(p.done, p.total);
-        ControlFlow::Continue(())
+        if crate::interrupt::received().is_some() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     };
-    let response = model
-        .simulate(&options, &channels, &mut on_progress)
+    let run = model
+        .simulate_to(&options, &channels, &mut writer, &mut on_progress)
         .map_err(explained)?;
+    writer.finish()?;
     let wall = bar.elapsed();
     bar.finish();
 
-    let manifest = simulation_manifest(&model, &args.config.provenance(), &response, &files, wall);
-    write_run(staging.dir(), &response, &files, &manifest)?;
-    Ok(staging.commit()?)
+    let manifest = simulation_manifest(&model, &args.config.provenance(), &run, &files, wall);
+    write_json(&staging.path("run.json"), &manifest)?;
+    crate::interrupt::commit(staging)
 }

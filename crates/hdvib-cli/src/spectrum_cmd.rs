@@ -264,5 +264,5 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         "files": files,
     }));
     write_json(&dir.join("run.json"), &manifest.into_value())?;
-    Ok(staging.commit()?)
+    crate::interrupt::commit(staging)
 }

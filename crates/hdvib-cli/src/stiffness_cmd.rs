@@ -35,7 +35,7 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
     let report = stiffness_report(&config)?;
     let staging = args.out.staging()?;
     write_dir(staging.dir(), &config, &args.config.provenance(), &report)?;
-    Ok(staging.commit()?)
+    crate::interrupt::commit(staging)
 }
 
 fn form_json(fit: &RollerFit) -> Value {

@@ -130,7 +130,7 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
     if !(args.max_hz.is_finite() && args.max_hz > 0.0) {
         bail!("--max-hz {}: must be a frequency > 0 Hz", args.max_hz);
     }
-    if args.zoom_order % 2 != 0 {
+    if !args.zoom_order.is_multiple_of(2) {
         bail!(
             "--zoom-order {}: the carriers sit at even orders of fn; give an even order, or 0 for no zoomed plots",
             args.zoom_order
@@ -156,7 +156,7 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
         &theory,
         range,
     )?;
-    Ok(staging.commit()?)
+    crate::interrupt::commit(staging)
 }
 
 /// Writes what `hdvib theory` writes into the existing directory `dir`; returns the names of the

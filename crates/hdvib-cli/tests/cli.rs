@@ -122,9 +122,94 @@ fn refuses_a_non_empty_directory_unless_forced() {
         "directory is not empty; choose another or pass --force",
     );
     assert!(out.join("keep.txt").exists());
+    // --force replaces an hdvib output only: a directory of the user's stays as it is.
     args.push("--force");
+    assert_one_line_error(&hdvib(&args), "holds files that are not an hdvib output");
+    assert_eq!(std::fs::read_to_string(out.join("keep.txt")).unwrap(), "x");
+    std::fs::remove_file(out.join("keep.txt")).unwrap();
+    args.pop();
     assert!(hdvib(&args).status.success());
-    assert!(!out.join("keep.txt").exists() && out.join("run.json").exists());
+    std::fs::write(out.join("notes.txt"), "a file beside the run").unwrap();
+    args.push("--force");
+    assert!(hdvib(&args).status.success(), "an hdvib output is replaced");
+    assert!(!out.join("notes.txt").exists() && out.join("run.json").exists());
+    // Never the current directory, by any name.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hdvib"))
+        .args(["simulate", "-q", "--force", "--out"])
+        .arg(out.canonicalize().unwrap())
+        .args(SHORT)
+        .current_dir(&out)
+        .output()
+        .unwrap();
+    assert_one_line_error(&o, "is the current directory");
+    assert!(out.join("run.json").exists());
+}
+
+/// Sends `signal` to the process `pid` with the system's `kill`.
+#[cfg(unix)]
+fn kill(pid: u32, signal: &str) {
+    let ok = std::process::Command::new("kill")
+        .args([&format!("-{signal}"), &pid.to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -{signal} {pid}");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_signal_stops_a_run_cleanly_and_a_killed_runs_leftovers_are_removed() {
+    use std::time::{Duration, Instant};
+    let tmp = tempfile::tempdir().unwrap();
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        let out = tmp.path().join(format!("run-{signal}"));
+        let child = std::process::Command::new(env!("CARGO_BIN_EXE_hdvib"))
+            .args(["simulate", "-q", "--set", "simulation.periods=200", "--out"])
+            .arg(&out)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the run writes into its staging directory, then stop it.
+        let staging = tmp
+            .path()
+            .join(format!(".run-{signal}.partial-{}", child.id()));
+        let start = Instant::now();
+        while !staging.join("response.npy").exists() {
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "no staging directory"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        kill(child.id(), signal);
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(code), "{signal}");
+        assert_one_line_error(&o, "interrupted by SIG");
+        assert!(!out.exists() && !staging.exists(), "{signal}: nothing left");
+    }
+    let leftovers: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into())
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    // A killed run's staging directory (its lock released) goes at the next run into the same
+    // target.
+    let out = tmp.path().join("r");
+    let stale = tmp.path().join(".r.partial-4000000");
+    std::fs::create_dir(&stale).unwrap();
+    std::fs::write(stale.join("response.npy"), "partial").unwrap();
+    std::fs::write(tmp.path().join(".r.partial-4000000.lock"), "").unwrap();
+    let mut args = vec![
+        "simulate",
+        "-q",
+        "--channels",
+        "yf.acc",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(SHORT);
+    assert!(hdvib(&args).status.success());
+    assert!(!stale.exists() && !tmp.path().join(".r.partial-4000000.lock").exists());
 }
 
 #[test]

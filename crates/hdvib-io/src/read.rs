@@ -15,8 +15,28 @@ use crate::{Error, Result};
 /// A read error: one line naming the file (as `format!`).
 macro_rules! read_error {
     ($($t:tt)*) => {
-        Error::Read(format!($($t)*))
+        Error::Read(one_line(&format!($($t)*)))
     };
+}
+
+/// `message` on one line: a parser's multi-line report (a source line, a caret under it, a note)
+/// keeps its text lines, joined by "; ", and drops the drawing.
+fn one_line(message: &str) -> String {
+    if !message.contains('\n') {
+        return message.to_string();
+    }
+    let drawing = |l: &str| {
+        let t = l
+            .trim_start_matches(|c: char| c.is_ascii_digit())
+            .trim_start();
+        t.starts_with('|') || t.is_empty()
+    };
+    message
+        .lines()
+        .filter(|l| !drawing(l))
+        .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Returns a read error (as `format!`).
@@ -508,16 +528,26 @@ fn check_npy_shape(path: &Path, reader: &mut BufReader<File>) -> Result<()> {
 // ---- CSV ---------------------------------------------------------------------------------------
 
 fn read_csv(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Result<Signal> {
-    let col = csv_column(path, channel, sample_rate.is_none())?;
+    let col = csv_column(path, channel, true)?;
     if col.samples.is_empty() {
         fail!(
             "{}: no samples: the CSV has only a header row",
             path.display()
         );
     }
-    let fs = match sample_rate {
-        Some(fs) => fs,
-        None => csv_rate(path, col.time.as_ref())?,
+    let fs = match (sample_rate, col.time.as_ref()) {
+        (None, time) => csv_rate(path, time)?,
+        (Some(fs), None) => fs,
+        // Both: they must agree. A time column too irregular to give a rate yields to --fs.
+        (Some(fs), Some(time)) => match csv_rate(path, Some(time)) {
+            Ok(rate) if (fs - rate).abs() > 1e-6 * rate => fail!(
+                "{}: --fs {fs} disagrees with the {} column's {rate} Hz; omit --fs, or drop the \
+                 column",
+                path.display(),
+                time.name
+            ),
+            _ => fs,
+        },
     };
     finish(path, col.samples, fs, col.name, None)
 }
@@ -545,7 +575,7 @@ fn csv_column(path: &Path, channel: Option<&str>, want_time: bool) -> Result<Csv
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(BufReader::new(file));
-    let headers: Vec<String> = rdr
+    let mut headers: Vec<String> = rdr
         .headers()
         .map_err(|e| read_error!("{shown}: cannot read the CSV header row: {e}"))?
         .iter()
@@ -553,6 +583,24 @@ fn csv_column(path: &Path, channel: Option<&str>, want_time: bool) -> Result<Csv
         .collect();
     if headers.iter().all(String::is_empty) {
         fail!("{shown}: no header row (expected column names, e.g. time,value)");
+    }
+    // A first row of numbers is data, not names: read the file as headerless, columns by index
+    // (and so without a time column).
+    if headers.iter().all(|h| h.parse::<f64>().is_ok()) {
+        let (file, _) = open_nonempty(path)?;
+        rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .has_headers(false)
+            .from_reader(BufReader::new(file));
+        headers = (0..headers.len()).map(|i| format!("column {i}")).collect();
+        if let Some(c) = channel {
+            if c.trim().parse::<usize>().is_err() {
+                fail!(
+                    "{shown}: has no header row (its first row is numbers), so columns go by \
+                     0-based index, not '{c}'"
+                );
+            }
+        }
     }
     let index = match channel {
         Some(c) => match headers.iter().position(|h| h == c.trim()) {
@@ -919,7 +967,7 @@ fn read_wav_f64(
     }
     let ch = pick_index(path, channel, nch, "channel")?;
     check_wav_rate(path, l.sample_rate, sample_rate)?;
-    if l.data_len % block as u64 != 0 {
+    if !l.data_len.is_multiple_of(block as u64) {
         fail!(
             "{shown}: corrupt WAV file: a data chunk of {} bytes is not a whole number of {block}-byte frames",
             l.data_len
@@ -1150,7 +1198,7 @@ mod tests {
         // Written by hand: '>f8' and '|u1'.
         let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
         let mut text = b"{'descr': '>f8', 'fortran_order': False, 'shape': (3,), }".to_vec();
-        while (10 + text.len() + 1) % 64 != 0 {
+        while !(10 + text.len() + 1).is_multiple_of(64) {
             text.push(b' ');
         }
         text.push(b'\n');
@@ -1325,13 +1373,48 @@ mod tests {
         for (k, v) in b.samples.iter().enumerate() {
             assert!(close(*v, sine(k, 250.0, 25.0, 2.0), 1e-12));
         }
-        // --fs wins over the time column.
+        // --fs must agree with the time column.
         assert_eq!(
-            read("with_time.csv", None, Some(100.0))
+            read("with_time.csv", None, Some(250.0))
                 .unwrap()
                 .sample_rate,
-            100.0
+            250.0
         );
+        let e = fixture_err("with_time.csv", None, Some(100.0));
+        assert_has(
+            &e,
+            &[
+                "with_time.csv",
+                "--fs 100 disagrees",
+                "time column's 250 Hz",
+            ],
+        );
+    }
+
+    #[test]
+    fn csv_without_a_header_row_is_read_by_index() {
+        let (_d, p) = temp_file("bare.csv", b"1.5,10\n2.5,20\n3.5,30\n");
+        let s = read_signal(&p, None, Some(100.0)).unwrap();
+        assert_eq!(s.samples, [1.5, 2.5, 3.5], "the first row is a sample");
+        assert_eq!(s.channel, "column 0");
+        let s = read_signal(&p, Some("1"), Some(100.0)).unwrap();
+        assert_eq!(s.samples, [10.0, 20.0, 30.0]);
+        assert_has(
+            &err(&p, None, None),
+            &["bare.csv", "no sample rate", "--fs"],
+        );
+        assert_has(&err(&p, Some("x"), Some(1.0)), &["no header row", "index"]);
+    }
+
+    #[test]
+    fn a_parser_report_becomes_one_line() {
+        let mut bytes = fs::read(fixture("sine_f64.npy")).unwrap();
+        let at = bytes.windows(9).position(|w| w == b"'shape': ").unwrap() + 9;
+        bytes.insert(at, b'(');
+        let (_d, p) = temp_file("stray.npy", &bytes);
+        let e = err(&p, None, Some(1.0));
+        assert_has(&e, &["stray.npy", "not a valid .npy file"]);
+        assert!(!e.contains('^'), "{e}");
     }
 
     #[test]
@@ -1423,31 +1506,34 @@ mod tests {
 
     /// A run of 3 channels × 64 samples at 512 Hz: column j of row k is 100 j + k.
     fn write_run(format: &str) -> tempfile::TempDir {
+        use crate::run::{DataFormat, RunFiles, RunWriter};
         let dir = tempfile::tempdir().unwrap();
-        let names = ["xf.acc", "yf.acc", "yf.disp"];
+        let channels = hdvib::Channel::parse_list("xf.acc,yf.acc,yf.disp").unwrap();
         let columns: Vec<Vec<f64>> = (0..3)
             .map(|j| (0..64).map(|k| (100 * j + k) as f64).collect())
             .collect();
         let columns: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
-        let file = match format {
-            "npy" => {
-                crate::write::write_npy_columns(&dir.path().join("response.npy"), &columns)
-                    .unwrap();
-                "response.npy"
-            }
-            _ => {
-                let names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
-                crate::write::write_csv_columns(
-                    &dir.path().join("response.csv"),
-                    &names,
-                    &columns,
-                    0.5,
-                    512.0,
-                )
-                .unwrap();
-                "response.csv"
-            }
+        let files = RunFiles {
+            format: if format == "npy" {
+                DataFormat::Npy
+            } else {
+                DataFormat::Csv
+            },
+            wav: None,
         };
+        let plan = hdvib::simulate::RecordPlan {
+            sample_rate: 512.0,
+            first_sample: 256,
+            samples: 64,
+            t0: 0.5,
+            duration: 0.125,
+            response_period: 1.0,
+            synchronous: false,
+        };
+        let mut w = RunWriter::create(dir.path(), &files, &channels, &plan).unwrap();
+        hdvib::simulate::Sink::write(&mut w, 0, &columns).unwrap();
+        w.finish().unwrap();
+        let file = files.format.file_name();
         let manifest = serde_json::json!({
             "hdvib_version": "test",
             "sample_rate": 512.0,

@@ -1,15 +1,23 @@
 //! A simulation run directory, exactly as `hdvib simulate --out DIR` writes it: the response as
 //! `response.npy` (float64, shape `(samples, channels)`, C order) or `response.csv`, optionally
 //! one channel as a WAV file, and `run.json`.
+//!
+//! [`RunWriter`] writes the data files as the samples arrive (it is a
+//! [`hdvib::simulate::Sink`] for [`hdvib::Model::simulate_to`]), so a run of any length needs no
+//! more memory than a chunk; [`write_run`] writes a response held in memory through the same
+//! writer.
 
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
+use hdvib::simulate::{RecordPlan, RunSummary, Sink};
 use hdvib::{Channel, Model, Response};
 use serde_json::{json, Value};
 
 use crate::manifest::{file, Manifest, Provenance};
-use crate::write::{check_wav_rate, write_csv_columns, write_json, write_npy_columns, write_wav};
-use crate::{Error, Result};
+use crate::write::{check_wav_rate, npy_header, write_json};
+use crate::{write_error, Error, Result};
 
 /// The data file's format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,17 +71,17 @@ impl RunFiles {
     }
 }
 
-/// The manifest (`run.json`) of a simulation of `model` that gave `response`, its config from
+/// The manifest (`run.json`) of a simulation of `model` that recorded `run`, its config from
 /// `provenance`, written as `files`, in `wall_time_s` seconds.
 pub fn simulation_manifest(
     model: &Model,
     provenance: &Provenance,
-    response: &Response,
+    run: &RunSummary,
     files: &RunFiles,
     wall_time_s: f64,
 ) -> Value {
-    let plan = &response.plan;
-    let channels = &response.channels;
+    let plan = &run.plan;
+    let channels = &run.channels;
     let mut listed = vec![match files.format {
         DataFormat::Npy => file("response.npy", &format!(
             "float64 array of shape ({}, {}): row k is the sample at t0 + k/sample_rate, columns are `channels` in order",
@@ -110,43 +118,268 @@ pub fn simulation_manifest(
             "format": files.format.name(),
             "wav": wav_entry,
             "files": listed,
-            "stats": response.stats,
+            "stats": run.stats,
+            "natural_frequencies": "stats.natural_frequencies_hz are the undamped sqrt(|eig A|)/(2 pi) of the time-averaged subsystems integrated; hdvib modes reports the damped |lambda|/(2 pi), which differ from them by the non-proportional damping (up to 5e-6 relative for exp1)",
             "wall_time_s": wall_time_s,
         }))
         .into_value()
 }
 
-/// Writes the files of a simulation run into the directory `dir` (which must exist): the data
-/// file, the WAV if asked for, and `manifest` as `run.json`.
+/// The data file being written.
+enum Data {
+    Npy(BufWriter<File>),
+    Csv {
+        writer: Box<csv::Writer<BufWriter<File>>>,
+        /// Grid index of the first sample: time `(first + k) / sample_rate`.
+        first: f64,
+        sample_rate: f64,
+        row: Vec<String>,
+    },
+}
+
+/// Writes a run's data files as the samples arrive; [`RunWriter::finish`] completes them.
+pub struct RunWriter {
+    data: Data,
+    data_path: PathBuf,
+    wav: Option<(hound::WavWriter<BufWriter<File>>, usize, PathBuf)>,
+    columns: usize,
+    samples: usize,
+    written: usize,
+    bytes: Vec<u8>,
+}
+
+fn create(path: &Path) -> Result<BufWriter<File>> {
+    Ok(BufWriter::with_capacity(
+        1 << 20,
+        File::create(path)
+            .map_err(|e| Error::Write(format!("cannot create {}: {e}", path.display())))?,
+    ))
+}
+
+impl RunWriter {
+    /// Starts the files of a run of `channels` sampled by `plan` in the existing directory `dir`.
+    pub fn create(
+        dir: &Path,
+        files: &RunFiles,
+        channels: &[Channel],
+        plan: &RecordPlan,
+    ) -> Result<Self> {
+        files.check(channels, plan.sample_rate)?;
+        let data_path = dir.join(files.format.file_name());
+        let mut out = create(&data_path)?;
+        let data = match files.format {
+            DataFormat::Npy => {
+                out.write_all(&npy_header(&[plan.samples, channels.len()]))
+                    .map_err(|e| write_error(&data_path, e))?;
+                Data::Npy(out)
+            }
+            DataFormat::Csv => {
+                let mut writer = csv::Writer::from_writer(out);
+                let mut header = vec!["time".to_string()];
+                header.extend(channels.iter().map(Channel::name));
+                writer
+                    .write_record(&header)
+                    .map_err(|e| write_error(&data_path, e))?;
+                Data::Csv {
+                    writer: Box::new(writer),
+                    first: (plan.t0 * plan.sample_rate).round(),
+                    sample_rate: plan.sample_rate,
+                    row: Vec::with_capacity(channels.len() + 1),
+                }
+            }
+        };
+        let wav = match files.wav {
+            Some(c) => {
+                let path = dir.join(format!("{c}.wav"));
+                let spec = hound::WavSpec {
+                    channels: 1,
+                    sample_rate: plan.sample_rate as u32,
+                    bits_per_sample: 32,
+                    sample_format: hound::SampleFormat::Float,
+                };
+                let w = hound::WavWriter::new(create(&path)?, spec)
+                    .map_err(|e| write_error(&path, e))?;
+                let j = channels.iter().position(|x| *x == c).unwrap_or(0);
+                Some((w, j, path))
+            }
+            None => None,
+        };
+        Ok(RunWriter {
+            data,
+            data_path,
+            wav,
+            columns: channels.len(),
+            samples: plan.samples,
+            written: 0,
+            bytes: Vec::new(),
+        })
+    }
+
+    fn write_chunk(&mut self, start: usize, columns: &[&[f64]]) -> Result<()> {
+        let n = columns.first().map_or(0, |c| c.len());
+        if start != self.written
+            || columns.len() != self.columns
+            || columns.iter().any(|c| c.len() != n)
+            || start + n > self.samples
+        {
+            return Err(Error::Write(format!(
+                "{}: samples {start}..{} of {} columns arrived out of order (bug)",
+                self.data_path.display(),
+                start + n,
+                columns.len()
+            )));
+        }
+        let path = &self.data_path;
+        match &mut self.data {
+            Data::Npy(out) => {
+                self.bytes.clear();
+                for k in 0..n {
+                    for c in columns {
+                        self.bytes.extend_from_slice(&c[k].to_le_bytes());
+                    }
+                }
+                out.write_all(&self.bytes)
+                    .map_err(|e| write_error(path, e))?;
+            }
+            Data::Csv {
+                writer,
+                first,
+                sample_rate,
+                row,
+            } => {
+                for k in 0..n {
+                    row.clear();
+                    row.push(format!("{}", (*first + (start + k) as f64) / *sample_rate));
+                    row.extend(columns.iter().map(|c| format!("{:e}", c[k])));
+                    writer
+                        .write_record(&*row)
+                        .map_err(|e| write_error(path, e))?;
+                }
+            }
+        }
+        if let Some((w, j, path)) = &mut self.wav {
+            for &s in columns[*j] {
+                w.write_sample(s as f32).map_err(|e| write_error(path, e))?;
+            }
+        }
+        self.written += n;
+        Ok(())
+    }
+
+    /// Completes the files (all samples must have arrived).
+    pub fn finish(self) -> Result<()> {
+        let path = &self.data_path;
+        if self.written != self.samples {
+            return Err(Error::Write(format!(
+                "{}: {} of {} samples written",
+                path.display(),
+                self.written,
+                self.samples
+            )));
+        }
+        match self.data {
+            Data::Npy(mut out) => out.flush().map_err(|e| write_error(path, e))?,
+            Data::Csv { mut writer, .. } => writer.flush().map_err(|e| write_error(path, e))?,
+        }
+        if let Some((w, _, path)) = self.wav {
+            w.finalize().map_err(|e| write_error(&path, e))?;
+        }
+        Ok(())
+    }
+}
+
+impl Sink for RunWriter {
+    fn write(&mut self, start: usize, columns: &[&[f64]]) -> std::result::Result<(), String> {
+        self.write_chunk(start, columns).map_err(|e| e.to_string())
+    }
+}
+
+/// Writes the files of a simulation run held in memory into the existing directory `dir`: the
+/// data file, the WAV if asked for, and `manifest` as `run.json` (what [`RunWriter`] and
+/// `hdvib simulate` write).
 pub fn write_run(
     dir: &Path,
     response: &Response,
     files: &RunFiles,
     manifest: &Value,
 ) -> Result<()> {
-    files.check(&response.channels, response.plan.sample_rate)?;
+    let mut writer = RunWriter::create(dir, files, &response.channels, &response.plan)?;
     let columns: Vec<&[f64]> = response.columns().map(|(_, c)| c).collect();
-    let data = dir.join(files.format.file_name());
-    match files.format {
-        DataFormat::Npy => write_npy_columns(&data, &columns)?,
-        DataFormat::Csv => {
-            let names: Vec<String> = response.channels.iter().map(Channel::name).collect();
-            write_csv_columns(
-                &data,
-                &names,
-                &columns,
-                response.plan.t0,
-                response.plan.sample_rate,
-            )?
+    writer.write_chunk(0, &columns)?;
+    writer.finish()?;
+    write_json(&dir.join("run.json"), manifest)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::write::write_npy;
+
+    fn plan(samples: usize) -> RecordPlan {
+        RecordPlan {
+            sample_rate: 512.0,
+            first_sample: 256,
+            samples,
+            t0: 0.5,
+            duration: samples as f64 / 512.0,
+            response_period: 1.0,
+            synchronous: false,
         }
     }
-    if let Some(c) = files.wav {
-        let samples = response.get(c).unwrap_or_default();
-        write_wav(
-            &dir.join(format!("{c}.wav")),
-            samples.iter().copied(),
-            response.plan.sample_rate,
-        )?;
+
+    #[test]
+    fn chunks_stream_into_the_same_files_as_one_write() {
+        let channels = Channel::parse_list("xf.acc,yf.acc,yf.disp").unwrap();
+        let n = 1000;
+        let columns: Vec<Vec<f64>> = (0..3)
+            .map(|j| (0..n).map(|k| (100 * j + k) as f64 + 0.25).collect())
+            .collect();
+        let dir = tempfile::tempdir().unwrap();
+        for (format, wav) in [
+            (DataFormat::Npy, None),
+            (DataFormat::Csv, Some(channels[1])),
+        ] {
+            let files = RunFiles { format, wav };
+            let (one, many) = (dir.path().join("one"), dir.path().join("many"));
+            for d in [&one, &many] {
+                std::fs::create_dir_all(d).unwrap();
+            }
+            let all: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+            let mut w = RunWriter::create(&one, &files, &channels, &plan(n)).unwrap();
+            w.write(0, &all).unwrap();
+            w.finish().unwrap();
+            let mut w = RunWriter::create(&many, &files, &channels, &plan(n)).unwrap();
+            for start in (0..n).step_by(300) {
+                let end = (start + 300).min(n);
+                let part: Vec<&[f64]> = columns.iter().map(|c| &c[start..end]).collect();
+                w.write(start, &part).unwrap();
+            }
+            w.finish().unwrap();
+            let name = format.file_name();
+            let read = |d: &Path, f: &str| std::fs::read(d.join(f)).unwrap();
+            assert_eq!(read(&one, name), read(&many, name));
+            if let Some(c) = wav {
+                let f = format!("{c}.wav");
+                assert_eq!(read(&one, &f), read(&many, &f));
+            }
+        }
+        // The npy is the C-order array of rows.
+        let rows: Vec<f64> = (0..n)
+            .flat_map(|k| columns.iter().map(move |c| c[k]))
+            .collect();
+        write_npy(&dir.path().join("rows.npy"), &rows, 3).unwrap();
+        assert_eq!(
+            std::fs::read(dir.path().join("rows.npy")).unwrap(),
+            std::fs::read(dir.path().join("one/response.npy")).unwrap()
+        );
+        // Out of order, or short, is an error rather than a wrong file.
+        let files = RunFiles {
+            format: DataFormat::Npy,
+            wav: None,
+        };
+        let mut w = RunWriter::create(dir.path(), &files, &channels, &plan(n)).unwrap();
+        let part: Vec<&[f64]> = columns.iter().map(|c| &c[10..20]).collect();
+        assert!(w.write(10, &part).is_err());
+        assert!(w.finish().is_err());
     }
-    write_json(&dir.join("run.json"), manifest)
 }

@@ -18,7 +18,7 @@ fn create(path: &Path) -> Result<BufWriter<File>> {
 /// The header of a version 1.0 `.npy` file holding a little-endian float64 C-order array of
 /// `shape` (NEP 1): magic, version, header length, the dict, spaces and a newline padding the
 /// whole to a multiple of 64 bytes.
-fn npy_header(shape: &[usize]) -> Vec<u8> {
+pub(crate) fn npy_header(shape: &[usize]) -> Vec<u8> {
     let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
     let shape = match dims.len() {
         1 => format!("({},)", dims[0]),
@@ -53,53 +53,6 @@ pub fn write_npy(path: &Path, data: &[f64], columns: usize) -> Result<()> {
         file.write_all(&bytes).map_err(|e| write_error(path, e))?;
     }
     file.flush().map_err(|e| write_error(path, e))
-}
-
-/// Writes equal-length columns as a C-order `.npy` array of shape `(rows, columns.len())`: row
-/// `k` holds sample `k` of every column, in order.
-pub fn write_npy_columns(path: &Path, columns: &[&[f64]]) -> Result<()> {
-    let rows = columns.first().map_or(0, |c| c.len());
-    let mut file = create(path)?;
-    file.write_all(&npy_header(&[rows, columns.len()]))
-        .map_err(|e| write_error(path, e))?;
-    let mut bytes = Vec::with_capacity(8 * CHUNK_ROWS * columns.len());
-    for start in (0..rows).step_by(CHUNK_ROWS) {
-        bytes.clear();
-        for k in start..(start + CHUNK_ROWS).min(rows) {
-            for c in columns {
-                bytes.extend_from_slice(&c[k].to_le_bytes());
-            }
-        }
-        file.write_all(&bytes).map_err(|e| write_error(path, e))?;
-    }
-    file.flush().map_err(|e| write_error(path, e))
-}
-
-/// Writes equal-length columns as CSV with a header `time,<names...>`; time is
-/// `(round(t0·fs) + k) / fs` in seconds and the values are in the shortest exponent form that
-/// reads back exactly.
-pub fn write_csv_columns(
-    path: &Path,
-    names: &[String],
-    columns: &[&[f64]],
-    t0: f64,
-    sample_rate: f64,
-) -> Result<()> {
-    let err = |e: csv::Error| write_error(path, e);
-    let mut w = csv::Writer::from_writer(create(path)?);
-    let mut header = vec!["time".to_string()];
-    header.extend(names.iter().cloned());
-    w.write_record(&header).map_err(err)?;
-    let rows = columns.first().map_or(0, |c| c.len());
-    let first = (t0 * sample_rate).round();
-    let mut row: Vec<String> = Vec::with_capacity(columns.len() + 1);
-    for k in 0..rows {
-        row.clear();
-        row.push(format!("{}", (first + k as f64) / sample_rate));
-        row.extend(columns.iter().map(|c| format!("{:e}", c[k])));
-        w.write_record(&row).map_err(err)?;
-    }
-    w.flush().map_err(|e| write_error(path, e))
 }
 
 /// Writes a table: a header row, then one row of cells per record.
@@ -168,15 +121,5 @@ mod tests {
             assert!(text.starts_with("{'descr': '<f8', 'fortran_order': False, 'shape': ("));
         }
         assert!(String::from_utf8_lossy(&npy_header(&[5])).contains("'shape': (5,)"));
-    }
-
-    #[test]
-    fn columns_are_written_as_rows() {
-        let dir = tempfile::tempdir().unwrap();
-        let (a, b) = (dir.path().join("a.npy"), dir.path().join("b.npy"));
-        let (x, y) = ([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]);
-        write_npy_columns(&a, &[&x, &y]).unwrap();
-        write_npy(&b, &[1.0, 4.0, 2.0, 5.0, 3.0, 6.0], 2).unwrap();
-        assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     }
 }

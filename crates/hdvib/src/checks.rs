@@ -2,7 +2,7 @@
 //! options ([`crate::simulate::SimOptions`]): each says what is wrong with a value, and the caller
 //! names the key or option it came from.
 
-use crate::error::{ConfigError, OptionError};
+use crate::error::{ConfigError, MessageValue, OptionError};
 
 /// A value that failed a check: the value as it would be written, and what would be valid.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,9 +13,9 @@ pub(crate) struct Invalid {
 
 impl Invalid {
     /// The failure of `value`, which should be `expected`.
-    pub fn new(value: impl std::fmt::Display, expected: impl Into<String>) -> Self {
+    pub fn new(value: impl MessageValue, expected: impl Into<String>) -> Self {
         Invalid {
-            value: value.to_string(),
+            value: value.message_value(),
             expected: expected.into(),
         }
     }
@@ -26,6 +26,7 @@ impl Invalid {
             key: key.to_string(),
             value: self.value,
             expected: self.expected,
+            source_name: None,
         }
     }
 

@@ -267,17 +267,20 @@ fn apply_override(table: &mut Table, argument: &str) -> Result<String, ConfigErr
 }
 
 /// Builds a config: the `preset`, with `file` laid over it (any subset of keys), then each
-/// `key=value` of `overrides`, then validates the result.
+/// `key=value` of `overrides`, then checks the result ([`validate`]) and that no key the user set
+/// is one the config's choices leave unused (a typed roller series with `rollers.source =
+/// "model"`, say).
 ///
 /// Errors name the file (or `--set`), the key and what is valid: unknown keys, wrong types,
-/// syntax errors and impossible values.
+/// syntax errors, impossible values and ignored keys.
 pub fn load(
     preset: Preset,
     file: Option<ConfigText<'_>>,
     overrides: &[String],
 ) -> Result<Config, ConfigError> {
-    let config = load_unvalidated(preset, file, overrides)?;
-    validate(&config)?;
+    let (config, table, origins) = merged(preset, file, overrides)?;
+    validate(&config).map_err(|e| e.from_source(|key| origins.source_of(key)))?;
+    check_unused(&config, &table, &to_table(&preset.config()), &origins)?;
     Ok(config)
 }
 
@@ -300,6 +303,7 @@ fn option_error(e: OptionError) -> ConfigError {
         key: format!("simulation.{}", e.option),
         value: e.value,
         expected: e.expected,
+        source_name: None,
     }
 }
 
@@ -308,6 +312,9 @@ fn option_error(e: OptionError) -> ConfigError {
 pub fn explain(error: &SimulateError) -> String {
     match error {
         SimulateError::Option(e) => option_error(e.clone()).to_string(),
+        SimulateError::Model { .. } | SimulateError::Limit(_) | SimulateError::Sink(_) => {
+            error.to_string()
+        }
         SimulateError::Integration { subsystem, error } => match error {
             IntegrationError::Unstable {
                 step,
@@ -318,7 +325,7 @@ pub fn explain(error: &SimulateError) -> String {
                 steps_needed,
             } => ConfigError::invalid(
                 "simulation.substeps",
-                steps,
+                *steps,
                 format!(
                     "RK4 with step {step:.3e} s is unstable for the {} mode at {mode_hz:.0} Hz \
                      (omega h = {omega_h:.2} > {limit}); use substeps >= {steps_needed}",
@@ -353,12 +360,22 @@ pub fn explain(error: &SimulateError) -> String {
     }
 }
 
-/// As [`load`], without the value checks of [`validate`].
+/// As [`load`], without the value checks of [`validate`] and the check of unused keys.
 pub fn load_unvalidated(
     preset: Preset,
     file: Option<ConfigText<'_>>,
     overrides: &[String],
 ) -> Result<Config, ConfigError> {
+    Ok(merged(preset, file, overrides)?.0)
+}
+
+/// The preset with the file and the overrides laid over it: the config, its table, and where
+/// each set key came from.
+fn merged(
+    preset: Preset,
+    file: Option<ConfigText<'_>>,
+    overrides: &[String],
+) -> Result<(Config, Table, Origins), ConfigError> {
     let mut table = to_table(&preset.config());
     let mut origins = Origins {
         file: file.map(|f| f.name.to_string()),
@@ -374,21 +391,117 @@ pub fn load_unvalidated(
         let key = apply_override(&mut table, o)?;
         origins.overrides.insert(key);
     }
-    serde_path_to_error::deserialize::<_, Config>(Value::Table(table)).map_err(|e| {
-        let key = e.path().to_string();
-        ConfigError::Key {
-            source_name: origins.source_of(&key),
-            key,
-            // The first line: later ones repeat the path ("in `drive`").
-            message: e
-                .into_inner()
-                .to_string()
-                .lines()
-                .next()
-                .unwrap_or_default()
-                .to_string(),
+    let config = serde_path_to_error::deserialize::<_, Config>(Value::Table(table.clone()))
+        .map_err(|e| {
+            let key = e.path().to_string();
+            ConfigError::Key {
+                source_name: origins.source_of(&key),
+                key,
+                // The first line: later ones repeat the path ("in `drive`").
+                message: e
+                    .into_inner()
+                    .to_string()
+                    .lines()
+                    .next()
+                    .unwrap_or_default()
+                    .to_string(),
+            }
+        })?;
+    Ok((config, table, origins))
+}
+
+/// The keys (dotted prefixes) that the choices of `c` leave unused, each with the choice and
+/// what to do instead.
+fn unused_keys(c: &Config) -> Vec<(&'static str, &'static str)> {
+    use crate::parameters::{MeshSource, Method, RollerSource};
+    let mut out = Vec::new();
+    let mut add = |keys: &[&'static str], why: &'static str| {
+        out.extend(keys.iter().map(|k| (*k, why)));
+    };
+    match c.rollers.source {
+        RollerSource::Model => add(
+            &["rollers.x", "rollers.y", "rollers.tau"],
+            "rollers.source = \"model\" fits the series to the roller model; set \
+             rollers.source = \"series\" to use typed series",
+        ),
+        RollerSource::Series => add(
+            &[
+                "rollers.count",
+                "rollers.first_angle",
+                "rollers.contact_stiffness",
+                "rollers.friction",
+                "rollers.undeformed_radius",
+                "rollers.form",
+                "rollers.orders",
+            ],
+            "rollers.source = \"series\" uses the typed series; set rollers.source = \
+             \"model\" to fit them to the roller model",
+        ),
+    }
+    match c.mesh.source {
+        MeshSource::Given => add(
+            &[
+                "mesh.zone_centre",
+                "mesh.zone_half_width",
+                "mesh.tooth_width",
+                "mesh.pressure_angle",
+                "mesh.reference_deflection",
+            ],
+            "mesh.source = \"given\" uses the printed kfc, alpha_fc, r_fc; set mesh.source = \
+             \"derived\" to derive them from the zone geometry",
+        ),
+        MeshSource::Derived => add(
+            &["mesh.stiffness", "mesh.angle", "mesh.radius"],
+            "mesh.source = \"derived\" replaces them by the meshing force model's; set \
+             mesh.source = \"given\" to use them",
+        ),
+    }
+    match c.simulation.method {
+        Method::Rk4 => add(
+            &["simulation.rtol", "simulation.atol"],
+            "simulation.method = \"rk4\" has fixed steps; set method = \"dopri5\" to use \
+             tolerances",
+        ),
+        Method::Dopri5 => add(
+            &["simulation.substeps"],
+            "simulation.method = \"dopri5\" chooses its steps; set method = \"rk4\" to use \
+             substeps",
+        ),
+    }
+    if c.simulation.duration.is_some() {
+        add(
+            &["simulation.periods"],
+            "simulation.duration sets the record length; remove it to use periods",
+        );
+    }
+    out
+}
+
+/// Refuses a key the user set (in the file or with `--set`) to a value other than the preset's
+/// when the config's choices leave it unused: a silent no-op would mislead.
+fn check_unused(
+    config: &Config,
+    table: &Table,
+    preset: &Table,
+    origins: &Origins,
+) -> Result<(), ConfigError> {
+    let unused = unused_keys(config);
+    for key in origins.file_keys.iter().chain(&origins.overrides) {
+        let Some((_, why)) = unused
+            .iter()
+            .find(|(k, _)| key == k || key.starts_with(&format!("{k}.")))
+        else {
+            continue;
+        };
+        if lookup(table, key) != lookup(preset, key) {
+            return Err(ConfigError::Key {
+                source_name: origins.source_of(key),
+                key: key.clone(),
+                message: format!("is ignored: {why}"),
+            });
         }
-    })
+    }
+    Ok(())
 }
 
 /// The config as a TOML table (every key present but the absent optional ones).
@@ -695,8 +808,11 @@ mod tests {
             e.starts_with("--set: key `nonsense`: unknown field `nonsense`"),
             "{e}"
         );
+        // Value errors name where the value came from, and print numbers short.
         let e = load_err(None, &["cam.mass=-2"]);
-        assert_eq!(e, "cam.mass = -2: must be > 0 (kg)");
+        assert_eq!(e, "--set: cam.mass = -2: must be > 0 (kg)");
+        let e = load_err(Some("[cam]\nmass = -1e300\n"), &[]);
+        assert_eq!(e, "bad.toml: cam.mass = -1e300: must be > 0 (kg)");
         let e = load_err(None, &["cam.support_stiffness=[1, 2]"]);
         assert!(
             e.contains(
@@ -704,6 +820,37 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn keys_the_choices_leave_unused_are_refused_when_changed() {
+        let e = load_err(None, &["rollers.x.mean=9e7"]);
+        assert!(
+            e.starts_with("--set: key `rollers.x.mean`: is ignored: rollers.source = \"model\""),
+            "{e}"
+        );
+        let e = load_err(Some("[mesh]\nzone_centre = 0.3\n"), &[]);
+        assert!(
+            e.starts_with("bad.toml: key `mesh.zone_centre`: is ignored: mesh.source = \"given\""),
+            "{e}"
+        );
+        let e = load_err(None, &["simulation.rtol=1e-6"]);
+        assert!(
+            e.contains("simulation.method = \"rk4\" has fixed steps"),
+            "{e}"
+        );
+        let e = load_err(None, &["simulation.duration=1.0", "simulation.periods=3"]);
+        assert!(e.contains("key `simulation.periods`: is ignored"), "{e}");
+        // Used once the choice is made, and silent when the value is the preset's.
+        let ok = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            load(Preset::Exp1, None, &sets).unwrap()
+        };
+        let c = ok(&["rollers.source=series", "rollers.x.mean=9e7"]);
+        assert_eq!(c.rollers.x.mean, 9e7);
+        ok(&["rollers.x.mean=5.004e7", "simulation.rtol=1e-9"]);
+        ok(&["mesh.source=derived", "mesh.zone_centre=0.2"]);
+        ok(&["simulation.method=dopri5", "simulation.rtol=1e-6"]);
     }
 
     #[test]

@@ -39,14 +39,19 @@ pub enum ConfigError {
         message: String,
     },
     /// A value of the right type that is physically impossible or inconsistent.
-    #[error("{key} = {value}: {expected}")]
+    #[error(
+        "{}{key} = {value}: {expected}",
+        .source_name.as_deref().map(|s| format!("{s}: ")).unwrap_or_default()
+    )]
     Invalid {
         /// Dotted path of the key, e.g. `cam.mass`.
         key: String,
-        /// The offending value, as it would be written in TOML.
+        /// The offending value, as it would be written in TOML (numbers in short form).
         value: String,
         /// What would be valid.
         expected: String,
+        /// Where the value came from (a file name, `--set`, or a preset), where known.
+        source_name: Option<String>,
     },
     /// An unknown preset name.
     #[error("unknown preset {name:?}: valid presets are {valid}")]
@@ -59,15 +64,70 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
-    /// Shorthand for [`ConfigError::Invalid`].
-    pub fn invalid(key: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Self {
+    /// Shorthand for [`ConfigError::Invalid`] (of no known source).
+    pub fn invalid(key: &str, value: impl MessageValue, expected: impl Into<String>) -> Self {
         ConfigError::Invalid {
             key: key.to_string(),
-            value: value.to_string(),
+            value: value.message_value(),
             expected: expected.into(),
+            source_name: None,
+        }
+    }
+
+    /// This error, said to come from `source_name` (a file, `--set`, a preset) if it is an
+    /// [`ConfigError::Invalid`] of no known source yet.
+    pub fn from_source(self, source_name: impl FnOnce(&str) -> String) -> Self {
+        match self {
+            ConfigError::Invalid {
+                key,
+                value,
+                expected,
+                source_name: None,
+            } => ConfigError::Invalid {
+                source_name: Some(source_name(&key)),
+                key,
+                value,
+                expected,
+            },
+            other => other,
         }
     }
 }
+
+/// A number as messages print it: the shortest form that reads back exactly, with an exponent
+/// when it is large or small (`1e308`, `2.5e-9`, `0.031`, `241890`), never a hundred digits.
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-3..1e6).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// A value as an error message shows it: numbers by [`number`], text as it is.
+pub trait MessageValue {
+    /// The value's text.
+    fn message_value(&self) -> String;
+}
+
+impl MessageValue for f64 {
+    fn message_value(&self) -> String {
+        number(*self)
+    }
+}
+
+macro_rules! message_value_by_display {
+    ($($t:ty),*) => {
+        $(impl MessageValue for $t {
+            fn message_value(&self) -> String {
+                self.to_string()
+            }
+        })*
+    };
+}
+
+message_value_by_display!(u32, u64, usize, i32, i64, &str, String);
 
 /// A failure of a time integration, in the integrator's own terms.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -169,6 +229,23 @@ pub enum SimulateError {
     /// An option is invalid, or does not suit the model.
     #[error(transparent)]
     Option(#[from] OptionError),
+    /// The model cannot be integrated: its time-averaged stiffness has no finite eigenvalues
+    /// (a model built with [`crate::Model::unvalidated`] from extreme values, say).
+    #[error(
+        "the {subsystem} subsystem's time-averaged stiffness has no finite eigenvalues: {reason}"
+    )]
+    Model {
+        /// Which subsystem.
+        subsystem: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The run would exceed a limit on its work or memory ([`crate::simulate::Limits`]).
+    #[error("{0}")]
+    Limit(String),
+    /// The sink that received the samples failed (e.g. a full disk).
+    #[error("{0}")]
+    Sink(String),
     /// The integration of one subsystem failed.
     #[error("{}", integration_message(subsystem, error))]
     Integration {

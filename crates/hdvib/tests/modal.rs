@@ -67,10 +67,12 @@ fn exp1_natural_frequencies_are_the_simulators() {
     let mut direct: Vec<f64> =
         AveragedSystem::of(&hdvib::dynamics::Translational(drive), period, 6000)
             .natural_angular_frequencies()
+            .unwrap()
             .into_iter()
             .chain(
                 AveragedSystem::of(&hdvib::dynamics::Torsional(drive), period, 6000)
-                    .natural_angular_frequencies(),
+                    .natural_angular_frequencies()
+                    .unwrap(),
             )
             .map(|w| w / TAU)
             .collect();

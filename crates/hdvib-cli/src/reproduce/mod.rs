@@ -21,7 +21,7 @@ use hdvib::features::{Family, FeatureOptions};
 use hdvib::modal::ModeKind;
 use hdvib::paper::{self, EXPERIMENTS, REPORTED_PEAKS};
 use hdvib::signal::{find_peaks, PeakOptions, Window};
-use hdvib::simulate::{no_progress, SimOptions};
+use hdvib::simulate::SimOptions;
 use hdvib::theory::predict::{compare_lines, period_lines, SteadyStateOptions};
 use hdvib::theory::spectra::TheoryOptions;
 use hdvib::{Channel, Config, Dof, Model, Preset, Quantity};
@@ -106,6 +106,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             });
         }
     });
+    crate::interrupt::check()?;
     let mut experiments = Vec::new();
     for (e, r) in EXPERIMENTS.iter().zip(
         results
@@ -117,9 +118,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
 
     let provenance = Provenance::preset(Preset::Exp1.name());
+    crate::interrupt::check()?;
     bar.set_message("decoupling");
     let decoupling = decoupling_check(exp1)?;
     bar.inc(1);
+    crate::interrupt::check()?;
     bar.set_message("theory");
     let theory_files = crate::theory_cmd::write_dir(
         &staging.subdir("theory")?,
@@ -132,6 +135,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         },
     )?;
     bar.inc(1);
+    crate::interrupt::check()?;
     bar.set_message("stiffness");
     crate::stiffness_cmd::write_dir(
         &staging.subdir("stiffness")?,
@@ -140,6 +144,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         &hdvib::model::stiffness_report(exp1.config())?,
     )?;
     bar.inc(1);
+    crate::interrupt::check()?;
     bar.set_message("modes");
     let modes = modal_summary(&staging, exp1, &provenance)?;
     bar.inc(1);
@@ -165,8 +170,16 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let page = html::render(&summary, &theory_files, !args.quick);
     std::fs::write(staging.path("index.html"), page)
         .with_context(|| format!("cannot write {}", staging.path("index.html").display()))?;
+    write_json(
+        &staging.path("run.json"),
+        &hdvib_io::manifest::Manifest::new("reproduce")
+            .set("mode", &summary.mode)
+            .set("files", &summary.files)
+            .set("wall_time_s", summary.wall_time_s)
+            .into_value(),
+    )?;
     bar.finish_and_clear();
-    Ok(staging.commit()?)
+    crate::interrupt::commit(staging)
 }
 
 /// Simulates, analyses and predicts one experiment; writes its figures into `<preset>/`.
@@ -186,7 +199,7 @@ fn experiment(
         Channel::new(Dof::Xf, Quantity::Acceleration),
     );
     let response = model
-        .simulate(&options, &[yf_acc, xf_acc], &mut no_progress)
+        .simulate(&options, &[yf_acc, xf_acc], &mut crate::interrupt::progress)
         .map_err(explained)?;
     let simulate_s = t.elapsed().as_secs_f64();
     let plan = response.plan;
@@ -475,10 +488,10 @@ fn decoupling_check(exp1: &Model) -> Result<Decoupling> {
         Channel::new(Dof::Tf, Quantity::Acceleration),
     );
     let both = exp1
-        .simulate(&options, &[yf, tf], &mut no_progress)
+        .simulate(&options, &[yf, tf], &mut crate::interrupt::progress)
         .map_err(explained)?;
     let alone = exp1
-        .simulate(&options, &[yf], &mut no_progress)
+        .simulate(&options, &[yf], &mut crate::interrupt::progress)
         .map_err(explained)?;
     let (a, b) = (
         both.get(yf).unwrap_or_default(),
@@ -725,6 +738,7 @@ fn report_files(s: &Summary, theory: &[String], both_scales: bool) -> Vec<FileEn
             "the report (open in a browser; no network needed)",
         ),
         f("summary.json".into(), "every number of the report"),
+        f("run.json".into(), "this run's manifest"),
     ];
     for t in theory {
         files.push(f(

@@ -8,7 +8,7 @@
 //! `b̄` (and `C̄ = ⟨M⁻¹ C(t)⟩` from the velocities): the mean stiffnesses and dampings, the mesh
 //! projection averaged over a revolution, and the mean loads.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::integrate::OdeSystem;
 
@@ -84,17 +84,31 @@ impl AveragedSystem {
             .solve(&self.load_over_mass)
     }
 
-    /// Undamped natural angular frequencies `sqrt(|λ|)` of `Ā`, rad/s, ascending.
-    pub fn natural_angular_frequencies(&self) -> Vec<f64> {
-        let mut w: Vec<f64> = self
-            .stiffness_over_mass
-            .complex_eigenvalues()
+    /// Undamped natural angular frequencies `sqrt(|λ|)` of `Ā`, rad/s, ascending; `None` if `Ā`
+    /// is not finite or its eigenvalues do not converge ([`eigenvalues`]).
+    pub fn natural_angular_frequencies(&self) -> Option<Vec<f64>> {
+        let mut w: Vec<f64> = eigenvalues(&self.stiffness_over_mass)?
             .iter()
             .map(|l| l.norm().sqrt())
             .collect();
         w.sort_by(f64::total_cmp);
-        w
+        Some(w)
     }
+}
+
+/// Iterations the eigenvalue computation may take (a 36×36 state matrix needs tens).
+const MAX_SCHUR_ITERATIONS: usize = 100_000;
+
+/// The eigenvalues of `m` by nalgebra's real Schur decomposition, or `None` if `m` has an entry
+/// that is not finite or the iteration does not converge within [`MAX_SCHUR_ITERATIONS`]
+/// (nalgebra's own eigenvalue call iterates without a bound, and never ends on such a matrix).
+pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Option<DVector<Complex<f64>>> {
+    if !m.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    // A bounded run first; the unbounded one it vouches for then gives the same numbers as ever.
+    nalgebra::Schur::try_new(m.clone(), f64::EPSILON, MAX_SCHUR_ITERATIONS)?;
+    Some(m.complex_eigenvalues())
 }
 
 #[cfg(test)]
@@ -117,7 +131,7 @@ mod tests {
         assert!(avg.load_over_mass[0].abs() < 1e-14);
         assert_relative_eq!(avg.damping_over_mass[(0, 0)], 0.15, max_relative = 1e-14);
         assert_relative_eq!(
-            avg.natural_angular_frequencies()[0],
+            avg.natural_angular_frequencies().unwrap()[0],
             20.0,
             max_relative = 1e-14
         );

@@ -325,14 +325,16 @@ impl LinearModel {
     }
 
     /// Undamped natural frequencies `sqrt(|eig Ā|) / 2π`, Hz, ascending: what the simulator
-    /// reports ([`AveragedSystem::natural_angular_frequencies`]), one per DoF.
+    /// reports ([`AveragedSystem::natural_angular_frequencies`]), one per DoF (empty if the
+    /// eigenvalues do not converge).
     pub fn undamped_natural_frequencies_hz(&self) -> Vec<f64> {
-        let mut w: Vec<f64> = self
-            .stiffness_over_mass
-            .complex_eigenvalues()
-            .iter()
-            .map(|l| l.norm().sqrt() / std::f64::consts::TAU)
-            .collect();
+        let mut w: Vec<f64> = averaged::eigenvalues(&self.stiffness_over_mass)
+            .map(|e| {
+                e.iter()
+                    .map(|l| l.norm().sqrt() / std::f64::consts::TAU)
+                    .collect()
+            })
+            .unwrap_or_default();
         w.sort_by(f64::total_cmp);
         w
     }

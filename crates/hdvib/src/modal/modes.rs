@@ -422,7 +422,9 @@ fn block_eigenpairs(
         (false, false) => -c[(i - b, j - b)],
     });
     let s_norm = s.norm();
-    let eigenvalues = s.clone().complex_eigenvalues();
+    let Some(eigenvalues) = super::averaged::eigenvalues(&s) else {
+        return Vec::new();
+    };
     let mut clusters: Vec<Vec<C64>> = Vec::new();
     for &l in eigenvalues
         .iter()

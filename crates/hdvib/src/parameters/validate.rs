@@ -17,6 +17,61 @@ fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
     checks::non_negative(v, unit).map_err(|e| e.at(key))
 }
 
+/// The largest magnitudes a config accepts, by kind: far beyond any harmonic drive, and low
+/// enough that the model's products stay finite (a mesh stiffness of 1e308 N/m would make the
+/// averaged model infinite).
+pub mod limits {
+    /// Teeth on either part.
+    pub const TEETH: u32 = 10_000;
+    /// Input speed, rpm.
+    pub const SPEED_RPM: f64 = 1e6;
+    /// Torques, N·m.
+    pub const TORQUE: f64 = 1e7;
+    /// Masses, kg, and inertias, kg·m².
+    pub const MASS: f64 = 1e6;
+    /// Stiffnesses, N/m or N·m/rad.
+    pub const STIFFNESS: f64 = 1e14;
+    /// Damping coefficients, N·s/m or N·m·s/rad, and damping ratios.
+    pub const DAMPING: f64 = 1e10;
+    /// Lengths, m.
+    pub const LENGTH: f64 = 10.0;
+    /// Installation error amplitudes, m.
+    pub const ERROR: f64 = 0.1;
+    /// Orders of a series (installation errors, kfc(t), roller stiffness, the roller fit).
+    pub const ORDERS: usize = 1000;
+    /// Rollers of the bearing.
+    pub const ROLLERS: u32 = 1000;
+}
+
+/// Ok if `|v| <= limit` (`unit` names the unit in the message).
+fn at_most(key: &str, v: f64, limit: f64, unit: &str) -> Result<(), ConfigError> {
+    if finite(key, v)?.abs() <= limit {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            v,
+            format!(
+                "must be at most {} {unit} in magnitude (beyond any harmonic drive this model describes)",
+                crate::error::number(limit)
+            ),
+        ))
+    }
+}
+
+/// Ok if a list holds at most `max` values.
+fn length_at_most(key: &str, values: &[f64], max: usize) -> Result<(), ConfigError> {
+    if values.len() <= max {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            format!("[{} values]", values.len()),
+            format!("must hold at most {max} values (orders)"),
+        ))
+    }
+}
+
 fn all_finite(key: &str, values: &[f64]) -> Result<(), ConfigError> {
     for (i, &v) in values.iter().enumerate() {
         finite(&format!("{key}[{i}]"), v)?;
@@ -45,21 +100,34 @@ fn same_length(key: &str, values: &[f64], expected: usize, of: &str) -> Result<(
 }
 
 fn body(name: &str, b: &Body) -> Result<(), ConfigError> {
-    positive(&format!("{name}.mass"), b.mass, "kg")?;
-    positive(&format!("{name}.inertia"), b.inertia, "kg·m²")?;
+    for (key, v, unit) in [("mass", b.mass, "kg"), ("inertia", b.inertia, "kg·m²")] {
+        let key = format!("{name}.{key}");
+        positive(&key, v, unit)?;
+        at_most(&key, v, limits::MASS, unit)?;
+    }
     let units = ["N/m", "N/m", "N·m/rad"];
     for (i, &k) in b.support_stiffness.iter().enumerate() {
-        positive(&format!("{name}.support_stiffness[{i}]"), k, units[i])?;
+        let key = format!("{name}.support_stiffness[{i}]");
+        positive(&key, k, units[i])?;
+        at_most(&key, k, limits::STIFFNESS, units[i])?;
     }
     let units = ["N·s/m", "N·s/m", "N·m·s/rad"];
     for (i, &c) in b.support_damping.iter().enumerate() {
-        non_negative(&format!("{name}.support_damping[{i}]"), c, units[i])?;
+        let key = format!("{name}.support_damping[{i}]");
+        non_negative(&key, c, units[i])?;
+        at_most(&key, c, limits::DAMPING, units[i])?;
     }
     Ok(())
 }
 
 fn stiffness_series(key: &str, s: &StiffnessSeries) -> Result<(), ConfigError> {
     positive(&format!("{key}.mean"), s.mean, "N/m")?;
+    at_most(&format!("{key}.mean"), s.mean, limits::STIFFNESS, "N/m")?;
+    length_at_most(
+        &format!("{key}.even_orders"),
+        &s.even_orders,
+        limits::ORDERS,
+    )?;
     all_finite(&format!("{key}.even_orders"), &s.even_orders)?;
     all_finite(&format!("{key}.phases"), &s.phases)?;
     same_length(
@@ -94,6 +162,16 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
             "must be >= 1",
         ));
     }
+    if d.circular_spline_teeth > limits::TEETH {
+        return Err(ConfigError::invalid(
+            "drive.circular_spline_teeth",
+            d.circular_spline_teeth,
+            format!(
+                "must be at most {} (the response period, and the work of averaging over it, grow with the tooth count)",
+                limits::TEETH
+            ),
+        ));
+    }
     if d.circular_spline_teeth <= d.flexspline_teeth {
         return Err(ConfigError::invalid(
             "drive.circular_spline_teeth",
@@ -104,9 +182,14 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
             ),
         ));
     }
-    positive("drive.pitch_diameter", d.pitch_diameter, "m")?;
-    positive("drive.minor_semi_axis", d.minor_semi_axis, "m")?;
-    positive("drive.major_semi_axis", d.major_semi_axis, "m")?;
+    for (key, v) in [
+        ("drive.pitch_diameter", d.pitch_diameter),
+        ("drive.minor_semi_axis", d.minor_semi_axis),
+        ("drive.major_semi_axis", d.major_semi_axis),
+    ] {
+        positive(key, v, "m")?;
+        at_most(key, v, limits::LENGTH, "m")?;
+    }
     if d.major_semi_axis <= d.minor_semi_axis {
         return Err(ConfigError::invalid(
             "drive.major_semi_axis",
@@ -121,8 +204,19 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
     // [operation]
     let o = &c.operation;
     positive("operation.input_speed_rpm", o.input_speed_rpm, "rpm")?;
-    finite("operation.load_torque", o.load_torque)?;
-    finite("operation.input_torque", o.input_torque)?;
+    at_most(
+        "operation.input_speed_rpm",
+        o.input_speed_rpm,
+        limits::SPEED_RPM,
+        "rpm",
+    )?;
+    for (key, v) in [
+        ("operation.load_torque", o.load_torque),
+        ("operation.input_torque", o.input_torque),
+    ] {
+        finite(key, v)?;
+        at_most(key, v, limits::TORQUE, "N·m")?;
+    }
 
     // bodies
     body("cam", &c.cam)?;
@@ -132,9 +226,13 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
     // [mesh]
     let m = &c.mesh;
     positive("mesh.stiffness", m.stiffness, "N/m")?;
+    at_most("mesh.stiffness", m.stiffness, limits::STIFFNESS, "N/m")?;
     finite("mesh.angle", m.angle)?;
     positive("mesh.radius", m.radius, "m")?;
+    at_most("mesh.radius", m.radius, limits::LENGTH, "m")?;
     non_negative("mesh.damping", m.damping, "N·s/m, or a ratio")?;
+    at_most("mesh.damping", m.damping, limits::DAMPING, "N·s/m")?;
+    length_at_most("mesh.series", &m.series, limits::ORDERS + 1)?;
     if m.series.is_empty() {
         return Err(ConfigError::invalid(
             "mesh.series",
@@ -165,9 +263,40 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
     // [rollers]
     let r = &c.rollers;
     positive("rollers.effective_radius", r.effective_radius, "m")?;
+    at_most(
+        "rollers.effective_radius",
+        r.effective_radius,
+        limits::LENGTH,
+        "m",
+    )?;
     for (i, &cd) in r.damping.iter().enumerate() {
-        non_negative(&format!("rollers.damping[{i}]"), cd, "N·s/m")?;
+        let key = format!("rollers.damping[{i}]");
+        non_negative(&key, cd, "N·s/m")?;
+        at_most(&key, cd, limits::DAMPING, "N·s/m")?;
     }
+    if r.count > limits::ROLLERS {
+        return Err(ConfigError::invalid(
+            "rollers.count",
+            r.count,
+            format!(
+                "must be at most {} (a thin-wall bearing has tens of rollers)",
+                limits::ROLLERS
+            ),
+        ));
+    }
+    if r.orders as usize > limits::ORDERS {
+        return Err(ConfigError::invalid(
+            "rollers.orders",
+            r.orders,
+            format!("must be at most {}", limits::ORDERS),
+        ));
+    }
+    at_most(
+        "rollers.contact_stiffness",
+        r.contact_stiffness,
+        limits::STIFFNESS,
+        "N/m",
+    )?;
     stiffness_series("rollers.x", &r.x)?;
     stiffness_series("rollers.y", &r.y)?;
     stiffness_series("rollers.tau", &r.tau)?;
@@ -186,7 +315,11 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
             &e.circular_spline_phase,
         ),
     ] {
+        length_at_most(key, amps, limits::ORDERS + 1)?;
         all_finite(key, amps)?;
+        for (i, &a) in amps.iter().enumerate() {
+            at_most(&format!("{key}[{i}]"), a, limits::ERROR, "m")?;
+        }
         let phase_key = format!("{key}_phase");
         all_finite(&phase_key, phases)?;
         same_length(

@@ -114,7 +114,7 @@ pub fn amplitude_spectrum(
 /// 2 for the bins of a length-`n` DFT that stand for a positive and a negative frequency, 1 for
 /// DC and (even `n`) Nyquist.
 pub(crate) fn one_sided_factor(k: usize, n: usize) -> f64 {
-    if k == 0 || (n % 2 == 0 && k == n / 2) {
+    if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
         1.0
     } else {
         2.0

@@ -17,7 +17,7 @@ mod response;
 mod runner;
 
 pub use record::RecordPlan;
-pub use response::{Progress, Response, SimulationStats};
+pub use response::{Progress, Response, RunSummary, SimulationStats};
 
 use std::ops::ControlFlow;
 
@@ -38,6 +38,33 @@ pub enum RecordLength {
     Duration(f64),
 }
 
+/// Guards against a run that would not end in reasonable time or memory: checked before it
+/// starts ([`Model::plan`], [`Model::simulate`]), from estimates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Most integration steps a run may take, settling included (default 1e10, about half an
+    /// hour on a 2-core machine of 2026; exp1's default run takes 1.3e7). RK4 takes `substeps`
+    /// per sample; Dormand-Prince is estimated at [`DOPRI5_STEPS_PER_SAMPLE`].
+    pub max_steps: f64,
+    /// Most bytes a record held in memory may take, `samples × channels × 8` (default 4 GiB;
+    /// exp1's default record with all 27 channels takes 224 MB). [`Model::simulate_to`] streams
+    /// the record to a sink instead and needs no such memory.
+    pub max_memory: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_steps: 1e10,
+            max_memory: 4.0 * (1u64 << 30) as f64,
+        }
+    }
+}
+
+/// Dormand-Prince steps per 51.2 kHz sample on exp1 (the coupled system, rtol 1e-9: 12.2e6 steps
+/// for 1.06e6 samples), the estimate [`Limits::max_steps`] uses for it.
+pub const DOPRI5_STEPS_PER_SAMPLE: f64 = 12.0;
+
 /// The options of a simulation: what to record and how to integrate. Separate from the physical
 /// [`Model`]; the `[simulation]` section of a config holds them (`SimOptions::from(&config.simulation)`).
 ///
@@ -57,9 +84,11 @@ pub struct SimOptions {
     /// Initial state (zero).
     pub initial: Initial,
     /// Threads for the two decoupled subsystems: 0 = two when channels of both are wanted and
-    /// the machine has two cores, 1 = one thread integrating the coupled system, 2 or more = two
-    /// (0). Results are identical to the bit either way.
+    /// the machine has two cores, 1 = one thread integrating the coupled system, 2 = two (0).
+    /// Results are identical to the bit either way.
     pub threads: u32,
+    /// Guards on the run's work and memory (not part of a config file).
+    pub limits: Limits,
 }
 
 impl Default for SimOptions {
@@ -92,6 +121,7 @@ impl From<&Simulation> for SimOptions {
             },
             initial: s.initial,
             threads: s.threads,
+            limits: Limits::default(),
         }
     }
 }
@@ -133,6 +163,14 @@ impl SimOptions {
             }
         }
         checks::non_negative(self.settle, "s").map_err(|e| e.option("settle"))?;
+        if self.threads > 2 {
+            return Err(OptionError::new(
+                "threads",
+                self.threads,
+                "must be 0 (two when both subsystems are wanted and two cores exist), 1 (one \
+                 thread, the coupled system) or 2 (two threads)",
+            ));
+        }
         // The solver's settings alone (no mode: its stability is the plan's business).
         self.solver
             .check(0.0, self.sample_rate)
@@ -151,6 +189,32 @@ impl SimOptions {
     }
 }
 
+/// Receives a simulation's samples as they are computed: consecutive chunks of every recorded
+/// channel, in order, from sample 0 to the last ([`Model::simulate_to`]). A writer streams them
+/// to a file; [`Model::simulate`] collects them in memory.
+pub trait Sink {
+    /// Samples `start..start + n` of every recorded channel: `columns[j]` holds channel `j`'s,
+    /// all of one length `n`. An error stops the run, which ends with
+    /// [`SimulateError::Sink`] carrying it.
+    fn write(&mut self, start: usize, columns: &[&[f64]]) -> Result<(), String>;
+}
+
+/// The in-memory record of [`Model::simulate`]: channel by channel.
+struct Columns {
+    data: Vec<f64>,
+    samples: usize,
+}
+
+impl Sink for Columns {
+    fn write(&mut self, start: usize, columns: &[&[f64]]) -> Result<(), String> {
+        for (j, c) in columns.iter().enumerate() {
+            let at = j * self.samples + start;
+            self.data[at..at + c.len()].copy_from_slice(c);
+        }
+        Ok(())
+    }
+}
+
 /// A do-nothing progress callback: never stops the run.
 pub fn no_progress(_: Progress) -> ControlFlow<()> {
     ControlFlow::Continue(())
@@ -162,13 +226,31 @@ impl Model {
     /// the highest excitation line ([`crate::excitation::Excitation::highest_line_hz`]).
     pub fn plan(&self, options: &SimOptions) -> Result<RecordPlan, SimulateError> {
         options.validate()?;
-        let plan = RecordPlan::new(options, self.kinematics());
         let fs = options.sample_rate;
         let duration = match options.length {
             RecordLength::Duration(d) => d,
             RecordLength::Periods(p) => p as f64 * self.kinematics().response_period,
         };
         let samples = (duration * fs).round();
+        // The work, estimated before anything is allocated.
+        let per_sample = match options.solver {
+            Solver::Rk4(m) => f64::from(m.substeps),
+            Solver::Dopri5(_) => DOPRI5_STEPS_PER_SAMPLE,
+        };
+        let steps = ((options.settle * fs).round() + samples) * per_sample;
+        if steps.is_nan() || steps > options.limits.max_steps {
+            return Err(SimulateError::Limit(format!(
+                "the run would take about {} integration steps ({} s of settling and record at {} Hz, {} steps \
+                 per sample), more than the limit of {}; shorten it, or raise the limit (hdvib simulate \
+                 --max-steps, SimOptions.limits.max_steps)",
+                crate::error::number(steps),
+                crate::error::number(options.settle + duration),
+                crate::error::number(fs),
+                per_sample,
+                crate::error::number(options.limits.max_steps),
+            )));
+        }
+        let plan = RecordPlan::new(options, self.kinematics());
         if samples < 2.0 {
             return Err(OptionError::new(
                 "sample_rate",
@@ -212,7 +294,53 @@ impl Model {
         progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
     ) -> Result<Response, SimulateError> {
         let plan = self.plan(options)?;
-        runner::run(self, options, plan, channels, progress)
+        let width = if channels.is_empty() {
+            Channel::all().len()
+        } else {
+            channels.len()
+        };
+        let bytes = plan.samples as f64 * width as f64 * 8.0;
+        if bytes > options.limits.max_memory {
+            return Err(SimulateError::Limit(format!(
+                "the record would take {} bytes in memory ({} samples of {width} channels), more \
+                 than the limit of {}; record fewer samples or channels, stream it \
+                 (Model::simulate_to, as hdvib simulate does), or raise SimOptions.limits.max_memory",
+                crate::error::number(bytes),
+                plan.samples,
+                crate::error::number(options.limits.max_memory),
+            )));
+        }
+        let mut record = Columns {
+            data: vec![0.0; plan.samples * width],
+            samples: plan.samples,
+        };
+        let (channels, stats) = runner::run(self, options, plan, channels, &mut record, progress)?;
+        Ok(Response {
+            plan,
+            channels,
+            data: record.data,
+            stats,
+        })
+    }
+
+    /// As [`Model::simulate`], but the samples go to `sink` as they are computed, in chunks of
+    /// 4096, instead of into memory: the memory a run needs does not grow with its length (the
+    /// `max_memory` limit does not apply; `max_steps` does). Returns what was recorded, without
+    /// the samples. The samples are those of [`Model::simulate`], to the bit.
+    pub fn simulate_to(
+        &self,
+        options: &SimOptions,
+        channels: &[Channel],
+        sink: &mut dyn Sink,
+        progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    ) -> Result<RunSummary, SimulateError> {
+        let plan = self.plan(options)?;
+        let (channels, stats) = runner::run(self, options, plan, channels, sink, progress)?;
+        Ok(RunSummary {
+            plan,
+            channels,
+            stats,
+        })
     }
 }
 

@@ -27,6 +27,17 @@ pub struct Progress {
     pub total: u64,
 }
 
+/// What a simulation recorded, without its samples ([`crate::Model::simulate_to`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// When it was sampled.
+    pub plan: RecordPlan,
+    /// The channels, in column order.
+    pub channels: Vec<Channel>,
+    /// Work done.
+    pub stats: SimulationStats,
+}
+
 /// A sampled response: one column of samples per channel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Response {

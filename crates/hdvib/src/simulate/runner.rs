@@ -1,22 +1,24 @@
 //! The integration of one simulation: which subsystems, on which threads, with which initial
-//! state, and the taps that copy the state into the recorded columns.
+//! state, the taps that copy the state into the recorded channels, and the chunks of samples
+//! handed to the [`Sink`] as they are computed.
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
-use super::{Progress, RecordPlan, Response, SimOptions, SimulationStats};
+use super::{Progress, RecordPlan, SimOptions, SimulationStats, Sink};
 use crate::dof::{Channel, Dof, Quantity};
 use crate::dynamics::{Coupled, Torsional, Translational};
-use crate::error::{OptionError, SimulateError};
+use crate::error::{IntegrationError, OptionError, SimulateError};
 use crate::integrate::{IntegrationStats, Integrator, OdeSystem};
 use crate::modal::AveragedSystem;
 use crate::model::Model;
 use crate::parameters::Initial;
 
-/// Samples between two progress reports.
-const PROGRESS_EVERY: usize = 4096;
+/// Samples in a chunk handed on at once, and between two progress reports.
+pub(super) const CHUNK: usize = 4096;
 
-/// Where each output column's value comes from in a subsystem's `(y, ẏ)`.
+/// Where each recorded column's value comes from in a subsystem's `(y, ẏ)`.
 struct Tap {
     column: usize,
     from_derivative: bool,
@@ -61,25 +63,35 @@ fn subsystem_index(dofs: &'static [Dof]) -> impl Fn(Dof) -> Option<(usize, usize
     }
 }
 
-/// One integration of one (sub)system into some of the recorded columns.
+/// A chunk of consecutive samples of some channels: `columns[j]` holds samples
+/// `start..start + len` of the runner's channel `j`.
+struct Chunk {
+    start: usize,
+    columns: Vec<Vec<f64>>,
+}
+
+/// What a runner does with each full chunk; `Break` stops the integration.
+type Emit<'a> = dyn FnMut(&Chunk) -> ControlFlow<()> + 'a;
+
+/// One integration of one (sub)system into some of the recorded channels.
 struct Runner<'a> {
     model: &'a Model,
     options: &'a SimOptions,
     plan: RecordPlan,
-    /// The columns this runner fills, with their channels.
-    columns: Vec<(Channel, &'a mut [f64])>,
+    /// The channels this runner records.
+    channels: Vec<Channel>,
     progress: &'a mut dyn FnMut(Progress) -> ControlFlow<()>,
-    done: u64,
-    total: u64,
     stats: SimulationStats,
 }
 
 impl Runner<'_> {
+    /// Integrates `system`, handing each chunk of its channels to `emit`.
     fn run<S: OdeSystem<N>, const N: usize>(
         &mut self,
         system: &S,
         index: impl Fn(Dof) -> Option<(usize, usize)>,
         subsystem: &'static str,
+        emit: &mut Emit<'_>,
     ) -> Result<IntegrationStats, SimulateError> {
         let layout: Vec<(usize, usize)> = Dof::ALL.into_iter().filter_map(&index).collect();
         let averaged = AveragedSystem::of_layout(
@@ -88,7 +100,15 @@ impl Runner<'_> {
             self.model.averaging_points(),
             &layout,
         );
-        let omegas = averaged.natural_angular_frequencies();
+        let omegas =
+            averaged
+                .natural_angular_frequencies()
+                .ok_or_else(|| SimulateError::Model {
+                    subsystem,
+                    reason: "a parameter is too large or not finite, or the eigenvalue iteration \
+                         does not converge"
+                        .to_string(),
+                })?;
         let omega_max = omegas.last().copied().unwrap_or(0.0);
         self.stats
             .natural_frequencies_hz
@@ -111,43 +131,57 @@ impl Runner<'_> {
                 y0[disp] = *value;
             }
         }
-        let channels: Vec<Channel> = self.columns.iter().map(|(c, _)| *c).collect();
-        let taps = taps(&channels, index);
-        let columns = &mut self.columns;
+        let taps = taps(&self.channels, index);
+        let samples = self.plan.samples;
+        let mut chunk = Chunk {
+            start: 0,
+            columns: vec![Vec::with_capacity(CHUNK.min(samples)); self.channels.len()],
+        };
         let progress = &mut self.progress;
-        let (base, total) = (self.done, self.total);
+        let total = samples as u64;
         let mut observer = |k: usize, _t: f64, y: &[f64; N], dydt: &[f64; N]| {
+            if k.is_multiple_of(CHUNK) {
+                if progress(Progress {
+                    done: k as u64,
+                    total,
+                })
+                .is_break()
+                {
+                    return ControlFlow::Break(());
+                }
+                chunk.start = k;
+                for c in &mut chunk.columns {
+                    c.clear();
+                }
+            }
             for tap in &taps {
-                columns[tap.column].1[k] = if tap.from_derivative {
+                chunk.columns[tap.column].push(if tap.from_derivative {
                     dydt[tap.index]
                 } else {
                     y[tap.index]
-                };
-            }
-            if k % PROGRESS_EVERY == 0 {
-                return progress(Progress {
-                    done: base + k as u64,
-                    total,
                 });
+            }
+            if (k + 1).is_multiple_of(CHUNK) || k + 1 == samples {
+                return emit(&chunk);
             }
             ControlFlow::Continue(())
         };
-        let stats = solver
+        solver
             .integrate(system, y0, self.plan.grid(), &mut observer)
-            .map_err(failed)?;
-        self.done += self.plan.samples as u64;
-        Ok(stats)
+            .map_err(failed)
     }
 }
 
-/// Integrates `model` over `plan` into the columns of `channels` (all 27 if empty).
+/// Integrates `model` over `plan`, handing the samples of `channels` (all 27 if empty) to `sink`
+/// in chunks; returns the channels and the work done.
 pub(super) fn run(
     model: &Model,
     options: &SimOptions,
     plan: RecordPlan,
     channels: &[Channel],
+    sink: &mut dyn Sink,
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
-) -> Result<Response, SimulateError> {
+) -> Result<(Vec<Channel>, SimulationStats), SimulateError> {
     let channels = if channels.is_empty() {
         Channel::all()
     } else {
@@ -157,12 +191,6 @@ pub(super) fn run(
     let need_translation = channels.iter().any(Channel::is_translational);
     let need_torsion = channels.iter().any(|c| !c.is_translational());
     let total = plan.samples as u64;
-    let mut data = vec![0.0; plan.samples * channels.len()];
-    let columns: Vec<(Channel, &mut [f64])> = channels
-        .iter()
-        .copied()
-        .zip(data.chunks_mut(plan.samples.max(1)))
-        .collect();
     let parallel = match options.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2,
         n => n >= 2,
@@ -171,91 +199,93 @@ pub(super) fn run(
         model,
         options,
         plan,
-        columns,
+        channels: channels.clone(),
         progress,
-        done: 0,
-        total,
         stats: SimulationStats::default(),
     };
-    match (need_translation, need_torsion) {
-        (true, true) if parallel => {
-            let (trans, tors) = run_both_in_parallel(runner)?;
-            runner = trans.0;
-            runner.stats.translational = Some(trans.1);
-            runner.stats.torsional = Some(tors.0);
-            runner.stats.natural_frequencies_hz.extend(tors.1);
+    // A failure of the sink stops the integration; it is reported as itself.
+    let mut sink_error = None;
+    let mut to_sink = |chunk: &Chunk| {
+        let columns: Vec<&[f64]> = chunk.columns.iter().map(Vec::as_slice).collect();
+        match sink.write(chunk.start, &columns) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                sink_error = Some(e);
+                ControlFlow::Break(())
+            }
         }
-        (true, true) => {
-            let s = runner.run(
+    };
+    let result = match (need_translation, need_torsion) {
+        (true, true) if parallel => run_both_in_parallel(&mut runner, &mut to_sink).map(|s| {
+            runner.stats.translational = Some(s.0);
+            runner.stats.torsional = Some(s.1);
+        }),
+        (true, true) => runner
+            .run(
                 &Coupled(drive),
                 |d| Some(Coupled::state_index(d)),
                 "coupled",
-            )?;
-            runner.stats.translational = Some(s);
-            runner.stats.torsional = Some(s);
-        }
-        (true, false) => {
-            let s = runner.run(
+                &mut to_sink,
+            )
+            .map(|s| {
+                runner.stats.translational = Some(s);
+                runner.stats.torsional = Some(s);
+            }),
+        (true, false) => runner
+            .run(
                 &Translational(drive),
                 subsystem_index(&Dof::TRANSLATIONAL),
                 "translational",
-            )?;
-            runner.stats.translational = Some(s);
-        }
-        (false, _) => {
-            let s = runner.run(
+                &mut to_sink,
+            )
+            .map(|s| runner.stats.translational = Some(s)),
+        (false, _) => runner
+            .run(
                 &Torsional(drive),
                 subsystem_index(&Dof::TORSIONAL),
                 "torsional",
-            )?;
-            runner.stats.torsional = Some(s);
-        }
+                &mut to_sink,
+            )
+            .map(|s| runner.stats.torsional = Some(s)),
+    };
+    if let Some(e) = sink_error {
+        return Err(SimulateError::Sink(e));
     }
+    result?;
     let _ = (runner.progress)(Progress { done: total, total });
     let mut stats = runner.stats;
     stats.natural_frequencies_hz.sort_by(f64::total_cmp);
-    Ok(Response {
-        plan,
-        channels,
-        data,
-        stats,
-    })
+    Ok((channels, stats))
 }
 
-/// What a parallel run gives back: the translation runner (which holds the caller's progress)
-/// with its stats, and the torsional stats with the torsional natural frequencies.
-type ParallelResult<'a> = ((Runner<'a>, IntegrationStats), (IntegrationStats, Vec<f64>));
-
-/// Integrates translation on this thread (reporting progress) and torsion on a second one, each
-/// into its own columns. Gives the same numbers as the coupled system (RK4 acts componentwise; a
-/// test checks it to the bit).
-fn run_both_in_parallel(runner: Runner<'_>) -> Result<ParallelResult<'_>, SimulateError> {
-    let Runner {
-        model,
-        options,
-        plan,
-        columns,
-        progress,
-        done,
-        total,
-        stats,
-    } = runner;
-    let (trans_columns, tors_columns): (Vec<_>, Vec<_>) =
-        columns.into_iter().partition(|(c, _)| c.is_translational());
+/// Integrates translation on this thread (reporting progress and handing the merged chunks to
+/// `emit`) and torsion on a second one, whose chunks come over a bounded channel. Gives the same
+/// numbers as the coupled system (RK4 acts componentwise; a test checks it to the bit).
+fn run_both_in_parallel(
+    runner: &mut Runner<'_>,
+    emit: &mut Emit<'_>,
+) -> Result<(IntegrationStats, IntegrationStats), SimulateError> {
+    let (model, options, plan) = (runner.model, runner.options, runner.plan);
+    let all = runner.channels.clone();
+    let (trans_channels, tors_channels): (Vec<Channel>, Vec<Channel>) =
+        all.iter().partition(|c| c.is_translational());
+    // Where each runner's columns go in the channel order.
+    let (trans_at, tors_at): (Vec<usize>, Vec<usize>) =
+        (0..all.len()).partition(|&j| all[j].is_translational());
     let drive = model.drive();
     let stop = AtomicBool::new(false);
+    let (sender, receiver): (SyncSender<Chunk>, Receiver<Chunk>) = sync_channel(2);
     let mut trans = Runner {
         model,
         options,
         plan,
-        columns: trans_columns,
-        progress,
-        done,
-        total,
-        stats,
+        channels: trans_channels,
+        progress: &mut *runner.progress,
+        stats: SimulationStats::default(),
     };
     let (trans_stats, tors) = std::thread::scope(|scope| {
-        let handle = scope.spawn(|| {
+        let stop = &stop;
+        let handle = scope.spawn(move || {
             let mut until_stopped = |_: Progress| {
                 if stop.load(Ordering::Relaxed) {
                     ControlFlow::Break(())
@@ -267,33 +297,77 @@ fn run_both_in_parallel(runner: Runner<'_>) -> Result<ParallelResult<'_>, Simula
                 model,
                 options,
                 plan,
-                columns: tors_columns,
+                channels: tors_channels,
                 progress: &mut until_stopped,
-                done: 0,
-                total,
                 stats: SimulationStats::default(),
+            };
+            let mut send = |chunk: &Chunk| {
+                let copy = Chunk {
+                    start: chunk.start,
+                    columns: chunk.columns.clone(),
+                };
+                match sender.send(copy) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    // The receiver is gone: the translation stopped.
+                    Err(_) => ControlFlow::Break(()),
+                }
             };
             let s = torsion.run(
                 &Torsional(drive),
                 subsystem_index(&Dof::TORSIONAL),
                 "torsional",
+                &mut send,
             );
             s.map(|s| (s, torsion.stats.natural_frequencies_hz))
         });
+        let mut merged = Chunk {
+            start: 0,
+            columns: vec![Vec::new(); all.len()],
+        };
+        let mut torsion_gone = false;
+        let mut merge = |chunk: &Chunk| {
+            let Ok(other) = receiver.recv() else {
+                // The torsion stopped early: its error is reported after the join.
+                torsion_gone = true;
+                return ControlFlow::Break(());
+            };
+            debug_assert_eq!(other.start, chunk.start);
+            merged.start = chunk.start;
+            for (column, &j) in chunk.columns.iter().zip(&trans_at) {
+                merged.columns[j].clone_from(column);
+            }
+            for (column, j) in other.columns.into_iter().zip(&tors_at) {
+                merged.columns[*j] = column;
+            }
+            emit(&merged)
+        };
         let s = trans.run(
             &Translational(drive),
             subsystem_index(&Dof::TRANSLATIONAL),
             "translational",
+            &mut merge,
         );
         if s.is_err() {
             stop.store(true, Ordering::Relaxed);
         }
+        // Unblock a torsion waiting to send, then wait for it.
+        drop(receiver);
         let tors = handle
             .join()
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        let s = match s {
+            // The translation stopped only because the torsion did: the torsion's error counts.
+            Err(SimulateError::Integration {
+                error: IntegrationError::Stopped { .. },
+                ..
+            }) if torsion_gone && tors.is_err() => Ok(IntegrationStats::default()),
+            other => other,
+        };
         (s, tors)
     });
     let trans_stats = trans_stats?;
-    let tors = tors?;
-    Ok(((trans, trans_stats), tors))
+    let (tors_stats, frequencies) = tors?;
+    runner.stats.natural_frequencies_hz = trans.stats.natural_frequencies_hz;
+    runner.stats.natural_frequencies_hz.extend(frequencies);
+    Ok((trans_stats, tors_stats))
 }

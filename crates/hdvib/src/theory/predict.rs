@@ -391,7 +391,7 @@ impl Balance {
         let mut out = vec![[0.0; 6]; n];
         let mut half = self.inverse.make_input_vec();
         let mut time = self.inverse.make_output_vec();
-        let nyquist = (n % 2 == 0).then_some(bins - 1);
+        let nyquist = n.is_multiple_of(2).then_some(bins - 1);
         for d in 0..6 {
             for ((h, r), &w) in half.iter_mut().zip(response).zip(&self.omega) {
                 let z = r[d] / n as f64;
