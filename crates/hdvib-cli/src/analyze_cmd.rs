@@ -5,7 +5,7 @@ use std::path::Path;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hdvib::analysis::{analyze, Analysis, AnalysisError, AnalyzeOptions, Report, Speed};
-use hdvib::features::{Family, FeatureOptions};
+use hdvib::features::Family;
 use hdvib::kinematics::FixedPart;
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::write_json;
@@ -47,13 +47,15 @@ pub struct AnalyzeArgs {
     /// Matching tolerance, Hz (default: two bins of the record).
     #[arg(long, value_name = "HZ")]
     pub tolerance: Option<f64>,
-    /// Highest order n of fn for the carriers.
-    #[arg(long, value_name = "N", default_value_t = 10)]
-    pub orders: u32,
-    /// Sidebands ±k·fc around each carrier.
-    #[arg(long, value_name = "K", default_value_t = 4)]
+    /// Highest order n of fn for the carriers (default: from the analysed band, the even order
+    /// that covers the highest detected peak, at least 10).
+    #[arg(long, value_name = "N")]
+    pub orders: Option<u32>,
+    /// Sidebands ±k·fc around each carrier (6 covers the lines of the paper's drive).
+    #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
     pub sidebands: u32,
-    /// Print JSON: {"fn", "fc", "speed_estimated", "matched", "unmatched", "energy_share"}.
+    /// Print JSON: {"fn", "fc", "speed_estimated", "matched", "unmatched", "energy_share",
+    /// "amplitude_unit", "amplitude_convention"}.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -77,6 +79,7 @@ fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
             anyhow!("{flag} {value}: {expected}")
         }
         AnalysisError::NoCarrier { .. } => anyhow!("--estimate-speed: {e}"),
+        AnalysisError::Features(e) => anyhow!("--orders/--sidebands: {e}"),
         AnalysisError::Signal(e) => anyhow!("{}: {e}", file.display()),
     }
 }
@@ -96,15 +99,13 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         },
         window: args.signal.window()?,
         tolerance_hz: args.tolerance,
-        features: FeatureOptions {
-            max_order: args.orders,
-            sidebands: args.sidebands,
-            mesh_harmonics: 2,
-        },
+        orders: args.orders,
+        sidebands: args.sidebands,
     };
     let staging = args.out.staging()?;
-    let analysis = analyze(&signal.samples, signal.sample_rate, &options)
+    let mut analysis = analyze(&signal.samples, signal.sample_rate, &options)
         .map_err(|e| in_flags(&args.signal.file, e))?;
+    analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
     if args.json {
         output::print(&format!("{}\n", serde_json::to_string_pretty(report)?))?;
@@ -128,7 +129,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             signal.unit.as_deref(),
             &analysis,
             OutputChoice {
-                orders: args.orders,
+                orders: analysis.feature_options.max_order,
                 both_scales: true,
                 spectrum_csv: true,
             },
@@ -165,15 +166,19 @@ fn table(r: &Report) -> String {
         r.matched.len(),
         r.unmatched.len()
     );
+    let amplitude = match &r.amplitude_unit {
+        Some(u) => format!("amplitude [{u}]"),
+        None => "amplitude".to_string(),
+    };
     let _ = writeln!(
         t,
-        "{:<6} {:>3} {:>3} {:>13} {:>13} {:>12}",
-        "family", "n", "k", "predicted Hz", "measured Hz", "amplitude"
+        "{:<6} {:>3} {:>3} {:>13} {:>13} {:>16}",
+        "family", "n", "k", "predicted Hz", "measured Hz", amplitude
     );
     for m in &r.matched {
         let _ = writeln!(
             t,
-            "{:<6} {:>3} {:>3} {:>13.4} {:>13.4} {:>12.4e}",
+            "{:<6} {:>3} {:>3} {:>13.4} {:>13.4} {:>16.4e}",
             m.family.name(),
             m.n,
             m.k,
@@ -185,7 +190,7 @@ fn table(r: &Report) -> String {
     for u in r.unmatched.iter().take(10) {
         let _ = writeln!(
             t,
-            "{:<6} {:>3} {:>3} {:>13} {:>13.4} {:>12.4e}",
+            "{:<6} {:>3} {:>3} {:>13} {:>13.4} {:>16.4e}",
             "-", "", "", "", u.hz, u.amplitude
         );
     }
@@ -195,6 +200,7 @@ fn table(r: &Report) -> String {
         "energy: carriers {:.4}, odd orders {:.2e}, fc harmonics {:.2e}, mesh band {:.2e}, other {:.2e}",
         e.carriers, e.odd_orders, e.output_harmonics, e.mesh_band, e.other
     );
+    let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
     t
 }
 
@@ -239,6 +245,15 @@ fn markers_of<'a>(lines: impl Iterator<Item = &'a hdvib::features::FeatureLine>)
         .collect()
 }
 
+/// The legend of the families that `markers` draw (only those).
+fn legend_of(markers: &[Marker]) -> Vec<(usize, &'static str)> {
+    FAMILY_GROUPS
+        .iter()
+        .filter(|g| markers.iter().any(|m| m.group == g.1))
+        .map(|g| (g.1, g.2))
+        .collect()
+}
+
 /// What [`write_outputs`] writes.
 #[derive(Debug, Clone, Copy)]
 pub struct OutputChoice {
@@ -263,13 +278,13 @@ pub fn write_outputs(
     let both_scales = choice.both_scales;
     write_spectrum_files(dir, "spectrum", s, choice.spectrum_csv)?;
     write_peaks(dir, &analysis.peaks)?;
-    let legend: Vec<(usize, &str)> = FAMILY_GROUPS.iter().map(|g| (g.1, g.2)).collect();
-    // Carriers (k = 0) marked over the whole spectrum; every line in the zooms.
+    // Over the whole spectrum only C0 = n fn and the odd orders are marked (one line each per
+    // fn, so no line hides a peak); the zooms mark every line of their carriers.
     let carriers = markers_of(
         features
             .lines
             .iter()
-            .filter(|l| l.k == 0 && l.family != Family::OutputHarmonic),
+            .filter(|l| l.k == 0 && matches!(l.family, Family::CarrierInput | Family::OddOrder)),
     );
     let mut files = vec![
         file(
@@ -296,12 +311,12 @@ pub fn write_outputs(
         &Decorations {
             band: Some((0.0, 1.1 * top)),
             markers: &carriers,
-            legend: &legend,
+            legend: &legend_of(&carriers),
             log_only: !both_scales,
         },
     )? {
         files.push(
-            json!({"name": f, "holds": "the spectrum up to the highest carrier, carriers marked"}),
+            json!({"name": f, "holds": "the spectrum up to the highest carrier, C0 = n fn and the odd orders marked"}),
         );
     }
     for n in [4u32, 8, 10].into_iter().filter(|&n| n <= choice.orders) {
@@ -324,7 +339,7 @@ pub fn write_outputs(
             &Decorations {
                 band: Some((lo, hi)),
                 markers: &lines,
-                legend: &legend,
+                legend: &legend_of(&lines),
                 log_only: !both_scales,
             },
         )? {

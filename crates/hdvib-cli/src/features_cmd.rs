@@ -2,8 +2,10 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use hdvib::error::number;
 use hdvib::features::{feature_lines, FeatureOptions};
 use hdvib::kinematics::{FixedPart, Kinematics};
+use hdvib::limits;
 
 /// Which part of the drive is held fixed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -50,32 +52,45 @@ pub struct FeaturesArgs {
 }
 
 pub fn parse_teeth(text: &str) -> Result<(u32, u32)> {
-    let bad = || format!("--teeth {text:?}: expected NF,NC with 0 < NF < NC, e.g. 200,202");
+    let bad = || {
+        format!(
+            "--teeth {text:?}: expected NF,NC with 0 < NF < NC <= {}, e.g. 200,202",
+            limits::TEETH
+        )
+    };
     let (a, b) = text.split_once(',').with_context(bad)?;
     let nf: u32 = a.trim().parse().ok().with_context(bad)?;
     let nc: u32 = b.trim().parse().ok().with_context(bad)?;
-    if nf == 0 || nc <= nf {
+    if nf == 0 || nc <= nf || nc > limits::TEETH {
         bail!(bad());
     }
     Ok((nf, nc))
 }
 
-/// Runs `hdvib features`.
-pub fn run(args: &FeaturesArgs) -> Result<()> {
-    if !(args.rpm.is_finite() && args.rpm > 0.0) {
+/// Checks a speed given on the command line: positive, at most the config's limit.
+pub fn positive_rpm(flag: &str, rpm: f64) -> Result<f64> {
+    if !(rpm.is_finite() && rpm > 0.0 && rpm <= limits::SPEED_RPM) {
         bail!(
-            "--rpm {}: must be a positive number of revolutions per minute",
-            args.rpm
+            "{flag} {}: must be a positive number of revolutions per minute, at most {}",
+            number(rpm),
+            number(limits::SPEED_RPM)
         );
     }
+    Ok(rpm)
+}
+
+/// Runs `hdvib features`.
+pub fn run(args: &FeaturesArgs) -> Result<()> {
+    let rpm = positive_rpm("--rpm", args.rpm)?;
     let (nf, nc) = parse_teeth(&args.teeth)?;
     let fixed = FixedPart::from(args.fixed);
-    let k = Kinematics::new(nf, nc, fixed, Kinematics::rpm_to_hz(args.rpm));
+    let k = Kinematics::new(nf, nc, fixed, Kinematics::rpm_to_hz(rpm));
     let options = FeatureOptions {
         max_order: args.orders,
         sidebands: args.sidebands,
         mesh_harmonics: args.mesh_harmonics,
     };
+    options.validate()?;
     let set = feature_lines(&k, options);
     if args.json {
         return crate::output::print(&format!("{}\n", serde_json::to_string_pretty(&set)?));

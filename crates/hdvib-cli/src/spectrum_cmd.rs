@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use hdvib::analysis::spectrum_of;
-use hdvib::signal::{find_peaks, zoom_spectrum, Detrend, Peak, PeakOptions, Spectrum, Window};
+use hdvib::signal::{
+    find_peaks, zoom_spectrum, Detrend, Peak, PeakOptions, SignalError, Spectrum, Window,
+};
 use hdvib_io::manifest::Manifest;
 use hdvib_io::read::{read_signal, Signal};
 use hdvib_io::write::{write_csv_table, write_json, write_npy};
@@ -194,7 +196,21 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     let staging = args.out.staging()?;
     let dir = staging.dir();
-    let s = spectrum_of(&signal.samples, signal.sample_rate, window, args.welch)?;
+    let s = spectrum_of(&signal.samples, signal.sample_rate, window, args.welch).map_err(|e| {
+        match e {
+            // The segment is the --welch value.
+            SignalError::Parameter {
+                name: "segment_length",
+                value,
+                expected,
+            } => anyhow!("--welch {value}: {expected}"),
+            SignalError::SegmentTooLong { segment, record } => anyhow!(
+                "--welch {segment}: longer than the record of {record} samples in {}",
+                args.signal.file.display()
+            ),
+            other => anyhow!("{}: {other}", args.signal.file.display()),
+        }
+    })?;
     let peaks = find_peaks(&s, &PeakOptions::default());
     write_spectrum_files(dir, "spectrum", &s, true)?;
     write_peaks(dir, &peaks)?;

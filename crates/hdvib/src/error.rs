@@ -105,6 +105,30 @@ pub fn number(x: f64) -> String {
     }
 }
 
+/// An estimate as messages print it: three significant digits (`6.14e17`, `20.7`, `0.0125`).
+pub fn approx(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let exponent = x.abs().log10().floor();
+    if !(-3.0..6.0).contains(&exponent) {
+        return format!("{x:.2e}");
+    }
+    let scale = 10f64.powf(2.0 - exponent);
+    number((x * scale).round() / scale)
+}
+
+/// A number as messages print it when it may be a long computed value: [`number`] if that is
+/// short (at most 14 characters: `102400`, `1.99998046875`), else [`approx`] (`6.21e20`).
+pub fn brief(x: f64) -> String {
+    let exact = number(x);
+    if exact.len() <= 14 {
+        exact
+    } else {
+        approx(x)
+    }
+}
+
 /// A value as an error message shows it: numbers by [`number`], text as it is.
 pub trait MessageValue {
     /// The value's text.

@@ -90,6 +90,52 @@ pub struct FeatureOptions {
     pub mesh_harmonics: u32,
 }
 
+/// Most lines a feature set may hold: far more than any spectrum resolves, and little memory.
+pub const MAX_LINES: f64 = 1e6;
+
+/// Feature options that would list too many lines.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "orders {max_order}, sidebands {sidebands} and mesh harmonics {mesh_harmonics} would list \
+     about {} lines, more than the limit of {}; lower the orders or the sidebands",
+    crate::error::approx(*lines),
+    crate::error::number(MAX_LINES)
+)]
+pub struct FeatureError {
+    /// The options' highest order.
+    pub max_order: u32,
+    /// Their sidebands.
+    pub sidebands: u32,
+    /// Their mesh harmonics.
+    pub mesh_harmonics: u32,
+    /// The lines they would list.
+    pub lines: f64,
+}
+
+impl FeatureOptions {
+    /// The number of lines these options list, about (before lines at or below 0 Hz are left out).
+    pub fn line_count(&self) -> f64 {
+        let even = f64::from(self.max_order / 2);
+        let odd = f64::from(self.max_order.div_ceil(2));
+        let k = f64::from(self.sidebands);
+        3.0 * even * (2.0 * k + 1.0) + odd + k + f64::from(self.mesh_harmonics)
+    }
+
+    /// Refuses options that would list more than [`MAX_LINES`] lines.
+    pub fn validate(&self) -> Result<(), FeatureError> {
+        let lines = self.line_count();
+        if lines > MAX_LINES {
+            return Err(FeatureError {
+                max_order: self.max_order,
+                sidebands: self.sidebands,
+                mesh_harmonics: self.mesh_harmonics,
+                lines,
+            });
+        }
+        Ok(())
+    }
+}
+
 impl Default for FeatureOptions {
     fn default() -> Self {
         FeatureOptions {

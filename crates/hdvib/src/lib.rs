@@ -23,10 +23,11 @@
 //! `hdvib-cli`. Its layout, lowest layer first; a module imports only from the layers above it
 //! (a test checks it, so there is no import cycle):
 //!
-//! 1. [`series`], [`kinematics`], [`dof`], [`error`], [`signal`]: Fourier series, the drive's
-//!    frequencies, degrees of freedom and channels, error types, spectral analysis;
-//! 2. [`contact`], [`features`]: the meshing force model and the roller model (paper Sec. 3);
-//!    the feature frequencies of a drive;
+//! 1. [`error`], [`limits`], [`series`], [`kinematics`], [`dof`]: error types, the bounds on a
+//!    config's magnitudes, Fourier series, the drive's frequencies, degrees of freedom and
+//!    channels;
+//! 2. [`signal`], [`contact`], [`features`]: spectral analysis; the meshing force model and the
+//!    roller model (paper Sec. 3); the feature frequencies of a drive;
 //! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s RK4 and
 //!    Dormand-Prince 5(4) with test problems; line spectra; the matching of a spectrum's peaks
 //!    to the drive's families;
@@ -51,6 +52,7 @@ pub mod excitation;
 pub mod features;
 pub mod integrate;
 pub mod kinematics;
+pub mod limits;
 pub mod lines;
 pub mod modal;
 pub mod model;

@@ -8,8 +8,8 @@ use std::path::Path;
 /// The layers, lowest first; a module may import from lower layers only (within a layer, the
 /// modules are independent of each other).
 const LAYERS: &[&[&str]] = &[
-    &["series", "kinematics", "dof", "error", "signal"],
-    &["checks", "contact", "features"],
+    &["error", "limits", "series", "kinematics", "dof"],
+    &["signal", "checks", "contact", "features"],
     &["integrate", "lines", "analysis"],
     &["excitation"],
     &["parameters"],

@@ -136,7 +136,7 @@ fn record_too_short_to_resolve() {
             samples: 1000,
             duration: 1.0,
             spacing: 2.0,
-            required: 2500,
+            required: 2500.0,
             required_duration: 2.5
         }
     );

@@ -81,9 +81,31 @@ pub struct AnalyzeOptions {
     pub window: Window,
     /// Matching tolerance, Hz (default `None`: two bins of the record).
     pub tolerance_hz: Option<f64>,
-    /// The feature lines matched against (default: carriers to order 10, ±4 fc sidebands, two
-    /// meshing harmonics).
-    pub features: FeatureOptions,
+    /// Highest order n of fn of the feature lines (default `None`: from the analysed band, the
+    /// even order that covers the highest detected peak, see [`orders_for_band`]).
+    pub orders: Option<u32>,
+    /// Sidebands `±k fc` around each carrier (default 6: the simulated spectra of the paper's
+    /// drive hold lines to ±6 fc, from kfc(t)'s four orders and their feedback).
+    pub sidebands: u32,
+}
+
+/// The default sidebands of [`AnalyzeOptions`].
+pub const DEFAULT_SIDEBANDS: u32 = 6;
+
+/// The default highest order of an analysis: the even order `n` with `n fn` at or above the
+/// highest detected peak (meshing bands aside), at least 10, at most 200.
+pub fn orders_for_band(peaks: &[Peak], input_hz: f64, mesh_hz: f64) -> u32 {
+    let near_mesh = |f: f64| {
+        let m = (f / mesh_hz).round();
+        m >= 1.0 && (f - m * mesh_hz).abs() <= MESH_BAND * m * mesh_hz
+    };
+    let top = peaks
+        .iter()
+        .filter(|p| !near_mesh(p.frequency))
+        .map(|p| p.frequency)
+        .fold(0.0, f64::max);
+    let n = (top / input_hz).ceil().clamp(10.0, 200.0) as u32;
+    n + n % 2
 }
 
 impl AnalyzeOptions {
@@ -95,7 +117,21 @@ impl AnalyzeOptions {
             speed,
             window: Window::Hann,
             tolerance_hz: None,
-            features: FeatureOptions::default(),
+            orders: None,
+            sidebands: DEFAULT_SIDEBANDS,
+        }
+    }
+
+    /// The feature lines an analysis at input frequency `input_hz` matches against, given the
+    /// record's `peaks`.
+    pub fn features(&self, peaks: &[Peak], input_hz: f64) -> FeatureOptions {
+        let k = Kinematics::new(self.teeth.0, self.teeth.1, self.fixed, input_hz);
+        FeatureOptions {
+            max_order: self
+                .orders
+                .unwrap_or_else(|| orders_for_band(peaks, input_hz, k.mesh_hz)),
+            sidebands: self.sidebands,
+            mesh_harmonics: 2,
         }
     }
 }
@@ -116,6 +152,9 @@ pub enum AnalysisError {
         /// What would be valid.
         expected: &'static str,
     },
+    /// The feature options would list too many lines.
+    #[error(transparent)]
+    Features(#[from] crate::features::FeatureError),
     /// The speed estimate found no carrier.
     #[error("no carrier found in the spectrum between {low_hz:.3} and {high_hz:.3} Hz")]
     NoCarrier {
@@ -143,7 +182,15 @@ pub struct Report {
     pub unmatched: Vec<Unmatched>,
     /// Shares of the spectral energy.
     pub energy_share: EnergyShare,
+    /// The unit of the amplitudes, where the caller knows it (e.g. `m/s^2`).
+    pub amplitude_unit: Option<String>,
+    /// What the amplitudes are.
+    pub amplitude_convention: String,
 }
+
+/// What the amplitudes of a [`Report`] are.
+pub const AMPLITUDE_CONVENTION: &str =
+    "peak amplitude of the one-sided spectrum, window gain corrected: a sinusoid of amplitude A reads A";
 
 /// A spectrum, its peaks and their match to a drive's feature lines.
 #[derive(Debug, Clone)]
@@ -156,16 +203,18 @@ pub struct Analysis {
     pub peaks: Vec<Peak>,
     /// The feature lines matched against.
     pub features: FeatureSet,
+    /// The options they were listed with.
+    pub feature_options: FeatureOptions,
     /// Matching tolerance used, Hz.
     pub tolerance: f64,
 }
 
 fn positive_rpm(option: &'static str, rpm: f64) -> Result<f64, AnalysisError> {
-    if !(rpm.is_finite() && rpm > 0.0) {
+    if !(rpm.is_finite() && rpm > 0.0 && rpm <= crate::limits::SPEED_RPM) {
         return Err(AnalysisError::Option {
             option,
-            value: rpm.to_string(),
-            expected: "must be a positive number of revolutions per minute",
+            value: crate::error::number(rpm),
+            expected: "must be a positive number of revolutions per minute, at most 1e6",
         });
     }
     Ok(rpm)
@@ -180,11 +229,19 @@ pub fn analyze(
     options: &AnalyzeOptions,
 ) -> Result<Analysis, AnalysisError> {
     let (nf, nc) = options.teeth;
-    if nf == 0 || nc <= nf {
+    if let Some(n) = options.orders {
+        FeatureOptions {
+            max_order: n,
+            sidebands: options.sidebands,
+            mesh_harmonics: 2,
+        }
+        .validate()?;
+    }
+    if nf == 0 || nc <= nf || nc > crate::limits::TEETH {
         return Err(AnalysisError::Option {
             option: "teeth",
             value: format!("{nf},{nc}"),
-            expected: "must be NF,NC with 0 < NF < NC, e.g. 200,202",
+            expected: "must be NF,NC with 0 < NF < NC <= 10000, e.g. 200,202",
         });
     }
     let s = spectrum_of(x, sample_rate, options.window, None)?;
@@ -206,12 +263,14 @@ pub fn analyze(
                 unit.ratio,
                 unit.output_same_direction,
                 (low_hz, high_hz),
-                options.features.max_order,
+                options.orders.unwrap_or(10),
             )
             .ok_or(AnalysisError::NoCarrier { low_hz, high_hz })?
         }
     };
     let k = Kinematics::new(nf, nc, options.fixed, input_hz);
+    let features = options.features(&peaks, input_hz);
+    features.validate()?;
     let mut analysis = analyze_spectrum(
         s,
         peaks,
@@ -219,7 +278,7 @@ pub fn analyze(
         sample_rate,
         options.window,
         &k,
-        options.features,
+        features,
         options.tolerance_hz,
     )?;
     analysis.report.speed_estimated = matches!(options.speed, Speed::Estimate { .. });
@@ -242,12 +301,13 @@ pub fn analyze_spectrum(
 ) -> Result<Analysis, AnalysisError> {
     // The fc sidebands must be resolvable.
     check_resolution(samples, sample_rate, window, k.output_hz)?;
+    let feature_options = features;
     let features = feature_lines(k, features);
     let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(AnalysisError::Option {
             option: "tolerance_hz",
-            value: tolerance.to_string(),
+            value: crate::error::number(tolerance),
             expected: "must be a positive number of Hz",
         });
     }
@@ -259,12 +319,15 @@ pub fn analyze_spectrum(
         matched,
         unmatched,
         energy_share: energy_share(&s, &features, tolerance),
+        amplitude_unit: None,
+        amplitude_convention: AMPLITUDE_CONVENTION.to_string(),
     };
     Ok(Analysis {
         report,
         spectrum: s,
         peaks,
         features,
+        feature_options,
         tolerance,
     })
 }

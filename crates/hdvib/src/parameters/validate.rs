@@ -3,6 +3,7 @@
 
 use crate::checks;
 use crate::error::ConfigError;
+use crate::limits;
 use crate::parameters::{Body, Config, StiffnessSeries};
 
 fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
@@ -15,32 +16,6 @@ fn positive(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
 
 fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
     checks::non_negative(v, unit).map_err(|e| e.at(key))
-}
-
-/// The largest magnitudes a config accepts, by kind: far beyond any harmonic drive, and low
-/// enough that the model's products stay finite (a mesh stiffness of 1e308 N/m would make the
-/// averaged model infinite).
-pub mod limits {
-    /// Teeth on either part.
-    pub const TEETH: u32 = 10_000;
-    /// Input speed, rpm.
-    pub const SPEED_RPM: f64 = 1e6;
-    /// Torques, N·m.
-    pub const TORQUE: f64 = 1e7;
-    /// Masses, kg, and inertias, kg·m².
-    pub const MASS: f64 = 1e6;
-    /// Stiffnesses, N/m or N·m/rad.
-    pub const STIFFNESS: f64 = 1e14;
-    /// Damping coefficients, N·s/m or N·m·s/rad, and damping ratios.
-    pub const DAMPING: f64 = 1e10;
-    /// Lengths, m.
-    pub const LENGTH: f64 = 10.0;
-    /// Installation error amplitudes, m.
-    pub const ERROR: f64 = 0.1;
-    /// Orders of a series (installation errors, kfc(t), roller stiffness, the roller fit).
-    pub const ORDERS: usize = 1000;
-    /// Rollers of the bearing.
-    pub const ROLLERS: u32 = 1000;
 }
 
 /// Ok if `|v| <= limit` (`unit` names the unit in the message).

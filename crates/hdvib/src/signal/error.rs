@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+use crate::error::brief;
+
 /// Why a signal-analysis function refused its input.
 ///
 /// Every variant renders as one line that says what is wrong and what would be valid. The
@@ -42,7 +44,14 @@ pub enum SignalError {
     },
     /// A record too short for its window to separate two lines `spacing` apart (Rayleigh
     /// criterion: each line on the first null of the other).
-    #[error("record of {samples} samples ({duration} s) cannot resolve lines {spacing} Hz apart: it must be at least {required} samples ({required_duration} s) long")]
+    #[error(
+        "record of {samples} samples ({} s) cannot resolve lines {} Hz apart: it must be at least \
+         {} samples ({} s) long",
+        brief(*duration),
+        brief(*spacing),
+        brief(*required),
+        brief(*required_duration)
+    )]
     TooShort {
         /// Record length, samples.
         samples: usize,
@@ -50,8 +59,8 @@ pub enum SignalError {
         duration: f64,
         /// Line spacing to resolve, Hz.
         spacing: f64,
-        /// Shortest record that resolves it, samples.
-        required: usize,
+        /// Shortest record that resolves it, samples (a float: it can be beyond any integer).
+        required: f64,
         /// Shortest record that resolves it, s.
         required_duration: f64,
     },

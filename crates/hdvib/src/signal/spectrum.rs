@@ -141,6 +141,12 @@ pub fn required_samples(
     sample_rate: f64,
     spacing: f64,
 ) -> Result<usize, SignalError> {
+    // Beyond 2^53 a count is not an integer any more: cap it there (no record is that long).
+    Ok(required_exact(window, sample_rate, spacing)?.min(9.007_199_254_740_992e15) as usize)
+}
+
+/// [`required_samples`] as a float, uncapped.
+fn required_exact(window: Window, sample_rate: f64, spacing: f64) -> Result<f64, SignalError> {
     if !(sample_rate.is_finite() && sample_rate > 0.0) {
         return Err(SignalError::SampleRate(sample_rate));
     }
@@ -153,7 +159,7 @@ pub fn required_samples(
     }
     // Guard the ceiling against rounding just above an integer.
     let exact = window.main_lobe_half_width() * sample_rate / spacing;
-    Ok((exact * (1.0 - 1e-12)).ceil().max(1.0) as usize)
+    Ok((exact * (1.0 - 1e-12)).ceil().max(1.0))
 }
 
 /// Check that a record of `samples` samples at `sample_rate` Hz resolves lines `spacing` Hz apart
@@ -164,14 +170,14 @@ pub fn check_resolution(
     window: Window,
     spacing: f64,
 ) -> Result<(), SignalError> {
-    let required = required_samples(window, sample_rate, spacing)?;
-    if samples < required {
+    let required = required_exact(window, sample_rate, spacing)?;
+    if (samples as f64) < required {
         return Err(SignalError::TooShort {
             samples,
             duration: samples as f64 / sample_rate,
             spacing,
             required,
-            required_duration: required as f64 / sample_rate,
+            required_duration: required / sample_rate,
         });
     }
     Ok(())

@@ -243,8 +243,8 @@ impl Model {
                 "the run would take about {} integration steps ({} s of settling and record at {} Hz, {} steps \
                  per sample), more than the limit of {}; shorten it, or raise the limit (hdvib simulate \
                  --max-steps, SimOptions.limits.max_steps)",
-                crate::error::number(steps),
-                crate::error::number(options.settle + duration),
+                crate::error::approx(steps),
+                crate::error::approx(options.settle + duration),
                 crate::error::number(fs),
                 per_sample,
                 crate::error::number(options.limits.max_steps),
@@ -305,9 +305,9 @@ impl Model {
                 "the record would take {} bytes in memory ({} samples of {width} channels), more \
                  than the limit of {}; record fewer samples or channels, stream it \
                  (Model::simulate_to, as hdvib simulate does), or raise SimOptions.limits.max_memory",
-                crate::error::number(bytes),
+                crate::error::approx(bytes),
                 plan.samples,
-                crate::error::number(options.limits.max_memory),
+                crate::error::approx(options.limits.max_memory),
             )));
         }
         let mut record = Columns {
