@@ -56,20 +56,23 @@ enum Command {
     /// Examples:
     ///   hdvib simulate --out out/exp1
     ///   hdvib simulate --preset exp2 --channels yf.acc,xf.acc --wav yf.acc --out out/exp2
-    ///   hdvib simulate --set simulation.periods=1 --set operation.load=constant --format csv --out out/short
+    ///   hdvib simulate --set simulation.periods=1 --format csv --out out/short
     #[command(verbatim_doc_comment)]
     Simulate(simulate_cmd::SimulateArgs),
-    /// The contact models' equivalent stiffnesses: the meshing force model (kfc, alpha_fc, r_fc,
-    /// per-tooth forces) and the roller model's Eq. 16 series in both forms, with plots like the
-    /// paper's Fig. 12 and Fig. 4b.
+    /// The contact models' equivalent stiffnesses: the mesh (kfc) and the rollers (Eq. 16).
+    ///
+    /// The meshing force model's kfc, alpha_fc, r_fc and per-tooth forces, and the roller model's
+    /// Eq. 16 series in both forms, with plots like the paper's Fig. 12 and Fig. 4b.
     ///
     /// Examples:
     ///   hdvib stiffness --out out/stiffness
     ///   hdvib stiffness --set rollers.count=24 --set mesh.zone_half_width=0.5 --out out/s24
     #[command(verbatim_doc_comment)]
     Stiffness(stiffness_cmd::StiffnessArgs),
-    /// List the feature frequencies of a drive: carriers n·fn, n·fn−(n−1)·fc, n·fn−(n+1)·fc
-    /// (n even) with ±k·fc sidebands, odd orders of fn, output harmonics, meshing frequency.
+    /// List the feature frequencies of a drive: carriers, sidebands, orders, mesh frequency.
+    ///
+    /// The carriers n·fn, n·fn−(n−1)·fc, n·fn−(n+1)·fc (n even) with ±k·fc sidebands, the odd
+    /// orders of fn, the output harmonics k·fc and the meshing frequency.
     ///
     /// Examples:
     ///   hdvib features --rpm 3000 --teeth 200,202
@@ -77,7 +80,7 @@ enum Command {
     ///   hdvib features --rpm 3000 --teeth 200,202 --fixed circular-spline
     #[command(verbatim_doc_comment)]
     Features(features_cmd::FeaturesArgs),
-    /// The amplitude spectrum of a signal file, its peaks, and plots (linear and log; --band zooms).
+    /// The amplitude spectrum of a signal file, its peaks, and plots (--band zooms).
     ///
     /// FILE is an hdvib run directory (or its run.json), a .npy, .csv or .wav file.
     /// DIR receives spectrum.csv/.npy, peaks.csv, spectrum_{linear,log}.{png,svg}, zoom files with
@@ -89,9 +92,9 @@ enum Command {
     ///   hdvib spectrum data.csv --channel acc --fs 51200 --welch 65536 --out out/welch
     #[command(verbatim_doc_comment)]
     Spectrum(spectrum_cmd::SpectrumArgs),
-    /// Match a signal's spectral peaks to the drive's feature frequencies, and report the
-    /// families found, the unmatched peaks and the energy shares.
+    /// Match a signal's spectral peaks to the drive's feature frequencies.
     ///
+    /// Reports the families found, the unmatched peaks and the energy shares.
     /// With --out DIR: analysis.json (what --json prints), the spectrum (npy, csv), peaks.csv,
     /// plots with the families marked (PNG, SVG), and run.json.
     ///
@@ -101,9 +104,9 @@ enum Command {
     ///   hdvib analyze out/exp1 --teeth 200,202 --rpm 3000 --out out/exp1-analysis
     #[command(verbatim_doc_comment)]
     Analyze(analyze_cmd::AnalyzeArgs),
-    /// The paper's theory of the spectrum (Sec. 4.3, Fig. 10-11): the line spectra Kfc, E, Xe,
-    /// F1, Kwfy, F2, F3 of the config's drive, as tables and stem plots.
+    /// The paper's theory of the spectrum (Sec. 4.3, Fig. 10-11) as line spectra.
     ///
+    /// The line spectra Kfc, E, Xe, F1, Kwfy, F2, F3 of the config's drive, as tables and stems.
     /// DIR receives theory.json, one CSV per spectrum (kfc, e, s, xe, f1, kwfy, c2, f2, f3), stem
     /// plots of Kfc, E, Xe, F1 (Fig. 10) and Kwfy, F2, F3 (Fig. 11) as PNG and SVG, and run.json.
     ///
@@ -112,9 +115,10 @@ enum Command {
     ///   hdvib theory --preset exp3 --out out/theory3
     #[command(verbatim_doc_comment)]
     Theory(theory_cmd::TheoryArgs),
-    /// Modal analysis of the time-averaged model: natural frequencies, damping ratios, mode
-    /// shapes, and frequency response functions (like the paper's Fig. 22a).
+    /// Modal analysis of the time-averaged model: frequencies, damping, shapes, FRFs.
     ///
+    /// Natural frequencies, damping ratios, mode shapes, and frequency response functions (like
+    /// the paper's Fig. 22a).
     /// Prints the modes (a table, or --json). With --out DIR: modes.json, modes.csv, frf.csv,
     /// frf.png, frf.svg and run.json.
     ///
@@ -122,13 +126,13 @@ enum Command {
     ///   hdvib modes --out out/modes
     #[command(verbatim_doc_comment)]
     Modes(modes_cmd::ModesArgs),
-    /// Reproduce the paper: Exp. 1-4 simulated and analysed, the theory, the modes, and a report.
+    /// Reproduce the paper: Exp. 1-4 simulated and analysed, theory, modes, and a report.
     ///
     /// DIR receives index.html (open it in a browser; figures are SVG files beside it, no network
     /// needed), summary.json (every number of the report) and one folder per part: exp1..exp4
     /// (spectra, peaks, zooms like Fig. 17-20), theory (Fig. 10-11), stiffness (Fig. 12) and
     /// modes (Fig. 22a). The full run takes about 10 s on two cores; --quick (4 response periods
-    /// per experiment instead of 10, log-scale figures only) about 5 s.
+    /// per experiment instead of 10, log-scale figures only) about 7 s.
     ///
     /// Examples:
     ///   hdvib reproduce --out out/report
@@ -178,6 +182,58 @@ fn main() -> ExitCode {
             // One line: the context chain joined with ": ".
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// The width `--help` wraps at (`max_term_width`).
+    const WIDTH: usize = 100;
+
+    /// Every command's one-line summary fits its column of the top-level help, so the list never
+    /// wraps mid-sentence; and no help text (examples included) runs past the width.
+    #[test]
+    fn help_never_wraps_mid_sentence() {
+        let mut cli = Cli::command();
+        let name_column = cli
+            .get_subcommands()
+            .map(|c| c.get_name().len())
+            .max()
+            .unwrap();
+        // "  name   about": two spaces of indent, the padded name, three spaces.
+        let room = WIDTH - (2 + name_column + 3);
+        for sub in cli.get_subcommands() {
+            let about = sub.get_about().map(|a| a.to_string()).unwrap_or_default();
+            assert!(
+                !about.contains('\n') && about.chars().count() <= room,
+                "the summary of `{}` must be one line of at most {room} characters: {about:?}",
+                sub.get_name()
+            );
+        }
+        let mut texts = vec![cli.render_long_help().to_string()];
+        for sub in cli.get_subcommands_mut() {
+            texts.push(sub.render_long_help().to_string());
+        }
+        for text in &texts {
+            for line in text.lines() {
+                assert!(line.chars().count() <= WIDTH, "too long: {line:?}");
+            }
+        }
+        // An example is never split: every line that starts an example stays whole.
+        let simulate = texts
+            .iter()
+            .find(|t| t.contains("hdvib simulate --out out/exp1"));
+        for line in simulate.unwrap().lines() {
+            if line.trim_start().starts_with("hdvib simulate") {
+                assert!(
+                    line.contains("--out "),
+                    "an example lost its --out: {line:?}"
+                );
+            }
         }
     }
 }

@@ -90,6 +90,52 @@ fn quick_reproduction_writes_a_self_contained_report() {
         assert!(d.abs() < 0.06, "{c}");
     }
     assert_eq!(s["decoupling"]["coupled_vs_translational"], 0.0);
+
+    // A line the record cannot hold says so: exp2's 2 fm = 26.7 kHz is above Nyquist.
+    let exp2 = &experiments[1]["absent_lines"];
+    assert_eq!(exp2["mesh2_above_nyquist"], true);
+    assert!(exp2["mesh2_db"].is_null());
+    assert_eq!(experiments[0]["absent_lines"]["mesh2_above_nyquist"], false);
+    assert!(html.contains("above Nyquist"));
+    // No wording the data contradict: the fit finds no single speed for the reported peaks.
+    assert!(!html.contains("off nominal"));
+    assert_eq!(experiments[0]["speed_fit"]["explains"], false);
+    assert!(experiments[2]["speed_fit"].is_null());
+
+    // What the carriers come from: with kfc constant and no CS eccentricity, C- and C+ vanish
+    // and C0 stays; without the FS eccentricity C0 vanishes; the cyclic kfc(t) raises the lines
+    // off the carriers (the sidebands).
+    let cases = s["carrier_origins"].as_array().unwrap();
+    let case = |name: &str| cases.iter().find(|c| c["case"] == name).unwrap();
+    let no_cs = case("constant kfc, no CS eccentricity");
+    assert!(
+        no_cs["c_minus_db"].is_null() && no_cs["c_plus_db"].is_null(),
+        "{no_cs}"
+    );
+    assert!(no_cs["c0_db"].as_f64().unwrap() > -10.0);
+    let no_fs = case("constant kfc, no FS eccentricity");
+    assert!(no_fs["c0_db"].is_null() && no_fs["c_minus_db"].as_f64().unwrap() > -10.0);
+    let db = |c: &serde_json::Value| c["other_db"].as_f64().unwrap();
+    assert!(db(case("exp1")) > db(case("constant kfc")) + 10.0);
+    // The roller series hold 2 fn alone of the seven fitted orders.
+    assert_eq!(s["roller_orders"]["fitted"], 7);
+    assert_eq!(s["roller_orders"]["nonzero_y"], serde_json::json!([2]));
+    // The "what disagrees" list names the roller orders, Fig. 13b's band and Conclusion (2).
+    let disagreements: Vec<&str> = s["disagreements"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.as_str().unwrap())
+        .collect();
+    for needle in ["seven even orders", "Fig. 13b", "Conclusion (2)"] {
+        assert!(
+            disagreements.iter().any(|d| d.contains(needle)),
+            "no disagreement names {needle}"
+        );
+    }
+    // The strongest line near the translational modes is far below anything visible.
+    let band = &experiments[0]["resonant_band"];
+    assert!(band["strongest_db"].as_f64().unwrap() < -100.0, "{band}");
     // The run's wall time is recorded (benchmarks, not tests, judge it).
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
 }

@@ -22,6 +22,20 @@ fn db(v: Option<f64>) -> String {
     v.map_or_else(|| "exactly 0".to_string(), |x| format!("{x:.0}"))
 }
 
+/// A line's level in dB, "above Nyquist" where the record cannot hold it.
+fn db_below_nyquist(v: Option<f64>, above_nyquist: bool) -> String {
+    if above_nyquist {
+        "above Nyquist".to_string()
+    } else {
+        db(v)
+    }
+}
+
+/// A level in dB, or "absent" below the rounding floor.
+fn level(v: Option<f64>) -> String {
+    v.map_or_else(|| "absent".to_string(), |x| format!("{x:.0}"))
+}
+
 fn figure(out: &mut String, src: &str, caption: &str) {
     let _ = writeln!(
         out,
@@ -71,6 +85,7 @@ pub fn render(s: &Summary, theory: &[String], both_scales: bool) -> String {
     absent_section(&mut o, s);
     decoupling_section(&mut o, s);
     modes_section(&mut o, s);
+    origins_section(&mut o, s);
     disagreement_section(&mut o, s);
     let _ = writeln!(o, "</body></html>");
     o
@@ -83,7 +98,7 @@ fn contents(o: &mut String) {
          <li><a href=\"#theory\">Theory line spectra (Fig. 10-11)</a></li><li><a href=\"#stiffness\">Contact stiffness (Fig. 12)</a></li>\
          <li><a href=\"#simulation\">Simulated response (Fig. 13-14)</a></li><li><a href=\"#agreement\">Theory vs simulation</a></li>\
          <li><a href=\"#experiments\">Experiments 1-4 (Fig. 17-20)</a></li><li><a href=\"#peaks\">Reported peaks vs hdvib</a></li>\
-         <li><a href=\"#absent\">Meshing frequency and odd orders</a></li><li><a href=\"#decoupling\">Decoupling</a></li>\
+         <li><a href=\"#absent\">Meshing frequency and odd orders</a></li><li><a href=\"#decoupling\">Decoupling</a></li><li><a href=\"#origins\">Where the carriers come from</a></li>\
          <li><a href=\"#modes\">Modes and the 1008 Hz resonance</a></li><li><a href=\"#disagree\">What disagrees</a></li></ol></nav>"
     );
 }
@@ -98,7 +113,7 @@ fn checks(o: &mut String, s: &Summary) {
             e.matched,
             e.peaks,
             e.energy_share.carriers,
-            db(e.absent_lines.mesh_db),
+            db_below_nyquist(e.absent_lines.mesh_db, e.absent_lines.mesh_above_nyquist),
             db(e.absent_lines.odd_order_db),
             e.theory.f1_frf.median_abs_error_db,
             e.theory.time_domain_difference,
@@ -320,10 +335,26 @@ fn experiment_section(o: &mut String, e: &ExperimentResult, both_scales: bool) {
 }
 
 fn peak_table(o: &mut String, s: &Summary) {
+    let fits: Vec<&crate::reproduce::summary::SpeedFit> = s
+        .experiments
+        .iter()
+        .filter_map(|e| e.speed_fit.as_ref())
+        .collect();
+    let largest = fits
+        .iter()
+        .map(|f| f.offsets_hz.0.abs().max(f.offsets_hz.1.abs()))
+        .fold(0.0, f64::max);
+    let offsets = if fits.is_empty() {
+        "No reported peaks to compare".to_string()
+    } else if fits.iter().all(|f| f.explains) {
+        format!("The reported peaks sit up to {largest:.3} Hz from the nominal formulas, and a slightly different input speed explains them (What disagrees)")
+    } else {
+        format!("The reported peaks sit up to {largest:.3} Hz from the nominal formulas, and no single input speed explains them (What disagrees)")
+    };
     let _ = writeln!(o, "<h2 id=\"peaks\">The paper's reported peaks (Sec. 6, docs/model.md §8) against hdvib</h2>\
         <p>The paper reports carriers for Exp. 1 and 2; for Exp. 3 and 4 it says only that they are those of Exp. 1 with other modulation frequencies, so those rows show hdvib's alone. \
-        The reported peaks sit up to 0.055 Hz from the nominal formulas (the rig's speed was off nominal); the simulation runs at the nominal speed.</p>\
-        <table><tr><th class=\"l\">experiment</th><th class=\"l\">family</th><th>n</th><th>paper [Hz]</th><th>nominal [Hz]</th><th>paper − nominal [Hz]</th><th>hdvib peak [Hz]</th><th>hdvib amplitude [m/s²]</th><th>relative [dB]</th></tr>");
+        {}; the simulation runs at the nominal speed.</p>\
+        <table><tr><th class=\"l\">experiment</th><th class=\"l\">family</th><th>n</th><th>paper [Hz]</th><th>nominal [Hz]</th><th>paper − nominal [Hz]</th><th>hdvib peak [Hz]</th><th>hdvib amplitude [m/s²]</th><th>relative [dB]</th></tr>", offsets);
     for e in &s.experiments {
         for c in &e.carriers {
             let _ = writeln!(
@@ -347,7 +378,14 @@ fn absent_section(o: &mut String, s: &Summary) {
         let _ = writeln!(
             o,
             "<tr><td class=\"l\">{}</td><td>{:.0}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1e}</td><td>{:.3e} at {:.3}</td></tr>",
-            e.preset, e.mesh_hz, db(a.mesh_db), db(a.mesh2_db), db(a.odd_order_db), e.energy_share.mesh_band, a.largest.0, a.largest.1
+            e.preset,
+            e.mesh_hz,
+            db_below_nyquist(a.mesh_db, a.mesh_above_nyquist),
+            db_below_nyquist(a.mesh2_db, a.mesh2_above_nyquist),
+            db(a.odd_order_db),
+            e.energy_share.mesh_band,
+            a.largest.0,
+            a.largest.1
         );
     }
     let _ = writeln!(o, "</table>");
@@ -391,6 +429,25 @@ fn modes_section(o: &mut String, s: &Summary) {
     );
     figure(o, "modes/frf.svg", "frequency response of the averaged model (force at yf to acceleration of yf) to 35 kHz, natural frequencies marked");
     let _ = writeln!(o, "</div>");
+}
+
+fn origins_section(o: &mut String, s: &Summary) {
+    let _ = writeln!(o, "<h2 id=\"origins\">Where the carriers come from</h2>\
+        <p>exp1's exact periodic yf acceleration (harmonic balance) with sources of excitation removed: the strongest line of each family (n ≤ 14) relative to the full model's largest line, dB; \"absent\" is below −240 dB (rounding).</p>\
+        <table><tr><th class=\"l\">case</th><th class=\"l\">what differs from exp1</th><th>C0 = n fn</th><th>C− = n fn − (n−1) fc</th><th>C+ = n fn − (n+1) fc</th><th>strongest other line</th></tr>");
+    for c in &s.carrier_origins {
+        let _ = writeln!(
+            o,
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(&c.case),
+            esc(&c.changes),
+            level(c.c0_db),
+            level(c.c_minus_db),
+            level(c.c_plus_db),
+            level(c.other_db)
+        );
+    }
+    let _ = writeln!(o, "</table>");
 }
 
 fn disagreement_section(o: &mut String, s: &Summary) {

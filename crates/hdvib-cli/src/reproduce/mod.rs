@@ -7,6 +7,7 @@
 //! opens from disk with no network) and `summary.json` (every number of the report).
 
 mod html;
+mod origins;
 mod summary;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -64,7 +65,7 @@ const COMPARE_RANGE_DB: f64 = 60.0;
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let start = Instant::now();
     let staging = args.out.staging()?;
-    let steps = EXPERIMENTS.len() as u64 + 4;
+    let steps = EXPERIMENTS.len() as u64 + 5;
     let bar = crate::progress::steps(steps, args.quiet.quiet);
     let periods = if args.quick {
         PERIODS_QUICK
@@ -148,6 +149,10 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     bar.set_message("modes");
     let modes = modal_summary(&staging, exp1, &provenance)?;
     bar.inc(1);
+    crate::interrupt::check()?;
+    bar.set_message("carrier origins");
+    let carrier_origins = origins::carrier_origins(exp1)?;
+    bar.inc(1);
 
     let mut summary = Summary {
         hdvib_version: hdvib::VERSION.to_string(),
@@ -158,6 +163,8 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         experiments,
         decoupling,
         modes,
+        roller_orders: roller_orders(exp1),
+        carrier_origins,
         files: Vec::new(),
     };
     summary.disagreements = disagreements(&summary, exp1);
@@ -345,14 +352,21 @@ fn experiment(
         .map(|n| at(n as f64 * k.input_hz))
         .fold(0.0, f64::max);
     let db_or_zero = |a: f64| (a > 0.0).then(|| rel_db(a));
+    let nyquist = plan.sample_rate / 2.0;
+    let below_nyquist = |hz: f64| (hz < nyquist).then(|| at(hz)).and_then(db_or_zero);
     let absent_lines = AbsentLines {
-        mesh_db: db_or_zero(at(k.mesh_hz)),
-        mesh2_db: db_or_zero(at(2.0 * k.mesh_hz)),
+        mesh_db: below_nyquist(k.mesh_hz),
+        mesh_above_nyquist: k.mesh_hz >= nyquist,
+        mesh2_db: below_nyquist(2.0 * k.mesh_hz),
+        mesh2_above_nyquist: 2.0 * k.mesh_hz >= nyquist,
         odd_order_db: db_or_zero(odd),
         largest: (largest.1, largest.0),
     };
+    let resonant_band = resonant_band(model, &measured, largest.1)?;
 
     let xy_shared = shared_lines(&measured, xf, plan.duration, 40);
+    let carriers = carrier_rows(e.preset, &analysis, largest.1);
+    let speed_fit = speed_fit(&carriers, k.input_hz);
     Ok(ExperimentResult {
         preset: name.to_string(),
         rpm: e.rpm,
@@ -388,8 +402,10 @@ fn experiment(
             .collect(),
         energy_share: analysis.report.energy_share,
         strongest: strongest_lines(&analysis, 12),
-        carriers: carrier_rows(e.preset, &analysis, largest.1),
+        carriers,
+        speed_fit,
         absent_lines,
+        resonant_band,
         theory: TheoryAgreement {
             f1_frf,
             first_order,
@@ -634,57 +650,237 @@ fn parameter_rows(config: &Config) -> Result<Vec<ParameterRow>> {
     Ok(rows)
 }
 
+/// The least-squares input frequency of the paper's reported peaks (each carrier is a fixed
+/// multiple of fn, fc = fn / ratio), and how far the peaks sit from it; `None` where the paper
+/// reports no peaks.
+fn speed_fit(carriers: &[CarrierRow], input_hz: f64) -> Option<SpeedFit> {
+    let reported: Vec<(f64, f64)> = carriers
+        .iter()
+        .filter_map(|c| {
+            c.paper_hz
+                .map(|p| (c.nominal_hz / input_hz, p - c.nominal_hz))
+        })
+        .collect();
+    if reported.is_empty() {
+        return None;
+    }
+    let lo = reported.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
+    let hi = reported
+        .iter()
+        .map(|r| r.1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    // paper = multiple · fitted, in the least-squares sense.
+    let paper = |(m, offset): (f64, f64)| m * input_hz + offset;
+    let fitted = reported.iter().map(|&r| r.0 * paper(r)).sum::<f64>()
+        / reported.iter().map(|r| r.0 * r.0).sum::<f64>();
+    let residual = reported
+        .iter()
+        .map(|&r| (paper(r) - r.0 * fitted).abs())
+        .fold(0.0, f64::max);
+    Some(SpeedFit {
+        offsets_hz: (lo, hi),
+        fitted_input_hz: fitted,
+        change_percent: 100.0 * (fitted / input_hz - 1.0),
+        residual_hz: residual,
+        explains: residual <= 0.01,
+    })
+}
+
+/// The strongest of the simulated `lines` (Hz, amplitude) between 0.9 times the lowest and 1.1
+/// times the highest translational mode of `model`, relative to `largest` (dB).
+fn resonant_band(model: &Model, lines: &[(f64, f64)], largest: f64) -> Result<ResonantBand> {
+    let modes = model.modes()?;
+    let translational = modes
+        .iter()
+        .filter(|m| m.kind == ModeKind::Translational)
+        .map(|m| m.natural_hz);
+    let lo = translational.clone().fold(f64::INFINITY, f64::min);
+    let hi = translational.fold(0.0, f64::max);
+    let band_hz = (0.9 * lo, 1.1 * hi);
+    let strongest = lines
+        .iter()
+        .filter(|l| l.0 >= band_hz.0 && l.0 <= band_hz.1 && l.1 > 0.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    Ok(ResonantBand {
+        band_hz,
+        strongest_hz: strongest.map(|l| l.0),
+        strongest_db: strongest.map(|l| 20.0 * (l.1 / largest).log10()),
+    })
+}
+
+/// The nonzero even orders of the resolved roller series of `exp1`.
+fn roller_orders(exp1: &Model) -> RollerOrders {
+    let rollers = exp1.resolution().rollers;
+    let nonzero = |s: &hdvib::series::StiffnessSeries| -> Vec<u32> {
+        (1u32..)
+            .zip(&s.even_orders)
+            .filter(|(_, a)| **a != 0.0)
+            .map(|(i, _)| 2 * i)
+            .collect()
+    };
+    RollerOrders {
+        fitted: exp1.config().rollers.orders,
+        nonzero_x: nonzero(&rollers.x),
+        nonzero_y: nonzero(&rollers.y),
+        nonzero_tau: nonzero(&rollers.tau),
+    }
+}
+
+/// Orders as "2 fn, 4 fn", or "none".
+fn orders_text(orders: &[u32]) -> String {
+    if orders.is_empty() {
+        "no even order".to_string()
+    } else {
+        let list: Vec<String> = orders.iter().map(|n| format!("{n} fn")).collect();
+        list.join(", ")
+    }
+}
+
+/// Fig. 12's seven even orders against the fitted roller series.
+fn roller_statement(r: &RollerOrders, rollers: u32, input_hz: f64) -> String {
+    format!(
+        "Fig. 12 shows the roller stiffness kwfy with a mean and seven even orders of fn below \
+         700 Hz (Sec. 5.1). hdvib fits the roller model with {} even orders (rollers.orders, up to \
+         {:.0} Hz at this speed) and finds kwfx with {}, kwfy with {} and kwfτ with {} besides the \
+         mean; the other fitted orders are exactly zero for the assumed roller set ({} evenly \
+         spaced rollers, docs/model.md §3 and §11 a.7). The paper does not give its roller data, so \
+         the model's feedback through the rollers (F3) holds fewer lines than the paper's.",
+        r.fitted,
+        2.0 * f64::from(r.fitted) * input_hz,
+        orders_text(&r.nonzero_x),
+        orders_text(&r.nonzero_y),
+        orders_text(&r.nonzero_tau),
+        rollers,
+    )
+}
+
+/// Fig. 13b's amplified high-frequency sidebands against the lines of the model near its
+/// translational modes.
+fn resonant_band_statement(e: &ExperimentResult, modes: &ModalSummary) -> String {
+    let b = &e.resonant_band;
+    let strongest = match (b.strongest_hz, b.strongest_db) {
+        (Some(hz), Some(db)) => {
+            format!("its strongest line is at {db:.0} dB relative to the largest, at {hz:.0} Hz")
+        }
+        _ => "it holds no line at all".to_string(),
+    };
+    let damping = modes
+        .modes
+        .iter()
+        .filter(|m| m.natural_hz >= b.band_hz.0 && m.natural_hz <= b.band_hz.1)
+        .map(|m| m.damping_ratio)
+        .fold(f64::INFINITY, f64::min);
+    // A line 100 dB below the largest is invisible on any plot of the paper's.
+    let visible = b.strongest_db.is_some_and(|db| db > -100.0);
+    let verdict = if visible {
+        format!("a band of lines like the paper's: {strongest}")
+    } else {
+        format!(
+            "no such band: around its translational modes {strongest}. The resonances lift the \
+             lines there, but the lines the feedback carries that high are too weak for the lift \
+             to show; the paper's band needs lines or modes the model does not have"
+        )
+    };
+    format!(
+        "The paper's Fig. 13b shows the simulated sidebands \"amplified immediately because of the \
+         resonant peaks in the frequency response function\" in a high-frequency band (Sec. 5.2). \
+         Between 0.9 times the lowest and 1.1 times the highest translational mode of the model \
+         ({:.0}-{:.0} Hz, damping ratios from {damping:.1e}) hdvib's {} spectrum has {verdict}.",
+        b.band_hz.0, b.band_hz.1, e.preset
+    )
+}
+
+/// The carriers' origin cases against the paper's Conclusion (2).
+fn origin_statement(cases: &[CarrierOrigin]) -> Option<String> {
+    let level = |v: Option<f64>| {
+        v.map_or("absent (below −240 dB)".to_string(), |db| {
+            format!("{db:.0} dB")
+        })
+    };
+    let pair = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (None, None) => "both absent (below −240 dB)".to_string(),
+        _ => format!("{} and {}", level(a), level(b)),
+    };
+    let case = |name: &str| cases.iter().find(|c| c.case == name);
+    let (all, constant, no_cs, no_fs) = (
+        case("exp1")?,
+        case("constant kfc")?,
+        case("constant kfc, no CS eccentricity")?,
+        case("constant kfc, no FS eccentricity")?,
+    );
+    let absent = |v: Option<f64>| v.is_none_or(|db| db < -200.0);
+    let measured = format!(
+        "What the carriers come from, by the model (exp1's exact periodic yf acceleration with \
+         sources removed, strongest line per family relative to the full model's largest, table \
+         above): with kfc constant they stand at {}, {} and {} (C0, C−, C+); with the circular \
+         spline's eccentricity zeroed as well, C0 is {} and C− and C+ are {}; with the \
+         flexspline's zeroed instead, C0 is {} and C− and C+ are {}. The strongest line off \
+         the carriers is {} with kfc constant and {} with the cyclic kfc(t).",
+        level(constant.c0_db),
+        level(constant.c_minus_db),
+        level(constant.c_plus_db),
+        level(no_cs.c0_db),
+        pair(no_cs.c_minus_db, no_cs.c_plus_db),
+        level(no_fs.c0_db),
+        pair(no_fs.c_minus_db, no_fs.c_plus_db),
+        level(constant.other_db),
+        level(all.other_db),
+    );
+    let separated = !absent(constant.c0_db)
+        && !absent(constant.c_minus_db)
+        && !absent(constant.c_plus_db)
+        && absent(no_cs.c_minus_db)
+        && absent(no_cs.c_plus_db)
+        && !absent(no_cs.c0_db)
+        && absent(no_fs.c0_db);
+    let modulates = all.other_db.unwrap_or(f64::NEG_INFINITY)
+        > constant.other_db.unwrap_or(f64::NEG_INFINITY) + 6.0;
+    let reading = if separated && modulates {
+        "So the carriers come from the eccentricities turning with the mesh direction, C0 from \
+         the flexspline's and C∓ from the circular spline's, and need no time-varying load; the \
+         cyclic load, through kfc(t), adds the ±k fc sidebands. The paper's Conclusion (2) ties \
+         both to the load: \"under time-varying load, the vibration response contains the carrier \
+         frequency located at nfn, nfn − (n − 1)fc, and nfn − (n + 1)fc, as well as the modulation \
+         frequency of multiple output frequencies\"; in the model the load explains the \
+         modulation, not the carriers."
+    } else {
+        "These cases do not separate the carriers' sources as docs/model.md §6.2 derives (C0 from \
+         the flexspline's eccentricity, C∓ from the circular spline's, the sidebands from the \
+         cyclic kfc(t)); set them beside the paper's Conclusion (2), which ties carriers and \
+         modulation to the time-varying load."
+    };
+    Some(format!("{measured} {reading}"))
+}
+
 /// What disagrees with the paper, from the numbers.
 fn disagreements(s: &Summary, exp1: &Model) -> Vec<String> {
     let mut out = Vec::new();
     for e in &s.experiments {
-        let reported: Vec<(&CarrierRow, f64)> = e
-            .carriers
-            .iter()
-            .filter_map(|c| c.paper_hz.map(|p| (c, p)))
-            .collect();
-        if reported.is_empty() {
-            continue;
-        }
-        let offsets: Vec<f64> = reported.iter().map(|(c, p)| p - c.nominal_hz).collect();
-        let lo = offsets.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = offsets.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let Some(fit) = &e.speed_fit else { continue };
         let off_simulated = e
             .carriers
             .iter()
             .filter_map(|c| c.simulated_hz.map(|h| (h - c.nominal_hz).abs()))
             .fold(0.0, f64::max);
-        // Each carrier is a fixed multiple of fn (fc = fn / ratio): the least-squares input
-        // frequency of the reported peaks, and how far the peaks sit from it.
-        let multiple = |c: &CarrierRow| c.nominal_hz / e.input_hz;
-        let fitted = reported.iter().map(|(c, p)| multiple(c) * p).sum::<f64>()
-            / reported
-                .iter()
-                .map(|(c, _)| multiple(c).powi(2))
-                .sum::<f64>();
-        let residual = reported
-            .iter()
-            .map(|(c, p)| (p - multiple(c) * fitted).abs())
-            .fold(0.0, f64::max);
-        let verdict = if residual > 0.01 {
+        let verdict = if fit.explains {
             format!(
-                "No single input speed explains the offsets: the best fit, fn = {fitted:.4} Hz \
-                 ({:+.3} %), still leaves a peak {residual:.3} Hz off, more than the printed \
-                 precision (0.01 Hz); they look like reading or resolution errors of the measured \
-                 spectrum, not a feature of the model.",
-                100.0 * (fitted / e.input_hz - 1.0)
+                "An input speed of fn = {:.4} Hz ({:+.3} %) explains them to {:.3} Hz: the rig ran \
+                 slightly off its nominal speed.",
+                fit.fitted_input_hz, fit.change_percent, fit.residual_hz
             )
         } else {
             format!(
-                "An input speed of fn = {fitted:.4} Hz ({:+.3} %) explains them to \
-                 {residual:.3} Hz: the rig ran slightly off its nominal speed.",
-                100.0 * (fitted / e.input_hz - 1.0)
+                "No single input speed explains the offsets: the best fit, fn = {:.4} Hz \
+                 ({:+.3} %), still leaves a peak {:.3} Hz off, more than the printed precision \
+                 (0.01 Hz); they look like reading or resolution errors of the measured spectrum, \
+                 not a feature of the model.",
+                fit.fitted_input_hz, fit.change_percent, fit.residual_hz
             )
         };
         out.push(format!(
-            "{}: the paper's carrier peaks lie {lo:+.3} to {hi:+.3} Hz from the nominal formulas, \
+            "{}: the paper's carrier peaks lie {:+.3} to {:+.3} Hz from the nominal formulas, \
              hdvib's simulated peaks on them (within {off_simulated:.1e} Hz). {verdict}",
-            e.preset
+            e.preset, fit.offsets_hz.0, fit.offsets_hz.1
         ));
     }
     let odd = s
@@ -706,6 +902,17 @@ fn disagreements(s: &Summary, exp1: &Model) -> Vec<String> {
     );
     if !s.modes.statement.is_empty() {
         out.push(s.modes.statement.clone());
+    }
+    out.push(roller_statement(
+        &s.roller_orders,
+        exp1.config().rollers.count,
+        exp1.kinematics().input_hz,
+    ));
+    if let Some(e) = s.experiments.first() {
+        out.push(resonant_band_statement(e, &s.modes));
+    }
+    if let Some(text) = origin_statement(&s.carrier_origins) {
+        out.push(text);
     }
     let config = exp1.config();
     if let Ok(m) = hdvib::contact::mesh::mesh_model(&config.mesh_geometry()) {

@@ -22,6 +22,10 @@ pub struct Summary {
     pub decoupling: Decoupling,
     /// The time-averaged model's modes beside the rig's resonance.
     pub modes: ModalSummary,
+    /// The orders of the roller stiffness series the model fits, against Fig. 12's seven.
+    pub roller_orders: RollerOrders,
+    /// What the carriers come from: exp1's exact periodic solution with sources removed.
+    pub carrier_origins: Vec<CarrierOrigin>,
     /// Where hdvib and the paper disagree, in words.
     pub disagreements: Vec<String>,
     /// Files of the report and what each holds.
@@ -93,8 +97,12 @@ pub struct ExperimentResult {
     pub strongest: Vec<StrongLine>,
     /// The paper's reported carriers (or, for Exp. 3 and 4, the nominal ones) beside hdvib's.
     pub carriers: Vec<CarrierRow>,
+    /// The input speed that best explains the paper's reported peaks (Exp. 1 and 2 only).
+    pub speed_fit: Option<SpeedFit>,
     /// Meshing frequency and odd orders.
     pub absent_lines: AbsentLines,
+    /// The band of the model's translational modes (where Fig. 13b shows amplified sidebands).
+    pub resonant_band: ResonantBand,
     /// The first-order theory and the exact periodic solution against the simulation.
     pub theory: TheoryAgreement,
     /// Fraction of the 40 strongest yf lines that are also lines of xf (x and y share
@@ -154,14 +162,78 @@ pub struct CarrierRow {
 /// Lines the theory says are absent, as found in the simulation.
 #[derive(Debug, Clone, Serialize)]
 pub struct AbsentLines {
-    /// Amplitude at the meshing frequency relative to the largest line, dB (`None`: exactly 0).
+    /// Amplitude at the meshing frequency relative to the largest line, dB (`None`: exactly 0,
+    /// or above the Nyquist frequency).
     pub mesh_db: Option<f64>,
+    /// The meshing frequency lies at or above the Nyquist frequency: the record cannot hold it.
+    pub mesh_above_nyquist: bool,
     /// The same at twice the meshing frequency, dB.
     pub mesh2_db: Option<f64>,
+    /// Twice the meshing frequency lies at or above the Nyquist frequency.
+    pub mesh2_above_nyquist: bool,
     /// Largest amplitude at an odd multiple of fn (n ≤ 15) relative to the largest line, dB.
     pub odd_order_db: Option<f64>,
     /// The largest line, m/s², and its frequency, Hz.
     pub largest: (f64, f64),
+}
+
+/// The input speed that best explains the offsets of the paper's reported peaks from the
+/// nominal formulas (each carrier is a fixed multiple of fn).
+#[derive(Debug, Clone, Serialize)]
+pub struct SpeedFit {
+    /// Smallest and largest offset paper − nominal, Hz.
+    pub offsets_hz: (f64, f64),
+    /// The least-squares input frequency, Hz.
+    pub fitted_input_hz: f64,
+    /// Its change from the nominal fn, %.
+    pub change_percent: f64,
+    /// The largest |paper − fitted| left, Hz.
+    pub residual_hz: f64,
+    /// Whether the fit explains the peaks to their printed precision (0.01 Hz).
+    pub explains: bool,
+}
+
+/// The strongest simulated line in the band of the model's translational modes.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResonantBand {
+    /// The band, Hz: 0.9 times the lowest to 1.1 times the highest translational mode.
+    pub band_hz: (f64, f64),
+    /// The strongest line in it, Hz (`None`: none).
+    pub strongest_hz: Option<f64>,
+    /// Its amplitude relative to the largest line, dB.
+    pub strongest_db: Option<f64>,
+}
+
+/// The even orders of fn the fitted roller stiffnesses hold.
+#[derive(Debug, Clone, Serialize)]
+pub struct RollerOrders {
+    /// Even orders fitted (`rollers.orders`; Fig. 12 shows seven).
+    pub fitted: u32,
+    /// The orders n of fn with a nonzero term in kwfx.
+    pub nonzero_x: Vec<u32>,
+    /// The same for kwfy.
+    pub nonzero_y: Vec<u32>,
+    /// The same for kwfτ.
+    pub nonzero_tau: Vec<u32>,
+}
+
+/// One case of the carriers' origin: exp1's exact periodic yf acceleration with some sources
+/// removed, its strongest line per family (n ≤ 14) relative to the full model's largest line, dB
+/// (`None`: no line above −240 dB).
+#[derive(Debug, Clone, Serialize)]
+pub struct CarrierOrigin {
+    /// Short name.
+    pub case: String,
+    /// What differs from exp1.
+    pub changes: String,
+    /// Strongest C0 = n fn.
+    pub c0_db: Option<f64>,
+    /// Strongest C− = n fn − (n − 1) fc.
+    pub c_minus_db: Option<f64>,
+    /// Strongest C+ = n fn − (n + 1) fc.
+    pub c_plus_db: Option<f64>,
+    /// Strongest other line (the ±k fc sidebands and the rest).
+    pub other_db: Option<f64>,
 }
 
 /// Theory weighted by the model, against the simulated lines of yf.acc.
