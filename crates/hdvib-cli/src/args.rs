@@ -72,7 +72,8 @@ pub struct OutArgs {
     /// Output directory (created; must be empty or absent unless --force; written atomically).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Replace a non-empty output directory.
+    /// Replace an existing output of hdvib (a directory whose run.json hdvib wrote); any other
+    /// non-empty directory, and the current directory, are refused.
     #[arg(long)]
     pub force: bool,
 }
@@ -91,7 +92,8 @@ pub struct MaybeOutArgs {
     /// atomically).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Replace a non-empty output directory.
+    /// Replace an existing output of hdvib (a directory whose run.json hdvib wrote); any other
+    /// non-empty directory, and the current directory, are refused.
     #[arg(long)]
     pub force: bool,
 }

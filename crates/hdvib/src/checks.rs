@@ -27,6 +27,7 @@ impl Invalid {
             value: self.value,
             expected: self.expected,
             source_name: None,
+            related: Vec::new(),
         }
     }
 

@@ -153,16 +153,33 @@ struct Origins {
 }
 
 impl Origins {
-    fn source_of(&self, key: &str) -> String {
+    /// Where the user set `key` (or a key above or below it): `--set` or the file; `None` if
+    /// the preset's value stands.
+    fn user_source(&self, key: &str) -> Option<String> {
+        // `a.b` covers `a.b.c` and `a.b[0]`, and is covered by `a`.
+        let below = |inner: &str, outer: &str| {
+            inner
+                .strip_prefix(outer)
+                .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+        };
         let covers = |set: &BTreeSet<String>| {
-            set.iter().any(|k| {
-                key == k || key.starts_with(&format!("{k}.")) || k.starts_with(&format!("{key}."))
-            })
+            set.iter()
+                .any(|k| key == k || below(key, k) || below(k, key))
         };
         if covers(&self.overrides) {
-            "--set".to_string()
+            Some("--set".to_string())
         } else if let (Some(f), true) = (&self.file, covers(&self.file_keys)) {
-            f.clone()
+            Some(f.clone())
+        } else {
+            None
+        }
+    }
+
+    /// Where `key`'s value came from: the user's source, else the file (the config as a whole),
+    /// else the preset.
+    fn source_of(&self, key: &str) -> String {
+        if let Some(s) = self.user_source(key) {
+            s
         } else if let Some(f) = &self.file {
             f.clone()
         } else {
@@ -279,8 +296,10 @@ pub fn load(
     overrides: &[String],
 ) -> Result<Config, ConfigError> {
     let (config, table, origins) = merged(preset, file, overrides)?;
-    validate(&config).map_err(|e| e.from_source(|key| origins.source_of(key)))?;
+    // An ignored key first: a value the user set for nothing explains more than its check.
     check_unused(&config, &table, &to_table(&preset.config()), &origins)?;
+    validate(&config)
+        .map_err(|e| e.from_source(|key| origins.user_source(key), |key| origins.source_of(key)))?;
     Ok(config)
 }
 
@@ -304,6 +323,7 @@ fn option_error(e: OptionError) -> ConfigError {
         value: e.value,
         expected: e.expected,
         source_name: None,
+        related: Vec::new(),
     }
 }
 
@@ -820,6 +840,29 @@ mod tests {
             ),
             "{e}"
         );
+        // A check that compares two keys names the source of the one the user set (found by
+        // the fuzz suite: a --set mean was reported as the preset's amplitudes).
+        let e = load_err(None, &["rollers.source=series", "rollers.x.mean=1e-254"]);
+        assert!(
+            e.starts_with("--set: rollers.x.even_orders = [29030000.0]: amplitudes sum to 2.903e7")
+                && e.ends_with("below the mean rollers.x.mean = 1e-254 N/m"),
+            "{e}"
+        );
+        let e = load_err(None, &["drive.minor_semi_axis=0.04"]);
+        assert!(
+            e.starts_with(
+                "--set: drive.major_semi_axis = 0.031: must exceed drive.minor_semi_axis = 0.04"
+            ),
+            "{e}"
+        );
+        let e = load_err(None, &["drive.flexspline_teeth=300"]);
+        assert!(
+            e.starts_with("--set: drive.circular_spline_teeth = 202"),
+            "{e}"
+        );
+        // A value inside a list the user set is theirs too.
+        let e = load_err(None, &["rollers.tau.phases=[[1]]"]);
+        assert!(e.starts_with("--set: key `rollers.tau.phases[0]`"), "{e}");
     }
 
     #[test]

@@ -52,6 +52,10 @@ pub enum ConfigError {
         expected: String,
         /// Where the value came from (a file name, `--set`, or a preset), where known.
         source_name: Option<String>,
+        /// Other keys the check compares this one with (`drive.minor_semi_axis` for a major
+        /// semi-axis that must exceed it): the error comes from the first of `key` and these
+        /// that the user set.
+        related: Vec<String>,
     },
     /// An unknown preset name.
     #[error("unknown preset {name:?}: valid presets are {valid}")]
@@ -71,23 +75,44 @@ impl ConfigError {
             value: value.message_value(),
             expected: expected.into(),
             source_name: None,
+            related: Vec::new(),
         }
     }
 
-    /// This error, said to come from `source_name` (a file, `--set`, a preset) if it is an
-    /// [`ConfigError::Invalid`] of no known source yet.
-    pub fn from_source(self, source_name: impl FnOnce(&str) -> String) -> Self {
+    /// This error, if an [`ConfigError::Invalid`], as one that compares its key with `keys`.
+    pub fn involving(mut self, keys: &[&str]) -> Self {
+        if let ConfigError::Invalid { related, .. } = &mut self {
+            related.extend(keys.iter().map(|k| k.to_string()));
+        }
+        self
+    }
+
+    /// This error, if an [`ConfigError::Invalid`] of no known source yet, with its source: the
+    /// `user_source` (a file or `--set`) of the first of its key and related keys that the user
+    /// set, else the `default_source` of its key (a preset).
+    pub fn from_source(
+        self,
+        user_source: impl Fn(&str) -> Option<String>,
+        default_source: impl FnOnce(&str) -> String,
+    ) -> Self {
         match self {
             ConfigError::Invalid {
                 key,
                 value,
                 expected,
                 source_name: None,
+                related,
             } => ConfigError::Invalid {
-                source_name: Some(source_name(&key)),
+                source_name: Some(
+                    std::iter::once(&key)
+                        .chain(&related)
+                        .find_map(|k| user_source(k))
+                        .unwrap_or_else(|| default_source(&key)),
+                ),
                 key,
                 value,
                 expected,
+                related,
             },
             other => other,
         }

@@ -55,9 +55,10 @@ pub fn resolve(config: &Config) -> Result<Config, ConfigError> {
                     "rollers.form",
                     format!("{:?}", c.rollers.form).to_lowercase(),
                     format!(
-                        "the fitted kwf{name} has mean {:e} N/m and ripple {ripple:e} N/m: not a usable stiffness \
+                        "the fitted kwf{name} has mean {} N/m and ripple {} N/m: not a usable stiffness \
                          (the literal composition degenerates, docs/model.md §3); use \"stiffness\"",
-                        series.mean
+                        crate::error::number(series.mean),
+                        crate::error::number(ripple)
                     ),
                 ));
             }

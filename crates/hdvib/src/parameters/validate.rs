@@ -70,7 +70,8 @@ fn same_length(key: &str, values: &[f64], expected: usize, of: &str) -> Result<(
                 "must hold {expected} values (one per order of {of}), not {}",
                 values.len()
             ),
-        ))
+        )
+        .involving(&[of.split_whitespace().next().unwrap_or(of)]))
     }
 }
 
@@ -117,11 +118,13 @@ fn stiffness_series(key: &str, s: &StiffnessSeries) -> Result<(), ConfigError> {
             &format!("{key}.even_orders"),
             list(&s.even_orders),
             format!(
-                "amplitudes sum to {ripple:e} N/m, which lets the stiffness go negative; \
-                 keep their sum below the mean {:e} N/m",
-                s.mean
+                "amplitudes sum to {} N/m, which lets the stiffness go negative; keep their sum \
+                 below the mean {key}.mean = {} N/m",
+                crate::error::number(ripple),
+                crate::error::number(s.mean)
             ),
-        ));
+        )
+        .involving(&[&format!("{key}.mean")]));
     }
     Ok(())
 }
@@ -155,7 +158,8 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
                 "must exceed drive.flexspline_teeth = {} (a harmonic drive's circular spline has more teeth)",
                 d.flexspline_teeth
             ),
-        ));
+        )
+        .involving(&["drive.flexspline_teeth"]));
     }
     for (key, v) in [
         ("drive.pitch_diameter", d.pitch_diameter),
@@ -173,7 +177,8 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
                 "must exceed drive.minor_semi_axis = {} m (the wave generator's major axis a > b)",
                 d.minor_semi_axis
             ),
-        ));
+        )
+        .involving(&["drive.minor_semi_axis"]));
     }
 
     // [operation]
@@ -229,8 +234,9 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
             "mesh.series",
             list(&m.series),
             format!(
-                "the mean factor {} must exceed the sum of the harmonic factors {ripple} so that kfc(t) stays positive",
-                m.series[0]
+                "the mean factor {} must exceed the sum of the harmonic factors {} so that kfc(t) stays positive",
+                crate::error::number(m.series[0]),
+                crate::error::number(ripple)
             ),
         ));
     }

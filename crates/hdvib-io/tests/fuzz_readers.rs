@@ -1,0 +1,241 @@
+//! Fuzzing the signal readers: arbitrary bytes and mutated valid files, as `.npy`, `.csv`,
+//! `.wav` and hdvib runs (`run.json` beside its data file). Whatever the input, a reader returns
+//! a signal or a one-line error that names the file; it never panics, aborts or allocates what
+//! the file cannot hold (an abort would fail the test binary).
+//!
+//! Cases per property: `PROPTEST_CASES` (default below); `.ci/run` runs the default, which fits
+//! its time in both profiles. The seed is proptest's fixed default for reproducibility of a
+//! failure (failures persist in `proptest-regressions/`).
+
+use std::path::{Path, PathBuf};
+
+use hdvib_io::read::read_signal;
+use proptest::prelude::*;
+
+/// Cases per property unless `PROPTEST_CASES` says otherwise.
+const CASES: u32 = 600;
+
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(CASES);
+    ProptestConfig {
+        cases,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/readers")
+}
+
+/// The valid fixtures of one extension, as bytes.
+fn seeds(ext: &str) -> Vec<Vec<u8>> {
+    let mut names: Vec<PathBuf> = std::fs::read_dir(fixtures())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().and_then(|e| e.to_str()) == Some(ext))
+        .collect();
+    names.sort();
+    names.iter().map(|p| std::fs::read(p).unwrap()).collect()
+}
+
+/// A byte-level edit of a file.
+#[derive(Debug, Clone)]
+enum Edit {
+    /// Overwrite the byte at this fraction of the length.
+    Set(f64, u8),
+    /// Insert bytes there.
+    Insert(f64, Vec<u8>),
+    /// Remove up to this many bytes there.
+    Remove(f64, usize),
+    /// Cut the file there.
+    Truncate(f64),
+    /// Overwrite 8 bytes there with an extreme little-endian integer (a header's size field).
+    Huge(f64, u64),
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    let at = 0.0..1.0f64;
+    prop_oneof![
+        (at.clone(), any::<u8>()).prop_map(|(a, b)| Edit::Set(a, b)),
+        (at.clone(), prop::collection::vec(any::<u8>(), 1..16))
+            .prop_map(|(a, b)| Edit::Insert(a, b)),
+        (at.clone(), 1usize..64).prop_map(|(a, n)| Edit::Remove(a, n)),
+        at.clone().prop_map(Edit::Truncate),
+        (
+            at,
+            prop_oneof![
+                Just(u64::MAX),
+                Just(u32::MAX as u64),
+                Just(1u64 << 40),
+                any::<u64>()
+            ]
+        )
+            .prop_map(|(a, v)| Edit::Huge(a, v)),
+    ]
+}
+
+fn apply(bytes: &mut Vec<u8>, edits: &[Edit]) {
+    for e in edits {
+        let pos = |f: f64, len: usize| ((f * len as f64) as usize).min(len);
+        match e {
+            Edit::Set(f, b) => {
+                if !bytes.is_empty() {
+                    let i = pos(*f, bytes.len() - 1);
+                    bytes[i] = *b;
+                }
+            }
+            Edit::Insert(f, b) => {
+                let i = pos(*f, bytes.len());
+                bytes.splice(i..i, b.iter().copied());
+            }
+            Edit::Remove(f, n) => {
+                let i = pos(*f, bytes.len());
+                let j = (i + n).min(bytes.len());
+                bytes.drain(i..j);
+            }
+            Edit::Truncate(f) => {
+                let i = pos(*f, bytes.len());
+                bytes.truncate(i);
+            }
+            Edit::Huge(f, v) => {
+                let i = pos(*f, bytes.len());
+                let end = (i + 8).min(bytes.len());
+                let v = v.to_le_bytes();
+                bytes[i..end].copy_from_slice(&v[..end - i]);
+            }
+        }
+    }
+}
+
+/// Reads `bytes` as a file named `name` and checks the outcome: a signal with finite samples
+/// and a positive rate, or a one-line error naming the file.
+fn check(name: &str, bytes: &[u8], channel: Option<&str>, fs: Option<f64>) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, bytes).unwrap();
+    check_path(&path, channel, fs, &[name]);
+}
+
+/// As [`check`] for a file on disk; an error names one of `names` (the file, or the data file a
+/// manifest points to) or the option at fault.
+fn check_path(path: &Path, channel: Option<&str>, fs: Option<f64>, names: &[&str]) {
+    match read_signal(path, channel, fs) {
+        Ok(s) => {
+            assert!(!s.samples.is_empty());
+            assert!(s.samples.iter().all(|v| v.is_finite()));
+            assert!(s.sample_rate.is_finite() && s.sample_rate > 0.0);
+        }
+        Err(e) => {
+            let text = e.to_string();
+            assert!(!text.trim().is_empty());
+            assert!(!text.contains('\n'), "a multi-line error: {text:?}");
+            assert!(
+                names.iter().any(|n| text.contains(n)) || text.starts_with("--fs"),
+                "the error names no file: {text}"
+            );
+        }
+    }
+}
+
+fn channel() -> impl Strategy<Value = Option<String>> {
+    prop_oneof![
+        Just(None),
+        Just(Some("0".to_string())),
+        Just(Some("1".to_string())),
+        Just(Some("18446744073709551616".to_string())),
+        Just(Some("yf.acc".to_string())),
+        "[a-z0-9. ]{0,8}".prop_map(Some),
+    ]
+}
+
+fn rate() -> impl Strategy<Value = Option<f64>> {
+    prop_oneof![
+        Just(None),
+        Just(Some(51_200.0)),
+        Just(Some(1000.0)),
+        Just(Some(1e-300)),
+        Just(Some(1e300)),
+        Just(Some(0.0)),
+        Just(Some(f64::NAN)),
+    ]
+}
+
+const EXTENSIONS: [&str; 4] = ["npy", "csv", "wav", "json"];
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Arbitrary bytes under each extension.
+    #[test]
+    fn arbitrary_bytes(
+        ext in prop::sample::select(EXTENSIONS.to_vec()),
+        bytes in prop::collection::vec(any::<u8>(), 0..512),
+        ch in channel(),
+        fs in rate(),
+    ) {
+        check(&format!("x.{ext}"), &bytes, ch.as_deref(), fs);
+    }
+
+    /// Valid fixtures of each format with byte edits (headers and data alike).
+    #[test]
+    fn mutated_fixtures(
+        ext in prop::sample::select(vec!["npy", "csv", "wav"]),
+        seed in any::<prop::sample::Index>(),
+        edits in prop::collection::vec(edit(), 1..5),
+        ch in channel(),
+        fs in rate(),
+    ) {
+        let seeds = seeds(ext);
+        let mut bytes = seed.get(&seeds).clone();
+        apply(&mut bytes, &edits);
+        check(&format!("x.{ext}"), &bytes, ch.as_deref(), fs);
+    }
+
+    /// An hdvib run: a manifest with edited text beside a valid or edited data file.
+    #[test]
+    fn mutated_runs(
+        edits in prop::collection::vec(edit(), 0..4),
+        data_edits in prop::collection::vec(edit(), 0..3),
+        csv in any::<bool>(),
+        ch in channel(),
+        fs in rate(),
+    ) {
+        let dir = tempfile::tempdir().unwrap();
+        let (data, format) = if csv { ("response.csv", "csv") } else { ("response.npy", "npy") };
+        let mut data_bytes = if csv {
+            let mut t = String::from("time,yf.acc,xf.acc\n");
+            for i in 0..64 {
+                t.push_str(&format!("{},{},{}\n", i as f64 / 1000.0, (i as f64).sin(), i));
+            }
+            t.into_bytes()
+        } else {
+            let p = dir.path().join("seed.npy");
+            let samples: Vec<f64> = (0..128).map(|i| (i as f64 * 0.1).sin()).collect();
+            hdvib_io::write::write_npy(&p, &samples, 2).unwrap();
+            std::fs::read(&p).unwrap()
+        };
+        apply(&mut data_bytes, &data_edits);
+        std::fs::write(dir.path().join(data), &data_bytes).unwrap();
+        let manifest = serde_json::json!({
+            "hdvib_version": "0.1.0",
+            "sample_rate": 1000.0,
+            "samples": 64,
+            "channels": [
+                {"name": "yf.acc", "quantity": "acceleration", "unit": "m/s^2"},
+                {"name": "xf.acc", "quantity": "acceleration", "unit": "m/s^2"}
+            ],
+            "data": data,
+            "format": format,
+        });
+        let mut text = serde_json::to_vec_pretty(&manifest).unwrap();
+        apply(&mut text, &edits);
+        let path = dir.path().join("run.json");
+        std::fs::write(&path, &text).unwrap();
+        check_path(&path, ch.as_deref(), fs, &["run.json", data]);
+        check_path(dir.path(), ch.as_deref(), fs, &["run.json", data]);
+    }
+}

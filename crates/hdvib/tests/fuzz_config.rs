@@ -1,0 +1,244 @@
+//! Fuzzing the config loader: arbitrary TOML text, the complete commented config (`hdvib config
+//! show`) with edited values, lines and bytes, and random `--set` overrides. Whatever the input,
+//! loading gives a config or a one-line error naming its source; a config that loads builds a
+//! model (or a one-line error), plans the default simulation (or refuses it on one line) and has
+//! modes (or a one-line error): no panic, no hang, no unbounded allocation.
+//!
+//! Cases per property: `PROPTEST_CASES` (default below); `.ci/run` runs the default in both
+//! profiles.
+
+use hdvib::config::{self, keys_of, render_commented, to_table, ConfigText};
+use hdvib::{Config, Model, Preset, SimOptions};
+use proptest::prelude::*;
+
+/// Cases per property unless `PROPTEST_CASES` says otherwise.
+const CASES: u32 = 400;
+
+fn proptest_config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(CASES);
+    ProptestConfig {
+        cases,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+/// Values that break naive code: extremes, wrong types, empty and nested arrays.
+const NASTY: &[&str] = &[
+    "-1",
+    "0",
+    "1",
+    "2",
+    "0.5",
+    "-0.0",
+    "1e-320",
+    "1e9",
+    "1e20",
+    "1e308",
+    "-1e308",
+    "nan",
+    "inf",
+    "-inf",
+    "4294967296",
+    "18446744073709551615",
+    "1000000",
+    "\"\"",
+    "\"model\"",
+    "\"series\"",
+    "\"derived\"",
+    "\"given\"",
+    "\"cyclic\"",
+    "\"none\"",
+    "\"dopri5\"",
+    "\"rk4\"",
+    "\"circular_spline\"",
+    "\"literal\"",
+    "\"rest\"",
+    "true",
+    "[]",
+    "[1e400]",
+    "[0.0, 0.0, 0.0]",
+    "[1e300, 1e300]",
+    "[-1.0]",
+    "{}",
+    "[[1]]",
+    "[1, \"a\"]",
+    "\"1\"",
+];
+
+fn one_line(what: &str, text: &str) {
+    assert!(!text.trim().is_empty(), "{what}: an empty error");
+    assert!(!text.contains('\n'), "{what}: a multi-line error: {text:?}");
+}
+
+/// Loads and, if the config loads, builds, plans and analyses it; every error is one line.
+fn exercise(file: Option<&str>, overrides: &[String]) {
+    let loaded = config::load(
+        Preset::Exp1,
+        file.map(|text| ConfigText {
+            name: "fuzz.toml",
+            text,
+        }),
+        overrides,
+    );
+    let config: Config = match loaded {
+        Ok(c) => c,
+        Err(e) => {
+            let text = e.to_string();
+            one_line("load", &text);
+            let named = text.contains("fuzz.toml") || text.contains("--set");
+            assert!(named, "the error names no source: {text}");
+            return;
+        }
+    };
+    let model = match Model::new(&config) {
+        Ok(m) => m,
+        Err(e) => return one_line("model", &e.to_string()),
+    };
+    if let Err(e) = model.plan(&SimOptions::from(&config.simulation)) {
+        one_line("plan", &config::explain(&e));
+    }
+    match model.modes() {
+        Ok(modes) => assert!(modes.iter().all(|m| !m.natural_hz.is_nan())),
+        Err(e) => one_line("modes", &e.to_string()),
+    }
+}
+
+/// The complete commented config of exp1, as lines.
+fn full_config_lines() -> Vec<String> {
+    render_commented(&Preset::Exp1.config(), "fuzz")
+        .lines()
+        .map(String::from)
+        .collect()
+}
+
+/// An edit of the config text.
+#[derive(Debug, Clone)]
+enum Edit {
+    /// Replace the value of the key line at this fraction of the lines.
+    Value(f64, &'static str),
+    /// Delete that line.
+    Delete(f64),
+    /// Duplicate it.
+    Duplicate(f64),
+    /// Cut the text at this fraction of its bytes.
+    Truncate(f64),
+    /// Insert these characters at that fraction of the text.
+    Insert(f64, String),
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    let at = 0.0..1.0f64;
+    prop_oneof![
+        4 => (at.clone(), prop::sample::select(NASTY)).prop_map(|(a, v)| Edit::Value(a, v)),
+        1 => at.clone().prop_map(Edit::Delete),
+        1 => at.clone().prop_map(Edit::Duplicate),
+        1 => at.clone().prop_map(Edit::Truncate),
+        1 => (at, "[\\[\\]=\"#.,a-z0-9 \\n{}]{1,6}").prop_map(|(a, s)| Edit::Insert(a, s)),
+    ]
+}
+
+fn apply(lines: &[String], edits: &[Edit]) -> String {
+    let mut lines = lines.to_vec();
+    let key_lines = |lines: &[String]| -> Vec<usize> {
+        (0..lines.len())
+            .filter(|&i| !lines[i].starts_with('#') && lines[i].contains(" = "))
+            .collect()
+    };
+    let mut text_edits = Vec::new();
+    for e in edits {
+        let pick = |f: f64, n: usize| ((f * n as f64) as usize).min(n.saturating_sub(1));
+        match e {
+            Edit::Value(f, v) => {
+                let keys = key_lines(&lines);
+                if !keys.is_empty() {
+                    let i = keys[pick(*f, keys.len())];
+                    let key = lines[i].split(" = ").next().unwrap_or("").to_string();
+                    lines[i] = format!("{key} = {v}");
+                }
+            }
+            Edit::Delete(f) if !lines.is_empty() => {
+                let i = pick(*f, lines.len());
+                lines.remove(i);
+            }
+            Edit::Duplicate(f) if !lines.is_empty() => {
+                let i = pick(*f, lines.len());
+                let line = lines[i].clone();
+                lines.insert(i, line);
+            }
+            other => text_edits.push(other.clone()),
+        }
+    }
+    let mut text = lines.join("\n");
+    for e in text_edits {
+        let at = |f: f64, text: &str| {
+            let mut i = ((f * text.len() as f64) as usize).min(text.len());
+            while !text.is_char_boundary(i) {
+                i -= 1;
+            }
+            i
+        };
+        match e {
+            Edit::Truncate(f) => {
+                let i = at(f, &text);
+                text.truncate(i);
+            }
+            Edit::Insert(f, s) => {
+                let i = at(f, &text);
+                text.insert_str(i, &s);
+            }
+            _ => {}
+        }
+    }
+    text
+}
+
+fn override_() -> impl Strategy<Value = String> {
+    let keys = keys_of(&to_table(&Preset::Exp1.config()));
+    let key = prop_oneof![
+        8 => prop::sample::select(keys),
+        1 => "[a-z_.]{0,12}",
+        1 => Just("rollers.x.mean".to_string()),
+    ];
+    let value = prop_oneof![
+        4 => prop::sample::select(NASTY).prop_map(String::from),
+        1 => any::<f64>().prop_map(|v| format!("{v:e}")),
+        1 => "[a-z0-9.\\[\\]\", -]{0,10}",
+    ];
+    prop_oneof![
+        10 => (key, value).prop_map(|(k, v)| format!("{k}={v}")),
+        1 => "[a-z=.0-9]{0,12}",
+    ]
+}
+
+proptest! {
+    #![proptest_config(proptest_config())]
+
+    /// Arbitrary text as a config file.
+    #[test]
+    fn arbitrary_text(text in "\\PC{0,200}") {
+        exercise(Some(&text), &[]);
+    }
+
+    /// Arbitrary TOML-ish text: sections, keys and values of the config's alphabet.
+    #[test]
+    fn arbitrary_toml(text in "(\\[[a-z_.]{1,12}\\]\n|[a-z_]{1,16} = [-0-9.e\"a-z\\[\\], ]{0,12}\n){0,12}") {
+        exercise(Some(&text), &[]);
+    }
+
+    /// The complete config with edited values, lines and bytes.
+    #[test]
+    fn mutated_full_config(edits in prop::collection::vec(edit(), 1..4)) {
+        let text = apply(&full_config_lines(), &edits);
+        exercise(Some(&text), &[]);
+    }
+
+    /// `--set` overrides of random keys with random values.
+    #[test]
+    fn random_overrides(sets in prop::collection::vec(override_(), 1..4)) {
+        exercise(None, &sets);
+    }
+}
