@@ -213,3 +213,86 @@ fn step_counts_are_pinned() {
     ));
     insta::assert_snapshot!(counts.join("\n"));
 }
+
+/// An observer that stops the run at its `stop_at`-th settling call.
+struct StopWhileSettling {
+    settling_calls: u32,
+    stop_at: u32,
+    samples: usize,
+    last_settling_time: f64,
+}
+
+impl hdvib::integrate::Observer<2> for StopWhileSettling {
+    fn sample(&mut self, _: usize, _: f64, _: &[f64; 2], _: &[f64; 2]) -> ControlFlow<()> {
+        self.samples += 1;
+        ControlFlow::Continue(())
+    }
+
+    fn settling(&mut self, t: f64) -> ControlFlow<()> {
+        self.settling_calls += 1;
+        assert!(
+            t >= self.last_settling_time,
+            "settling calls go forward in time"
+        );
+        self.last_settling_time = t;
+        if self.settling_calls >= self.stop_at {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
+/// A long settling (100 s before the first sample) can be stopped: both integrators ask the
+/// observer while settling, and stop where it says, before any sample.
+#[test]
+fn settling_can_be_stopped() {
+    let grid = SampleGrid {
+        sample_rate: 200.0,
+        first: 20_000,
+        samples: 10,
+    };
+    let mut rk4 = StopWhileSettling {
+        settling_calls: 0,
+        stop_at: 3,
+        samples: 0,
+        last_settling_time: 0.0,
+    };
+    let e = Rk4 { substeps: 4 }
+        .integrate(&OSC, [X0, V0], grid, &mut rk4)
+        .unwrap_err();
+    // Calls at sample intervals 0, 4096 and 8192: stopped at 8192 / 200 s.
+    assert_eq!(e, hdvib::IntegrationError::Stopped { time: 40.96 });
+    assert_eq!((rk4.settling_calls, rk4.samples), (3, 0));
+
+    let mut dp = StopWhileSettling {
+        settling_calls: 0,
+        stop_at: 2,
+        samples: 0,
+        last_settling_time: 0.0,
+    };
+    let e = Dopri5 {
+        max_step: 1e-3,
+        ..Dopri5::default()
+    }
+    .integrate(&OSC, [X0, V0], grid, &mut dp)
+    .unwrap_err();
+    let hdvib::IntegrationError::Stopped { time } = e else {
+        panic!("{e:?}")
+    };
+    // Two calls, 4096 steps of at most 1 ms apart: stopped within the settling.
+    assert!(time > 0.0 && time <= 2.0 * 4096.0 * 1e-3 + 1e-9 && time < grid.time(0));
+    assert_eq!((dp.settling_calls, dp.samples), (2, 0));
+
+    // An observer that never stops sees every sample after the settling, as before.
+    let mut all = StopWhileSettling {
+        settling_calls: 0,
+        stop_at: u32::MAX,
+        samples: 0,
+        last_settling_time: 0.0,
+    };
+    Rk4 { substeps: 4 }
+        .integrate(&OSC, [X0, V0], grid, &mut all)
+        .unwrap();
+    assert_eq!((all.settling_calls, all.samples), (5, 10));
+}

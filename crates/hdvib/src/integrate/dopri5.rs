@@ -3,7 +3,10 @@
 
 use std::ops::ControlFlow;
 
-use super::{axpy, check_finite, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid};
+use super::{
+    axpy, check_finite, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid,
+    SETTLING_CALL,
+};
 use crate::checks;
 use crate::error::IntegrationError;
 
@@ -204,6 +207,12 @@ impl Integrator for Dopri5 {
             if e <= 1.0 {
                 facold = e.max(1e-4);
                 stats.steps += 1;
+                if next_sample == 0
+                    && stats.steps.is_multiple_of(SETTLING_CALL)
+                    && observer.settling(t).is_break()
+                {
+                    return Err(IntegrationError::Stopped { time: t });
+                }
                 let t1 = t + h;
                 // Dense output coefficients on [t, t1].
                 let mut r2 = [0.0; N];

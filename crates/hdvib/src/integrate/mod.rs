@@ -140,7 +140,17 @@ pub struct IntegrationStats {
 pub trait Observer<const N: usize> {
     /// Called once per output sample, in order.
     fn sample(&mut self, k: usize, t: f64, y: &[f64; N], dydt: &[f64; N]) -> ControlFlow<()>;
+
+    /// Called now and then while the integration settles before the first sample (at time `t`,
+    /// s): every [`SETTLING_CALL`] sample intervals for RK4, every [`SETTLING_CALL`] steps for
+    /// Dormand-Prince, so that a long settling can be stopped (`Break`). Continues by default.
+    fn settling(&mut self, _t: f64) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
 }
+
+/// How often [`Observer::settling`] is called: every this many sample intervals or steps.
+pub const SETTLING_CALL: u64 = 4096;
 
 impl<const N: usize, F: FnMut(usize, f64, &[f64; N], &[f64; N]) -> ControlFlow<()>> Observer<N>
     for F

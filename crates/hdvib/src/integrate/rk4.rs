@@ -2,7 +2,10 @@
 
 use std::ops::ControlFlow;
 
-use super::{axpy, check_finite, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid};
+use super::{
+    axpy, check_finite, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid,
+    SETTLING_CALL,
+};
 use crate::error::IntegrationError;
 
 /// RK4 is stable for an undamped mode while `ω h < 2√2 ≈ 2.83`; [`Rk4::check`] keeps a margin
@@ -85,6 +88,8 @@ impl Integrator for Rk4 {
                 if let ControlFlow::Break(()) = observer.sample(k, t, &y, &k1) {
                     return Err(IntegrationError::Stopped { time: t });
                 }
+            } else if j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break() {
+                return Err(IntegrationError::Stopped { time: t });
             }
             if j == last_sample {
                 break;

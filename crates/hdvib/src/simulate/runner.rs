@@ -10,7 +10,7 @@ use super::{Progress, RecordPlan, SimOptions, SimulationStats, Sink};
 use crate::dof::{Channel, Dof, Quantity};
 use crate::dynamics::{Coupled, Torsional, Translational};
 use crate::error::{IntegrationError, OptionError, SimulateError};
-use crate::integrate::{IntegrationStats, Integrator, OdeSystem};
+use crate::integrate::{IntegrationStats, Integrator, Observer, OdeSystem};
 use crate::modal::AveragedSystem;
 use crate::model::Model;
 use crate::parameters::Initial;
@@ -73,6 +73,49 @@ struct Chunk {
 /// What a runner does with each full chunk; `Break` stops the integration.
 type Emit<'a> = dyn FnMut(&Chunk) -> ControlFlow<()> + 'a;
 
+/// The observer of one integration: copies the taps into chunks, hands each full chunk to
+/// `emit`, and reports progress (which may stop the run) at every chunk and while settling.
+struct Recorder<'r, 'p, 'e> {
+    taps: Vec<Tap>,
+    samples: usize,
+    chunk: Chunk,
+    progress: &'r mut &'p mut dyn FnMut(Progress) -> ControlFlow<()>,
+    emit: &'r mut Emit<'e>,
+}
+
+impl<const N: usize> Observer<N> for Recorder<'_, '_, '_> {
+    fn sample(&mut self, k: usize, _t: f64, y: &[f64; N], dydt: &[f64; N]) -> ControlFlow<()> {
+        if k.is_multiple_of(CHUNK) {
+            (self.progress)(Progress {
+                done: k as u64,
+                total: self.samples as u64,
+            })?;
+            self.chunk.start = k;
+            for c in &mut self.chunk.columns {
+                c.clear();
+            }
+        }
+        for tap in &self.taps {
+            self.chunk.columns[tap.column].push(if tap.from_derivative {
+                dydt[tap.index]
+            } else {
+                y[tap.index]
+            });
+        }
+        if (k + 1).is_multiple_of(CHUNK) || k + 1 == self.samples {
+            return (self.emit)(&self.chunk);
+        }
+        ControlFlow::Continue(())
+    }
+
+    fn settling(&mut self, _t: f64) -> ControlFlow<()> {
+        (self.progress)(Progress {
+            done: 0,
+            total: self.samples as u64,
+        })
+    }
+}
+
 /// One integration of one (sub)system into some of the recorded channels.
 struct Runner<'a> {
     model: &'a Model,
@@ -131,40 +174,16 @@ impl Runner<'_> {
                 y0[disp] = *value;
             }
         }
-        let taps = taps(&self.channels, index);
         let samples = self.plan.samples;
-        let mut chunk = Chunk {
-            start: 0,
-            columns: vec![Vec::with_capacity(CHUNK.min(samples)); self.channels.len()],
-        };
-        let progress = &mut self.progress;
-        let total = samples as u64;
-        let mut observer = |k: usize, _t: f64, y: &[f64; N], dydt: &[f64; N]| {
-            if k.is_multiple_of(CHUNK) {
-                if progress(Progress {
-                    done: k as u64,
-                    total,
-                })
-                .is_break()
-                {
-                    return ControlFlow::Break(());
-                }
-                chunk.start = k;
-                for c in &mut chunk.columns {
-                    c.clear();
-                }
-            }
-            for tap in &taps {
-                chunk.columns[tap.column].push(if tap.from_derivative {
-                    dydt[tap.index]
-                } else {
-                    y[tap.index]
-                });
-            }
-            if (k + 1).is_multiple_of(CHUNK) || k + 1 == samples {
-                return emit(&chunk);
-            }
-            ControlFlow::Continue(())
+        let mut observer = Recorder {
+            taps: taps(&self.channels, index),
+            samples,
+            chunk: Chunk {
+                start: 0,
+                columns: vec![Vec::with_capacity(CHUNK.min(samples)); self.channels.len()],
+            },
+            progress: &mut self.progress,
+            emit,
         };
         solver
             .integrate(system, y0, self.plan.grid(), &mut observer)
