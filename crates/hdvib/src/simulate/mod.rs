@@ -240,10 +240,14 @@ impl Model {
         let steps = ((options.settle * fs).round() + samples) * per_sample;
         if steps.is_nan() || steps > options.limits.max_steps {
             return Err(SimulateError::Limit(format!(
-                "the run would take about {} integration steps ({} s of settling and record at {} Hz, {} steps \
+                "the run would take {} integration steps ({} s of settling and record at {} Hz, {} steps \
                  per sample), more than the limit of {}; shorten it, or raise the limit (hdvib simulate \
                  --max-steps, SimOptions.limits.max_steps)",
-                crate::error::approx(steps),
+                if steps.is_finite() {
+                    format!("about {}", crate::error::approx(steps))
+                } else {
+                    "more than 1e308".to_string()
+                },
                 crate::error::approx(options.settle + duration),
                 crate::error::number(fs),
                 per_sample,
@@ -256,9 +260,10 @@ impl Model {
                 "sample_rate",
                 fs,
                 format!(
-                    "gives {samples} samples in the {duration} s record; at least 2 are needed \
+                    "gives {samples} samples in the {} s record; at least 2 are needed \
                      (sample_rate >= {} Hz)",
-                    2.0 / duration
+                    crate::error::number(duration),
+                    crate::error::approx(2.0 / duration)
                 ),
             )
             .into());
