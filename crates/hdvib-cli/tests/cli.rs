@@ -189,7 +189,7 @@ fn a_signal_stops_a_run_cleanly_and_a_killed_runs_leftovers_are_removed() {
     }
     // A run still settling stops too (5000 s of settling would take minutes).
     let out = tmp.path().join("settling");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hdvib"))
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_hdvib"))
         .args(["simulate", "-q", "--channels", "yf.acc"])
         .args(["--set", "simulation.settle=5000", "--out"])
         .arg(&out)
@@ -207,16 +207,8 @@ fn a_signal_stops_a_run_cleanly_and_a_killed_runs_leftovers_are_removed() {
     }
     std::thread::sleep(Duration::from_millis(300));
     kill(child.id(), "INT");
-    // A hang guard, not a timing: the run stops at its next settling check.
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(60) {
-            child.kill().unwrap();
-            panic!("a settling run ignored SIGINT");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let o = child.wait_with_output().unwrap();
+    // The run stops at its next settling check.
+    let o = common::wait_or_kill(child, "a settling run after SIGINT");
     assert_eq!(o.status.code(), Some(130));
     assert_one_line_error(&o, "interrupted by SIGINT");
     assert!(!out.exists() && !staging.exists());

@@ -8,28 +8,19 @@ mod common;
 
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
 use common::{assert_one_line_error, hdvib};
 
-/// Runs hdvib in `dir` with `args`; a run still going after a minute is a hang (killed, failed).
+/// Runs hdvib in `dir` with `args`, with a hang guard.
 fn run_in(dir: &Path, args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hdvib"))
+    let child = Command::new(env!("CARGO_BIN_EXE_hdvib"))
         .args(args)
         .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(60) {
-            child.kill().unwrap();
-            panic!("hdvib {args:?} hangs");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    child.wait_with_output().unwrap()
+    common::wait_or_kill(child, &format!("hdvib {args:?}"))
 }
 
 /// One reproducer: its arguments and what the error must say.

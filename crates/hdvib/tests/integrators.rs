@@ -243,6 +243,17 @@ impl hdvib::integrate::Observer<2> for StopWhileSettling {
     }
 }
 
+impl StopWhileSettling {
+    fn at(stop_at: u32) -> Self {
+        StopWhileSettling {
+            settling_calls: 0,
+            stop_at,
+            samples: 0,
+            last_settling_time: 0.0,
+        }
+    }
+}
+
 /// A long settling (100 s before the first sample) can be stopped: both integrators ask the
 /// observer while settling, and stop where it says, before any sample.
 #[test]
@@ -252,12 +263,7 @@ fn settling_can_be_stopped() {
         first: 20_000,
         samples: 10,
     };
-    let mut rk4 = StopWhileSettling {
-        settling_calls: 0,
-        stop_at: 3,
-        samples: 0,
-        last_settling_time: 0.0,
-    };
+    let mut rk4 = StopWhileSettling::at(3);
     let e = Rk4 { substeps: 4 }
         .integrate(&OSC, [X0, V0], grid, &mut rk4)
         .unwrap_err();
@@ -265,12 +271,7 @@ fn settling_can_be_stopped() {
     assert_eq!(e, hdvib::IntegrationError::Stopped { time: 40.96 });
     assert_eq!((rk4.settling_calls, rk4.samples), (3, 0));
 
-    let mut dp = StopWhileSettling {
-        settling_calls: 0,
-        stop_at: 2,
-        samples: 0,
-        last_settling_time: 0.0,
-    };
+    let mut dp = StopWhileSettling::at(2);
     let e = Dopri5 {
         max_step: 1e-3,
         ..Dopri5::default()
@@ -285,12 +286,7 @@ fn settling_can_be_stopped() {
     assert_eq!((dp.settling_calls, dp.samples), (2, 0));
 
     // An observer that never stops sees every sample after the settling, as before.
-    let mut all = StopWhileSettling {
-        settling_calls: 0,
-        stop_at: u32::MAX,
-        samples: 0,
-        last_settling_time: 0.0,
-    };
+    let mut all = StopWhileSettling::at(u32::MAX);
     Rk4 { substeps: 4 }
         .integrate(&OSC, [X0, V0], grid, &mut all)
         .unwrap();

@@ -2,7 +2,8 @@
 #![allow(dead_code)] // each test file uses a subset
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output};
+use std::time::{Duration, Instant};
 
 /// Runs the `hdvib` binary with `args`.
 pub fn hdvib(args: &[&str]) -> Output {
@@ -30,4 +31,18 @@ pub fn assert_one_line_error(o: &Output, needle: &str) {
 /// A JSON file, parsed.
 pub fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Waits for `child` to end and returns its output; still running after a minute, it is a hang:
+/// killed, and the test fails naming `what`. A hang guard, not a timing.
+pub fn wait_or_kill(mut child: Child, what: &str) -> Output {
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("{what} hangs");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child.wait_with_output().unwrap()
 }
