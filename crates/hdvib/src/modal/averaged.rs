@@ -85,7 +85,7 @@ impl AveragedSystem {
     }
 
     /// Undamped natural angular frequencies `sqrt(|λ|)` of `Ā`, rad/s, ascending; `None` if `Ā`
-    /// is not finite or its eigenvalues do not converge ([`eigenvalues`]).
+    /// is not finite or its eigenvalues do not converge (`eigenvalues`, bounded).
     pub fn natural_angular_frequencies(&self) -> Option<Vec<f64>> {
         let mut w: Vec<f64> = eigenvalues(&self.stiffness_over_mass)?
             .iter()
