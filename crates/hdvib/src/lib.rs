@@ -39,7 +39,8 @@
 //! 8. [`modal`]: the time-averaged model, its modes and FRFs;
 //! 9. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
 //!    and the periodic steady state;
-//! 10. [`config`]: TOML loading, the documented printout, the config-key view of errors.
+//! 10. [`config`]: TOML loading, the documented printout, the config-key view of errors;
+//! 11. [`sweep`]: parameter sweeps: the spec, the case list, the per-case summary.
 
 pub mod analysis;
 mod checks;
@@ -61,6 +62,7 @@ pub mod parameters;
 pub mod series;
 pub mod signal;
 pub mod simulate;
+pub mod sweep;
 pub mod theory;
 
 pub use dof::{Channel, Dof, Quantity};

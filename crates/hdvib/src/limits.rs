@@ -24,3 +24,5 @@ pub const ERROR: f64 = 0.1;
 pub const ORDERS: usize = 1000;
 /// Rollers of the bearing.
 pub const ROLLERS: u32 = 1000;
+/// Cases of a sweep.
+pub const SWEEP_CASES: usize = 100_000;

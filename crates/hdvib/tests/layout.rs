@@ -18,6 +18,7 @@ const LAYERS: &[&[&str]] = &[
     &["modal"],
     &["simulate", "theory"],
     &["config"],
+    &["sweep"],
 ];
 
 /// What the crate root re-exports, by the module that defines it.
