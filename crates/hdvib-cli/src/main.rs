@@ -15,6 +15,7 @@ mod reproduce;
 mod simulate_cmd;
 mod spectrum_cmd;
 mod stiffness_cmd;
+mod sweep_cmd;
 mod theory_cmd;
 
 use std::process::ExitCode;
@@ -139,6 +140,34 @@ enum Command {
     ///   hdvib reproduce --quick --out out/quick
     #[command(verbatim_doc_comment)]
     Reproduce(reproduce::ReproduceArgs),
+    /// Run a parameter sweep: one simulation per case of a grid, zip or random spec.
+    ///
+    /// SPEC is a TOML file:
+    ///   preset = "exp1"                        # the base (or config = "drive.toml", relative to SPEC)
+    ///   channels = ["yf.acc", "xf.acc"]        # recorded per case (default: all 27)
+    ///   [set]                                  # applied to every case
+    ///   "simulation.periods" = 1
+    ///   [grid]                                 # cartesian product, the first key slowest
+    ///   "operation.input_speed_rpm" = [1000.0, 2000.0, 3000.0]
+    ///   "installation_error.asymmetry" = [0.0, 0.1]
+    ///   [zip]                                  # lists of one length, varied together
+    ///   [random]                               # n draws: n = 8, seed = 1,
+    ///                                          # "key" = {uniform = [lo, hi]} or {normal = [mu, sigma]}
+    /// The cases are grid x zip x random (each absent section counts once). DIR receives
+    /// sweep.json (the spec and the case list), cases.csv (per case: the varied keys, status,
+    /// error, wall_s, the RMS of each acceleration channel and the C0/C-/C+ carrier amplitudes
+    /// n = 2, 4 of yf.acc), run.json, and cases/<case>/, each what `hdvib simulate --out` writes.
+    /// A failing case is recorded and the sweep goes on. Interrupted (Ctrl-C, or killed), it
+    /// keeps its finished cases: rerun with --resume to finish.
+    ///
+    /// Examples:
+    ///   hdvib sweep speeds.toml --out out/speeds
+    ///   hdvib sweep speeds.toml --out out/speeds --resume
+    ///   hdvib sweep speeds.toml --shard 1/2 --out out/s1    # on one machine (or array job)
+    ///   hdvib sweep speeds.toml --shard 2/2 --out out/s2    # on another
+    ///   hdvib sweep merge out/s1 out/s2 --out out/speeds-all
+    #[command(verbatim_doc_comment)]
+    Sweep(sweep_cmd::SweepArgs),
     /// Print or list configurations.
     #[command(subcommand)]
     Config(ConfigCommand),
@@ -156,6 +185,7 @@ enum ConfigCommand {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     interrupt::install();
+    let is_sweep = matches!(cli.command, Command::Sweep(_));
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Features(args) => features_cmd::run(&args),
@@ -165,10 +195,19 @@ fn main() -> ExitCode {
         Command::Theory(args) => theory_cmd::run(&args),
         Command::Modes(args) => modes_cmd::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Sweep(args) => sweep_cmd::run(&args),
         Command::Config(ConfigCommand::Show(args)) => args::show(&args),
         Command::Config(ConfigCommand::List) => args::list(),
     };
     if let Some(sig) = interrupt::received() {
+        if is_sweep {
+            eprintln!(
+                "error: interrupted by {}: stopped; the finished cases are kept, and the same \
+                 command with --resume runs the others",
+                interrupt::name(sig)
+            );
+            return ExitCode::from((128 + sig) as u8);
+        }
         // Whatever the command was doing, it stopped and removed its partial output.
         eprintln!(
             "error: interrupted by {}: stopped, and the partial output was removed",

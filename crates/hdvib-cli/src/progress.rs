@@ -42,11 +42,6 @@ impl DelayedBar {
         self.bar.set_position(done);
     }
 
-    /// Seconds since the bar was made.
-    pub fn elapsed(&self) -> f64 {
-        self.start.elapsed().as_secs_f64()
-    }
-
     /// Removes the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();

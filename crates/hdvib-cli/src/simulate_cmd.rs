@@ -1,13 +1,10 @@
 //! `hdvib simulate`.
 
-use std::ops::ControlFlow;
-
 use anyhow::{anyhow, Result};
 use clap::{Args, ValueEnum};
 use hdvib::simulate::{Progress, SimOptions};
 use hdvib::Channel;
-use hdvib_io::run::{simulation_manifest, DataFormat, RunFiles, RunWriter};
-use hdvib_io::write::write_json;
+use hdvib_io::run::{simulate_run, DataFormat, RunError, RunFiles};
 
 use crate::args::{ConfigArgs, OutArgs, QuietArgs};
 use crate::progress::DelayedBar;
@@ -51,6 +48,14 @@ pub fn explained(e: hdvib::SimulateError) -> anyhow::Error {
     anyhow!(hdvib::config::explain(&e))
 }
 
+/// A run's error: the simulation's in the terms of its config, or the file's.
+pub fn run_error(e: RunError) -> anyhow::Error {
+    match e {
+        RunError::Simulate(e) => explained(e),
+        RunError::Io(e) => e.into(),
+    }
+}
+
 /// Runs `hdvib simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let model = args.config.model()?;
@@ -73,27 +78,24 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut options = SimOptions::from(&model.config().simulation);
     options.limits.max_steps = args.max_steps;
     files.check(&channels, options.sample_rate)?;
-    let plan = model.plan(&options).map_err(explained)?;
+    model.plan(&options).map_err(explained)?;
     let staging = args.out.staging()?;
-    let mut writer = RunWriter::create(staging.dir(), &files, &channels, &plan)?;
-
     let mut bar = DelayedBar::new("simulating", args.quiet.quiet);
     let mut on_progress = |p: Progress| {
         bar.update(p.done, p.total);
-        if crate::interrupt::received().is_some() {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
+        crate::interrupt::progress(p)
     };
-    let run = model
-        .simulate_to(&options, &channels, &mut writer, &mut on_progress)
-        .map_err(explained)?;
-    writer.finish()?;
-    let wall = bar.elapsed();
+    simulate_run(
+        staging.dir(),
+        &model,
+        &args.config.provenance(),
+        &options,
+        &channels,
+        &files,
+        None,
+        &mut on_progress,
+    )
+    .map_err(run_error)?;
     bar.finish();
-
-    let manifest = simulation_manifest(&model, &args.config.provenance(), &run, &files, wall);
-    write_json(&staging.path("run.json"), &manifest)?;
     crate::interrupt::commit(staging)
 }

@@ -145,17 +145,6 @@ fn refuses_a_non_empty_directory_unless_forced() {
     assert!(out.join("run.json").exists());
 }
 
-/// Sends `signal` to the process `pid` with the system's `kill`.
-#[cfg(unix)]
-fn kill(pid: u32, signal: &str) {
-    let ok = std::process::Command::new("kill")
-        .args([&format!("-{signal}"), &pid.to_string()])
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok, "kill -{signal} {pid}");
-}
-
 #[cfg(unix)]
 #[test]
 fn a_signal_stops_a_run_cleanly_and_a_killed_runs_leftovers_are_removed() {

@@ -9,7 +9,8 @@
 //! - [`staging`]: atomic output directories (written beside the target, renamed into place);
 //! - [`manifest`]: the `run.json` manifest of every command ([`manifest::Manifest`]), with the
 //!   config's provenance;
-//! - [`run`]: a simulation run directory, exactly as `hdvib simulate --out DIR` writes it.
+//! - [`run`]: a simulation run directory, exactly as `hdvib simulate --out DIR` writes it;
+//! - [`sweep`]: a parameter sweep's directory: its definition, index and case directories.
 //!
 //! Every error is one line that names the file and what went wrong ([`Error`]).
 
@@ -17,6 +18,7 @@ pub mod manifest;
 pub mod read;
 pub mod run;
 pub mod staging;
+pub mod sweep;
 pub mod write;
 
 /// An I/O failure, as one line naming the file or directory and the problem.

@@ -95,3 +95,13 @@ fn to_value(v: &impl Serialize) -> Value {
 pub fn file(name: &str, holds: &str) -> Value {
     json!({"name": name, "holds": holds})
 }
+
+/// The files of a sweep directory, as its `run.json` lists them.
+pub fn sweep_files() -> Value {
+    json!([
+        file("sweep.json", "the sweep's definition: the spec (its text and as JSON), the config file's text, the channels, the summary columns and every case's values and overrides"),
+        file("cases.csv", "one row per case: case, the varied keys, status (ok, error, pending), error, wall_s, then the summary: <channel>.rms of each acceleration channel and yf.acc.<C0|C-|C+>_n<2|4>, the carriers' amplitudes"),
+        file("cases/<case>/", "each case's run directory, as hdvib simulate --out writes it, with case.json (its values, status, error, wall time and summary)"),
+        file("run.json", "this manifest"),
+    ])
+}

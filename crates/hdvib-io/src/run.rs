@@ -11,8 +11,10 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use hdvib::simulate::{RecordPlan, RunSummary, Sink};
-use hdvib::{Channel, Model, Response};
+use std::ops::ControlFlow;
+
+use hdvib::simulate::{Progress, RecordPlan, RunSummary, Sink};
+use hdvib::{Channel, Model, Response, SimOptions, SimulateError};
 use serde_json::{json, Value};
 
 use crate::manifest::{file, Manifest, Provenance};
@@ -292,6 +294,70 @@ impl Sink for RunWriter {
     fn write(&mut self, start: usize, columns: &[&[f64]]) -> std::result::Result<(), String> {
         self.write_chunk(start, columns).map_err(|e| e.to_string())
     }
+}
+
+/// Why [`simulate_run`] failed: the simulation (in the library's terms; `hdvib::config::explain`
+/// puts them in the config's), or a file.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The simulation could not be planned or failed (or was stopped by its progress callback).
+    #[error("{0}")]
+    Simulate(SimulateError),
+    /// A file could not be written.
+    #[error(transparent)]
+    Io(#[from] Error),
+}
+
+/// Passes every chunk to two sinks.
+struct Tee<'a, 'b> {
+    first: &'a mut dyn Sink,
+    second: Option<&'a mut (dyn Sink + 'b)>,
+}
+
+impl Sink for Tee<'_, '_> {
+    fn write(&mut self, start: usize, columns: &[&[f64]]) -> std::result::Result<(), String> {
+        self.first.write(start, columns)?;
+        match &mut self.second {
+            Some(s) => s.write(start, columns),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Simulates `model` with `options` into the existing directory `dir` exactly as `hdvib
+/// simulate --out DIR` does: the data files of `files`, written as the samples arrive (so the
+/// run needs no memory for its record), then `run.json` (the config from `provenance`). `also`,
+/// if given, receives every chunk too (a summary, say). `progress` is called as the run goes;
+/// breaking stops it. Returns what was recorded.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_run(
+    dir: &Path,
+    model: &Model,
+    provenance: &Provenance,
+    options: &SimOptions,
+    channels: &[Channel],
+    files: &RunFiles,
+    also: Option<&mut dyn Sink>,
+    progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+) -> std::result::Result<RunSummary, RunError> {
+    let started = std::time::Instant::now();
+    files.check(channels, options.sample_rate)?;
+    let plan = model.plan(options).map_err(RunError::Simulate)?;
+    let mut writer = RunWriter::create(dir, files, channels, &plan)?;
+    let run = {
+        let mut tee = Tee {
+            first: &mut writer,
+            second: also.map(|s| &mut *s),
+        };
+        model
+            .simulate_to(options, channels, &mut tee, progress)
+            .map_err(RunError::Simulate)?
+    };
+    writer.finish()?;
+    let wall = started.elapsed().as_secs_f64();
+    let manifest = simulation_manifest(model, provenance, &run, files, wall);
+    write_json(&dir.join("run.json"), &manifest)?;
+    Ok(run)
 }
 
 /// Writes the files of a simulation run held in memory into the existing directory `dir`: the

@@ -46,3 +46,14 @@ pub fn wait_or_kill(mut child: Child, what: &str) -> Output {
     }
     child.wait_with_output().unwrap()
 }
+
+/// Sends `signal` (e.g. `INT`, `KILL`) to the process `pid` with the system's `kill`.
+#[cfg(unix)]
+pub fn kill(pid: u32, signal: &str) {
+    let ok = Command::new("kill")
+        .args([&format!("-{signal}"), &pid.to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -{signal} {pid}");
+}

@@ -57,10 +57,9 @@ struct Line {
     im: f64,
 }
 
-/// A [`Sink`] that passes every chunk on to `inner` and accumulates the summary
-/// ([`Summarizer::values`]).
-pub struct Summarizer<'a> {
-    inner: &'a mut dyn Sink,
+/// A [`Sink`] that accumulates the summary of the chunks it is given ([`Summarizer::values`]);
+/// put it beside the sink that writes them.
+pub struct Summarizer {
     /// Column index and running sum of squares of each acceleration channel.
     squares: Vec<(usize, f64)>,
     /// Column index of yf.acc and its carriers.
@@ -71,15 +70,9 @@ pub struct Summarizer<'a> {
     seen: usize,
 }
 
-impl<'a> Summarizer<'a> {
-    /// A summariser of a record of `channels` planned as `plan` for a drive of `kinematics`,
-    /// passing the samples on to `inner`.
-    pub fn new(
-        inner: &'a mut dyn Sink,
-        channels: &[Channel],
-        plan: &RecordPlan,
-        kinematics: &Kinematics,
-    ) -> Self {
+impl Summarizer {
+    /// A summariser of a record of `channels` planned as `plan` for a drive of `kinematics`.
+    pub fn new(channels: &[Channel], plan: &RecordPlan, kinematics: &Kinematics) -> Self {
         let squares = channels
             .iter()
             .enumerate()
@@ -113,7 +106,6 @@ impl<'a> Summarizer<'a> {
                 (j, lines)
             });
         Summarizer {
-            inner,
             squares,
             carriers,
             samples: plan.samples,
@@ -140,9 +132,8 @@ impl<'a> Summarizer<'a> {
     }
 }
 
-impl Sink for Summarizer<'_> {
+impl Sink for Summarizer {
     fn write(&mut self, start: usize, columns: &[&[f64]]) -> Result<(), String> {
-        self.inner.write(start, columns)?;
         for (j, sum) in &mut self.squares {
             *sum += columns[*j].iter().map(|x| x * x).sum::<f64>();
         }

@@ -148,18 +148,6 @@ fn malformed_specs_name_the_file_the_key_and_what_is_valid() {
     assert!(e.contains("mesh.stiffness = -1"), "{e}");
 }
 
-/// Collects what passes through.
-struct Keep(Vec<Vec<f64>>);
-
-impl Sink for Keep {
-    fn write(&mut self, _start: usize, columns: &[&[f64]]) -> Result<(), String> {
-        for (j, c) in columns.iter().enumerate() {
-            self.0[j].extend_from_slice(c);
-        }
-        Ok(())
-    }
-}
-
 fn naive_amplitude(x: &[f64], w: &[f64], cycles_per_sample: f64) -> f64 {
     let (mut re, mut im) = (0.0, 0.0);
     for (k, (x, w)) in x.iter().zip(w).enumerate() {
@@ -203,15 +191,13 @@ fn the_summary_is_the_rms_and_the_dft_at_each_carrier() {
                     .collect()
             })
             .collect();
-        let mut keep = Keep(vec![Vec::new(); 3]);
-        let mut s = Summarizer::new(&mut keep, &channels, &plan, &k);
+        let mut s = Summarizer::new(&channels, &plan, &k);
         for start in (0..n).step_by(700) {
             let end = (start + 700).min(n);
             let part: Vec<&[f64]> = signal.iter().map(|c| &c[start..end]).collect();
             s.write(start, &part).unwrap();
         }
         let v = s.values();
-        assert_eq!(keep.0, signal, "the samples pass through unchanged");
         let names = columns(&channels);
         assert_eq!(names.len(), v.len());
         assert_eq!(names[..3], ["xf.acc.rms", "yf.acc.rms", "yf.acc.C0_n2"]);
@@ -267,8 +253,7 @@ fn the_summary_is_the_rms_and_the_dft_at_each_carrier() {
         response_period: 1.0,
         synchronous: false,
     };
-    let mut keep = Keep(vec![Vec::new(); 3]);
-    let mut s = Summarizer::new(&mut keep, &channels, &plan, &k);
+    let mut s = Summarizer::new(&channels, &plan, &k);
     let ones = vec![1.0; 10];
     s.write(0, &[&ones, &ones, &ones]).unwrap();
     let v = s.values();

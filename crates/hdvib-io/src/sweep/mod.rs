@@ -1,0 +1,513 @@
+//! Running a parameter sweep ([`hdvib::sweep`]) into a directory, as `hdvib sweep` and the
+//! Python package do:
+//!
+//! ```text
+//! DIR/sweep.json          the definition: spec, config text, channels, the case list
+//! DIR/run.json            this run of the sweep: shard, jobs, counts, wall time
+//! DIR/cases.csv           the index: one row per case of this shard (see index::header)
+//! DIR/cases/<case>/       a normal run directory (what `hdvib simulate --out` writes) and
+//!                         case.json (the case's values, status, error, wall time, summary)
+//! ```
+//!
+//! Each case directory is written atomically ([`crate::staging`]), so a killed sweep leaves only
+//! whole cases; [`prepare`] with `resume` keeps them and [`run`] redoes the rest (a failed case
+//! is run again too). `cases.csv` is rewritten, atomically, after every case.
+//! [`merge`](merge::merge) joins the indexes of shards run into separate directories.
+
+mod index;
+pub mod merge;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use hdvib::simulate::Progress;
+use hdvib::sweep::summary::Summarizer;
+use hdvib::sweep::{Sweep, SweepSpec};
+use hdvib::{Model, SimOptions};
+use serde_json::{json, Value};
+
+use index::{definition, read_definition, same_sweep, write_cases_csv};
+pub use index::{header, Row, Status};
+
+use crate::manifest::Provenance;
+use crate::run::{simulate_run, DataFormat, RunError, RunFiles};
+use crate::staging::Staging;
+use crate::write::write_json;
+use crate::{Error, Result};
+
+/// Every `N`-th case, starting at the `K`-th (1-based): `--shard K/N`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// K, from 1.
+    pub index: usize,
+    /// N, >= 1.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep (`1/1`).
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `K/N` with `1 <= K <= N`.
+    pub fn parse(text: &str) -> Result<Shard> {
+        let bad = || {
+            Error::Read(format!(
+                "--shard {text:?}: expected K/N with 1 <= K <= N, e.g. 1/4 (every 4th case from the first)"
+            ))
+        };
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// True if case `i` (from 0) is this shard's.
+    pub fn holds(&self, i: usize) -> bool {
+        i % self.count == self.index - 1
+    }
+
+    /// `K/N`.
+    pub fn name(&self) -> String {
+        format!("{}/{}", self.index, self.count)
+    }
+}
+
+/// A sweep spec read from its file, with its config file (a path relative to the spec's
+/// directory) read too.
+pub fn load_spec(path: &Path) -> Result<(Sweep, String)> {
+    let text = fs::read_to_string(path)
+        .map_err(|e| Error::Read(format!("cannot read sweep spec {}: {e}", path.display())))?;
+    let base = path.parent().unwrap_or(Path::new(""));
+    parse_spec(&path.display().to_string(), &text, base).map(|s| (s, text))
+}
+
+/// A sweep from the spec `text` (named `name` in errors), its config file read relative to
+/// `base`.
+pub fn parse_spec(name: &str, text: &str, base: &Path) -> Result<Sweep> {
+    let spec = SweepSpec::parse(name, text).map_err(|e| Error::Read(e.to_string()))?;
+    let config_text = match &spec.config_file {
+        Some(file) => {
+            let path = base.join(file);
+            let text = fs::read_to_string(&path).map_err(|e| {
+                Error::Read(format!(
+                    "{name}: config = {file:?}: cannot read {}: {e}",
+                    path.display()
+                ))
+            })?;
+            Some((file.clone(), text))
+        }
+        None => None,
+    };
+    Sweep::new(spec, config_text).map_err(|e| Error::Read(e.to_string()))
+}
+
+/// The sweep whose definition `dir/sweep.json` holds (as [`prepare`] wrote it).
+pub fn open(dir: &Path) -> Result<Sweep> {
+    let def = read_definition(dir)?;
+    let text = def.get("spec_text").and_then(Value::as_str).unwrap_or("");
+    let name = def
+        .get("spec_file")
+        .and_then(Value::as_str)
+        .unwrap_or("sweep.json");
+    let spec = SweepSpec::parse(name, text).map_err(|e| Error::Read(e.to_string()))?;
+    let config_text = def.get("config").and_then(|c| {
+        Some((
+            c.get("file")?.as_str()?.to_string(),
+            c.get("text")?.as_str()?.to_string(),
+        ))
+    });
+    let sweep = Sweep::new(spec, config_text).map_err(|e| Error::Read(e.to_string()))?;
+    if !same_sweep(&definition(&sweep, text), &def) {
+        return Err(Error::Read(format!(
+            "{}: its cases differ from those its spec gives in this hdvib version ({}); rerun the \
+             sweep",
+            dir.join("sweep.json").display(),
+            hdvib::VERSION
+        )));
+    }
+    Ok(sweep)
+}
+
+/// The directory of case `index`.
+pub fn case_dir(dir: &Path, sweep: &Sweep, index: usize) -> PathBuf {
+    dir.join("cases").join(&sweep.cases[index].name)
+}
+
+fn is_current_or_parent(dir: &Path) -> bool {
+    match (
+        std::env::current_dir().and_then(|d| d.canonicalize()),
+        dir.canonicalize(),
+    ) {
+        (Ok(cwd), Ok(d)) => cwd.starts_with(d),
+        _ => false,
+    }
+}
+
+fn write_run_json(dir: &Path, fields: Value) -> Result<()> {
+    let mut m = crate::manifest::Manifest::new("sweep").extend(fields);
+    m = m.set("files", crate::manifest::sweep_files());
+    write_json(&dir.join("run.json"), &m.into_value())
+}
+
+/// Prepares `dir` for `sweep` (spec text `spec_text`) and returns the rows of `shard`'s cases:
+/// those finished before (with `resume`) and the pending ones.
+///
+/// A new or empty `dir` is created with `sweep.json`; an existing sweep directory is resumed
+/// (`resume`: the same sweep and shard, else an error) or replaced (`force`: only a directory
+/// that holds a sweep written by hdvib, never the current one); anything else is refused.
+pub fn prepare(
+    sweep: &Sweep,
+    spec_text: &str,
+    dir: &Path,
+    shard: Shard,
+    resume: bool,
+    force: bool,
+) -> Result<Vec<Row>> {
+    let shown = dir.display();
+    let def = definition(sweep, spec_text);
+    let mut resumed = false;
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(Error::Write(format!(
+                "--out {shown}: exists and is not a directory"
+            )));
+        }
+        let empty = fs::read_dir(dir)
+            .map_err(|e| Error::Write(format!("cannot read --out directory {shown}: {e}")))?
+            .next()
+            .is_none();
+        if !empty {
+            let old = read_definition(dir).map_err(|_| {
+                Error::Write(format!(
+                    "--out {shown}: holds files that are not a sweep written by hdvib; choose \
+                     another directory"
+                ))
+            })?;
+            if resume {
+                if !same_sweep(&old, &def) {
+                    return Err(Error::Write(format!(
+                        "--out {shown}: holds a different sweep (another spec, config or case \
+                         list), so --resume cannot continue it; use another --out, or --force to \
+                         replace it"
+                    )));
+                }
+                let old_shard = fs::read_to_string(dir.join("run.json"))
+                    .ok()
+                    .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+                    .and_then(|v| v.get("shard")?.as_str().map(str::to_string));
+                if let Some(old) = old_shard.filter(|s| *s != shard.name()) {
+                    return Err(Error::Write(format!(
+                        "--out {shown}: holds shard {old} of this sweep, not {}; resume it with \
+                         --shard {old}, or give each shard its own directory",
+                        shard.name()
+                    )));
+                }
+                resumed = true;
+            } else if force {
+                if is_current_or_parent(dir) {
+                    return Err(Error::Write(format!(
+                        "--out {shown}: is the current directory, or contains it; name another"
+                    )));
+                }
+                fs::remove_dir_all(dir)
+                    .map_err(|e| Error::Write(format!("cannot remove {shown}: {e}")))?;
+            } else {
+                return Err(Error::Write(format!(
+                    "--out {shown}: holds a sweep already; pass --resume to finish it, or --force \
+                     to replace it"
+                )));
+            }
+        }
+    }
+    fs::create_dir_all(dir.join("cases")).map_err(|e| {
+        Error::Write(format!(
+            "cannot create {}: {e}",
+            dir.join("cases").display()
+        ))
+    })?;
+    if !resumed {
+        write_json(&dir.join("sweep.json"), &def)?;
+    }
+    write_run_json(
+        dir,
+        json!({"spec_file": sweep.spec.source_name, "shard": shard.name(), "status": "running"}),
+    )?;
+    Ok((0..sweep.cases.len())
+        .filter(|&i| shard.holds(i))
+        .map(|i| {
+            let done = if resumed {
+                Row::read(sweep, i, &case_dir(dir, sweep, i)).filter(|r| r.status == Status::Ok)
+            } else {
+                None
+            };
+            done.unwrap_or_else(|| Row::pending(sweep, i))
+        })
+        .collect())
+}
+
+/// Runs case `index` of `sweep` into `dir/cases/<case>/` (atomically) and returns its row; a
+/// failure is the row's, not an error. `threads` overrides the case's `simulation.threads`
+/// (the sweep runs cases in parallel instead). `stop` is polled as the case runs: `None` when
+/// it stopped the case (nothing is left of it).
+pub fn run_case(
+    sweep: &Sweep,
+    dir: &Path,
+    index: usize,
+    threads: Option<u32>,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Option<Row>> {
+    let started = Instant::now();
+    let case = &sweep.cases[index];
+    let target = case_dir(dir, sweep, index);
+    // What a failed attempt left (a directory holding only case.json) is replaced.
+    if fs::read_dir(&target)
+        .is_ok_and(|mut d| d.all(|e| e.is_ok_and(|e| e.file_name() == "case.json")))
+    {
+        fs::remove_dir_all(&target).ok();
+    }
+    let mut row = Row::pending(sweep, index);
+    let provenance = Provenance {
+        preset: sweep.spec.preset.name().to_string(),
+        config_file: sweep.spec.config_file.clone(),
+        overrides: sweep.overrides(case),
+    };
+    let files = RunFiles {
+        format: if sweep.spec.format == "csv" {
+            DataFormat::Csv
+        } else {
+            DataFormat::Npy
+        },
+        wav: None,
+    };
+    let attempt = || -> std::result::Result<(Staging, Vec<f64>), String> {
+        let config = sweep.case_config(case).map_err(|e| e.to_string())?;
+        let model = Model::new(&config).map_err(|e| e.to_string())?;
+        let mut options = SimOptions::from(&config.simulation);
+        if let Some(t) = threads {
+            options.threads = t;
+        }
+        let plan = model
+            .plan(&options)
+            .map_err(|e| hdvib::config::explain(&e))?;
+        let staging = Staging::new(&target, false).map_err(|e| e.to_string())?;
+        let mut summary = Summarizer::new(&sweep.channels, &plan, model.kinematics());
+        let mut progress = |_: Progress| {
+            if stop() {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
+        };
+        simulate_run(
+            staging.dir(),
+            &model,
+            &provenance,
+            &options,
+            &sweep.channels,
+            &files,
+            Some(&mut summary),
+            &mut progress,
+        )
+        .map_err(|e| match e {
+            RunError::Simulate(e) => hdvib::config::explain(&e),
+            RunError::Io(e) => e.to_string(),
+        })?;
+        Ok((staging, summary.values()))
+    };
+    let outcome = attempt();
+    // A case stopped part-way is no failure: nothing is left of it, and it stays pending.
+    if outcome.is_err() && stop() {
+        return Ok(None);
+    }
+    row.wall_s = started.elapsed().as_secs_f64();
+    let staging = match outcome {
+        Ok((staging, summary)) => {
+            row.status = Status::Ok;
+            row.summary = summary;
+            staging
+        }
+        Err(message) => {
+            row.status = Status::Error;
+            row.error = message;
+            Staging::new(&target, false)?
+        }
+    };
+    write_json(&staging.path("case.json"), &row.to_json(sweep))?;
+    staging.commit()?;
+    Ok(Some(row))
+}
+
+/// How to run a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SweepOptions {
+    /// Cases run at once (0: one per core). With more than one, each case integrates on one
+    /// thread.
+    pub jobs: usize,
+    /// Which cases to run.
+    pub shard: Shard,
+    /// Continue the sweep in the directory: keep its finished cases, run the rest.
+    pub resume: bool,
+    /// Replace a sweep directory.
+    pub force: bool,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            jobs: 0,
+            shard: Shard::ALL,
+            resume: false,
+            force: false,
+        }
+    }
+}
+
+/// What a sweep run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The rows of this shard's cases, in case order.
+    pub rows: Vec<Row>,
+    /// Cases run now (not kept from before).
+    pub ran: usize,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+impl Outcome {
+    /// Cases with `status`.
+    pub fn count(&self, status: Status) -> usize {
+        self.rows.iter().filter(|r| r.status == status).count()
+    }
+}
+
+/// Writes `dir/cases.csv` from `rows`.
+pub fn write_index(dir: &Path, sweep: &Sweep, rows: &[Row]) -> Result<()> {
+    let refs: Vec<&Row> = rows.iter().collect();
+    write_cases_csv(&dir.join("cases.csv"), sweep, &refs)
+}
+
+/// Reads the rows of `shard`'s cases from their `case.json` files (pending where there is none)
+/// and writes `dir/cases.csv` and the final `run.json`: what the Python package does after its
+/// cases ran elsewhere.
+pub fn finish(dir: &Path, sweep: &Sweep, shard: Shard, wall_s: f64) -> Result<Vec<Row>> {
+    let rows: Vec<Row> = (0..sweep.cases.len())
+        .filter(|&i| shard.holds(i))
+        .map(|i| {
+            Row::read(sweep, i, &case_dir(dir, sweep, i)).unwrap_or_else(|| Row::pending(sweep, i))
+        })
+        .collect();
+    write_index(dir, sweep, &rows)?;
+    write_final_run_json(dir, sweep, shard, &rows, None, wall_s)?;
+    Ok(rows)
+}
+
+fn write_final_run_json(
+    dir: &Path,
+    sweep: &Sweep,
+    shard: Shard,
+    rows: &[Row],
+    jobs: Option<usize>,
+    wall_s: f64,
+) -> Result<()> {
+    let count = |s: Status| rows.iter().filter(|r| r.status == s).count();
+    write_run_json(
+        dir,
+        json!({
+            "spec_file": sweep.spec.source_name,
+            "shard": shard.name(),
+            "status": if count(Status::Pending) == 0 { "finished" } else { "unfinished" },
+            "jobs": jobs,
+            "cases": sweep.cases.len(),
+            "shard_cases": rows.len(),
+            "ok": count(Status::Ok),
+            "error": count(Status::Error),
+            "pending": count(Status::Pending),
+            "wall_time_s": wall_s,
+        }),
+    )
+}
+
+/// Runs `sweep` (spec text `spec_text`) into `dir` with `options`: [`prepare`], then every
+/// pending case of the shard, `options.jobs` at a time, rewriting `cases.csv` after each;
+/// `on_case` is told of each finished case (its row, cases finished, cases of the shard).
+/// `stop` is polled: when it turns true, running cases are abandoned (nothing is left of them),
+/// no new one starts, and the index records them as pending.
+pub fn run(
+    sweep: &Sweep,
+    spec_text: &str,
+    dir: &Path,
+    options: &SweepOptions,
+    on_case: &(dyn Fn(&Row, usize, usize) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Outcome> {
+    use rayon::prelude::*;
+    let started = Instant::now();
+    let rows = prepare(
+        sweep,
+        spec_text,
+        dir,
+        options.shard,
+        options.resume,
+        options.force,
+    )?;
+    let pending: Vec<usize> = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.status == Status::Pending)
+        .map(|(k, _)| k)
+        .collect();
+    let total = rows.len();
+    let jobs = match options.jobs {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        j => j,
+    };
+    let threads = (jobs > 1).then_some(1);
+    let state = Mutex::new((rows, total - pending.len()));
+    write_index(dir, sweep, &state.lock().map_err(poisoned)?.0)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.min(pending.len()).max(1))
+        .build()
+        .map_err(|e| Error::Write(format!("cannot start {jobs} sweep threads: {e}")))?;
+    let ran = std::sync::atomic::AtomicUsize::new(0);
+    pool.install(|| {
+        pending
+            .par_iter()
+            .with_max_len(1)
+            .try_for_each(|&k| -> Result<()> {
+                if stop() {
+                    return Ok(());
+                }
+                let index = state.lock().map_err(poisoned)?.0[k].index;
+                if let Some(row) = run_case(sweep, dir, index, threads, stop)? {
+                    ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let mut s = state.lock().map_err(poisoned)?;
+                    s.0[k] = row;
+                    s.1 += 1;
+                    write_index(dir, sweep, &s.0)?;
+                    on_case(&s.0[k], s.1, total);
+                }
+                Ok(())
+            })
+    })?;
+    let (rows, _) = state.into_inner().map_err(poisoned)?;
+    let wall_s = started.elapsed().as_secs_f64();
+    write_index(dir, sweep, &rows)?;
+    write_final_run_json(dir, sweep, options.shard, &rows, Some(jobs), wall_s)?;
+    Ok(Outcome {
+        rows,
+        ran: ran.into_inner(),
+        wall_s,
+    })
+}
+
+fn poisoned<T>(_: T) -> Error {
+    Error::Write("a sweep thread panicked (bug)".to_string())
+}
+
+#[cfg(test)]
+mod tests;
