@@ -2,7 +2,7 @@
 //! whole, a signal keeps the finished cases, and bad input is one line.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
@@ -65,6 +65,26 @@ fn entries(dir: &Path) -> Vec<String> {
 }
 
 #[cfg(unix)]
+/// Starts `hdvib sweep SPEC --out OUT --jobs 1` and returns once case `case` has finished.
+fn start_sweep(spec: &str, out: &Path, case: &str) -> Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_hdvib"))
+        .args(["sweep", spec, "-q", "--jobs", "1", "--out"])
+        .arg(out)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !out.join("cases").join(case).join("case.json").exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no case finished"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child
+}
+
+#[cfg(unix)]
 #[test]
 fn a_killed_sweep_resumed_equals_an_uninterrupted_one_and_shards_merge_into_it() {
     let tmp = tempfile::tempdir().unwrap();
@@ -93,20 +113,7 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one_and_shards_merge_into_it()
 
     // Killed (SIGKILL: no clean-up at all) once a case is done, then resumed.
     let part = tmp.path().join("part");
-    let child = Command::new(env!("CARGO_BIN_EXE_hdvib"))
-        .args(["sweep", &spec, "-q", "--jobs", "1", "--out"])
-        .arg(&part)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while !part.join("cases/0001/case.json").exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no case finished"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    let child = start_sweep(&spec, &part, "0001");
     kill(child.id(), "KILL");
     let o = child.wait_with_output().unwrap();
     assert!(!o.status.success());
@@ -183,20 +190,7 @@ fn an_interrupt_keeps_the_finished_cases_and_says_how_to_resume() {
     let tmp = tempfile::tempdir().unwrap();
     let spec = write_spec(tmp.path());
     let out = tmp.path().join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_hdvib"))
-        .args(["sweep", &spec, "-q", "--jobs", "1", "--out"])
-        .arg(&out)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while !out.join("cases/0000/case.json").exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no case finished"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    let child = start_sweep(&spec, &out, "0000");
     kill(child.id(), "INT");
     let o = wait_or_kill(child, "a sweep after SIGINT");
     assert_eq!(o.status.code(), Some(130));
