@@ -121,22 +121,8 @@ pub struct QuietArgs {
 pub fn show(args: &ConfigArgs) -> Result<()> {
     let config = args.load()?;
     let preset = args.preset()?;
-    let mut header = format!(
-        "hdvib {} configuration, from preset {} ({})",
-        hdvib::VERSION,
-        preset.name(),
-        preset.description()
-    );
-    if let Some(path) = &args.config {
-        header.push_str(&format!("\nwith {} laid over it", path.display()));
-    }
-    for o in &args.overrides {
-        header.push_str(&format!("\nwith --set {o}"));
-    }
-    header.push_str(
-        "\n\nEvery key is optional in a file passed with --config: a missing key keeps the preset's value.\
-         \nUnits are SI. 'Default' is the exp1 value.",
-    );
+    let config_file = args.config.as_ref().map(|p| p.display().to_string());
+    let header = config::show_header(preset, config_file.as_deref(), &args.overrides);
     crate::output::print(&config::render_commented(&config, &header))
 }
 

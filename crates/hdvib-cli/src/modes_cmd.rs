@@ -104,35 +104,8 @@ fn grid(max_hz: f64, points: usize, modes: &[Mode]) -> Vec<f64> {
 }
 
 /// What `--json` prints and modes.json holds.
-fn report(model: &LinearModel, modes: &[Mode]) -> Result<serde_json::Value> {
-    let mut v = serde_json::to_value(model)?;
-    let map = v
-        .as_object_mut()
-        .context("the model serialises to an object")?;
-    map.insert("hdvib_version".into(), json!(hdvib::VERSION));
-    map.insert(
-        "dof_names".into(),
-        json!(model
-            .dofs()
-            .iter()
-            .map(|d| d.name.as_str())
-            .collect::<Vec<_>>()),
-    );
-    map.insert(
-        "units".into(),
-        json!({
-            "masses": "kg for x and y, kg*m^2 for torsion",
-            "stiffness_over_mass": "1/s^2 (mass-normalised stiffness A = <M^-1 K(t)>, rows and columns in dof_names order)",
-            "damping_over_mass": "1/s (C = <M^-1 C(t)>)",
-            "natural_hz": "Hz, |lambda|/(2 pi)",
-            "damped_hz": "Hz, Im(lambda)/(2 pi)",
-            "eigenvalues": "1/s, [re, im]",
-            "shape": "complex displacement amplitudes [re, im] per DoF (m or rad), the dominant DoF 1 + 0j",
-            "energy_share": "m_i |phi_i|^2 / sum, per DoF",
-        }),
-    );
-    map.insert("modes".into(), serde_json::to_value(modes)?);
-    Ok(v)
+fn report(model: &LinearModel, modes: &[Mode]) -> serde_json::Value {
+    hdvib_io::report::modes(model, modes)
 }
 
 fn table(model: &LinearModel, modes: &[Mode], preset: &str) -> String {
@@ -263,7 +236,7 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         if args.json {
             output::print(&format!(
                 "{}\n",
-                serde_json::to_string_pretty(&report(&linear, &modes)?)?
+                serde_json::to_string_pretty(&report(&linear, &modes))?
             ))?;
         } else {
             output::print(&table(&linear, &modes, &args.config.preset))?;
@@ -330,7 +303,7 @@ pub fn write_dir(
     frf: &FrfChoice,
 ) -> Result<()> {
     let (input, output) = (frf.input, frf.output);
-    write_json(&dir.join("modes.json"), &report(linear, modes)?)?;
+    write_json(&dir.join("modes.json"), &report(linear, modes))?;
     write_modes_csv(&dir.join("modes.csv"), linear, modes)?;
 
     let hz = grid(frf.max_hz, frf.points, modes);

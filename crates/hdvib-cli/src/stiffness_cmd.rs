@@ -6,13 +6,10 @@ use std::path::Path;
 
 use anyhow::Result;
 use clap::Args;
-use hdvib::contact::rollers::{FittedSeries, RollerFit, RollerForm};
-use hdvib::contact::without_roundoff;
 use hdvib::model::{stiffness_report, StiffnessReport};
 use hdvib::Config;
 use hdvib_io::manifest::{file, Manifest, Provenance};
 use hdvib_io::write::{write_csv_table, write_json};
-use serde_json::{json, Value};
 
 use crate::args::{ConfigArgs, OutArgs};
 use crate::plot::{write_spectrum_plot, write_stem_plot, SpectrumPlot};
@@ -38,16 +35,6 @@ pub fn run(args: &StiffnessArgs) -> Result<()> {
     crate::interrupt::commit(staging)
 }
 
-fn form_json(fit: &RollerFit) -> Value {
-    let series = |s: &FittedSeries| without_roundoff(s.to_series());
-    json!({
-        "x": series(&fit.x),
-        "y": series(&fit.y),
-        "tau": series(&fit.tau),
-        "truncation_error": {"x": fit.x.truncation_error, "y": fit.y.truncation_error, "tau": fit.tau.truncation_error},
-    })
-}
-
 /// Writes what `hdvib stiffness` writes into the existing directory `dir`: stiffness.json,
 /// rollers.csv, the plots like the paper's Fig. 12 and Fig. 4b, and run.json.
 pub fn write_dir(
@@ -57,29 +44,7 @@ pub fn write_dir(
     report: &StiffnessReport,
 ) -> Result<()> {
     let m = &report.mesh;
-    let mut forms = serde_json::Map::new();
-    for form in [RollerForm::Stiffness, RollerForm::Literal] {
-        forms.insert(
-            format!("{form:?}").to_lowercase(),
-            form_json(report.fit(form)),
-        );
-    }
-    let summary = json!({
-        "hdvib_version": hdvib::VERSION,
-        "mesh": {
-            "inputs": report.mesh_geometry,
-            "teeth": m.teeth,
-            "force_x": m.force_x, "force_y": m.force_y, "moment": m.moment,
-            "stiffness": m.stiffness, "angle": m.angle, "radius": m.radius,
-            "tangential_torque": m.tangential_torque,
-            "given": {"stiffness": config.mesh.stiffness, "angle": config.mesh.angle, "radius": config.mesh.radius},
-        },
-        "rollers": {
-            "undeformed_radius": report.rollers.undeformed_radius,
-            "mean_deflection": report.mean_deflection,
-            "forms": forms,
-        },
-    });
+    let summary = hdvib_io::report::stiffness(config, report);
     write_json(&dir.join("stiffness.json"), &summary)?;
 
     let used = report.fit(config.rollers.form);

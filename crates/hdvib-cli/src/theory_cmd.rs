@@ -83,20 +83,6 @@ const PLOTS: [(&str, &str, bool); 7] = [
     ("f3", "Fig. 11c", true),
 ];
 
-/// The JSON object of one one-sided line.
-fn line_json(l: &OneSidedLine) -> serde_json::Value {
-    json!({
-        "hz": l.hz,
-        "amplitude": l.amplitude,
-        "phase_rad": l.phase_rad,
-        "input_order": l.origin.input_order,
-        "output_order": l.origin.output_order,
-        "family": l.label.family.name(),
-        "n": l.label.n,
-        "k": l.label.k,
-    })
-}
-
 fn write_lines_csv(path: &Path, lines: &[OneSidedLine]) -> Result<()> {
     Ok(write_csv_table(
         path,
@@ -173,28 +159,8 @@ pub fn write_dir(
         json!({"name": "theory.json", "holds": "every spectrum's one-sided lines (hz, amplitude, phase_rad, input_order, output_order, family, n, k), with fn, fc, alpha_fc, the direction and each spectrum's unit and meaning"}),
     ];
 
-    let mut spectra = serde_json::Map::new();
-    let mut one_sided = Vec::with_capacity(named.len());
-    for n in &named {
-        let lines = n.spectrum.one_sided();
-        spectra.insert(
-            n.name.to_string(),
-            json!({"unit": n.unit, "meaning": n.meaning, "lines": lines.iter().map(line_json).collect::<Vec<_>>()}),
-        );
-        one_sided.push((n, lines));
-    }
-    write_json(
-        &dir.join("theory.json"),
-        &json!({
-            "hdvib_version": hdvib::VERSION,
-            "fn": theory.input_hz,
-            "fc": theory.output_hz,
-            "mesh_angle": theory.mesh_angle,
-            "direction": theory.direction.name(),
-            "convention": "one-sided lines: the signal is the sum of amplitude * cos(2 pi hz t + phase_rad) (amplitude = 2|c| above 0 Hz, |c| at 0 Hz); each line sits at hz = input_order * fn + output_order * fc; family/n/k name it as `hdvib features` does (C0 = n fn + k fc, C- = n fn - (n-1) fc + k fc, C+ = n fn - (n+1) fc + k fc for even n; odd: n fn + k fc; fc: the n-th harmonic of fc)",
-            "spectra": spectra,
-        }),
-    )?;
+    let one_sided: Vec<_> = named.iter().map(|n| (n, n.spectrum.one_sided())).collect();
+    write_json(&dir.join("theory.json"), &hdvib_io::report::theory(theory))?;
 
     for (n, lines) in &one_sided {
         let file = format!("{}.csv", n.name);

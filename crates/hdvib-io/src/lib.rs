@@ -9,12 +9,15 @@
 //! - [`staging`]: atomic output directories (written beside the target, renamed into place);
 //! - [`manifest`]: the `run.json` manifest of every command ([`manifest::Manifest`]), with the
 //!   config's provenance;
-//! - [`run`]: a simulation run directory, exactly as `hdvib simulate --out DIR` writes it.
+//! - [`run`]: a simulation run directory, exactly as `hdvib simulate --out DIR` writes it;
+//! - [`report`]: the JSON reports of the commands (modes, theory, stiffness, spectrum), which
+//!   the command line writes and the Python package returns.
 //!
 //! Every error is one line that names the file and what went wrong ([`Error`]).
 
 pub mod manifest;
 pub mod read;
+pub mod report;
 pub mod run;
 pub mod staging;
 pub mod write;

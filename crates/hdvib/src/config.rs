@@ -582,6 +582,29 @@ fn comment_lines(out: &mut String, text: &str) {
     out.push('\n');
 }
 
+/// The header of `hdvib config show`: the version, the preset, the config file laid over it
+/// (`config_file`, as named) and each `--set` override, then how to read the keys. Pass it to
+/// [`render_commented`].
+pub fn show_header(preset: Preset, config_file: Option<&str>, overrides: &[String]) -> String {
+    let mut header = format!(
+        "hdvib {} configuration, from preset {} ({})",
+        crate::VERSION,
+        preset.name(),
+        preset.description()
+    );
+    if let Some(path) = config_file {
+        header.push_str(&format!("\nwith {path} laid over it"));
+    }
+    for o in overrides {
+        header.push_str(&format!("\nwith --set {o}"));
+    }
+    header.push_str(
+        "\n\nEvery key is optional in a file passed with --config: a missing key keeps the preset's value.\
+         \nUnits are SI. 'Default' is the exp1 value.",
+    );
+    header
+}
+
 /// A complete, commented TOML of `config`: every key with its meaning, unit, the default (the
 /// `exp1` value) and source. Loading the text back gives `config` exactly.
 pub fn render_commented(config: &Config, header: &str) -> String {
