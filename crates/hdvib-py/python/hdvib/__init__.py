@@ -1,0 +1,63 @@
+"""hdvib: vibration of robotic harmonic drives (strain wave gears), simulated and analysed.
+
+The 9-DoF lumped-parameter model of He et al., "Unraveling the Vibration Mechanism in Robotic
+Harmonic Drive" (Machines 2025, 13, 1083), as the Rust library hdvib implements it; the same
+results as the ``hdvib`` command line, in memory::
+
+    import hdvib
+    cfg = hdvib.Config.preset("exp1").set("simulation.periods", 1)
+    r = hdvib.simulate(cfg)                 # r.data: float64 (samples, channels), no copy
+    s = hdvib.spectrum(r["yf.acc"], r.sample_rate)
+    a = hdvib.analyze(r["yf.acc"], r.sample_rate, teeth=(200, 202), rpm=3000)
+
+SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``modes``, ``theory``,
+``stiffness``, ``Run.manifest``) are the command line's JSON as Python values: objects become
+dicts, arrays of numbers 1-D numpy arrays (int64 when all are integers, else float64),
+rectangular arrays of such arrays 2-D arrays, empty and other arrays lists.
+"""
+
+from . import errors
+from ._hdvib import (
+    Config,
+    Run,
+    __version__,
+    analyze,
+    features,
+    modes,
+    presets,
+    read,
+    simulate,
+    spectrum,
+    stiffness,
+    theory,
+)
+from .errors import (
+    ConfigError,
+    HdvibError,
+    OptionError,
+    OutputError,
+    SignalError,
+    SimulationError,
+)
+
+__all__ = [
+    "Config",
+    "Run",
+    "__version__",
+    "analyze",
+    "features",
+    "modes",
+    "presets",
+    "read",
+    "simulate",
+    "spectrum",
+    "stiffness",
+    "theory",
+    "errors",
+    "HdvibError",
+    "ConfigError",
+    "OptionError",
+    "SignalError",
+    "SimulationError",
+    "OutputError",
+]

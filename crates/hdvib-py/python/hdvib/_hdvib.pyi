@@ -1,0 +1,135 @@
+"""Type stubs of the extension module hdvib._hdvib (re-exported by hdvib)."""
+
+import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Scalar = Union[bool, int, float, str]
+_Value = Union[_Scalar, Sequence["_Value"]]
+_Path = Union[str, "os.PathLike[str]"]
+
+class Config:
+    """A configuration: a preset, a TOML laid over it, then key=value overrides."""
+
+    def __init__(self, preset: str = "exp1") -> None: ...
+    @staticmethod
+    def preset(name: str) -> "Config":
+        """The built-in preset ``name`` (exp1 .. exp4)."""
+    @staticmethod
+    def from_toml(path_or_text: _Path, preset: str = "exp1") -> "Config":
+        """A TOML file (if it names one) or TOML text laid over ``preset``."""
+    def set(self, key: str, value: _Value) -> "Config":
+        """Sets one key like ``--set key=value``; returns this config."""
+    def get(self, key: str) -> Any:
+        """The value of a dotted key or section."""
+    def keys(self) -> List[str]:
+        """Every dotted key, in file order."""
+    def to_toml(self) -> str:
+        """The documented TOML of ``hdvib config show``."""
+    @property
+    def provenance(self) -> Dict[str, Any]:
+        """``{"preset", "config_file", "overrides"}`` as run.json records them."""
+    def copy(self) -> "Config": ...
+    def __copy__(self) -> "Config": ...
+    def __deepcopy__(self, memo: Any) -> "Config": ...
+
+class Run:
+    """A simulation's record in memory."""
+
+    @property
+    def data(self) -> npt.NDArray[np.float64]:
+        """float64 (samples, channels), Fortran order, read-only, not a copy."""
+    @property
+    def channels(self) -> List[str]: ...
+    @property
+    def units(self) -> List[str]: ...
+    @property
+    def sample_rate(self) -> float: ...
+    @property
+    def t0(self) -> float: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def synchronous(self) -> bool: ...
+    @property
+    def time(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def manifest(self) -> Dict[str, Any]: ...
+    def save(
+        self,
+        dir: _Path,
+        format: str = "npy",
+        wav: Optional[str] = None,
+        force: bool = False,
+    ) -> None:
+        """Writes what ``hdvib simulate --out dir`` writes, atomically."""
+    def __getitem__(self, name: str) -> npt.NDArray[np.float64]: ...
+    def __contains__(self, name: str) -> bool: ...
+    def __len__(self) -> int: ...
+
+def presets() -> Dict[str, str]:
+    """The built-in presets: name to description."""
+
+def simulate(
+    config: Config,
+    channels: Optional[Union[str, Sequence[str]]] = None,
+    progress: bool = False,
+    max_steps: float = 1e10,
+) -> Run:
+    """Simulates ``config`` in memory (GIL released, Ctrl-C raises KeyboardInterrupt)."""
+
+def read(
+    path: _Path,
+    channel: Optional[Union[str, int]] = None,
+    fs: Optional[float] = None,
+) -> Tuple[npt.NDArray[np.float64], float]:
+    """One channel of an hdvib run, .npy, .csv or .wav file: (samples, sample rate in Hz)."""
+
+def features(
+    rpm: float,
+    teeth: Tuple[int, int] = (200, 202),
+    fixed: str = "flexspline",
+    orders: int = 10,
+    sidebands: int = 4,
+    mesh_harmonics: int = 2,
+) -> Dict[str, Any]:
+    """The feature frequencies (``hdvib features --json``)."""
+
+def analyze(
+    x: npt.ArrayLike,
+    fs: float,
+    teeth: Tuple[int, int] = (200, 202),
+    rpm: Optional[float] = None,
+    estimate_speed: bool = False,
+    rpm_near: Optional[float] = None,
+    fixed: str = "flexspline",
+    window: str = "hann",
+    tolerance_hz: Optional[float] = None,
+    orders: Optional[int] = None,
+    sidebands: int = 6,
+    unit: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Peaks matched to the feature frequencies (``hdvib analyze --json``)."""
+
+def spectrum(
+    x: npt.ArrayLike,
+    fs: float,
+    window: str = "hann",
+    welch: Optional[int] = None,
+) -> Dict[str, Any]:
+    """The amplitude spectrum and its peaks (``hdvib spectrum``)."""
+
+def modes(config: Config) -> Dict[str, Any]:
+    """The time-averaged model's modes (``hdvib modes --json``)."""
+
+def theory(config: Config, direction: str = "y") -> Dict[str, Any]:
+    """The paper's line spectra (theory.json of ``hdvib theory``)."""
+
+def stiffness(config: Config) -> Dict[str, Any]:
+    """The contact models' stiffnesses (stiffness.json of ``hdvib stiffness``)."""

@@ -1,0 +1,345 @@
+//! The analyses: `read`, `features`, `analyze`, `spectrum`, `modes`, `theory`, `stiffness`. Each
+//! returns what the matching command writes as JSON (`--json`, or its JSON file), as Python
+//! values by the rule of [`crate::convert`].
+
+use std::path::PathBuf;
+
+use hdvib::analysis::{analyze as run_analysis, AnalysisError, AnalyzeOptions, Speed};
+use hdvib::features::{feature_lines, FeatureOptions};
+use hdvib::kinematics::{FixedPart, Kinematics};
+use hdvib::signal::{find_peaks, PeakOptions, SignalError, Window};
+use hdvib::theory::spectra::{Direction, TheoryOptions};
+use hdvib::{limits, Model};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::config::PyConfig;
+use crate::convert;
+use crate::errors::{self, Kind};
+
+/// `x` as a contiguous 1-D float64 array (converted by `numpy.ascontiguousarray` if it is not
+/// one already; no copy if it is).
+fn signal<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let py = x.py();
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    let array = py
+        .import("numpy")?
+        .call_method("ascontiguousarray", (x,), Some(&kwargs))?;
+    let shape: Vec<usize> = array.getattr("shape")?.extract()?;
+    if shape.len() != 1 {
+        return Err(errors::error(
+            Kind::Signal,
+            format!("x has shape {shape:?}: a signal is a 1-D array of samples"),
+        ));
+    }
+    Ok(array.downcast_into::<PyArray1<f64>>()?)
+}
+
+/// The window named `name`.
+fn window(name: &str) -> PyResult<Window> {
+    name.parse::<Window>()
+        .map_err(|e| errors::option(format!("window: {e}")))
+}
+
+/// The fixed part named `name`: `flexspline` or `circular-spline` (`circular_spline`).
+fn fixed(name: &str) -> PyResult<FixedPart> {
+    match name {
+        "flexspline" => Ok(FixedPart::Flexspline),
+        "circular-spline" | "circular_spline" => Ok(FixedPart::CircularSpline),
+        other => Err(errors::option(format!(
+            "fixed {other:?}: expected \"flexspline\" or \"circular-spline\""
+        ))),
+    }
+}
+
+/// Tooth counts `(nf, nc)` with `0 < nf < nc <= 10000`.
+fn teeth(teeth: (i64, i64)) -> PyResult<(u32, u32)> {
+    let (nf, nc) = teeth;
+    if nf <= 0 || nc <= nf || nc > i64::from(limits::TEETH) {
+        return Err(errors::option(format!(
+            "teeth = ({nf}, {nc}): must be (NF, NC) with 0 < NF < NC <= {}, e.g. (200, 202)",
+            limits::TEETH
+        )));
+    }
+    Ok((nf as u32, nc as u32))
+}
+
+/// Reads one channel of a signal file, as `hdvib spectrum FILE --channel C --fs HZ` does: an
+/// hdvib run (its directory or `run.json`; channel a name, default `yf.acc`), `.npy` (1-D or a
+/// column of a 2-D array; `fs` required), `.csv` (a column by name or index; the rate from `fs`
+/// or a `time` column) or `.wav` (PCM or float, any channel count). `channel` may be a str or
+/// an int. Returns `(x, fs)`: the samples as a float64 array and the sample rate in Hz. Raises
+/// `SignalError` with the command line's message.
+#[pyfunction]
+#[pyo3(signature = (path, channel = None, fs = None))]
+pub fn read<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    channel: Option<&Bound<'py, PyAny>>,
+    fs: Option<f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+    let channel = match channel {
+        None => None,
+        Some(c) if c.is_instance_of::<PyString>() => Some(c.extract::<String>()?),
+        Some(c) => Some(c.str()?.to_string()),
+    };
+    let signal = py
+        .allow_threads(|| hdvib_io::read::read_signal(&path, channel.as_deref(), fs))
+        .map_err(errors::io)?;
+    Ok((PyArray1::from_vec(py, signal.samples), signal.sample_rate))
+}
+
+/// The feature frequencies of a drive, as `hdvib features --json` prints them: a dict of `fn`,
+/// `fc` (the output frequency) and `mesh_hz` (Hz) and `lines`, a list of dicts
+/// `{family, n, k, hz}` (families `C0`, `C-`, `C+` with their `±k fc` sidebands, `odd`, `fc`,
+/// `mesh`).
+///
+/// `rpm`: input speed (rpm); `teeth`: `(nf, nc)`; `fixed`: `"flexspline"` (default; the
+/// paper's rig) or `"circular-spline"`; `orders`: highest order n of fn (10); `sidebands`:
+/// K of `±k fc`, k = 1..K, and of the output harmonics (4); `mesh_harmonics` (2).
+#[pyfunction]
+#[pyo3(signature = (rpm, teeth = (200, 202), fixed = "flexspline", orders = 10, sidebands = 4, mesh_harmonics = 2))]
+pub fn features(
+    py: Python<'_>,
+    rpm: f64,
+    teeth: (i64, i64),
+    fixed: &str,
+    orders: u32,
+    sidebands: u32,
+    mesh_harmonics: u32,
+) -> PyResult<PyObject> {
+    if !(rpm.is_finite() && rpm > 0.0 && rpm <= limits::SPEED_RPM) {
+        return Err(errors::option(format!(
+            "rpm = {}: must be a positive number of revolutions per minute, at most {}",
+            hdvib::error::number(rpm),
+            hdvib::error::number(limits::SPEED_RPM)
+        )));
+    }
+    let (nf, nc) = self::teeth(teeth)?;
+    let k = Kinematics::new(nf, nc, self::fixed(fixed)?, Kinematics::rpm_to_hz(rpm));
+    let options = FeatureOptions {
+        max_order: orders,
+        sidebands,
+        mesh_harmonics,
+    };
+    options
+        .validate()
+        .map_err(|e| errors::option(e.to_string()))?;
+    let set = py.allow_threads(|| feature_lines(&k, options));
+    convert::json(py, &serde_json::to_value(&set).unwrap_or_default())
+}
+
+/// The exception of an analysis error, named by the Python arguments.
+fn analysis_error(e: AnalysisError) -> PyErr {
+    match e {
+        AnalysisError::Option { .. } => errors::option(e.to_string()),
+        AnalysisError::NoCarrier { .. } => {
+            errors::error(Kind::Signal, format!("estimate_speed: {e}"))
+        }
+        AnalysisError::Features(e) => errors::option(format!("orders/sidebands: {e}")),
+        AnalysisError::Signal(e) => errors::error(Kind::Signal, e.to_string()),
+    }
+}
+
+/// Matches the spectral peaks of the signal `x` (sampled at `fs` Hz) to the feature
+/// frequencies of a drive, as `hdvib analyze --json` reports it: a dict of `fn`, `fc` (Hz),
+/// `speed_estimated`, `matched` (a list of `{family, n, k, predicted_hz, measured_hz,
+/// amplitude}`), `unmatched` (`{hz, amplitude}`, strongest first), `energy_share` (carriers,
+/// odd orders, output harmonics, mesh band, other), `amplitude_unit` and
+/// `amplitude_convention` (a sinusoid of amplitude A reads A).
+///
+/// `teeth`: `(nf, nc)`; `rpm`: the input speed, or `estimate_speed=True` to find it from the
+/// carriers (within ±2 % of `rpm_near` if given, else fn in 1..200 Hz); `fixed` as for
+/// `features`; `window` (`"hann"`, `"rectangular"`, `"hamming"`, `"blackman-harris"`,
+/// `"flat-top"`); `tolerance_hz` (default two bins); `orders` (default: the even order covering
+/// the highest detected peak, at least 10); `sidebands` (6); `unit`: the signal's unit, reported
+/// as `amplitude_unit`.
+#[pyfunction]
+#[pyo3(signature = (x, fs, teeth = (200, 202), rpm = None, estimate_speed = false, rpm_near = None, fixed = "flexspline", window = "hann", tolerance_hz = None, orders = None, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, unit = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn analyze(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    fs: f64,
+    teeth: (i64, i64),
+    rpm: Option<f64>,
+    estimate_speed: bool,
+    rpm_near: Option<f64>,
+    fixed: &str,
+    window: &str,
+    tolerance_hz: Option<f64>,
+    orders: Option<u32>,
+    sidebands: u32,
+    unit: Option<String>,
+) -> PyResult<PyObject> {
+    let speed = match (rpm, estimate_speed) {
+        (Some(_), true) => {
+            return Err(errors::option(
+                "rpm and estimate_speed=True: give one of them, not both",
+            ))
+        }
+        (Some(rpm), false) => {
+            if rpm_near.is_some() {
+                return Err(errors::option(
+                    "rpm_near: only with estimate_speed=True (rpm gives the speed)",
+                ));
+            }
+            Speed::Rpm(rpm)
+        }
+        (None, true) => Speed::Estimate { near_rpm: rpm_near },
+        (None, false) => {
+            return Err(errors::option(
+                "the input speed is needed: give rpm, or estimate_speed=True",
+            ))
+        }
+    };
+    let options = AnalyzeOptions {
+        teeth: self::teeth(teeth)?,
+        fixed: self::fixed(fixed)?,
+        speed,
+        window: self::window(window)?,
+        tolerance_hz,
+        orders,
+        sidebands,
+    };
+    let x = signal(x)?;
+    let readonly = x.readonly();
+    let samples = readonly.as_slice()?;
+    let mut analysis = py
+        .allow_threads(|| run_analysis(samples, fs, &options))
+        .map_err(analysis_error)?;
+    analysis.report.amplitude_unit = unit;
+    convert::json(
+        py,
+        &serde_json::to_value(&analysis.report).unwrap_or_default(),
+    )
+}
+
+/// The amplitude spectrum of the signal `x` (sampled at `fs` Hz) and its peaks, as
+/// `hdvib spectrum` writes them (`spectrum.npy`, `peaks.csv`): a dict of `frequency_hz` and
+/// `amplitude` (float64 arrays; one-sided, a sinusoid of amplitude A reads A, the mean removed),
+/// `frequency_step` (Hz), `amplitude_convention`, and `peaks`: a dict of arrays `frequency_hz`,
+/// `amplitude`, `floor`, `above_floor_db`, `prominence_db` (refined peaks, default detection).
+///
+/// `window`: `"hann"` (default), `"rectangular"`, `"hamming"`, `"blackman-harris"`,
+/// `"flat-top"`; `welch`: Welch-average segments of this many samples (50 % overlap) instead of
+/// one spectrum of the record.
+#[pyfunction]
+#[pyo3(signature = (x, fs, window = "hann", welch = None))]
+pub fn spectrum(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    fs: f64,
+    window: &str,
+    welch: Option<usize>,
+) -> PyResult<PyObject> {
+    let window = self::window(window)?;
+    let x = signal(x)?;
+    let readonly = x.readonly();
+    let samples = readonly.as_slice()?;
+    let value = py
+        .allow_threads(|| {
+            let s = hdvib::analysis::spectrum_of(samples, fs, window, welch)?;
+            let peaks = find_peaks(&s, &PeakOptions::default());
+            Ok(hdvib_io::report::spectrum(&s, &peaks))
+        })
+        .map_err(|e: SignalError| match e {
+            SignalError::Parameter {
+                name: "segment_length",
+                value,
+                expected,
+            } => errors::option(format!("welch = {value}: {expected}")),
+            SignalError::SegmentTooLong { segment, record } => errors::error(
+                Kind::Signal,
+                format!("welch = {segment}: longer than the record of {record} samples"),
+            ),
+            other => errors::error(Kind::Signal, other.to_string()),
+        })?;
+    convert::json(py, &value)
+}
+
+/// The model of a config (validated, contact models resolved), without the GIL.
+fn model_of(py: Python<'_>, config: &PyConfig) -> PyResult<Model> {
+    let c = config.config.clone();
+    py.allow_threads(|| Model::new(&c)).map_err(errors::config)
+}
+
+/// The modes of the time-averaged model of `config`, as `hdvib modes --json` prints them (and
+/// `modes.json` holds): `dof_names`, `masses` (kg, kg·m²), `stiffness_over_mass` (1/s², a 9×9
+/// array) and `damping_over_mass` (1/s), `units`, and `modes`: a list of dicts (natural_hz and
+/// damped_hz in Hz, damping_ratio, eigenvalues `[re, im]` in 1/s, shape (9×2: re, im per DoF),
+/// energy_share, dominant, description, kind, whirl, residual).
+#[pyfunction]
+pub fn modes(py: Python<'_>, config: PyRef<'_, PyConfig>) -> PyResult<PyObject> {
+    let model = model_of(py, &config)?;
+    drop(config);
+    let value = py
+        .allow_threads(|| {
+            let linear = model.linear_model()?;
+            let modes = linear.modes();
+            Ok::<_, hdvib::modal::LinearModelError>(hdvib_io::report::modes(&linear, &modes))
+        })
+        .map_err(|e| errors::error(Kind::Simulation, e.to_string()))?;
+    convert::json(py, &value)
+}
+
+/// The paper's line spectra (Sec. 4.3, Fig. 10-11) for the drive of `config`, as `theory.json`
+/// of `hdvib theory` holds them: `fn`, `fc` (Hz), `mesh_angle` (rad), `direction`,
+/// `convention`, and `spectra`: for each of kfc, e, s, xe, f1, kwfy (kwfx with `direction="x"`),
+/// c2, f2, f3 a dict of `unit`, `meaning` and `lines` (a list of dicts `{hz, amplitude,
+/// phase_rad, input_order, output_order, family, n, k}`). `direction`: `"y"` (default, the
+/// accelerometer's axis) or `"x"`.
+#[pyfunction]
+#[pyo3(signature = (config, direction = "y"))]
+pub fn theory(py: Python<'_>, config: PyRef<'_, PyConfig>, direction: &str) -> PyResult<PyObject> {
+    let direction = match direction {
+        "y" => Direction::Y,
+        "x" => Direction::X,
+        other => {
+            return Err(errors::option(format!(
+                "direction {other:?}: expected \"y\" or \"x\""
+            )))
+        }
+    };
+    let model = model_of(py, &config)?;
+    drop(config);
+    let options = TheoryOptions {
+        direction,
+        ..TheoryOptions::default()
+    };
+    let value = py
+        .allow_threads(|| model.theory(&options).map(|t| hdvib_io::report::theory(&t)))
+        .map_err(|e| errors::error(Kind::Simulation, e.to_string()))?;
+    convert::json(py, &value)
+}
+
+/// The contact models' equivalent stiffnesses for `config`, as `stiffness.json` of
+/// `hdvib stiffness` holds them: `mesh` (the meshing force model's inputs, per-tooth forces,
+/// force_x, force_y (N), moment (N·m), stiffness kfc (N/m), angle alpha_fc (rad), radius r_fc
+/// (m), and the config's given values) and `rollers` (undeformed radius and mean deflection (m),
+/// and for the `stiffness` and `literal` forms the Eq. 16 series of x, y, tau in N/m).
+#[pyfunction]
+pub fn stiffness(py: Python<'_>, config: PyRef<'_, PyConfig>) -> PyResult<PyObject> {
+    let c = config.config.clone();
+    drop(config);
+    let value = py
+        .allow_threads(|| {
+            hdvib::model::stiffness_report(&c).map(|r| hdvib_io::report::stiffness(&c, &r))
+        })
+        .map_err(errors::config)?;
+    convert::json(py, &value)
+}
+
+/// Registers the analyses.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(features, m)?)?;
+    m.add_function(wrap_pyfunction!(analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(theory, m)?)?;
+    m.add_function(wrap_pyfunction!(stiffness, m)?)?;
+    Ok(())
+}

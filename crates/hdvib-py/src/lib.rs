@@ -1,0 +1,35 @@
+//! # hdvib-py: the Python package `hdvib`
+//!
+//! The extension module `hdvib._hdvib` (built by maturin; the Python side is
+//! `python/hdvib/`). Bindings only: every computation is the `hdvib` library's, every file format
+//! and JSON report `hdvib-io`'s, so the package gives what the command line gives.
+//!
+//! - [`config`]: `Config` (presets, TOML, `set` overrides: the CLI's `--preset`, `--config`,
+//!   `--set`) and `presets()`;
+//! - [`run`]: `simulate()` and `Run` (the record handed to numpy without a copy; `save()` writes
+//!   what `hdvib simulate --out` writes);
+//! - [`analysis`]: `read()`, `features()`, `analyze()`, `spectrum()`, `modes()`, `theory()`,
+//!   `stiffness()`;
+//! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
+//! - [`errors`]: the exceptions, defined in `hdvib/errors.py`.
+//!
+//! A new part of the API is a new module here with a `register` function, called from
+//! [`_hdvib`], and its Python names re-exported by `python/hdvib/__init__.py`.
+
+pub mod analysis;
+pub mod config;
+pub mod convert;
+pub mod errors;
+pub mod run;
+
+use pyo3::prelude::*;
+
+/// The extension module `hdvib._hdvib`.
+#[pymodule]
+fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", hdvib::VERSION)?;
+    config::register(m)?;
+    run::register(m)?;
+    analysis::register(m)?;
+    Ok(())
+}
