@@ -1,0 +1,187 @@
+"""read, features, analyze, spectrum, modes, theory, stiffness against the CLI and closed forms."""
+
+import io
+import json
+import wave
+
+import numpy as np
+import pytest
+
+import hdvib
+from conftest import load_json, plain
+
+
+@pytest.fixture(scope="module")
+def run2(tmp_path_factory, cli):
+    """A three-period run written by the CLI (long enough to resolve fc, even at an estimated speed)."""
+    d = tmp_path_factory.mktemp("run2") / "run"
+    cli("simulate", "--set", "simulation.periods=3", "--channels", "yf.acc,xf.acc", "--out", d)
+    return d
+
+
+def test_read_every_format(tmp_path, run2):
+    x, fs = hdvib.read(run2)
+    assert fs == 51200.0 and np.array_equal(x, np.load(run2 / "response.npy")[:, 0])
+    x2, _ = hdvib.read(run2 / "run.json", channel="xf.acc")
+    assert np.array_equal(x2, np.load(run2 / "response.npy")[:, 1])
+    a = np.arange(12.0).reshape(6, 2)
+    np.save(tmp_path / "a.npy", a)
+    x, fs = hdvib.read(tmp_path / "a.npy", channel=1, fs=10)
+    assert np.array_equal(x, a[:, 1]) and fs == 10.0
+    (tmp_path / "s.csv").write_text("time,u,v\n0,1,5\n0.5,2,6\n1,3,7\n")
+    x, fs = hdvib.read(tmp_path / "s.csv", channel="v")
+    assert x.tolist() == [5.0, 6.0, 7.0] and fs == 2.0
+    with wave.open(str(tmp_path / "s.wav"), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(8000)
+        w.writeframes(np.array([0, 16384, -32768], dtype="<i2").tobytes())
+    x, fs = hdvib.read(tmp_path / "s.wav")
+    assert x.tolist() == [0.0, 0.5, -1.0] and fs == 8000.0
+
+
+def test_read_errors_are_the_cli_messages(tmp_path, cli_error):
+    with pytest.raises(hdvib.SignalError) as e:
+        hdvib.read(tmp_path / "missing.npy", fs=1.0)
+    assert str(e.value) == cli_error("spectrum", tmp_path / "missing.npy", "--fs", "1", "--out", tmp_path / "o")
+    np.save(tmp_path / "a.npy", np.arange(4.0))
+    with pytest.raises(hdvib.SignalError) as e:
+        hdvib.read(tmp_path / "a.npy")
+    assert str(e.value) == cli_error("spectrum", tmp_path / "a.npy", "--out", tmp_path / "o")
+
+
+def test_features_equal_the_cli_json(cli):
+    for args, kwargs in [
+        (["--rpm", "3000", "--teeth", "200,202"], dict(rpm=3000)),
+        (
+            ["--rpm", "4000", "--teeth", "100,102", "--orders", "14", "--sidebands", "6", "--fixed", "circular-spline"],
+            dict(rpm=4000, teeth=(100, 102), orders=14, sidebands=6, fixed="circular-spline"),
+        ),
+    ]:
+        expected = json.loads(cli("features", *args, "--json").stdout)
+        got = hdvib.features(**kwargs)
+        assert plain(got) == expected
+    f = hdvib.features(rpm=3000)
+    assert f["fn"] == 50.0 and f["mesh_hz"] == pytest.approx(50.0 * 200)
+    with pytest.raises(hdvib.OptionError, match="teeth"):
+        hdvib.features(rpm=3000, teeth=(202, 200))
+    with pytest.raises(hdvib.OptionError, match="rpm = -1: must be a positive number"):
+        hdvib.features(rpm=-1)
+
+
+def test_spectrum_of_a_sinusoid_reads_its_amplitude():
+    fs, n, f0, a = 1024.0, 8192, 100.0, 2.5
+    t = np.arange(n) / fs
+    for window in ["hann", "flat-top", "rectangular"]:
+        s = hdvib.spectrum(a * np.sin(2 * np.pi * f0 * t) + 0.3, fs, window=window)
+        assert s["frequency_step"] == fs / n
+        k = int(np.argmax(s["amplitude"]))
+        assert s["frequency_hz"][k] == f0
+        assert s["amplitude"][k] == pytest.approx(a, rel=1e-9)
+        p = s["peaks"]
+        assert isinstance(p["frequency_hz"], np.ndarray) and p["frequency_hz"].dtype == np.float64
+        j = int(np.argmax(p["amplitude"]))
+        assert p["frequency_hz"][j] == pytest.approx(f0, abs=1e-6)
+        assert p["amplitude"][j] == pytest.approx(a, rel=1e-6)
+    w = hdvib.spectrum(a * np.sin(2 * np.pi * f0 * t), fs, welch=1024)
+    assert w["frequency_step"] == 1.0
+
+
+def test_spectrum_equals_the_cli_files(run2, cli, tmp_path):
+    cli("spectrum", run2, "--out", tmp_path / "s")
+    x, fs = hdvib.read(run2)
+    s = hdvib.spectrum(x, fs)
+    ref = np.load(tmp_path / "s" / "spectrum.npy")
+    assert np.array_equal(s["frequency_hz"], ref[:, 0]) and np.array_equal(s["amplitude"], ref[:, 1])
+    table = np.genfromtxt(tmp_path / "s" / "peaks.csv", delimiter=",", names=True)
+    assert np.array_equal(s["peaks"]["frequency_hz"], table["frequency_hz"])
+    assert np.array_equal(s["peaks"]["amplitude"], table["amplitude"])
+    assert np.allclose(s["peaks"]["prominence_db"], table["prominence_db"], atol=0.006)
+
+
+def test_spectrum_errors(cli_error, tmp_path):
+    x = np.sin(np.arange(100.0))
+    with pytest.raises(hdvib.OptionError) as e:
+        hdvib.spectrum(x, 100.0, window="kaiser")
+    np.save(tmp_path / "x.npy", x)
+    assert "--" + str(e.value) == cli_error("spectrum", tmp_path / "x.npy", "--fs", "100", "--window", "kaiser", "--out", tmp_path / "o")
+    with pytest.raises(hdvib.SignalError, match="welch = 1000: longer than the record of 100 samples"):
+        hdvib.spectrum(x, 100.0, welch=1000)
+    with pytest.raises(hdvib.SignalError, match="not finite"):
+        hdvib.spectrum([1.0, np.nan, 2.0, 3.0], 100.0)
+    with pytest.raises(hdvib.SignalError, match="1-D"):
+        hdvib.spectrum(np.zeros((4, 4)), 100.0)
+
+
+def test_analyze_equals_the_cli_json(run2, cli):
+    x, fs = hdvib.read(run2)
+    expected = json.loads(cli("analyze", run2, "--teeth", "200,202", "--rpm", "3000", "--json").stdout)
+    got = hdvib.analyze(x, fs, teeth=(200, 202), rpm=3000, unit="m/s^2")
+    assert plain(got) == expected
+    assert got["matched"][0]["family"] in {"C0", "C-", "C+", "odd", "fc", "mesh"}
+    expected = json.loads(
+        cli("analyze", run2, "--teeth", "200,202", "--estimate-speed", "--rpm-near", "3000", "--json").stdout
+    )
+    got = hdvib.analyze(x, fs, teeth=(200, 202), estimate_speed=True, rpm_near=3000, unit="m/s^2")
+    assert plain(got) == expected and got["speed_estimated"]
+
+
+def test_analyze_errors(run2, cli_error):
+    x, fs = hdvib.read(run2)
+    with pytest.raises(hdvib.OptionError, match="give rpm, or estimate_speed=True"):
+        hdvib.analyze(x, fs)
+    with pytest.raises(hdvib.OptionError, match="not both"):
+        hdvib.analyze(x, fs, rpm=3000, estimate_speed=True)
+    with pytest.raises(hdvib.OptionError) as e:
+        hdvib.analyze(x, fs, estimate_speed=True, rpm_near=-5)
+    assert "--rpm-near " + str(e.value).split(" = ", 1)[1] == cli_error(
+        "analyze", run2, "--teeth", "200,202", "--estimate-speed", "--rpm-near=-5"
+    )
+    with pytest.raises(hdvib.SignalError) as e:
+        hdvib.analyze(x[:1000], fs, rpm=3000)
+    assert "cannot resolve" in str(e.value)
+
+
+@pytest.fixture(scope="module")
+def cli_outputs(tmp_path_factory, cli):
+    d = tmp_path_factory.mktemp("cli")
+    cli("modes", "--preset", "exp2", "--out", d / "modes", "-q")
+    cli("theory", "--preset", "exp2", "--out", d / "theory")
+    cli("theory", "--preset", "exp2", "--direction", "x", "--out", d / "theoryx")
+    cli("stiffness", "--preset", "exp2", "--out", d / "stiffness")
+    return d
+
+
+def test_modes_equal_modes_json(cli_outputs, cli):
+    cfg = hdvib.Config.preset("exp2")
+    m = hdvib.modes(cfg)
+    assert plain(m) == load_json(cli_outputs / "modes" / "modes.json")
+    assert plain(m) == json.loads(cli("modes", "--preset", "exp2", "--json").stdout)
+    # The conversion rule: rectangular number arrays are 2-D numpy arrays.
+    a = m["stiffness_over_mass"]
+    assert isinstance(a, np.ndarray) and a.shape == (9, 9) and a.dtype == np.float64
+    assert m["modes"][0]["shape"].shape == (9, 2) and isinstance(m["dof_names"], list)
+    assert np.all(np.diff([mode["natural_hz"] for mode in m["modes"]]) >= 0)
+
+
+def test_theory_equals_theory_json(cli_outputs):
+    cfg = hdvib.Config.preset("exp2")
+    t = hdvib.theory(cfg)
+    assert plain(t) == load_json(cli_outputs / "theory" / "theory.json")
+    assert plain(hdvib.theory(cfg, direction="x")) == load_json(cli_outputs / "theoryx" / "theory.json")
+    assert t["fn"] == pytest.approx(4000 / 60) and "kwfy" in t["spectra"]
+    with pytest.raises(hdvib.OptionError):
+        hdvib.theory(cfg, direction="z")
+
+
+def test_stiffness_equals_stiffness_json(cli_outputs):
+    s = hdvib.stiffness(hdvib.Config.preset("exp2"))
+    assert plain(s) == load_json(cli_outputs / "stiffness" / "stiffness.json")
+    assert s["mesh"]["stiffness"] > 0
+
+
+def test_errors_form_a_hierarchy():
+    assert issubclass(hdvib.ConfigError, hdvib.HdvibError) and issubclass(hdvib.ConfigError, ValueError)
+    assert issubclass(hdvib.SignalError, ValueError) and issubclass(hdvib.OptionError, ValueError)
+    assert issubclass(hdvib.SimulationError, RuntimeError)
+    assert issubclass(hdvib.OutputError, OSError)

@@ -1,0 +1,94 @@
+"""hdvib.Config against `hdvib config show` and the CLI's --set/--config messages."""
+
+import copy
+
+import numpy as np
+import pytest
+
+import hdvib
+
+
+def test_presets_are_the_cli_list(cli):
+    listed = cli("config", "list").stdout.splitlines()
+    assert [line.split()[0] for line in listed] == list(hdvib.presets())
+    for line, (name, description) in zip(listed, hdvib.presets().items()):
+        assert line[7:] == description
+
+
+def test_set_chains_and_mutates():
+    cfg = hdvib.Config.preset("exp2")
+    assert cfg.set("mesh.stiffness", 2.5e5) is cfg
+    assert cfg.get("mesh.stiffness") == 2.5e5
+    assert cfg.get("operation.input_speed_rpm") == 4000.0
+    assert cfg.provenance == {"preset": "exp2", "config_file": None, "overrides": ["mesh.stiffness=250000.0"]}
+    assert "exp2" in repr(cfg) and "mesh.stiffness=250000.0" in repr(cfg)
+    other = cfg.copy()
+    other.set("mesh.stiffness", 3e5)
+    assert cfg.get("mesh.stiffness") == 2.5e5
+    assert copy.deepcopy(cfg) == cfg != other
+
+
+def test_values_are_rendered_as_toml_literals():
+    cfg = hdvib.Config()
+    x = 0.1 + 0.2  # a float whose shortest repr has 17 digits
+    cfg.set("mesh.stiffness", x).set("operation.load", "constant").set("simulation.periods", np.int64(3))
+    cfg.set("cam.support_stiffness", [1e8, 2e8, 3.5e6]).set("simulation.threads", 1)
+    assert cfg.get("mesh.stiffness") == x
+    assert cfg.get("operation.load") == "constant"
+    assert cfg.get("simulation.periods") == 3 and isinstance(cfg.get("simulation.periods"), int)
+    assert cfg.get("cam.support_stiffness") == [1e8, 2e8, 3.5e6]
+    assert cfg.provenance["overrides"][:2] == ["mesh.stiffness=0.30000000000000004", 'operation.load="constant"']
+    assert isinstance(cfg.get("mesh"), dict) and cfg.get("mesh")["stiffness"] == x
+    with pytest.raises(KeyError, match="its sections are drive, operation"):
+        cfg.get("mesh.nope")
+    with pytest.raises(TypeError):
+        cfg.set("mesh.stiffness", object())
+    assert "simulation.sample_rate" in cfg.keys()
+
+
+def test_to_toml_is_config_show(cli, tmp_path):
+    cfg = hdvib.Config.preset("exp3").set("mesh.stiffness", 3e5).set("operation.load", "constant")
+    shown = cli("config", "show", "--preset", "exp3", "--set", "mesh.stiffness=300000.0",
+                "--set", 'operation.load="constant"').stdout
+    assert cfg.to_toml() == shown
+    # It reads back, as a file or as text.
+    path = tmp_path / "c.toml"
+    path.write_text(shown)
+    from_file = hdvib.Config.from_toml(path)
+    assert from_file == cfg and from_file.provenance["config_file"] == str(path)
+    assert hdvib.Config.from_toml(str(path)) == cfg
+    from_text = hdvib.Config.from_toml("[mesh]\nstiffness = 3e5\n", preset="exp3")
+    assert from_text.get("mesh.stiffness") == 3e5 and from_text.provenance["config_file"] == "<text>"
+    assert hdvib.Config.from_toml(path).to_toml() == cli("config", "show", "--config", path).stdout.replace(
+        "from preset exp1", "from preset exp1"
+    )
+
+
+def test_errors_carry_the_cli_messages(cli_error, tmp_path):
+    cases = [
+        ("mesh.stiffness", -1, "mesh.stiffness=-1"),
+        ("mesh.nope", 1, "mesh.nope=1"),
+        ("operation.load", "bogus", 'operation.load="bogus"'),
+        ("simulation.periods", 1.5, "simulation.periods=1.5"),
+        ("drive.flexspline_teeth", 300, "drive.flexspline_teeth=300"),
+    ]
+    for key, value, argument in cases:
+        cfg = hdvib.Config()
+        with pytest.raises(hdvib.ConfigError) as e:
+            cfg.set(key, value)
+        assert isinstance(e.value, ValueError) and isinstance(e.value, hdvib.HdvibError)
+        assert str(e.value) == cli_error("config", "show", "--set", argument)
+        assert cfg == hdvib.Config() and cfg.provenance["overrides"] == []
+    with pytest.raises(hdvib.ConfigError) as e:
+        hdvib.Config.preset("exp9")
+    assert str(e.value) == cli_error("config", "show", "--preset", "exp9")
+    with pytest.raises(hdvib.ConfigError) as e:
+        hdvib.Config.from_toml("missing.toml")
+    assert str(e.value) == cli_error("config", "show", "--config", "missing.toml", cwd=tmp_path)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[mesh]\nstiffness = \n")
+    with pytest.raises(hdvib.ConfigError) as e:
+        hdvib.Config.from_toml(bad)
+    assert str(e.value) == cli_error("config", "show", "--config", bad)
+    with pytest.raises(hdvib.ConfigError, match="<text>"):
+        hdvib.Config.from_toml("[mesh]\nstiffness = 'x'\n")
