@@ -75,7 +75,7 @@ pub fn line(l: &OneSidedLine) -> Value {
 
 /// What `theory.json` holds: `fn`, `fc` (Hz), `mesh_angle` (rad), the `direction`, the
 /// `convention` of the lines, and `spectra`: for each spectrum (kfc, e, s, xe, f1, kwfy or kwfx,
-/// c2, f2, f3) its `unit`, `meaning` and one-sided `lines` ([`line`]).
+/// c2, f2, f3) its `unit`, `meaning` and one-sided `lines` ([`line()`]).
 pub fn theory(theory: &TheorySpectra) -> Value {
     let mut spectra = Map::new();
     for n in theory.named() {

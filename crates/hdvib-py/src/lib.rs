@@ -13,8 +13,9 @@
 //! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
 //! - [`errors`]: the exceptions, defined in `hdvib/errors.py`.
 //!
-//! A new part of the API is a new module here with a `register` function, called from
-//! [`_hdvib`], and its Python names re-exported by `python/hdvib/__init__.py`.
+//! A new part of the API is a new module here with a `register` function, called from the
+//! module function `_hdvib` in this file, and its Python names re-exported by
+//! `python/hdvib/__init__.py` (with their stubs in `python/hdvib/_hdvib.pyi`).
 
 pub mod analysis;
 pub mod config;
