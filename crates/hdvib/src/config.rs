@@ -588,7 +588,7 @@ fn comment_lines(out: &mut String, text: &str) {
 pub fn show_header(preset: Preset, config_file: Option<&str>, overrides: &[String]) -> String {
     let mut header = format!(
         "hdvib {} configuration, from preset {} ({})",
-        crate::VERSION,
+        env!("CARGO_PKG_VERSION"),
         preset.name(),
         preset.description()
     );
