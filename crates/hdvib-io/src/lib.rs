@@ -10,12 +10,15 @@
 //! - [`manifest`]: the `run.json` manifest of every command ([`manifest::Manifest`]), with the
 //!   config's provenance;
 //! - [`run`]: a simulation run directory, exactly as `hdvib simulate --out DIR` writes it;
+//! - [`report`]: the JSON reports of the commands (modes, theory, stiffness, spectrum), which
+//!   the command line writes and the Python package returns;
 //! - [`sweep`]: a parameter sweep's directory: its definition, index and case directories.
 //!
 //! Every error is one line that names the file and what went wrong ([`Error`]).
 
 pub mod manifest;
 pub mod read;
+pub mod report;
 pub mod run;
 pub mod staging;
 pub mod sweep;
