@@ -3,6 +3,10 @@
 //! A thin command-line layer over the `hdvib` library: argument parsing, config files, progress,
 //! and output files (npy, csv, wav, json) written atomically.
 
+// The doc comments of the commands and arguments are their --help text (clap), written for the
+// terminal: `[grid]` is a TOML table there, not an intra-doc link, and `<case>` no HTML tag.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 mod analyze_cmd;
 mod args;
 mod features_cmd;

@@ -24,7 +24,7 @@ pub struct SweepArgs {
     /// existing sweep needs --resume or --force).
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
-    /// Cases run at once (default: one per core); each then integrates on one thread.
+    /// Cases run at once, each on one thread (default: one per core).
     #[arg(long, value_name = "N", default_value_t = 0, hide_default_value = true)]
     pub jobs: usize,
     /// Run every N-th case from the K-th only (K/N, e.g. 2/4), for batch schedulers: give each

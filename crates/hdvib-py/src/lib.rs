@@ -10,6 +10,8 @@
 //!   what `hdvib simulate --out` writes);
 //! - [`analysis`]: `read()`, `features()`, `analyze()`, `spectrum()`, `modes()`, `theory()`,
 //!   `stiffness()`;
+//! - [`sweep`]: the steps of `hdvib.sweep` (`python/hdvib/_sweep.py`): a sweep run here, or
+//!   prepared, run case by case on a Dask cluster, and finished;
 //! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
 //! - [`errors`]: the exceptions, defined in `hdvib/errors.py`.
 //!
@@ -22,6 +24,7 @@ pub mod config;
 pub mod convert;
 pub mod errors;
 pub mod run;
+pub mod sweep;
 
 use pyo3::prelude::*;
 
@@ -32,5 +35,6 @@ fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     config::register(m)?;
     run::register(m)?;
     analysis::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }

@@ -23,7 +23,7 @@ use crate::config::PyConfig;
 use crate::{convert, errors};
 
 /// How often, at most, a running simulation takes the GIL to look for a signal (Ctrl-C).
-const SIGNAL_CHECK: Duration = Duration::from_millis(50);
+pub(crate) const SIGNAL_CHECK: Duration = Duration::from_millis(50);
 
 /// The channels asked for: `None` for all 27, a comma-separated string, or a sequence of names.
 fn parse_channels(channels: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Channel>> {
@@ -43,7 +43,7 @@ fn parse_channels(channels: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Channel>>
 }
 
 /// A progress bar on standard error (hidden unless `shown`).
-fn bar(shown: bool) -> ProgressBar {
+pub(crate) fn bar(shown: bool) -> ProgressBar {
     if !shown {
         return ProgressBar::hidden();
     }

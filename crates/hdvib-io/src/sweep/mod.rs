@@ -345,8 +345,9 @@ pub fn run_case(
 /// How to run a sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SweepOptions {
-    /// Cases run at once (0: one per core). With more than one, each case integrates on one
-    /// thread.
+    /// Cases run at once (0: one per core). Each case integrates on one thread (its
+    /// `simulation.threads` is overridden; the numbers are the same to the bit), so `jobs` is the
+    /// number of cores the sweep uses.
     pub jobs: usize,
     /// Which cases to run.
     pub shard: Shard,
@@ -466,7 +467,6 @@ pub fn run(
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         j => j,
     };
-    let threads = (jobs > 1).then_some(1);
     let state = Mutex::new((rows, total - pending.len()));
     write_index(dir, sweep, &state.lock().map_err(poisoned)?.0)?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -483,7 +483,7 @@ pub fn run(
                     return Ok(());
                 }
                 let index = state.lock().map_err(poisoned)?.0[k].index;
-                if let Some(row) = run_case(sweep, dir, index, threads, stop)? {
+                if let Some(row) = run_case(sweep, dir, index, Some(1), stop)? {
                     ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let mut s = state.lock().map_err(poisoned)?;
                     s.0[k] = row;

@@ -9,6 +9,7 @@ results as the ``hdvib`` command line, in memory::
     r = hdvib.simulate(cfg)                 # r.data: float64 (samples, channels), no copy
     s = hdvib.spectrum(r["yf.acc"], r.sample_rate)
     a = hdvib.analyze(r["yf.acc"], r.sample_rate, teeth=(200, 202), rpm=3000)
+    index = hdvib.sweep("study.toml", "out/study")   # or client=dask.distributed.Client(...)
 
 SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``modes``, ``theory``,
 ``stiffness``, ``Run.manifest``) are the command line's JSON as Python values: objects become
@@ -31,6 +32,7 @@ from ._hdvib import (
     stiffness,
     theory,
 )
+from ._sweep import sweep
 from .errors import (
     ConfigError,
     HdvibError,
@@ -52,6 +54,7 @@ __all__ = [
     "simulate",
     "spectrum",
     "stiffness",
+    "sweep",
     "theory",
     "errors",
     "HdvibError",

@@ -133,3 +133,29 @@ def theory(config: Config, direction: str = "y") -> Dict[str, Any]:
 
 def stiffness(config: Config) -> Dict[str, Any]:
     """The contact models' stiffnesses (stiffness.json of ``hdvib stiffness``)."""
+
+# The steps of hdvib.sweep (python/hdvib/_sweep.py); not public API.
+def _sweep_run(
+    name: str,
+    text: str,
+    base: str,
+    out: str,
+    jobs: int = 0,
+    shard: Optional[str] = None,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool = False,
+) -> Tuple[List[str], List[List[Any]]]: ...
+def _sweep_prepare(
+    name: str,
+    text: str,
+    base: str,
+    out: str,
+    shard: Optional[str] = None,
+    resume: bool = False,
+    force: bool = False,
+) -> List[int]: ...
+def _sweep_case(out: str, index: int) -> str: ...
+def _sweep_finish(
+    out: str, shard: Optional[str] = None, wall_s: float = 0.0
+) -> Tuple[List[str], List[List[Any]]]: ...
