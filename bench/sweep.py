@@ -3,11 +3,12 @@
 package's overhead per case against the CLI's, all measured in the same run.
 
     cargo build --release && pip install ./crates/hdvib-py   # the second for part 2 only
-    python3 bench/sweep.py [--repeat 3] [--json] [--bin target/release/hdvib]
+    python3 bench/sweep.py [--repeat 5] [--json] [--bin target/release/hdvib]
 
 1. `hdvib sweep SPEC --out DIR --jobs N` for N = 1 and 2 on the same 8 cases (exp1, one
    response period each, all 27 channels written, speeds 1500..3250 rpm), wall time of the whole
-   command (median of --repeat); the speed-up is jobs-1 time / jobs-2 time.
+   command (median of --repeat, the two interleaved); the speed-up is jobs-1 time / jobs-2 time
+   (also given for the fastest run of each).
 2. Per case, one period of exp1 with all channels written: `hdvib simulate --out DIR` (process
    start, config, integration, files) against `hdvib.simulate(cfg)` + `run.save(dir)` in this
    process, and `hdvib.sweep(spec, out)` per case against `hdvib sweep` per case. The
@@ -45,7 +46,7 @@ def timed(f, repeat):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--bin", default=os.path.join(ROOT, "target", "release", "hdvib"))
     args = ap.parse_args()
@@ -60,9 +61,18 @@ def main():
         shutil.rmtree(out, ignore_errors=True)
         subprocess.run([args.bin, "sweep", spec, "--out", out, "-q", "--jobs", str(jobs)], check=True)
 
+    # Interleaved, so that a slow spell of the machine weighs on both alike.
+    times = {1: [], 2: []}
+    for _ in range(args.repeat):
+        for jobs in (1, 2):
+            t = time.perf_counter()
+            cli_sweep(jobs)
+            times[jobs].append(time.perf_counter() - t)
     for jobs in (1, 2):
-        result[f"jobs{jobs}_s"] = timed(lambda: cli_sweep(jobs), args.repeat)
+        result[f"jobs{jobs}_s"] = statistics.median(times[jobs])
+        result[f"jobs{jobs}_min_s"] = min(times[jobs])
     result["speedup_jobs2"] = result["jobs1_s"] / result["jobs2_s"]
+    result["speedup_jobs2_of_minima"] = result["jobs1_min_s"] / result["jobs2_min_s"]
 
     def cli_simulate():
         out = os.path.join(work, "sim")
@@ -98,7 +108,8 @@ def main():
         print(json.dumps(result, indent=2))
         return
     print(f"8-case sweep (exp1, 1 period, 27 channels) on {result['cores']} cores, median of {args.repeat}:")
-    print(f"  --jobs 1: {result['jobs1_s']:.2f} s   --jobs 2: {result['jobs2_s']:.2f} s   speed-up {result['speedup_jobs2']:.2f}x")
+    print(f"  --jobs 1: {result['jobs1_s']:.2f} s   --jobs 2: {result['jobs2_s']:.2f} s   speed-up {result['speedup_jobs2']:.2f}x"
+          f"  (of the fastest runs: {result['jobs1_min_s']:.2f} s / {result['jobs2_min_s']:.2f} s = {result['speedup_jobs2_of_minima']:.2f}x)")
     print(f"one case: hdvib simulate --out (CLI) {result['cli_simulate_s']:.3f} s")
     if hdvib is not None:
         print(f"          hdvib.simulate + save (Python) {result['python_simulate_save_s']:.3f} s"

@@ -19,6 +19,7 @@ pub mod merge;
 
 use std::fs;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -446,7 +447,6 @@ pub fn run(
     on_case: &(dyn Fn(&Row, usize, usize) + Sync),
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<Outcome> {
-    use rayon::prelude::*;
     let started = Instant::now();
     let rows = prepare(
         sweep,
@@ -469,31 +469,50 @@ pub fn run(
     };
     let state = Mutex::new((rows, total - pending.len()));
     write_index(dir, sweep, &state.lock().map_err(poisoned)?.0)?;
+    let workers = jobs.min(pending.len()).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.min(pending.len()).max(1))
+        .num_threads(workers)
         .build()
         .map_err(|e| Error::Write(format!("cannot start {jobs} sweep threads: {e}")))?;
-    let ran = std::sync::atomic::AtomicUsize::new(0);
-    pool.install(|| {
-        pending
-            .par_iter()
-            .with_max_len(1)
-            .try_for_each(|&k| -> Result<()> {
-                if stop() {
-                    return Ok(());
+    // The cases in order, each worker taking the next: the load balances case by case, and an
+    // interrupted sweep has finished a prefix of its cases (give or take the ones running).
+    let next = AtomicUsize::new(0);
+    let ran = AtomicUsize::new(0);
+    let failure: Mutex<Option<Error>> = Mutex::new(None);
+    let work = || -> Result<()> {
+        loop {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            if k >= pending.len() || stop() {
+                return Ok(());
+            }
+            let k = pending[k];
+            let index = state.lock().map_err(poisoned)?.0[k].index;
+            if let Some(row) = run_case(sweep, dir, index, Some(1), stop)? {
+                ran.fetch_add(1, Ordering::Relaxed);
+                let mut s = state.lock().map_err(poisoned)?;
+                s.0[k] = row;
+                s.1 += 1;
+                write_index(dir, sweep, &s.0)?;
+                on_case(&s.0[k], s.1, total);
+            }
+        }
+    };
+    pool.scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|_| {
+                if let Err(e) = work() {
+                    // The first failure stops the others at their next case.
+                    next.store(pending.len(), Ordering::Relaxed);
+                    if let Ok(mut f) = failure.lock() {
+                        f.get_or_insert(e);
+                    }
                 }
-                let index = state.lock().map_err(poisoned)?.0[k].index;
-                if let Some(row) = run_case(sweep, dir, index, Some(1), stop)? {
-                    ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let mut s = state.lock().map_err(poisoned)?;
-                    s.0[k] = row;
-                    s.1 += 1;
-                    write_index(dir, sweep, &s.0)?;
-                    on_case(&s.0[k], s.1, total);
-                }
-                Ok(())
-            })
-    })?;
+            });
+        }
+    });
+    if let Some(e) = failure.into_inner().map_err(poisoned)? {
+        return Err(e);
+    }
     let (rows, _) = state.into_inner().map_err(poisoned)?;
     let wall_s = started.elapsed().as_secs_f64();
     write_index(dir, sweep, &rows)?;
