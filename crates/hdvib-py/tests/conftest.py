@@ -3,6 +3,7 @@
 import json
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -70,3 +71,17 @@ def plain(value):
 def load_json(path):
     with open(path) as f:
         return json.load(f)
+
+
+def start_script(script, cwd):
+    """Starts `python -c script` in `cwd` (pipes for its output) and returns once it has printed
+    its first line, which must be `started`."""
+    p = subprocess.Popen(
+        [sys.executable, "-c", script],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert p.stdout.readline().strip() == "started"
+    return p

@@ -1,6 +1,5 @@
 """read, features, analyze, spectrum, modes, theory, stiffness against the CLI and closed forms."""
 
-import io
 import json
 import wave
 

@@ -2,8 +2,6 @@
 
 import os
 import signal
-import subprocess
-import sys
 import textwrap
 import time
 
@@ -11,7 +9,7 @@ import numpy as np
 import pytest
 
 import hdvib
-from conftest import load_json
+from conftest import load_json, start_script
 
 SHORT = ("simulation.periods", 1)
 
@@ -161,14 +159,7 @@ def test_ctrl_c_raises_keyboard_interrupt_promptly(tmp_path):
         print("finished", flush=True)
         """
     )
-    p = subprocess.Popen(
-        [sys.executable, "-c", script],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert p.stdout.readline().strip() == "started"
+    p = start_script(script, tmp_path)
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     try:

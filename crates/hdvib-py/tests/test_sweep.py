@@ -12,6 +12,7 @@ import pytest
 
 import hdvib
 from hdvib import _sweep as sweep_module
+from conftest import start_script
 
 # Six short cases (0.1 s records), two of which fail (a negative stiffness).
 SPEC = """
@@ -136,14 +137,7 @@ def test_ctrl_c_stops_a_sweep_and_keeps_its_finished_cases(spec, tmp_path):
             raise
         """
     )
-    p = subprocess.Popen(
-        [sys.executable, "-c", script],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert p.stdout.readline().strip() == "started"
+    p = start_script(script, tmp_path)
     # Once the first case is done.
     done = tmp_path / "out" / "cases" / "0000" / "case.json"
     for _ in range(6000):
