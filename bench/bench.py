@@ -15,6 +15,10 @@ accuracy, all measured in the same run on the same machine.
    run and scipy's solve_ivp(DOP853) (bench/peer_scipy.py, max_step = half a sample so its dense
    output meets the same accuracy) are both compared with an hdvib DOPRI5 run at rtol 1e-12; the
    ratio of their integration wall times is reported.
+4. Analysis: `hdvib analyze` of the full run's yf.acc (whole command: reading the channel from
+   the 27-channel npy, Hann spectrum, peaks, matching, the table) and `hdvib spectrum --out`
+   against numpy reading the same column (mmap) and taking a Hann-windowed `numpy.fft.rfft`,
+   interleaved, median of max(--repeat, 5).
 """
 
 import argparse
@@ -111,6 +115,35 @@ def main():
             "scipy_worst_error_vs_ref": peer["worst_rel_err_translational"],
             "scipy_over_hdvib": peer["wall_s"] / hd,
         }
+        # 4. Analysis of the full run's yf.acc (1M samples) against numpy reading the column and
+        #    taking a Hann-windowed rfft, interleaved so that both see the same machine.
+        full = os.path.join(tmp, "full")
+        col = [c["name"] for c in manifest["channels"]].index("yf.acc")
+
+        def numpy_rfft():
+            a = np.load(os.path.join(full, "response.npy"), mmap_mode="r")
+            x = np.ascontiguousarray(a[:, col])
+            return np.fft.rfft(x * np.hanning(len(x) + 1)[:-1])
+
+        t_np, t_an, t_sp = [], [], []
+        for _ in range(max(args.repeat, 5)):
+            start = time.perf_counter()
+            numpy_rfft()
+            t_np.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            run([HDVIB, "analyze", full, "--teeth", "200,202", "--rpm", "3000"])
+            t_an.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            run([HDVIB, "spectrum", full, "--force", "--out", os.path.join(tmp, "spectrum")])
+            t_sp.append(time.perf_counter() - start)
+        out["analysis"] = {
+            "samples": manifest["samples"],
+            "numpy_read_hann_rfft_s": statistics.median(t_np),
+            "analyze_s": statistics.median(t_an),
+            "spectrum_s": statistics.median(t_sp),
+            "analyze_over_numpy": statistics.median(t_an) / statistics.median(t_np),
+            "spectrum_over_numpy": statistics.median(t_sp) / statistics.median(t_np),
+        }
     if args.json:
         print(json.dumps(out, indent=2))
         return
@@ -124,6 +157,11 @@ def main():
     print(f"peer ({q['record']}): hdvib {q['hdvib_wall_s']:.3f} s (error {q['hdvib_worst_error_vs_ref']:.1e}), "
           f"scipy DOP853 {q['scipy_wall_s']:.2f} s (error {q['scipy_worst_error_vs_ref']:.1e}, nfev {q['scipy_nfev']}): "
           f"scipy/hdvib = {q['scipy_over_hdvib']:.0f}")
+    n = out["analysis"]
+    print(f"analysis of yf.acc ({n['samples']} samples): numpy read + Hann rfft {n['numpy_read_hann_rfft_s']:.3f} s; "
+          f"hdvib analyze {n['analyze_s']:.3f} s ({n['analyze_over_numpy']:.1f}x numpy); "
+          f"hdvib spectrum --out {n['spectrum_s']:.3f} s ({n['spectrum_over_numpy']:.1f}x; it also writes "
+          f"spectrum.csv/.npy, peaks.csv and four plots)")
 
 
 if __name__ == "__main__":

@@ -45,7 +45,7 @@ macro_rules! fail {
         return Err(read_error!($($t)*))
     };
 }
-use npyz::{DType, NpyFile, NpyHeader, Order, TypeChar};
+use npyz::{DType, Endianness, NpyHeader, Order, TypeChar};
 use serde::Deserialize;
 
 /// A single-channel sampled signal read from a file.
@@ -407,20 +407,17 @@ fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn> {
         );
     }
     let column = pick_index(path, channel, cols, "column")?;
-    let npy = NpyFile::with_header(header, reader);
     let at = Layout { rows, cols, column };
-    let read = match kind {
-        NpyKind::F64 => npy_read::<f64>(npy, at, |v| v),
-        NpyKind::F32 => npy_read::<f32>(npy, at, f64::from),
-        NpyKind::I8 => npy_read::<i8>(npy, at, f64::from),
-        NpyKind::I16 => npy_read::<i16>(npy, at, f64::from),
-        NpyKind::I32 => npy_read::<i32>(npy, at, f64::from),
-        NpyKind::I64 => npy_read::<i64>(npy, at, |v| v as f64),
-        NpyKind::U8 => npy_read::<u8>(npy, at, f64::from),
-        NpyKind::U16 => npy_read::<u16>(npy, at, f64::from),
-        NpyKind::U32 => npy_read::<u32>(npy, at, f64::from),
-        NpyKind::U64 => npy_read::<u64>(npy, at, |v| v as f64),
-    };
+    let big = ts.endianness() == Endianness::Big;
+    let fortran = header.order() == Order::Fortran;
+    let read = npy_read(
+        reader,
+        data_start,
+        at,
+        item as usize,
+        fortran,
+        decoder(kind, big),
+    );
     let samples = read.map_err(|e| read_error!("{shown}: cannot read the array data: {e}"))?;
     Ok(NpyColumn {
         samples,
@@ -437,32 +434,96 @@ struct Layout {
     column: usize,
 }
 
-fn npy_read<T: npyz::Deserialize>(
-    npy: NpyFile<BufReader<File>>,
-    at: Layout,
-    conv: fn(T) -> f64,
-) -> io::Result<Vec<f64>> {
-    fn pull<T: npyz::Deserialize, R: Read>(data: &mut npyz::NpyReader<T, R>) -> io::Result<T> {
-        data.next()
-            .unwrap_or_else(|| Err(io::ErrorKind::UnexpectedEof.into()))
+/// The decoder of one element of `kind`, in big-endian order if `big`, to f64.
+fn decoder(kind: NpyKind, big: bool) -> fn(&[u8]) -> f64 {
+    macro_rules! dec {
+        ($t:ty, $conv:expr) => {
+            if big {
+                |b: &[u8]| {
+                    let mut a = [0u8; std::mem::size_of::<$t>()];
+                    a.copy_from_slice(b);
+                    let conv: fn($t) -> f64 = $conv;
+                    conv(<$t>::from_be_bytes(a))
+                }
+            } else {
+                |b: &[u8]| {
+                    let mut a = [0u8; std::mem::size_of::<$t>()];
+                    a.copy_from_slice(b);
+                    let conv: fn($t) -> f64 = $conv;
+                    conv(<$t>::from_le_bytes(a))
+                }
+            }
+        };
     }
-    let fortran = npy.order() == Order::Fortran;
-    let mut data = npy
-        .data::<T>()
-        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
+    match kind {
+        NpyKind::F64 => dec!(f64, |v| v),
+        NpyKind::F32 => dec!(f32, f64::from),
+        NpyKind::I8 => dec!(i8, f64::from),
+        NpyKind::I16 => dec!(i16, f64::from),
+        NpyKind::I32 => dec!(i32, f64::from),
+        NpyKind::I64 => dec!(i64, |v| v as f64),
+        NpyKind::U8 => dec!(u8, f64::from),
+        NpyKind::U16 => dec!(u16, f64::from),
+        NpyKind::U32 => dec!(u32, f64::from),
+        NpyKind::U64 => dec!(u64, |v| v as f64),
+    }
+}
+
+/// Bytes read at once.
+const BLOCK_BYTES: usize = 1 << 20;
+
+/// Reads column `at.column` of the array whose data start at `data_start` (its size checked
+/// against the file's), `item` bytes an element, decoded by `decode`: a 1-D or Fortran-order
+/// array's column is one run of bytes; a C-order array's is read a block of whole rows at a time
+/// (about 1 MiB), or element by element when one row is longer than that.
+fn npy_read(
+    mut reader: BufReader<File>,
+    data_start: u64,
+    at: Layout,
+    item: usize,
+    fortran: bool,
+    decode: fn(&[u8]) -> f64,
+) -> io::Result<Vec<f64>> {
     let mut out = Vec::with_capacity(at.rows);
+    let row_bytes = at.cols * item;
     if at.cols == 1 || fortran {
-        // A 1-D array, or column-major: the column is one run of `rows` elements.
-        data.seek_to((at.column * at.rows) as u64)?;
-        for _ in 0..at.rows {
-            out.push(conv(pull(&mut data)?));
+        reader.seek(SeekFrom::Start(
+            data_start + (at.column * at.rows * item) as u64,
+        ))?;
+        let per_block = (BLOCK_BYTES / item).max(1);
+        let mut buf = vec![0u8; per_block.min(at.rows) * item];
+        let mut left = at.rows;
+        while left > 0 {
+            let n = left.min(per_block);
+            let bytes = &mut buf[..n * item];
+            reader.read_exact(bytes)?;
+            out.extend(bytes.chunks_exact(item).map(decode));
+            left -= n;
+        }
+    } else if row_bytes <= BLOCK_BYTES {
+        reader.seek(SeekFrom::Start(data_start))?;
+        let per_block = BLOCK_BYTES / row_bytes;
+        let mut buf = vec![0u8; per_block.min(at.rows) * row_bytes];
+        let offset = at.column * item;
+        let mut left = at.rows;
+        while left > 0 {
+            let n = left.min(per_block);
+            let bytes = &mut buf[..n * row_bytes];
+            reader.read_exact(bytes)?;
+            out.extend(
+                bytes
+                    .chunks_exact(row_bytes)
+                    .map(|row| decode(&row[offset..offset + item])),
+            );
+            left -= n;
         }
     } else {
-        for i in 0..at.rows * at.cols {
-            let v = pull(&mut data)?;
-            if i % at.cols == at.column {
-                out.push(conv(v));
-            }
+        let mut one = vec![0u8; item];
+        for r in 0..at.rows {
+            let at_byte = data_start + (r * row_bytes + at.column * item) as u64;
+            reader.seek(SeekFrom::Start(at_byte))?;
+            reader.read_exact(&mut one)?;
+            out.push(decode(&one));
         }
     }
     Ok(out)
@@ -1212,6 +1273,59 @@ mod tests {
             read_signal(&p, None, Some(2.0)).unwrap().samples,
             [1.5, -2.0, 3.25]
         );
+    }
+
+    /// An npy file of `descr` and `shape` (C order) holding `data`, already encoded.
+    fn npy_bytes(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        let mut text =
+            format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}")
+                .into_bytes();
+        while !(10 + text.len() + 1).is_multiple_of(64) {
+            text.push(b' ');
+        }
+        text.push(b'\n');
+        bytes.extend_from_slice(&(text.len() as u16).to_le_bytes());
+        bytes.extend_from_slice(&text);
+        bytes.extend_from_slice(data);
+        bytes
+    }
+
+    #[test]
+    fn npy_columns_across_read_blocks_and_rows_longer_than_a_block() {
+        // (rows, cols): rows spanning many 1 MiB blocks and a partial last block; and rows of
+        // 1.2 MB, longer than a block, read element by element.
+        for (rows, cols) in [(150_001usize, 3usize), (3, 150_000)] {
+            let value = |r: usize, c: usize| (r * 7 + c * 1_000_003) as f64 * 0.5 - 1e5;
+            let mut le = Vec::with_capacity(rows * cols * 8);
+            let mut be_i32 = Vec::with_capacity(rows * cols * 4);
+            for r in 0..rows {
+                for c in 0..cols {
+                    le.extend_from_slice(&value(r, c).to_le_bytes());
+                    be_i32.extend_from_slice(&((r as i32) - (c as i32)).to_be_bytes());
+                }
+            }
+            let shape = format!("({rows}, {cols})");
+            let (_d, p) = temp_file("c.npy", &npy_bytes("<f8", &shape, &le));
+            let (_e, q) = temp_file("i.npy", &npy_bytes(">i4", &shape, &be_i32));
+            for c in [0, cols / 2, cols - 1] {
+                let got = read_signal(&p, Some(&c.to_string()), Some(1.0))
+                    .unwrap()
+                    .samples;
+                assert_eq!(got.len(), rows);
+                assert!(
+                    got.iter().enumerate().all(|(r, v)| *v == value(r, c)),
+                    "column {c}"
+                );
+                let got = read_signal(&q, Some(&c.to_string()), Some(1.0))
+                    .unwrap()
+                    .samples;
+                assert!(got
+                    .iter()
+                    .enumerate()
+                    .all(|(r, v)| *v == (r as f64) - (c as f64)));
+            }
+        }
     }
 
     // ---- WAV ----

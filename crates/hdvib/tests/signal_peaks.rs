@@ -170,6 +170,101 @@ fn noise_floor_is_a_median() {
 }
 
 #[test]
+fn the_sliding_noise_floor_is_the_median_of_each_window_to_the_bit() {
+    // Oracle: sort each window afresh (the window held inside the spectrum at its ends).
+    let naive = |a: &[f64], half_width: usize| -> Vec<f64> {
+        let width = 2 * half_width + 1;
+        (0..a.len())
+            .map(|i| {
+                let start = i.saturating_sub(half_width).min(a.len() - width);
+                let mut w = a[start..start + width].to_vec();
+                w.sort_by(f64::total_cmp);
+                w[half_width]
+            })
+            .collect()
+    };
+    let mut rng = Lcg(7);
+    for (n, half_width) in [(3, 1), (10, 4), (1000, 32), (5000, 7)] {
+        // Noise, with ties (a quantised stretch) and exact zeros, as spectra have.
+        let a: Vec<f64> = (0..n)
+            .map(|k| {
+                let x = rng.next().abs();
+                match k % 5 {
+                    0 => (x * 8.0).floor() / 8.0,
+                    1 => 0.0,
+                    _ => x,
+                }
+            })
+            .collect();
+        let f = noise_floor(&a, NoiseFloor::Sliding { half_width });
+        let oracle = naive(&a, half_width);
+        assert!(
+            f.iter()
+                .zip(&oracle)
+                .all(|(x, y)| x.to_bits() == y.to_bits()),
+            "n = {n}, half width {half_width}"
+        );
+    }
+}
+
+#[test]
+fn prominences_are_those_of_a_scan_to_the_nearest_higher_point() {
+    // Oracle: on each side, scan from the maximum to the nearest strictly higher point (or the
+    // end), keeping the lowest value; the base is the higher of the two.
+    let naive_base = |a: &[f64], i: usize| {
+        let mut left = a[i];
+        for j in (0..i).rev() {
+            if a[j] > a[i] {
+                break;
+            }
+            left = left.min(a[j]);
+        }
+        let mut right = a[i];
+        for &v in &a[i + 1..] {
+            if v > a[i] {
+                break;
+            }
+            right = right.min(v);
+        }
+        left.max(right)
+    };
+    let mut rng = Lcg(11);
+    // Noise under lines of many heights, plateaus and a quantised stretch: every maximum kept.
+    let mut x: Vec<f64> = (0..N)
+        .map(|k| tone(0.3, 100.25, 0.0)(k) + 1e-3 * rng.next())
+        .collect();
+    for (j, bins) in [410.0, 900.5, 1333.3, 2048.0, 3000.7].iter().enumerate() {
+        let t = tone(0.05 * (j + 1) as f64, *bins, 0.3 * j as f64);
+        for (k, v) in x.iter_mut().enumerate() {
+            *v += t(k);
+        }
+    }
+    let mut spectrum = amplitude_spectrum(&x, FS, Window::Hann, Detrend::Mean).unwrap();
+    for v in &mut spectrum.amplitude[2000..2100] {
+        *v = (*v * 1e4).round() / 1e4;
+    }
+    let options = PeakOptions {
+        min_above_floor_db: f64::NEG_INFINITY,
+        min_prominence_db: f64::NEG_INFINITY,
+        max_below_largest_db: None,
+        min_separation_bins: Some(0.0),
+        ..PeakOptions::default()
+    };
+    let peaks = find_peaks(&spectrum, &options);
+    assert!(peaks.len() > 500, "{}", peaks.len());
+    let a = &spectrum.amplitude;
+    for p in &peaks {
+        let oracle = hdvib::signal::to_db(a[p.index], naive_base(a, p.index));
+        assert_eq!(
+            p.prominence_db.to_bits(),
+            oracle.to_bits(),
+            "peak at {}",
+            p.index
+        );
+    }
+}
+
+#[test]
 fn refinement_on_a_zoom_grid() {
     // The kernel fit works on a grid finer than the bins too (here 1/4 bin).
     let bins = 1234.37;

@@ -124,20 +124,45 @@ pub fn noise_floor(amplitude: &[f64], floor: NoiseFloor) -> Vec<f64> {
     };
     match floor {
         NoiseFloor::Sliding { half_width } if 2 * half_width < n => {
-            let width = 2 * half_width + 1;
-            let mut buffer = Vec::with_capacity(width);
-            (0..n)
-                .map(|i| {
-                    let start = i.saturating_sub(half_width).min(n - width);
-                    buffer.clear();
-                    buffer.extend_from_slice(&amplitude[start..start + width]);
-                    median(&mut buffer)
-                })
-                .collect()
+            sliding_median(amplitude, half_width)
         }
         _ if n == 0 => Vec::new(),
         _ => vec![global(amplitude); n],
     }
+}
+
+/// The median of the `2 half_width + 1` values of `amplitude` centred on each index (the window
+/// held inside the slice at its ends), for `2 half_width < amplitude.len()`.
+///
+/// The window is kept sorted (by `f64::total_cmp`) as it slides: one value leaves and one
+/// enters per step, each placed by binary search, so a step costs a memmove of at most the
+/// window rather than a selection over it. The window's values are those a selection would see,
+/// so its middle one is the same number.
+fn sliding_median(amplitude: &[f64], half_width: usize) -> Vec<f64> {
+    let n = amplitude.len();
+    let width = 2 * half_width + 1;
+    let mut window: Vec<f64> = amplitude[..width].to_vec();
+    window.sort_unstable_by(f64::total_cmp);
+    let mut start = 0;
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let wanted = i.saturating_sub(half_width).min(n - width);
+        if wanted > start {
+            let leaving = amplitude[start];
+            let at = window
+                .binary_search_by(|v| v.total_cmp(&leaving))
+                .unwrap_or_else(|at| at);
+            window.remove(at);
+            let entering = amplitude[start + width];
+            let at = window
+                .binary_search_by(|v| v.total_cmp(&entering))
+                .unwrap_or_else(|at| at);
+            window.insert(at, entering);
+            start = wanted;
+        }
+        out.push(window[half_width]);
+    }
+    out
 }
 
 /// Median of a non-empty slice (the mean of the two middle values for an even length);
@@ -161,10 +186,14 @@ pub fn find_peaks(spectrum: &Spectrum, options: &PeakOptions) -> Vec<Peak> {
         return Vec::new();
     }
     let floor = noise_floor(a, options.floor);
-    let mut candidates: Vec<(usize, f64)> = (1..a.len() - 1)
+    let maxima: Vec<usize> = (1..a.len() - 1)
         .filter(|&i| a[i] > a[i - 1] && a[i] >= a[i + 1])
         .filter(|&i| to_db(a[i], floor[i]) >= options.min_above_floor_db)
-        .map(|i| (i, to_db(a[i], base(a, i))))
+        .collect();
+    let bases = Bases::new(a);
+    let mut candidates: Vec<(usize, f64)> = maxima
+        .into_iter()
+        .map(|i| (i, to_db(a[i], bases.base(i))))
         .filter(|&(_, prominence)| prominence >= options.min_prominence_db)
         .collect();
     let largest = candidates.iter().map(|&(i, _)| a[i]).fold(0.0, f64::max);
@@ -202,22 +231,85 @@ pub fn find_peaks(spectrum: &Spectrum, options: &PeakOptions) -> Vec<Peak> {
         .collect()
 }
 
-/// The higher of the two bases of the maximum at `i`: on each side, the lowest value between
-/// `i` and the nearest strictly higher point (or the end).
-fn base(a: &[f64], i: usize) -> f64 {
-    let side = |range: &mut dyn Iterator<Item = usize>| {
-        let mut lowest = a[i];
-        for j in range {
-            if a[j] > a[i] {
-                break;
+/// The bases of the maxima of a spectrum `a` (see [`PeakOptions::min_prominence_db`]): for
+/// each index, the nearest strictly higher point on either side (two monotonic-stack passes),
+/// and a segment tree of minima for the lowest value in between. Each base then costs
+/// `O(log n)` instead of a scan that, for a strong line, runs to the ends of the spectrum.
+struct Bases<'a> {
+    a: &'a [f64],
+    /// Nearest index to the left with a strictly higher value, or `usize::MAX`.
+    higher_left: Vec<usize>,
+    /// Nearest index to the right with a strictly higher value, or `a.len()`.
+    higher_right: Vec<usize>,
+    /// Minima: leaf `i` at `tree[n + i]`, node `k` the minimum of `2k` and `2k + 1`.
+    tree: Vec<f64>,
+}
+
+impl<'a> Bases<'a> {
+    fn new(a: &'a [f64]) -> Self {
+        let n = a.len();
+        let mut higher_left = vec![usize::MAX; n];
+        let mut higher_right = vec![n; n];
+        let mut stack: Vec<usize> = Vec::new();
+        for i in 0..n {
+            while stack.last().is_some_and(|&j| a[j] <= a[i]) {
+                stack.pop();
             }
-            lowest = lowest.min(a[j]);
+            higher_left[i] = stack.last().copied().unwrap_or(usize::MAX);
+            stack.push(i);
         }
-        lowest
-    };
-    let left = side(&mut (0..i).rev());
-    let right = side(&mut (i + 1..a.len()));
-    left.max(right)
+        stack.clear();
+        for i in (0..n).rev() {
+            while stack.last().is_some_and(|&j| a[j] <= a[i]) {
+                stack.pop();
+            }
+            higher_right[i] = stack.last().copied().unwrap_or(n);
+            stack.push(i);
+        }
+        let mut tree = vec![f64::INFINITY; 2 * n];
+        tree[n..].copy_from_slice(a);
+        for k in (1..n).rev() {
+            tree[k] = tree[2 * k].min(tree[2 * k + 1]);
+        }
+        Bases {
+            a,
+            higher_left,
+            higher_right,
+            tree,
+        }
+    }
+
+    /// The minimum of `a[lo..hi]` (`lo < hi`).
+    fn min(&self, lo: usize, hi: usize) -> f64 {
+        let n = self.a.len();
+        let (mut l, mut r) = (lo + n, hi + n);
+        let mut m = f64::INFINITY;
+        while l < r {
+            if l % 2 == 1 {
+                m = m.min(self.tree[l]);
+                l += 1;
+            }
+            if r % 2 == 1 {
+                r -= 1;
+                m = m.min(self.tree[r]);
+            }
+            l /= 2;
+            r /= 2;
+        }
+        m
+    }
+
+    /// The higher of the two bases of the maximum at `i`: on each side, the lowest value
+    /// between `i` and the nearest strictly higher point (or the end), `a[i]` included.
+    fn base(&self, i: usize) -> f64 {
+        let left_start = match self.higher_left[i] {
+            usize::MAX => 0,
+            j => j + 1,
+        };
+        let left = self.min(left_start, i + 1);
+        let right = self.min(i, self.higher_right[i]);
+        left.max(right)
+    }
 }
 
 /// The refined `(frequency Hz, amplitude)` of the line whose local maximum is at grid `index`
