@@ -149,6 +149,7 @@ enum Command {
     /// SPEC is a TOML file:
     ///   preset = "exp1"                        # the base (or config = "drive.toml", relative to SPEC)
     ///   channels = ["yf.acc", "xf.acc"]        # recorded per case (default: all 27)
+    ///   dtype = "f32"                          # data files in float32 (default "f64")
     ///   [set]                                  # applied to every case
     ///   "simulation.periods" = 1
     ///   [grid]                                 # cartesian product, the first key slowest

@@ -4,7 +4,7 @@ use anyhow::{anyhow, Result};
 use clap::{Args, ValueEnum};
 use hdvib::simulate::{Progress, SimOptions};
 use hdvib::Channel;
-use hdvib_io::run::{simulate_run, DataFormat, RunError, RunFiles};
+use hdvib_io::run::{simulate_run, DataFormat, Dtype, RunError, RunFiles};
 
 use crate::args::{ConfigArgs, OutArgs, QuietArgs};
 use crate::progress::DelayedBar;
@@ -16,6 +16,15 @@ pub enum Format {
     Npy,
     /// response.csv: a header `time,<channels>`, one row per sample.
     Csv,
+}
+
+/// Precision of the data file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DtypeArg {
+    /// float64: the samples as computed.
+    F64,
+    /// float32: rounded to float (relative error < 6e-8), half the bytes of an npy.
+    F32,
 }
 
 /// Arguments of `hdvib simulate`.
@@ -31,6 +40,9 @@ pub struct SimulateArgs {
     /// Data file format.
     #[arg(long, value_enum, default_value_t = Format::Npy)]
     pub format: Format,
+    /// Precision of the data file's numbers (the manifest's `dtype`).
+    #[arg(long, value_enum, default_value_t = DtypeArg::F64)]
+    pub dtype: DtypeArg,
     /// Also write this channel as 32-bit float WAV at the sample rate (e.g. yf.acc).
     #[arg(long, value_name = "CHANNEL")]
     pub wav: Option<String>,
@@ -74,6 +86,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             .map(Channel::parse)
             .transpose()
             .map_err(|e| anyhow!("--wav: {e}"))?,
+        dtype: match args.dtype {
+            DtypeArg::F64 => Dtype::F64,
+            DtypeArg::F32 => Dtype::F32,
+        },
     };
     let mut options = SimOptions::from(&model.config().simulation);
     options.limits.max_steps = args.max_steps;

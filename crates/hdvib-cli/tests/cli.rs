@@ -646,3 +646,39 @@ fn stiffness_reports_both_contact_models_and_plots_them() {
         "zone",
     );
 }
+
+#[test]
+fn dtype_f32_writes_the_same_samples_rounded_to_float_in_half_the_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("f64"), tmp.path().join("f32"));
+    for (dir, dtype) in [(&a, "f64"), (&b, "f32")] {
+        let mut args = vec![
+            "simulate",
+            "-q",
+            "--channels",
+            "yf.acc,xf.disp",
+            "--dtype",
+            dtype,
+        ];
+        args.extend(SHORT);
+        args.extend(["--out", dir.to_str().unwrap()]);
+        let o = hdvib(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(read_json(&a.join("run.json"))["dtype"], "float64");
+    assert_eq!(read_json(&b.join("run.json"))["dtype"], "float32");
+    let (wide, narrow) = (
+        std::fs::read(a.join("response.npy")).unwrap(),
+        std::fs::read(b.join("response.npy")).unwrap(),
+    );
+    // Each header: 10 bytes, then the length its bytes 8..10 give; then 8 or 4 bytes a value.
+    let header = |b: &[u8]| 10 + u16::from_le_bytes([b[8], b[9]]) as usize;
+    let (hw, hn) = (header(&wide), header(&narrow));
+    assert_eq!((wide.len() - hw) / 8, (narrow.len() - hn) / 4);
+    assert!(String::from_utf8_lossy(&narrow[..hn]).contains("'descr': '<f4'"));
+    for (w, n) in wide[hw..].chunks_exact(8).zip(narrow[hn..].chunks_exact(4)) {
+        let w = f64::from_le_bytes(w.try_into().unwrap());
+        let n = f32::from_le_bytes(n.try_into().unwrap());
+        assert_eq!(n, w as f32);
+    }
+}

@@ -1634,6 +1634,7 @@ mod tests {
                 DataFormat::Csv
             },
             wav: None,
+            dtype: Default::default(),
         };
         let plan = hdvib::simulate::RecordPlan {
             sample_rate: 512.0,

@@ -18,7 +18,7 @@ use hdvib::{Channel, Model, Response, SimOptions, SimulateError};
 use serde_json::{json, Value};
 
 use crate::manifest::{file, Manifest, Provenance};
-use crate::write::{check_wav_rate, npy_header, write_json};
+use crate::write::{check_wav_rate, npy_header_of, write_json};
 use crate::{write_error, Error, Result};
 
 /// The data file's format.
@@ -48,6 +48,27 @@ impl DataFormat {
     }
 }
 
+/// The precision of the data file's numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Dtype {
+    /// float64: every sample as computed (the default).
+    #[default]
+    F64,
+    /// float32: each sample rounded to the nearest float (relative error below 6e-8), half the
+    /// bytes of a `.npy`; in a CSV, the float's shortest decimal form.
+    F32,
+}
+
+impl Dtype {
+    /// `float64` or `float32`, as the manifest names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Dtype::F64 => "float64",
+            Dtype::F32 => "float32",
+        }
+    }
+}
+
 /// What a run directory holds besides `run.json`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RunFiles {
@@ -55,6 +76,8 @@ pub struct RunFiles {
     pub format: DataFormat,
     /// A channel also written as mono 32-bit float WAV (`<channel>.wav`), unscaled.
     pub wav: Option<Channel>,
+    /// The precision of the data file (default float64; the WAV is float32 either way).
+    pub dtype: Dtype,
 }
 
 impl RunFiles {
@@ -86,8 +109,8 @@ pub fn simulation_manifest(
     let channels = &run.channels;
     let mut listed = vec![match files.format {
         DataFormat::Npy => file("response.npy", &format!(
-            "float64 array of shape ({}, {}): row k is the sample at t0 + k/sample_rate, columns are `channels` in order",
-            plan.samples, channels.len())),
+            "{} array of shape ({}, {}): row k is the sample at t0 + k/sample_rate, columns are `channels` in order",
+            files.dtype.name(), plan.samples, channels.len())),
         DataFormat::Csv => file("response.csv", &format!(
             "{} rows after a header: column `time` (s), then `channels` in order", plan.samples)),
     }];
@@ -118,6 +141,7 @@ pub fn simulation_manifest(
             "channels": channels.iter().map(Channel::info).collect::<Vec<_>>(),
             "data": files.format.file_name(),
             "format": files.format.name(),
+            "dtype": files.dtype.name(),
             "wav": wav_entry,
             "files": listed,
             "stats": run.stats,
@@ -148,6 +172,7 @@ pub struct RunWriter {
     samples: usize,
     written: usize,
     bytes: Vec<u8>,
+    dtype: Dtype,
 }
 
 fn create(path: &Path) -> Result<BufWriter<File>> {
@@ -171,7 +196,11 @@ impl RunWriter {
         let mut out = create(&data_path)?;
         let data = match files.format {
             DataFormat::Npy => {
-                out.write_all(&npy_header(&[plan.samples, channels.len()]))
+                let descr = match files.dtype {
+                    Dtype::F64 => "<f8",
+                    Dtype::F32 => "<f4",
+                };
+                out.write_all(&npy_header_of(descr, &[plan.samples, channels.len()]))
                     .map_err(|e| write_error(&data_path, e))?;
                 Data::Npy(out)
             }
@@ -214,6 +243,7 @@ impl RunWriter {
             samples: plan.samples,
             written: 0,
             bytes: Vec::new(),
+            dtype: files.dtype,
         })
     }
 
@@ -237,7 +267,12 @@ impl RunWriter {
                 self.bytes.clear();
                 for k in 0..n {
                     for c in columns {
-                        self.bytes.extend_from_slice(&c[k].to_le_bytes());
+                        match self.dtype {
+                            Dtype::F64 => self.bytes.extend_from_slice(&c[k].to_le_bytes()),
+                            Dtype::F32 => {
+                                self.bytes.extend_from_slice(&(c[k] as f32).to_le_bytes())
+                            }
+                        }
                     }
                 }
                 out.write_all(&self.bytes)
@@ -252,7 +287,12 @@ impl RunWriter {
                 for k in 0..n {
                     row.clear();
                     row.push(format!("{}", (*first + (start + k) as f64) / *sample_rate));
-                    row.extend(columns.iter().map(|c| format!("{:e}", c[k])));
+                    match self.dtype {
+                        Dtype::F64 => row.extend(columns.iter().map(|c| format!("{:e}", c[k]))),
+                        Dtype::F32 => {
+                            row.extend(columns.iter().map(|c| format!("{:e}", c[k] as f32)))
+                        }
+                    }
                     writer
                         .write_record(&*row)
                         .map_err(|e| write_error(path, e))?;
@@ -405,7 +445,11 @@ mod tests {
             (DataFormat::Npy, None),
             (DataFormat::Csv, Some(channels[1])),
         ] {
-            let files = RunFiles { format, wav };
+            let files = RunFiles {
+                format,
+                wav,
+                dtype: Dtype::F64,
+            };
             let (one, many) = (dir.path().join("one"), dir.path().join("many"));
             for d in [&one, &many] {
                 std::fs::create_dir_all(d).unwrap();
@@ -438,10 +482,38 @@ mod tests {
             std::fs::read(dir.path().join("rows.npy")).unwrap(),
             std::fs::read(dir.path().join("one/response.npy")).unwrap()
         );
+        // float32: the same rows, each value rounded to f32; the header says '<f4'.
+        let f32_files = RunFiles {
+            format: DataFormat::Npy,
+            wav: None,
+            dtype: Dtype::F32,
+        };
+        let f32_dir = dir.path().join("f32");
+        std::fs::create_dir_all(&f32_dir).unwrap();
+        let all: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+        let mut w = RunWriter::create(&f32_dir, &f32_files, &channels, &plan(n)).unwrap();
+        w.write(0, &all).unwrap();
+        w.finish().unwrap();
+        let bytes = std::fs::read(f32_dir.join("response.npy")).unwrap();
+        let header = crate::write::npy_header_of("<f4", &[n, 3]);
+        assert_eq!(bytes[..header.len()], header[..]);
+        let expected: Vec<u8> = rows
+            .iter()
+            .flat_map(|v| (*v as f32).to_le_bytes())
+            .collect();
+        assert_eq!(bytes[header.len()..], expected[..]);
+        let back = crate::read::read_signal(&f32_dir.join("response.npy"), Some("1"), Some(512.0))
+            .unwrap()
+            .samples;
+        assert!(back
+            .iter()
+            .zip(&columns[1])
+            .all(|(b, c)| *b == f64::from(*c as f32)));
         // Out of order, or short, is an error rather than a wrong file.
         let files = RunFiles {
             format: DataFormat::Npy,
             wav: None,
+            dtype: Dtype::F64,
         };
         let mut w = RunWriter::create(dir.path(), &files, &channels, &plan(n)).unwrap();
         let part: Vec<&[f64]> = columns.iter().map(|c| &c[10..20]).collect();

@@ -19,12 +19,17 @@ fn create(path: &Path) -> Result<BufWriter<File>> {
 /// `shape` (NEP 1): magic, version, header length, the dict, spaces and a newline padding the
 /// whole to a multiple of 64 bytes.
 pub(crate) fn npy_header(shape: &[usize]) -> Vec<u8> {
+    npy_header_of("<f8", shape)
+}
+
+/// As [`npy_header`], for elements of numpy type `descr` (e.g. `<f4`).
+pub(crate) fn npy_header_of(descr: &str, shape: &[usize]) -> Vec<u8> {
     let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
     let shape = match dims.len() {
         1 => format!("({},)", dims[0]),
         _ => format!("({})", dims.join(", ")),
     };
-    let mut dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}");
+    let mut dict = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
     let unpadded = 10 + dict.len() + 1;
     dict.push_str(&" ".repeat((64 - unpadded % 64) % 64));
     dict.push('\n');

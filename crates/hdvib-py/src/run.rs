@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use hdvib::simulate::{Progress, RecordPlan, RunSummary, SimOptions};
 use hdvib::{Channel, Model};
 use hdvib_io::manifest::Provenance;
-use hdvib_io::run::{simulation_manifest, DataFormat, RunFiles, RunWriter};
+use hdvib_io::run::{simulation_manifest, DataFormat, Dtype, RunFiles, RunWriter};
 use hdvib_io::staging::Staging;
 use hdvib_io::write::write_json;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -246,6 +246,7 @@ impl Run {
         let files = RunFiles {
             format: DataFormat::Npy,
             wav: None,
+            dtype: Dtype::F64,
         };
         convert::json(py, &self.manifest_value(&files))
     }
@@ -254,9 +255,10 @@ impl Run {
     /// `response.npy` (or `response.csv` with `format="csv"`), `<wav>.wav` with `wav="yf.acc"`
     /// (that channel as mono 32-bit float WAV), and `run.json`. Written atomically (a staging
     /// directory renamed into place); an existing non-empty `dir` is refused unless `force` and
-    /// it holds an earlier hdvib output. Raises `OutputError` (or `ConfigError` for a bad
-    /// `format` or `wav`).
-    #[pyo3(signature = (dir, format = "npy", wav = None, force = false))]
+    /// it holds an earlier hdvib output. `dtype="f32"` writes the data file in float32 (as
+    /// `hdvib simulate --dtype f32`). Raises `OutputError` (or `ConfigError` for a bad `wav`,
+    /// `OptionError` for a bad `format` or `dtype`).
+    #[pyo3(signature = (dir, format = "npy", wav = None, force = false, dtype = "f64"))]
     fn save(
         &self,
         py: Python<'_>,
@@ -264,7 +266,17 @@ impl Run {
         format: &str,
         wav: Option<&str>,
         force: bool,
+        dtype: &str,
     ) -> PyResult<()> {
+        let dtype = match dtype {
+            "f64" => Dtype::F64,
+            "f32" => Dtype::F32,
+            other => {
+                return Err(errors::option(format!(
+                    "dtype {other:?}: expected \"f64\" or \"f32\""
+                )))
+            }
+        };
         let format = match format {
             "npy" => DataFormat::Npy,
             "csv" => DataFormat::Csv,
@@ -278,7 +290,7 @@ impl Run {
             .map(Channel::parse)
             .transpose()
             .map_err(|e| errors::config(format!("wav: {e}")))?;
-        let files = RunFiles { format, wav };
+        let files = RunFiles { format, wav, dtype };
         let channels = &self.summary.channels;
         let plan = *self.plan();
         files

@@ -44,6 +44,7 @@ def test_save_writes_what_the_cli_writes(cli, tmp_path):
             {"format": "csv", "wav": "yf.acc"},
             ["yf.acc", "xf.disp"],
         ),
+        ("f32", ["--channels", "yf.acc", "--dtype", "f32"], {"dtype": "f32"}, ["yf.acc"]),
     ]:
         r = hdvib.simulate(cfg, channels=channels)
         r.save(tmp_path / f"py-{name}", **kwargs)
@@ -56,6 +57,12 @@ def test_save_writes_what_the_cli_writes(cli, tmp_path):
         py_json, cli_json = load_json(py_dir / "run.json"), load_json(cli_dir / "run.json")
         assert py_json.pop("wall_time_s") >= 0 and cli_json.pop("wall_time_s") >= 0
         assert py_json == cli_json
+    # float32 is the float64 record rounded.
+    narrow = np.load(tmp_path / "py-f32" / "response.npy")
+    assert narrow.dtype == np.float32
+    assert np.array_equal(narrow[:, 0], hdvib.simulate(cfg, channels=["yf.acc"]).data[:, 0].astype(np.float32))
+    with pytest.raises(hdvib.OptionError, match='dtype "f16"'):
+        hdvib.simulate(cfg, channels=["yf.acc"]).save(tmp_path / "bad", dtype="f16")
     # The manifest property is run.json of the default save.
     m = hdvib.simulate(cfg).manifest
     saved = load_json(tmp_path / "py-npy" / "run.json")

@@ -33,7 +33,7 @@ use index::{definition, read_definition, same_sweep, write_cases_csv};
 pub use index::{header, Row, Status};
 
 use crate::manifest::Provenance;
-use crate::run::{simulate_run, DataFormat, RunError, RunFiles};
+use crate::run::{simulate_run, DataFormat, Dtype, RunError, RunFiles};
 use crate::staging::Staging;
 use crate::write::write_json;
 use crate::{Error, Result};
@@ -284,6 +284,11 @@ pub fn run_case(
             DataFormat::Npy
         },
         wav: None,
+        dtype: if sweep.spec.dtype == "f32" {
+            Dtype::F32
+        } else {
+            Dtype::F64
+        },
     };
     let attempt = || -> std::result::Result<(Staging, Vec<f64>), String> {
         let config = sweep.case_config(case).map_err(|e| e.to_string())?;

@@ -67,8 +67,10 @@ class Run:
         format: str = "npy",
         wav: Optional[str] = None,
         force: bool = False,
+        dtype: str = "f64",
     ) -> None:
-        """Writes what ``hdvib simulate --out dir`` writes, atomically."""
+        """Writes what ``hdvib simulate --out dir`` writes, atomically (``dtype="f32"``: as
+        ``--dtype f32``)."""
     def __getitem__(self, name: str) -> npt.NDArray[np.float64]: ...
     def __contains__(self, name: str) -> bool: ...
     def __len__(self) -> int: ...

@@ -9,8 +9,8 @@ use crate::limits;
 use crate::parameters::Preset;
 
 /// The top-level keys of a spec.
-const KEYS: [&str; 8] = [
-    "preset", "config", "channels", "format", "set", "grid", "zip", "random",
+const KEYS: [&str; 9] = [
+    "preset", "config", "channels", "format", "dtype", "set", "grid", "zip", "random",
 ];
 
 /// How one `[random]` key is drawn.
@@ -58,6 +58,8 @@ pub struct SweepSpec {
     pub channels: Option<Vec<String>>,
     /// The data format of each case: `"npy"` (default) or `"csv"`.
     pub format: String,
+    /// The precision of each case's data file: `"f64"` (default) or `"f32"`.
+    pub dtype: String,
     /// `[set]`: keys set in every case, in order.
     pub set: Vec<(String, Value)>,
     /// `[grid]`: keys whose lists form a cartesian product (the first key varies slowest).
@@ -230,6 +232,17 @@ impl SweepSpec {
                 ))
             }
         };
+        let dtype = match spec.get("dtype") {
+            None => "f64".to_string(),
+            Some(Value::String(d)) if d == "f64" || d == "f32" => d.clone(),
+            Some(_) => {
+                return Err(SweepError::spec(
+                    source,
+                    "dtype",
+                    "must be \"f64\" or \"f32\"",
+                ))
+            }
+        };
         let set = table_of(&spec, "set", source)?
             .map(|(_, t)| t.into_iter().collect())
             .unwrap_or_default();
@@ -294,6 +307,7 @@ impl SweepSpec {
             config_file,
             channels,
             format,
+            dtype,
             set,
             grid,
             zip,
@@ -367,6 +381,7 @@ impl SweepSpec {
             "config": self.config_file,
             "channels": self.channels,
             "format": self.format,
+            "dtype": self.dtype,
             "set": set,
             "grid": values(&self.grid),
             "zip": values(&self.zip),

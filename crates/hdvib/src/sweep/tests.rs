@@ -128,6 +128,7 @@ fn malformed_specs_name_the_file_the_key_and_what_is_valid() {
         ("[set]\n\"mesh.stiffness\" = 1.0\n[grid]\n\"mesh.stiffness\" = [1.0]", "grid.\"mesh.stiffness\": is also in [set]"),
         ("[grid]\na = [1]\n[zip]\na = [2]", "zip.\"a\": is also in [grid]"),
         ("format = \"wav\"", "spec.toml: format: must be \"npy\" or \"csv\""),
+        ("dtype = \"f16\"", "spec.toml: dtype: must be \"f64\" or \"f32\""),
         ("channels = [\"yf.jerk\"]", "spec.toml: channels: "),
         ("[grid]\na = [1\n", "spec.toml: TOML syntax error at line"),
         // Checked against the config: unknown keys and wrong types fail the sweep.
