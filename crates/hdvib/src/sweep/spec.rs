@@ -138,6 +138,27 @@ fn lists(
     Ok(out)
 }
 
+/// The string `key` of `spec`, one of `choices` (the first when absent).
+fn one_of<const N: usize>(
+    spec: &Table,
+    source: &str,
+    key: &str,
+    choices: [&str; N],
+) -> Result<String, SweepError> {
+    match spec.get(key) {
+        None => Ok(choices[0].to_string()),
+        Some(Value::String(v)) if choices.contains(&v.as_str()) => Ok(v.clone()),
+        Some(_) => {
+            let quoted: Vec<String> = choices.iter().map(|c| format!("\"{c}\"")).collect();
+            Err(SweepError::spec(
+                source,
+                key,
+                &format!("must be {}", quoted.join(" or ")),
+            ))
+        }
+    }
+}
+
 fn integer(source: &str, key: &str, value: &Value, max: u64) -> Result<u64, SweepError> {
     match value.as_integer() {
         Some(i) if i >= 0 && (i as u64) <= max => Ok(i as u64),
@@ -221,28 +242,8 @@ impl SweepSpec {
                 ))
             }
         };
-        let format = match spec.get("format") {
-            None => "npy".to_string(),
-            Some(Value::String(f)) if f == "npy" || f == "csv" => f.clone(),
-            Some(_) => {
-                return Err(SweepError::spec(
-                    source,
-                    "format",
-                    "must be \"npy\" or \"csv\"",
-                ))
-            }
-        };
-        let dtype = match spec.get("dtype") {
-            None => "f64".to_string(),
-            Some(Value::String(d)) if d == "f64" || d == "f32" => d.clone(),
-            Some(_) => {
-                return Err(SweepError::spec(
-                    source,
-                    "dtype",
-                    "must be \"f64\" or \"f32\"",
-                ))
-            }
-        };
+        let format = one_of(&spec, source, "format", ["npy", "csv"])?;
+        let dtype = one_of(&spec, source, "dtype", ["f64", "f32"])?;
         let set = table_of(&spec, "set", source)?
             .map(|(_, t)| t.into_iter().collect())
             .unwrap_or_default();
