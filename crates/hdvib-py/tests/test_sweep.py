@@ -71,6 +71,11 @@ def test_a_python_sweep_writes_what_the_cli_writes(cli, spec, tmp_path):
     y = hdvib.read(tmp_path / "py" / "cases" / "0002", channel="yf.acc")[0]
     assert table["yf.acc.rms"][2] == pytest.approx(np.sqrt(np.mean(y**2)), rel=1e-12)
     assert list(table["operation.input_speed_rpm"]) == [2000.0] * 3 + [3000.0] * 3
+    # A path with TOML's characters in its name is still a path.
+    odd = tmp_path / "runs[1]=a.toml"
+    odd.write_text(SPEC)
+    hdvib.sweep(str(odd), tmp_path / "odd", jobs=2)
+    same_sweep(tmp_path / "cli", tmp_path / "odd")
     # The spec as text gives the same sweep; a case directory is a normal run.
     hdvib.sweep(SPEC, tmp_path / "text", jobs=1)
     same_sweep(tmp_path / "cli", tmp_path / "text")

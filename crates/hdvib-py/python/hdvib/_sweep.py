@@ -21,9 +21,11 @@ __all__ = ["sweep"]
 
 
 def _source(spec):
-    """(name, text, base directory) of a spec given as a path or as TOML text."""
+    """(name, text, base directory) of a spec given as a path or as TOML text: a path-like, or a
+    string naming an existing file or holding no newline, '=' or '[', is a path."""
     if isinstance(spec, os.PathLike) or (
-        isinstance(spec, str) and "\n" not in spec and "=" not in spec and "[" not in spec
+        isinstance(spec, str)
+        and (os.path.isfile(spec) or ("\n" not in spec and "=" not in spec and "[" not in spec))
     ):
         path = os.fspath(spec)
         try:
