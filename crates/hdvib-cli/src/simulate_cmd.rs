@@ -62,10 +62,7 @@ pub fn explained(e: hdvib::SimulateError) -> anyhow::Error {
 
 /// A run's error: the simulation's in the terms of its config, or the file's.
 pub fn run_error(e: RunError) -> anyhow::Error {
-    match e {
-        RunError::Simulate(e) => explained(e),
-        RunError::Io(e) => e.into(),
-    }
+    anyhow!(e.explain())
 }
 
 /// Runs `hdvib simulate`.

@@ -71,11 +71,7 @@ pub struct MergeArgs {
 pub fn run(args: &SweepArgs) -> Result<()> {
     if let Some(SweepCommand::Merge(m)) = &args.command {
         let merged = merge(&m.dirs, &m.out)?;
-        let pending = merged
-            .rows
-            .iter()
-            .filter(|r| r.status == Status::Pending)
-            .count();
+        let pending = sweep::count(&merged.rows, Status::Pending);
         if pending > 0 {
             eprintln!(
                 "note: {pending} of {} cases are in none of the directories (pending in {})",

@@ -348,6 +348,17 @@ pub enum RunError {
     Io(#[from] Error),
 }
 
+impl RunError {
+    /// The error as one line, a simulation's in the terms of the config that set it up
+    /// (`hdvib::config::explain`).
+    pub fn explain(&self) -> String {
+        match self {
+            RunError::Simulate(e) => hdvib::config::explain(e),
+            RunError::Io(e) => e.to_string(),
+        }
+    }
+}
+
 /// Passes every chunk to two sinks.
 struct Tee<'a, 'b> {
     first: &'a mut dyn Sink,

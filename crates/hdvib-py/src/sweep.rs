@@ -166,7 +166,7 @@ pub fn _sweep_case(py: Python<'_>, out: PathBuf, index: usize) -> PyResult<Strin
                 sweep.cases.len()
             )));
         }
-        let row = sweep::run_case(&sweep, &out, index, Some(1), &|| false)?;
+        let row = sweep::run_case(&sweep, &out, index, &|| false)?;
         Ok(row.map_or("pending", |r| r.status.name()).to_string())
     })
     .map_err(sweep_error)

@@ -124,6 +124,11 @@ impl Row {
     }
 }
 
+/// The rows of `rows` with `status`.
+pub fn count(rows: &[Row], status: Status) -> usize {
+    rows.iter().filter(|r| r.status == status).count()
+}
+
 /// A config value as a CSV cell: numbers in short form, strings as they are, anything else in
 /// TOML syntax.
 fn cell(value: &toml::Value) -> String {

@@ -122,7 +122,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged> {
     write_json(&out.join("sweep.json"), &merged_def)?;
     let refs: Vec<&Row> = rows.iter().collect();
     write_cases_csv(&out.join("cases.csv"), &sweep, &refs)?;
-    let count = |s: Status| rows.iter().filter(|r| r.status == s).count();
+    let count = |s: Status| super::count(&rows, s);
     let manifest = crate::manifest::Manifest::new("sweep merge").extend(json!({
         "merged": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
         "cases": rows.len(),

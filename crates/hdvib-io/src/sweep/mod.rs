@@ -29,11 +29,11 @@ use hdvib::sweep::{Sweep, SweepSpec};
 use hdvib::{Model, SimOptions};
 use serde_json::{json, Value};
 
+pub use index::{count, header, Row, Status};
 use index::{definition, read_definition, same_sweep, write_cases_csv};
-pub use index::{header, Row, Status};
 
 use crate::manifest::Provenance;
-use crate::run::{simulate_run, DataFormat, Dtype, RunError, RunFiles};
+use crate::run::{simulate_run, DataFormat, Dtype, RunFiles};
 use crate::staging::Staging;
 use crate::write::write_json;
 use crate::{Error, Result};
@@ -252,14 +252,14 @@ pub fn prepare(
 }
 
 /// Runs case `index` of `sweep` into `dir/cases/<case>/` (atomically) and returns its row; a
-/// failure is the row's, not an error. `threads` overrides the case's `simulation.threads`
-/// (the sweep runs cases in parallel instead). `stop` is polled as the case runs: `None` when
-/// it stopped the case (nothing is left of it).
+/// failure is the row's, not an error. The case integrates on one thread (its
+/// `simulation.threads` is overridden; the numbers are the same to the bit): a sweep runs cases
+/// in parallel instead. `stop` is polled as the case runs: `None` when it stopped the case
+/// (nothing is left of it).
 pub fn run_case(
     sweep: &Sweep,
     dir: &Path,
     index: usize,
-    threads: Option<u32>,
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<Option<Row>> {
     let started = Instant::now();
@@ -294,9 +294,7 @@ pub fn run_case(
         let config = sweep.case_config(case).map_err(|e| e.to_string())?;
         let model = Model::new(&config).map_err(|e| e.to_string())?;
         let mut options = SimOptions::from(&config.simulation);
-        if let Some(t) = threads {
-            options.threads = t;
-        }
+        options.threads = 1;
         let plan = model
             .plan(&options)
             .map_err(|e| hdvib::config::explain(&e))?;
@@ -319,10 +317,7 @@ pub fn run_case(
             Some(&mut summary),
             &mut progress,
         )
-        .map_err(|e| match e {
-            RunError::Simulate(e) => hdvib::config::explain(&e),
-            RunError::Io(e) => e.to_string(),
-        })?;
+        .map_err(|e| e.explain())?;
         Ok((staging, summary.values()))
     };
     let outcome = attempt();
@@ -388,7 +383,7 @@ pub struct Outcome {
 impl Outcome {
     /// Cases with `status`.
     pub fn count(&self, status: Status) -> usize {
-        self.rows.iter().filter(|r| r.status == status).count()
+        count(&self.rows, status)
     }
 }
 
@@ -421,7 +416,7 @@ fn write_final_run_json(
     jobs: Option<usize>,
     wall_s: f64,
 ) -> Result<()> {
-    let count = |s: Status| rows.iter().filter(|r| r.status == s).count();
+    let count = |s: Status| count(rows, s);
     write_run_json(
         dir,
         json!({
@@ -492,7 +487,7 @@ pub fn run(
             }
             let k = pending[k];
             let index = state.lock().map_err(poisoned)?.0[k].index;
-            if let Some(row) = run_case(sweep, dir, index, Some(1), stop)? {
+            if let Some(row) = run_case(sweep, dir, index, stop)? {
                 ran.fetch_add(1, Ordering::Relaxed);
                 let mut s = state.lock().map_err(poisoned)?;
                 s.0[k] = row;
@@ -519,8 +514,8 @@ pub fn run(
         return Err(e);
     }
     let (rows, _) = state.into_inner().map_err(poisoned)?;
+    // cases.csv is as the last finished case (or prepare) wrote it.
     let wall_s = started.elapsed().as_secs_f64();
-    write_index(dir, sweep, &rows)?;
     write_final_run_json(dir, sweep, options.shard, &rows, Some(jobs), wall_s)?;
     Ok(Outcome {
         rows,
