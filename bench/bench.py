@@ -15,6 +15,10 @@ accuracy, all measured in the same run on the same machine.
    run and scipy's solve_ivp(DOP853) (bench/peer_scipy.py, max_step = half a sample so its dense
    output meets the same accuracy) are both compared with an hdvib DOPRI5 run at rtol 1e-12; the
    ratio of their integration wall times is reported.
+   Integration throughput: record + settling over simulate's own wall time (run.json), for one
+   channel (yf.acc, the translational subsystem) on one thread and all channels on one and two.
+   The steady-state option (simulation.repeat_period = true) for all channels and for one, and
+   its deviation from the full run per channel.
 4. Analysis: `hdvib analyze` of the full run's yf.acc (whole command: reading the channel from
    the 27-channel npy, Hann spectrum, peaks, matching, the table) and `hdvib spectrum --out`
    against numpy reading the same column (mmap) and taking a Hann-windowed `numpy.fft.rfft`,
@@ -89,6 +93,52 @@ def main():
             "simulate_only_s": json.load(open(os.path.join(tmp, "one", "run.json")))["wall_time_s"],
             "real_time_factor": manifest["duration"] / statistics.median(one),
         }
+        # 1c. Integration throughput: one channel (yf.acc: the translational subsystem) on one
+        #     thread, from run.json's simulate-only wall time.
+        one_ch = []
+        for _ in range(args.repeat):
+            run([HDVIB, "simulate", "-q", "--force", "--channels", "yf.acc", "--set", "simulation.threads=1",
+                 "--out", os.path.join(tmp, "one_channel")])
+            one_ch.append(json.load(open(os.path.join(tmp, "one_channel", "run.json")))["wall_time_s"])
+        integrated = manifest["duration"] + manifest["t0"]
+        out["integration"] = {
+            "integrated_s": integrated,
+            "one_channel_one_thread_s": statistics.median(one_ch),
+            "one_channel_one_thread_rtf": integrated / statistics.median(one_ch),
+            "all_channels_one_thread_rtf": integrated / out["full_one_thread"]["simulate_only_s"],
+            "all_channels_two_threads_rtf": integrated / out["full"]["simulate_only_s"],
+        }
+        # 1d. The steady-state option: integrate the settling and one period, repeat it.
+        rep, rep1 = [], []
+        for _ in range(args.repeat):
+            start = time.perf_counter()
+            run([HDVIB, "simulate", "-q", "--force", "--set", "simulation.repeat_period=true",
+                 "--out", os.path.join(tmp, "repeat")])
+            rep.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            run([HDVIB, "simulate", "-q", "--force", "--channels", "yf.acc", "--set", "simulation.threads=1",
+                 "--set", "simulation.repeat_period=true", "--out", os.path.join(tmp, "repeat1")])
+            rep1.append(time.perf_counter() - start)
+        rmanifest = json.load(open(os.path.join(tmp, "repeat", "run.json")))
+        a = np.load(os.path.join(tmp, "repeat", "response.npy"), mmap_mode="r")
+        r = np.load(os.path.join(tmp, "full", "response.npy"), mmap_mode="r")
+        names = [c["name"] for c in manifest["channels"]]
+        dev = {}
+        for j, name in enumerate(names):
+            peak = float(np.abs(r[:, j]).max())
+            dev[name] = float(np.abs(a[:, j] - r[:, j]).max()) / peak if peak > 0 else 0.0
+        state = [n for n in names if n.split(".")[0][0] != "t" and not n.endswith(".acc")]
+        out["repeat_period"] = {
+            "wall_s_median": statistics.median(rep),
+            "real_time_factor": manifest["duration"] / statistics.median(rep),
+            "simulate_only_s": rmanifest["wall_time_s"],
+            "one_channel_one_thread_wall_s": statistics.median(rep1),
+            "one_channel_one_thread_rtf": manifest["duration"] / statistics.median(rep1),
+            "periodicity_defect": rmanifest["stats"]["repeated"]["periodicity_defect"],
+            "vs_full_translational_state": max(dev[n] for n in state),
+            "vs_full_worst": max(dev.values()),
+            "vs_full_worst_channel": max(dev, key=dev.get),
+        }
         # 2. Accuracy against 4x the substeps.
         s = manifest["config"]["simulation"]["substeps"]
         acc = run([ACCURACY, "exp1", str(s), str(4 * s)]).stdout
@@ -153,6 +203,17 @@ def main():
           f"{f['real_time_factor']:.1f}x real time")
     print(f"  on one thread (simulation.threads = 1): {o['wall_s_median']:.2f} s wall (simulate alone "
           f"{o['simulate_only_s']:.2f} s), {o['real_time_factor']:.1f}x real time")
+    i = out["integration"]
+    print(f"integration throughput ({i['integrated_s']:.1f} s integrated, simulate alone): one channel "
+          f"(yf.acc), one thread {i['one_channel_one_thread_rtf']:.1f}x real time; all channels, one thread "
+          f"{i['all_channels_one_thread_rtf']:.1f}x, two threads {i['all_channels_two_threads_rtf']:.1f}x")
+    r = out["repeat_period"]
+    print(f"steady-state option (simulation.repeat_period = true): {r['wall_s_median']:.2f} s wall, "
+          f"{r['real_time_factor']:.1f}x real time (simulate alone {r['simulate_only_s']:.2f} s); one channel, "
+          f"one thread {r['one_channel_one_thread_wall_s']:.2f} s, {r['one_channel_one_thread_rtf']:.1f}x; "
+          f"periodicity defect {r['periodicity_defect']:.1e}; against the full run: translational "
+          f"displacements and velocities {r['vs_full_translational_state']:.1e} of their peaks, worst channel "
+          f"{r['vs_full_worst_channel']} {r['vs_full_worst']:.1e} (the full run's own drift, docs/model.md 9.10)")
     print(f"accuracy: worst translational channel {a['worst_relative_error']:.2e} of its peak vs {a['against']}")
     print(f"peer ({q['record']}): hdvib {q['hdvib_wall_s']:.3f} s (error {q['hdvib_worst_error_vs_ref']:.1e}), "
           f"scipy DOP853 {q['scipy_wall_s']:.2f} s (error {q['scipy_worst_error_vs_ref']:.1e}, nfev {q['scipy_nfev']}): "

@@ -179,3 +179,18 @@ def test_ctrl_c_raises_keyboard_interrupt_promptly(tmp_path):
     assert err.strip().splitlines()[-1] == "KeyboardInterrupt"
     assert p.returncode != 0
     assert os.listdir(tmp_path) == []
+
+
+def test_repeat_period_equals_the_cli_and_tiles_the_integrated_period(cli, tmp_path):
+    cfg = hdvib.Config.preset("exp1").set("simulation.periods", 2).set("simulation.repeat_period", True)
+    run = hdvib.simulate(cfg, channels="yf.acc,tc.vel")
+    cli("simulate", "--set", "simulation.periods=2", "--set", "simulation.repeat_period=true",
+        "--channels", "yf.acc,tc.vel", "--out", tmp_path / "cli")
+    assert np.array_equal(run.data, np.load(tmp_path / "cli" / "response.npy"))
+    unit = load_json(tmp_path / "cli" / "run.json")["stats"]["repeated"]
+    assert unit["unit_samples"] == 103424 and unit["periodicity_defect"] <= 1e-9
+    m = unit["unit_samples"]
+    assert np.array_equal(run.data[m:], run.data[:m])
+    # The first period is the integration's own.
+    full = hdvib.simulate(hdvib.Config.preset("exp1").set(*SHORT), channels="yf.acc,tc.vel")
+    assert np.array_equal(run.data[:m], full.data)

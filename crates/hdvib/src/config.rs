@@ -138,6 +138,8 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
     doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "docs/model.md §5"),
     doc("simulation.threads", "threads for the decoupled translational and torsional subsystems: 0 = two when channels of both are wanted and two cores exist, 1 = one thread integrating the coupled system; results are identical to the bit", "-", "chosen"),
+    doc("simulation.repeat_period", "integrate the settling and one repeat unit of the steady response (the fewest whole response periods on whole samples), then repeat it over the record; exact for this constant-speed model once it has settled, refused when the response is not periodic to periodicity_tolerance after settle", "-", "chosen; docs/model.md §9"),
+    doc("simulation.periodicity_tolerance", "largest periodicity defect repeat_period accepts: per displacement and velocity of the subsystems integrated, |x(t0 + unit) - x(t0)| / max|x| over the unit", "-", "chosen"),
 ];
 
 /// Where a value in the merged table came from, for error messages.
@@ -335,6 +337,14 @@ pub fn explain(error: &SimulateError) -> String {
         SimulateError::Model { .. } | SimulateError::Limit(_) | SimulateError::Sink(_) => {
             error.to_string()
         }
+        SimulateError::NotPeriodic { .. } => error
+            .to_string()
+            .replace("raise settle", "raise simulation.settle")
+            .replace("(repeat_period", "(simulation.repeat_period")
+            .replace(
+                "the periodicity_tolerance",
+                "simulation.periodicity_tolerance",
+            ),
         SimulateError::Integration { subsystem, error } => match error {
             IntegrationError::Unstable {
                 step,

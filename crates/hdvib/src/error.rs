@@ -295,6 +295,26 @@ pub enum SimulateError {
     /// The sink that received the samples failed (e.g. a full disk).
     #[error("{0}")]
     Sink(String),
+    /// The response is not periodic after the settling, so one repeat unit of it may not stand
+    /// for the record ([`crate::simulate::SimOptions::repeat_period`]).
+    #[error(
+        "the response is not periodic after {settle} s of settling: {channel} changes by \
+         {defect:.2e} of its peak over one repeat unit ({unit_s} s), more than the \
+         periodicity_tolerance of {tolerance:e}; raise settle or integrate the whole record \
+         (repeat_period = false)"
+    )]
+    NotPeriodic {
+        /// The channel with the largest defect.
+        channel: String,
+        /// Its defect `|x(t0 + unit) − x(t0)| / max |x|`.
+        defect: f64,
+        /// The tolerance it exceeds.
+        tolerance: f64,
+        /// The settling time, s.
+        settle: f64,
+        /// The repeat unit, s.
+        unit_s: f64,
+    },
     /// The integration of one subsystem failed.
     #[error("{}", integration_message(subsystem, error))]
     Integration {

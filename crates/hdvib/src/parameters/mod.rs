@@ -251,6 +251,21 @@ pub struct Simulation {
     /// Threads for the two decoupled subsystems: 0 = two when channels of both are wanted and
     /// the machine has two cores, 1 = one thread (0). Results are identical either way.
     pub threads: u32,
+    /// Integrate the settling and one repeat unit of the steady response (the fewest whole
+    /// response periods on whole samples), then repeat it over the record, instead of
+    /// integrating the whole record (false). Refused when the response is not periodic to
+    /// `periodicity_tolerance` after the settling (docs/model.md §9).
+    #[serde(default)]
+    pub repeat_period: bool,
+    /// Largest periodicity defect `repeat_period` accepts: for every displacement and velocity
+    /// of the subsystems integrated, |x(t0 + unit) − x(t0)| / max |x| over the unit (1e-9).
+    #[serde(default = "default_periodicity_tolerance")]
+    pub periodicity_tolerance: f64,
+}
+
+/// The default of [`Simulation::periodicity_tolerance`].
+pub fn default_periodicity_tolerance() -> f64 {
+    1e-9
 }
 
 impl Config {

@@ -197,6 +197,8 @@ impl Config {
                 atol: 1e-15,
                 initial: Initial::Zero,
                 threads: 0,
+                repeat_period: false,
+                periodicity_tolerance: super::default_periodicity_tolerance(),
             },
         }
     }

@@ -13,11 +13,12 @@
 //! ```
 
 mod record;
+mod repeat;
 mod response;
 mod runner;
 
 pub use record::RecordPlan;
-pub use response::{Progress, Response, RunSummary, SimulationStats};
+pub use response::{Progress, RepeatStats, Response, RunSummary, SimulationStats};
 
 use std::ops::ControlFlow;
 
@@ -87,8 +88,29 @@ pub struct SimOptions {
     /// the machine has two cores, 1 = one thread integrating the coupled system, 2 = two (0).
     /// Results are identical to the bit either way.
     pub threads: u32,
+    /// Integrate the settling and one repeat unit of the steady response (the fewest whole
+    /// response periods on whole samples), check that the response is periodic to the given
+    /// [`Periodicity`], and repeat the unit over the record (`None`, the default: integrate the
+    /// whole record). docs/model.md §9.
+    pub repeat_period: Option<Periodicity>,
     /// Guards on the run's work and memory (not part of a config file).
     pub limits: Limits,
+}
+
+/// The check of [`SimOptions::repeat_period`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Periodicity {
+    /// Largest defect accepted: for every displacement and velocity of the subsystems integrated,
+    /// `|x(t0 + unit) − x(t0)| / max |x|` over the unit, in `(0, 1)` (1e-9).
+    pub tolerance: f64,
+}
+
+impl Default for Periodicity {
+    fn default() -> Self {
+        Periodicity {
+            tolerance: crate::parameters::default_periodicity_tolerance(),
+        }
+    }
 }
 
 impl Default for SimOptions {
@@ -121,6 +143,9 @@ impl From<&Simulation> for SimOptions {
             },
             initial: s.initial,
             threads: s.threads,
+            repeat_period: s.repeat_period.then_some(Periodicity {
+                tolerance: s.periodicity_tolerance,
+            }),
             limits: Limits::default(),
         }
     }
@@ -170,6 +195,15 @@ impl SimOptions {
                 "must be 0 (two when both subsystems are wanted and two cores exist), 1 (one \
                  thread, the coupled system) or 2 (two threads)",
             ));
+        }
+        if let Some(p) = self.repeat_period {
+            if !(p.tolerance > 0.0 && p.tolerance < 1.0) {
+                return Err(OptionError::new(
+                    "periodicity_tolerance",
+                    crate::error::number(p.tolerance),
+                    "must lie in (0, 1)",
+                ));
+            }
         }
         // The solver's settings alone (no mode: its stability is the plan's business).
         self.solver
@@ -319,7 +353,7 @@ impl Model {
             data: vec![0.0; plan.samples * width],
             samples: plan.samples,
         };
-        let (channels, stats) = runner::run(self, options, plan, channels, &mut record, progress)?;
+        let (channels, stats) = self.run(options, plan, channels, &mut record, progress)?;
         Ok(Response {
             plan,
             channels,
@@ -340,12 +374,29 @@ impl Model {
         progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
     ) -> Result<RunSummary, SimulateError> {
         let plan = self.plan(options)?;
-        let (channels, stats) = runner::run(self, options, plan, channels, sink, progress)?;
+        let (channels, stats) = self.run(options, plan, channels, sink, progress)?;
         Ok(RunSummary {
             plan,
             channels,
             stats,
         })
+    }
+
+    /// Integrates the record of `plan`, or one unit of it that is then repeated.
+    fn run(
+        &self,
+        options: &SimOptions,
+        plan: RecordPlan,
+        channels: &[Channel],
+        sink: &mut dyn Sink,
+        progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    ) -> Result<(Vec<Channel>, SimulationStats), SimulateError> {
+        match options.repeat_period {
+            Some(periodicity) => {
+                repeat::run(self, options, plan, periodicity, channels, sink, progress)
+            }
+            None => runner::run(self, options, plan, channels, sink, progress),
+        }
     }
 }
 

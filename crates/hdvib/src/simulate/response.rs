@@ -16,6 +16,26 @@ pub struct SimulationStats {
     pub torsional: Option<IntegrationStats>,
     /// Natural frequencies of the time-averaged subsystems that were integrated, Hz, ascending.
     pub natural_frequencies_hz: Vec<f64>,
+    /// With [`crate::simulate::SimOptions::repeat_period`]: the unit that was integrated and
+    /// repeated (absent when the whole record was integrated).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repeated: Option<RepeatStats>,
+}
+
+/// What [`crate::simulate::SimOptions::repeat_period`] integrated and repeated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RepeatStats {
+    /// Samples in the repeat unit.
+    pub unit_samples: usize,
+    /// Response periods in the repeat unit.
+    pub unit_periods: u32,
+    /// Samples integrated after the settling (the unit and one more, for the periodicity check).
+    pub integrated_samples: usize,
+    /// The largest periodicity defect of a displacement or velocity of the subsystems
+    /// integrated, `|x(t0 + unit) − x(t0)| / max |x|` over the unit.
+    pub periodicity_defect: f64,
+    /// The channel with that defect.
+    pub worst_channel: String,
 }
 
 /// Progress of a simulation, passed to the caller's callback.
