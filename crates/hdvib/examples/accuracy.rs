@@ -1,5 +1,8 @@
 //! Accuracy of a run against a converged reference: `cargo run --release --example accuracy --
 //! PRESET SUBSTEPS [REFERENCE_SUBSTEPS]`; prints, per translational channel, max |x − x_ref| / max |x_ref|.
+//! The reference is RK4 with REFERENCE_SUBSTEPS (4 × SUBSTEPS); the run under test is RK4 with
+//! SUBSTEPS, or with `METHOD=abm6` ABM6 with `abm6_substeps = SUBSTEPS` (0: chosen per
+//! subsystem), or with `RTOL=...` Dormand-Prince. `CHANNELS=all` compares all 27 channels.
 
 use hdvib::parameters::Preset;
 use hdvib::simulate::{no_progress, SimOptions};
@@ -12,13 +15,19 @@ fn main() {
     let reference: u32 = args
         .get(3)
         .map_or(4 * substeps, |s| s.parse().expect("reference substeps"));
+    let all = std::env::var("CHANNELS").as_deref() == Ok("all");
     let channels: Vec<Channel> = Channel::all()
         .into_iter()
-        .filter(|c| c.is_translational())
+        .filter(|c| all || c.is_translational())
         .collect();
+    let abm6 = std::env::var("METHOD").as_deref() == Ok("abm6");
     let with_substeps = |s: u32| {
         let mut c = preset.config();
         c.simulation.substeps = s;
+        if s == substeps && abm6 {
+            c.simulation.method = hdvib::parameters::Method::Abm6;
+            c.simulation.abm6_substeps = s;
+        }
         if s == substeps {
             if let Ok(v) = std::env::var("RTOL") {
                 c.simulation.method = hdvib::parameters::Method::Dopri5;
@@ -48,7 +57,7 @@ fn main() {
         start.elapsed().as_secs_f64(),
         a.stats.translational
     );
-    let b = with_substeps(reference);
+    let b = with_substeps(reference.max(1));
     let mut worst: f64 = 0.0;
     for c in &channels {
         let (x, r) = (a.channel(&c.name()).unwrap(), b.channel(&c.name()).unwrap());

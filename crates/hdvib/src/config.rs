@@ -132,8 +132,9 @@ pub const KEY_DOCS: &[KeyDoc] = &[
         source: "absent",
         example: Some("2.0"),
     },
-    doc("simulation.method", "integrator: \"rk4\" (fixed step, substeps per sample; the paper's) or \"dopri5\" (adaptive Dormand-Prince 5(4), dense output)", "-", "paper Sec. 5.2"),
+    doc("simulation.method", "integrator: \"rk4\" (fixed step, substeps per sample; the paper's), \"abm6\" (Adams-Bashforth-Moulton 6, PECE, fixed steps: abm6_substeps; 5x faster at 25x the accuracy) or \"dopri5\" (adaptive Dormand-Prince 5(4), dense output)", "-", "paper Sec. 5.2; docs/model.md §9"),
     doc("simulation.substeps", "RK4 steps per output sample; 12 keeps every translational channel of exp1 within 1e-6 of its peak against a converged run (accelerations need it: they are the small difference of large stiffness and mesh forces); at least 2 at 51.2 kHz, or RK4 is unstable for the 30.8 kHz torsional mode", "-", "chosen (README, Accuracy)"),
+    doc("simulation.abm6_substeps", "abm6 steps per output sample; 0 = the fewest that keep each integrated subsystem's fastest mode (frozen over a period) at omega h <= 0.40, chosen per subsystem", "-", "chosen; docs/model.md §9.12"),
     doc("simulation.rtol", "relative tolerance of dopri5", "-", "chosen"),
     doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
     doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "docs/model.md §5"),
@@ -347,18 +348,25 @@ pub fn explain(error: &SimulateError) -> String {
             ),
         SimulateError::Integration { subsystem, error } => match error {
             IntegrationError::Unstable {
+                method,
                 step,
                 mode_hz,
                 omega_h,
                 limit,
                 steps,
                 steps_needed,
-            } => ConfigError::invalid(
-                "simulation.substeps",
+            } => {
+                let (key, short) = if *method == "ABM6" {
+                    ("simulation.abm6_substeps", "abm6_substeps")
+                } else {
+                    ("simulation.substeps", "substeps")
+                };
+                ConfigError::invalid(
+                key,
                 *steps,
                 format!(
-                    "RK4 with step {step:.3e} s is unstable for the {} mode at {mode_hz:.0} Hz \
-                     (omega h = {omega_h:.2} > {limit}); use substeps >= {steps_needed}",
+                    "{method} with step {step:.3e} s is unstable for the {} mode at {mode_hz:.0} Hz \
+                     (omega h = {omega_h:.2} > {limit}); use {short} >= {steps_needed}",
                     if *subsystem == "coupled" {
                         "highest"
                     } else {
@@ -366,7 +374,8 @@ pub fn explain(error: &SimulateError) -> String {
                     }
                 ),
             )
-            .to_string(),
+            .to_string()
+            }
             IntegrationError::NonFinite { time, state, value } => format!(
                 "integration blew up at t = {time:.6e} s: state `{state}` = {value} (reduce the \
                  step: raise simulation.substeps, or use method = \"dopri5\")"
@@ -488,14 +497,23 @@ fn unused_keys(c: &Config) -> Vec<(&'static str, &'static str)> {
     }
     match c.simulation.method {
         Method::Rk4 => add(
-            &["simulation.rtol", "simulation.atol"],
-            "simulation.method = \"rk4\" has fixed steps; set method = \"dopri5\" to use \
-             tolerances",
+            &[
+                "simulation.rtol",
+                "simulation.atol",
+                "simulation.abm6_substeps",
+            ],
+            "simulation.method = \"rk4\" has fixed steps, set by substeps; set method = \
+             \"dopri5\" to use tolerances, \"abm6\" to use abm6_substeps",
+        ),
+        Method::Abm6 => add(
+            &["simulation.rtol", "simulation.atol", "simulation.substeps"],
+            "simulation.method = \"abm6\" has fixed steps, set by abm6_substeps; set method = \
+             \"dopri5\" to use tolerances, \"rk4\" to use substeps",
         ),
         Method::Dopri5 => add(
-            &["simulation.substeps"],
-            "simulation.method = \"dopri5\" chooses its steps; set method = \"rk4\" to use \
-             substeps",
+            &["simulation.substeps", "simulation.abm6_substeps"],
+            "simulation.method = \"dopri5\" chooses its steps; set method = \"rk4\" or \
+             \"abm6\" to use fixed steps",
         ),
     }
     if c.simulation.duration.is_some() {

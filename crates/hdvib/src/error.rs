@@ -213,10 +213,12 @@ pub enum IntegrationError {
     },
     /// A fixed step beyond the method's stability limit for the system's fastest mode.
     #[error(
-        "RK4 with step {step:.3e} s is unstable for a mode at {mode_hz:.0} Hz (omega h = \
+        "{method} with step {step:.3e} s is unstable for a mode at {mode_hz:.0} Hz (omega h = \
          {omega_h:.2} > {limit}); use {steps_needed} or more steps per sample"
     )]
     Unstable {
+        /// The method, e.g. `RK4`.
+        method: &'static str,
         /// The step, s.
         step: f64,
         /// The fastest mode's frequency, Hz.
@@ -329,6 +331,7 @@ pub enum SimulateError {
 fn integration_message(subsystem: &str, error: &IntegrationError) -> String {
     match error {
         IntegrationError::Unstable {
+            method,
             step,
             mode_hz,
             omega_h,
@@ -337,7 +340,7 @@ fn integration_message(subsystem: &str, error: &IntegrationError) -> String {
             ..
         } => {
             format!(
-            "RK4 with step {step:.3e} s is unstable for the {} mode at {mode_hz:.0} Hz (omega h = \
+            "{method} with step {step:.3e} s is unstable for the {} mode at {mode_hz:.0} Hz (omega h = \
              {omega_h:.2} > {limit}); use {steps_needed} or more steps per sample",
             if subsystem == "coupled" { "highest" } else { subsystem }
         )

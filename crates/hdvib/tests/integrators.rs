@@ -1,10 +1,10 @@
-//! Both integrators against the closed-form damped, harmonically forced oscillator, and RK4's
-//! observed order of convergence.
+//! The integrators against the closed-form damped, harmonically forced oscillator, their
+//! observed orders of convergence, and ABM6's stability bound.
 
 use std::ops::ControlFlow;
 
 use hdvib::integrate::test_problems::DampedOscillator;
-use hdvib::integrate::{Dopri5, Integrator, Rk4, SampleGrid};
+use hdvib::integrate::{Abm6, Dopri5, Integrator, Rk4, SampleGrid, ABM6_STABILITY_LIMIT};
 
 const OSC: DampedOscillator = DampedOscillator {
     mass: 1.0,
@@ -86,6 +86,86 @@ fn rk4_converges_with_order_four() {
             "observed order {order:.3} from errors {errors:?}"
         );
     }
+}
+
+fn abm6_error(substeps: u32) -> f64 {
+    let (e, peak, n) = max_error(|obs| {
+        let mut obs = |k: usize, t: f64, y: &[f64; 2], d: &[f64; 2]| obs(k, t, y, d);
+        Abm6 {
+            substeps: Some(substeps),
+        }
+        .integrate(&OSC, [X0, V0], grid(200.0, 401), &mut obs)
+        .unwrap();
+    });
+    assert_eq!(n, 401);
+    e / peak
+}
+
+#[test]
+fn abm6_converges_with_order_six() {
+    let errors: Vec<f64> = [4, 8, 16].map(abm6_error).to_vec();
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (order - 6.0).abs() <= 0.3,
+            "observed order {order:.3} from errors {errors:?}"
+        );
+    }
+    // At RK4's steps, a quarter of its evaluations buy 100 times the accuracy here.
+    let (abm6, rk4) = (abm6_error(8), rk4_error(8));
+    assert!(abm6 < 1e-2 * rk4, "abm6 {abm6:e}, rk4 {rk4:e}");
+}
+
+/// The amplitude of an undamped, unforced oscillator after `steps` ABM6 steps of `omega_h`.
+fn abm6_amplitude_after(omega_h: f64, steps: usize) -> f64 {
+    let free = DampedOscillator {
+        mass: 1.0,
+        damping: 0.0,
+        stiffness: 1.0,
+        force: 0.0,
+        force_hz: 1.0,
+    };
+    let mut amplitude: f64 = 0.0;
+    Abm6 { substeps: Some(1) }
+        .integrate(
+            &free,
+            [1.0, 0.0],
+            grid(1.0 / omega_h, steps),
+            &mut |k: usize, _, y: &[f64; 2], _: &[f64; 2]| {
+                if k + 200 >= steps {
+                    amplitude = amplitude.max(y[0].hypot(y[1]));
+                }
+                ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
+    amplitude
+}
+
+#[test]
+fn abm6_is_stable_on_the_imaginary_axis_up_to_0_527() {
+    // The PECE pair's bound (docs/model.md §9.12): bounded at ωh = 0.52, growing at 0.535.
+    assert!(abm6_amplitude_after(0.40, 20_000) < 1.0 + 1e-6);
+    assert!(abm6_amplitude_after(0.52, 20_000) < 1.01);
+    assert!(abm6_amplitude_after(0.535, 20_000) > 10.0);
+    const { assert!(ABM6_STABILITY_LIMIT < 0.8 * 0.527) };
+    // The check refuses a step beyond the limit, naming the steps that would do; chosen steps
+    // always pass.
+    let omega = 0.5 * 51_200.0;
+    let e = Abm6 { substeps: Some(1) }
+        .check(omega, 51_200.0)
+        .unwrap_err();
+    assert!(e.to_string().starts_with("ABM6 with step"), "{e}");
+    assert!(
+        e.to_string().contains("use 2 or more steps per sample"),
+        "{e}"
+    );
+    assert_eq!(Abm6::steps_for(omega, 51_200.0), 2);
+    assert!(Abm6 { substeps: None }.check(1e7, 51_200.0).is_ok());
+    assert_eq!(
+        Abm6 { substeps: None }.for_mode(1e7, 51_200.0).substeps,
+        Some(489)
+    );
 }
 
 #[test]
@@ -209,6 +289,18 @@ fn step_counts_are_pinned() {
         .unwrap();
     counts.push(format!(
         "rk4 8 substeps: {} steps, {} evaluations",
+        s.steps, s.derivative_evaluations
+    ));
+    let s = Abm6 { substeps: Some(4) }
+        .integrate(
+            &OSC,
+            [X0, V0],
+            grid(200.0, 401),
+            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+        )
+        .unwrap();
+    counts.push(format!(
+        "abm6 4 substeps: {} steps, {} evaluations",
         s.steps, s.derivative_evaluations
     ));
     insta::assert_snapshot!(counts.join("\n"));

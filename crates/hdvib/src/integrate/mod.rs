@@ -4,6 +4,8 @@
 //!   (the paper's method, Sec. 5.2).
 //! - [`dopri5`]: adaptive Dormand-Prince 5(4) with error control and 4th-order dense output at the
 //!   sample instants (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.5).
+//! - [`abm6`]: Adams–Bashforth–Moulton 6 in PECE mode, fixed steps (two evaluations per step,
+//!   the excitations at the steps' instants only).
 //!
 //! A system separates its time-dependent inputs ([`OdeSystem::forcing`]) from the state map
 //! ([`OdeSystem::derivative`]) so an integrator evaluates the excitations once per distinct time
@@ -13,10 +15,12 @@
 //! terms ([`IntegrationError`]); [`Solver`] is the choice between them. Both stop with
 //! [`IntegrationError::NonFinite`] when the state stops being finite.
 
+pub mod abm6;
 pub mod dopri5;
 pub mod rk4;
 pub mod test_problems;
 
+pub use abm6::{Abm6, ABM6_STABILITY_LIMIT};
 pub use dopri5::Dopri5;
 pub use rk4::{Rk4, RK4_STABILITY_LIMIT};
 
@@ -51,6 +55,29 @@ pub enum Solver {
     Rk4(Rk4),
     /// Adaptive Dormand-Prince 5(4) with dense output.
     Dopri5(Dopri5),
+    /// Adams–Bashforth–Moulton 6 (PECE), fixed steps.
+    Abm6(Abm6),
+}
+
+impl Solver {
+    /// This solver with what it leaves to the system chosen for a system whose fastest mode has
+    /// angular frequency `omega_max` (rad/s), sampled at `sample_rate` (Hz): the steps of
+    /// [`Abm6`] when not given ([`Abm6::for_mode`]); the other methods as they are.
+    pub fn for_mode(self, omega_max: f64, sample_rate: f64) -> Solver {
+        match self {
+            Solver::Abm6(m) => Solver::Abm6(m.for_mode(omega_max, sample_rate)),
+            other => other,
+        }
+    }
+
+    /// Fixed steps per output sample (`None` for the adaptive method, or steps not yet chosen).
+    pub fn steps_per_sample(&self) -> Option<u32> {
+        match self {
+            Solver::Rk4(m) => Some(m.substeps),
+            Solver::Abm6(m) => m.substeps,
+            Solver::Dopri5(_) => None,
+        }
+    }
 }
 
 impl Integrator for Solver {
@@ -58,6 +85,7 @@ impl Integrator for Solver {
         match self {
             Solver::Rk4(m) => m.name(),
             Solver::Dopri5(m) => m.name(),
+            Solver::Abm6(m) => m.name(),
         }
     }
 
@@ -65,6 +93,7 @@ impl Integrator for Solver {
         match self {
             Solver::Rk4(m) => m.check(omega_max, sample_rate),
             Solver::Dopri5(m) => m.check(omega_max, sample_rate),
+            Solver::Abm6(m) => m.check(omega_max, sample_rate),
         }
     }
 
@@ -78,6 +107,7 @@ impl Integrator for Solver {
         match self {
             Solver::Rk4(m) => m.integrate(system, y0, grid, observer),
             Solver::Dopri5(m) => m.integrate(system, y0, grid, observer),
+            Solver::Abm6(m) => m.integrate(system, y0, grid, observer),
         }
     }
 }
@@ -133,6 +163,10 @@ pub struct IntegrationStats {
     pub rejected: u64,
     /// Evaluations of the derivative.
     pub derivative_evaluations: u64,
+    /// The fixed steps per sample, when the integrator chose them for the system (ABM6 with
+    /// `substeps` not given); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_per_sample: Option<u32>,
 }
 
 /// Receives each output sample: its index `k`, time `t`, state `y` and derivative `ẏ`. Returning
@@ -186,4 +220,35 @@ pub(crate) fn axpy<const N: usize>(y: &[f64; N], h: f64, k: &[f64; N]) -> [f64; 
         out[i] += h * k[i];
     }
     out
+}
+
+/// The checks of a fixed-step method: `substeps >= 1`, and `ω_max h <= limit` for the step
+/// `h = 1/(sample_rate·substeps)` ([`IntegrationError::Unstable`] says the substeps that would do).
+pub(crate) fn check_fixed_step(
+    method: &'static str,
+    substeps: u32,
+    omega_max: f64,
+    sample_rate: f64,
+    limit: f64,
+) -> Result<(), IntegrationError> {
+    if substeps == 0 {
+        return Err(IntegrationError::Setting {
+            setting: "substeps",
+            value: "0".to_string(),
+            expected: "must be >= 1".to_string(),
+        });
+    }
+    let h = 1.0 / (sample_rate * substeps as f64);
+    if omega_max * h > limit {
+        return Err(IntegrationError::Unstable {
+            method,
+            step: h,
+            mode_hz: omega_max / std::f64::consts::TAU,
+            omega_h: omega_max * h,
+            limit,
+            steps: substeps,
+            steps_needed: (omega_max / (limit * sample_rate)).ceil(),
+        });
+    }
+    Ok(())
 }

@@ -3,8 +3,8 @@
 use std::ops::ControlFlow;
 
 use super::{
-    axpy, check_finite, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid,
-    SETTLING_CALL,
+    axpy, check_finite, check_fixed_step, IntegrationStats, Integrator, Observer, OdeSystem,
+    SampleGrid, SETTLING_CALL,
 };
 use crate::error::IntegrationError;
 
@@ -28,25 +28,13 @@ impl Integrator for Rk4 {
     /// `ω_max h > RK4_STABILITY_LIMIT` ([`IntegrationError::Unstable`], which says the substeps
     /// that would do).
     fn check(&self, omega_max: f64, sample_rate: f64) -> Result<(), IntegrationError> {
-        if self.substeps == 0 {
-            return Err(IntegrationError::Setting {
-                setting: "substeps",
-                value: "0".to_string(),
-                expected: "must be >= 1".to_string(),
-            });
-        }
-        let h = 1.0 / (sample_rate * self.substeps as f64);
-        if omega_max * h > RK4_STABILITY_LIMIT {
-            return Err(IntegrationError::Unstable {
-                step: h,
-                mode_hz: omega_max / std::f64::consts::TAU,
-                omega_h: omega_max * h,
-                limit: RK4_STABILITY_LIMIT,
-                steps: self.substeps,
-                steps_needed: (omega_max / (RK4_STABILITY_LIMIT * sample_rate)).ceil(),
-            });
-        }
-        Ok(())
+        check_fixed_step(
+            "RK4",
+            self.substeps,
+            omega_max,
+            sample_rate,
+            RK4_STABILITY_LIMIT,
+        )
     }
 
     /// Integrates with step `h = 1/(sample_rate·substeps)`, calling `observer` at every output

@@ -39,13 +39,59 @@ impl AveragedSystem {
         points: usize,
         layout: &[(usize, usize)],
     ) -> Self {
-        let h = layout.len();
         let points = points.max(1);
+        let (a, c, b) = Self::sums(
+            system,
+            (0..points).map(|i| period * i as f64 / points as f64),
+            layout,
+        );
+        let w = 1.0 / points as f64;
+        AveragedSystem {
+            stiffness_over_mass: a * w,
+            damping_over_mass: c * w,
+            load_over_mass: b * w,
+        }
+    }
+
+    /// The largest undamped natural angular frequency, rad/s, of the system frozen at each of
+    /// `instants` (s): its stiffness `M⁻¹K(t)` at that instant, as if constant. `None` if one is
+    /// not finite or does not converge. Bounds the fastest mode of a system whose stiffness
+    /// varies, which the average can understate (docs/model.md §9.12).
+    pub fn frozen_max_angular_frequency<S: OdeSystem<N>, const N: usize>(
+        system: &S,
+        instants: impl IntoIterator<Item = f64>,
+        layout: &[(usize, usize)],
+    ) -> Option<f64> {
+        let mut most: f64 = 0.0;
+        for t in instants {
+            let (a, c, b) = Self::sums(system, std::iter::once(t), layout);
+            let frozen = AveragedSystem {
+                stiffness_over_mass: a,
+                damping_over_mass: c,
+                load_over_mass: b,
+            };
+            most = most.max(
+                frozen
+                    .natural_angular_frequencies()?
+                    .last()
+                    .copied()
+                    .unwrap_or(0.0),
+            );
+        }
+        Some(most)
+    }
+
+    /// The sums over `times` of `M⁻¹K(t)`, `M⁻¹C(t)` and `M⁻¹F(t)` in `layout`.
+    fn sums<S: OdeSystem<N>, const N: usize>(
+        system: &S,
+        times: impl Iterator<Item = f64>,
+        layout: &[(usize, usize)],
+    ) -> (DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
+        let h = layout.len();
         let mut a = DMatrix::<f64>::zeros(h, h);
         let mut c = DMatrix::<f64>::zeros(h, h);
         let mut b = DVector::<f64>::zeros(h);
-        for i in 0..points {
-            let t = period * i as f64 / points as f64;
+        for t in times {
             let forcing = system.forcing(t);
             let base = system.derivative(&forcing, &[0.0; N]);
             for (r, &(_, vel)) in layout.iter().enumerate() {
@@ -68,12 +114,7 @@ impl AveragedSystem {
                 }
             }
         }
-        let w = 1.0 / points as f64;
-        AveragedSystem {
-            stiffness_over_mass: a * w,
-            damping_over_mass: c * w,
-            load_over_mass: b * w,
-        }
+        (a, c, b)
     }
 
     /// The static equilibrium `q = Ā⁻¹ b̄`, or `None` if `Ā` is singular.

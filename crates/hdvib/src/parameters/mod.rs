@@ -212,6 +212,8 @@ pub enum Method {
     Rk4,
     /// Adaptive Dormand-Prince 5(4) with error control (`rtol`, `atol`) and dense output.
     Dopri5,
+    /// Adams–Bashforth–Moulton 6 in PECE mode with `abm6_substeps` fixed steps per sample.
+    Abm6,
 }
 
 /// Initial state of the integration.
@@ -242,6 +244,10 @@ pub struct Simulation {
     /// RK4 steps per output sample (12: the fewest that keep every translational channel of exp1
     /// within 1e-6 of its peak against a converged run; see the README).
     pub substeps: u32,
+    /// ABM6 steps per output sample; 0 = the fewest that keep each subsystem's fastest mode
+    /// stable (0).
+    #[serde(default)]
+    pub abm6_substeps: u32,
     /// Relative tolerance of the adaptive method (1e-9).
     pub rtol: f64,
     /// Absolute tolerance of the adaptive method, in state units (m, m/s, rad, rad/s) (1e-15).

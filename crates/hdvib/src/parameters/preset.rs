@@ -193,6 +193,7 @@ impl Config {
                 duration: None,
                 method: Method::Rk4,
                 substeps: 12,
+                abm6_substeps: 0,
                 rtol: 1e-9,
                 atol: 1e-15,
                 initial: Initial::Zero,

@@ -25,7 +25,7 @@ use std::ops::ControlFlow;
 use crate::checks;
 use crate::dof::Channel;
 use crate::error::{OptionError, SimulateError};
-use crate::integrate::{Dopri5, Integrator, Rk4, Solver};
+use crate::integrate::{Abm6, Dopri5, Integrator, Rk4, Solver};
 use crate::model::Model;
 use crate::parameters::{Config, Initial, Method, Simulation};
 
@@ -61,6 +61,10 @@ impl Default for Limits {
         }
     }
 }
+
+/// ABM6 steps per sample that [`Limits::max_steps`] assumes when they are chosen per subsystem
+/// (exp1's torsion takes 13 at 51.2 kHz, its translation 3).
+pub const ABM6_AUTO_STEPS_ESTIMATE: f64 = 13.0;
 
 /// Dormand-Prince steps per 51.2 kHz sample on exp1 (the coupled system, rtol 1e-9: 12.2e6 steps
 /// for 1.06e6 samples), the estimate [`Limits::max_steps`] uses for it.
@@ -134,6 +138,9 @@ impl From<&Simulation> for SimOptions {
             solver: match s.method {
                 Method::Rk4 => Solver::Rk4(Rk4 {
                     substeps: s.substeps,
+                }),
+                Method::Abm6 => Solver::Abm6(Abm6 {
+                    substeps: (s.abm6_substeps > 0).then_some(s.abm6_substeps),
                 }),
                 Method::Dopri5 => Solver::Dopri5(Dopri5 {
                     rtol: s.rtol,
@@ -270,6 +277,7 @@ impl Model {
         let per_sample = match options.solver {
             Solver::Rk4(m) => f64::from(m.substeps),
             Solver::Dopri5(_) => DOPRI5_STEPS_PER_SAMPLE,
+            Solver::Abm6(m) => m.substeps.map_or(ABM6_AUTO_STEPS_ESTIMATE, f64::from),
         };
         let steps = ((options.settle * fs).round() + samples) * per_sample;
         if steps.is_nan() || steps > options.limits.max_steps {

@@ -10,10 +10,14 @@ use super::{Progress, RecordPlan, SimOptions, SimulationStats, Sink};
 use crate::dof::{Channel, Dof, Quantity};
 use crate::dynamics::{Coupled, Torsional, Translational};
 use crate::error::{IntegrationError, OptionError, SimulateError};
-use crate::integrate::{IntegrationStats, Integrator, Observer, OdeSystem};
+use crate::integrate::{IntegrationStats, Integrator, Observer, OdeSystem, Solver};
 use crate::modal::AveragedSystem;
 use crate::model::Model;
 use crate::parameters::Initial;
+
+/// Instants over a revolution and over a response period at which ABM6's step is checked
+/// against the frozen system's fastest mode.
+const FROZEN_INSTANTS: usize = 64;
 
 /// Samples in a chunk handed on at once, and between two progress reports.
 pub(super) const CHUNK: usize = 4096;
@@ -152,11 +156,29 @@ impl Runner<'_> {
                          does not converge"
                         .to_string(),
                 })?;
-        let omega_max = omegas.last().copied().unwrap_or(0.0);
+        let mut omega_max = omegas.last().copied().unwrap_or(0.0);
         self.stats
             .natural_frequencies_hz
             .extend(omegas.iter().map(|w| w / std::f64::consts::TAU));
-        let solver = self.options.solver;
+        let mut solver = self.options.solver;
+        if let Solver::Abm6(_) = solver {
+            // Its stability margin is narrow: the fastest mode of the system frozen over a
+            // revolution of the wave and over a response period, not the average's.
+            let period = self.plan.response_period;
+            let revolution = 1.0 / self.model.kinematics().input_hz;
+            let instants = (0..FROZEN_INSTANTS)
+                .map(|i| revolution * i as f64 / FROZEN_INSTANTS as f64)
+                .chain((0..FROZEN_INSTANTS).map(|i| period * i as f64 / FROZEN_INSTANTS as f64));
+            let frozen = AveragedSystem::frozen_max_angular_frequency(system, instants, &layout)
+                .ok_or_else(|| SimulateError::Model {
+                    subsystem,
+                    reason: "its stiffness at an instant is not finite, or the eigenvalue \
+                             iteration does not converge"
+                        .to_string(),
+                })?;
+            omega_max = omega_max.max(frozen);
+            solver = solver.for_mode(omega_max, self.plan.sample_rate);
+        }
         let failed = |error| SimulateError::Integration { subsystem, error };
         solver
             .check(omega_max, self.plan.sample_rate)
@@ -185,9 +207,13 @@ impl Runner<'_> {
             progress: &mut self.progress,
             emit,
         };
-        solver
+        let mut stats = solver
             .integrate(system, y0, self.plan.grid(), &mut observer)
-            .map_err(failed)
+            .map_err(failed)?;
+        if let Solver::Abm6(m) = solver {
+            stats.steps_per_sample = m.substeps;
+        }
+        Ok(stats)
     }
 }
 

@@ -1,0 +1,214 @@
+//! Adams–Bashforth–Moulton of order 6 in PECE mode, with fixed steps (Hairer, Nørsett & Wanner,
+//! *Solving ODEs I*, 2nd ed., III.1; the coefficients of Tables 1.1 and 1.2).
+//!
+//! With `fn = f(tn, yn)` and step `h`, one step is
+//!
+//! ```text
+//! P:  y*    = yn + h/1440 (4277 fn − 7923 fn−1 + 9982 fn−2 − 7298 fn−3 + 2877 fn−4 − 475 fn−5)
+//! E:  f*    = f(tn+1, y*)
+//! C:  yn+1  = yn + h/1440 (475 f* + 1427 fn − 798 fn−1 + 482 fn−2 − 173 fn−3 + 27 fn−4)
+//! E:  fn+1  = f(tn+1, yn+1)
+//! ```
+//!
+//! Two evaluations of the derivative per step, both at the step's end, so the excitations are
+//! needed at the steps' instants only: one per step. The first five steps, which the method
+//! needs as history, are taken by RK4 with eight substeps each (its error there, `(ωh/8)⁵/120`,
+//! is below the method's own).
+//!
+//! The PECE pair is stable for an oscillatory mode while `|ω h|` stays below 0.527 on the
+//! imaginary axis (0.48 at a damping ratio of 0.4; the real-axis limit is 0.70).
+//! [`Abm6::check`] keeps `ω_max h ≤` [`ABM6_STABILITY_LIMIT`] = 0.40, where the simulator's
+//! `ω_max` is the highest natural frequency of the system frozen at instants over a period,
+//! not of its average, so that the stiffnesses' variation is inside the margin.
+
+use std::ops::ControlFlow;
+
+use super::{
+    axpy, check_finite, check_fixed_step, IntegrationStats, Integrator, Observer, OdeSystem,
+    SampleGrid, SETTLING_CALL,
+};
+use crate::error::IntegrationError;
+
+/// Largest `ω_max h` [`Abm6::check`] accepts (76 % of the PECE pair's imaginary-axis bound).
+pub const ABM6_STABILITY_LIMIT: f64 = 0.40;
+
+/// Adams–Bashforth–Moulton 6 (PECE) with `substeps` fixed steps per output sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Abm6 {
+    /// Steps per output sample, at least 1; `None`: the fewest that keep the system's fastest
+    /// mode stable ([`Abm6::steps_for`]), which the simulator chooses per subsystem.
+    pub substeps: Option<u32>,
+}
+
+const AB: [f64; 6] = [
+    4277.0 / 1440.0,
+    -7923.0 / 1440.0,
+    9982.0 / 1440.0,
+    -7298.0 / 1440.0,
+    2877.0 / 1440.0,
+    -475.0 / 1440.0,
+];
+const AM: [f64; 6] = [
+    475.0 / 1440.0,
+    1427.0 / 1440.0,
+    -798.0 / 1440.0,
+    482.0 / 1440.0,
+    -173.0 / 1440.0,
+    27.0 / 1440.0,
+];
+/// Samples whose step instants the excitations are asked for at once.
+const FORCING_BLOCK: u64 = 64;
+/// RK4 substeps per step of the start.
+const START_SUBSTEPS: usize = 8;
+
+impl Abm6 {
+    /// The fewest steps per sample at `sample_rate` that keep `omega_max h ≤ ABM6_STABILITY_LIMIT`
+    /// (at least 1).
+    pub fn steps_for(omega_max: f64, sample_rate: f64) -> u32 {
+        let steps = (omega_max / (ABM6_STABILITY_LIMIT * sample_rate)).ceil();
+        if steps.is_finite() && steps >= 1.0 {
+            steps.min(u32::MAX as f64) as u32
+        } else {
+            1
+        }
+    }
+
+    /// These settings with the steps chosen for a system whose fastest mode is `omega_max`
+    /// (rad/s), when they are not given.
+    pub fn for_mode(self, omega_max: f64, sample_rate: f64) -> Abm6 {
+        Abm6 {
+            substeps: Some(
+                self.substeps
+                    .unwrap_or_else(|| Abm6::steps_for(omega_max, sample_rate)),
+            ),
+        }
+    }
+}
+
+impl Integrator for Abm6 {
+    fn name(&self) -> &'static str {
+        "abm6"
+    }
+
+    /// Refuses `substeps = 0`, and a step with `ω_max h > ABM6_STABILITY_LIMIT`; steps not given
+    /// are chosen as [`Abm6::for_mode`] does, which always passes.
+    fn check(&self, omega_max: f64, sample_rate: f64) -> Result<(), IntegrationError> {
+        let steps = self.for_mode(omega_max, sample_rate).substeps.unwrap_or(1);
+        check_fixed_step("ABM6", steps, omega_max, sample_rate, ABM6_STABILITY_LIMIT)
+    }
+
+    /// Integrates with step `h = 1/(sample_rate·substeps)` (one step per sample when the steps
+    /// are not given: the caller chooses them with [`Abm6::for_mode`]), calling `observer` at every
+    /// output sample with the state and its derivative (the step's last evaluation). The
+    /// excitations are asked for with [`OdeSystem::forcing_on_grid`] once per 64 samples, at the
+    /// steps' instants.
+    fn integrate<S: OdeSystem<N>, const N: usize>(
+        &self,
+        system: &S,
+        y0: [f64; N],
+        grid: SampleGrid,
+        observer: &mut impl Observer<N>,
+    ) -> Result<IntegrationStats, IntegrationError> {
+        self.check(0.0, grid.sample_rate)?;
+        let s = self.substeps.unwrap_or(1) as usize;
+        let h = 1.0 / (grid.sample_rate * s as f64);
+        let mut stats = IntegrationStats::default();
+        if grid.samples == 0 {
+            return Ok(stats);
+        }
+        let last_sample = grid.first + grid.samples as u64 - 1;
+        let mut forcing = vec![S::Forcing::default(); FORCING_BLOCK as usize * s + 1];
+        let mut y = y0;
+        // The derivatives of the last six steps, a ring: f(n − m) at hist[(newest + m) % 6].
+        let mut hist = [[0.0; N]; 6];
+        let mut newest = 0;
+        hist[newest] = system.derivative(&system.forcing(0.0), &y);
+        stats.derivative_evaluations += 1;
+        let mut steps_taken: u64 = 0;
+        for j in 0..=last_sample {
+            let t = j as f64 / grid.sample_rate;
+            check_finite(system, t, &y)?;
+            if j >= grid.first {
+                let k = (j - grid.first) as usize;
+                if let ControlFlow::Break(()) = observer.sample(k, t, &y, &hist[newest]) {
+                    return Err(IntegrationError::Stopped { time: t });
+                }
+            } else if j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break() {
+                return Err(IntegrationError::Stopped { time: t });
+            }
+            if j == last_sample {
+                break;
+            }
+            let in_block = (j % FORCING_BLOCK) as usize;
+            if in_block == 0 {
+                system.forcing_on_grid(t, h, &mut forcing);
+            }
+            for i in 0..s {
+                let end = &forcing[in_block * s + i + 1];
+                if steps_taken < 5 {
+                    y = rk4_start(system, y, hist[newest], t + i as f64 * h, h, end);
+                    stats.derivative_evaluations += 4 * START_SUBSTEPS as u64 - 1;
+                } else {
+                    let f: [&[f64; N]; 6] = std::array::from_fn(|m| &hist[(newest + m) % 6]);
+                    let mut predicted = y;
+                    for n in 0..N {
+                        predicted[n] += h
+                            * (AB[0] * f[0][n]
+                                + AB[1] * f[1][n]
+                                + AB[2] * f[2][n]
+                                + AB[3] * f[3][n]
+                                + AB[4] * f[4][n]
+                                + AB[5] * f[5][n]);
+                    }
+                    let fp = system.derivative(end, &predicted);
+                    for n in 0..N {
+                        y[n] += h
+                            * (AM[0] * fp[n]
+                                + AM[1] * f[0][n]
+                                + AM[2] * f[1][n]
+                                + AM[3] * f[2][n]
+                                + AM[4] * f[3][n]
+                                + AM[5] * f[4][n]);
+                    }
+                    stats.derivative_evaluations += 1;
+                }
+                newest = (newest + 5) % 6;
+                hist[newest] = system.derivative(end, &y);
+                stats.derivative_evaluations += 1;
+                steps_taken += 1;
+            }
+            stats.steps += s as u64;
+        }
+        Ok(stats)
+    }
+}
+
+/// One step of `h` from `(t, y)` with derivative `f0` by RK4 with [`START_SUBSTEPS`] substeps,
+/// the excitations at the inner instants evaluated directly (`end` at `t + h`).
+fn rk4_start<S: OdeSystem<N>, const N: usize>(
+    system: &S,
+    mut y: [f64; N],
+    f0: [f64; N],
+    t: f64,
+    h: f64,
+    end: &S::Forcing,
+) -> [f64; N] {
+    let dt = h / START_SUBSTEPS as f64;
+    let mut k1 = f0;
+    for i in 0..START_SUBSTEPS {
+        let t0 = t + i as f64 * dt;
+        let mid = system.forcing(t0 + 0.5 * dt);
+        let last = i + 1 == START_SUBSTEPS;
+        let stop = if last { *end } else { system.forcing(t0 + dt) };
+        let k2 = system.derivative(&mid, &axpy(&y, 0.5 * dt, &k1));
+        let k3 = system.derivative(&mid, &axpy(&y, 0.5 * dt, &k2));
+        let k4 = system.derivative(&stop, &axpy(&y, dt, &k3));
+        for n in 0..N {
+            y[n] += dt / 6.0 * (k1[n] + 2.0 * (k2[n] + k3[n]) + k4[n]);
+        }
+        if !last {
+            k1 = system.derivative(&stop, &y);
+        }
+    }
+    y
+}
