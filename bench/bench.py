@@ -9,8 +9,8 @@ accuracy, all measured in the same run on the same machine.
    all 27 channels, written to npy), wall time of the whole command (median of --repeat), and the
    real-time factor = record length / wall time.
    The same with `--set simulation.threads=1` (one core: the coupled system).
-2. Accuracy of that run: every translational channel against a converged reference (RK4 with 4x
-   the substeps), as max |x - x_ref| / max |x_ref| (examples/accuracy.rs).
+2. Accuracy on one steady period: every translational channel of the default (ABM6) and of RK4 at
+   12 substeps against RK4 at 48, as max |x - x_ref| / max |x_ref| (examples/accuracy.rs).
 3. Peer: on a short record (0.5 s settle + 0.1 s, the 18 translational channels), hdvib's default
    run and scipy's solve_ivp(DOP853) (bench/peer_scipy.py, max_step = half a sample so its dense
    output meets the same accuracy) are both compared with an hdvib DOPRI5 run at rtol 1e-12; the
@@ -75,7 +75,9 @@ def main():
             "settle_s": manifest["t0"],
             "samples": manifest["samples"],
             "channels": len(manifest["channels"]),
-            "substeps": manifest["config"]["simulation"]["substeps"],
+            "method": manifest["config"]["simulation"]["method"],
+            "steps_per_sample": {k: (manifest["stats"][k] or {}).get("steps_per_sample")
+                                 for k in ("translational", "torsional")},
             "wall_s_median": wall,
             "wall_s_all": times,
             "simulate_only_s": manifest["wall_time_s"],
@@ -139,11 +141,17 @@ def main():
             "vs_full_worst": max(dev.values()),
             "vs_full_worst_channel": max(dev, key=dev.get),
         }
-        # 2. Accuracy against 4x the substeps.
-        s = manifest["config"]["simulation"]["substeps"]
-        acc = run([ACCURACY, "exp1", str(s), str(4 * s)]).stdout
-        worst = [l for l in acc.splitlines() if l.startswith("worst")][0]
-        out["accuracy"] = {"worst_relative_error": float(worst.split()[1]), "against": f"RK4 {4 * s} substeps"}
+        # 2. Accuracy of the default (ABM6) and of RK4 at 12 substeps, both against RK4 at 48, on
+        #    one steady period.
+        def worst_of(*argv, **env):
+            text = run([ACCURACY, *argv], env=dict(os.environ, PERIODS="1", **env)).stdout
+            return float([l for l in text.splitlines() if l.startswith("worst")][0].split()[1])
+
+        out["accuracy"] = {
+            "abm6_worst_relative_error": worst_of("exp1", "0", "48", METHOD="abm6"),
+            "rk4_12_worst_relative_error": worst_of("exp1", "12", "48"),
+            "against": "RK4 48 substeps, one period",
+        }
         # 3. Peer at equal accuracy on a short record.
         chans = ",".join(TRANSLATIONAL)
         ref, fast = os.path.join(tmp, "ref"), os.path.join(tmp, "fast")
@@ -198,7 +206,8 @@ def main():
         print(json.dumps(out, indent=2))
         return
     f, o, a, q = out["full"], out["full_one_thread"], out["accuracy"], out["peer"]
-    print(f"full exp1 run: {f['samples']} samples x {f['channels']} channels, substeps {f['substeps']}: "
+    print(f"full exp1 run: {f['samples']} samples x {f['channels']} channels, {f['method']} "
+          f"(steps per sample {f['steps_per_sample']}): "
           f"{f['wall_s_median']:.2f} s wall (median of {len(f['wall_s_all'])}; simulate alone {f['simulate_only_s']:.2f} s), "
           f"{f['real_time_factor']:.1f}x real time")
     print(f"  on one thread (simulation.threads = 1): {o['wall_s_median']:.2f} s wall (simulate alone "
@@ -214,7 +223,8 @@ def main():
           f"periodicity defect {r['periodicity_defect']:.1e}; against the full run: translational "
           f"displacements and velocities {r['vs_full_translational_state']:.1e} of their peaks, worst channel "
           f"{r['vs_full_worst_channel']} {r['vs_full_worst']:.1e} (the full run's own drift, docs/model.md 9.10)")
-    print(f"accuracy: worst translational channel {a['worst_relative_error']:.2e} of its peak vs {a['against']}")
+    print(f"accuracy (worst translational channel, of its peak, vs {a['against']}): default abm6 "
+          f"{a['abm6_worst_relative_error']:.2e}, rk4 at 12 substeps {a['rk4_12_worst_relative_error']:.2e}")
     print(f"peer ({q['record']}): hdvib {q['hdvib_wall_s']:.3f} s (error {q['hdvib_worst_error_vs_ref']:.1e}), "
           f"scipy DOP853 {q['scipy_wall_s']:.2f} s (error {q['scipy_worst_error_vs_ref']:.1e}, nfev {q['scipy_nfev']}): "
           f"scipy/hdvib = {q['scipy_over_hdvib']:.0f}")

@@ -262,7 +262,15 @@ fn bad_input_gets_one_line_naming_the_problem_and_leaves_no_output() {
         "unknown preset \"exp9\": valid presets are exp1, exp2, exp3, exp4",
     );
     assert_one_line_error(
-        &hdvib(&["simulate", "--set", "simulation.substeps=1", "--out", o]),
+        &hdvib(&[
+            "simulate",
+            "--set",
+            "simulation.method=rk4",
+            "--set",
+            "simulation.substeps=1",
+            "--out",
+            o,
+        ]),
         "use substeps >= 2",
     );
     assert_one_line_error(

@@ -930,7 +930,7 @@ mod tests {
         );
         let e = load_err(None, &["simulation.rtol=1e-6"]);
         assert!(
-            e.contains("simulation.method = \"rk4\" has fixed steps"),
+            e.contains("simulation.method = \"abm6\" has fixed steps"),
             "{e}"
         );
         let e = load_err(None, &["simulation.duration=1.0", "simulation.periods=3"]);

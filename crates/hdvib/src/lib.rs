@@ -28,8 +28,8 @@
 //!    channels;
 //! 2. [`signal`], [`contact`], [`features`]: spectral analysis; the meshing force model and the
 //!    roller model (paper Sec. 3); the feature frequencies of a drive;
-//! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s RK4 and
-//!    Dormand-Prince 5(4) with test problems; line spectra; the matching of a spectrum's peaks
+//! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s ABM6 (the
+//!    default), RK4 (the paper's) and Dormand-Prince 5(4) with test problems; line spectra; the matching of a spectrum's peaks
 //!    to the drive's families;
 //! 4. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
 //!    stiffness, loads), behind [`excitation::Source`];

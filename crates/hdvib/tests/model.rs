@@ -181,6 +181,7 @@ fn two_runs_are_bit_identical() {
 #[test]
 fn rk4_step_beyond_stability_is_refused_with_the_substeps_needed() {
     let mut c = Preset::Exp1.config();
+    c.simulation.method = hdvib::parameters::Method::Rk4;
     c.simulation.substeps = 1;
     c.simulation.duration = Some(0.01);
     let error = Model::new(&c)

@@ -8,6 +8,7 @@ use hdvib::{Channel, Config, Dof, Model, Preset, Quantity, Response};
 fn one_period(substeps: u32) -> (Config, Response) {
     let mut config = Preset::Exp1.config();
     config.simulation.periods = 1;
+    config.simulation.method = hdvib::parameters::Method::Rk4;
     config.simulation.substeps = substeps;
     let channels = Channel::parse_list("yf.disp,yf.acc,xf.acc,xc.acc,yw.acc").unwrap();
     let r = model(&config)

@@ -4,8 +4,11 @@
 use hdvib::simulate::{no_progress, Periodicity, SimOptions};
 use hdvib::{Channel, Model, Preset, Quantity, SimulateError};
 
+/// Exp. 1's options with RK4, the method docs/model.md §9.10 measures with.
 fn options(periods: u32) -> SimOptions {
-    SimOptions::from(&Preset::Exp1.config().simulation).with_periods(periods)
+    let mut config = Preset::Exp1.config();
+    config.simulation.method = hdvib::parameters::Method::Rk4;
+    SimOptions::from(&config.simulation).with_periods(periods)
 }
 
 /// Exp. 1 over three periods: the repeated record against the integrated one.

@@ -110,27 +110,19 @@ impl Integrator for Abm6 {
         observer: &mut impl Observer<N>,
     ) -> Result<IntegrationStats, IntegrationError> {
         self.check(0.0, grid.sample_rate)?;
-        let s = self.substeps.unwrap_or(1) as usize;
-        let h = 1.0 / (grid.sample_rate * s as f64);
-        let mut stats = IntegrationStats::default();
+        let mut stepper = Stepper::new(*self, system, y0, grid.sample_rate);
         if grid.samples == 0 {
-            return Ok(stats);
+            return Ok(IntegrationStats::default());
         }
         let last_sample = grid.first + grid.samples as u64 - 1;
-        let mut forcing = vec![S::Forcing::default(); FORCING_BLOCK as usize * s + 1];
-        let mut y = y0;
-        // The derivatives of the last six steps, a ring: f(n − m) at hist[(newest + m) % 6].
-        let mut hist = [[0.0; N]; 6];
-        let mut newest = 0;
-        hist[newest] = system.derivative(&system.forcing(0.0), &y);
-        stats.derivative_evaluations += 1;
-        let mut steps_taken: u64 = 0;
         for j in 0..=last_sample {
             let t = j as f64 / grid.sample_rate;
-            check_finite(system, t, &y)?;
+            check_finite(system, t, &stepper.y)?;
             if j >= grid.first {
                 let k = (j - grid.first) as usize;
-                if let ControlFlow::Break(()) = observer.sample(k, t, &y, &hist[newest]) {
+                if let ControlFlow::Break(()) =
+                    observer.sample(k, t, &stepper.y, stepper.derivative())
+                {
                     return Err(IntegrationError::Stopped { time: t });
                 }
             } else if j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break() {
@@ -139,48 +131,154 @@ impl Integrator for Abm6 {
             if j == last_sample {
                 break;
             }
-            let in_block = (j % FORCING_BLOCK) as usize;
-            if in_block == 0 {
-                system.forcing_on_grid(t, h, &mut forcing);
-            }
-            for i in 0..s {
-                let end = &forcing[in_block * s + i + 1];
-                if steps_taken < 5 {
-                    y = rk4_start(system, y, hist[newest], t + i as f64 * h, h, end);
-                    stats.derivative_evaluations += 4 * START_SUBSTEPS as u64 - 1;
-                } else {
-                    let f: [&[f64; N]; 6] = std::array::from_fn(|m| &hist[(newest + m) % 6]);
-                    let mut predicted = y;
-                    for n in 0..N {
-                        predicted[n] += h
-                            * (AB[0] * f[0][n]
-                                + AB[1] * f[1][n]
-                                + AB[2] * f[2][n]
-                                + AB[3] * f[3][n]
-                                + AB[4] * f[4][n]
-                                + AB[5] * f[5][n]);
-                    }
-                    let fp = system.derivative(end, &predicted);
-                    for n in 0..N {
-                        y[n] += h
-                            * (AM[0] * fp[n]
-                                + AM[1] * f[0][n]
-                                + AM[2] * f[1][n]
-                                + AM[3] * f[2][n]
-                                + AM[4] * f[3][n]
-                                + AM[5] * f[4][n]);
-                    }
-                    stats.derivative_evaluations += 1;
-                }
-                newest = (newest + 5) % 6;
-                hist[newest] = system.derivative(end, &y);
-                stats.derivative_evaluations += 1;
-                steps_taken += 1;
-            }
-            stats.steps += s as u64;
+            stepper.advance(j);
         }
-        Ok(stats)
+        Ok(stepper.stats)
     }
+}
+
+/// The ABM6 integration of one system, advanced one output sample at a time: what
+/// [`Abm6::integrate`] runs, and what [`integrate_split`] runs two of in lock-step.
+struct Stepper<'a, S: OdeSystem<N>, const N: usize> {
+    system: &'a S,
+    substeps: usize,
+    h: f64,
+    sample_rate: f64,
+    /// The excitations at the step instants of the current block of samples.
+    forcing: Vec<S::Forcing>,
+    /// The state at the current sample.
+    y: [f64; N],
+    /// The derivatives of the last six steps, a ring: f(n − m) at `hist[(newest + m) % 6]`.
+    hist: [[f64; N]; 6],
+    newest: usize,
+    steps_taken: u64,
+    stats: IntegrationStats,
+}
+
+impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
+    fn new(method: Abm6, system: &'a S, y0: [f64; N], sample_rate: f64) -> Self {
+        let substeps = method.substeps.unwrap_or(1).max(1) as usize;
+        let mut hist = [[0.0; N]; 6];
+        hist[0] = system.derivative(&system.forcing(0.0), &y0);
+        Stepper {
+            system,
+            substeps,
+            h: 1.0 / (sample_rate * substeps as f64),
+            sample_rate,
+            forcing: vec![S::Forcing::default(); FORCING_BLOCK as usize * substeps + 1],
+            y: y0,
+            hist,
+            newest: 0,
+            steps_taken: 0,
+            stats: IntegrationStats {
+                derivative_evaluations: 1,
+                ..IntegrationStats::default()
+            },
+        }
+    }
+
+    /// `ẏ` at the current sample.
+    fn derivative(&self) -> &[f64; N] {
+        &self.hist[self.newest]
+    }
+
+    /// From sample `j` to sample `j + 1`.
+    fn advance(&mut self, j: u64) {
+        let (system, s, h) = (self.system, self.substeps, self.h);
+        let t = j as f64 / self.sample_rate;
+        let in_block = (j % FORCING_BLOCK) as usize;
+        if in_block == 0 {
+            system.forcing_on_grid(t, h, &mut self.forcing);
+        }
+        let y = &mut self.y;
+        for i in 0..s {
+            let end = &self.forcing[in_block * s + i + 1];
+            if self.steps_taken < 5 {
+                *y = rk4_start(system, *y, self.hist[self.newest], t + i as f64 * h, h, end);
+                self.stats.derivative_evaluations += 4 * START_SUBSTEPS as u64 - 1;
+            } else {
+                let hist = &self.hist;
+                let f: [&[f64; N]; 6] = std::array::from_fn(|m| &hist[(self.newest + m) % 6]);
+                let mut predicted = *y;
+                for n in 0..N {
+                    predicted[n] += h
+                        * (AB[0] * f[0][n]
+                            + AB[1] * f[1][n]
+                            + AB[2] * f[2][n]
+                            + AB[3] * f[3][n]
+                            + AB[4] * f[4][n]
+                            + AB[5] * f[5][n]);
+                }
+                let fp = system.derivative(end, &predicted);
+                for n in 0..N {
+                    y[n] += h
+                        * (AM[0] * fp[n]
+                            + AM[1] * f[0][n]
+                            + AM[2] * f[1][n]
+                            + AM[3] * f[2][n]
+                            + AM[4] * f[3][n]
+                            + AM[5] * f[4][n]);
+                }
+                self.stats.derivative_evaluations += 1;
+            }
+            self.newest = (self.newest + 5) % 6;
+            self.hist[self.newest] = system.derivative(end, y);
+            self.stats.derivative_evaluations += 1;
+            self.steps_taken += 1;
+        }
+        self.stats.steps += s as u64;
+    }
+}
+
+/// Integrates two independent systems `a` (state of `NA`) and `b` (of `NB`) in lock-step on this
+/// thread, each with its own ABM6 steps (`method_a`, `method_b`), calling `observer` at every
+/// output sample with their states and derivatives side by side (`a`'s first; `NA + NB = N`).
+/// Each system's numbers are those of integrating it alone, to the bit. Returns the work of
+/// each.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_split<A, B, const NA: usize, const NB: usize, const N: usize>(
+    (method_a, a, ya): (Abm6, &A, [f64; NA]),
+    (method_b, b, yb): (Abm6, &B, [f64; NB]),
+    grid: SampleGrid,
+    observer: &mut impl Observer<N>,
+) -> Result<(IntegrationStats, IntegrationStats), IntegrationError>
+where
+    A: OdeSystem<NA>,
+    B: OdeSystem<NB>,
+{
+    assert_eq!(NA + NB, N, "the observer's state holds both systems'");
+    method_a.check(0.0, grid.sample_rate)?;
+    method_b.check(0.0, grid.sample_rate)?;
+    let mut first = Stepper::new(method_a, a, ya, grid.sample_rate);
+    let mut second = Stepper::new(method_b, b, yb, grid.sample_rate);
+    if grid.samples == 0 {
+        return Ok(Default::default());
+    }
+    let last_sample = grid.first + grid.samples as u64 - 1;
+    let (mut y, mut f) = ([0.0; N], [0.0; N]);
+    for j in 0..=last_sample {
+        let t = j as f64 / grid.sample_rate;
+        check_finite(a, t, &first.y)?;
+        check_finite(b, t, &second.y)?;
+        if j >= grid.first {
+            y[..NA].copy_from_slice(&first.y);
+            y[NA..].copy_from_slice(&second.y);
+            f[..NA].copy_from_slice(first.derivative());
+            f[NA..].copy_from_slice(second.derivative());
+            let k = (j - grid.first) as usize;
+            if let ControlFlow::Break(()) = observer.sample(k, t, &y, &f) {
+                return Err(IntegrationError::Stopped { time: t });
+            }
+        } else if j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break() {
+            return Err(IntegrationError::Stopped { time: t });
+        }
+        if j == last_sample {
+            break;
+        }
+        first.advance(j);
+        second.advance(j);
+    }
+    Ok((first.stats, second.stats))
 }
 
 /// One step of `h` from `(t, y)` with derivative `f0` by RK4 with [`START_SUBSTEPS`] substeps,

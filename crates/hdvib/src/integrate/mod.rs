@@ -20,7 +20,7 @@ pub mod dopri5;
 pub mod rk4;
 pub mod test_problems;
 
-pub use abm6::{Abm6, ABM6_STABILITY_LIMIT};
+pub use abm6::{integrate_split, Abm6, ABM6_STABILITY_LIMIT};
 pub use dopri5::Dopri5;
 pub use rk4::{Rk4, RK4_STABILITY_LIMIT};
 

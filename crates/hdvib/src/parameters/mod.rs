@@ -239,7 +239,7 @@ pub struct Simulation {
     /// Record length, s; overrides `periods` when present (absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
-    /// Integration method ("rk4").
+    /// Integration method ("abm6"; "rk4" is the paper's).
     pub method: Method,
     /// RK4 steps per output sample (12: the fewest that keep every translational channel of exp1
     /// within 1e-6 of its peak against a converged run; see the README).

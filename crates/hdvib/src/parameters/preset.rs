@@ -191,7 +191,7 @@ impl Config {
                 periods: 10,
                 settle: 0.5,
                 duration: None,
-                method: Method::Rk4,
+                method: Method::Abm6,
                 substeps: 12,
                 abm6_substeps: 0,
                 rtol: 1e-9,

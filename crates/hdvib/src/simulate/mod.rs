@@ -44,8 +44,9 @@ pub enum RecordLength {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
     /// Most integration steps a run may take, settling included (default 1e10, about half an
-    /// hour on a 2-core machine of 2026; exp1's default run takes 1.3e7). RK4 takes `substeps`
-    /// per sample; Dormand-Prince is estimated at [`DOPRI5_STEPS_PER_SAMPLE`].
+    /// hour on a 2-core machine of 2026; exp1's default run takes 1.4e7). RK4 takes `substeps`
+    /// per sample, ABM6 its `substeps` or, when they are chosen per subsystem,
+    /// [`ABM6_AUTO_STEPS_ESTIMATE`]; Dormand-Prince is estimated at [`DOPRI5_STEPS_PER_SAMPLE`].
     pub max_steps: f64,
     /// Most bytes a record held in memory may take, `samples × channels × 8` (default 4 GiB;
     /// exp1's default record with all 27 channels takes 224 MB). [`Model::simulate_to`] streams
@@ -74,7 +75,7 @@ pub const DOPRI5_STEPS_PER_SAMPLE: f64 = 12.0;
 /// [`Model`]; the `[simulation]` section of a config holds them (`SimOptions::from(&config.simulation)`).
 ///
 /// The defaults are the exp1 preset's: 51 200 Hz, 10 response periods after 0.5 s of settling,
-/// RK4 with 12 substeps per sample, a zero initial state, threads chosen automatically.
+/// ABM6 with its steps chosen per subsystem, a zero initial state, threads chosen automatically.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimOptions {
     /// Output sample rate, Hz (51 200: the paper's accelerometer).
@@ -84,7 +85,8 @@ pub struct SimOptions {
     /// Time integrated and discarded before the first sample, s, rounded to the sample grid
     /// (0.5).
     pub settle: f64,
-    /// The integrator and its settings (RK4, 12 substeps).
+    /// The integrator and its settings (ABM6, steps chosen per subsystem; RK4 with 12 substeps
+    /// is the paper's method).
     pub solver: Solver,
     /// Initial state (zero).
     pub initial: Initial,
@@ -126,7 +128,8 @@ impl Default for SimOptions {
 impl From<&Simulation> for SimOptions {
     /// The options that a config's `[simulation]` section holds (unchecked; see
     /// [`SimOptions::validate`]). `duration`, when given, overrides `periods`; the tolerances of
-    /// `dopri5` and the substeps of `rk4` are read for the method chosen.
+    /// `dopri5`, the substeps of `rk4` and the abm6_substeps of `abm6` are read for the method
+    /// chosen.
     fn from(s: &Simulation) -> Self {
         SimOptions {
             sample_rate: s.sample_rate,

@@ -10,7 +10,9 @@ use super::{Progress, RecordPlan, SimOptions, SimulationStats, Sink};
 use crate::dof::{Channel, Dof, Quantity};
 use crate::dynamics::{Coupled, Torsional, Translational};
 use crate::error::{IntegrationError, OptionError, SimulateError};
-use crate::integrate::{IntegrationStats, Integrator, Observer, OdeSystem, Solver};
+use crate::integrate::{
+    integrate_split, IntegrationStats, Integrator, Observer, OdeSystem, Solver,
+};
 use crate::modal::AveragedSystem;
 use crate::model::Model;
 use crate::parameters::Initial;
@@ -59,7 +61,7 @@ fn taps(channels: &[Channel], index: impl Fn(Dof) -> Option<(usize, usize)>) -> 
 }
 
 /// State indices of a DoF in a `[q, q̇]` subsystem of DoFs `dofs`.
-fn subsystem_index(dofs: &'static [Dof]) -> impl Fn(Dof) -> Option<(usize, usize)> {
+fn subsystem_index(dofs: &'static [Dof]) -> impl Fn(Dof) -> Option<(usize, usize)> + Copy {
     move |dof| {
         dofs.iter()
             .position(|&d| d == dof)
@@ -132,14 +134,15 @@ struct Runner<'a> {
 }
 
 impl Runner<'_> {
-    /// Integrates `system`, handing each chunk of its channels to `emit`.
-    fn run<S: OdeSystem<N>, const N: usize>(
+    /// What the integration of `system` (whose DoFs sit at `index`) starts from: its solver,
+    /// with what the method leaves to the system chosen and checked against its fastest mode,
+    /// and its initial state. Records the natural frequencies.
+    fn prepare<S: OdeSystem<N>, const N: usize>(
         &mut self,
         system: &S,
         index: impl Fn(Dof) -> Option<(usize, usize)>,
         subsystem: &'static str,
-        emit: &mut Emit<'_>,
-    ) -> Result<IntegrationStats, SimulateError> {
+    ) -> Result<(Solver, [f64; N]), SimulateError> {
         let layout: Vec<(usize, usize)> = Dof::ALL.into_iter().filter_map(&index).collect();
         let averaged = AveragedSystem::of_layout(
             system,
@@ -179,10 +182,9 @@ impl Runner<'_> {
             omega_max = omega_max.max(frozen);
             solver = solver.for_mode(omega_max, self.plan.sample_rate);
         }
-        let failed = |error| SimulateError::Integration { subsystem, error };
         solver
             .check(omega_max, self.plan.sample_rate)
-            .map_err(failed)?;
+            .map_err(|error| SimulateError::Integration { subsystem, error })?;
         let mut y0 = [0.0; N];
         if self.options.initial == Initial::Static {
             let q = averaged.static_displacement().ok_or_else(|| {
@@ -196,6 +198,19 @@ impl Runner<'_> {
                 y0[disp] = *value;
             }
         }
+        Ok((solver, y0))
+    }
+
+    /// Integrates `system`, handing each chunk of its channels to `emit`.
+    fn run<S: OdeSystem<N>, const N: usize>(
+        &mut self,
+        system: &S,
+        index: impl Fn(Dof) -> Option<(usize, usize)> + Copy,
+        subsystem: &'static str,
+        emit: &mut Emit<'_>,
+    ) -> Result<IntegrationStats, SimulateError> {
+        let (solver, y0) = self.prepare(system, index, subsystem)?;
+        let failed = |error| SimulateError::Integration { subsystem, error };
         let samples = self.plan.samples;
         let mut observer = Recorder {
             taps: taps(&self.channels, index),
@@ -214,6 +229,51 @@ impl Runner<'_> {
             stats.steps_per_sample = m.substeps;
         }
         Ok(stats)
+    }
+
+    /// Integrates translation and torsion in lock-step on this thread, each with the ABM6 steps
+    /// chosen for it (the same numbers as on two threads, to the bit), handing each chunk of the
+    /// channels to `emit`.
+    fn run_split(
+        &mut self,
+        emit: &mut Emit<'_>,
+    ) -> Result<(IntegrationStats, IntegrationStats), SimulateError> {
+        let drive = self.model.drive();
+        let (trans, tors) = (Translational(drive), Torsional(drive));
+        let (trans_solver, yt) = self.prepare(
+            &trans,
+            subsystem_index(&Dof::TRANSLATIONAL),
+            "translational",
+        )?;
+        let (tors_solver, yr) =
+            self.prepare(&tors, subsystem_index(&Dof::TORSIONAL), "torsional")?;
+        let (Solver::Abm6(a), Solver::Abm6(b)) = (trans_solver, tors_solver) else {
+            unreachable!("run_split is for ABM6 only")
+        };
+        let samples = self.plan.samples;
+        let mut observer = Recorder {
+            taps: taps(&self.channels, |d| Some(Coupled::state_index(d))),
+            samples,
+            chunk: Chunk {
+                start: 0,
+                columns: vec![Vec::with_capacity(CHUNK.min(samples)); self.channels.len()],
+            },
+            progress: &mut self.progress,
+            emit,
+        };
+        let (mut st, mut sr) = integrate_split::<_, _, 12, 6, 18>(
+            (a, &trans, yt),
+            (b, &tors, yr),
+            self.plan.grid(),
+            &mut observer,
+        )
+        .map_err(|error| SimulateError::Integration {
+            subsystem: "coupled",
+            error,
+        })?;
+        st.steps_per_sample = a.substeps;
+        sr.steps_per_sample = b.substeps;
+        Ok((st, sr))
     }
 }
 
@@ -265,6 +325,12 @@ pub(super) fn run(
             runner.stats.translational = Some(s.0);
             runner.stats.torsional = Some(s.1);
         }),
+        (true, true) if matches!(options.solver, Solver::Abm6(_)) => {
+            runner.run_split(&mut to_sink).map(|(t, r)| {
+                runner.stats.translational = Some(t);
+                runner.stats.torsional = Some(r);
+            })
+        }
         (true, true) => runner
             .run(
                 &Coupled(drive),
