@@ -72,6 +72,18 @@ pub enum SignalError {
         /// The valid names, comma separated.
         valid: String,
     },
+    /// An output that would be too large to allocate (checked before anything is allocated).
+    #[error("{what} would hold {count:.0} values, more than the limit of {limit:.0}: {hint}")]
+    TooLarge {
+        /// What would be allocated, e.g. `the STFT (segments × bins)`.
+        what: &'static str,
+        /// How many values it would hold (a float: it can be beyond any integer).
+        count: f64,
+        /// The most allowed.
+        limit: f64,
+        /// How to ask for less.
+        hint: &'static str,
+    },
     /// Any other parameter out of its range (segment length, overlap, number of points ...).
     #[error("{name} = {value}: {expected}")]
     Parameter {

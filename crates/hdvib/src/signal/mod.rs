@@ -12,6 +12,8 @@
 //!   [`check_resolution`] (record length needed to resolve two lines);
 //! - [`welch`], [`Psd`] (`welch.rs`): Welch-averaged PSD as `scipy.signal.welch` computes it, and
 //!   its amplitude form [`welch_amplitude`];
+//! - [`stft`], [`Stft`] (`stft.rs`): the short-time Fourier transform, as `scipy.signal.stft`
+//!   scales it and as calibrated amplitudes;
 //! - [`zoom_spectrum`] (`zoom.rs`): the spectrum on a fine grid over a band (chirp-z transform);
 //! - [`find_peaks`] (`peaks.rs`): peaks above a median noise floor, with frequency and amplitude
 //!   refined by the window's exact spectrum;
@@ -36,6 +38,7 @@ mod error;
 mod fft;
 mod peaks;
 mod spectrum;
+mod stft;
 mod welch;
 mod window;
 mod zoom;
@@ -44,6 +47,7 @@ pub use detrend::Detrend;
 pub use error::SignalError;
 pub use peaks::{find_peaks, noise_floor, refine_peak, NoiseFloor, Peak, PeakOptions, Refinement};
 pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};
+pub use stft::{stft, stft_segments, Stft, StftOptions, StftPadding, STFT_MAX_VALUES};
 pub use welch::{welch, welch_amplitude, Psd, WelchOptions};
 pub use window::Window;
 pub use zoom::zoom_spectrum;
