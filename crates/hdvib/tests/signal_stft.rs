@@ -102,12 +102,18 @@ fn a_sinusoid_on_a_bin_reads_its_amplitude_in_every_segment() {
         assert_eq!(z.time(0), 64.0 / fs);
         assert_eq!(z.frequency(12), f);
         for s in 0..z.segments {
-            assert!((z.amplitude(s, 12) - 0.7).abs() < 1e-12, "{window} segment {s}");
+            assert!(
+                (z.amplitude(s, 12) - 0.7).abs() < 1e-12,
+                "{window} segment {s}"
+            );
             // each segment reads as amplitude_spectrum reads it
             let start = s * 32;
             let a = amplitude_spectrum(&x[start..start + 128], fs, window, Detrend::None).unwrap();
             for k in 0..z.bins {
-                assert!((a.amplitude[k] - z.amplitude(s, k)).abs() < 1e-13, "{window} {s} {k}");
+                assert!(
+                    (a.amplitude[k] - z.amplitude(s, k)).abs() < 1e-13,
+                    "{window} {s} {k}"
+                );
             }
         }
         let amplitudes = z.amplitudes();
@@ -167,7 +173,10 @@ fn bad_input_is_an_error_with_the_valid_range() {
             record: 100
         }
     );
-    assert_eq!(stft(&[], 100.0, &StftOptions::new(1)).unwrap_err(), SignalError::Empty);
+    assert_eq!(
+        stft(&[], 100.0, &StftOptions::new(1)).unwrap_err(),
+        SignalError::Empty
+    );
     assert!(matches!(
         stft(&[1.0, f64::NAN], 100.0, &StftOptions::new(1)).unwrap_err(),
         SignalError::NonFinite { index: 1, .. }

@@ -84,6 +84,27 @@ pub enum SignalError {
         /// How to ask for less.
         hint: &'static str,
     },
+    /// A shaft angle that turns back: order tracking needs it monotone.
+    #[error(
+        "the shaft angle turns back at sample {index} ({} s): it must be monotone (increasing or \
+         decreasing, standing still allowed); analyse each direction of motion separately",
+        brief(*time)
+    )]
+    AngleNotMonotone {
+        /// 0-based index of the first sample that goes against the direction of the record.
+        index: usize,
+        /// Its time from the first sample, s.
+        time: f64,
+    },
+    /// A tacho signal with too few rising edges to give a speed.
+    #[error(
+        "the tacho signal has {edges} rising edge(s): at least 2 are needed (a 0/1 or TTL-like \
+         pulse train; an edge is a rise through the middle of its lowest and highest level)"
+    )]
+    NoPulses {
+        /// Rising edges found.
+        edges: usize,
+    },
     /// Any other parameter out of its range (segment length, overlap, number of points ...).
     #[error("{name} = {value}: {expected}")]
     Parameter {

@@ -14,6 +14,11 @@
 //!   its amplitude form [`welch_amplitude`];
 //! - [`stft`], [`Stft`] (`stft.rs`): the short-time Fourier transform, as `scipy.signal.stft`
 //!   scales it and as calibrated amplitudes;
+//! - [`resample_to_angle`], [`order_spectrum`] (`order.rs`): computed order tracking, the record
+//!   resampled to uniform shaft angle by an angle-domain windowed sinc, and its amplitude
+//!   spectrum against orders;
+//! - [`angle_from_tacho`], [`angle_from_pulse_times`], [`angle_from_speed`] (`tacho.rs`): the shaft
+//!   angle at every sample from a tacho pulse train or a speed;
 //! - [`zoom_spectrum`] (`zoom.rs`): the spectrum on a fine grid over a band (chirp-z transform);
 //! - [`find_peaks`] (`peaks.rs`): peaks above a median noise floor, with frequency and amplitude
 //!   refined by the window's exact spectrum;
@@ -36,18 +41,22 @@
 mod detrend;
 mod error;
 mod fft;
+mod order;
 mod peaks;
 mod spectrum;
 mod stft;
+mod tacho;
 mod welch;
 mod window;
 mod zoom;
 
 pub use detrend::Detrend;
 pub use error::SignalError;
+pub use order::{order_spectrum, resample_to_angle, AngleSignal, OrderOptions, MAX_ANGLE_SAMPLES};
 pub use peaks::{find_peaks, noise_floor, refine_peak, NoiseFloor, Peak, PeakOptions, Refinement};
 pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};
 pub use stft::{stft, stft_segments, Stft, StftOptions, StftPadding, STFT_MAX_VALUES};
+pub use tacho::{angle_from_pulse_times, angle_from_speed, angle_from_tacho, tacho_edges};
 pub use welch::{welch, welch_amplitude, Psd, WelchOptions};
 pub use window::Window;
 pub use zoom::zoom_spectrum;
