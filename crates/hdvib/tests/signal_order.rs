@@ -425,3 +425,121 @@ fn bad_angles_and_grids_are_errors_naming_the_valid_range() {
          resampling kernel's length plus two samples at 40 per revolution"
     );
 }
+
+#[test]
+fn the_families_in_orders_are_the_lines_in_hz_over_fn() {
+    use hdvib::analysis::order_lines;
+    use hdvib::features::{feature_lines, Family, FeatureOptions};
+    use hdvib::kinematics::{FixedPart, Kinematics};
+    let options = FeatureOptions {
+        max_order: 10,
+        sidebands: 6,
+        mesh_harmonics: 2,
+    };
+    for fixed in [FixedPart::Flexspline, FixedPart::CircularSpline] {
+        for fn_hz in [50.0, 10.0 / 3.0, 123.456] {
+            let hz = feature_lines(&Kinematics::new(200, 202, fixed, fn_hz), options);
+            let orders = order_lines((200, 202), fixed, options);
+            assert_eq!(hz.lines.len(), orders.lines.len());
+            for (h, o) in hz.lines.iter().zip(&orders.lines) {
+                assert_eq!((h.family, h.n, h.k), (o.family, o.n, o.k));
+                assert!(
+                    (o.hz * fn_hz - h.hz).abs() <= 1e-12 * h.hz,
+                    "{fixed:?} {h:?}: order {} × fn {fn_hz}",
+                    o.hz
+                );
+            }
+        }
+    }
+    // The formulas: flexspline fixed, i = nc / (nc − nf) = 101, output with the input.
+    let i = 101.0;
+    let orders = order_lines((200, 202), FixedPart::Flexspline, options);
+    for n in (2..=10).step_by(2) {
+        let nn = n as f64;
+        for k in -6..=6 {
+            let sideband = k as f64 / i;
+            for (family, carrier) in [
+                (Family::CarrierInput, nn),
+                (Family::CarrierMinus, nn - (nn - 1.0) / i),
+                (Family::CarrierPlus, nn - (nn + 1.0) / i),
+            ] {
+                let line = orders.find(family, n, k).unwrap();
+                assert!((line.hz - (carrier + sideband)).abs() < 1e-13, "{line:?}");
+            }
+        }
+    }
+    // Circular spline fixed: i = nf / (nc − nf) = 100, output against the input.
+    let orders = order_lines((200, 202), FixedPart::CircularSpline, options);
+    let line = orders.find(Family::CarrierMinus, 4, 0).unwrap();
+    assert!((line.hz - (4.0 + 3.0 / 100.0)).abs() < 1e-13);
+}
+
+#[test]
+fn an_order_analysis_of_a_run_up_matches_the_carriers() {
+    use hdvib::analysis::{analyze_orders, OrderAnalysisOptions, OrderError};
+    // The C0, C-, C+ carriers n = 2, 4, 6 of the 200/202 drive (i = 101) over a 600 → 3000 rpm
+    // run-up in 20 s (600 revolutions: the lines 1/101 order apart are 6 bins apart), amplitude
+    // 1/n, plus 1e-3 noise (fixed seed).
+    let i = 101.0;
+    let fs = 4096.0;
+    let mut carriers = Vec::new();
+    for n in [2.0, 4.0, 6.0] {
+        carriers.push((n, 1.0 / n));
+        carriers.push((n - (n - 1.0) / i, 0.8 / n));
+        carriers.push((n - (n + 1.0) / i, 0.3 / n));
+    }
+    let mut noise = Lcg(11);
+    let angle: Vec<f64> = (0..(20 * 4096))
+        .map(|j| {
+            let t = j as f64 / fs;
+            2.0 * PI * (10.0 * t + t * t)
+        })
+        .collect();
+    let x: Vec<f64> = angle
+        .iter()
+        .map(|phi| {
+            carriers
+                .iter()
+                .enumerate()
+                .map(|(m, (o, a))| a * (o * phi + m as f64).sin())
+                .sum::<f64>()
+                + 1e-3 * noise.next()
+        })
+        .collect();
+    let options = OrderAnalysisOptions {
+        order: hdvib::signal::OrderOptions::new(8.0),
+        ..OrderAnalysisOptions::new((200, 202))
+    };
+    let a = analyze_orders(&x, &angle, fs, &options).unwrap();
+    assert_eq!(a.report.ratio, 101.0);
+    assert!((a.report.min_rpm - 600.0).abs() < 1.0 && (a.report.max_rpm - 3000.0).abs() < 1.0);
+    let mut worst = 0.0f64;
+    for (family, n) in ["C0", "C-", "C+"]
+        .iter()
+        .flat_map(|f| [2, 4, 6].map(|n| (*f, n)))
+    {
+        let m = a
+            .report
+            .matched
+            .iter()
+            .find(|m| m.family.name() == family && m.n == n && m.k == 0)
+            .unwrap_or_else(|| panic!("{family} n = {n} not matched: {:?}", a.report));
+        worst = worst.max((m.measured_order - m.predicted_order).abs());
+        assert!((m.measured_order - m.predicted_order).abs() < 0.01, "{m:?}");
+    }
+    assert!(a.report.unmatched.is_empty(), "{:?}", a.report.unmatched);
+    println!("run-up carriers: worst order error {worst:.2e}");
+    // Two seconds (24 revolutions) cannot resolve lines 1/101 order apart.
+    let e = analyze_orders(&x[..8192], &angle[..8192], fs, &options).unwrap_err();
+    assert!(matches!(e, OrderError::TooFewRevolutions { .. }), "{e:?}");
+    assert!(
+        e.to_string()
+            .ends_with("it must turn at least 202 revolutions"),
+        "{e}"
+    );
+    let e = analyze_orders(&x, &angle, fs, &OrderAnalysisOptions::new((202, 200))).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "teeth = 202,200: must be NF,NC with 0 < NF < NC <= 10000, e.g. 200,202"
+    );
+}

@@ -7,7 +7,10 @@
 //!   Python package run), with [`AnalyzeOptions`];
 //! - [`analyze_spectrum`]: its last step, the matching of a computed spectrum's peaks;
 //! - [`spectrum_of`]: the amplitude spectrum of a record, or its Welch average;
-//! - [`match_peaks`], [`energy_share`], [`estimate_input_hz`]: the parts (`matching.rs`).
+//! - [`match_peaks`], [`energy_share`], [`estimate_input_hz`]: the parts (`matching.rs`);
+//! - [`analyze_orders`], [`order_lines`], [`match_orders`] (`orders.rs`): the same in the angle
+//!   domain, an order spectrum's peaks matched to the drive's families in orders of the input
+//!   shaft.
 //!
 //! ```
 //! use hdvib::analysis::{analyze, AnalyzeOptions, Speed};
@@ -19,9 +22,14 @@
 //! ```
 
 mod matching;
+mod orders;
 
 pub use matching::{
     energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,
+};
+pub use orders::{
+    analyze_orders, match_orders, order_lines, OrderAnalysis, OrderAnalysisOptions, OrderError,
+    OrderMatch, OrderReport, OrderUnmatched, ORDER_AMPLITUDE_CONVENTION,
 };
 
 use serde::{Deserialize, Serialize};
@@ -220,6 +228,18 @@ fn positive_rpm(option: &'static str, rpm: f64) -> Result<f64, AnalysisError> {
     Ok(rpm)
 }
 
+/// Refuses tooth counts `(nf, nc)` unless `0 < nf < nc <= 10000`.
+fn check_teeth((nf, nc): (u32, u32)) -> Result<(), AnalysisError> {
+    if nf == 0 || nc <= nf || nc > crate::limits::TEETH {
+        return Err(AnalysisError::Option {
+            option: "teeth",
+            value: format!("{nf},{nc}"),
+            expected: "must be NF,NC with 0 < NF < NC <= 10000, e.g. 200,202",
+        });
+    }
+    Ok(())
+}
+
 /// Analyses the record `x` sampled at `sample_rate` Hz: its spectrum and peaks (default peak
 /// options), the input speed (given, or estimated from the carriers), and the match of the peaks
 /// to the drive's feature lines ([`analyze_spectrum`]).
@@ -237,13 +257,7 @@ pub fn analyze(
         }
         .validate()?;
     }
-    if nf == 0 || nc <= nf || nc > crate::limits::TEETH {
-        return Err(AnalysisError::Option {
-            option: "teeth",
-            value: format!("{nf},{nc}"),
-            expected: "must be NF,NC with 0 < NF < NC <= 10000, e.g. 200,202",
-        });
-    }
+    check_teeth(options.teeth)?;
     let s = spectrum_of(x, sample_rate, options.window, None)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
     let input_hz = match options.speed {
