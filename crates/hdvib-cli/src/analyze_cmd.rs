@@ -213,13 +213,15 @@ const FAMILY_GROUPS: [(Family, usize, &str); 6] = [
     (Family::Mesh, 5, "mesh"),
 ];
 
-fn group(f: Family) -> usize {
+pub fn group(f: Family) -> usize {
     FAMILY_GROUPS.iter().find(|g| g.0 == f).map_or(0, |g| g.1)
 }
 
 /// One marker per distinct frequency, named like the matching does: of coinciding lines the one
 /// with the smallest |k| (so `C-(4)` rather than `C0(4)-3`). Labels: `C-(4)`, `C0(4)+2`.
-fn markers_of<'a>(lines: impl Iterator<Item = &'a hdvib::features::FeatureLine>) -> Vec<Marker> {
+pub fn markers_of<'a>(
+    lines: impl Iterator<Item = &'a hdvib::features::FeatureLine>,
+) -> Vec<Marker> {
     let mut lines: Vec<_> = lines.collect();
     lines.sort_by_key(|l| l.k.unsigned_abs());
     let mut kept: Vec<&hdvib::features::FeatureLine> = Vec::new();
@@ -313,6 +315,7 @@ pub fn write_outputs(
             markers: &carriers,
             legend: &legend_of(&carriers),
             log_only: !both_scales,
+            ..Default::default()
         },
     )? {
         files.push(
@@ -341,6 +344,7 @@ pub fn write_outputs(
                 markers: &lines,
                 legend: &legend_of(&lines),
                 log_only: !both_scales,
+                ..Default::default()
             },
         )? {
             files.push(json!({"name": f, "holds": format!("the carriers of n = {n} with their sidebands")}));

@@ -12,11 +12,14 @@ mod args;
 mod features_cmd;
 mod interrupt;
 mod modes_cmd;
+mod orders_cmd;
 mod output;
 mod plot;
 mod progress;
 mod reproduce;
+mod shaft;
 mod simulate_cmd;
+mod spectrogram_cmd;
 mod spectrum_cmd;
 mod stiffness_cmd;
 mod sweep_cmd;
@@ -109,6 +112,44 @@ enum Command {
     ///   hdvib analyze out/exp1 --teeth 200,202 --rpm 3000 --out out/exp1-analysis
     #[command(verbatim_doc_comment)]
     Analyze(analyze_cmd::AnalyzeArgs),
+    /// Order tracking: a signal resampled to the input shaft's angle, its order spectrum, families.
+    ///
+    /// FILE is read as by `analyze` (a run directory or run.json, .npy, .csv, .wav; --channel,
+    /// --fs). The shaft's angle comes from one of: --angle-channel (rad, unwrapped; e.g. w.angle),
+    /// --rpm-channel (rpm; e.g. w.speed), --tacho with --ppr (a pulse train: a channel of FILE or a
+    /// file of its own), or --rpm (constant speed). The record is resampled to --samples-per-rev
+    /// samples per revolution by an angle-domain windowed sinc (anti-alias and interpolation in
+    /// one, so it follows the speed), and its Hann-windowed order spectrum up to --max-order is
+    /// matched to the carriers C0 = n, C- = n - (n-1)/i, C+ = n - (n+1)/i (n even) and their
+    /// sidebands ±k/i, i the ratio. With --out DIR: orders.json (what --json prints),
+    /// order_spectrum.csv/.npy, peaks.csv, order_spectrum_{linear,log}.{png,svg}, run.json.
+    ///
+    /// Examples:
+    ///   hdvib orders out/runup --angle-channel w.angle --teeth 200,202
+    ///   hdvib orders out/runup --tacho tacho --ppr 1 --max-order 12 --json
+    ///   hdvib orders rig.wav --tacho rig-tacho.wav --ppr 60 --out out/rig-orders
+    ///   hdvib orders out/exp1 --rpm 3000 --out out/exp1-orders
+    #[command(verbatim_doc_comment)]
+    Orders(orders_cmd::OrdersArgs),
+    /// The STFT of a signal against time, and against the input speed with the order lines.
+    ///
+    /// FILE is read as by `spectrum`. Segments of --segment samples (Hann by default, --window),
+    /// overlapping by --overlap, each a one-sided amplitude spectrum (a sinusoid of amplitude A on
+    /// a bin reads A), whole segments inside the record only. DIR receives spectrogram.npy
+    /// (segments × bins up to --max-hz), times.csv, frequencies.csv, spectrogram.{png,svg} (dB
+    /// against time), and run.json. Given the input shaft (--rpm-channel, --angle-channel,
+    /// --tacho with --ppr, or --rpm), also campbell.{png,svg}: each segment at its mean speed,
+    /// with the lines f = order × rpm/60 of the carriers C0, C-, C+ (n even, up to --orders).
+    /// At most 33554432 values (segments × bins) are computed; ask for fewer with a shorter
+    /// overlap or shorter segments.
+    ///
+    /// Examples:
+    ///   hdvib spectrogram out/runup --out out/runup-stft
+    ///   hdvib spectrogram out/runup --rpm-channel w.speed --max-hz 400 --out out/campbell
+    ///   hdvib spectrogram rig.wav --segment 8192 --overlap 0.9 --tacho rig-tacho.wav --ppr 60 \
+    ///     --out out/rig-stft
+    #[command(verbatim_doc_comment)]
+    Spectrogram(spectrogram_cmd::SpectrogramArgs),
     /// The paper's theory of the spectrum (Sec. 4.3, Fig. 10-11) as line spectra.
     ///
     /// The line spectra Kfc, E, Xe, F1, Kwfy, F2, F3 of the config's drive, as tables and stems.
@@ -197,6 +238,8 @@ fn main() -> ExitCode {
         Command::Stiffness(args) => stiffness_cmd::run(&args),
         Command::Spectrum(args) => spectrum_cmd::run(&args),
         Command::Analyze(args) => analyze_cmd::run(&args),
+        Command::Orders(args) => orders_cmd::run(&args),
+        Command::Spectrogram(args) => spectrogram_cmd::run(&args),
         Command::Theory(args) => theory_cmd::run(&args),
         Command::Modes(args) => modes_cmd::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),

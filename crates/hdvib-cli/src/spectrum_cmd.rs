@@ -86,6 +86,17 @@ pub fn parse_band(text: &str, sample_rate: f64) -> Result<(f64, f64)> {
 
 /// Writes the spectrum as npy (shape (n, 2)) and, with `csv`, as CSV (`frequency_hz,amplitude`).
 pub fn write_spectrum_files(dir: &Path, name: &str, s: &Spectrum, csv: bool) -> Result<()> {
+    write_spectrum_table(dir, name, s, csv, "frequency_hz")
+}
+
+/// [`write_spectrum_files`] with the grid's column named `x_name` (e.g. `order`).
+pub fn write_spectrum_table(
+    dir: &Path,
+    name: &str,
+    s: &Spectrum,
+    csv: bool,
+    x_name: &str,
+) -> Result<()> {
     let freqs = s.frequencies();
     let mut data = Vec::with_capacity(2 * s.len());
     for (f, a) in freqs.iter().zip(&s.amplitude) {
@@ -95,7 +106,7 @@ pub fn write_spectrum_files(dir: &Path, name: &str, s: &Spectrum, csv: bool) -> 
     if csv {
         write_csv_table(
             &dir.join(format!("{name}.csv")),
-            &["frequency_hz", "amplitude"],
+            &[x_name, "amplitude"],
             freqs
                 .iter()
                 .zip(&s.amplitude)
@@ -107,10 +118,15 @@ pub fn write_spectrum_files(dir: &Path, name: &str, s: &Spectrum, csv: bool) -> 
 
 /// Writes the peak table `frequency_hz,amplitude,floor,above_floor_db,prominence_db`.
 pub fn write_peaks(dir: &Path, peaks: &[Peak]) -> Result<()> {
+    write_peaks_as(dir, peaks, "frequency_hz")
+}
+
+/// [`write_peaks`] with the peaks' position column named `x_name` (e.g. `order`).
+pub fn write_peaks_as(dir: &Path, peaks: &[Peak], x_name: &str) -> Result<()> {
     Ok(write_csv_table(
         &dir.join("peaks.csv"),
         &[
-            "frequency_hz",
+            x_name,
             "amplitude",
             "floor",
             "above_floor_db",
@@ -139,6 +155,8 @@ pub struct Decorations<'a> {
     pub legend: &'a [(usize, &'a str)],
     /// Draw the log scale only (default: linear and log).
     pub log_only: bool,
+    /// The x axis's label (default `frequency [Hz]`).
+    pub x_label: Option<&'a str>,
 }
 
 /// Plots a spectrum (both scales) into `<stem>_linear` and `<stem>_log` PNG and SVG files.
@@ -165,7 +183,7 @@ pub fn plot_both_scales(
         let name = format!("{stem}_{scale}");
         let plot = SpectrumPlot {
             title,
-            x_label: "frequency [Hz]",
+            x_label: decorations.x_label.unwrap_or("frequency [Hz]"),
             y_label: &y_label,
             frequencies: &freqs,
             amplitudes: &s.amplitude,

@@ -271,6 +271,7 @@ fn experiment(
             markers: &mesh_marker,
             legend: &[(5, "meshing frequency nf fn")],
             log_only: true,
+            x_label: None,
         },
     )?;
 

@@ -1,0 +1,269 @@
+//! `hdvib orders`: computed order tracking, the order spectrum, and its peaks matched to the
+//! drive's families in orders of the input shaft.
+
+use anyhow::{anyhow, Result};
+use clap::{ArgGroup, Args};
+use hdvib::analysis::{
+    analyze_orders, AnalysisError, OrderAnalysis, OrderAnalysisOptions, OrderError, OrderReport,
+};
+use hdvib::features::Family;
+use hdvib::kinematics::FixedPart;
+use hdvib::signal::{OrderOptions, SignalError};
+use hdvib_io::manifest::{file, Manifest};
+use hdvib_io::write::write_json;
+use serde_json::json;
+
+use crate::analyze_cmd::{group, markers_of};
+use crate::args::MaybeOutArgs;
+use crate::features_cmd::{parse_teeth, Fixed};
+use crate::output;
+use crate::shaft::ShaftArgs;
+use crate::spectrum_cmd::{
+    plot_both_scales, write_peaks_as, write_spectrum_table, Decorations, SignalArgs,
+};
+
+/// Arguments of `hdvib orders`.
+#[derive(Debug, Args)]
+#[command(group(ArgGroup::new("shaft").required(true).args(["angle_channel", "rpm_channel", "tacho", "rpm"])))]
+pub struct OrdersArgs {
+    #[command(flatten)]
+    pub signal: SignalArgs,
+    #[command(flatten)]
+    pub shaft: ShaftArgs,
+    /// Tooth counts of flexspline and circular spline.
+    #[arg(long, value_name = "NF,NC", default_value = "200,202")]
+    pub teeth: String,
+    /// Which part is fixed.
+    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
+    pub fixed: Fixed,
+    /// Highest order analysed, orders of the input shaft; carriers are matched for even n up to
+    /// it.
+    #[arg(long, value_name = "K", default_value_t = 20.0)]
+    pub max_order: f64,
+    /// Samples per revolution of the angle grid, above 2·K (default 4·K rounded up).
+    #[arg(long, value_name = "N")]
+    pub samples_per_rev: Option<usize>,
+    /// Matching tolerance, orders (default: two bins of the order spectrum, 2/revolutions).
+    #[arg(long, value_name = "ORDERS")]
+    pub tolerance: Option<f64>,
+    /// Sidebands ±k/i around each carrier.
+    #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
+    pub sidebands: u32,
+    /// Print JSON: {"ratio", "output_order", "revolutions", "samples_per_rev", "max_order",
+    /// "min_rpm", "max_rpm", "tolerance_order", "matched": [{"family", "n", "k",
+    /// "predicted_order", "measured_order", "amplitude"}], "unmatched": [{"order", "amplitude"}],
+    /// "amplitude_unit", "amplitude_convention"}.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub out: MaybeOutArgs,
+}
+
+/// An order-analysis error in the terms of the command line.
+fn in_flags(args: &OrdersArgs, source: &str, e: OrderError) -> anyhow::Error {
+    let file = args.signal.file.display();
+    match e {
+        OrderError::Signal(SignalError::Parameter {
+            name,
+            value,
+            expected,
+        }) => {
+            let flag = match name {
+                "samples_per_rev" => "--samples-per-rev".to_string(),
+                "max_order" => "--max-order".to_string(),
+                _ => return anyhow!("{source}: {name} = {value}: {expected}"),
+            };
+            anyhow!("{flag} {value}: {expected}")
+        }
+        OrderError::Signal(e @ SignalError::AngleNotMonotone { .. }) => anyhow!("{source}: {e}"),
+        OrderError::Signal(e) => anyhow!("{file}: {e}"),
+        OrderError::Analysis(AnalysisError::Option {
+            option,
+            value,
+            expected,
+        }) => {
+            let flag = match option {
+                "teeth" => "--teeth",
+                "tolerance_order" => "--tolerance",
+                _ => option,
+            };
+            anyhow!("{flag} {value}: {expected}")
+        }
+        OrderError::Analysis(AnalysisError::Features(e)) => anyhow!("--max-order/--sidebands: {e}"),
+        other => anyhow!("{file}: {other}"),
+    }
+}
+
+/// Runs `hdvib orders`.
+pub fn run(args: &OrdersArgs) -> Result<()> {
+    let teeth = parse_teeth(&args.teeth)?;
+    let signal = args.signal.read()?;
+    let window = args.signal.window()?;
+    let shaft = args.shaft.angle(&args.signal, &signal)?;
+    let mut order = OrderOptions::new(args.max_order);
+    if let Some(n) = args.samples_per_rev {
+        order.samples_per_rev = n;
+    }
+    let options = OrderAnalysisOptions {
+        teeth,
+        fixed: FixedPart::from(args.fixed),
+        order,
+        window,
+        tolerance: args.tolerance,
+        sidebands: args.sidebands,
+    };
+    let staging = args.out.staging()?;
+    let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
+        .map_err(|e| in_flags(args, &shaft.source, e))?;
+    analysis.report.amplitude_unit = signal.unit.clone();
+    let report = &analysis.report;
+    if args.json {
+        output::print(&format!("{}\n", serde_json::to_string_pretty(report)?))?;
+    } else {
+        output::print(&table(report))?;
+    }
+    if let Some(staging) = staging {
+        let dir = staging.dir();
+        let title = format!(
+            "{} ({}): orders of the input shaft, {:.0}..{:.0} rpm",
+            args.signal.file.display(),
+            signal.channel,
+            report.min_rpm,
+            report.max_rpm
+        );
+        write_json(&dir.join("orders.json"), &serde_json::to_value(report)?)?;
+        let mut files = vec![file("orders.json", "the report printed by --json")];
+        files.extend(write_outputs(
+            dir,
+            &title,
+            signal.unit.as_deref(),
+            &analysis,
+        )?);
+        files.push(file("run.json", "this manifest"));
+        let manifest = Manifest::new("orders").extend(json!({
+            "input": args.signal.file.display().to_string(),
+            "channel": signal.channel,
+            "sample_rate": signal.sample_rate,
+            "samples": signal.samples.len(),
+            "shaft": shaft.source,
+            "window": window.to_string(),
+            "teeth": args.teeth,
+            "max_order": analysis.resampled.max_order,
+            "samples_per_rev": analysis.resampled.samples_per_rev,
+            "resampling": "angle-domain Kaiser-windowed sinc (120 dB), docs/model.md §9.10",
+            "files": files,
+        }));
+        write_json(&dir.join("run.json"), &manifest.into_value())?;
+        crate::interrupt::commit(staging)?;
+    }
+    Ok(())
+}
+
+fn table(r: &OrderReport) -> String {
+    use std::fmt::Write;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "input shaft {:.1}..{:.1} rpm, {:.2} revolutions at {} samples/rev; ratio {}, output \
+         order {:.6}; {} peaks matched, {} unmatched",
+        r.min_rpm,
+        r.max_rpm,
+        r.revolutions,
+        r.samples_per_rev,
+        r.ratio,
+        r.output_order,
+        r.matched.len(),
+        r.unmatched.len()
+    );
+    let amplitude = match &r.amplitude_unit {
+        Some(u) => format!("amplitude [{u}]"),
+        None => "amplitude".to_string(),
+    };
+    let _ = writeln!(
+        t,
+        "{:<6} {:>3} {:>3} {:>15} {:>15} {:>16}",
+        "family", "n", "k", "predicted order", "measured order", amplitude
+    );
+    for m in &r.matched {
+        let _ = writeln!(
+            t,
+            "{:<6} {:>3} {:>3} {:>15.6} {:>15.6} {:>16.4e}",
+            m.family.name(),
+            m.n,
+            m.k,
+            m.predicted_order,
+            m.measured_order,
+            m.amplitude
+        );
+    }
+    for u in r.unmatched.iter().take(10) {
+        let _ = writeln!(
+            t,
+            "{:<6} {:>3} {:>3} {:>15} {:>15.6} {:>16.4e}",
+            "-", "", "", "", u.order, u.amplitude
+        );
+    }
+    let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
+    t
+}
+
+/// The families' names in orders, by marker group.
+const ORDER_LEGEND: [(Family, &str); 4] = [
+    (Family::CarrierInput, "C0 = n"),
+    (Family::CarrierMinus, "C- = n - (n-1)/i"),
+    (Family::CarrierPlus, "C+ = n - (n+1)/i"),
+    (Family::OddOrder, "odd n"),
+];
+
+/// Writes the order spectrum (npy, csv), its peaks and its plots with the carriers marked.
+fn write_outputs(
+    dir: &std::path::Path,
+    title: &str,
+    unit: Option<&str>,
+    analysis: &OrderAnalysis,
+) -> Result<Vec<serde_json::Value>> {
+    let s = &analysis.spectrum;
+    write_spectrum_table(dir, "order_spectrum", s, true, "order")?;
+    write_peaks_as(dir, &analysis.peaks, "order")?;
+    let markers = markers_of(analysis.lines.lines.iter().filter(|l| {
+        l.k == 0
+            && matches!(
+                l.family,
+                Family::CarrierInput | Family::CarrierMinus | Family::CarrierPlus
+            )
+    }));
+    let legend: Vec<(usize, &str)> = ORDER_LEGEND
+        .iter()
+        .filter(|(f, _)| markers.iter().any(|m| m.group == group(*f)))
+        .map(|(f, name)| (group(*f), *name))
+        .collect();
+    let mut files = vec![
+        file(
+            "order_spectrum.csv",
+            "order spectrum: order (of the input shaft), amplitude (an order component of amplitude A reads A)",
+        ),
+        file("order_spectrum.npy", "the same as float64, shape (bins, 2)"),
+        file(
+            "peaks.csv",
+            "detected peaks: order, amplitude, noise floor, height and prominence in dB",
+        ),
+    ];
+    for f in plot_both_scales(
+        dir,
+        "order_spectrum",
+        title,
+        unit,
+        s,
+        &Decorations {
+            markers: &markers,
+            legend: &legend,
+            x_label: Some("order of the input shaft"),
+            ..Default::default()
+        },
+    )? {
+        files.push(
+            json!({"name": f, "holds": "the order spectrum, the carriers C0, C-, C+ marked"}),
+        );
+    }
+    Ok(files)
+}

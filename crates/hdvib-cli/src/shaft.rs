@@ -1,0 +1,128 @@
+//! How `orders` and `spectrogram` know the input shaft's angle at every sample: an angle channel,
+//! a speed channel, a tacho pulse train (a channel or a file), or a constant speed.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Result};
+use clap::Args;
+use hdvib::signal::{angle_from_speed, angle_from_tacho};
+use hdvib_io::read::{read_signal, Signal};
+
+use crate::spectrum_cmd::SignalArgs;
+
+/// The input shaft's angle: one of four sources.
+#[derive(Debug, Clone, Args)]
+pub struct ShaftArgs {
+    /// Channel of FILE holding the input shaft's angle, rad, unwrapped (e.g. w.angle of a run; a
+    /// column name or index of a CSV or npy).
+    #[arg(long, value_name = "C", conflicts_with_all = ["rpm_channel", "tacho", "rpm"])]
+    pub angle_channel: Option<String>,
+    /// Channel of FILE holding the input speed, rpm (e.g. w.speed); integrated to the angle
+    /// (trapezoid).
+    #[arg(long, value_name = "C", conflicts_with_all = ["tacho", "rpm"])]
+    pub rpm_channel: Option<String>,
+    /// Tacho pulse train (0/1 or TTL-like): a channel of FILE (e.g. tacho), or a file of its own
+    /// (.npy, .csv, .wav, run) with the same samples. Rising edges through the mid level, angle
+    /// interpolated between them (monotone cubic). Needs --ppr.
+    #[arg(
+        long,
+        value_name = "FILE_OR_CHANNEL",
+        requires = "ppr",
+        conflicts_with = "rpm"
+    )]
+    pub tacho: Option<String>,
+    /// Tacho pulses per revolution of the input shaft.
+    #[arg(long, value_name = "N", requires = "tacho")]
+    pub ppr: Option<u32>,
+    /// Constant input speed, rpm: the angle is 2π·R/60·t.
+    #[arg(long, value_name = "R")]
+    pub rpm: Option<f64>,
+}
+
+/// The shaft's angle at every sample, and the flag it came from (for messages).
+pub struct Shaft {
+    /// rad, one per sample of the signal.
+    pub angle: Vec<f64>,
+    /// e.g. `--angle-channel w.angle`.
+    pub source: String,
+}
+
+impl ShaftArgs {
+    /// True if any source is given.
+    pub fn given(&self) -> bool {
+        self.angle_channel.is_some()
+            || self.rpm_channel.is_some()
+            || self.tacho.is_some()
+            || self.rpm.is_some()
+    }
+
+    /// The flag and value the angle comes from.
+    fn source(&self) -> String {
+        if let Some(c) = &self.angle_channel {
+            format!("--angle-channel {c}")
+        } else if let Some(c) = &self.rpm_channel {
+            format!("--rpm-channel {c}")
+        } else if let Some(t) = &self.tacho {
+            format!("--tacho {t}")
+        } else {
+            format!("--rpm {}", self.rpm.unwrap_or(f64::NAN))
+        }
+    }
+
+    /// The angle at every sample of `signal` (read by `args`), or an error naming the flag.
+    pub fn angle(&self, args: &SignalArgs, signal: &Signal) -> Result<Shaft> {
+        let source = self.source();
+        let fs = signal.sample_rate;
+        let n = signal.samples.len();
+        let same_record = |other: &Signal, what: &str| -> Result<()> {
+            if other.samples.len() != n || (other.sample_rate - fs).abs() > 1e-9 * fs {
+                bail!(
+                    "{what}: {} samples at {} Hz, but the signal has {n} samples at {fs} Hz; \
+                     they must be sampled together",
+                    other.samples.len(),
+                    other.sample_rate
+                );
+            }
+            Ok(())
+        };
+        let channel = |name: &str| -> Result<Signal> {
+            let s = read_signal(&args.file, Some(name), args.fs)
+                .map_err(|e| anyhow!("{source}: {e}"))?;
+            same_record(&s, &source)?;
+            Ok(s)
+        };
+        let angle = if let Some(c) = &self.angle_channel {
+            channel(c)?.samples
+        } else if let Some(c) = &self.rpm_channel {
+            angle_from_speed(&channel(c)?.samples, fs).map_err(|e| anyhow!("{source}: {e}"))?
+        } else if let Some(t) = &self.tacho {
+            let ppr = self.ppr.unwrap_or(0);
+            if ppr == 0 || ppr > 1_000_000 {
+                bail!("--ppr {ppr}: must be a whole number of pulses per revolution, 1 to 1000000");
+            }
+            let path = Path::new(t);
+            let pulses = if path.exists() {
+                let s = read_signal(path, None, Some(fs)).map_err(|e| anyhow!("{source}: {e}"))?;
+                same_record(&s, &source)?;
+                s
+            } else {
+                channel(t)?
+            };
+            angle_from_tacho(&pulses.samples, fs, ppr).map_err(|e| anyhow!("{source}: {e}"))?
+        } else if let Some(rpm) = self.rpm {
+            if !(rpm.is_finite() && rpm != 0.0 && rpm.abs() <= hdvib::limits::SPEED_RPM) {
+                bail!("--rpm {rpm}: must be a nonzero number of revolutions per minute, at most 1e6 in size");
+            }
+            (0..n)
+                .map(|j| 2.0 * PI * rpm / 60.0 * j as f64 / fs)
+                .collect()
+        } else {
+            bail!(
+                "the input shaft's angle is needed: give --angle-channel C, --rpm-channel C, \
+                 --tacho FILE_OR_CHANNEL --ppr N, or --rpm R"
+            );
+        };
+        Ok(Shaft { angle, source })
+    }
+}
