@@ -166,34 +166,28 @@ fn table(r: &Report) -> String {
         r.matched.len(),
         r.unmatched.len()
     );
-    let amplitude = match &r.amplitude_unit {
-        Some(u) => format!("amplitude [{u}]"),
-        None => "amplitude".to_string(),
-    };
-    let _ = writeln!(
-        t,
-        "{:<6} {:>3} {:>3} {:>13} {:>13} {:>16}",
-        "family", "n", "k", "predicted Hz", "measured Hz", amplitude
+    let rows: Vec<_> = r
+        .matched
+        .iter()
+        .map(|m| {
+            (
+                m.family,
+                m.n,
+                m.k,
+                m.predicted_hz,
+                m.measured_hz,
+                m.amplitude,
+            )
+        })
+        .collect();
+    let unmatched: Vec<_> = r.unmatched.iter().map(|u| (u.hz, u.amplitude)).collect();
+    match_table(
+        &mut t,
+        r.amplitude_unit.as_deref(),
+        ("Hz", 13, 4),
+        &rows,
+        &unmatched,
     );
-    for m in &r.matched {
-        let _ = writeln!(
-            t,
-            "{:<6} {:>3} {:>3} {:>13.4} {:>13.4} {:>16.4e}",
-            m.family.name(),
-            m.n,
-            m.k,
-            m.predicted_hz,
-            m.measured_hz,
-            m.amplitude
-        );
-    }
-    for u in r.unmatched.iter().take(10) {
-        let _ = writeln!(
-            t,
-            "{:<6} {:>3} {:>3} {:>13} {:>13.4} {:>16.4e}",
-            "-", "", "", "", u.hz, u.amplitude
-        );
-    }
     let e = &r.energy_share;
     let _ = writeln!(
         t,
@@ -202,6 +196,43 @@ fn table(r: &Report) -> String {
     );
     let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
     t
+}
+
+/// The rows of a peak-matching table (matched: family, n, k, predicted, measured, amplitude;
+/// then the ten strongest unmatched: position, amplitude), positions in `unit` (`Hz`, `order`)
+/// in columns `width` wide with `decimals` decimals.
+pub fn match_table(
+    t: &mut String,
+    amplitude_unit: Option<&str>,
+    (unit, width, decimals): (&str, usize, usize),
+    matched: &[(Family, u32, i32, f64, f64, f64)],
+    unmatched: &[(f64, f64)],
+) {
+    use std::fmt::Write;
+    let amplitude = match amplitude_unit {
+        Some(u) => format!("amplitude [{u}]"),
+        None => "amplitude".to_string(),
+    };
+    let (predicted, measured) = (format!("predicted {unit}"), format!("measured {unit}"));
+    let _ = writeln!(
+        t,
+        "{:<6} {:>3} {:>3} {predicted:>width$} {measured:>width$} {amplitude:>16}",
+        "family", "n", "k"
+    );
+    for (family, n, k, p, m, a) in matched {
+        let _ = writeln!(
+            t,
+            "{:<6} {n:>3} {k:>3} {p:>width$.decimals$} {m:>width$.decimals$} {a:>16.4e}",
+            family.name()
+        );
+    }
+    for (x, a) in unmatched.iter().take(10) {
+        let _ = writeln!(
+            t,
+            "{:<6} {:>3} {:>3} {:>width$} {x:>width$.decimals$} {a:>16.4e}",
+            "-", "", "", ""
+        );
+    }
 }
 
 const FAMILY_GROUPS: [(Family, usize, &str); 6] = [

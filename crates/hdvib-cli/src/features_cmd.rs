@@ -25,6 +25,30 @@ impl From<Fixed> for FixedPart {
     }
 }
 
+/// The drive whose families are matched or drawn (`orders`, `spectrogram`): its teeth and which
+/// part is fixed.
+#[derive(Debug, Clone, Args)]
+pub struct DriveArgs {
+    /// Tooth counts of flexspline and circular spline (the built-in drive's by default).
+    #[arg(long, value_name = "NF,NC", default_value = "200,202")]
+    pub teeth: String,
+    /// Which part is fixed.
+    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
+    pub fixed: Fixed,
+}
+
+impl DriveArgs {
+    /// The tooth counts, checked.
+    pub fn teeth(&self) -> Result<(u32, u32)> {
+        parse_teeth(&self.teeth)
+    }
+
+    /// The fixed part.
+    pub fn fixed(&self) -> FixedPart {
+        FixedPart::from(self.fixed)
+    }
+}
+
 /// Arguments of `hdvib features`.
 #[derive(Debug, Args)]
 pub struct FeaturesArgs {

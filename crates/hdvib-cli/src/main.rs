@@ -52,7 +52,7 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Integrate the model in time and write the sampled response (npy or csv, optional wav).
+    /// Integrate the model in time and write the sampled response (npy or csv, wav).
     ///
     /// The record starts after `simulation.settle` seconds and holds `simulation.periods` whole
     /// periods of the steady response (2.02 s each for exp1), so its spectrum is leakage free.
@@ -77,7 +77,7 @@ enum Command {
     ///   hdvib stiffness --set rollers.count=24 --set mesh.zone_half_width=0.5 --out out/s24
     #[command(verbatim_doc_comment)]
     Stiffness(stiffness_cmd::StiffnessArgs),
-    /// List the feature frequencies of a drive: carriers, sidebands, orders, mesh frequency.
+    /// List the feature frequencies of a drive: carriers, sidebands, orders, mesh.
     ///
     /// The carriers n·fn, n·fn−(n−1)·fc, n·fn−(n+1)·fc (n even) with ±k·fc sidebands, the odd
     /// orders of fn, the output harmonics k·fc and the meshing frequency.
@@ -112,7 +112,7 @@ enum Command {
     ///   hdvib analyze out/exp1 --teeth 200,202 --rpm 3000 --out out/exp1-analysis
     #[command(verbatim_doc_comment)]
     Analyze(analyze_cmd::AnalyzeArgs),
-    /// Order tracking: a signal resampled to the input shaft's angle, its order spectrum, families.
+    /// Order tracking: resample to the input shaft's angle, order spectrum, families.
     ///
     /// FILE is read as by `analyze` (a run directory or run.json, .npy, .csv, .wav; --channel,
     /// --fs). The shaft's angle comes from one of: --angle-channel (rad, unwrapped; e.g. w.angle),

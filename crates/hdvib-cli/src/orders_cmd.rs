@@ -7,15 +7,14 @@ use hdvib::analysis::{
     analyze_orders, AnalysisError, OrderAnalysis, OrderAnalysisOptions, OrderError, OrderReport,
 };
 use hdvib::features::Family;
-use hdvib::kinematics::FixedPart;
 use hdvib::signal::{OrderOptions, SignalError};
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::write_json;
 use serde_json::json;
 
-use crate::analyze_cmd::{group, markers_of};
+use crate::analyze_cmd::{group, markers_of, match_table};
 use crate::args::MaybeOutArgs;
-use crate::features_cmd::{parse_teeth, Fixed};
+use crate::features_cmd::DriveArgs;
 use crate::output;
 use crate::shaft::ShaftArgs;
 use crate::spectrum_cmd::{
@@ -24,18 +23,17 @@ use crate::spectrum_cmd::{
 
 /// Arguments of `hdvib orders`.
 #[derive(Debug, Args)]
-#[command(group(ArgGroup::new("shaft").required(true).args(["angle_channel", "rpm_channel", "tacho", "rpm"])))]
+#[command(
+    group(ArgGroup::new("shaft").required(true).args(["angle_channel", "rpm_channel", "tacho", "rpm"])),
+    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R>"
+)]
 pub struct OrdersArgs {
     #[command(flatten)]
     pub signal: SignalArgs,
     #[command(flatten)]
     pub shaft: ShaftArgs,
-    /// Tooth counts of flexspline and circular spline.
-    #[arg(long, value_name = "NF,NC", default_value = "200,202")]
-    pub teeth: String,
-    /// Which part is fixed.
-    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
-    pub fixed: Fixed,
+    #[command(flatten)]
+    pub drive: DriveArgs,
     /// Highest order analysed, orders of the input shaft; carriers are matched for even n up to
     /// it.
     #[arg(long, value_name = "K", default_value_t = 20.0)]
@@ -96,7 +94,7 @@ fn in_flags(args: &OrdersArgs, source: &str, e: OrderError) -> anyhow::Error {
 
 /// Runs `hdvib orders`.
 pub fn run(args: &OrdersArgs) -> Result<()> {
-    let teeth = parse_teeth(&args.teeth)?;
+    let teeth = args.drive.teeth()?;
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
     let shaft = args.shaft.angle(&args.signal, &signal)?;
@@ -106,7 +104,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     }
     let options = OrderAnalysisOptions {
         teeth,
-        fixed: FixedPart::from(args.fixed),
+        fixed: args.drive.fixed(),
         order,
         window,
         tolerance: args.tolerance,
@@ -147,7 +145,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
             "samples": signal.samples.len(),
             "shaft": shaft.source,
             "window": window.to_string(),
-            "teeth": args.teeth,
+            "teeth": args.drive.teeth,
             "max_order": analysis.resampled.max_order,
             "samples_per_rev": analysis.resampled.samples_per_rev,
             "resampling": "angle-domain Kaiser-windowed sinc (120 dB), docs/model.md §9.10",
@@ -175,34 +173,22 @@ fn table(r: &OrderReport) -> String {
         r.matched.len(),
         r.unmatched.len()
     );
-    let amplitude = match &r.amplitude_unit {
-        Some(u) => format!("amplitude [{u}]"),
-        None => "amplitude".to_string(),
-    };
-    let _ = writeln!(
-        t,
-        "{:<6} {:>3} {:>3} {:>15} {:>15} {:>16}",
-        "family", "n", "k", "predicted order", "measured order", amplitude
+    let rows: Vec<_> = r
+        .matched
+        .iter()
+        .map(|m| {
+            let (p, q) = (m.predicted_order, m.measured_order);
+            (m.family, m.n, m.k, p, q, m.amplitude)
+        })
+        .collect();
+    let unmatched: Vec<_> = r.unmatched.iter().map(|u| (u.order, u.amplitude)).collect();
+    match_table(
+        &mut t,
+        r.amplitude_unit.as_deref(),
+        ("order", 15, 6),
+        &rows,
+        &unmatched,
     );
-    for m in &r.matched {
-        let _ = writeln!(
-            t,
-            "{:<6} {:>3} {:>3} {:>15.6} {:>15.6} {:>16.4e}",
-            m.family.name(),
-            m.n,
-            m.k,
-            m.predicted_order,
-            m.measured_order,
-            m.amplitude
-        );
-    }
-    for u in r.unmatched.iter().take(10) {
-        let _ = writeln!(
-            t,
-            "{:<6} {:>3} {:>3} {:>15} {:>15.6} {:>16.4e}",
-            "-", "", "", "", u.order, u.amplitude
-        );
-    }
     let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
     t
 }

@@ -7,7 +7,6 @@ use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use hdvib::analysis::order_lines;
 use hdvib::features::{Family, FeatureOptions};
-use hdvib::kinematics::FixedPart;
 use hdvib::signal::{stft, SignalError, Stft, StftOptions, StftPadding, STFT_MAX_VALUES};
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::{write_csv_table, write_json, write_npy};
@@ -15,7 +14,7 @@ use serde_json::json;
 
 use crate::analyze_cmd::group;
 use crate::args::OutArgs;
-use crate::features_cmd::{parse_teeth, Fixed};
+use crate::features_cmd::DriveArgs;
 use crate::plot::{write_heat_map, HeatLine, HeatMap};
 use crate::shaft::ShaftArgs;
 use crate::spectrum_cmd::SignalArgs;
@@ -36,12 +35,8 @@ pub struct SpectrogramArgs {
     pub overlap: f64,
     #[command(flatten)]
     pub shaft: ShaftArgs,
-    /// Tooth counts of flexspline and circular spline, for the order lines of the Campbell map.
-    #[arg(long, value_name = "NF,NC", default_value = "200,202")]
-    pub teeth: String,
-    /// Which part is fixed.
-    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
-    pub fixed: Fixed,
+    #[command(flatten)]
+    pub drive: DriveArgs,
     /// Highest even carrier order n whose lines C0, C-, C+ are drawn on the Campbell map.
     #[arg(long, value_name = "N", default_value_t = 6)]
     pub orders: u32,
@@ -83,7 +78,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
     let fs = signal.sample_rate;
-    let teeth = parse_teeth(&args.teeth)?;
+    let teeth = args.drive.teeth()?;
     let max_hz = args.max_hz.unwrap_or(fs / 2.0);
     if !(max_hz.is_finite() && max_hz > 0.0 && max_hz <= fs / 2.0) {
         bail!(
@@ -221,7 +216,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
         "bins": bins,
         "frequency_step": z.frequency_step,
         "shaft": shaft.as_ref().map(|s| s.source.clone()),
-        "teeth": args.teeth,
+        "teeth": args.drive.teeth,
         "files": files,
     }));
     write_json(&dir.join("run.json"), &manifest.into_value())?;
@@ -260,7 +255,7 @@ fn order_line_set(
 ) -> Vec<HeatLine> {
     let lines = order_lines(
         teeth,
-        FixedPart::from(args.fixed),
+        args.drive.fixed(),
         FeatureOptions {
             max_order: args.orders,
             sidebands: 0,

@@ -1,6 +1,9 @@
 //! `hdvib::signal::stft` against `scipy.signal.stft` (fixture from
 //! `tests/fixtures/make_stft_fixture.py`), the amplitude calibration, and the input checks.
 
+mod common;
+
+use common::{fixture, floats};
 use std::f64::consts::PI;
 
 use hdvib::signal::{
@@ -8,26 +11,9 @@ use hdvib::signal::{
     Window, STFT_MAX_VALUES,
 };
 
-fn fixture() -> serde_json::Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/stft_scipy.json"
-    );
-    let text = std::fs::read_to_string(path).expect("fixture present");
-    serde_json::from_str(&text).expect("fixture is JSON")
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
-
 #[test]
 fn matches_scipy_stft_values_times_and_peak() {
-    let fixture = fixture();
+    let fixture = fixture("stft_scipy.json");
     let fs = fixture["sample_rate"].as_f64().unwrap();
     let x = floats(&fixture["signal"]);
     assert_eq!(x.len(), 256);
@@ -164,7 +150,7 @@ fn bad_input_is_an_error_with_the_valid_range() {
             ..StftOptions::new(10)
         })
         .to_string(),
-        "overlap = 10: must be below the segment length of 10 samples"
+        "overlap = 10: the overlap must be below the segment length (10 samples)"
     );
     assert_eq!(
         err(StftOptions::new(101)),

@@ -1,30 +1,16 @@
 //! `hdvib::signal::welch` against `scipy.signal.welch` (fixtures from
 //! `tests/fixtures/gen_signal_fixtures.py`), and the amplitude form's calibration.
 
+mod common;
+
+use common::{fixture, floats};
 use std::f64::consts::PI;
 
 use hdvib::signal::{welch, welch_amplitude, Detrend, WelchOptions, Window};
 
-fn fixture() -> serde_json::Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/welch_scipy.json"
-    );
-    let text = std::fs::read_to_string(path).expect("fixture present");
-    serde_json::from_str(&text).expect("fixture is JSON")
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
-
 #[test]
 fn matches_scipy_welch_density() {
-    let fixture = fixture();
+    let fixture = fixture("welch_scipy.json");
     let fs = fixture["sample_rate"].as_f64().unwrap();
     let x = floats(&fixture["signal"]);
     assert_eq!(x.len(), 4096);

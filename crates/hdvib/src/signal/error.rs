@@ -130,3 +130,30 @@ pub(crate) fn check_signal(x: &[f64], sample_rate: f64) -> Result<(), SignalErro
     }
     Ok(())
 }
+
+/// Check segments of `segment` samples overlapping by `overlap` cut from a record of `record`
+/// samples (Welch, STFT): at least 1 sample, overlap below it, no longer than the record.
+pub(crate) fn check_segments(
+    segment: usize,
+    overlap: usize,
+    record: usize,
+) -> Result<(), SignalError> {
+    if segment == 0 {
+        return Err(SignalError::Parameter {
+            name: "segment_length",
+            value: "0".into(),
+            expected: "a segment needs at least 1 sample".into(),
+        });
+    }
+    if overlap >= segment {
+        return Err(SignalError::Parameter {
+            name: "overlap",
+            value: overlap.to_string(),
+            expected: format!("the overlap must be below the segment length ({segment} samples)"),
+        });
+    }
+    if segment > record {
+        return Err(SignalError::SegmentTooLong { segment, record });
+    }
+    Ok(())
+}

@@ -387,12 +387,14 @@ mod tests {
 
     #[test]
     fn kernel_is_a_unit_gain_low_pass() {
-        // Σ h(j + f) over integers j is the kernel's DC gain (1 up to the ripple), for any f.
+        // Σ h(j + f) over integers j is Σ_m H(m) e^{2πi m f} (Poisson): the DC gain H(0) and
+        // the stopband at ±1 cycle per sample, each within the 1e-6 ripple, plus the table's
+        // interpolation error (1e-7 on each of the 16 terms): within 5e-6 for any f.
         let kernel = Kernel::new(0.5);
         assert_eq!(kernel.half, 8.0);
         for f in [0.0, 0.25, 0.5, 0.9] {
             let sum: f64 = (-10..=10).map(|j| kernel.at(j as f64 + f)).sum();
-            assert!((sum - 1.0).abs() < 2e-6, "offset {f}: {sum}");
+            assert!((sum - 1.0).abs() < 5e-6, "offset {f}: {sum}");
         }
         assert_eq!(kernel.at(8.5), 0.0);
     }

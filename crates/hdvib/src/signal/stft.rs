@@ -3,7 +3,7 @@
 
 use realfft::num_complex::Complex64;
 
-use super::error::check_signal;
+use super::error::{check_segments, check_signal};
 use super::fft::RealForward;
 use super::spectrum::one_sided_factor;
 use super::{Detrend, SignalError, Window};
@@ -189,26 +189,7 @@ pub fn stft_segments(samples: usize, options: &StftOptions) -> usize {
 pub fn stft(x: &[f64], sample_rate: f64, options: &StftOptions) -> Result<Stft, SignalError> {
     check_signal(x, sample_rate)?;
     let n = options.segment_length;
-    if n == 0 {
-        return Err(SignalError::Parameter {
-            name: "segment_length",
-            value: "0".into(),
-            expected: "a segment needs at least 1 sample".into(),
-        });
-    }
-    if options.overlap >= n {
-        return Err(SignalError::Parameter {
-            name: "overlap",
-            value: options.overlap.to_string(),
-            expected: format!("must be below the segment length of {n} samples"),
-        });
-    }
-    if n > x.len() {
-        return Err(SignalError::SegmentTooLong {
-            segment: n,
-            record: x.len(),
-        });
-    }
+    check_segments(n, options.overlap, x.len())?;
     let hop = options.hop();
     let segments = stft_segments(x.len(), options);
     let bins = n / 2 + 1;

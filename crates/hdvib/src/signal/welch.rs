@@ -1,6 +1,6 @@
 //! Welch's averaged periodogram: the power spectral density of a record, and its amplitude form.
 
-use super::error::check_signal;
+use super::error::{check_segments, check_signal};
 use super::fft::RealForward;
 use super::spectrum::one_sided_factor;
 use super::{Detrend, SignalError, Spectrum, Window};
@@ -130,26 +130,7 @@ impl Psd {
 pub fn welch(x: &[f64], sample_rate: f64, options: &WelchOptions) -> Result<Psd, SignalError> {
     check_signal(x, sample_rate)?;
     let n = options.segment_length;
-    if n == 0 {
-        return Err(SignalError::Parameter {
-            name: "segment_length",
-            value: "0".into(),
-            expected: "a segment needs at least 1 sample".into(),
-        });
-    }
-    if options.overlap >= n {
-        return Err(SignalError::Parameter {
-            name: "overlap",
-            value: options.overlap.to_string(),
-            expected: format!("the overlap must be below the segment length ({n} samples)"),
-        });
-    }
-    if n > x.len() {
-        return Err(SignalError::SegmentTooLong {
-            segment: n,
-            record: x.len(),
-        });
-    }
+    check_segments(n, options.overlap, x.len())?;
     let step = n - options.overlap;
     let segments = (x.len() - n) / step + 1;
     let w = options.window.coefficients(n);
