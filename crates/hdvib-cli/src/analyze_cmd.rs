@@ -107,11 +107,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         .map_err(|e| in_flags(&args.signal.file, e))?;
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
-    if args.json {
-        output::print(&format!("{}\n", serde_json::to_string_pretty(report)?))?;
-    } else {
-        output::print(&table(report))?;
-    }
+    output::report(args.json, report, table)?;
     if let Some(staging) = staging {
         let dir = staging.dir();
         let title = format!(

@@ -15,3 +15,16 @@ pub fn print(text: &str) -> Result<()> {
         _ => Ok(()),
     }
 }
+
+/// Prints `report` as pretty JSON (with `json`) or as the text `table` makes of it.
+pub fn report<T: serde::Serialize>(
+    json: bool,
+    report: &T,
+    table: impl FnOnce(&T) -> String,
+) -> Result<()> {
+    if json {
+        print(&format!("{}\n", serde_json::to_string_pretty(report)?))
+    } else {
+        print(&table(report))
+    }
+}
