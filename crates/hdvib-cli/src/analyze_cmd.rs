@@ -107,11 +107,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         .map_err(|e| in_flags(&args.signal.file, e))?;
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
-    if args.json {
-        output::print(&format!("{}\n", serde_json::to_string_pretty(report)?))?;
-    } else {
-        output::print(&table(report))?;
-    }
+    output::report(args.json, report, table)?;
     if let Some(staging) = staging {
         let dir = staging.dir();
         let title = format!(
@@ -166,34 +162,28 @@ fn table(r: &Report) -> String {
         r.matched.len(),
         r.unmatched.len()
     );
-    let amplitude = match &r.amplitude_unit {
-        Some(u) => format!("amplitude [{u}]"),
-        None => "amplitude".to_string(),
-    };
-    let _ = writeln!(
-        t,
-        "{:<6} {:>3} {:>3} {:>13} {:>13} {:>16}",
-        "family", "n", "k", "predicted Hz", "measured Hz", amplitude
+    let rows: Vec<_> = r
+        .matched
+        .iter()
+        .map(|m| {
+            (
+                m.family,
+                m.n,
+                m.k,
+                m.predicted_hz,
+                m.measured_hz,
+                m.amplitude,
+            )
+        })
+        .collect();
+    let unmatched: Vec<_> = r.unmatched.iter().map(|u| (u.hz, u.amplitude)).collect();
+    match_table(
+        &mut t,
+        r.amplitude_unit.as_deref(),
+        ("Hz", 13, 4),
+        &rows,
+        &unmatched,
     );
-    for m in &r.matched {
-        let _ = writeln!(
-            t,
-            "{:<6} {:>3} {:>3} {:>13.4} {:>13.4} {:>16.4e}",
-            m.family.name(),
-            m.n,
-            m.k,
-            m.predicted_hz,
-            m.measured_hz,
-            m.amplitude
-        );
-    }
-    for u in r.unmatched.iter().take(10) {
-        let _ = writeln!(
-            t,
-            "{:<6} {:>3} {:>3} {:>13} {:>13.4} {:>16.4e}",
-            "-", "", "", "", u.hz, u.amplitude
-        );
-    }
     let e = &r.energy_share;
     let _ = writeln!(
         t,
@@ -202,6 +192,43 @@ fn table(r: &Report) -> String {
     );
     let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
     t
+}
+
+/// The rows of a peak-matching table (matched: family, n, k, predicted, measured, amplitude;
+/// then the ten strongest unmatched: position, amplitude), positions in `unit` (`Hz`, `order`)
+/// in columns `width` wide with `decimals` decimals.
+pub fn match_table(
+    t: &mut String,
+    amplitude_unit: Option<&str>,
+    (unit, width, decimals): (&str, usize, usize),
+    matched: &[(Family, u32, i32, f64, f64, f64)],
+    unmatched: &[(f64, f64)],
+) {
+    use std::fmt::Write;
+    let amplitude = match amplitude_unit {
+        Some(u) => format!("amplitude [{u}]"),
+        None => "amplitude".to_string(),
+    };
+    let (predicted, measured) = (format!("predicted {unit}"), format!("measured {unit}"));
+    let _ = writeln!(
+        t,
+        "{:<6} {:>3} {:>3} {predicted:>width$} {measured:>width$} {amplitude:>16}",
+        "family", "n", "k"
+    );
+    for (family, n, k, p, m, a) in matched {
+        let _ = writeln!(
+            t,
+            "{:<6} {n:>3} {k:>3} {p:>width$.decimals$} {m:>width$.decimals$} {a:>16.4e}",
+            family.name()
+        );
+    }
+    for (x, a) in unmatched.iter().take(10) {
+        let _ = writeln!(
+            t,
+            "{:<6} {:>3} {:>3} {:>width$} {x:>width$.decimals$} {a:>16.4e}",
+            "-", "", "", ""
+        );
+    }
 }
 
 const FAMILY_GROUPS: [(Family, usize, &str); 6] = [
@@ -213,13 +240,15 @@ const FAMILY_GROUPS: [(Family, usize, &str); 6] = [
     (Family::Mesh, 5, "mesh"),
 ];
 
-fn group(f: Family) -> usize {
+pub fn group(f: Family) -> usize {
     FAMILY_GROUPS.iter().find(|g| g.0 == f).map_or(0, |g| g.1)
 }
 
 /// One marker per distinct frequency, named like the matching does: of coinciding lines the one
 /// with the smallest |k| (so `C-(4)` rather than `C0(4)-3`). Labels: `C-(4)`, `C0(4)+2`.
-fn markers_of<'a>(lines: impl Iterator<Item = &'a hdvib::features::FeatureLine>) -> Vec<Marker> {
+pub fn markers_of<'a>(
+    lines: impl Iterator<Item = &'a hdvib::features::FeatureLine>,
+) -> Vec<Marker> {
     let mut lines: Vec<_> = lines.collect();
     lines.sort_by_key(|l| l.k.unsigned_abs());
     let mut kept: Vec<&hdvib::features::FeatureLine> = Vec::new();
@@ -313,6 +342,7 @@ pub fn write_outputs(
             markers: &carriers,
             legend: &legend_of(&carriers),
             log_only: !both_scales,
+            ..Default::default()
         },
     )? {
         files.push(
@@ -341,6 +371,7 @@ pub fn write_outputs(
                 markers: &lines,
                 legend: &legend_of(&lines),
                 log_only: !both_scales,
+                ..Default::default()
             },
         )? {
             files.push(json!({"name": f, "holds": format!("the carriers of n = {n} with their sidebands")}));

@@ -72,6 +72,39 @@ pub enum SignalError {
         /// The valid names, comma separated.
         valid: String,
     },
+    /// An output that would be too large to allocate (checked before anything is allocated).
+    #[error("{what} would hold {count:.0} values, more than the limit of {limit:.0}: {hint}")]
+    TooLarge {
+        /// What would be allocated, e.g. `the STFT (segments × bins)`.
+        what: &'static str,
+        /// How many values it would hold (a float: it can be beyond any integer).
+        count: f64,
+        /// The most allowed.
+        limit: f64,
+        /// How to ask for less.
+        hint: &'static str,
+    },
+    /// A shaft angle that turns back: order tracking needs it monotone.
+    #[error(
+        "the shaft angle turns back at sample {index} ({} s): it must be monotone (increasing or \
+         decreasing, standing still allowed); analyse each direction of motion separately",
+        brief(*time)
+    )]
+    AngleNotMonotone {
+        /// 0-based index of the first sample that goes against the direction of the record.
+        index: usize,
+        /// Its time from the first sample, s.
+        time: f64,
+    },
+    /// A tacho signal with too few rising edges to give a speed.
+    #[error(
+        "the tacho signal has {edges} rising edge(s): at least 2 are needed (a 0/1 or TTL-like \
+         pulse train; an edge is a rise through the middle of its lowest and highest level)"
+    )]
+    NoPulses {
+        /// Rising edges found.
+        edges: usize,
+    },
     /// Any other parameter out of its range (segment length, overlap, number of points ...).
     #[error("{name} = {value}: {expected}")]
     Parameter {
@@ -94,6 +127,33 @@ pub(crate) fn check_signal(x: &[f64], sample_rate: f64) -> Result<(), SignalErro
     }
     if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(SignalError::NonFinite { index, value });
+    }
+    Ok(())
+}
+
+/// Check segments of `segment` samples overlapping by `overlap` cut from a record of `record`
+/// samples (Welch, STFT): at least 1 sample, overlap below it, no longer than the record.
+pub(crate) fn check_segments(
+    segment: usize,
+    overlap: usize,
+    record: usize,
+) -> Result<(), SignalError> {
+    if segment == 0 {
+        return Err(SignalError::Parameter {
+            name: "segment_length",
+            value: "0".into(),
+            expected: "a segment needs at least 1 sample".into(),
+        });
+    }
+    if overlap >= segment {
+        return Err(SignalError::Parameter {
+            name: "overlap",
+            value: overlap.to_string(),
+            expected: format!("the overlap must be below the segment length ({segment} samples)"),
+        });
+    }
+    if segment > record {
+        return Err(SignalError::SegmentTooLong { segment, record });
     }
     Ok(())
 }
