@@ -16,6 +16,7 @@
 //!
 //! Every error is one line that names the file and what went wrong ([`Error`]).
 
+pub mod background;
 pub mod manifest;
 pub mod read;
 pub mod report;

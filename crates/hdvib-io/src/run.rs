@@ -17,6 +17,7 @@ use hdvib::simulate::{Progress, RecordPlan, RunSummary, Sink};
 use hdvib::{Channel, Model, Response, SimOptions, SimulateError};
 use serde_json::{json, Value};
 
+use crate::background::Background;
 use crate::manifest::{file, Manifest, Provenance};
 use crate::write::{check_wav_rate, npy_header_of, write_json};
 use crate::{write_error, Error, Result};
@@ -377,7 +378,8 @@ impl Sink for Tee<'_, '_> {
 
 /// Simulates `model` with `options` into the existing directory `dir` exactly as `hdvib
 /// simulate --out DIR` does: the data files of `files`, written as the samples arrive (so the
-/// run needs no memory for its record), then `run.json` (the config from `provenance`). `also`,
+/// run needs no memory for its record; on a thread of their own, so that writing overlaps the
+/// integration), then `run.json` (the config from `provenance`). `also`,
 /// if given, receives every chunk too (a summary, say). `progress` is called as the run goes;
 /// breaking stops it. Returns what was recorded.
 #[allow(clippy::too_many_arguments)]
@@ -394,7 +396,8 @@ pub fn simulate_run(
     let started = std::time::Instant::now();
     files.check(channels, options.sample_rate)?;
     let plan = model.plan(options).map_err(RunError::Simulate)?;
-    let mut writer = RunWriter::create(dir, files, channels, &plan)?;
+    // The files are written on a thread of their own, overlapping the integration.
+    let mut writer = Background::new(RunWriter::create(dir, files, channels, &plan)?);
     let run = {
         let mut tee = Tee {
             first: &mut writer,
@@ -404,7 +407,7 @@ pub fn simulate_run(
             .simulate_to(options, channels, &mut tee, progress)
             .map_err(RunError::Simulate)?
     };
-    writer.finish()?;
+    writer.finish().map_err(Error::Write)?.finish()?;
     let wall = started.elapsed().as_secs_f64();
     let manifest = simulation_manifest(model, provenance, &run, files, wall);
     write_json(&dir.join("run.json"), &manifest)?;

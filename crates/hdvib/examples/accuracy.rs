@@ -21,14 +21,15 @@ fn main() {
         .filter(|c| all || c.is_translational())
         .collect();
     let abm6 = std::env::var("METHOD").as_deref() == Ok("abm6");
-    let with_substeps = |s: u32| {
+    let with_substeps = |s: u32, test: bool| {
         let mut c = preset.config();
+        c.simulation.method = hdvib::parameters::Method::Rk4;
         c.simulation.substeps = s;
-        if s == substeps && abm6 {
+        if test && abm6 {
             c.simulation.method = hdvib::parameters::Method::Abm6;
             c.simulation.abm6_substeps = s;
         }
-        if s == substeps {
+        if test {
             if let Ok(v) = std::env::var("RTOL") {
                 c.simulation.method = hdvib::parameters::Method::Dopri5;
                 c.simulation.rtol = v.parse().unwrap();
@@ -51,13 +52,13 @@ fn main() {
             .expect("simulate")
     };
     let start = std::time::Instant::now();
-    let a = with_substeps(substeps);
+    let a = with_substeps(substeps, true);
     println!(
         "test run: {:.3} s, {:?}",
         start.elapsed().as_secs_f64(),
         a.stats.translational
     );
-    let b = with_substeps(reference.max(1));
+    let b = with_substeps(reference.max(1), false);
     let mut worst: f64 = 0.0;
     for c in &channels {
         let (x, r) = (a.channel(&c.name()).unwrap(), b.channel(&c.name()).unwrap());
