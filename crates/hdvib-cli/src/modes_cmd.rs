@@ -210,6 +210,13 @@ pub struct FrfChoice {
 pub fn run(args: &ModesArgs) -> Result<()> {
     let input = parse_input(&args.input)?;
     let output = Channel::parse(&args.output).map_err(|e| anyhow::anyhow!("--output: {e}"))?;
+    if output.is_kinematic() {
+        bail!(
+            "--output {}: the wave generator's motion is not a response of the model; give a \
+             channel DOF.QUANTITY like yf.acc",
+            output.name()
+        );
+    }
     if !(args.max_hz.is_finite() && args.max_hz > 0.0) {
         bail!(
             "--max-hz {}: must be a finite number of Hz > 0",

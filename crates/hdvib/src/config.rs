@@ -53,7 +53,8 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("drive.major_semi_axis", "semi-major axis a of the deformed flexspline (half the measured 0.062 m)", "m", "paper Sec. 5.1"),
     doc("drive.minor_semi_axis", "semi-minor axis b of the deformed flexspline (half the measured 0.057 m; < a)", "m", "paper Sec. 5.1"),
     doc("operation", "Operating point and loads", "", "paper Sec. 5.1, Table 5"),
-    doc("operation.input_speed_rpm", "input (wave generator) speed; fn = rpm/60", "rpm", "paper Table 5"),
+    doc("operation.input_speed_rpm", "input (wave generator) speed; fn = rpm/60. With a varying operation.speed, not used: the profile's largest |rpm| is the nominal speed", "rpm", "paper Table 5"),
+    doc("operation.speed", "how the speed varies: \"constant\" (input_speed_rpm), a run-up { ramp = [from_rpm, to_rpm], duration = s }, a table { table = [[t_s, rpm], ...] } from t = 0 (linear between points), or a point-to-point move repeated { move = { cruise_rpm, acceleration (rpm/s), cruise (s), dwell (s), deceleration (rpm/s, default acceleration), return_stroke (false), shape (\"trapezoid\" or \"s_curve\") } }; the model follows the wave's angle (docs/model.md §1.1); a varying speed needs simulation.duration, within the profile", "-", "docs/model.md §1.1"),
     doc("operation.load", "output torque Tout(t): \"cyclic\" = T cos(2 pi fc t), \"constant\" = T, \"none\" = 0 (kfc(t) is set by [mesh] series either way)", "-", "paper Eq. 7, Sec. 5.1"),
     doc("operation.load_torque", "output torque amplitude T", "N·m", "paper Sec. 5.1"),
     doc("operation.input_torque", "constant input torque Tin on the cam (only shifts tw statically)", "N·m", "assumed (docs/model.md §5)"),
@@ -141,6 +142,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation.threads", "threads for the decoupled translational and torsional subsystems: 0 = two when channels of both are wanted and two cores exist, 1 = one thread integrating the coupled system; results are identical to the bit", "-", "chosen"),
     doc("simulation.repeat_period", "integrate the settling and one repeat unit of the steady response (the fewest whole response periods on whole samples), then repeat it over the record; exact for this constant-speed model once it has settled, refused when the response is not periodic to periodicity_tolerance after settle", "-", "chosen; docs/model.md §9"),
     doc("simulation.periodicity_tolerance", "largest periodicity defect repeat_period accepts: per displacement and velocity of the subsystems integrated, |x(t0 + unit) - x(t0)| / max|x| over the unit", "-", "chosen"),
+    doc("simulation.tacho_ppr", "pulses per revolution of the wave generator in the tacho channel (1 over the first half of each pulse, 0 over the second)", "-", "chosen"),
 ];
 
 /// Where a value in the merged table came from, for error messages.

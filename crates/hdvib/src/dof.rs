@@ -199,6 +199,14 @@ pub enum Quantity {
     Velocity,
     /// Acceleration (m/s²) or angular acceleration (rad/s²), from the equations of motion.
     Acceleration,
+    /// The wave generator's angle φw, rad, unwrapped (channel `w.angle`): the drive's rigid
+    /// rotation, not a vibration.
+    Angle,
+    /// The wave generator's speed, rpm (channel `w.speed`).
+    Speed,
+    /// A tacho pulse train on the wave generator (channel `tacho`): 1 over the first half of
+    /// each of the `tacho_ppr` pulses per revolution, 0 over the second.
+    Tacho,
 }
 
 impl Quantity {
@@ -215,6 +223,9 @@ impl Quantity {
             Quantity::Displacement => "disp",
             Quantity::Velocity => "vel",
             Quantity::Acceleration => "acc",
+            Quantity::Angle => "angle",
+            Quantity::Speed => "speed",
+            Quantity::Tacho => "tacho",
         }
     }
 }
@@ -253,19 +264,43 @@ impl Channel {
             .collect()
     }
 
+    /// The wave generator's kinematic channels: `w.angle`, `w.speed` and `tacho`, functions of
+    /// time that need no integration.
+    pub const KINEMATIC: [Channel; 3] = [
+        Channel::new(Dof::Tw, Quantity::Angle),
+        Channel::new(Dof::Tw, Quantity::Speed),
+        Channel::new(Dof::Tw, Quantity::Tacho),
+    ];
+
     /// True for x and y DoFs.
     pub fn is_translational(&self) -> bool {
         self.dof.is_translational()
     }
 
+    /// True for `w.angle`, `w.speed` and `tacho`.
+    pub fn is_kinematic(&self) -> bool {
+        matches!(
+            self.quantity,
+            Quantity::Angle | Quantity::Speed | Quantity::Tacho
+        )
+    }
+
     /// The channel's name, e.g. `yf.acc`.
     pub fn name(&self) -> String {
-        format!("{}.{}", self.dof.name(), self.quantity.suffix())
+        match self.quantity {
+            Quantity::Angle => "w.angle".to_string(),
+            Quantity::Speed => "w.speed".to_string(),
+            Quantity::Tacho => "tacho".to_string(),
+            q => format!("{}.{}", self.dof.name(), q.suffix()),
+        }
     }
 
     /// The channel's SI unit.
     pub fn unit(&self) -> &'static str {
         match (self.is_translational(), self.quantity) {
+            (_, Quantity::Angle) => "rad",
+            (_, Quantity::Speed) => "rpm",
+            (_, Quantity::Tacho) => "1",
             (true, Quantity::Displacement) => "m",
             (true, Quantity::Velocity) => "m/s",
             (true, Quantity::Acceleration) => "m/s^2",
@@ -288,10 +323,16 @@ impl Channel {
     pub fn parse(name: &str) -> Result<Channel, String> {
         let valid = || {
             format!(
-                "valid channels are DOF.QUANTITY with DOF one of {} and QUANTITY one of disp, vel, acc (e.g. yf.acc)",
+                "valid channels are DOF.QUANTITY with DOF one of {} and QUANTITY one of disp, vel, acc (e.g. yf.acc), and w.angle, w.speed, tacho",
                 Dof::NAMES.join(", ")
             )
         };
+        if let Some(c) = Channel::KINEMATIC
+            .into_iter()
+            .find(|c| c.name() == name.trim())
+        {
+            return Ok(c);
+        }
         let (dof, q) = name
             .trim()
             .split_once('.')
@@ -323,7 +364,7 @@ impl Channel {
 
 impl fmt::Display for Channel {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}.{}", self.dof.name(), self.quantity.suffix())
+        f.write_str(&self.name())
     }
 }
 

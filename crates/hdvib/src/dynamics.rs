@@ -122,8 +122,7 @@ impl DriveModel {
         let (dx, dy) = (q[2] - q[4], q[3] - q[5]);
         let (dvx, dvy) = (v[2] - v[4], v[3] - v[5]);
         let d_minus = -2.0 * (dx * c + dy * s) + e.errors.difference;
-        let d_minus_rate = -2.0
-            * (dvx * c + dvy * s + self.input_angular_speed * (-dx * s + dy * c))
+        let d_minus_rate = -2.0 * (dvx * c + dvy * s + e.input_angular_speed * (-dx * s + dy * c))
             + e.errors.difference_rate;
         let mesh_force = e.mesh_stiffness * d_minus + self.mesh_damping * d_minus_rate;
         let (fmx, fmy) = (mesh_force * c, mesh_force * s);

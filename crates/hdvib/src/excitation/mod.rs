@@ -26,6 +26,7 @@ mod eccentricity;
 mod load;
 mod mesh_stiffness;
 mod roller_stiffness;
+pub mod speed;
 #[cfg(test)]
 mod tests;
 
@@ -33,6 +34,7 @@ pub use eccentricity::{Eccentricity, MeshErrors};
 pub use load::{InputTorque, LoadKind, OutputLoad};
 pub use mesh_stiffness::MeshStiffness;
 pub use roller_stiffness::RollerStiffness;
+pub use speed::{Move, MoveShape, SpeedProfile};
 
 use std::f64::consts::TAU;
 use std::fmt;
@@ -250,15 +252,18 @@ pub struct ExcitationState {
     pub output_torque: f64,
     /// Tin, N·m.
     pub input_torque: f64,
+    /// The wave generator's angular speed ωn(t), rad/s (2π fn at constant speed).
+    pub input_angular_speed: f64,
 }
 
 impl ExcitationState {
     /// The state with the mesh direction of `phases` and every slot at −0.0 (the accumulators'
-    /// start).
-    fn empty(cos_psi: f64, sin_psi: f64) -> Self {
+    /// start), at input speed `input_angular_speed` (rad/s).
+    fn empty(cos_psi: f64, sin_psi: f64, input_angular_speed: f64) -> Self {
         ExcitationState {
             cos_psi,
             sin_psi,
+            input_angular_speed,
             mesh_stiffness: -0.0,
             errors: MeshErrors {
                 difference: -0.0,
@@ -271,6 +276,16 @@ impl ExcitationState {
             input_torque: -0.0,
         }
     }
+
+    /// At a speed `ratio` times the nominal one: the errors' rates (`d/dt = ωn(t) d/dφ`, and every
+    /// angle here turns in proportion to the input) and the input speed.
+    #[inline]
+    fn at_speed_ratio(mut self, ratio: f64) -> Self {
+        self.errors.difference_rate *= ratio;
+        self.errors.sum_rate *= ratio;
+        self.input_angular_speed *= ratio;
+        self
+    }
 }
 
 /// Every time-dependent input of the dynamic model: the constant-speed phase of the drive, the
@@ -279,6 +294,8 @@ impl ExcitationState {
 pub struct Excitation {
     input_hz: f64,
     output_hz: f64,
+    /// A varying speed of the wave generator (`None`: constant at `input_hz`).
+    speed: Option<Arc<SpeedProfile>>,
     mesh_angle: f64,
     cos_alpha: f64,
     sin_alpha: f64,
@@ -298,10 +315,40 @@ impl Excitation {
         Excitation {
             input_hz,
             output_hz,
+            speed: None,
             mesh_angle,
             cos_alpha: mesh_angle.cos(),
             sin_alpha: mesh_angle.sin(),
             sources,
+        }
+    }
+
+    /// This excitation with the wave generator following `profile` instead of turning at
+    /// `input_hz`, which stays the nominal speed the sources' frequencies are stated at
+    /// (docs/model.md §1.1): every angle is the profile's angle times its nominal ratio to fn.
+    pub fn with_speed_profile(mut self, profile: SpeedProfile) -> Self {
+        self.speed = Some(Arc::new(profile));
+        self
+    }
+
+    /// The speed profile, if the speed varies.
+    pub fn speed_profile(&self) -> Option<&SpeedProfile> {
+        self.speed.as_deref()
+    }
+
+    /// The wave generator's angle at `t`, rad: `2π fn t`, or the profile's.
+    pub fn input_angle(&self, t: f64) -> f64 {
+        match &self.speed {
+            None => TAU * self.input_hz * t,
+            Some(p) => p.angle(t),
+        }
+    }
+
+    /// The wave generator's angular speed at `t`, rad/s.
+    pub fn input_angular_speed(&self, t: f64) -> f64 {
+        match &self.speed {
+            None => TAU * self.input_hz,
+            Some(p) => p.speed(t),
         }
     }
 
@@ -328,8 +375,19 @@ impl Excitation {
     /// The phases at time `t` (s): one `sin_cos` each of θn and θc.
     #[inline]
     pub fn phases_at(&self, t: f64) -> Phases {
+        if let Some(p) = &self.speed {
+            return self.phases_of_angle(p.angle(t));
+        }
         let (sn, cn) = (TAU * self.input_hz * t).sin_cos();
         let (so, co) = (TAU * self.output_hz * t).sin_cos();
+        Phases::from_angles((cn, sn), (co, so))
+    }
+
+    /// The phases when the wave generator is at angle `phi` (rad), the output at
+    /// `phi · fc/fn`.
+    fn phases_of_angle(&self, phi: f64) -> Phases {
+        let (sn, cn) = phi.sin_cos();
+        let (so, co) = (phi * (self.output_hz / self.input_hz)).sin_cos();
         Phases::from_angles((cn, sn), (co, so))
     }
 
@@ -343,7 +401,11 @@ impl Excitation {
     /// ±0).
     #[inline]
     pub fn parts_at(&self, t: f64, parts: Parts) -> ExcitationState {
-        self.at_phases(&self.phases_at(t), parts)
+        let state = self.at_phases(&self.phases_at(t), parts);
+        match &self.speed {
+            None => state,
+            Some(p) => state.at_speed_ratio(p.speed(t) / (TAU * self.input_hz)),
+        }
     }
 
     /// All excitations at an instant with phases `phases`, for the model `parts`.
@@ -354,6 +416,7 @@ impl Excitation {
         let mut state = ExcitationState::empty(
             cn * self.cos_alpha + sn * self.sin_alpha,
             sn * self.cos_alpha - cn * self.sin_alpha,
+            TAU * self.input_hz,
         );
         for s in &self.sources {
             s.add_at(phases, parts, &mut state);
@@ -370,6 +433,24 @@ impl Excitation {
     /// the error grows like `j·ε`), and each source adds its values for all instants of a block
     /// at once, so the work vectorises across time.
     pub fn on_grid(&self, t0: f64, dt: f64, parts: Parts, out: &mut [ExcitationState]) {
+        if let Some(profile) = &self.speed {
+            // A varying speed: each instant's angles from the profile (one `sin_cos` each).
+            let nominal = TAU * self.input_hz;
+            for (b, block) in out.chunks_mut(BLOCK).enumerate() {
+                let mut phases = PhaseBlock::new(block.len());
+                for p in 0..block.len() {
+                    let t = t0 + (b * BLOCK + p) as f64 * dt;
+                    let ph = self.phases_of_angle(profile.angle(t));
+                    phases.set(p, ph.input, ph.output);
+                }
+                self.fill_block(&phases, parts, block);
+                for (p, state) in block.iter_mut().enumerate() {
+                    let t = t0 + (b * BLOCK + p) as f64 * dt;
+                    *state = state.at_speed_ratio(profile.speed(t) / nominal);
+                }
+            }
+            return;
+        }
         let unit = |f: f64, t: f64| {
             let (s, c) = (TAU * f * t).sin_cos();
             (c, s)
@@ -415,6 +496,7 @@ impl Excitation {
                 ],
                 output_torque: values.output_torque[p],
                 input_torque: values.input_torque[p],
+                input_angular_speed: TAU * self.input_hz,
             };
         }
     }

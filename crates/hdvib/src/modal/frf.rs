@@ -82,6 +82,10 @@ impl LinearModel {
                         Quantity::Displacement => C64::new(1.0, 0.0),
                         Quantity::Velocity => C64::new(0.0, w),
                         Quantity::Acceleration => C64::new(-w * w, 0.0),
+                        // Not a response of the vibration model.
+                        Quantity::Angle | Quantity::Speed | Quantity::Tacho => {
+                            C64::new(f64::NAN, f64::NAN)
+                        }
                     }
             })
             .collect()

@@ -73,9 +73,30 @@ impl Model {
     /// [`Model::linear_model`]. The contact models are still resolved (and can fail); a
     /// simulation of such a model may blow up.
     pub fn unvalidated(config: &Config) -> Result<Model, ConfigError> {
-        let resolved = resolve(config)?;
+        // A varying speed: the model is stated at its largest |rpm| (the nominal speed) and
+        // follows the profile's angle (docs/model.md §1.1); one speed throughout is constant.
+        let profile = config.operation.speed.profile()?;
+        let mut nominal = config.clone();
+        if let Some(rpm) = config.operation.speed.constant_rpm() {
+            nominal.operation.input_speed_rpm = rpm;
+        }
+        if let Some(p) = &profile {
+            let rpm = p.max_abs_speed() * 60.0 / std::f64::consts::TAU;
+            if rpm.is_nan() || rpm <= 0.0 {
+                return Err(ConfigError::invalid(
+                    "operation.speed",
+                    "a profile at rest",
+                    "the wave generator must turn at some time",
+                ));
+            }
+            nominal.operation.input_speed_rpm = rpm;
+        }
+        let resolved = resolve(&nominal)?;
         let kinematics = resolved.kinematics();
-        let drive = drive_model(&resolved, &kinematics);
+        let mut drive = drive_model(&resolved, &kinematics);
+        if let Some(p) = profile {
+            drive.excitation = drive.excitation.with_speed_profile(p);
+        }
         Ok(Model {
             config: config.clone(),
             resolved,

@@ -6,9 +6,12 @@
 //! field docs here give meaning and unit.
 
 mod preset;
+mod speed;
 mod validate;
 
+pub use crate::excitation::{Move, MoveShape};
 pub use preset::{Preset, TABLE2_INSTALLATION_ERROR};
+pub use speed::{Speed, SPEED_FORMS};
 
 use serde::{Deserialize, Serialize};
 
@@ -66,8 +69,12 @@ pub struct Drive {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Operation {
-    /// Input (wave generator) speed, rpm (3000).
+    /// Input (wave generator) speed, rpm (3000); with a varying `speed`, not used: the profile's
+    /// largest |rpm| is the nominal speed then.
     pub input_speed_rpm: f64,
+    /// How the speed varies over time ("constant": `input_speed_rpm` throughout).
+    #[serde(default)]
+    pub speed: Speed,
     /// Shape of the output torque ("cyclic").
     pub load: LoadKind,
     /// Amplitude `T` of the output torque, N·m (80).
@@ -267,6 +274,13 @@ pub struct Simulation {
     /// of the subsystems integrated, |x(t0 + unit) − x(t0)| / max |x| over the unit (1e-9).
     #[serde(default = "default_periodicity_tolerance")]
     pub periodicity_tolerance: f64,
+    /// Pulses per revolution of the wave generator of the `tacho` channel (1).
+    #[serde(default = "one")]
+    pub tacho_ppr: u32,
+}
+
+fn one() -> u32 {
+    1
 }
 
 /// The default of [`Simulation::periodicity_tolerance`].

@@ -115,6 +115,7 @@ impl Config {
             },
             operation: Operation {
                 input_speed_rpm: 3000.0,
+                speed: super::Speed::Constant,
                 load: LoadKind::Cyclic,
                 load_torque: 80.0,
                 input_torque: 0.0,
@@ -200,6 +201,7 @@ impl Config {
                 threads: 0,
                 repeat_period: false,
                 periodicity_tolerance: super::default_periodicity_tolerance(),
+                tacho_ppr: 1,
             },
         }
     }

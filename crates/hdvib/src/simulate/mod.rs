@@ -99,6 +99,8 @@ pub struct SimOptions {
     /// [`Periodicity`], and repeat the unit over the record (`None`, the default: integrate the
     /// whole record). docs/model.md §9.
     pub repeat_period: Option<Periodicity>,
+    /// Pulses per revolution of the wave generator of the `tacho` channel (1).
+    pub tacho_ppr: u32,
     /// Guards on the run's work and memory (not part of a config file).
     pub limits: Limits,
 }
@@ -156,6 +158,7 @@ impl From<&Simulation> for SimOptions {
             repeat_period: s.repeat_period.then_some(Periodicity {
                 tolerance: s.periodicity_tolerance,
             }),
+            tacho_ppr: s.tacho_ppr,
             limits: Limits::default(),
         }
     }
@@ -198,6 +201,13 @@ impl SimOptions {
             }
         }
         checks::non_negative(self.settle, "s").map_err(|e| e.option("settle"))?;
+        if self.tacho_ppr == 0 || self.tacho_ppr > 100_000 {
+            return Err(OptionError::new(
+                "tacho_ppr",
+                self.tacho_ppr,
+                "must lie in 1..=100000 pulses per revolution",
+            ));
+        }
         if self.threads > 2 {
             return Err(OptionError::new(
                 "threads",
@@ -313,6 +323,41 @@ impl Model {
             )
             .into());
         }
+        if let Some(profile) = self.excitation().speed_profile() {
+            if let RecordLength::Periods(_) = options.length {
+                return Err(OptionError::new(
+                    "periods",
+                    "a number of response periods",
+                    "counts periods of a constant speed; with operation.speed varying, give the \
+                     record's duration (simulation.duration)",
+                )
+                .into());
+            }
+            let end = options.settle + duration;
+            if profile.covers() < end {
+                return Err(OptionError::new(
+                    "duration",
+                    crate::error::number(duration),
+                    format!(
+                        "the speed profile (operation.speed) ends at {} s, before the record's end \
+                         at {} s (settle + duration); shorten the record or lengthen the profile",
+                        crate::error::number(profile.covers()),
+                        crate::error::number(end)
+                    ),
+                )
+                .into());
+            }
+            if options.repeat_period.is_some() {
+                return Err(OptionError::new(
+                    "repeat_period",
+                    true,
+                    "repeats the steady response of a constant speed; with operation.speed \
+                     varying, integrate the whole record (repeat_period = false)",
+                )
+                .into());
+            }
+        }
+        // At the nominal speed, the profile's largest (docs/model.md §1.1).
         let nyquist_needed = 2.0 * self.excitation().highest_line_hz();
         if fs <= nyquist_needed {
             return Err(OptionError::new(

@@ -77,13 +77,28 @@ pub(super) fn run(
     // The state of every subsystem integrated: the displacements and velocities decide the
     // response after the unit, and their defect is the check (an acceleration adds the rounding
     // noise of the excitation's phases, which it weighs by ω², to any transient).
+    if wanted.iter().any(|c| c.quantity == Quantity::Angle) {
+        return Err(OptionError::new(
+            "repeat_period",
+            true,
+            "cannot repeat w.angle, which grows without repeating; record w.speed or tacho, or \
+             integrate the whole record (repeat_period = false)",
+        )
+        .into());
+    }
+    let torsion = wanted
+        .iter()
+        .any(|c| !c.is_translational() && !c.is_kinematic());
+    let translation = wanted.iter().any(Channel::is_translational) || !torsion;
     let state: Vec<Channel> = Channel::all()
         .into_iter()
         .filter(|c| c.quantity != Quantity::Acceleration)
         .filter(|c| {
-            wanted
-                .iter()
-                .any(|w| w.is_translational() == c.is_translational())
+            if c.is_translational() {
+                translation
+            } else {
+                torsion
+            }
         })
         .collect();
     let mut recorded = wanted.clone();

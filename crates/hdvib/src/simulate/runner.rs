@@ -10,6 +10,7 @@ use super::{Progress, RecordPlan, SimOptions, SimulationStats, Sink};
 use crate::dof::{Channel, Dof, Quantity};
 use crate::dynamics::{Coupled, Torsional, Translational};
 use crate::error::{IntegrationError, OptionError, SimulateError};
+use crate::excitation::Excitation;
 use crate::integrate::{
     integrate_split, IntegrationStats, Integrator, Observer, OdeSystem, Solver,
 };
@@ -38,6 +39,9 @@ fn taps(channels: &[Channel], index: impl Fn(Dof) -> Option<(usize, usize)>) -> 
         .iter()
         .enumerate()
         .filter_map(|(column, c)| {
+            if c.is_kinematic() {
+                return None;
+            }
             let (disp, vel) = index(c.dof)?;
             Some(match c.quantity {
                 Quantity::Displacement => Tap {
@@ -50,11 +54,13 @@ fn taps(channels: &[Channel], index: impl Fn(Dof) -> Option<(usize, usize)>) -> 
                     from_derivative: false,
                     index: vel,
                 },
-                Quantity::Acceleration => Tap {
-                    column,
-                    from_derivative: true,
-                    index: vel,
-                },
+                Quantity::Acceleration | Quantity::Angle | Quantity::Speed | Quantity::Tacho => {
+                    Tap {
+                        column,
+                        from_derivative: true,
+                        index: vel,
+                    }
+                }
             })
         })
         .collect()
@@ -87,10 +93,53 @@ struct Recorder<'r, 'p, 'e> {
     chunk: Chunk,
     progress: &'r mut &'p mut dyn FnMut(Progress) -> ControlFlow<()>,
     emit: &'r mut Emit<'e>,
+    /// The kinematic channels (column, quantity), computed from the sample's time.
+    kinematic: Kinematic<'r>,
+}
+
+/// The wave generator's channels `w.angle`, `w.speed`, `tacho` among a runner's columns.
+struct Kinematic<'a> {
+    columns: Vec<(usize, Quantity)>,
+    excitation: &'a Excitation,
+    tacho_ppr: u32,
+}
+
+impl<'a> Kinematic<'a> {
+    fn of(channels: &[Channel], excitation: &'a Excitation, tacho_ppr: u32) -> Self {
+        Kinematic {
+            columns: channels
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.is_kinematic())
+                .map(|(j, c)| (j, c.quantity))
+                .collect(),
+            excitation,
+            tacho_ppr,
+        }
+    }
+
+    /// The value of `quantity` at time `t`.
+    fn value(&self, quantity: Quantity, t: f64) -> f64 {
+        match quantity {
+            Quantity::Speed => {
+                self.excitation.input_angular_speed(t) * 60.0 / std::f64::consts::TAU
+            }
+            Quantity::Tacho => {
+                let pulses =
+                    self.excitation.input_angle(t) * self.tacho_ppr as f64 / std::f64::consts::TAU;
+                if pulses - pulses.floor() < 0.5 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            _ => self.excitation.input_angle(t),
+        }
+    }
 }
 
 impl<const N: usize> Observer<N> for Recorder<'_, '_, '_> {
-    fn sample(&mut self, k: usize, _t: f64, y: &[f64; N], dydt: &[f64; N]) -> ControlFlow<()> {
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N], dydt: &[f64; N]) -> ControlFlow<()> {
         if k.is_multiple_of(CHUNK) {
             (self.progress)(Progress {
                 done: k as u64,
@@ -107,6 +156,10 @@ impl<const N: usize> Observer<N> for Recorder<'_, '_, '_> {
             } else {
                 y[tap.index]
             });
+        }
+        for &(column, quantity) in &self.kinematic.columns {
+            let v = self.kinematic.value(quantity, t);
+            self.chunk.columns[column].push(v);
         }
         if (k + 1).is_multiple_of(CHUNK) || k + 1 == self.samples {
             return (self.emit)(&self.chunk);
@@ -221,6 +274,11 @@ impl Runner<'_> {
             },
             progress: &mut self.progress,
             emit,
+            kinematic: Kinematic::of(
+                &self.channels,
+                self.model.excitation(),
+                self.options.tacho_ppr,
+            ),
         };
         let mut stats = solver
             .integrate(system, y0, self.plan.grid(), &mut observer)
@@ -260,6 +318,11 @@ impl Runner<'_> {
             },
             progress: &mut self.progress,
             emit,
+            kinematic: Kinematic::of(
+                &self.channels,
+                self.model.excitation(),
+                self.options.tacho_ppr,
+            ),
         };
         let (mut st, mut sr) = integrate_split::<_, _, 12, 6, 18>(
             (a, &trans, yt),
@@ -293,8 +356,12 @@ pub(super) fn run(
         channels.to_vec()
     };
     let drive = model.drive();
-    let need_translation = channels.iter().any(Channel::is_translational);
-    let need_torsion = channels.iter().any(|c| !c.is_translational());
+    // The kinematic channels need no integration: they go with translation (integrated alone
+    // when they are all that is asked for).
+    let need_torsion = channels
+        .iter()
+        .any(|c| !c.is_translational() && !c.is_kinematic());
+    let need_translation = channels.iter().any(Channel::is_translational) || !need_torsion;
     let total = plan.samples as u64;
     let parallel = match options.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2,
@@ -378,11 +445,12 @@ fn run_both_in_parallel(
 ) -> Result<(IntegrationStats, IntegrationStats), SimulateError> {
     let (model, options, plan) = (runner.model, runner.options, runner.plan);
     let all = runner.channels.clone();
-    let (trans_channels, tors_channels): (Vec<Channel>, Vec<Channel>) =
-        all.iter().partition(|c| c.is_translational());
+    let (trans_channels, tors_channels): (Vec<Channel>, Vec<Channel>) = all
+        .iter()
+        .partition(|c| c.is_translational() || c.is_kinematic());
     // Where each runner's columns go in the channel order.
     let (trans_at, tors_at): (Vec<usize>, Vec<usize>) =
-        (0..all.len()).partition(|&j| all[j].is_translational());
+        (0..all.len()).partition(|&j| all[j].is_translational() || all[j].is_kinematic());
     let drive = model.drive();
     let stop = AtomicBool::new(false);
     let (sender, receiver): (SyncSender<Chunk>, Receiver<Chunk>) = sync_channel(2);

@@ -1,0 +1,269 @@
+//! Speed profiles (`operation.speed`, docs/model.md §1.1): the model follows the wave
+//! generator's angle; a run-up's order spectrum has the drive's carriers at their orders.
+
+use hdvib::analysis::{analyze_orders, OrderAnalysisOptions};
+use hdvib::features::Family;
+use hdvib::parameters::{Move, MoveShape, Speed};
+use hdvib::simulate::{no_progress, SimOptions};
+use std::f64::consts::TAU;
+
+use hdvib::{Channel, Model, Preset};
+
+fn simulate(speed: Speed, duration: f64) -> (Model, Vec<f64>, Vec<f64>, f64) {
+    let mut config = Preset::Exp1.config();
+    config.operation.speed = speed;
+    config.simulation.duration = Some(duration);
+    let model = Model::new(&config).unwrap();
+    let options = SimOptions::from(&config.simulation);
+    let r = model
+        .simulate(
+            &options,
+            &[Channel::parse("yf.acc").unwrap()],
+            &mut no_progress,
+        )
+        .unwrap();
+    let fs = r.plan.sample_rate;
+    let angle: Vec<f64> = (0..r.samples())
+        .map(|k| model.excitation().input_angle(r.plan.t0 + k as f64 / fs))
+        .collect();
+    let yf = r.channel("yf.acc").unwrap().to_vec();
+    (model, yf, angle, fs)
+}
+
+/// The carriers n = 2, 4, 6 of the three families in the order spectrum: `(family, n,
+/// predicted order, measured order, amplitude, height over the spectrum's median)`. The
+/// measured order is the largest local maximum within ±0.005 order (1.5 bins) of the predicted
+/// one. With `check_matcher`, the default peak finder (`report.matched`) must find C0 and C−
+/// too; it can miss C+, which is 15 times weaker than C− (as at constant speed) and three bins
+/// from C−'s first lower sideband, and in a move, whose strokes broaden every line.
+fn carriers_found(
+    x: &[f64],
+    angle: &[f64],
+    fs: f64,
+    check_matcher: bool,
+) -> Vec<(Family, u32, f64, f64, f64, f64)> {
+    let a = analyze_orders(x, angle, fs, &OrderAnalysisOptions::new((200, 202))).unwrap();
+    let s = &a.spectrum;
+    // The median over orders 1 to 7, where the carriers are.
+    let mut sorted: Vec<f64> = (0..s.amplitude.len())
+        .filter(|&k| (1.0..7.0).contains(&s.frequency(k)))
+        .map(|k| s.amplitude[k])
+        .collect();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let ratio = 101.0; // nc / (nc − nf): fc = fn / 101
+    let mut found = Vec::new();
+    for family in [
+        Family::CarrierInput,
+        Family::CarrierMinus,
+        Family::CarrierPlus,
+    ] {
+        for n in [2u32, 4, 6] {
+            let nf = n as f64;
+            let predicted = match family {
+                Family::CarrierInput => nf,
+                Family::CarrierMinus => nf - (nf - 1.0) / ratio,
+                _ => nf - (nf + 1.0) / ratio,
+            };
+            let k = (1..s.amplitude.len() - 1)
+                .filter(|&k| (s.frequency(k) - predicted).abs() <= 0.005)
+                .filter(|&k| {
+                    s.amplitude[k] >= s.amplitude[k - 1] && s.amplitude[k] >= s.amplitude[k + 1]
+                })
+                .max_by(|&a, &b| s.amplitude[a].total_cmp(&s.amplitude[b]))
+                .unwrap_or_else(|| panic!("{family:?} n = {n}: no local maximum near {predicted}"));
+            found.push((
+                family,
+                n,
+                predicted,
+                s.frequency(k),
+                s.amplitude[k],
+                s.amplitude[k] / median,
+            ));
+            if check_matcher && family != Family::CarrierPlus {
+                assert!(
+                    a.report.matched.iter().any(|m| m.family == family
+                        && m.n == n
+                        && m.k == 0
+                        && (m.measured_order - predicted).abs() < 0.01),
+                    "{family:?} n = {n} not matched"
+                );
+            }
+        }
+    }
+    found
+}
+
+fn check(found: &[(Family, u32, f64, f64, f64, f64)]) {
+    for &(family, n, predicted, measured, amplitude, height) in found {
+        eprintln!(
+            "{family:?} n = {n}: predicted {predicted:.5}, measured {measured:.5}, amplitude {amplitude:.3e} m/s^2, {:.1} dB over the median",
+            20.0 * height.log10()
+        );
+        assert!(
+            (measured - predicted).abs() < 0.01,
+            "{family:?} {n}: {measured} vs {predicted}"
+        );
+        assert!(
+            height > 10.0,
+            "{family:?} {n}: only {height} times the median"
+        );
+    }
+}
+
+#[test]
+fn a_run_up_has_the_carriers_at_their_orders() {
+    let speed = Speed::Ramp {
+        rpm: [600.0, 3000.0],
+        duration: 10.0,
+    };
+    let (_, yf, angle, fs) = simulate(speed, 9.5);
+    check(&carriers_found(&yf, &angle, fs, true));
+}
+
+#[test]
+fn a_point_to_point_move_has_the_carriers_at_their_orders() {
+    let m = Move {
+        cruise_rpm: 3000.0,
+        acceleration: 20_000.0,
+        deceleration: None,
+        cruise: 1.0,
+        dwell: 0.1,
+        return_stroke: false,
+        shape: MoveShape::SCurve,
+    };
+    let (_, yf, angle, fs) = simulate(Speed::Move(m), 6.0);
+    check(&carriers_found(&yf, &angle, fs, false));
+}
+
+#[test]
+fn a_constant_table_is_the_constant_speed_to_the_bit() {
+    let short = |speed: Speed| {
+        let mut c = Preset::Exp1.config();
+        c.operation.speed = speed;
+        c.simulation.duration = Some(0.05);
+        c.simulation.settle = 0.01;
+        let m = Model::new(&c).unwrap();
+        m.simulate(&SimOptions::from(&c.simulation), &[], &mut no_progress)
+            .unwrap()
+            .data
+    };
+    assert_eq!(
+        short(Speed::Table(vec![[0.0, 3000.0], [5.0, 3000.0]])),
+        short(Speed::Constant)
+    );
+}
+
+#[test]
+fn a_ramp_to_a_steady_speed_matches_the_constant_speed_run() {
+    // A profile that reaches 3000 rpm at 0.2 s and holds it is the constant run once the
+    // transients have decayed, up to the phase of the wave (the angle it reached): compare the
+    // RMS over one response period (2.02 s), which does not depend on that phase.
+    let mut c = Preset::Exp1.config();
+    c.simulation.duration = Some(2.02);
+    c.simulation.settle = 1.0;
+    let constant = Model::new(&c).unwrap();
+    c.operation.speed = Speed::Table(vec![[0.0, 2000.0], [0.2, 3000.0], [5.0, 3000.0]]);
+    let ramped = Model::new(&c).unwrap();
+    let yf = [Channel::parse("yf.acc").unwrap()];
+    let o = SimOptions::from(&c.simulation);
+    let a = constant.simulate(&o, &yf, &mut no_progress).unwrap();
+    let b = ramped.simulate(&o, &yf, &mut no_progress).unwrap();
+    let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+    let (ra, rb) = (
+        rms(a.channel("yf.acc").unwrap()),
+        rms(b.channel("yf.acc").unwrap()),
+    );
+    assert!((ra - rb).abs() < 1e-3 * ra, "{ra} vs {rb}");
+}
+
+#[test]
+fn profiles_that_do_not_fit_the_record_are_refused() {
+    let mut c = Preset::Exp1.config();
+    c.operation.speed = Speed::Ramp {
+        rpm: [600.0, 3000.0],
+        duration: 10.0,
+    };
+    let m = Model::new(&c).unwrap();
+    let e = m
+        .plan(&SimOptions::from(&c.simulation))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("counts periods of a constant speed"), "{e}");
+    c.simulation.duration = Some(12.0);
+    let m = Model::new(&c).unwrap();
+    let e = m
+        .plan(&SimOptions::from(&c.simulation))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ends at 10 s, before the record's end at 12.5 s"),
+        "{e}"
+    );
+    let e = hdvib::config::explain(&m.plan(&SimOptions::from(&c.simulation)).unwrap_err());
+    assert!(
+        e.starts_with("simulation.duration = 12: the speed profile"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_wave_generators_channels_follow_the_profile() {
+    let mut c = Preset::Exp1.config();
+    c.operation.speed = Speed::Ramp {
+        rpm: [600.0, 3000.0],
+        duration: 2.0,
+    };
+    c.simulation.duration = Some(1.0);
+    c.simulation.settle = 0.5;
+    c.simulation.tacho_ppr = 4;
+    let model = Model::new(&c).unwrap();
+    let channels = Channel::parse_list("w.angle,w.speed,tacho").unwrap();
+    let r = model
+        .simulate(
+            &SimOptions::from(&c.simulation),
+            &channels,
+            &mut no_progress,
+        )
+        .unwrap();
+    // Nothing but them: only the (cheaper) translation was integrated, for the grid.
+    assert!(r.stats.torsional.is_none());
+    let (angle, rpm, tacho) = (
+        r.channel("w.angle").unwrap(),
+        r.channel("w.speed").unwrap(),
+        r.channel("tacho").unwrap(),
+    );
+    let fs = r.plan.sample_rate;
+    for k in [0, 1000, r.samples() - 1] {
+        let t = r.plan.t0 + k as f64 / fs;
+        // 600 → 3000 rpm over 2 s: 1200 rpm/s; φ = 2π (10 t + 10 t²) rad.
+        assert!((rpm[k] - (600.0 + 1200.0 * t)).abs() < 1e-9, "{}", rpm[k]);
+        let exact = TAU * (10.0 * t + 10.0 * t * t);
+        assert!(
+            (angle[k] - exact).abs() < 1e-9 * exact,
+            "{} vs {exact}",
+            angle[k]
+        );
+    }
+    // 4 pulses per revolution: rising edges = 4 × revolutions turned, to one.
+    let edges = tacho
+        .windows(2)
+        .filter(|w| w[0] == 0.0 && w[1] == 1.0)
+        .count() as f64;
+    let turns = (angle[angle.len() - 1] - angle[0]) / TAU;
+    assert!(
+        (edges - 4.0 * turns).abs() <= 1.0,
+        "{edges} edges, {turns} turns"
+    );
+    assert!(tacho.iter().all(|&v| v == 0.0 || v == 1.0));
+    // The names and units as written in run.json.
+    let infos: Vec<(String, String)> = channels
+        .iter()
+        .map(|c| (c.name(), c.unit().to_string()))
+        .collect();
+    assert_eq!(
+        infos,
+        [("w.angle", "rad"), ("w.speed", "rpm"), ("tacho", "1")]
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+    );
+}
