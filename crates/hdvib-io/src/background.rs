@@ -17,7 +17,7 @@ struct Chunk {
 }
 
 /// Runs a sink on a thread of its own: [`Sink::write`] copies the chunk and sends it (waiting
-/// while [`IN_FLIGHT`] chunks are queued); the writer thread passes it on to the inner sink.
+/// while `IN_FLIGHT` (4) chunks are queued); the writer thread passes it on to the inner sink.
 /// The first error of the inner sink is returned by the next `write` (so the run stops), or by
 /// [`Background::finish`]. The samples written are the same, in the same order.
 pub struct Background<S: Sink + Send + 'static> {
