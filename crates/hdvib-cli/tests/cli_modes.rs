@@ -187,10 +187,6 @@ fn bad_arguments_get_one_line_naming_them() {
             vec!["--set", "cam.mass=-1"],
             "cam.mass = -1: must be > 0 (kg)",
         ),
-        (
-            vec!["--set", "drive.fixed=\"circular_spline\""],
-            "cover only the flexspline-fixed drive",
-        ),
         (vec!["--preset", "exp9"], "unknown preset \"exp9\""),
     ] {
         let mut full = vec!["modes", "--out", dir];

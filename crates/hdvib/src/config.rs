@@ -48,7 +48,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("drive", "Gear geometry and tooth counts", "", "paper Sec. 5.1"),
     doc("drive.flexspline_teeth", "teeth on the flexspline, nf", "-", "paper Sec. 5.1"),
     doc("drive.circular_spline_teeth", "teeth on the circular spline, nc (> nf)", "-", "paper Sec. 5.1"),
-    doc("drive.fixed", "part held fixed: \"flexspline\" (CS is the output; the only arrangement the dynamic model covers) or \"circular_spline\"", "-", "paper Sec. 2.1"),
+    doc("drive.fixed", "part held fixed: \"flexspline\" (the CS is the output, the paper's rig) or \"circular_spline\" (the FS is the output, turning against the input; docs/model.md §5.9: the FS errors turn with it, the CS errors stand, the load acts on the FS; the line-spectrum theory covers only the flexspline-fixed drive)", "-", "paper Sec. 2.1; docs/model.md §5.9"),
     doc("drive.pitch_diameter", "pitch circle diameter of the circular spline, dg", "m", "paper Sec. 5.1"),
     doc("drive.major_semi_axis", "semi-major axis a of the deformed flexspline (half the measured 0.062 m)", "m", "paper Sec. 5.1"),
     doc("drive.minor_semi_axis", "semi-minor axis b of the deformed flexspline (half the measured 0.057 m; < a)", "m", "paper Sec. 5.1"),

@@ -89,12 +89,20 @@ pub struct DriveModel {
     cam: [Support; 3],
     flexspline: [Support; 3],
     circular_spline: [Support; 3],
+    /// The output body, which the load `Tout` acts on: the circular spline when the flexspline
+    /// is fixed, the flexspline when the circular spline is.
+    load_on_flexspline: bool,
 }
 
 impl DriveModel {
     /// The model of the bodies `[cam, flexspline, circular spline]` (masses, inertias,
     /// supports), coupled by `couplings` and driven by `excitation`.
-    pub fn new(excitation: Excitation, bodies: [&Body; 3], couplings: Couplings) -> Self {
+    pub fn new(
+        excitation: Excitation,
+        bodies: [&Body; 3],
+        fixed: crate::kinematics::FixedPart,
+        couplings: Couplings,
+    ) -> Self {
         let supports = |b: &Body| [Support::of(b, 0), Support::of(b, 1), Support::of(b, 2)];
         DriveModel {
             input_angular_speed: TAU * excitation.input_hz(),
@@ -106,6 +114,7 @@ impl DriveModel {
             cam: supports(bodies[0]),
             flexspline: supports(bodies[1]),
             circular_spline: supports(bodies[2]),
+            load_on_flexspline: fixed == crate::kinematics::FixedPart::CircularSpline,
         }
     }
 
@@ -154,6 +163,13 @@ impl DriveModel {
         let rw2 = self.roller_radius * self.roller_radius;
         let roller_torque =
             rw2 * (e.roller_stiffness[2] * (q[0] - q[1]) + self.roller_damping[2] * (v[0] - v[1]));
+        if self.load_on_flexspline {
+            return [
+                self.cam[2].accel(e.input_torque - roller_torque, q[0], v[0]),
+                self.flexspline[2].accel(e.output_torque + roller_torque - mesh_torque, q[1], v[1]),
+                self.circular_spline[2].accel(mesh_torque, q[2], v[2]),
+            ];
+        }
         [
             self.cam[2].accel(e.input_torque - roller_torque, q[0], v[0]),
             self.flexspline[2].accel(roller_torque - mesh_torque, q[1], v[1]),

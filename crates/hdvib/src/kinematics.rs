@@ -44,6 +44,16 @@ fn gcd(mut a: u64, mut b: u64) -> u64 {
 }
 
 impl Kinematics {
+    /// The output frequency with its sign: `+fc` with the flexspline fixed (the CS turns with
+    /// the input), `−fo` with the circular spline fixed (the FS turns against it), Hz.
+    pub fn signed_output_hz(&self) -> f64 {
+        if self.output_same_direction {
+            self.output_hz
+        } else {
+            -self.output_hz
+        }
+    }
+
     /// Frequencies of a drive with `flexspline_teeth` (nf) and `circular_spline_teeth` (nc), at
     /// input speed `input_hz` (Hz). Requires `nc > nf > 0` and `input_hz > 0` (checked by config
     /// validation; here they are debug assertions).

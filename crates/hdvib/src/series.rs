@@ -94,7 +94,7 @@ impl FourierSeries {
 
     /// Highest frequency present, Hz (0 for a constant).
     pub fn max_frequency(&self) -> f64 {
-        self.fundamental_hz * self.orders() as f64
+        self.fundamental_hz.abs() * self.orders() as f64
     }
 
     /// Sum of the absolute amplitudes of the harmonics: `max |f − mean|` is at most this.

@@ -34,6 +34,9 @@ pub struct MeshErrors {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Eccentricity {
     part: Part,
+    /// Whether the part turns with the output, so that its errors are in the wave angle relative
+    /// to it (`θn − θout`), or is the fixed one (`θn`).
+    turns: bool,
     /// The error in zone 1, m: ef1(t) (fundamental fn) or ec1(t) (fundamental fn − fc).
     pub zone1: FourierSeries,
     /// The error in zone 2, m.
@@ -45,7 +48,47 @@ impl Eccentricity {
     /// The flexspline's errors from its amplitudes `Ef0..EfN` (m), phases of orders 1..N (rad)
     /// and the zone asymmetry δ (rad), at input frequency `input_hz`.
     pub fn flexspline(amplitudes: &[f64], phases: &[f64], asymmetry: f64, input_hz: f64) -> Self {
-        Eccentricity::new(Part::Flexspline, input_hz, amplitudes, phases, asymmetry)
+        Eccentricity::new(
+            Part::Flexspline,
+            false,
+            input_hz,
+            amplitudes,
+            phases,
+            asymmetry,
+        )
+    }
+
+    /// The errors of `part` when it is the output, turning at the signed output frequency
+    /// `output_hz` (Hz): in the wave angle relative to it, fundamental `fn − f`. The circular
+    /// spline with the flexspline fixed ([`Eccentricity::circular_spline`]), or the flexspline
+    /// with the circular spline fixed (`f = −fo`).
+    pub fn turning(
+        part: Part,
+        amplitudes: &[f64],
+        phases: &[f64],
+        asymmetry: f64,
+        input_hz: f64,
+        output_hz: f64,
+    ) -> Self {
+        Eccentricity::new(
+            part,
+            true,
+            input_hz - output_hz,
+            amplitudes,
+            phases,
+            asymmetry,
+        )
+    }
+
+    /// The errors of `part` when it is the fixed one: in the wave angle, fundamental `fn`.
+    pub fn fixed(
+        part: Part,
+        amplitudes: &[f64],
+        phases: &[f64],
+        asymmetry: f64,
+        input_hz: f64,
+    ) -> Self {
+        Eccentricity::new(part, false, input_hz, amplitudes, phases, asymmetry)
     }
 
     /// The circular spline's errors from `Ec0..EcN` (m), their phases (rad) and δ (rad), at input
@@ -57,17 +100,19 @@ impl Eccentricity {
         input_hz: f64,
         output_hz: f64,
     ) -> Self {
-        Eccentricity::new(
+        Eccentricity::turning(
             Part::CircularSpline,
-            input_hz - output_hz,
             amplitudes,
             phases,
             asymmetry,
+            input_hz,
+            output_hz,
         )
     }
 
     fn new(
         part: Part,
+        turns: bool,
         fundamental: f64,
         amplitudes: &[f64],
         phases: &[f64],
@@ -87,6 +132,7 @@ impl Eccentricity {
         let zone2 = FourierSeries::new(fundamental, mean, &signed, &shifted);
         Eccentricity {
             part,
+            turns,
             sums: ZoneSums::new(&zone1, &zone2),
             zone1,
             zone2,
@@ -102,17 +148,19 @@ impl Eccentricity {
     /// for the circular spline.
     #[inline(always)]
     fn angle(&self, phases: &Phases) -> (f64, f64) {
-        match self.part {
-            Part::CircularSpline => phases.relative,
-            _ => phases.input,
+        if self.turns {
+            phases.relative
+        } else {
+            phases.input
         }
     }
 
     fn angle_block<'a>(&self, phases: &'a PhaseBlock) -> (&'a [f64], &'a [f64]) {
         let n = phases.len;
-        match self.part {
-            Part::CircularSpline => (&phases.relative_cos[..n], &phases.relative_sin[..n]),
-            _ => (&phases.input_cos[..n], &phases.input_sin[..n]),
+        if self.turns {
+            (&phases.relative_cos[..n], &phases.relative_sin[..n])
+        } else {
+            (&phases.input_cos[..n], &phases.input_sin[..n])
         }
     }
 
@@ -132,8 +180,8 @@ impl Eccentricity {
 
     /// The origin of the fundamental: `(1, 0)` (fn) or `(1, −1)` (fn − fc).
     fn origin(&self) -> Origin {
-        match self.part {
-            Part::CircularSpline => Origin::new(1, -1),
+        match self.turns {
+            true => Origin::new(1, -1),
             _ => Origin::new(1, 0),
         }
     }

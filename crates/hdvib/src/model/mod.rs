@@ -20,6 +20,7 @@ pub use stiffness::{stiffness_report, StiffnessError, StiffnessReport};
 
 use std::sync::Arc;
 
+use crate::dof::Part;
 use crate::dynamics::{Couplings, DriveModel};
 use crate::error::ConfigError;
 use crate::excitation::{
@@ -50,21 +51,13 @@ pub struct Model {
 
 impl Model {
     /// The model of `config`: checks its physical sections (every section but `[simulation]`,
-    /// see [`Config::validate_model`]), refuses a circular-spline-fixed drive (the dynamic model,
-    /// docs/model.md §5, covers the flexspline-fixed one), resolves the contact models
-    /// ([`resolve`]) and builds the excitation and the equations of motion.
+    /// see [`Config::validate_model`]), resolves the contact models ([`resolve`]) and builds the
+    /// excitation (for either fixed part, docs/model.md §5.9, and a varying speed, §1.1) and the
+    /// equations of motion.
     ///
     /// Errors name the key, the value and what would be valid.
     pub fn new(config: &Config) -> Result<Model, ConfigError> {
         config.validate_model()?;
-        if config.drive.fixed != FixedPart::Flexspline {
-            return Err(ConfigError::invalid(
-                "drive.fixed",
-                "\"circular_spline\"",
-                "the dynamic model (docs/model.md §5) and its theory (§6) cover only the \
-                 flexspline-fixed drive; use \"flexspline\"",
-            ));
-        }
         Model::unvalidated(config)
     }
 
@@ -197,7 +190,10 @@ fn configured_highest_hz(c: &Config) -> f64 {
 /// The sources of excitation of a resolved config, in the order they add up: the one place a
 /// new source is registered.
 fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
-    let (fin, fout) = (k.input_hz, k.output_hz);
+    // The output's signed frequency: +fc (flexspline fixed) or −fo (circular spline fixed,
+    // docs/model.md §5.9).
+    let (fin, fout) = (k.input_hz, k.signed_output_hz());
+    let flexspline_fixed = c.drive.fixed == FixedPart::Flexspline;
     let (m, r, e, o) = (&c.mesh, &c.rollers, &c.installation_error, &c.operation);
     vec![
         Arc::new(MeshStiffness::new(
@@ -206,19 +202,35 @@ fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
             &m.series_phase,
             fout,
         )),
-        Arc::new(Eccentricity::flexspline(
-            &e.flexspline,
-            &e.flexspline_phase,
-            e.asymmetry,
-            fin,
-        )),
-        Arc::new(Eccentricity::circular_spline(
-            &e.circular_spline,
-            &e.circular_spline_phase,
-            e.asymmetry,
-            fin,
-            fout,
-        )),
+        Arc::new(if flexspline_fixed {
+            Eccentricity::flexspline(&e.flexspline, &e.flexspline_phase, e.asymmetry, fin)
+        } else {
+            Eccentricity::turning(
+                Part::Flexspline,
+                &e.flexspline,
+                &e.flexspline_phase,
+                e.asymmetry,
+                fin,
+                fout,
+            )
+        }),
+        Arc::new(if flexspline_fixed {
+            Eccentricity::circular_spline(
+                &e.circular_spline,
+                &e.circular_spline_phase,
+                e.asymmetry,
+                fin,
+                fout,
+            )
+        } else {
+            Eccentricity::fixed(
+                Part::CircularSpline,
+                &e.circular_spline,
+                &e.circular_spline_phase,
+                e.asymmetry,
+                fin,
+            )
+        }),
         Arc::new(RollerStiffness::new(&r.x, &r.y, &r.tau, fin)),
         Arc::new(OutputLoad {
             kind: o.load,
@@ -233,7 +245,12 @@ fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
 
 /// The equations of motion of a resolved config.
 fn drive_model(c: &Config, k: &Kinematics) -> DriveModel {
-    let excitation = Excitation::new(k.input_hz, k.output_hz, c.mesh.angle, sources(c, k));
+    let excitation = Excitation::new(
+        k.input_hz,
+        k.signed_output_hz(),
+        c.mesh.angle,
+        sources(c, k),
+    );
     let m = &c.mesh;
     let mesh_damping = match m.damping_model {
         MeshDampingModel::Coefficient => m.damping,
@@ -246,6 +263,7 @@ fn drive_model(c: &Config, k: &Kinematics) -> DriveModel {
     DriveModel::new(
         excitation,
         [&c.cam, &c.flexspline, &c.circular_spline],
+        c.drive.fixed,
         Couplings {
             mesh_damping,
             mesh_radius: m.radius,

@@ -84,6 +84,9 @@ pub const DEFAULT_MERGE_TOLERANCE: f64 = 1e-9;
 /// Why [`Model::theory`] failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TheoryError {
+    /// The theory does not cover this drive.
+    #[error("{0}")]
+    Unsupported(String),
     /// An option out of range.
     #[error("{option} = {value}: {expected}")]
     Option {
@@ -261,6 +264,14 @@ impl Model {
     /// [0, 1).
     pub fn theory(&self, options: &TheoryOptions) -> Result<TheorySpectra, TheoryError> {
         let kinematics = self.kinematics();
+        if !kinematics.output_same_direction {
+            return Err(TheoryError::Unsupported(
+                "the line-spectrum theory (paper Sec. 4.3, docs/model.md §6) is stated for the \
+                 flexspline-fixed drive; with drive.fixed = \"circular_spline\" simulate, and \
+                 compare with hdvib features --fixed circular-spline"
+                    .to_string(),
+            ));
+        }
         let spacing = kinematics.output_hz / kinematics.output_revolutions_per_period as f64;
         let tolerance = options
             .merge_tolerance_hz
@@ -347,10 +358,13 @@ mod tests {
     fn refuses_a_circular_spline_fixed_drive_and_bad_options() {
         let mut c = Preset::Exp1.config();
         c.drive.fixed = crate::parameters::FixedPart::CircularSpline;
-        let e = Model::new(&c).unwrap_err();
+        let e = Model::new(&c)
+            .unwrap()
+            .theory(&TheoryOptions::default())
+            .unwrap_err();
         let text = e.to_string();
         assert!(
-            text.starts_with("drive.fixed = \"circular_spline\""),
+            text.starts_with("the line-spectrum theory (paper Sec. 4.3, docs/model.md §6) is stated for the flexspline-fixed drive"),
             "{text}"
         );
         assert_eq!(text.lines().count(), 1);
