@@ -267,3 +267,42 @@ fn the_wave_generators_channels_follow_the_profile() {
             .map(|(a, b)| (a.to_string(), b.to_string()))
     );
 }
+
+#[test]
+fn an_output_inertia_adds_its_torque_at_a_varying_speed() {
+    // A constant acceleration: 600 → 3000 rpm over 10 s is 240 rpm/s at the input, so the
+    // output (1/101 of it, same direction) accelerates at 2π·4/101 rad/s². J = 2 kg·m² then
+    // loads the output with −J α_out, which is what a constant load of that torque does.
+    let alpha_out = TAU * (240.0 / 60.0) / 101.0;
+    let j = 2.0;
+    let run = |inertia: f64, load: hdvib::parameters::LoadKind, torque: f64| {
+        let mut c = Preset::Exp1.config();
+        c.operation.speed = Speed::Ramp {
+            rpm: [600.0, 3000.0],
+            duration: 10.0,
+        };
+        c.operation.output_inertia = inertia;
+        c.operation.load = load;
+        c.operation.load_torque = torque;
+        c.simulation.duration = Some(0.2);
+        let m = Model::new(&c).unwrap();
+        m.simulate(
+            &SimOptions::from(&c.simulation),
+            &Channel::parse_list("tc.disp,tf.disp").unwrap(),
+            &mut no_progress,
+        )
+        .unwrap()
+        .data
+    };
+    use hdvib::parameters::LoadKind;
+    let with_inertia = run(j, LoadKind::None, 80.0);
+    let as_a_load = run(0.0, LoadKind::Constant, -j * alpha_out);
+    let without = run(0.0, LoadKind::None, 80.0);
+    let peak = as_a_load.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = with_inertia
+        .iter()
+        .zip(&as_a_load)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(worst <= 1e-12 * peak, "{worst:e} of {peak:e}");
+    assert!(with_inertia != without);
+}

@@ -296,6 +296,8 @@ pub struct Excitation {
     output_hz: f64,
     /// A varying speed of the wave generator (`None`: constant at `input_hz`).
     speed: Option<Arc<SpeedProfile>>,
+    /// The load's inertia on the output, kg·m², felt with a varying speed.
+    output_inertia: f64,
     mesh_angle: f64,
     cos_alpha: f64,
     sin_alpha: f64,
@@ -316,6 +318,7 @@ impl Excitation {
             input_hz,
             output_hz,
             speed: None,
+            output_inertia: 0.0,
             mesh_angle,
             cos_alpha: mesh_angle.cos(),
             sin_alpha: mesh_angle.sin(),
@@ -329,6 +332,31 @@ impl Excitation {
     pub fn with_speed_profile(mut self, profile: SpeedProfile) -> Self {
         self.speed = Some(Arc::new(profile));
         self
+    }
+
+    /// This excitation with a load of inertia `inertia` (kg·m²) on the output: at a varying
+    /// speed the load torque gains `−J_out α_out`, `α_out = ω̇n f/fn` (f the signed output
+    /// frequency).
+    pub fn with_output_inertia(mut self, inertia: f64) -> Self {
+        self.output_inertia = inertia;
+        self
+    }
+
+    /// The state at time `t` of a varying speed `profile`: the rates scaled to the speed, and
+    /// the output inertia's torque added.
+    #[inline]
+    fn at_varying_speed(
+        &self,
+        state: ExcitationState,
+        profile: &SpeedProfile,
+        t: f64,
+    ) -> ExcitationState {
+        let mut state = state.at_speed_ratio(profile.speed(t) / (TAU * self.input_hz));
+        if self.output_inertia != 0.0 {
+            state.output_torque -=
+                self.output_inertia * profile.acceleration(t) * (self.output_hz / self.input_hz);
+        }
+        state
     }
 
     /// The speed profile, if the speed varies.
@@ -404,7 +432,7 @@ impl Excitation {
         let state = self.at_phases(&self.phases_at(t), parts);
         match &self.speed {
             None => state,
-            Some(p) => state.at_speed_ratio(p.speed(t) / (TAU * self.input_hz)),
+            Some(p) => self.at_varying_speed(state, p, t),
         }
     }
 
@@ -435,7 +463,6 @@ impl Excitation {
     pub fn on_grid(&self, t0: f64, dt: f64, parts: Parts, out: &mut [ExcitationState]) {
         if let Some(profile) = &self.speed {
             // A varying speed: each instant's angles from the profile (one `sin_cos` each).
-            let nominal = TAU * self.input_hz;
             for (b, block) in out.chunks_mut(BLOCK).enumerate() {
                 let mut phases = PhaseBlock::new(block.len());
                 for p in 0..block.len() {
@@ -446,7 +473,7 @@ impl Excitation {
                 self.fill_block(&phases, parts, block);
                 for (p, state) in block.iter_mut().enumerate() {
                     let t = t0 + (b * BLOCK + p) as f64 * dt;
-                    *state = state.at_speed_ratio(profile.speed(t) / nominal);
+                    *state = self.at_varying_speed(*state, profile, t);
                 }
             }
             return;

@@ -254,6 +254,16 @@ impl SpeedProfile {
         offset + p.angle(tau)
     }
 
+    /// The wave generator's angular acceleration `ω̇n(t)`, rad/s² (0 past the end of a profile
+    /// that holds its last speed).
+    pub fn acceleration(&self, t: f64) -> f64 {
+        if !self.repeats && t > self.end {
+            return 0.0;
+        }
+        let (p, tau, _) = self.locate(t);
+        p.c[1] + tau * (2.0 * p.c[2] + 3.0 * tau * p.c[3])
+    }
+
     /// The wave generator's speed `ωn(t)`, rad/s.
     pub fn speed(&self, t: f64) -> f64 {
         let (p, tau, _) = self.locate(t);

@@ -88,7 +88,10 @@ impl Model {
         let kinematics = resolved.kinematics();
         let mut drive = drive_model(&resolved, &kinematics);
         if let Some(p) = profile {
-            drive.excitation = drive.excitation.with_speed_profile(p);
+            drive.excitation = drive
+                .excitation
+                .with_speed_profile(p)
+                .with_output_inertia(config.operation.output_inertia);
         }
         Ok(Model {
             config: config.clone(),

@@ -81,6 +81,10 @@ pub struct Operation {
     pub load_torque: f64,
     /// Constant input torque `Tin` on the cam, N·m (0; the paper gives none).
     pub input_torque: f64,
+    /// Inertia of the load on the output, kg·m² (0): with a varying speed `Tout` gains the
+    /// inertial torque `−J_out α_out` (docs/model.md §1.1).
+    #[serde(default)]
+    pub output_inertia: f64,
 }
 
 /// A rigid body on its spring-damper support to the housing (paper Tables 1, 3, 4).

@@ -119,6 +119,7 @@ impl Config {
                 load: LoadKind::Cyclic,
                 load_torque: 80.0,
                 input_torque: 0.0,
+                output_inertia: 0.0,
             },
             cam: body(
                 0.601,

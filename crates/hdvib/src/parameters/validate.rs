@@ -197,6 +197,13 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
         finite(key, v)?;
         at_most(key, v, limits::TORQUE, "N·m")?;
     }
+    non_negative("operation.output_inertia", o.output_inertia, "kg·m²")?;
+    at_most("operation.output_inertia", o.output_inertia, 1e6, "kg·m²")?;
+    // The speed profile's own checks (a table that rises, finite speeds, a move's times).
+    o.speed.profile()?;
+    if let Some(rpm) = o.speed.constant_rpm() {
+        positive("operation.speed", rpm, "rpm")?;
+    }
 
     // bodies
     body("cam", &c.cam)?;
