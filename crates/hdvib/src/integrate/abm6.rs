@@ -21,11 +21,9 @@
 //! `ω_max` is the highest natural frequency of the system frozen at instants over a period,
 //! not of its average, so that the stiffnesses' variation is inside the margin.
 
-use std::ops::ControlFlow;
-
 use super::{
-    axpy, check_finite, check_fixed_step, IntegrationStats, Integrator, Observer, OdeSystem,
-    SampleGrid, SETTLING_CALL,
+    axpy, check_finite, check_fixed_step, hand_over, visit, IntegrationStats, Integrator, Observer,
+    OdeSystem, SampleGrid,
 };
 use crate::error::IntegrationError;
 
@@ -116,18 +114,13 @@ impl Integrator for Abm6 {
         }
         let last_sample = grid.first + grid.samples as u64 - 1;
         for j in 0..=last_sample {
-            let t = j as f64 / grid.sample_rate;
-            check_finite(system, t, &stepper.y)?;
-            if j >= grid.first {
-                let k = (j - grid.first) as usize;
-                if let ControlFlow::Break(()) =
-                    observer.sample(k, t, &stepper.y, stepper.derivative())
-                {
-                    return Err(IntegrationError::Stopped { time: t });
-                }
-            } else if j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break() {
-                return Err(IntegrationError::Stopped { time: t });
-            }
+            visit(
+                system,
+                &grid,
+                observer,
+                j,
+                (&stepper.y, stepper.derivative()),
+            )?;
             if j == last_sample {
                 break;
             }
@@ -260,18 +253,11 @@ where
         let t = j as f64 / grid.sample_rate;
         check_finite(a, t, &first.y)?;
         check_finite(b, t, &second.y)?;
-        if j >= grid.first {
-            y[..NA].copy_from_slice(&first.y);
-            y[NA..].copy_from_slice(&second.y);
-            f[..NA].copy_from_slice(first.derivative());
-            f[NA..].copy_from_slice(second.derivative());
-            let k = (j - grid.first) as usize;
-            if let ControlFlow::Break(()) = observer.sample(k, t, &y, &f) {
-                return Err(IntegrationError::Stopped { time: t });
-            }
-        } else if j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break() {
-            return Err(IntegrationError::Stopped { time: t });
-        }
+        y[..NA].copy_from_slice(&first.y);
+        y[NA..].copy_from_slice(&second.y);
+        f[..NA].copy_from_slice(first.derivative());
+        f[NA..].copy_from_slice(second.derivative());
+        hand_over(&grid, observer, j, (&y, &f))?;
         if j == last_sample {
             break;
         }

@@ -252,3 +252,39 @@ pub(crate) fn check_fixed_step(
     }
     Ok(())
 }
+
+/// What a fixed-step integrator does at grid instant `j` (time `t`) with state `y` and
+/// derivative `dydt`: checks the state is finite, hands a sample to `observer` (from
+/// `grid.first` on) or calls its settling hook every [`SETTLING_CALL`] instants before;
+/// an error when the state is not finite or the observer stops the run.
+pub(crate) fn visit<S: OdeSystem<N>, const N: usize>(
+    system: &S,
+    grid: &SampleGrid,
+    observer: &mut impl Observer<N>,
+    j: u64,
+    (y, dydt): (&[f64; N], &[f64; N]),
+) -> Result<(), IntegrationError> {
+    check_finite(system, j as f64 / grid.sample_rate, y)?;
+    hand_over(grid, observer, j, (y, dydt))
+}
+
+/// [`visit`] without the check of the state.
+pub(crate) fn hand_over<const N: usize>(
+    grid: &SampleGrid,
+    observer: &mut impl Observer<N>,
+    j: u64,
+    (y, dydt): (&[f64; N], &[f64; N]),
+) -> Result<(), IntegrationError> {
+    let t = j as f64 / grid.sample_rate;
+    let stopped = if j >= grid.first {
+        observer
+            .sample((j - grid.first) as usize, t, y, dydt)
+            .is_break()
+    } else {
+        j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break()
+    };
+    if stopped {
+        return Err(IntegrationError::Stopped { time: t });
+    }
+    Ok(())
+}

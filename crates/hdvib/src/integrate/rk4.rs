@@ -1,10 +1,7 @@
 //! Classical fixed-step Runge-Kutta 4 with `substeps` steps per output sample.
 
-use std::ops::ControlFlow;
-
 use super::{
-    axpy, check_finite, check_fixed_step, IntegrationStats, Integrator, Observer, OdeSystem,
-    SampleGrid, SETTLING_CALL,
+    axpy, check_fixed_step, visit, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid,
 };
 use crate::error::IntegrationError;
 
@@ -70,15 +67,7 @@ impl Integrator for Rk4 {
         let h6 = h / 6.0;
         for j in 0..=last_sample {
             let t = j as f64 / grid.sample_rate;
-            check_finite(system, t, &y)?;
-            if j >= grid.first {
-                let k = (j - grid.first) as usize;
-                if let ControlFlow::Break(()) = observer.sample(k, t, &y, &k1) {
-                    return Err(IntegrationError::Stopped { time: t });
-                }
-            } else if j.is_multiple_of(SETTLING_CALL) && observer.settling(t).is_break() {
-                return Err(IntegrationError::Stopped { time: t });
-            }
+            visit(system, &grid, observer, j, (&y, &k1))?;
             if j == last_sample {
                 break;
             }

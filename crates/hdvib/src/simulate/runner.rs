@@ -186,7 +186,31 @@ struct Runner<'a> {
     stats: SimulationStats,
 }
 
-impl Runner<'_> {
+impl<'a> Runner<'a> {
+    /// The recorder of this runner's channels through `taps`, handing chunks to `emit`.
+    fn recorder<'r, 'e>(
+        &'r mut self,
+        taps: Vec<Tap>,
+        emit: &'r mut Emit<'e>,
+    ) -> Recorder<'r, 'a, 'e> {
+        let samples = self.plan.samples;
+        Recorder {
+            taps,
+            samples,
+            chunk: Chunk {
+                start: 0,
+                columns: vec![Vec::with_capacity(CHUNK.min(samples)); self.channels.len()],
+            },
+            kinematic: Kinematic::of(
+                &self.channels,
+                self.model.excitation(),
+                self.options.tacho_ppr,
+            ),
+            progress: &mut self.progress,
+            emit,
+        }
+    }
+
     /// What the integration of `system` (whose DoFs sit at `index`) starts from: its solver,
     /// with what the method leaves to the system chosen and checked against its fastest mode,
     /// and its initial state. Records the natural frequencies.
@@ -264,24 +288,10 @@ impl Runner<'_> {
     ) -> Result<IntegrationStats, SimulateError> {
         let (solver, y0) = self.prepare(system, index, subsystem)?;
         let failed = |error| SimulateError::Integration { subsystem, error };
-        let samples = self.plan.samples;
-        let mut observer = Recorder {
-            taps: taps(&self.channels, index),
-            samples,
-            chunk: Chunk {
-                start: 0,
-                columns: vec![Vec::with_capacity(CHUNK.min(samples)); self.channels.len()],
-            },
-            progress: &mut self.progress,
-            emit,
-            kinematic: Kinematic::of(
-                &self.channels,
-                self.model.excitation(),
-                self.options.tacho_ppr,
-            ),
-        };
+        let grid = self.plan.grid();
+        let mut observer = self.recorder(taps(&self.channels, index), emit);
         let mut stats = solver
-            .integrate(system, y0, self.plan.grid(), &mut observer)
+            .integrate(system, y0, grid, &mut observer)
             .map_err(failed)?;
         if let Solver::Abm6(m) = solver {
             stats.steps_per_sample = m.substeps;
@@ -308,26 +318,15 @@ impl Runner<'_> {
         let (Solver::Abm6(a), Solver::Abm6(b)) = (trans_solver, tors_solver) else {
             unreachable!("run_split is for ABM6 only")
         };
-        let samples = self.plan.samples;
-        let mut observer = Recorder {
-            taps: taps(&self.channels, |d| Some(Coupled::state_index(d))),
-            samples,
-            chunk: Chunk {
-                start: 0,
-                columns: vec![Vec::with_capacity(CHUNK.min(samples)); self.channels.len()],
-            },
-            progress: &mut self.progress,
+        let grid = self.plan.grid();
+        let mut observer = self.recorder(
+            taps(&self.channels, |d| Some(Coupled::state_index(d))),
             emit,
-            kinematic: Kinematic::of(
-                &self.channels,
-                self.model.excitation(),
-                self.options.tacho_ppr,
-            ),
-        };
+        );
         let (mut st, mut sr) = integrate_split::<_, _, 12, 6, 18>(
             (a, &trans, yt),
             (b, &tors, yr),
-            self.plan.grid(),
+            grid,
             &mut observer,
         )
         .map_err(|error| SimulateError::Integration {
