@@ -59,6 +59,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("operation.load_torque", "output torque amplitude T", "N·m", "paper Sec. 5.1"),
     doc("operation.input_torque", "constant input torque Tin on the cam (only shifts tw statically)", "N·m", "assumed (docs/model.md §5)"),
     doc("operation.output_inertia", "inertia of the load on the output: with a varying operation.speed, Tout gains -J_out alpha_out (alpha_out = the output's angular acceleration); no effect at constant speed", "kg·m²", "chosen; docs/model.md §1.1"),
+    doc("operation.load_table", "a torque added to Tout over time, [[t_s, N·m], ...] from t = 0, linear between points and held after the last; [] = none", "[s, N·m]", "chosen; docs/model.md §1.1"),
     doc("cam", "Equivalent cam EC (wave generator cam + bearing inner ring), index w", "", "paper Tables 1, 3, 4"),
     doc("cam.mass", "mass mw", "kg", "paper Table 1"),
     doc("cam.inertia", "polar moment of inertia Iw", "kg·m²", "paper Table 1"),

@@ -306,3 +306,48 @@ fn an_output_inertia_adds_its_torque_at_a_varying_speed() {
     assert!(worst <= 1e-12 * peak, "{worst:e} of {peak:e}");
     assert!(with_inertia != without);
 }
+
+#[test]
+fn a_load_table_adds_its_torque_over_time() {
+    use hdvib::parameters::LoadKind;
+    let run = |load: LoadKind, table: Vec<[f64; 2]>| {
+        let mut c = Preset::Exp1.config();
+        c.operation.load = load;
+        c.operation.load_table = table;
+        c.simulation.duration = Some(0.05);
+        c.simulation.settle = 0.01;
+        let m = Model::new(&c).unwrap();
+        m.simulate(&SimOptions::from(&c.simulation), &[], &mut no_progress)
+            .unwrap()
+            .data
+    };
+    // A table holding 80 N·m is the constant load of 80 N·m, to the bit.
+    assert_eq!(
+        run(LoadKind::None, vec![[0.0, 80.0], [1.0, 80.0]]),
+        run(LoadKind::Constant, vec![])
+    );
+    // A step in it moves the torsion.
+    assert_ne!(
+        run(LoadKind::None, vec![[0.0, 0.0], [0.03, 80.0]]),
+        run(LoadKind::None, vec![])
+    );
+    // It is not periodic: no repeated period, no line-spectrum theory, no harmonic balance.
+    let mut c = Preset::Exp1.config();
+    c.operation.load_table = vec![[0.0, 0.0], [1.0, 10.0]];
+    c.simulation.repeat_period = true;
+    let m = Model::new(&c).unwrap();
+    let e = m
+        .plan(&SimOptions::from(&c.simulation))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("an operation.load_table"), "{e}");
+    assert!(m.theory(&Default::default()).is_err());
+    assert!(m.steady_state(&Default::default()).is_err());
+    // A table that does not start at 0 is refused in one line naming the key.
+    c.operation.load_table = vec![[1.0, 0.0], [2.0, 10.0]];
+    let e = Model::new(&c).unwrap_err().to_string();
+    assert!(
+        e.starts_with("operation.load_table = [[t, N·m], ...]: must start at time 0"),
+        "{e}"
+    );
+}

@@ -34,7 +34,7 @@ pub use eccentricity::{Eccentricity, MeshErrors};
 pub use load::{InputTorque, LoadKind, OutputLoad};
 pub use mesh_stiffness::MeshStiffness;
 pub use roller_stiffness::RollerStiffness;
-pub use speed::{Move, MoveShape, SpeedProfile};
+pub use speed::{Move, MoveShape, SpeedProfile, TimeTable};
 
 use std::f64::consts::TAU;
 use std::fmt;
@@ -298,6 +298,8 @@ pub struct Excitation {
     speed: Option<Arc<SpeedProfile>>,
     /// The load's inertia on the output, kg·m², felt with a varying speed.
     output_inertia: f64,
+    /// A torque added to Tout over time (`operation.load_table`).
+    load_table: Option<Arc<TimeTable>>,
     mesh_angle: f64,
     cos_alpha: f64,
     sin_alpha: f64,
@@ -319,6 +321,7 @@ impl Excitation {
             output_hz,
             speed: None,
             output_inertia: 0.0,
+            load_table: None,
             mesh_angle,
             cos_alpha: mesh_angle.cos(),
             sin_alpha: mesh_angle.sin(),
@@ -340,6 +343,17 @@ impl Excitation {
     pub fn with_output_inertia(mut self, inertia: f64) -> Self {
         self.output_inertia = inertia;
         self
+    }
+
+    /// This excitation with `table`'s torque (N·m, over time) added to the load `Tout`.
+    pub fn with_load_table(mut self, table: TimeTable) -> Self {
+        self.load_table = Some(Arc::new(table));
+        self
+    }
+
+    /// Whether every input repeats with the response period: a constant speed and no load table.
+    pub fn is_periodic(&self) -> bool {
+        self.speed.is_none() && self.load_table.is_none()
     }
 
     /// The state at time `t` of a varying speed `profile`: the rates scaled to the speed, and
@@ -430,10 +444,14 @@ impl Excitation {
     #[inline]
     pub fn parts_at(&self, t: f64, parts: Parts) -> ExcitationState {
         let state = self.at_phases(&self.phases_at(t), parts);
-        match &self.speed {
+        let mut state = match &self.speed {
             None => state,
             Some(p) => self.at_varying_speed(state, p, t),
+        };
+        if let Some(table) = &self.load_table {
+            state.output_torque += table.at(t);
         }
+        state
     }
 
     /// All excitations at an instant with phases `phases`, for the model `parts`.
@@ -461,6 +479,16 @@ impl Excitation {
     /// the error grows like `j·ε`), and each source adds its values for all instants of a block
     /// at once, so the work vectorises across time.
     pub fn on_grid(&self, t0: f64, dt: f64, parts: Parts, out: &mut [ExcitationState]) {
+        self.on_grid_without_table(t0, dt, parts, out);
+        if let Some(table) = &self.load_table {
+            for (j, state) in out.iter_mut().enumerate() {
+                state.output_torque += table.at(t0 + j as f64 * dt);
+            }
+        }
+    }
+
+    /// [`Excitation::on_grid`] before the load table.
+    fn on_grid_without_table(&self, t0: f64, dt: f64, parts: Parts, out: &mut [ExcitationState]) {
         if let Some(profile) = &self.speed {
             // A varying speed: each instant's angles from the profile (one `sin_cos` each).
             for (b, block) in out.chunks_mut(BLOCK).enumerate() {

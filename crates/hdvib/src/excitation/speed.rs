@@ -305,6 +305,54 @@ impl SpeedProfile {
     }
 }
 
+/// A quantity linear between `(time, value)` points from time 0, held after the last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeTable {
+    points: Vec<(f64, f64)>,
+}
+
+impl TimeTable {
+    /// The table of `points`, which start at time 0 and rise strictly; the error says why not.
+    pub fn new(points: &[(f64, f64)]) -> Result<Self, String> {
+        if points.len() < 2 {
+            return Err(format!(
+                "needs at least 2 points [time, value], has {}",
+                points.len()
+            ));
+        }
+        if points[0].0 != 0.0 {
+            return Err(format!("must start at time 0, starts at {}", points[0].0));
+        }
+        for (i, &(t, v)) in points.iter().enumerate() {
+            if !(t.is_finite() && v.is_finite()) {
+                return Err(format!("point {i} [{t}, {v}] is not finite"));
+            }
+            if i > 0 && t <= points[i - 1].0 {
+                return Err(format!(
+                    "times must rise strictly: point {i} at {t} s follows {} s",
+                    points[i - 1].0
+                ));
+            }
+        }
+        Ok(TimeTable {
+            points: points.to_vec(),
+        })
+    }
+
+    /// The value at time `t` (s).
+    pub fn at(&self, t: f64) -> f64 {
+        let i = self.points.partition_point(|p| p.0 <= t);
+        if i >= self.points.len() {
+            return self.points[self.points.len() - 1].1;
+        }
+        if i == 0 {
+            return self.points[0].1;
+        }
+        let ((t0, v0), (t1, v1)) = (self.points[i - 1], self.points[i]);
+        v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -377,6 +425,18 @@ mod tests {
                 assert!((p.speed(t + 1e-9) - p.speed(t)).abs() < 1e-3 * 3000.0 * RPM);
             }
         }
+    }
+
+    #[test]
+    fn a_time_table_interpolates_and_holds() {
+        let t = TimeTable::new(&[(0.0, 0.0), (2.0, 10.0), (3.0, -5.0)]).unwrap();
+        assert_eq!(t.at(0.0), 0.0);
+        assert_eq!(t.at(1.0), 5.0);
+        assert_eq!(t.at(2.5), 2.5);
+        assert_eq!(t.at(9.0), -5.0);
+        assert!(TimeTable::new(&[(0.0, 1.0)])
+            .unwrap_err()
+            .contains("at least 2"));
     }
 
     #[test]

@@ -87,6 +87,17 @@ impl Model {
         let resolved = resolve(&nominal)?;
         let kinematics = resolved.kinematics();
         let mut drive = drive_model(&resolved, &kinematics);
+        if !config.operation.load_table.is_empty() {
+            let points: Vec<(f64, f64)> = config
+                .operation
+                .load_table
+                .iter()
+                .map(|p| (p[0], p[1]))
+                .collect();
+            let table = crate::excitation::TimeTable::new(&points)
+                .map_err(|e| ConfigError::invalid("operation.load_table", "[[t, N·m], ...]", e))?;
+            drive.excitation = drive.excitation.with_load_table(table);
+        }
         if let Some(p) = profile {
             drive.excitation = drive
                 .excitation

@@ -85,6 +85,10 @@ pub struct Operation {
     /// inertial torque `−J_out α_out` (docs/model.md §1.1).
     #[serde(default)]
     pub output_inertia: f64,
+    /// A torque added to `Tout` over time, `[[t_s, N·m], ...]` from t = 0, linear between points
+    /// and held after the last (empty: none).
+    #[serde(default)]
+    pub load_table: Vec<[f64; 2]>,
 }
 
 /// A rigid body on its spring-damper support to the housing (paper Tables 1, 3, 4).

@@ -120,6 +120,7 @@ impl Config {
                 load_torque: 80.0,
                 input_torque: 0.0,
                 output_inertia: 0.0,
+                load_table: Vec::new(),
             },
             cam: body(
                 0.601,

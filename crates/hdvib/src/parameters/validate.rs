@@ -198,6 +198,14 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
         at_most(key, v, limits::TORQUE, "N·m")?;
     }
     non_negative("operation.output_inertia", o.output_inertia, "kg·m²")?;
+    if !o.load_table.is_empty() {
+        let points: Vec<(f64, f64)> = o.load_table.iter().map(|p| (p[0], p[1])).collect();
+        crate::excitation::TimeTable::new(&points)
+            .map_err(|e| ConfigError::invalid("operation.load_table", "[[t, N·m], ...]", e))?;
+        for p in &o.load_table {
+            at_most("operation.load_table", p[1], limits::TORQUE, "N·m")?;
+        }
+    }
     at_most("operation.output_inertia", o.output_inertia, 1e6, "kg·m²")?;
     // The speed profile's own checks (a table that rises, finite speeds, a move's times).
     o.speed.profile()?;

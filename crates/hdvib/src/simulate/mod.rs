@@ -347,15 +347,15 @@ impl Model {
                 )
                 .into());
             }
-            if options.repeat_period.is_some() {
-                return Err(OptionError::new(
-                    "repeat_period",
-                    true,
-                    "repeats the steady response of a constant speed; with operation.speed \
-                     varying, integrate the whole record (repeat_period = false)",
-                )
-                .into());
-            }
+        }
+        if options.repeat_period.is_some() && !self.excitation().is_periodic() {
+            return Err(OptionError::new(
+                "repeat_period",
+                true,
+                "repeats the steady response of a periodic drive; with operation.speed varying \
+                 or an operation.load_table, integrate the whole record (repeat_period = false)",
+            )
+            .into());
         }
         // At the nominal speed, the profile's largest (docs/model.md §1.1).
         let nyquist_needed = 2.0 * self.excitation().highest_line_hz();

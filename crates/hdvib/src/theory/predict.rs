@@ -71,6 +71,13 @@ impl Default for SteadyStateOptions {
 /// Why [`Model::steady_state`] or [`Model::first_order_lines`] failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SteadyStateError {
+    /// The drive's inputs do not repeat (a varying speed, a load table): it has no periodic
+    /// steady state.
+    #[error(
+        "the harmonic balance needs a periodic drive: a constant speed and no load table \
+         (operation.speed, operation.load_table); simulate instead (hdvib simulate)"
+    )]
+    NotPeriodic,
     /// The averaged model could not be formed (a non-finite average).
     #[error(transparent)]
     Linear(#[from] LinearModelError),
@@ -191,6 +198,9 @@ impl Model {
         &self,
         options: &SteadyStateOptions,
     ) -> Result<SteadyState, SteadyStateError> {
+        if !self.excitation().is_periodic() {
+            return Err(SteadyStateError::NotPeriodic);
+        }
         let model = self.drive();
         let system = Translational(model);
         let period = self.kinematics().response_period;

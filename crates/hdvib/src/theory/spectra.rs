@@ -264,6 +264,14 @@ impl Model {
     /// [0, 1).
     pub fn theory(&self, options: &TheoryOptions) -> Result<TheorySpectra, TheoryError> {
         let kinematics = self.kinematics();
+        if !self.excitation().is_periodic() {
+            return Err(TheoryError::Unsupported(
+                "the line-spectrum theory is for a constant speed and a periodic load; with \
+                 operation.speed varying or an operation.load_table, simulate and analyse the \
+                 record (hdvib orders, hdvib spectrogram)"
+                    .to_string(),
+            ));
+        }
         if !kinematics.output_same_direction {
             return Err(TheoryError::Unsupported(
                 "the line-spectrum theory (paper Sec. 4.3, docs/model.md §6) is stated for the \
