@@ -48,7 +48,9 @@ impl ConfigArgs {
             (Some(name), Some(text)) => Some(ConfigText { name, text }),
             _ => None,
         };
-        Ok(config::load(preset, file, &self.overrides)?)
+        let mut config = config::load(preset, file, &self.overrides)?;
+        hdvib_io::read::resolve_speed_file(&mut config)?;
+        Ok(config)
     }
 
     /// Loads the configuration and builds its model (validated, contact models resolved).

@@ -44,7 +44,8 @@ impl PyConfig {
         overrides: Vec<String>,
     ) -> PyResult<Self> {
         let text = file.as_ref().map(|(name, text)| ConfigText { name, text });
-        let config = config::load(preset, text, &overrides).map_err(errors::config)?;
+        let mut config = config::load(preset, text, &overrides).map_err(errors::config)?;
+        hdvib_io::read::resolve_speed_file(&mut config).map_err(errors::io)?;
         Ok(PyConfig {
             preset,
             file,

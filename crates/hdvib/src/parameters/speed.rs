@@ -23,12 +23,16 @@ pub enum Speed {
     Table(Vec<[f64; 2]>),
     /// A point-to-point move, repeated: `speed = { move = { cruise_rpm = ..., ... } }`.
     Move(Move),
+    /// A table in a CSV file of `time_s,rpm` rows: `speed = { table_file = "path.csv" }`. The
+    /// library does no I/O: `hdvib_io::read::resolve_speed_file` (which `hdvib` and the Python
+    /// package call) reads it into a [`Speed::Table`] before the model is built.
+    TableFile(String),
 }
 
 /// What `operation.speed` accepts, for its errors.
 pub const SPEED_FORMS: &str = "\"constant\", { ramp = [from_rpm, to_rpm], duration = s }, \
-    { table = [[t_s, rpm], ...] } or { move = { cruise_rpm, acceleration, cruise, dwell, \
-    deceleration?, return_stroke?, shape? } }";
+    { table = [[t_s, rpm], ...] }, { table_file = \"path.csv\" } or { move = { cruise_rpm, \
+    acceleration, cruise, dwell, deceleration?, return_stroke?, shape? } }";
 
 impl Speed {
     /// The profile, or `None` for a constant speed (a table or ramp at one speed included: it
@@ -42,6 +46,14 @@ impl Speed {
                 SpeedProfile::table(&points)?
             }
             Speed::Move(m) => SpeedProfile::point_to_point(m)?,
+            Speed::TableFile(path) => {
+                return Err(ConfigError::invalid(
+                    "operation.speed",
+                    format!("{{ table_file = {path:?} }}"),
+                    "the file has not been read: hdvib reads it before building the model \
+                     (hdvib_io::read::resolve_speed_file); in the library give { table = ... }",
+                ))
+            }
         };
         Ok((!p.is_constant()).then_some(p))
     }
@@ -73,6 +85,9 @@ enum Out<'a> {
         #[serde(rename = "move")]
         m: &'a Move,
     },
+    File {
+        table_file: &'a str,
+    },
 }
 
 impl Serialize for Speed {
@@ -85,6 +100,7 @@ impl Serialize for Speed {
             },
             Speed::Table(t) => Out::Table { table: t },
             Speed::Move(m) => Out::Move { m },
+            Speed::TableFile(path) => Out::File { table_file: path },
         }
         .serialize(s)
     }
@@ -101,6 +117,12 @@ struct RampIn {
 #[serde(deny_unknown_fields)]
 struct TableIn {
     table: Vec<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileIn {
+    table_file: String,
 }
 
 #[derive(Deserialize)]
@@ -127,6 +149,10 @@ impl<'de> Deserialize<'de> for Speed {
                 .try_into::<TableIn>()
                 .map(|t| Speed::Table(t.table))
                 .map_err(|e| D::Error::custom(format!("a table: {}", e.message()))),
+            toml::Value::Table(t) if t.contains_key("table_file") => v
+                .try_into::<FileIn>()
+                .map(|f| Speed::TableFile(f.table_file))
+                .map_err(|e| D::Error::custom(format!("a table file: {}", e.message()))),
             toml::Value::Table(t) if t.contains_key("move") => v
                 .try_into::<MoveIn>()
                 .map(|m| Speed::Move(m.m))

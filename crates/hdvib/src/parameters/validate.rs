@@ -207,8 +207,11 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
         }
     }
     at_most("operation.output_inertia", o.output_inertia, 1e6, "kg·m²")?;
-    // The speed profile's own checks (a table that rises, finite speeds, a move's times).
-    o.speed.profile()?;
+    // The speed profile's own checks (a table that rises, finite speeds, a move's times); a
+    // table file is checked when it is read.
+    if !matches!(o.speed, super::Speed::TableFile(_)) {
+        o.speed.profile()?;
+    }
     if let Some(rpm) = o.speed.constant_rpm() {
         positive("operation.speed", rpm, "rpm")?;
     }
