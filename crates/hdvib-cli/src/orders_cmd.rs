@@ -1,7 +1,7 @@
 //! `hdvib orders`: computed order tracking, the order spectrum, and its peaks matched to the
 //! drive's families in orders of the input shaft.
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use clap::{ArgGroup, Args};
 use hdvib::analysis::{
     analyze_orders, AnalysisError, OrderAnalysis, OrderAnalysisOptions, OrderError, OrderReport,
@@ -47,6 +47,11 @@ pub struct OrdersArgs {
     /// Sidebands ±k/i around each carrier.
     #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
     pub sidebands: u32,
+    /// Least prominence of a peak over the higher of its two flanking minima, dB. A run-up
+    /// broadens its lines, and a weak carrier (C+ is 15 times weaker than C− in exp1) three bins
+    /// from a strong sideband stands out by 1-3 dB only: try 1.
+    #[arg(long, value_name = "DB", default_value_t = 6.0)]
+    pub prominence: f64,
     /// Print JSON: {"ratio", "output_order", "revolutions", "samples_per_rev", "max_order",
     /// "min_rpm", "max_rpm", "tolerance_order", "matched": [{"family", "n", "k",
     /// "predicted_order", "measured_order", "amplitude"}], "unmatched": [{"order", "amplitude"}],
@@ -102,6 +107,12 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     if let Some(n) = args.samples_per_rev {
         order.samples_per_rev = n;
     }
+    if !(args.prominence.is_finite() && args.prominence >= 0.0) {
+        bail!(
+            "--prominence {}: must be a finite number of dB >= 0",
+            args.prominence
+        );
+    }
     let options = OrderAnalysisOptions {
         teeth,
         fixed: args.drive.fixed(),
@@ -109,6 +120,10 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
         window,
         tolerance: args.tolerance,
         sidebands: args.sidebands,
+        peaks: hdvib::signal::PeakOptions {
+            min_prominence_db: args.prominence,
+            ..Default::default()
+        },
     };
     let staging = args.out.staging()?;
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)

@@ -33,16 +33,31 @@ fn simulate(speed: Speed, duration: f64) -> (Model, Vec<f64>, Vec<f64>, f64) {
 /// The carriers n = 2, 4, 6 of the three families in the order spectrum: `(family, n,
 /// predicted order, measured order, amplitude, height over the spectrum's median)`. The
 /// measured order is the largest local maximum within ±0.005 order (1.5 bins) of the predicted
-/// one. With `check_matcher`, the default peak finder (`report.matched`) must find C0 and C−
-/// too; it can miss C+, which is 15 times weaker than C− (as at constant speed) and three bins
-/// from C−'s first lower sideband, and in a move, whose strokes broaden every line.
+/// one. With `check_matcher`, the peak finder and matcher (`report.matched`) must list it too,
+/// within 0.01 order (in a move, whose strokes broaden every line, they may miss a carrier).
 fn carriers_found(
     x: &[f64],
     angle: &[f64],
     fs: f64,
     check_matcher: bool,
 ) -> Vec<(Family, u32, f64, f64, f64, f64)> {
-    let a = analyze_orders(x, angle, fs, &OrderAnalysisOptions::new((200, 202))).unwrap();
+    // With `check_matcher`, as `hdvib orders --max-order 8 --prominence 1` (the README's
+    // run-up), else the defaults (orders to 20, 80 samples per revolution): a run-up broadens
+    // its lines, and C+ (15 times weaker than C−, three bins from C−'s first lower sideband)
+    // stands out by 1-3 dB only.
+    let options = if check_matcher {
+        OrderAnalysisOptions {
+            order: hdvib::signal::OrderOptions::new(8.0),
+            peaks: hdvib::signal::PeakOptions {
+                min_prominence_db: 1.0,
+                ..Default::default()
+            },
+            ..OrderAnalysisOptions::new((200, 202))
+        }
+    } else {
+        OrderAnalysisOptions::new((200, 202))
+    };
+    let a = analyze_orders(x, angle, fs, &options).unwrap();
     let s = &a.spectrum;
     // The median over orders 1 to 7, where the carriers are.
     let mut sorted: Vec<f64> = (0..s.amplitude.len())
@@ -80,7 +95,7 @@ fn carriers_found(
                 s.amplitude[k],
                 s.amplitude[k] / median,
             ));
-            if check_matcher && family != Family::CarrierPlus {
+            if check_matcher {
                 assert!(
                     a.report.matched.iter().any(|m| m.family == family
                         && m.n == n

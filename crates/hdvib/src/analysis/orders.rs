@@ -108,6 +108,10 @@ pub struct OrderAnalysisOptions {
     pub tolerance: Option<f64>,
     /// Sidebands `±k / i` around each carrier (default 6, as [`super::DEFAULT_SIDEBANDS`]).
     pub sidebands: u32,
+    /// How peaks are found in the order spectrum (default [`PeakOptions::default`]: 15 dB
+    /// above the floor, 6 dB of prominence). A run-up broadens its lines, so a weak carrier
+    /// next to a strong sideband may need less prominence (`hdvib orders --prominence`).
+    pub peaks: PeakOptions,
 }
 
 impl OrderAnalysisOptions {
@@ -120,6 +124,7 @@ impl OrderAnalysisOptions {
             window: Window::Hann,
             tolerance: None,
             sidebands: super::DEFAULT_SIDEBANDS,
+            peaks: PeakOptions::default(),
         }
     }
 }
@@ -241,7 +246,7 @@ pub fn analyze_orders(
         });
     }
     let spectrum = order_spectrum(&resampled, options.window)?;
-    let peaks = find_peaks(&spectrum, &PeakOptions::default());
+    let peaks = find_peaks(&spectrum, &options.peaks);
     let tolerance = options.tolerance.unwrap_or(2.0 * spectrum.frequency_step);
     let (matched, unmatched) = match_orders(&peaks, &lines, tolerance);
     let report = OrderReport {

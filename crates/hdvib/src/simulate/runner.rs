@@ -33,15 +33,12 @@ struct Tap {
 }
 
 /// The taps of `channels` on a system whose displacement and velocity of `dof` sit at the state
-/// indices `index(dof)` (or that does not hold it: `None`).
+/// indices `index(dof)` (or that does not hold it: `None`); the kinematic channels have none.
 fn taps(channels: &[Channel], index: impl Fn(Dof) -> Option<(usize, usize)>) -> Vec<Tap> {
     channels
         .iter()
         .enumerate()
         .filter_map(|(column, c)| {
-            if c.is_kinematic() {
-                return None;
-            }
             let (disp, vel) = index(c.dof)?;
             Some(match c.quantity {
                 Quantity::Displacement => Tap {
@@ -54,13 +51,13 @@ fn taps(channels: &[Channel], index: impl Fn(Dof) -> Option<(usize, usize)>) -> 
                     from_derivative: false,
                     index: vel,
                 },
-                Quantity::Acceleration | Quantity::Angle | Quantity::Speed | Quantity::Tacho => {
-                    Tap {
-                        column,
-                        from_derivative: true,
-                        index: vel,
-                    }
-                }
+                Quantity::Acceleration => Tap {
+                    column,
+                    from_derivative: true,
+                    index: vel,
+                },
+                // Functions of time, recorded by `Kinematic`.
+                Quantity::Angle | Quantity::Speed | Quantity::Tacho => return None,
             })
         })
         .collect()
