@@ -221,6 +221,9 @@ fn join<const N: usize, const H: usize>(v: &[f64; H], a: &[f64; H]) -> [f64; N] 
 
 impl OdeSystem<12> for Translational<'_> {
     type Forcing = ExcitationState;
+    fn next_kink(&self, t: f64) -> f64 {
+        self.0.excitation.next_kink(t)
+    }
     #[inline]
     fn forcing(&self, t: f64) -> ExcitationState {
         self.0.excitation.parts_at(t, Parts::TRANSLATION)
@@ -241,6 +244,9 @@ impl OdeSystem<12> for Translational<'_> {
 
 impl OdeSystem<6> for Torsional<'_> {
     type Forcing = ExcitationState;
+    fn next_kink(&self, t: f64) -> f64 {
+        self.0.excitation.next_kink(t)
+    }
     #[inline]
     fn forcing(&self, t: f64) -> ExcitationState {
         self.0.excitation.parts_at(t, Parts::TORSION)
@@ -261,6 +267,9 @@ impl OdeSystem<6> for Torsional<'_> {
 
 impl OdeSystem<18> for Coupled<'_> {
     type Forcing = ExcitationState;
+    fn next_kink(&self, t: f64) -> f64 {
+        self.0.excitation.next_kink(t)
+    }
     #[inline]
     fn forcing(&self, t: f64) -> ExcitationState {
         self.0.excitation.parts_at(t, Parts::ALL)

@@ -351,6 +351,20 @@ impl Excitation {
         self
     }
 
+    /// The first time after `t` at which an input's derivatives jump: a join of the speed
+    /// profile's pieces or a point of the load table (`f64::INFINITY` if none).
+    pub fn next_kink(&self, t: f64) -> f64 {
+        let speed = self
+            .speed
+            .as_ref()
+            .map_or(f64::INFINITY, |p| p.next_join_after(t));
+        let load = self
+            .load_table
+            .as_ref()
+            .map_or(f64::INFINITY, |l| l.next_point_after(t));
+        speed.min(load)
+    }
+
     /// Whether every input repeats with the response period: a constant speed and no load table.
     pub fn is_periodic(&self) -> bool {
         self.speed.is_none() && self.load_table.is_none()

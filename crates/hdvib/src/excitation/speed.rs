@@ -286,6 +286,28 @@ impl SpeedProfile {
         most
     }
 
+    /// The first join of two pieces after `t` (s), where the speed's derivatives jump, or
+    /// `f64::INFINITY` (a profile held after its end has none later).
+    pub fn next_join_after(&self, t: f64) -> f64 {
+        let (base, local) = if self.repeats {
+            let k = (t / self.end).floor().max(0.0);
+            (k * self.end, t - k * self.end)
+        } else {
+            (0.0, t)
+        };
+        if let Some(p) = self.pieces.iter().skip(1).find(|p| p.start > local) {
+            return base + p.start;
+        }
+        if local < self.end {
+            return base + self.end;
+        }
+        if self.repeats {
+            base + self.end + self.pieces.get(1).map_or(self.end, |p| p.start)
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// The time the profile is defined up to, s (`f64::INFINITY` if it repeats).
     pub fn covers(&self) -> f64 {
         if self.repeats {
@@ -337,6 +359,15 @@ impl TimeTable {
         Ok(TimeTable {
             points: points.to_vec(),
         })
+    }
+
+    /// The first point after `t` (s), where the slope jumps, or `f64::INFINITY`.
+    pub fn next_point_after(&self, t: f64) -> f64 {
+        self.points
+            .iter()
+            .map(|p| p.0)
+            .find(|&pt| pt > t)
+            .unwrap_or(f64::INFINITY)
     }
 
     /// The value at time `t` (s).
@@ -419,6 +450,11 @@ mod tests {
                 p.angle(1.0) / TAU
             );
             check_angle_is_the_integral(&p, 4.5);
+            // The joins: 0.1 (end of the acceleration), 0.6, 0.8, 1.0, 1.1, ..., then the next cycle.
+            assert!((p.next_join_after(0.0) - 0.1).abs() < 1e-12);
+            assert!((p.next_join_after(0.1) - 0.6).abs() < 1e-12);
+            assert!((p.next_join_after(1.95) - 2.0).abs() < 1e-12);
+            assert!((p.next_join_after(2.0) - 2.1).abs() < 1e-12);
             // Continuous speed at the pieces' joins.
             for k in 0..4000 {
                 let t = k as f64 * 1e-3;

@@ -30,6 +30,12 @@ use crate::error::IntegrationError;
 /// Largest `ω_max h` [`Abm6::check`] accepts (76 % of the PECE pair's imaginary-axis bound).
 pub const ABM6_STABILITY_LIMIT: f64 = 0.40;
 
+/// `ω_max h` for which the simulator chooses ABM6's steps when the record holds free
+/// vibration (a varying speed or load, or a settling too short for the free response to decay):
+/// a lightly damped mode then keeps its phase to about 1e-6 over 1e4 steps, where at the
+/// stability limit it drifts by 4e-3 of the peak (docs/model.md §9.12).
+pub const ABM6_TRANSIENT_LIMIT: f64 = 0.10;
+
 /// Adams–Bashforth–Moulton 6 (PECE) with `substeps` fixed steps per output sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Abm6 {
@@ -63,7 +69,12 @@ impl Abm6 {
     /// The fewest steps per sample at `sample_rate` that keep `omega_max h ≤ ABM6_STABILITY_LIMIT`
     /// (at least 1).
     pub fn steps_for(omega_max: f64, sample_rate: f64) -> u32 {
-        let steps = (omega_max / (ABM6_STABILITY_LIMIT * sample_rate)).ceil();
+        Abm6::steps_within(omega_max, sample_rate, ABM6_STABILITY_LIMIT)
+    }
+
+    /// The fewest steps per sample at `sample_rate` that keep `omega_max h ≤ limit` (at least 1).
+    pub fn steps_within(omega_max: f64, sample_rate: f64, limit: f64) -> u32 {
+        let steps = (omega_max / (limit * sample_rate)).ceil();
         if steps.is_finite() && steps >= 1.0 {
             steps.min(u32::MAX as f64) as u32
         } else {
@@ -74,10 +85,15 @@ impl Abm6 {
     /// These settings with the steps chosen for a system whose fastest mode is `omega_max`
     /// (rad/s), when they are not given.
     pub fn for_mode(self, omega_max: f64, sample_rate: f64) -> Abm6 {
+        self.within(omega_max, sample_rate, ABM6_STABILITY_LIMIT)
+    }
+
+    /// As [`Abm6::for_mode`] with `ω_max h ≤ limit` (e.g. [`ABM6_TRANSIENT_LIMIT`]).
+    pub fn within(self, omega_max: f64, sample_rate: f64, limit: f64) -> Abm6 {
         Abm6 {
             substeps: Some(
                 self.substeps
-                    .unwrap_or_else(|| Abm6::steps_for(omega_max, sample_rate)),
+                    .unwrap_or_else(|| Abm6::steps_within(omega_max, sample_rate, limit)),
             ),
         }
     }
@@ -145,6 +161,10 @@ struct Stepper<'a, S: OdeSystem<N>, const N: usize> {
     hist: [[f64; N]; 6],
     newest: usize,
     steps_taken: u64,
+    /// Steps before this index are RK4 steps (the start, and a restart after a kink).
+    start_until: u64,
+    /// The next kink of the inputs ([`OdeSystem::next_kink`]).
+    next_kink: f64,
     stats: IntegrationStats,
 }
 
@@ -163,6 +183,8 @@ impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
             hist,
             newest: 0,
             steps_taken: 0,
+            start_until: 5,
+            next_kink: system.next_kink(0.0),
             stats: IntegrationStats {
                 derivative_evaluations: 1,
                 ..IntegrationStats::default()
@@ -186,8 +208,16 @@ impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
         let y = &mut self.y;
         for i in 0..s {
             let end = &self.forcing[in_block * s + i + 1];
-            if self.steps_taken < 5 {
-                *y = rk4_start(system, *y, self.hist[self.newest], t + i as f64 * h, h, end);
+            let t_step = t + i as f64 * h;
+            if t_step + h >= self.next_kink {
+                // The inputs' derivatives jump within this step: the history before it does not
+                // extrapolate past it. This step and the six after it (a whole new history) are
+                // RK4 steps.
+                self.start_until = self.steps_taken + 7;
+                self.next_kink = system.next_kink(t_step + h);
+            }
+            if self.steps_taken < self.start_until {
+                *y = rk4_start(system, *y, self.hist[self.newest], t_step, h, end);
                 self.stats.derivative_evaluations += 4 * START_SUBSTEPS as u64 - 1;
             } else {
                 let hist = &self.hist;

@@ -20,7 +20,7 @@ pub mod dopri5;
 pub mod rk4;
 pub mod test_problems;
 
-pub use abm6::{integrate_split, Abm6, ABM6_STABILITY_LIMIT};
+pub use abm6::{integrate_split, Abm6, ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT};
 pub use dopri5::Dopri5;
 pub use rk4::{Rk4, RK4_STABILITY_LIMIT};
 
@@ -131,6 +131,12 @@ pub trait OdeSystem<const N: usize> {
     /// Name of state component `i`, for error messages.
     fn state_name(&self, i: usize) -> String {
         format!("y[{i}]")
+    }
+    /// The first time after `t` (s) at which the inputs' time derivatives jump (the joins of a
+    /// speed profile's pieces, say), or `f64::INFINITY` (the default: smooth). A multistep
+    /// method restarts its history there ([`Abm6`]).
+    fn next_kink(&self, _t: f64) -> f64 {
+        f64::INFINITY
     }
 }
 

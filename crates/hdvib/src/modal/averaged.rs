@@ -125,6 +125,21 @@ impl AveragedSystem {
             .solve(&self.load_over_mass)
     }
 
+    /// The slowest decay rate of the free response, `min |Re λ|` over the eigenvalues `λ` of the
+    /// state matrix `[[0, I], [−Ā, −C̄]]`, 1/s; `None` if they cannot be computed.
+    pub fn slowest_decay_rate(&self) -> Option<f64> {
+        let h = self.stiffness_over_mass.nrows();
+        let mut a = DMatrix::<f64>::zeros(2 * h, 2 * h);
+        for i in 0..h {
+            a[(i, h + i)] = 1.0;
+            for j in 0..h {
+                a[(h + i, j)] = -self.stiffness_over_mass[(i, j)];
+                a[(h + i, h + j)] = -self.damping_over_mass[(i, j)];
+            }
+        }
+        eigenvalues(&a).map(|l| l.iter().map(|z| z.re.abs()).fold(f64::INFINITY, f64::min))
+    }
+
     /// Undamped natural angular frequencies `sqrt(|λ|)` of `Ā`, rad/s, ascending; `None` if `Ā`
     /// is not finite or its eigenvalues do not converge (`eigenvalues`, bounded).
     pub fn natural_angular_frequencies(&self) -> Option<Vec<f64>> {

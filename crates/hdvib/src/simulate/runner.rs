@@ -13,6 +13,7 @@ use crate::error::{IntegrationError, OptionError, SimulateError};
 use crate::excitation::Excitation;
 use crate::integrate::{
     integrate_split, IntegrationStats, Integrator, Observer, OdeSystem, Solver,
+    ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT,
 };
 use crate::modal::AveragedSystem;
 use crate::model::Model;
@@ -21,6 +22,10 @@ use crate::parameters::Initial;
 /// Instants over a revolution and over a response period at which ABM6's step is checked
 /// against the frozen system's fastest mode.
 const FROZEN_INSTANTS: usize = 64;
+
+/// Time constants of its slowest free mode after which a settled record is taken as the
+/// steady response (e^−20 = 2e-9 of the initial transient left), for ABM6's steps.
+const SETTLED_TIME_CONSTANTS: f64 = 20.0;
 
 /// Samples in a chunk handed on at once, and between two progress reports.
 pub(super) const CHUNK: usize = 4096;
@@ -254,7 +259,20 @@ impl<'a> Runner<'a> {
                         .to_string(),
                 })?;
             omega_max = omega_max.max(frozen);
-            solver = solver.for_mode(omega_max, self.plan.sample_rate);
+            // At the stability limit while the record is the steady response (a periodic drive
+            // and a settling of at least 20 time constants of the slowest free mode); else the
+            // free vibration is in the record, and the steps are chosen for its accuracy.
+            let decay = averaged.slowest_decay_rate().unwrap_or(0.0);
+            let steady = self.model.excitation().is_periodic()
+                && self.plan.t0 * decay >= SETTLED_TIME_CONSTANTS;
+            let limit = if steady {
+                ABM6_STABILITY_LIMIT
+            } else {
+                ABM6_TRANSIENT_LIMIT
+            };
+            if let Solver::Abm6(m) = solver {
+                solver = Solver::Abm6(m.within(omega_max, self.plan.sample_rate, limit));
+            }
         }
         solver
             .check(omega_max, self.plan.sample_rate)
