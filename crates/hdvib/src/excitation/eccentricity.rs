@@ -48,14 +48,7 @@ impl Eccentricity {
     /// The flexspline's errors from its amplitudes `Ef0..EfN` (m), phases of orders 1..N (rad)
     /// and the zone asymmetry δ (rad), at input frequency `input_hz`.
     pub fn flexspline(amplitudes: &[f64], phases: &[f64], asymmetry: f64, input_hz: f64) -> Self {
-        Eccentricity::new(
-            Part::Flexspline,
-            false,
-            input_hz,
-            amplitudes,
-            phases,
-            asymmetry,
-        )
+        Eccentricity::fixed(Part::Flexspline, amplitudes, phases, asymmetry, input_hz)
     }
 
     /// The errors of `part` when it is the output, turning at the signed output frequency

@@ -103,30 +103,9 @@ impl SpeedProfile {
 
     /// Linear between the points `(time s, rpm)`, which start at time 0 and rise strictly.
     pub fn table(points: &[(f64, f64)]) -> Result<Self, ConfigError> {
-        let bad = |e: String| ConfigError::invalid("operation.speed", "{ table = [...] }", e);
-        if points.len() < 2 {
-            return Err(bad(format!(
-                "needs at least 2 points [time, rpm], has {}",
-                points.len()
-            )));
-        }
-        if points[0].0 != 0.0 {
-            return Err(bad(format!(
-                "must start at time 0, starts at {}",
-                points[0].0
-            )));
-        }
-        for (i, &(t, rpm)) in points.iter().enumerate() {
-            if !(t.is_finite() && rpm.is_finite()) {
-                return Err(bad(format!("point {i} [{t}, {rpm}] is not finite")));
-            }
-            if i > 0 && t <= points[i - 1].0 {
-                return Err(bad(format!(
-                    "times must rise strictly: point {i} at {t} s follows {} s",
-                    points[i - 1].0
-                )));
-            }
-        }
+        // The checks of any table in time (from 0, rising, finite).
+        TimeTable::new(points)
+            .map_err(|e| ConfigError::invalid("operation.speed", "{ table = [...] }", e))?;
         let mut pieces = Vec::with_capacity(points.len() - 1);
         let mut angle = 0.0;
         for w in points.windows(2) {

@@ -86,10 +86,7 @@ pub(super) fn run(
         )
         .into());
     }
-    let torsion = wanted
-        .iter()
-        .any(|c| !c.is_translational() && !c.is_kinematic());
-    let translation = wanted.iter().any(Channel::is_translational) || !torsion;
+    let (translation, torsion) = runner::subsystems(&wanted);
     let state: Vec<Channel> = Channel::all()
         .into_iter()
         .filter(|c| c.quantity != Quantity::Acceleration)

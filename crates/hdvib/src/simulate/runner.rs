@@ -354,6 +354,19 @@ impl<'a> Runner<'a> {
     }
 }
 
+/// Which subsystems `channels` need integrated: `(translation, torsion)`. The kinematic
+/// channels need no integration: they go with translation (integrated alone when they are all
+/// that is asked for).
+pub(super) fn subsystems(channels: &[Channel]) -> (bool, bool) {
+    let torsion = channels
+        .iter()
+        .any(|c| !c.is_translational() && !c.is_kinematic());
+    (
+        channels.iter().any(Channel::is_translational) || !torsion,
+        torsion,
+    )
+}
+
 /// Integrates `model` over `plan`, handing the samples of `channels` (all 27 if empty) to `sink`
 /// in chunks; returns the channels and the work done.
 pub(super) fn run(
@@ -370,12 +383,7 @@ pub(super) fn run(
         channels.to_vec()
     };
     let drive = model.drive();
-    // The kinematic channels need no integration: they go with translation (integrated alone
-    // when they are all that is asked for).
-    let need_torsion = channels
-        .iter()
-        .any(|c| !c.is_translational() && !c.is_kinematic());
-    let need_translation = channels.iter().any(Channel::is_translational) || !need_torsion;
+    let (need_translation, need_torsion) = subsystems(&channels);
     let total = plan.samples as u64;
     let parallel = match options.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2,
