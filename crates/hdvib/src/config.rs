@@ -118,11 +118,35 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     },
     doc("rollers.form", "model source: \"stiffness\" (each loaded roller a spring kf along its normal) or \"literal\" (Eq. 11-15 as printed; degenerate, docs/model.md §3)", "-", "docs/model.md §3"),
     doc("rollers.orders", "model source: even orders of fn kept in the fitted series", "-", "docs/model.md §3 (Fig. 12: seven)"),
+    KeyDoc {
+        key: "rollers.orbit",
+        meaning: "the rollers' orbit with the cage, as a ball bearing's geometry: sets the cage, BPFO, BPFI and BSF frequencies and lets a bearing fault's rollers orbit; the healthy stiffness series stay as they are (their ripple of Nr-fold orders is beyond the fitted orders); absent: no orbit",
+        unit: "",
+        source: "docs/model.md §10.3 (example: an assumed 4.76 mm ball on the EFS bore)",
+        example: Some("{ ball_diameter = 0.00476, pitch_diameter = 0.0548, contact_angle = 0.0 }"),
+    },
+    doc("rollers.orbit.ball_diameter", "ball diameter d", "m", "assumed"),
+    doc("rollers.orbit.pitch_diameter", "pitch diameter D of the balls' centres (> d)", "m", "assumed"),
+    doc("rollers.orbit.contact_angle", "contact angle alpha, in [0, pi/2)", "rad", "assumed"),
     doc("installation_error", "Eccentricity along the meshing direction: ef1 = Ef0 + sum_n Efn cos(2 pi n fn t + phase_n), ef2 = the same with (-1)^n and phase_n + n asymmetry; ec1, ec2 likewise at n (fn - fc)", "", "paper Eq. 17-26, Table 2; docs/model.md §4"),
     doc("installation_error.flexspline", "Ef0..EfN, orders 0..N of fn", "m", "paper Table 2 (orders 3 and 7 reconstructed)"),
     doc("installation_error.flexspline_phase", "phases of orders 1..N (one fewer than flexspline)", "rad", "assumed 0"),
     doc("installation_error.circular_spline", "Ec0..EcN, orders 0..N of fn - fc", "m", "paper Table 2, assumed equal to the flexspline's"),
     doc("installation_error.circular_spline_phase", "phases of orders 1..N (one fewer than circular_spline)", "rad", "assumed 0"),
+    KeyDoc {
+        key: "installation_error.flexspline_eccentricity",
+        meaning: "the flexspline's error from its eccentricity [e, theta0] (paper Eq. 18 with f the identity: ef1 = e sin(2 pi fn t - theta0), ef2 = -ef1), in place of flexspline and flexspline_phase; absent: the typed coefficients",
+        unit: "m, rad",
+        source: "paper Eq. 18; docs/model.md §4.1",
+        example: Some("[5e-6, 0.0]"),
+    },
+    KeyDoc {
+        key: "installation_error.circular_spline_eccentricity",
+        meaning: "the circular spline's error from its eccentricity [e, theta0] (ec1 = e sin(2 pi (fn - fc) t - theta0)), in place of circular_spline and circular_spline_phase; absent: the typed coefficients",
+        unit: "m, rad",
+        source: "paper Eq. 18, 23; docs/model.md §4.1",
+        example: Some("[5e-6, 0.0]"),
+    },
     doc("installation_error.asymmetry", "extra lag delta of meshing zone 2 beyond pi (0 = centrosymmetric; nonzero lets odd orders of fn through)", "rad", "extension, docs/model.md §4"),
     doc("simulation", "Time integration and sampling", "", "docs/model.md §5"),
     doc("simulation.sample_rate", "output sample rate", "Hz", "paper Sec. 6 (accelerometer)"),
@@ -145,6 +169,22 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation.repeat_period", "integrate the settling and one repeat unit of the steady response (the fewest whole response periods on whole samples), then repeat it over the record; exact for this constant-speed model once it has settled, refused when the response is not periodic to periodicity_tolerance after settle", "-", "chosen; docs/model.md §9"),
     doc("simulation.periodicity_tolerance", "largest periodicity defect repeat_period accepts: per displacement and velocity of the subsystems integrated, |x(t0 + unit) - x(t0)| / max|x| over the unit", "-", "chosen"),
     doc("simulation.tacho_ppr", "pulses per revolution of the wave generator in the tacho channel (1 over the first half of each pulse, 0 over the second)", "-", "chosen"),
+    KeyDoc {
+        key: "faults",
+        meaning: "local faults, a list of tables [[faults]] each with a kind: \"tooth\" (a flexspline or circular spline tooth: part, position, stiffness_loss, chip_depth), \"crack\" (a flexspline fatigue crack: position, arc, stiffness_loss) or \"bearing\" (a wave generator bearing defect, needs rollers.orbit: location, position, width, depth); a fault of severity 0 changes nothing; absent: the healthy drive",
+        unit: "",
+        source: "docs/model.md §10",
+        example: Some("[{ kind = \"tooth\", part = \"flexspline\", position = 0.0, stiffness_loss = 0.3, chip_depth = 0.0 }]"),
+    },
+    doc("faults.kind", "\"tooth\", \"crack\" or \"bearing\"", "-", "docs/model.md §10"),
+    doc("faults.part", "tooth: the part with the defective tooth, \"flexspline\" or \"circular_spline\"", "-", "docs/model.md §10.2"),
+    doc("faults.position", "angle of the defect at t = 0 (default 0): tooth and crack, on their part from OX; bearing outer race, on the flexspline from OX; inner race, on the cam from its major axis OY' (where the rollers are loaded); ball, its spin angle (0 facing the outer race)", "rad", "docs/model.md §10"),
+    doc("faults.stiffness_loss", "tooth: fraction of a meshing zone's mean stiffness lost while the tooth is at the zone's centre (a root crack; default 0); crack: fraction of the flexspline's local radial stiffness lost at the crack's centre; in [0, 1)", "-", "docs/model.md §10.2, §10.4"),
+    doc("faults.chip_depth", "tooth: material missing from a chipped tooth's flank, a profile error at the zone's centre (default 0); at most 1e-3", "m", "docs/model.md §10.2"),
+    doc("faults.arc", "crack: width at half loss of the weakened arc of the flexspline (default 0.1), in (0, pi]", "rad", "docs/model.md §10.4"),
+    doc("faults.location", "bearing: \"outer_race\", \"inner_race\" or \"ball\"", "-", "docs/model.md §10.3"),
+    doc("faults.width", "bearing: width of the defect along its race (or on the ball) at half depth (default 1e-3)", "m", "docs/model.md §10.3"),
+    doc("faults.depth", "bearing: reduction of a roller's contact deflection over the defect's centre; at most 1e-3", "m", "docs/model.md §10.3"),
 ];
 
 /// Where a value in the merged table came from, for error messages.
@@ -461,7 +501,31 @@ fn unused_keys(c: &Config) -> Vec<(&'static str, &'static str)> {
     let mut add = |keys: &[&'static str], why: &'static str| {
         out.extend(keys.iter().map(|k| (*k, why)));
     };
+    // The faults use the roller data and the zone geometry whatever the sources.
+    let faults = !c.faults.is_empty();
+    let e = &c.installation_error;
+    if e.flexspline_eccentricity.is_some() {
+        add(
+            &[
+                "installation_error.flexspline",
+                "installation_error.flexspline_phase",
+            ],
+            "installation_error.flexspline_eccentricity gives the flexspline's error from its \
+             eccentricity (paper Eq. 18); remove it to use typed coefficients",
+        );
+    }
+    if e.circular_spline_eccentricity.is_some() {
+        add(
+            &[
+                "installation_error.circular_spline",
+                "installation_error.circular_spline_phase",
+            ],
+            "installation_error.circular_spline_eccentricity gives the circular spline's error \
+             from its eccentricity (paper Eq. 18); remove it to use typed coefficients",
+        );
+    }
     match c.rollers.source {
+        RollerSource::Series if faults => {}
         RollerSource::Model => add(
             &["rollers.x", "rollers.y", "rollers.tau"],
             "rollers.source = \"model\" fits the series to the roller model; set \
@@ -482,6 +546,16 @@ fn unused_keys(c: &Config) -> Vec<(&'static str, &'static str)> {
         ),
     }
     match c.mesh.source {
+        MeshSource::Given if faults => add(
+            &[
+                "mesh.tooth_width",
+                "mesh.pressure_angle",
+                "mesh.reference_deflection",
+            ],
+            "mesh.source = \"given\" uses the printed kfc, alpha_fc, r_fc (the faults use only \
+             the zones' centre and half-width); set mesh.source = \"derived\" to derive them from \
+             the zone geometry",
+        ),
         MeshSource::Given => add(
             &[
                 "mesh.zone_centre",
@@ -719,8 +793,23 @@ pub fn keys_of(table: &Table) -> Vec<String> {
                 format!("{prefix}.{k}")
             };
             out.push(path.clone());
-            if let Value::Table(sub) = v {
-                walk(sub, &path, out);
+            match v {
+                Value::Table(sub) => walk(sub, &path, out),
+                // A list of tables ([[faults]]): its entries' keys, once each.
+                Value::Array(items) => {
+                    for item in items {
+                        if let Value::Table(sub) = item {
+                            let mut keys = Vec::new();
+                            walk(sub, &path, &mut keys);
+                            for k in keys {
+                                if !out.contains(&k) {
+                                    out.push(k);
+                                }
+                            }
+                        }
+                    }
+                }
+                _ => {}
             }
         }
     }
@@ -734,11 +823,41 @@ mod tests {
     use super::*;
     use crate::parameters::{LoadKind, Method};
 
+    #[derive(serde::Deserialize)]
+    struct FaultList {
+        faults: Vec<crate::faults::Fault>,
+    }
+
     #[test]
     fn every_key_is_documented_once_and_every_doc_is_a_key() {
         let mut config = Preset::Exp1.config();
         config.simulation.duration = Some(1.0);
         config.rollers.undeformed_radius = Some(0.0297);
+        config.installation_error.flexspline_eccentricity = Some([5e-6, 0.0]);
+        config.installation_error.circular_spline_eccentricity = Some([5e-6, 0.0]);
+        config.rollers.orbit = Some(crate::faults::Orbit {
+            ball_diameter: 0.00476,
+            pitch_diameter: 0.0548,
+            contact_angle: 0.0,
+        });
+        config.faults = toml::from_str::<FaultList>(
+            r#"
+            [[faults]]
+            kind = "tooth"
+            part = "flexspline"
+            stiffness_loss = 0.3
+            chip_depth = 1e-6
+            [[faults]]
+            kind = "crack"
+            stiffness_loss = 0.3
+            [[faults]]
+            kind = "bearing"
+            location = "ball"
+            depth = 1e-6
+            "#,
+        )
+        .unwrap()
+        .faults;
         let keys = keys_of(&to_table(&config));
         for k in &keys {
             let n = KEY_DOCS.iter().filter(|d| d.key == k).count();

@@ -92,6 +92,8 @@ pub struct DriveModel {
     /// The output body, which the load `Tout` acts on: the circular spline when the flexspline
     /// is fixed, the flexspline when the circular spline is.
     load_on_flexspline: bool,
+    /// Whether the meshing zones differ (see [`DriveModel::coupled_accelerations`]).
+    coupled: bool,
 }
 
 impl DriveModel {
@@ -106,6 +108,7 @@ impl DriveModel {
         let supports = |b: &Body| [Support::of(b, 0), Support::of(b, 1), Support::of(b, 2)];
         DriveModel {
             input_angular_speed: TAU * excitation.input_hz(),
+            coupled: excitation.couples_translation_and_torsion(),
             excitation,
             mesh_damping: couplings.mesh_damping,
             mesh_radius: couplings.mesh_radius,
@@ -134,10 +137,27 @@ impl DriveModel {
         let d_minus_rate = -2.0 * (dvx * c + dvy * s + e.input_angular_speed * (-dx * s + dy * c))
             + e.errors.difference_rate;
         let mesh_force = e.mesh_stiffness * d_minus + self.mesh_damping * d_minus_rate;
+        self.translational_with_mesh_force(e, q, v, mesh_force)
+    }
+
+    /// Translational accelerations under the mesh force `mesh_force` (N, along `u`): the
+    /// supports, the rollers, and the force between cam and flexspline ([`ExcitationState::roller_force`],
+    /// which adds exactly nothing when no source feeds it: `x + (−0.0) = x`).
+    #[inline(always)]
+    fn translational_with_mesh_force(
+        &self,
+        e: &ExcitationState,
+        q: &[f64; 6],
+        v: &[f64; 6],
+        mesh_force: f64,
+    ) -> [f64; 6] {
+        let (c, s) = (e.cos_psi, e.sin_psi);
         let (fmx, fmy) = (mesh_force * c, mesh_force * s);
         let [kx, ky, _] = e.roller_stiffness;
-        let roller_x = kx * (q[0] - q[2]) + self.roller_damping[0] * (v[0] - v[2]);
-        let roller_y = ky * (q[1] - q[3]) + self.roller_damping[1] * (v[1] - v[3]);
+        let roller_x =
+            kx * (q[0] - q[2]) + self.roller_damping[0] * (v[0] - v[2]) + e.roller_force[0];
+        let roller_y =
+            ky * (q[1] - q[3]) + self.roller_damping[1] * (v[1] - v[3]) + e.roller_force[1];
         [
             self.cam[0].accel(-roller_x, q[0], v[0]),
             self.cam[1].accel(-roller_y, q[1], v[1]),
@@ -160,6 +180,19 @@ impl DriveModel {
         let d_plus = 2.0 * r * (q[1] - q[2]) + e.errors.sum;
         let d_plus_rate = 2.0 * r * (v[1] - v[2]) + e.errors.sum_rate;
         let mesh_torque = r * (e.mesh_stiffness * d_plus + self.mesh_damping * d_plus_rate);
+        self.torsional_with_mesh_torque(e, q, v, mesh_torque)
+    }
+
+    /// Torsional accelerations under the mesh torque `mesh_torque` (N·m): the supports, the
+    /// rollers and the loads.
+    #[inline(always)]
+    fn torsional_with_mesh_torque(
+        &self,
+        e: &ExcitationState,
+        q: &[f64; 3],
+        v: &[f64; 3],
+        mesh_torque: f64,
+    ) -> [f64; 3] {
         let rw2 = self.roller_radius * self.roller_radius;
         let roller_torque =
             rw2 * (e.roller_stiffness[2] * (q[0] - q[1]) + self.roller_damping[2] * (v[0] - v[1]));
@@ -175,6 +208,44 @@ impl DriveModel {
             self.flexspline[2].accel(roller_torque - mesh_torque, q[1], v[1]),
             self.circular_spline[2].accel(e.output_torque + mesh_torque, q[2], v[2]),
         ]
+    }
+}
+
+impl DriveModel {
+    /// Accelerations of all nine DoFs when the two meshing zones differ (docs/model.md §10.2):
+    /// with `k̄ = kfc` and `kd = (k1 − k2)/2` ([`ExcitationState::mesh_stiffness_difference`]),
+    /// the mesh force is `k̄ D− + kd D+ + cfc Ḋ−` and the mesh torque
+    /// `rfc (k̄ D+ + kd D− + cfc Ḋ+)`, so translation and torsion are coupled.
+    /// Returns `([ẍw, ÿw, ẍf, ÿf, ẍc, ÿc], [θ̈w, θ̈f, θ̈c])`.
+    #[inline(always)]
+    pub fn coupled_accelerations(
+        &self,
+        e: &ExcitationState,
+        (q, v): (&[f64; 6], &[f64; 6]),
+        (qt, vt): (&[f64; 3], &[f64; 3]),
+    ) -> ([f64; 6], [f64; 3]) {
+        let (c, s) = (e.cos_psi, e.sin_psi);
+        let (dx, dy) = (q[2] - q[4], q[3] - q[5]);
+        let (dvx, dvy) = (v[2] - v[4], v[3] - v[5]);
+        let d_minus = -2.0 * (dx * c + dy * s) + e.errors.difference;
+        let d_minus_rate = -2.0 * (dvx * c + dvy * s + e.input_angular_speed * (-dx * s + dy * c))
+            + e.errors.difference_rate;
+        let r = self.mesh_radius;
+        let d_plus = 2.0 * r * (qt[1] - qt[2]) + e.errors.sum;
+        let d_plus_rate = 2.0 * r * (vt[1] - vt[2]) + e.errors.sum_rate;
+        let (k, kd) = (e.mesh_stiffness, e.mesh_stiffness_difference);
+        let mesh_force = k * d_minus + kd * d_plus + self.mesh_damping * d_minus_rate;
+        let mesh_torque = r * (k * d_plus + kd * d_minus + self.mesh_damping * d_plus_rate);
+        (
+            self.translational_with_mesh_force(e, q, v, mesh_force),
+            self.torsional_with_mesh_torque(e, qt, vt, mesh_torque),
+        )
+    }
+
+    /// Whether translation and torsion are coupled ([`Excitation::couples_translation_and_torsion`]):
+    /// then only the [`Coupled`] system is exact.
+    pub fn is_coupled(&self) -> bool {
+        self.coupled
     }
 }
 
@@ -279,6 +350,17 @@ impl OdeSystem<18> for Coupled<'_> {
     }
     #[inline]
     fn derivative(&self, e: &ExcitationState, y: &[f64; 18]) -> [f64; 18] {
+        if self.0.coupled {
+            let (q, v) = split::<12, 6>(&std::array::from_fn(|i| y[i]));
+            let (qt, vt) = split::<6, 3>(&std::array::from_fn(|i| y[12 + i]));
+            let (a, at) = self.0.coupled_accelerations(e, (&q, &v), (&qt, &vt));
+            let mut out = [0.0; 18];
+            out[..6].copy_from_slice(&v);
+            out[6..12].copy_from_slice(&a);
+            out[12..15].copy_from_slice(&vt);
+            out[15..].copy_from_slice(&at);
+            return out;
+        }
         let (t, r) = y.split_at(12);
         let mut yt = [0.0; 12];
         let mut yr = [0.0; 6];

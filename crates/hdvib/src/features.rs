@@ -49,6 +49,29 @@ pub enum Family {
     /// `k fm`: the meshing (tooth-passing) frequency and its harmonics.
     #[serde(rename = "mesh")]
     Mesh,
+    /// A tooth defect passing the meshing zones, `n · 2 (fn − f_part)`, with sidebands `± k fn`
+    /// (the mesh direction's rotation; docs/model.md §10.5).
+    #[serde(rename = "tooth")]
+    ToothPass,
+    /// A flexspline crack passing the zones and the loaded rollers, `n · 2 (fn − f_flexspline)`,
+    /// with sidebands `± k fn`.
+    #[serde(rename = "crack")]
+    CrackPass,
+    /// The ball pass frequency of the bearing's outer race, `n · BPFO`, with sidebands at the
+    /// load zone's passing `± k · 2 (fn − f_flexspline)`.
+    #[serde(rename = "BPFO")]
+    Bpfo,
+    /// The ball pass frequency of the inner race, `n · BPFI`, with sidebands `± k fn` (the defect
+    /// turns with the cam).
+    #[serde(rename = "BPFI")]
+    Bpfi,
+    /// A ball defect striking both races, `n · 2 BSF`, with sidebands at the cage's speed
+    /// relative to the cam `± k fcage`.
+    #[serde(rename = "BSF")]
+    Bsf,
+    /// The cage's speed relative to the cam (the wave), `n fcage`.
+    #[serde(rename = "cage")]
+    Cage,
 }
 
 impl Family {
@@ -61,7 +84,26 @@ impl Family {
             Family::OddOrder => "odd",
             Family::OutputHarmonic => "fc",
             Family::Mesh => "mesh",
+            Family::ToothPass => "tooth",
+            Family::CrackPass => "crack",
+            Family::Bpfo => "BPFO",
+            Family::Bpfi => "BPFI",
+            Family::Bsf => "BSF",
+            Family::Cage => "cage",
         }
+    }
+
+    /// Whether it is a fault's family (docs/model.md §10.5).
+    pub fn is_fault(self) -> bool {
+        matches!(
+            self,
+            Family::ToothPass
+                | Family::CrackPass
+                | Family::Bpfo
+                | Family::Bpfi
+                | Family::Bsf
+                | Family::Cage
+        )
     }
 }
 
@@ -223,7 +265,65 @@ pub fn feature_lines(k: &Kinematics, options: FeatureOptions) -> FeatureSet {
     }
 }
 
+/// The lines of the faults whose characteristic frequencies are `faults`
+/// ([`crate::faults::fault_frequencies`]) on a drive turning at `input_hz`: harmonics
+/// `n = 1..=harmonics` of each, with sidebands `k = −sidebands..=sidebands` of its modulation
+/// (see [`Family`]); lines at or below 0 Hz are left out.
+pub fn fault_lines(
+    faults: &[crate::faults::FaultFrequency],
+    input_hz: f64,
+    harmonics: u32,
+    sidebands: u32,
+) -> Vec<FeatureLine> {
+    let find = |fault: usize, name: &str| {
+        faults
+            .iter()
+            .find(|f| f.fault == fault && f.name == name)
+            .map(|f| f.hz)
+    };
+    let mut lines = Vec::new();
+    for f in faults {
+        let (family, fundamental, modulation) = match f.name.as_str() {
+            "tooth_pass" => (Family::ToothPass, f.hz, input_hz),
+            "crack_pass" => (Family::CrackPass, f.hz, input_hz),
+            "bpfo" => (
+                Family::Bpfo,
+                f.hz,
+                find(f.fault, "load_zone").unwrap_or(0.0),
+            ),
+            "bpfi" => (Family::Bpfi, f.hz, input_hz),
+            "bsf" => (
+                Family::Bsf,
+                2.0 * f.hz,
+                find(f.fault, "cage").unwrap_or(0.0),
+            ),
+            "cage" => (Family::Cage, f.hz, 0.0),
+            _ => continue,
+        };
+        let kk = if modulation > 0.0 {
+            sidebands as i32
+        } else {
+            0
+        };
+        for n in 1..=harmonics {
+            for k in -kk..=kk {
+                let hz = f64::from(n) * fundamental + f64::from(k) * modulation;
+                if hz > 0.0 {
+                    lines.push(FeatureLine { family, n, k, hz });
+                }
+            }
+        }
+    }
+    lines
+}
+
 impl FeatureSet {
+    /// This set with `lines` added (the faults' lines, [`fault_lines`]).
+    pub fn with_lines(mut self, lines: Vec<FeatureLine>) -> Self {
+        self.lines.extend(lines);
+        self
+    }
+
     /// The line of `family` with order `n` and sideband `k`, if listed.
     pub fn find(&self, family: Family, n: u32, k: i32) -> Option<&FeatureLine> {
         self.lines

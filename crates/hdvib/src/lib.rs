@@ -50,6 +50,7 @@ pub mod dof;
 pub mod dynamics;
 pub mod error;
 pub mod excitation;
+pub mod faults;
 pub mod features;
 pub mod integrate;
 pub mod kinematics;

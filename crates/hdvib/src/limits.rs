@@ -26,3 +26,5 @@ pub const ORDERS: usize = 1000;
 pub const ROLLERS: u32 = 1000;
 /// Cases of a sweep.
 pub const SWEEP_CASES: usize = 100_000;
+/// Most faults in the `[[faults]]` list: each adds a source evaluated at every instant.
+pub const FAULTS: usize = 64;

@@ -46,6 +46,9 @@ pub struct EnergyShare {
     pub output_harmonics: f64,
     /// The meshing frequency's band(s).
     pub mesh_band: f64,
+    /// The faults' families (docs/model.md §10.5; 0 when none is listed).
+    #[serde(default)]
+    pub faults: f64,
     /// Everything else.
     pub other: f64,
 }
@@ -130,6 +133,8 @@ pub fn energy_share(spectrum: &Spectrum, features: &FeatureSet, tolerance_hz: f6
             Some(Family::OddOrder) => &mut share.odd_orders,
             Some(Family::OutputHarmonic) => &mut share.output_harmonics,
             Some(Family::Mesh) => &mut share.mesh_band,
+            Some(f) if f.is_fault() => &mut share.faults,
+            Some(_) => &mut share.other,
             None if mesh.iter().any(|m| (f - m).abs() <= MESH_BAND * m) => &mut share.mesh_band,
             None => &mut share.other,
         };
@@ -141,6 +146,7 @@ pub fn energy_share(spectrum: &Spectrum, features: &FeatureSet, tolerance_hz: f6
             &mut share.odd_orders,
             &mut share.output_harmonics,
             &mut share.mesh_band,
+            &mut share.faults,
             &mut share.other,
         ] {
             *v /= total;

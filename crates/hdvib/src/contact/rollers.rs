@@ -294,8 +294,13 @@ impl RollerSet {
 
     /// The state of roller `i` (0-based) at wave angle `s = ωn t` (Eq. 9, 10, 12, 13).
     pub fn state(&self, i: usize, wave_angle: f64) -> RollerState {
+        self.state_at(self.roller_angle(i), wave_angle)
+    }
+
+    /// The state of a roller at absolute angle `angle` (rad, e.g. one orbiting with its cage) at
+    /// wave angle `wave_angle` (Eq. 9, 10, 12, 13).
+    pub fn state_at(&self, angle: f64, wave_angle: f64) -> RollerState {
         let (a, b) = (self.semi_major, self.semi_minor);
-        let angle = self.roller_angle(i);
         let rot = angle - wave_angle;
         let radius = self.radius(rot);
         let deflection = radius - self.undeformed_radius;

@@ -89,6 +89,14 @@ pub enum Slot {
     OutputTorque,
     /// Tin(t), N·m.
     InputTorque,
+    /// Half the difference of the two meshing zones' stiffnesses `(k1 − k2)/2`, N/m: 0 for a
+    /// centrosymmetric drive; a local tooth or flexspline defect makes it vary, which couples
+    /// translation and torsion (docs/model.md §10.2).
+    MeshStiffnessDifference,
+    /// A force `[Fx, Fy]` between the cam and the flexspline, N, acting `+F` on the flexspline
+    /// and `−F` on the cam: the unbalanced preload of rollers over a bearing defect or a crack
+    /// (docs/model.md §10.4).
+    RollerForce,
 }
 
 /// Cosines and sines `(cos, sin)` of the drive's phase angles at one instant (docs/model.md §1).
@@ -96,6 +104,9 @@ pub enum Slot {
 pub struct Phases {
     /// θn = 2π fn t: the wave generator (input) angle.
     pub input: (f64, f64),
+    /// θn itself, rad (unwrapped): for the sources whose angles are not multiples of θn and θc
+    /// (a bearing's cage).
+    pub input_angle: f64,
     /// θc = 2π fc t: the output (circular spline) angle.
     pub output: (f64, f64),
     /// θn − θc: the wave relative to the circular spline (fundamental fn − fc).
@@ -108,9 +119,10 @@ impl Phases {
     /// The phases whose input angle has `(cos, sin)` = `(cn, sn)` and output angle `(co, so)`:
     /// θn − θc by the subtraction formulas, 2θn by the double-angle ones (no further `sin_cos`).
     #[inline(always)]
-    pub fn from_angles((cn, sn): (f64, f64), (co, so): (f64, f64)) -> Self {
+    pub fn from_angles(input_angle: f64, (cn, sn): (f64, f64), (co, so): (f64, f64)) -> Self {
         Phases {
             input: (cn, sn),
+            input_angle,
             output: (co, so),
             relative: (cn * co + sn * so, sn * co - cn * so),
             double_input: (cn * cn - sn * sn, 2.0 * sn * cn),
@@ -131,6 +143,8 @@ pub struct PhaseBlock {
     pub input_cos: [f64; BLOCK],
     /// sin θn.
     pub input_sin: [f64; BLOCK],
+    /// θn, rad.
+    pub input_angle: [f64; BLOCK],
     /// cos θc.
     pub output_cos: [f64; BLOCK],
     /// sin θc.
@@ -152,6 +166,7 @@ impl PhaseBlock {
             len,
             input_cos: z,
             input_sin: z,
+            input_angle: z,
             output_cos: z,
             output_sin: z,
             relative_cos: z,
@@ -163,8 +178,9 @@ impl PhaseBlock {
 
     /// Instant `p` has the phases of [`Phases::from_angles`].
     #[inline(always)]
-    fn set(&mut self, p: usize, input: (f64, f64), output: (f64, f64)) {
-        let ph = Phases::from_angles(input, output);
+    fn set(&mut self, p: usize, input_angle: f64, input: (f64, f64), output: (f64, f64)) {
+        let ph = Phases::from_angles(input_angle, input, output);
+        self.input_angle[p] = input_angle;
         (self.input_cos[p], self.input_sin[p]) = ph.input;
         (self.output_cos[p], self.output_sin[p]) = ph.output;
         (self.relative_cos[p], self.relative_sin[p]) = ph.relative;
@@ -194,6 +210,10 @@ pub struct StateBlock {
     pub output_torque: [f64; BLOCK],
     /// Tin, N·m.
     pub input_torque: [f64; BLOCK],
+    /// `(k1 − k2)/2`, N/m.
+    pub mesh_stiffness_difference: [f64; BLOCK],
+    /// `[Fx, Fy]` on the flexspline (and opposite on the cam), N.
+    pub roller_force: [[f64; BLOCK]; 2],
 }
 
 impl StateBlock {
@@ -209,6 +229,8 @@ impl StateBlock {
             roller_stiffness: [z; 3],
             output_torque: z,
             input_torque: z,
+            mesh_stiffness_difference: z,
+            roller_force: [z; 2],
         }
     }
 }
@@ -233,6 +255,11 @@ pub trait Source: fmt::Debug + Send + Sync {
     /// The highest frequency it holds in `slot`, Hz (0 for a constant, or a slot it does not
     /// feed): what it holds, not what its coefficients could hold (zero orders hold nothing).
     fn highest_hz(&self, slot: Slot) -> f64;
+    /// Whether its values repeat with the drive's response period (every source built on the
+    /// angles of fn and fc does; a bearing's cage turns at a frequency of its own).
+    fn periodic(&self) -> bool {
+        true
+    }
 }
 
 /// All excitations at one instant: what the equations of motion read.
@@ -254,6 +281,10 @@ pub struct ExcitationState {
     pub input_torque: f64,
     /// The wave generator's angular speed ωn(t), rad/s (2π fn at constant speed).
     pub input_angular_speed: f64,
+    /// `(k1 − k2)/2`, N/m: the zones' stiffness asymmetry ([`Slot::MeshStiffnessDifference`]).
+    pub mesh_stiffness_difference: f64,
+    /// `[Fx, Fy]` between cam and flexspline, N ([`Slot::RollerForce`]).
+    pub roller_force: [f64; 2],
 }
 
 impl ExcitationState {
@@ -274,6 +305,8 @@ impl ExcitationState {
             roller_stiffness: [-0.0; 3],
             output_torque: -0.0,
             input_torque: -0.0,
+            mesh_stiffness_difference: -0.0,
+            roller_force: [-0.0; 2],
         }
     }
 
@@ -365,9 +398,20 @@ impl Excitation {
         speed.min(load)
     }
 
-    /// Whether every input repeats with the response period: a constant speed and no load table.
+    /// Whether every input repeats with the response period: a constant speed, no load table,
+    /// and periodic sources.
     pub fn is_periodic(&self) -> bool {
-        self.speed.is_none() && self.load_table.is_none()
+        self.speed.is_none()
+            && self.load_table.is_none()
+            && self.sources.iter().all(|s| s.periodic())
+    }
+
+    /// Whether a source makes the two meshing zones unequal ([`Slot::MeshStiffnessDifference`]):
+    /// then translation and torsion are coupled and integrated as one system.
+    pub fn couples_translation_and_torsion(&self) -> bool {
+        self.sources
+            .iter()
+            .any(|s| s.slots().contains(&Slot::MeshStiffnessDifference))
     }
 
     /// The state at time `t` of a varying speed `profile`: the rates scaled to the speed, and
@@ -434,9 +478,10 @@ impl Excitation {
         if let Some(p) = &self.speed {
             return self.phases_of_angle(p.angle(t));
         }
-        let (sn, cn) = (TAU * self.input_hz * t).sin_cos();
+        let input_angle = TAU * self.input_hz * t;
+        let (sn, cn) = input_angle.sin_cos();
         let (so, co) = (TAU * self.output_hz * t).sin_cos();
-        Phases::from_angles((cn, sn), (co, so))
+        Phases::from_angles(input_angle, (cn, sn), (co, so))
     }
 
     /// The phases when the wave generator is at angle `phi` (rad), the output at
@@ -444,7 +489,7 @@ impl Excitation {
     fn phases_of_angle(&self, phi: f64) -> Phases {
         let (sn, cn) = phi.sin_cos();
         let (so, co) = (phi * (self.output_hz / self.input_hz)).sin_cos();
-        Phases::from_angles((cn, sn), (co, so))
+        Phases::from_angles(phi, (cn, sn), (co, so))
     }
 
     /// All excitations at time `t` (s).
@@ -510,7 +555,7 @@ impl Excitation {
                 for p in 0..block.len() {
                     let t = t0 + (b * BLOCK + p) as f64 * dt;
                     let ph = self.phases_of_angle(profile.angle(t));
-                    phases.set(p, ph.input, ph.output);
+                    phases.set(p, ph.input_angle, ph.input, ph.output);
                 }
                 self.fill_block(&phases, parts, block);
                 for (p, state) in block.iter_mut().enumerate() {
@@ -532,7 +577,8 @@ impl Excitation {
             let (mut n, mut o) = (unit(self.input_hz, tb), unit(self.output_hz, tb));
             let mut phases = PhaseBlock::new(block.len());
             for p in 0..block.len() {
-                phases.set(p, n, o);
+                let t = tb + p as f64 * dt;
+                phases.set(p, TAU * self.input_hz * t, n, o);
                 n = rotate(n, rn);
                 o = rotate(o, ro);
             }
@@ -566,6 +612,8 @@ impl Excitation {
                 output_torque: values.output_torque[p],
                 input_torque: values.input_torque[p],
                 input_angular_speed: TAU * self.input_hz,
+                mesh_stiffness_difference: values.mesh_stiffness_difference[p],
+                roller_force: [values.roller_force[0][p], values.roller_force[1][p]],
             };
         }
     }
@@ -598,8 +646,9 @@ impl Excitation {
     }
 
     /// The highest line of the excitations' first order, Hz: an installation error line
-    /// projected on the rotating mesh direction (± fn) and modulated by kfc(t), or a roller
-    /// stiffness line. A sampled response must resolve it.
+    /// projected on the rotating mesh direction (± fn) and modulated by kfc(t) or the zones'
+    /// asymmetry, a roller stiffness line, or a line of a force between cam and flexspline. A
+    /// sampled response must resolve it.
     pub fn highest_line_hz(&self) -> f64 {
         let errors = self
             .highest_hz(Slot::ErrorDifference)
@@ -608,6 +657,11 @@ impl Excitation {
             .iter()
             .map(|&s| self.highest_hz(s))
             .fold(0.0, f64::max);
-        (errors + self.input_hz + self.highest_hz(Slot::MeshStiffness)).max(rollers)
+        let mesh = self
+            .highest_hz(Slot::MeshStiffness)
+            .max(self.highest_hz(Slot::MeshStiffnessDifference));
+        (errors + self.input_hz + mesh)
+            .max(rollers)
+            .max(self.highest_hz(Slot::RollerForce))
     }
 }

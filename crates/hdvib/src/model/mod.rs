@@ -142,6 +142,16 @@ impl Model {
         }
     }
 
+    /// Whether the drive has a fault of severity above 0 (`[[faults]]`, docs/model.md §10).
+    pub fn has_faults(&self) -> bool {
+        self.resolved.faults.iter().any(|f| !f.is_null())
+    }
+
+    /// The characteristic frequencies of its faults (docs/model.md §10.5).
+    pub fn fault_frequencies(&self) -> Vec<crate::faults::FaultFrequency> {
+        crate::faults::fault_frequencies(&self.resolved, &self.kinematics)
+    }
+
     /// The drive's kinematics: fn, fc, the meshing frequency, the response period.
     pub fn kinematics(&self) -> &Kinematics {
         &self.kinematics
@@ -209,7 +219,7 @@ fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
     let (fin, fout) = (k.input_hz, k.signed_output_hz());
     let flexspline_fixed = c.drive.fixed == FixedPart::Flexspline;
     let (m, r, e, o) = (&c.mesh, &c.rollers, &c.installation_error, &c.operation);
-    vec![
+    let healthy: Vec<Arc<dyn Source>> = vec![
         Arc::new(MeshStiffness::new(
             m.stiffness,
             &m.series,
@@ -254,7 +264,11 @@ fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
         Arc::new(InputTorque {
             torque: o.input_torque,
         }),
-    ]
+    ];
+    healthy
+        .into_iter()
+        .chain(crate::faults::sources(c, k))
+        .collect()
 }
 
 /// The equations of motion of a resolved config.

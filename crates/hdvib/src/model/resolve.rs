@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::contact::rollers::{RollerFit, RollerForm};
 use crate::contact::{mesh, without_roundoff};
 use crate::error::ConfigError;
-use crate::parameters::{Config, MeshSource, RollerSource};
+use crate::parameters::{Config, InstallationError, MeshSource, RollerSource};
 use crate::series::StiffnessSeries;
 
 /// Samples over which the model's roller fit measures its truncation error (the coefficients are
@@ -34,6 +34,13 @@ pub fn fit_rollers(
 /// calls it once; it is public so that a resolution can be checked on its own.
 pub fn resolve(config: &Config) -> Result<Config, ConfigError> {
     let mut c = config.clone();
+    let e = &mut c.installation_error;
+    if let Some(ecc) = e.flexspline_eccentricity {
+        (e.flexspline, e.flexspline_phase) = InstallationError::from_eccentricity(ecc);
+    }
+    if let Some(ecc) = e.circular_spline_eccentricity {
+        (e.circular_spline, e.circular_spline_phase) = InstallationError::from_eccentricity(ecc);
+    }
     if c.mesh.source == MeshSource::Derived {
         if c.operation.load_torque <= 0.0 {
             return Err(ConfigError::invalid(

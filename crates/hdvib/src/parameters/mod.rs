@@ -10,6 +10,7 @@ mod speed;
 mod validate;
 
 pub use crate::excitation::{Move, MoveShape};
+pub use crate::faults::{Fault, Orbit};
 pub use preset::{Preset, TABLE2_INSTALLATION_ERROR};
 pub use speed::{Speed, SPEED_FORMS};
 
@@ -45,6 +46,9 @@ pub struct Config {
     pub installation_error: InstallationError,
     /// Time integration and sampling.
     pub simulation: Simulation,
+    /// Local faults (docs/model.md §10), none by default: the `[[faults]]` list.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<Fault>,
 }
 
 /// Gear geometry (paper Sec. 5.1).
@@ -201,6 +205,11 @@ pub struct Rollers {
     pub form: RollerForm,
     /// Model source: even orders of fn kept in the fitted series (7).
     pub orders: u32,
+    /// The rollers' orbit with the cage (bearing geometry): absent by default; a bearing fault
+    /// needs it (docs/model.md §10.3). It sets the cage and defect frequencies; the healthy
+    /// stiffness series stay as they are.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<Orbit>,
 }
 
 /// Installation errors along the meshing direction (docs/model.md §4, paper Table 2).
@@ -217,6 +226,23 @@ pub struct InstallationError {
     pub circular_spline_phase: Vec<f64>,
     /// Extra lag δ of meshing zone 2 behind zone 1 beyond π, rad (0: centrosymmetric).
     pub asymmetry: f64,
+    /// The EFS error from its eccentricity `[e (m), θ0 (rad)]` (paper Eq. 18), in place of
+    /// `flexspline` and `flexspline_phase`; absent by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexspline_eccentricity: Option<[f64; 2]>,
+    /// The CS error from its eccentricity `[e (m), θ0 (rad)]`, in place of `circular_spline`
+    /// and `circular_spline_phase`; absent by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circular_spline_eccentricity: Option<[f64; 2]>,
+}
+
+impl InstallationError {
+    /// The Fourier amplitudes and phases of an eccentricity `[e, θ0]` (paper Eq. 18 with `f`
+    /// the identity, docs/model.md §4.1): `e sin(φ − θ0) = e cos(φ − θ0 − π/2)`, so order 1 has
+    /// amplitude `e` and phase `−θ0 − π/2`, and the mean is 0.
+    pub fn from_eccentricity([e, theta0]: [f64; 2]) -> (Vec<f64>, Vec<f64>) {
+        (vec![0.0, e], vec![-theta0 - std::f64::consts::FRAC_PI_2])
+    }
 }
 
 /// Time integration method.

@@ -181,6 +181,7 @@ impl Config {
                 undeformed_radius: None,
                 form: RollerForm::Stiffness,
                 orders: 7,
+                orbit: None,
             },
             installation_error: InstallationError {
                 flexspline: TABLE2_INSTALLATION_ERROR.to_vec(),
@@ -188,6 +189,8 @@ impl Config {
                 circular_spline: TABLE2_INSTALLATION_ERROR.to_vec(),
                 circular_spline_phase: vec![0.0; 10],
                 asymmetry: 0.0,
+                flexspline_eccentricity: None,
+                circular_spline_eccentricity: None,
             },
             simulation: Simulation {
                 sample_rate: 51_200.0,
@@ -205,6 +208,7 @@ impl Config {
                 periodicity_tolerance: super::default_periodicity_tolerance(),
                 tacho_ppr: 1,
             },
+            faults: Vec::new(),
         }
     }
 }

@@ -329,6 +329,42 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
         )?;
     }
     finite("installation_error.asymmetry", e.asymmetry)?;
+    for (key, ecc) in [
+        (
+            "installation_error.flexspline_eccentricity",
+            &e.flexspline_eccentricity,
+        ),
+        (
+            "installation_error.circular_spline_eccentricity",
+            &e.circular_spline_eccentricity,
+        ),
+    ] {
+        if let Some([ecc, theta0]) = *ecc {
+            if !(ecc.is_finite() && (0.0..=limits::ERROR).contains(&ecc)) {
+                return Err(ConfigError::invalid(
+                    key,
+                    ecc,
+                    format!("[e, theta0] with e in [0, {}] m", limits::ERROR),
+                ));
+            }
+            finite(key, theta0)?;
+        }
+    }
+
+    // rollers.orbit and [[faults]]
+    if let Some(orbit) = &r.orbit {
+        crate::faults::validate_orbit(orbit)?;
+    }
+    if c.faults.len() > limits::FAULTS {
+        return Err(ConfigError::invalid(
+            "faults",
+            c.faults.len(),
+            format!("at most {} faults", limits::FAULTS),
+        ));
+    }
+    for (i, fault) in c.faults.iter().enumerate() {
+        fault.validate(i, c)?;
+    }
 
     Ok(())
 }

@@ -86,7 +86,7 @@ pub(super) fn run(
         )
         .into());
     }
-    let (translation, torsion) = runner::subsystems(&wanted);
+    let (translation, torsion) = runner::subsystems(&wanted, model.drive().is_coupled());
     let state: Vec<Channel> = Channel::all()
         .into_iter()
         .filter(|c| c.quantity != Quantity::Acceleration)

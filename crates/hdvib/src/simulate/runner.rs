@@ -356,8 +356,11 @@ impl<'a> Runner<'a> {
 
 /// Which subsystems `channels` need integrated: `(translation, torsion)`. The kinematic
 /// channels need no integration: they go with translation (integrated alone when they are all
-/// that is asked for).
-pub(super) fn subsystems(channels: &[Channel]) -> (bool, bool) {
+/// that is asked for). Both when the drive's meshing zones differ (`coupled`).
+pub(super) fn subsystems(channels: &[Channel], coupled: bool) -> (bool, bool) {
+    if coupled {
+        return (true, true);
+    }
     let torsion = channels
         .iter()
         .any(|c| !c.is_translational() && !c.is_kinematic());
@@ -383,7 +386,9 @@ pub(super) fn run(
         channels.to_vec()
     };
     let drive = model.drive();
-    let (need_translation, need_torsion) = subsystems(&channels);
+    // Unequal meshing zones couple translation and torsion: only the coupled system is exact.
+    let coupled = drive.is_coupled();
+    let (need_translation, need_torsion) = subsystems(&channels, coupled);
     let total = plan.samples as u64;
     let parallel = match options.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2,
@@ -410,11 +415,12 @@ pub(super) fn run(
         }
     };
     let result = match (need_translation, need_torsion) {
-        (true, true) if parallel => run_both_in_parallel(&mut runner, &mut to_sink).map(|s| {
-            runner.stats.translational = Some(s.0);
-            runner.stats.torsional = Some(s.1);
-        }),
-        (true, true) if matches!(options.solver, Solver::Abm6(_)) => {
+        (true, true) if parallel && !coupled => run_both_in_parallel(&mut runner, &mut to_sink)
+            .map(|s| {
+                runner.stats.translational = Some(s.0);
+                runner.stats.torsional = Some(s.1);
+            }),
+        (true, true) if !coupled && matches!(options.solver, Solver::Abm6(_)) => {
             runner.run_split(&mut to_sink).map(|(t, r)| {
                 runner.stats.translational = Some(t);
                 runner.stats.torsional = Some(r);

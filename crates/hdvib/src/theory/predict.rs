@@ -78,6 +78,13 @@ pub enum SteadyStateError {
          (operation.speed, operation.load_table); simulate instead (hdvib simulate)"
     )]
     NotPeriodic,
+    /// The drive has faults (`[[faults]]`), which the harmonic balance of the healthy drive's
+    /// translation does not model.
+    #[error(
+        "the harmonic balance is stated for the healthy drive; with [[faults]] simulate instead \
+         (hdvib simulate) and analyse the record"
+    )]
+    Faults,
     /// The averaged model could not be formed (a non-finite average).
     #[error(transparent)]
     Linear(#[from] LinearModelError),
@@ -200,6 +207,9 @@ impl Model {
     ) -> Result<SteadyState, SteadyStateError> {
         if !self.excitation().is_periodic() {
             return Err(SteadyStateError::NotPeriodic);
+        }
+        if self.has_faults() {
+            return Err(SteadyStateError::Faults);
         }
         let model = self.drive();
         let system = Translational(model);

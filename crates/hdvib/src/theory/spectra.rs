@@ -272,6 +272,14 @@ impl Model {
                     .to_string(),
             ));
         }
+        if self.has_faults() {
+            return Err(TheoryError::Unsupported(
+                "the line-spectrum theory (paper Sec. 4.3, docs/model.md §6) is stated for the \
+                 healthy drive; with [[faults]] simulate, and compare with hdvib features \
+                 (its fault frequencies)"
+                    .to_string(),
+            ));
+        }
         if !kinematics.output_same_direction {
             return Err(TheoryError::Unsupported(
                 "the line-spectrum theory (paper Sec. 4.3, docs/model.md §6) is stated for the \

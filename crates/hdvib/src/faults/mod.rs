@@ -1,0 +1,459 @@
+//! Local faults of the drive (docs/model.md §10), each a source of excitation in a file of its
+//! own behind one config type, [`Fault`] (the `[[faults]]` list):
+//!
+//! - [`ToothDefect`] (`tooth.rs`): a root crack or chipped tooth on the flexspline or the
+//!   circular spline: each meshing zone gets its own stiffness and error while the tooth is in it;
+//! - [`FlexsplineCrack`] (`crack.rs`): a loss of the flexspline's radial stiffness over an arc,
+//!   felt by the rollers and the meshing zones the wave sweeps over it;
+//! - [`BearingDefect`] (`bearing.rs`): a defect on the wave generator bearing's outer race, inner
+//!   race or a ball, felt by the rollers orbiting with the cage ([`Orbit`]).
+//!
+//! Every fault is off by default, and a fault of severity 0 (no stiffness loss, no chip, no
+//! depth) registers no source, so that its run equals the healthy one to the bit. The zone window
+//! and the roller contact they share are in `window.rs` and `roller_contact.rs`.
+//! [`fault_frequencies`] gives each fault's characteristic frequencies for either fixed part.
+
+mod bearing;
+mod crack;
+mod roller_contact;
+mod tooth;
+pub mod window;
+
+pub use bearing::{BearingDefect, BearingFrequencies, BearingLocation, Orbit};
+pub use crack::FlexsplineCrack;
+pub use roller_contact::{ContactChange, Loss};
+pub use tooth::{PartMotion, ToothDefect, ZonePattern};
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dof::Part;
+use crate::error::ConfigError;
+use crate::excitation::Source;
+use crate::kinematics::Kinematics;
+use crate::parameters::Config;
+use window::Window;
+
+/// The part that holds a tooth defect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ToothPart {
+    /// A flexspline tooth.
+    Flexspline,
+    /// A circular spline tooth.
+    CircularSpline,
+}
+
+impl ToothPart {
+    fn part(self) -> Part {
+        match self {
+            ToothPart::Flexspline => Part::Flexspline,
+            ToothPart::CircularSpline => Part::CircularSpline,
+        }
+    }
+}
+
+/// A local tooth defect (`kind = "tooth"`): a root crack (`stiffness_loss`), a chipped tooth
+/// (`chip_depth`), or both.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToothFault {
+    /// The part whose tooth is defective.
+    pub part: ToothPart,
+    /// The tooth's angle on its part from OX at t = 0, rad (default 0).
+    #[serde(default)]
+    pub position: f64,
+    /// Fraction of a meshing zone's mean stiffness that the zone loses while the tooth is at its
+    /// centre, in [0, 1) (default 0).
+    #[serde(default)]
+    pub stiffness_loss: f64,
+    /// Depth of a chip: material missing from the tooth's flank at the zone's centre, m (default 0).
+    #[serde(default)]
+    pub chip_depth: f64,
+}
+
+/// A fatigue crack of the flexspline (`kind = "crack"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrackFault {
+    /// The crack's angle on the flexspline from OX at t = 0, rad (default 0).
+    #[serde(default)]
+    pub position: f64,
+    /// Its arc: the width, at half loss, of the weakened flexspline, rad (default 0.1).
+    #[serde(default = "default_arc")]
+    pub arc: f64,
+    /// Fraction of the flexspline's local radial stiffness lost at its centre, in [0, 1).
+    pub stiffness_loss: f64,
+}
+
+fn default_arc() -> f64 {
+    0.1
+}
+
+/// A defect of the wave generator bearing (`kind = "bearing"`); needs `rollers.orbit`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingFault {
+    /// Where the defect is.
+    pub location: BearingLocation,
+    /// Its angle at t = 0, rad (default 0): see [`BearingLocation`].
+    #[serde(default)]
+    pub position: f64,
+    /// Its width along the race (or on the ball), at half depth, m (default 1e-3).
+    #[serde(default = "default_width")]
+    pub width: f64,
+    /// The reduction of a roller's contact deflection over its centre, m.
+    pub depth: f64,
+}
+
+fn default_width() -> f64 {
+    1e-3
+}
+
+/// One fault of the `[[faults]]` list, tagged by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Fault {
+    /// A tooth defect.
+    Tooth(ToothFault),
+    /// A flexspline crack.
+    Crack(CrackFault),
+    /// A bearing defect.
+    Bearing(BearingFault),
+}
+
+/// The kinds, as the config spells them.
+pub const KINDS: &str = "\"tooth\", \"crack\" or \"bearing\"";
+
+/// Largest chip depth or bearing defect depth accepted, m: far beyond any defect, and it keeps
+/// a mistyped unit (mm for m) from passing.
+pub const MAX_DEPTH: f64 = 1e-3;
+
+impl Fault {
+    /// Its kind as the config spells it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Fault::Tooth(_) => "tooth",
+            Fault::Crack(_) => "crack",
+            Fault::Bearing(_) => "bearing",
+        }
+    }
+
+    /// Its severity, the label of a dataset: the stiffness loss (tooth, crack; a chip alone:
+    /// its depth in m) or the depth (bearing, m).
+    pub fn severity(&self) -> f64 {
+        match self {
+            Fault::Tooth(t) if t.stiffness_loss == 0.0 => t.chip_depth,
+            Fault::Tooth(t) => t.stiffness_loss,
+            Fault::Crack(c) => c.stiffness_loss,
+            Fault::Bearing(b) => b.depth,
+        }
+    }
+
+    /// Whether it is of severity 0: then it changes nothing.
+    pub fn is_null(&self) -> bool {
+        match self {
+            Fault::Tooth(t) => t.stiffness_loss == 0.0 && t.chip_depth == 0.0,
+            Fault::Crack(c) => c.stiffness_loss == 0.0,
+            Fault::Bearing(b) => b.depth == 0.0,
+        }
+    }
+
+    /// Checks its values against `config` (entry `index` of the list); errors name
+    /// `faults[index].key`, the value and the valid range.
+    pub fn validate(&self, index: usize, config: &Config) -> Result<(), ConfigError> {
+        let key = |k: &str| format!("faults[{index}].{k}");
+        let finite = |k: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(&key(k), v, "a finite angle in rad"))
+            }
+        };
+        let fraction = |k: &str, v: f64| {
+            if (0.0..1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(&key(k), v, "a fraction in [0, 1)"))
+            }
+        };
+        let depth = |k: &str, v: f64| {
+            if (0.0..=MAX_DEPTH).contains(&v) {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(
+                    &key(k),
+                    v,
+                    format!("a depth in [0, {MAX_DEPTH}] m"),
+                ))
+            }
+        };
+        let narrow = |k: &str, v: f64, half_angle: f64, unit: &str| {
+            if Window::of_half_width(half_angle).orders() > window::MAX_ORDERS {
+                Err(ConfigError::invalid(
+                    &key(k),
+                    v,
+                    format!("a wider defect: its window would need more than {} Fourier orders (half-width at least about 0.3 mrad of its circle{unit})", window::MAX_ORDERS),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        match self {
+            Fault::Tooth(t) => {
+                finite("position", t.position)?;
+                fraction("stiffness_loss", t.stiffness_loss)?;
+                depth("chip_depth", t.chip_depth)?;
+            }
+            Fault::Crack(c) => {
+                finite("position", c.position)?;
+                fraction("stiffness_loss", c.stiffness_loss)?;
+                if !(c.arc > 0.0 && c.arc <= PI) {
+                    return Err(ConfigError::invalid(
+                        &key("arc"),
+                        c.arc,
+                        "an arc in (0, pi] rad",
+                    ));
+                }
+                narrow("arc", c.arc, c.arc / 2.0, "")?;
+            }
+            Fault::Bearing(b) => {
+                finite("position", b.position)?;
+                depth("depth", b.depth)?;
+                let Some(orbit) = &config.rollers.orbit else {
+                    return Err(ConfigError::invalid(
+                        &key("kind"),
+                        "bearing",
+                        "a bearing defect needs the rollers' orbit: set rollers.orbit = { ball_diameter, pitch_diameter, contact_angle }",
+                    ));
+                };
+                let (d, pitch) = (orbit.ball_diameter, orbit.pitch_diameter);
+                let circle = match b.location {
+                    BearingLocation::OuterRace => (pitch + d) / 2.0,
+                    BearingLocation::InnerRace => (pitch - d) / 2.0,
+                    BearingLocation::Ball => d / 2.0,
+                };
+                if !(b.width > 0.0 && b.width < PI * circle) {
+                    return Err(ConfigError::invalid(
+                        &key("width"),
+                        b.width,
+                        format!(
+                            "a width in (0, {:.4e}) m (half the circumference of its circle)",
+                            PI * circle
+                        ),
+                    ));
+                }
+                narrow(
+                    "width",
+                    b.width,
+                    b.width / (2.0 * circle),
+                    &format!(", {:.3e} m", 3e-4 * circle),
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Checks `rollers.orbit`, if given.
+pub fn validate_orbit(orbit: &Orbit) -> Result<(), ConfigError> {
+    let (d, pitch, a) = (
+        orbit.ball_diameter,
+        orbit.pitch_diameter,
+        orbit.contact_angle,
+    );
+    if !(d > 0.0 && d.is_finite()) {
+        return Err(ConfigError::invalid(
+            "rollers.orbit.ball_diameter",
+            d,
+            "a diameter > 0 m",
+        ));
+    }
+    if !(pitch > d && pitch.is_finite()) {
+        return Err(ConfigError::invalid(
+            "rollers.orbit.pitch_diameter",
+            pitch,
+            format!("a pitch diameter > the ball diameter {d} m"),
+        ));
+    }
+    if !(0.0..PI / 2.0).contains(&a) {
+        return Err(ConfigError::invalid(
+            "rollers.orbit.contact_angle",
+            a,
+            "an angle in [0, pi/2) rad",
+        ));
+    }
+    Ok(())
+}
+
+/// The signed speeds (Hz) of the flexspline and the circular spline.
+fn part_speeds(k: &Kinematics) -> (f64, f64) {
+    let f = k.signed_output_hz();
+    if k.output_same_direction {
+        (0.0, f)
+    } else {
+        (f, 0.0)
+    }
+}
+
+/// How the wave moves relative to `part` of the drive of `k`.
+fn motion(part: Part, k: &Kinematics) -> PartMotion {
+    let (flexspline, circular) = part_speeds(k);
+    let speed = if part == Part::Flexspline {
+        flexspline
+    } else {
+        circular
+    };
+    PartMotion {
+        part,
+        turns: speed != 0.0,
+        relative_hz: k.input_hz - speed,
+    }
+}
+
+/// The zone window of a tooth: the load distribution of a meshing zone (Eq. 1, a cosine over the
+/// zone of half-width φ2) as a von Mises window of the same width at half height, `2φ2/3`.
+fn zone_window(c: &Config) -> Window {
+    Window::of_half_width(2.0 * c.mesh.zone_half_width / 3.0)
+}
+
+/// The mean of kfc(t), N/m: what a zone's stiffness loss is a fraction of.
+fn mean_mesh_stiffness(c: &Config) -> f64 {
+    c.mesh.stiffness * c.mesh.series.first().copied().unwrap_or(1.0)
+}
+
+/// The sources of the faults of a resolved, validated config, in list order; faults of
+/// severity 0 register none.
+pub fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
+    let mut out: Vec<Arc<dyn Source>> = Vec::new();
+    let fin = k.input_hz;
+    let (flexspline_hz, _) = part_speeds(k);
+    for fault in c.faults.iter().filter(|f| !f.is_null()) {
+        match fault {
+            Fault::Tooth(t) => {
+                let pattern = ZonePattern::new(t.position, c.mesh.zone_centre, zone_window(c))
+                    .expect("a zone window of half-width 2 phi2/3 needs few orders");
+                if let Some(d) = ToothDefect::new(
+                    motion(t.part.part(), k),
+                    &pattern,
+                    mean_mesh_stiffness(c),
+                    t.stiffness_loss,
+                    t.chip_depth,
+                    fin,
+                ) {
+                    out.push(Arc::new(d));
+                }
+            }
+            Fault::Crack(cr) => {
+                let pattern = ZonePattern::new(cr.position, c.mesh.zone_centre, zone_window(c))
+                    .expect("a zone window of half-width 2 phi2/3 needs few orders");
+                let share = (cr.arc / (2.0 * c.mesh.zone_half_width)).min(1.0);
+                let mesh = ToothDefect::new(
+                    motion(Part::Flexspline, k),
+                    &pattern,
+                    mean_mesh_stiffness(c),
+                    cr.stiffness_loss * share,
+                    0.0,
+                    fin,
+                )
+                .expect("a crack of severity > 0 loses zone stiffness");
+                let cage = c
+                    .rollers
+                    .orbit
+                    .map(|o| o.frequencies(c.rollers.count, fin, flexspline_hz).cage_hz);
+                out.push(Arc::new(FlexsplineCrack::new(
+                    mesh,
+                    c.roller_set(),
+                    cr.position,
+                    cr.arc / 2.0,
+                    cr.stiffness_loss,
+                    cage,
+                    flexspline_hz,
+                    fin,
+                )));
+            }
+            Fault::Bearing(b) => {
+                let orbit = c
+                    .rollers
+                    .orbit
+                    .expect("validated: a bearing fault has an orbit");
+                if let Some(d) = BearingDefect::new(
+                    c.roller_set(),
+                    &orbit,
+                    b.location,
+                    b.position,
+                    b.width,
+                    b.depth,
+                    fin,
+                    flexspline_hz,
+                ) {
+                    out.push(Arc::new(d));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// One characteristic frequency of a fault, Hz.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultFrequency {
+    /// Index of the fault in the `[[faults]]` list.
+    pub fault: usize,
+    /// Its kind: `tooth`, `crack`, `bearing`.
+    pub kind: String,
+    /// What the frequency is: `tooth_pass` (a zone meets the defect: `2 (fn − f_part)`),
+    /// `crack_pass` (likewise for the crack), `bpfo`, `bpfi`, `bsf`, `cage` (relative to the cam),
+    /// and the modulation `load_zone` (the elliptical load zone passing the defect).
+    pub name: String,
+    /// Frequency, Hz.
+    pub hz: f64,
+}
+
+/// The characteristic frequencies of `c`'s faults (severity 0 included: a dataset's healthy
+/// case lists what it would show) for the drive of `k` (docs/model.md §10.5).
+pub fn fault_frequencies(c: &Config, k: &Kinematics) -> Vec<FaultFrequency> {
+    let mut out = Vec::new();
+    let (flexspline_hz, _) = part_speeds(k);
+    for (i, fault) in c.faults.iter().enumerate() {
+        let mut push = |name: &str, hz: f64| {
+            out.push(FaultFrequency {
+                fault: i,
+                kind: fault.kind().to_string(),
+                name: name.to_string(),
+                hz,
+            })
+        };
+        match fault {
+            Fault::Tooth(t) => push(
+                "tooth_pass",
+                2.0 * motion(t.part.part(), k).relative_hz.abs(),
+            ),
+            Fault::Crack(_) => push(
+                "crack_pass",
+                2.0 * motion(Part::Flexspline, k).relative_hz.abs(),
+            ),
+            Fault::Bearing(b) => {
+                let Some(orbit) = c.rollers.orbit else {
+                    continue;
+                };
+                let f = orbit.frequencies(c.rollers.count, k.input_hz, flexspline_hz);
+                match b.location {
+                    BearingLocation::OuterRace => {
+                        push("bpfo", f.bpfo_hz);
+                        push("load_zone", 2.0 * (k.input_hz - flexspline_hz).abs());
+                    }
+                    BearingLocation::InnerRace => push("bpfi", f.bpfi_hz),
+                    BearingLocation::Ball => {
+                        push("bsf", f.bsf_hz);
+                        push("cage", f.cage_relative_hz);
+                        push("load_zone", 2.0 * f.cage_relative_hz);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
