@@ -12,6 +12,7 @@ use hdvib_io::write::write_json;
 use serde_json::json;
 
 use crate::args::MaybeOutArgs;
+use crate::fault_args::FaultArgs;
 use crate::features_cmd::{parse_teeth, Fixed};
 use crate::output;
 use crate::plot::Marker;
@@ -59,6 +60,8 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
+    pub faults: FaultArgs,
+    #[command(flatten)]
     pub out: MaybeOutArgs,
 }
 
@@ -101,6 +104,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         tolerance_hz: args.tolerance,
         orders: args.orders,
         sidebands: args.sidebands,
+        faults: args.faults.families(
+            Some(&args.signal.file),
+            teeth,
+            FixedPart::from(args.fixed),
+        )?,
     };
     let staging = args.out.staging()?;
     let mut analysis = analyze(&signal.samples, signal.sample_rate, &options)

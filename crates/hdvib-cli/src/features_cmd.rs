@@ -7,6 +7,8 @@ use hdvib::features::{feature_lines, FeatureOptions};
 use hdvib::kinematics::{FixedPart, Kinematics};
 use hdvib::limits;
 
+use crate::fault_args::FaultArgs;
+
 /// Which part of the drive is held fixed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Fixed {
@@ -73,6 +75,8 @@ pub struct FeaturesArgs {
     /// Print JSON: {"fn", "fc", "mesh_hz", "lines": [{"family", "n", "k", "hz"}]}.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub faults: FaultArgs,
 }
 
 pub fn parse_teeth(text: &str) -> Result<(u32, u32)> {
@@ -115,7 +119,8 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
         mesh_harmonics: args.mesh_harmonics,
     };
     options.validate()?;
-    let set = feature_lines(&k, options);
+    let families = args.faults.families(None, (nf, nc), fixed)?;
+    let set = feature_lines(&k, options).with_lines(families.lines(k.input_hz));
     if args.json {
         return crate::output::print(&format!("{}\n", serde_json::to_string_pretty(&set)?));
     }

@@ -9,6 +9,7 @@
 
 mod analyze_cmd;
 mod args;
+mod fault_args;
 mod features_cmd;
 mod interrupt;
 mod modes_cmd;

@@ -201,6 +201,56 @@ struct ManifestChannel {
     unit: Option<String>,
 }
 
+/// The config of an hdvib run (`DIR` or `DIR/run.json`: its recorded `config`), or `None` if
+/// `path` is not a run (another signal file).
+pub fn run_config(path: &Path) -> Result<Option<hdvib::Config>> {
+    let manifest = if path.is_dir() {
+        path.join("run.json")
+    } else if path.extension().and_then(|e| e.to_str()) == Some("json") {
+        path.to_path_buf()
+    } else {
+        return Ok(None);
+    };
+    if !manifest.is_file() {
+        return Ok(None);
+    }
+    let shown = manifest.display();
+    let (mut file, _) = open_nonempty(&manifest)?;
+    let mut text = String::new();
+    file.read_to_string(&mut text)
+        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
+    #[derive(Deserialize)]
+    struct WithConfig {
+        config: hdvib::Config,
+    }
+    let m: WithConfig = serde_json::from_str(&text)
+        .map_err(|e| read_error!("{shown}: not an hdvib run manifest with a config: {e}"))?;
+    Ok(Some(m.config))
+}
+
+/// A drive's config from `path`: an hdvib run (its directory or run.json: the config it
+/// recorded) or a TOML config laid over the `exp1` preset (as `--config` reads one), validated.
+pub fn config_of(path: &Path) -> Result<hdvib::Config> {
+    if let Some(c) = run_config(path)? {
+        return Ok(c);
+    }
+    let shown = path.display();
+    let text = fs::read_to_string(path).map_err(|e| match e.kind() {
+        io::ErrorKind::NotFound => read_error!("{shown}: no such file"),
+        _ => read_error!("{shown}: cannot read: {e}"),
+    })?;
+    let name = shown.to_string();
+    hdvib::config::load(
+        hdvib::Preset::Exp1,
+        Some(hdvib::config::ConfigText {
+            name: &name,
+            text: &text,
+        }),
+        &[],
+    )
+    .map_err(|e| read_error!("{e}"))
+}
+
 fn read_run(
     manifest_path: &Path,
     channel: Option<&str>,

@@ -203,6 +203,7 @@ pub fn analyze(
         tolerance_hz,
         orders,
         sidebands,
+        faults: Default::default(),
     };
     let x = signal(x)?;
     let readonly = x.readonly();

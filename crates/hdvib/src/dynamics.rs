@@ -212,7 +212,7 @@ impl DriveModel {
 }
 
 impl DriveModel {
-    /// Accelerations of all nine DoFs when the two meshing zones differ (docs/model.md §10.2):
+    /// Accelerations of all nine DoFs when the two meshing zones differ (docs/model.md §13.2):
     /// with `k̄ = kfc` and `kd = (k1 − k2)/2` ([`ExcitationState::mesh_stiffness_difference`]),
     /// the mesh force is `k̄ D− + kd D+ + cfc Ḋ−` and the mesh torque
     /// `rfc (k̄ D+ + kd D− + cfc Ḋ+)`, so translation and torsion are coupled.

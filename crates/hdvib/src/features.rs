@@ -50,7 +50,7 @@ pub enum Family {
     #[serde(rename = "mesh")]
     Mesh,
     /// A tooth defect passing the meshing zones, `n · 2 (fn − f_part)`, with sidebands `± k fn`
-    /// (the mesh direction's rotation; docs/model.md §10.5).
+    /// (the mesh direction's rotation; docs/model.md §13.5).
     #[serde(rename = "tooth")]
     ToothPass,
     /// A flexspline crack passing the zones and the loaded rollers, `n · 2 (fn − f_flexspline)`,
@@ -93,7 +93,7 @@ impl Family {
         }
     }
 
-    /// Whether it is a fault's family (docs/model.md §10.5).
+    /// Whether it is a fault's family (docs/model.md §13.5).
     pub fn is_fault(self) -> bool {
         matches!(
             self,
@@ -265,12 +265,27 @@ pub fn feature_lines(k: &Kinematics, options: FeatureOptions) -> FeatureSet {
     }
 }
 
+/// One characteristic frequency of a fault, Hz (docs/model.md §13.5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultFrequency {
+    /// Index of the fault in the `[[faults]]` list.
+    pub fault: usize,
+    /// Its kind: `tooth`, `crack`, `bearing`.
+    pub kind: String,
+    /// What the frequency is: `tooth_pass` (a zone meets the defect: `2 (fn − f_part)`),
+    /// `crack_pass` (likewise for the crack), `bpfo`, `bpfi`, `bsf`, `cage` (relative to the cam),
+    /// and the modulation `load_zone` (the elliptical load zone passing the defect).
+    pub name: String,
+    /// Frequency, Hz.
+    pub hz: f64,
+}
+
 /// The lines of the faults whose characteristic frequencies are `faults`
-/// ([`crate::faults::fault_frequencies`]) on a drive turning at `input_hz`: harmonics
+/// (`faults::fault_frequencies`) on a drive turning at `input_hz`: harmonics
 /// `n = 1..=harmonics` of each, with sidebands `k = −sidebands..=sidebands` of its modulation
 /// (see [`Family`]); lines at or below 0 Hz are left out.
 pub fn fault_lines(
-    faults: &[crate::faults::FaultFrequency],
+    faults: &[FaultFrequency],
     input_hz: f64,
     harmonics: u32,
     sidebands: u32,

@@ -33,14 +33,16 @@
 //!    to the drive's families;
 //! 4. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
 //!    stiffness, loads), behind [`excitation::Source`];
-//! 5. [`parameters`]: the config's typed sections, the presets, the value checks;
-//! 6. [`dynamics`], [`paper`]: the equations of motion; what the paper reports, as data;
-//! 7. [`model`]: [`Model`], the validated, resolved and built model;
-//! 8. [`modal`]: the time-averaged model, its modes and FRFs;
-//! 9. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
+//! 5. [`faults`]: the local faults (tooth defects, flexspline cracks, bearing defects), each a
+//!    source of excitation in a file of its own, and their characteristic frequencies;
+//! 6. [`parameters`]: the config's typed sections, the presets, the value checks;
+//! 7. [`dynamics`], [`paper`]: the equations of motion; what the paper reports, as data;
+//! 8. [`model`]: [`Model`], the validated, resolved and built model;
+//! 9. [`modal`]: the time-averaged model, its modes and FRFs;
+//! 10. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
 //!    and the periodic steady state;
-//! 10. [`config`]: TOML loading, the documented printout, the config-key view of errors;
-//! 11. [`sweep`]: parameter sweeps: the spec, the case list, the per-case summary.
+//! 11. [`config`]: TOML loading, the documented printout, the config-key view of errors;
+//! 12. [`sweep`]: parameter sweeps: the spec, the case list, the per-case summary.
 
 pub mod analysis;
 mod checks;

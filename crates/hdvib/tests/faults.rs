@@ -1,4 +1,4 @@
-//! The faults of docs/model.md §10 against independent formulas: each zone's stiffness and error
+//! The faults of docs/model.md §13 against independent formulas: each zone's stiffness and error
 //! under a tooth defect, the force pair and lost springs of a bearing defect summed over every
 //! roller, a textbook bearing's frequencies, and severity 0 equal to the healthy drive to the bit.
 
@@ -29,7 +29,7 @@ const ORBIT: Orbit = Orbit {
     contact_angle: 0.0,
 };
 
-/// The zone window of docs/model.md §10.1 for exp1's zones (half-width φ2 = 25°): a von Mises
+/// The zone window of docs/model.md §13.1 for exp1's zones (half-width φ2 = 25°): a von Mises
 /// window of half-width 2φ2/3 at half height.
 fn zone_window(delta: f64, c: &Config) -> f64 {
     let kappa = LN_2 / (1.0 - (2.0 * c.mesh.zone_half_width / 3.0).cos());

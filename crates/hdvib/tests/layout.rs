@@ -12,6 +12,7 @@ const LAYERS: &[&[&str]] = &[
     &["signal", "checks", "contact", "features"],
     &["integrate", "lines", "analysis"],
     &["excitation"],
+    &["faults"],
     &["parameters"],
     &["dynamics", "paper"],
     &["model"],

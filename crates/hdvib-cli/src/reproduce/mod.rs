@@ -234,6 +234,7 @@ fn experiment(
             sidebands: SIDEBANDS,
             mesh_harmonics: 2,
         },
+        &[],
         None,
     )?;
 

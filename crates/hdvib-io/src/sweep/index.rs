@@ -140,11 +140,21 @@ fn cell(value: &toml::Value) -> String {
     }
 }
 
-/// The header of `cases.csv`: `case`, the varied keys, `status`, `error`, `wall_s`, then the
-/// summary columns.
+/// Whether the sweep varies or sets `faults`: then `cases.csv` labels each case with its fault
+/// and severity (`hdvib::faults::label`).
+fn labelled(sweep: &Sweep) -> bool {
+    sweep.varied_keys().iter().any(|k| k == "faults")
+        || sweep.spec.set.iter().any(|(k, _)| k == "faults")
+}
+
+/// The header of `cases.csv`: `case`, the varied keys, the labels `fault` and `severity` when
+/// the sweep varies or sets `faults`, `status`, `error`, `wall_s`, then the summary columns.
 pub fn header(sweep: &Sweep) -> Vec<String> {
     let mut h = vec!["case".to_string()];
     h.extend(sweep.varied_keys());
+    if labelled(sweep) {
+        h.extend(["fault", "severity"].map(String::from));
+    }
     h.extend(["status", "error", "wall_s"].map(String::from));
     h.extend(summary::columns(&sweep.channels));
     h
@@ -167,6 +177,16 @@ pub fn write_cases_csv(path: &Path, sweep: &Sweep, rows: &[&Row]) -> Result<()> 
             let case = &sweep.cases[row.index];
             let mut record = vec![row.case.clone()];
             record.extend(case.values.iter().map(|(_, v)| cell(v)));
+            if labelled(sweep) {
+                match sweep.case_config(case) {
+                    Ok(c) => {
+                        let (name, severity) = hdvib::faults::label(&c.faults);
+                        record.push(name);
+                        record.push(number(severity));
+                    }
+                    Err(_) => record.extend([String::new(), String::new()]),
+                }
+            }
             record.push(row.status.name().to_string());
             record.push(row.error.clone());
             record.push(if row.status == Status::Pending {

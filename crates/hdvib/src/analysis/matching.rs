@@ -46,7 +46,7 @@ pub struct EnergyShare {
     pub output_harmonics: f64,
     /// The meshing frequency's band(s).
     pub mesh_band: f64,
-    /// The faults' families (docs/model.md §10.5; 0 when none is listed).
+    /// The faults' families (docs/model.md §13.5; 0 when none is listed).
     #[serde(default)]
     pub faults: f64,
     /// Everything else.

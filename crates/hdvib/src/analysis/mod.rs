@@ -77,7 +77,7 @@ pub enum Speed {
 }
 
 /// The options of [`analyze`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct AnalyzeOptions {
     /// Tooth counts `(nf, nc)` of flexspline and circular spline, `0 < nf < nc`.
     pub teeth: (u32, u32),
@@ -95,6 +95,36 @@ pub struct AnalyzeOptions {
     /// Sidebands `±k fc` around each carrier (default 6: the simulated spectra of the paper's
     /// drive hold lines to ±6 fc, from kfc(t)'s four orders and their feedback).
     pub sidebands: u32,
+    /// The drive's faults, whose families are matched too: their characteristic frequencies
+    /// per Hz of fn (`faults::fault_frequencies` of the drive at fn = 1 Hz; every one is
+    /// proportional to fn), with the harmonics and sidebands to list (default none).
+    pub faults: FaultFamilies,
+}
+
+/// The fault families an analysis lists ([`crate::features::fault_lines`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FaultFamilies {
+    /// The faults' characteristic frequencies at fn = 1 Hz.
+    pub per_input_hz: Vec<crate::features::FaultFrequency>,
+    /// Harmonics of each (default 5).
+    pub harmonics: u32,
+    /// Sidebands of each harmonic's modulation (default 2).
+    pub sidebands: u32,
+}
+
+impl FaultFamilies {
+    /// Their lines at input frequency `input_hz`.
+    pub fn lines(&self, input_hz: f64) -> Vec<crate::features::FeatureLine> {
+        let at: Vec<crate::features::FaultFrequency> = self
+            .per_input_hz
+            .iter()
+            .map(|f| crate::features::FaultFrequency {
+                hz: f.hz * input_hz,
+                ..f.clone()
+            })
+            .collect();
+        crate::features::fault_lines(&at, input_hz, self.harmonics, self.sidebands)
+    }
 }
 
 /// The default sidebands of [`AnalyzeOptions`].
@@ -127,6 +157,7 @@ impl AnalyzeOptions {
             tolerance_hz: None,
             orders: None,
             sidebands: DEFAULT_SIDEBANDS,
+            faults: FaultFamilies::default(),
         }
     }
 
@@ -293,6 +324,7 @@ pub fn analyze(
         options.window,
         &k,
         features,
+        &options.faults.lines(input_hz),
         options.tolerance_hz,
     )?;
     analysis.report.speed_estimated = matches!(options.speed, Speed::Estimate { .. });
@@ -300,8 +332,8 @@ pub fn analyze(
 }
 
 /// Matches the `peaks` of spectrum `s` of a record of `samples` samples at `sample_rate` Hz
-/// (windowed by `window`) to the feature lines `features` of kinematics `k`; `tolerance_hz`
-/// defaults to two bins. Refuses a record too short to resolve fc.
+/// (windowed by `window`) to the feature lines `features` of kinematics `k` and the faults'
+/// `fault_lines`; `tolerance_hz` defaults to two bins. Refuses a record too short to resolve fc.
 #[allow(clippy::too_many_arguments)]
 pub fn analyze_spectrum(
     s: Spectrum,
@@ -311,12 +343,13 @@ pub fn analyze_spectrum(
     window: Window,
     k: &Kinematics,
     features: FeatureOptions,
+    fault_lines: &[crate::features::FeatureLine],
     tolerance_hz: Option<f64>,
 ) -> Result<Analysis, AnalysisError> {
     // The fc sidebands must be resolvable.
     check_resolution(samples, sample_rate, window, k.output_hz)?;
     let feature_options = features;
-    let features = feature_lines(k, features);
+    let features = feature_lines(k, features).with_lines(fault_lines.to_vec());
     let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(AnalysisError::Option {

@@ -91,11 +91,11 @@ pub enum Slot {
     InputTorque,
     /// Half the difference of the two meshing zones' stiffnesses `(k1 − k2)/2`, N/m: 0 for a
     /// centrosymmetric drive; a local tooth or flexspline defect makes it vary, which couples
-    /// translation and torsion (docs/model.md §10.2).
+    /// translation and torsion (docs/model.md §13.2).
     MeshStiffnessDifference,
     /// A force `[Fx, Fy]` between the cam and the flexspline, N, acting `+F` on the flexspline
     /// and `−F` on the cam: the unbalanced preload of rollers over a bearing defect or a crack
-    /// (docs/model.md §10.4).
+    /// (docs/model.md §13.4).
     RollerForce,
 }
 

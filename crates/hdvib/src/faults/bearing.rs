@@ -1,4 +1,4 @@
-//! Defects of the wave generator's thin-wall ball bearing (docs/model.md §10.3): the rollers
+//! Defects of the wave generator's thin-wall ball bearing (docs/model.md §13.3): the rollers
 //! orbit with the cage, and a defect of width `width` and depth `depth` on the outer race (turning
 //! with the flexspline), the inner race (turning with the cam) or one ball reduces the contact
 //! deflection of the roller over it by `depth · w`, `w` the window of its distance from the
@@ -28,7 +28,7 @@ pub struct Orbit {
     pub contact_angle: f64,
 }
 
-/// The bearing's characteristic frequencies, Hz (docs/model.md §10.3).
+/// The bearing's characteristic frequencies, Hz (docs/model.md §13.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BearingFrequencies {
     /// The cage's signed speed, Hz: `½ [fi (1 − γ) + fo (1 + γ)]`, `γ = (d/D) cos α`.

@@ -1,4 +1,4 @@
-//! A fatigue crack of the flexspline (docs/model.md §10.4): over an arc of width `arc` (at half
+//! A fatigue crack of the flexspline (docs/model.md §13.4): over an arc of width `arc` (at half
 //! loss) at `position` on the flexspline, its radial stiffness loses the fraction
 //! `stiffness_loss · w` (w the window of the distance from the crack's centre). The rollers over
 //! the arc press on a softer flexspline (their contact in series with it: they lose that fraction

@@ -1,4 +1,4 @@
-//! Local faults of the drive (docs/model.md §10), each a source of excitation in a file of its
+//! Local faults of the drive (docs/model.md §13), each a source of excitation in a file of its
 //! own behind one config type, [`Fault`] (the `[[faults]]` list):
 //!
 //! - [`ToothDefect`] (`tooth.rs`): a root crack or chipped tooth on the flexspline or the
@@ -11,7 +11,8 @@
 //! Every fault is off by default, and a fault of severity 0 (no stiffness loss, no chip, no
 //! depth) registers no source, so that its run equals the healthy one to the bit. The zone window
 //! and the roller contact they share are in `window.rs` and `roller_contact.rs`.
-//! [`fault_frequencies`] gives each fault's characteristic frequencies for either fixed part.
+//! [`fault_frequencies`] gives each fault's characteristic frequencies for either fixed part;
+//! the model registers the sources (`crate::model`).
 
 mod bearing;
 mod crack;
@@ -25,15 +26,13 @@ pub use roller_contact::{ContactChange, Loss};
 pub use tooth::{PartMotion, ToothDefect, ZonePattern};
 
 use std::f64::consts::PI;
-use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
 use crate::dof::Part;
 use crate::error::ConfigError;
-use crate::excitation::Source;
+pub use crate::features::FaultFrequency;
 use crate::kinematics::Kinematics;
-use crate::parameters::Config;
 use window::Window;
 
 /// The part that holds a tooth defect.
@@ -47,7 +46,8 @@ pub enum ToothPart {
 }
 
 impl ToothPart {
-    fn part(self) -> Part {
+    /// The part.
+    pub fn part(self) -> Part {
         match self {
             ToothPart::Flexspline => Part::Flexspline,
             ToothPart::CircularSpline => Part::CircularSpline,
@@ -152,6 +152,29 @@ impl Fault {
         }
     }
 
+    /// Its label in a dataset: `tooth:flexspline`, `tooth:circular_spline`, `crack`,
+    /// `bearing:outer_race`, `bearing:inner_race`, `bearing:ball`.
+    pub fn label(&self) -> String {
+        match self {
+            Fault::Tooth(t) => format!(
+                "tooth:{}",
+                match t.part {
+                    ToothPart::Flexspline => "flexspline",
+                    ToothPart::CircularSpline => "circular_spline",
+                }
+            ),
+            Fault::Crack(_) => "crack".to_string(),
+            Fault::Bearing(b) => format!(
+                "bearing:{}",
+                match b.location {
+                    BearingLocation::OuterRace => "outer_race",
+                    BearingLocation::InnerRace => "inner_race",
+                    BearingLocation::Ball => "ball",
+                }
+            ),
+        }
+    }
+
     /// Whether it is of severity 0: then it changes nothing.
     pub fn is_null(&self) -> bool {
         match self {
@@ -161,9 +184,9 @@ impl Fault {
         }
     }
 
-    /// Checks its values against `config` (entry `index` of the list); errors name
-    /// `faults[index].key`, the value and the valid range.
-    pub fn validate(&self, index: usize, config: &Config) -> Result<(), ConfigError> {
+    /// Checks its values (entry `index` of the list, with the rollers' `orbit` if any); errors
+    /// name `faults[index].key`, the value and the valid range.
+    pub fn validate(&self, index: usize, orbit: Option<&Orbit>) -> Result<(), ConfigError> {
         let key = |k: &str| format!("faults[{index}].{k}");
         let finite = |k: &str, v: f64| {
             if v.is_finite() {
@@ -222,7 +245,7 @@ impl Fault {
             Fault::Bearing(b) => {
                 finite("position", b.position)?;
                 depth("depth", b.depth)?;
-                let Some(orbit) = &config.rollers.orbit else {
+                let Some(orbit) = orbit else {
                     return Err(ConfigError::invalid(
                         &key("kind"),
                         "bearing",
@@ -257,6 +280,19 @@ impl Fault {
     }
 }
 
+/// The label of a drive with `faults` in a dataset, and its severity: `healthy` and 0 if none
+/// is above severity 0, else the faults' labels joined by `+` ([`Fault::label`]) and the largest
+/// severity ([`Fault::severity`]).
+pub fn label(faults: &[Fault]) -> (String, f64) {
+    let active: Vec<&Fault> = faults.iter().filter(|f| !f.is_null()).collect();
+    if active.is_empty() {
+        return ("healthy".to_string(), 0.0);
+    }
+    let names: Vec<String> = active.iter().map(|f| f.label()).collect();
+    let severity = active.iter().map(|f| f.severity()).fold(0.0, f64::max);
+    (names.join("+"), severity)
+}
+
 /// Checks `rollers.orbit`, if given.
 pub fn validate_orbit(orbit: &Orbit) -> Result<(), ConfigError> {
     let (d, pitch, a) = (
@@ -288,8 +324,8 @@ pub fn validate_orbit(orbit: &Orbit) -> Result<(), ConfigError> {
     Ok(())
 }
 
-/// The signed speeds (Hz) of the flexspline and the circular spline.
-fn part_speeds(k: &Kinematics) -> (f64, f64) {
+/// The signed speeds (Hz) of the flexspline and the circular spline of the drive of `k`.
+pub fn part_speeds(k: &Kinematics) -> (f64, f64) {
     let f = k.signed_output_hz();
     if k.output_same_direction {
         (0.0, f)
@@ -299,7 +335,7 @@ fn part_speeds(k: &Kinematics) -> (f64, f64) {
 }
 
 /// How the wave moves relative to `part` of the drive of `k`.
-fn motion(part: Part, k: &Kinematics) -> PartMotion {
+pub fn motion(part: Part, k: &Kinematics) -> PartMotion {
     let (flexspline, circular) = part_speeds(k);
     let speed = if part == Part::Flexspline {
         flexspline
@@ -313,111 +349,18 @@ fn motion(part: Part, k: &Kinematics) -> PartMotion {
     }
 }
 
-/// The zone window of a tooth: the load distribution of a meshing zone (Eq. 1, a cosine over the
-/// zone of half-width φ2) as a von Mises window of the same width at half height, `2φ2/3`.
-fn zone_window(c: &Config) -> Window {
-    Window::of_half_width(2.0 * c.mesh.zone_half_width / 3.0)
-}
-
-/// The mean of kfc(t), N/m: what a zone's stiffness loss is a fraction of.
-fn mean_mesh_stiffness(c: &Config) -> f64 {
-    c.mesh.stiffness * c.mesh.series.first().copied().unwrap_or(1.0)
-}
-
-/// The sources of the faults of a resolved, validated config, in list order; faults of
-/// severity 0 register none.
-pub fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
-    let mut out: Vec<Arc<dyn Source>> = Vec::new();
-    let fin = k.input_hz;
-    let (flexspline_hz, _) = part_speeds(k);
-    for fault in c.faults.iter().filter(|f| !f.is_null()) {
-        match fault {
-            Fault::Tooth(t) => {
-                let pattern = ZonePattern::new(t.position, c.mesh.zone_centre, zone_window(c))
-                    .expect("a zone window of half-width 2 phi2/3 needs few orders");
-                if let Some(d) = ToothDefect::new(
-                    motion(t.part.part(), k),
-                    &pattern,
-                    mean_mesh_stiffness(c),
-                    t.stiffness_loss,
-                    t.chip_depth,
-                    fin,
-                ) {
-                    out.push(Arc::new(d));
-                }
-            }
-            Fault::Crack(cr) => {
-                let pattern = ZonePattern::new(cr.position, c.mesh.zone_centre, zone_window(c))
-                    .expect("a zone window of half-width 2 phi2/3 needs few orders");
-                let share = (cr.arc / (2.0 * c.mesh.zone_half_width)).min(1.0);
-                let mesh = ToothDefect::new(
-                    motion(Part::Flexspline, k),
-                    &pattern,
-                    mean_mesh_stiffness(c),
-                    cr.stiffness_loss * share,
-                    0.0,
-                    fin,
-                )
-                .expect("a crack of severity > 0 loses zone stiffness");
-                let cage = c
-                    .rollers
-                    .orbit
-                    .map(|o| o.frequencies(c.rollers.count, fin, flexspline_hz).cage_hz);
-                out.push(Arc::new(FlexsplineCrack::new(
-                    mesh,
-                    c.roller_set(),
-                    cr.position,
-                    cr.arc / 2.0,
-                    cr.stiffness_loss,
-                    cage,
-                    flexspline_hz,
-                    fin,
-                )));
-            }
-            Fault::Bearing(b) => {
-                let orbit = c
-                    .rollers
-                    .orbit
-                    .expect("validated: a bearing fault has an orbit");
-                if let Some(d) = BearingDefect::new(
-                    c.roller_set(),
-                    &orbit,
-                    b.location,
-                    b.position,
-                    b.width,
-                    b.depth,
-                    fin,
-                    flexspline_hz,
-                ) {
-                    out.push(Arc::new(d));
-                }
-            }
-        }
-    }
-    out
-}
-
-/// One characteristic frequency of a fault, Hz.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FaultFrequency {
-    /// Index of the fault in the `[[faults]]` list.
-    pub fault: usize,
-    /// Its kind: `tooth`, `crack`, `bearing`.
-    pub kind: String,
-    /// What the frequency is: `tooth_pass` (a zone meets the defect: `2 (fn − f_part)`),
-    /// `crack_pass` (likewise for the crack), `bpfo`, `bpfi`, `bsf`, `cage` (relative to the cam),
-    /// and the modulation `load_zone` (the elliptical load zone passing the defect).
-    pub name: String,
-    /// Frequency, Hz.
-    pub hz: f64,
-}
-
-/// The characteristic frequencies of `c`'s faults (severity 0 included: a dataset's healthy
-/// case lists what it would show) for the drive of `k` (docs/model.md §10.5).
-pub fn fault_frequencies(c: &Config, k: &Kinematics) -> Vec<FaultFrequency> {
+/// The characteristic frequencies of `faults` (severity 0 included: a dataset's healthy case
+/// lists what it would show) on the drive of `k`, with the rollers' `orbit` (if any) and their
+/// count `rollers` (docs/model.md §13.5).
+pub fn fault_frequencies(
+    faults: &[Fault],
+    orbit: Option<&Orbit>,
+    rollers: u32,
+    k: &Kinematics,
+) -> Vec<FaultFrequency> {
     let mut out = Vec::new();
     let (flexspline_hz, _) = part_speeds(k);
-    for (i, fault) in c.faults.iter().enumerate() {
+    for (i, fault) in faults.iter().enumerate() {
         let mut push = |name: &str, hz: f64| {
             out.push(FaultFrequency {
                 fault: i,
@@ -436,10 +379,8 @@ pub fn fault_frequencies(c: &Config, k: &Kinematics) -> Vec<FaultFrequency> {
                 2.0 * motion(Part::Flexspline, k).relative_hz.abs(),
             ),
             Fault::Bearing(b) => {
-                let Some(orbit) = c.rollers.orbit else {
-                    continue;
-                };
-                let f = orbit.frequencies(c.rollers.count, k.input_hz, flexspline_hz);
+                let Some(orbit) = orbit else { continue };
+                let f = orbit.frequencies(rollers, k.input_hz, flexspline_hz);
                 match b.location {
                     BearingLocation::OuterRace => {
                         push("bpfo", f.bpfo_hz);

@@ -1,5 +1,5 @@
 //! What a roller that loses part of its contact takes from the roller model (docs/model.md
-//! §10.3-§10.4): its share of the preload force and of the stiffness form's springs.
+//! §13.3-§13.4): its share of the preload force and of the stiffness form's springs.
 
 use crate::contact::rollers::RollerSet;
 use crate::excitation::{ExcitationState, StateBlock};

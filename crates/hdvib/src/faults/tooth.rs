@@ -1,4 +1,4 @@
-//! A local tooth defect on the flexspline or the circular spline (docs/model.md §10.2): a root
+//! A local tooth defect on the flexspline or the circular spline (docs/model.md §13.2): a root
 //! crack that takes `stiffness_loss` of a meshing zone's mean stiffness while the tooth is at the
 //! zone's centre, and a chipped tooth whose missing material is a profile error `−chip_depth`
 //! there, both weighed by the zone window of the tooth's distance from the zone's centre.

@@ -1,4 +1,4 @@
-//! The angular window of a local defect (docs/model.md §10.1): how much of its effect acts when
+//! The angular window of a local defect (docs/model.md §13.1): how much of its effect acts when
 //! it is `Δ` away (rad) from the place that feels it, `w(Δ) = exp(κ (cos Δ − 1))` (a von Mises
 //! window: 1 at `Δ = 0`, ½ at the half-width `Δ½`, `κ = ln 2 / (1 − cos Δ½)`, periodic and smooth,
 //! so its Fourier series converges faster than any power and truncates to a finite band of lines).

@@ -26,6 +26,7 @@ use crate::error::ConfigError;
 use crate::excitation::{
     Eccentricity, Excitation, InputTorque, MeshStiffness, OutputLoad, RollerStiffness, Slot, Source,
 };
+use crate::faults;
 use crate::kinematics::Kinematics;
 use crate::parameters::{Config, FixedPart, MeshDampingModel};
 
@@ -142,14 +143,20 @@ impl Model {
         }
     }
 
-    /// Whether the drive has a fault of severity above 0 (`[[faults]]`, docs/model.md §10).
+    /// Whether the drive has a fault of severity above 0 (`[[faults]]`, docs/model.md §13).
     pub fn has_faults(&self) -> bool {
         self.resolved.faults.iter().any(|f| !f.is_null())
     }
 
-    /// The characteristic frequencies of its faults (docs/model.md §10.5).
+    /// The characteristic frequencies of its faults (docs/model.md §13.5).
     pub fn fault_frequencies(&self) -> Vec<crate::faults::FaultFrequency> {
-        crate::faults::fault_frequencies(&self.resolved, &self.kinematics)
+        let r = &self.resolved.rollers;
+        crate::faults::fault_frequencies(
+            &self.resolved.faults,
+            r.orbit.as_ref(),
+            r.count,
+            &self.kinematics,
+        )
     }
 
     /// The drive's kinematics: fn, fc, the meshing frequency, the response period.
@@ -265,10 +272,93 @@ fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
             torque: o.input_torque,
         }),
     ];
-    healthy
-        .into_iter()
-        .chain(crate::faults::sources(c, k))
-        .collect()
+    healthy.into_iter().chain(fault_sources(c, k)).collect()
+}
+
+/// The zone window of a tooth: the load distribution of a meshing zone (Eq. 1, a cosine over the
+/// zone of half-width φ2) as a von Mises window of the same width at half height, `2φ2/3`.
+fn zone_window(c: &Config) -> faults::window::Window {
+    faults::window::Window::of_half_width(2.0 * c.mesh.zone_half_width / 3.0)
+}
+
+/// The mean of kfc(t), N/m: what a zone's stiffness loss is a fraction of.
+fn mean_mesh_stiffness(c: &Config) -> f64 {
+    c.mesh.stiffness * c.mesh.series.first().copied().unwrap_or(1.0)
+}
+
+/// The sources of the faults of a resolved, validated config, in list order; faults of
+/// severity 0 register none.
+fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
+    let mut out: Vec<Arc<dyn Source>> = Vec::new();
+    let fin = k.input_hz;
+    let (flexspline_hz, _) = faults::part_speeds(k);
+    for fault in c.faults.iter().filter(|f| !f.is_null()) {
+        match fault {
+            faults::Fault::Tooth(t) => {
+                let pattern =
+                    faults::ZonePattern::new(t.position, c.mesh.zone_centre, zone_window(c))
+                        .expect("a zone window of half-width 2 phi2/3 needs few orders");
+                if let Some(d) = faults::ToothDefect::new(
+                    faults::motion(t.part.part(), k),
+                    &pattern,
+                    mean_mesh_stiffness(c),
+                    t.stiffness_loss,
+                    t.chip_depth,
+                    fin,
+                ) {
+                    out.push(Arc::new(d));
+                }
+            }
+            faults::Fault::Crack(cr) => {
+                let pattern =
+                    faults::ZonePattern::new(cr.position, c.mesh.zone_centre, zone_window(c))
+                        .expect("a zone window of half-width 2 phi2/3 needs few orders");
+                let share = (cr.arc / (2.0 * c.mesh.zone_half_width)).min(1.0);
+                let mesh = faults::ToothDefect::new(
+                    faults::motion(Part::Flexspline, k),
+                    &pattern,
+                    mean_mesh_stiffness(c),
+                    cr.stiffness_loss * share,
+                    0.0,
+                    fin,
+                )
+                .expect("a crack of severity > 0 loses zone stiffness");
+                let cage = c
+                    .rollers
+                    .orbit
+                    .map(|o| o.frequencies(c.rollers.count, fin, flexspline_hz).cage_hz);
+                out.push(Arc::new(faults::FlexsplineCrack::new(
+                    mesh,
+                    c.roller_set(),
+                    cr.position,
+                    cr.arc / 2.0,
+                    cr.stiffness_loss,
+                    cage,
+                    flexspline_hz,
+                    fin,
+                )));
+            }
+            faults::Fault::Bearing(b) => {
+                let orbit = c
+                    .rollers
+                    .orbit
+                    .expect("validated: a bearing fault has an orbit");
+                if let Some(d) = faults::BearingDefect::new(
+                    c.roller_set(),
+                    &orbit,
+                    b.location,
+                    b.position,
+                    b.width,
+                    b.depth,
+                    fin,
+                    flexspline_hz,
+                ) {
+                    out.push(Arc::new(d));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// The equations of motion of a resolved config.

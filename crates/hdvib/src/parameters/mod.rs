@@ -46,7 +46,7 @@ pub struct Config {
     pub installation_error: InstallationError,
     /// Time integration and sampling.
     pub simulation: Simulation,
-    /// Local faults (docs/model.md §10), none by default: the `[[faults]]` list.
+    /// Local faults (docs/model.md §13), none by default: the `[[faults]]` list.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<Fault>,
 }
@@ -206,7 +206,7 @@ pub struct Rollers {
     /// Model source: even orders of fn kept in the fitted series (7).
     pub orders: u32,
     /// The rollers' orbit with the cage (bearing geometry): absent by default; a bearing fault
-    /// needs it (docs/model.md §10.3). It sets the cage and defect frequencies; the healthy
+    /// needs it (docs/model.md §13.3). It sets the cage and defect frequencies; the healthy
     /// stiffness series stay as they are.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orbit: Option<Orbit>,

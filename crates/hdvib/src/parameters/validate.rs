@@ -363,7 +363,7 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
         ));
     }
     for (i, fault) in c.faults.iter().enumerate() {
-        fault.validate(i, c)?;
+        fault.validate(i, r.orbit.as_ref())?;
     }
 
     Ok(())

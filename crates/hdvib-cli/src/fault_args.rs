@@ -1,0 +1,66 @@
+//! `--faults FILE`: the drive's faults, whose families `features`, `analyze` and `envelope` list.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use clap::Args;
+use hdvib::analysis::FaultFamilies;
+use hdvib::faults::fault_frequencies;
+use hdvib::kinematics::{FixedPart, Kinematics};
+
+/// Where the fault families come from.
+#[derive(Debug, Clone, Args)]
+pub struct FaultArgs {
+    /// The drive's faults: an hdvib config TOML (laid over exp1) or run (its directory or
+    /// run.json) whose [[faults]] and rollers.orbit add the faults' families (tooth, crack, BPFO,
+    /// BPFI, BSF, cage). Default: the analysed signal's own run, if it is one.
+    #[arg(long, value_name = "FILE")]
+    pub faults: Option<PathBuf>,
+    /// Harmonics of each fault frequency listed.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub fault_harmonics: u32,
+    /// Sidebands of each fault harmonic's modulation (fn, or the load zone's passing).
+    #[arg(long, value_name = "K", default_value_t = 2)]
+    pub fault_sidebands: u32,
+}
+
+/// Most harmonics or sidebands of the fault families.
+const MOST: u32 = 1000;
+
+impl FaultArgs {
+    /// The families of the faults of `--faults` (else of the run `signal`, if it is one) on a
+    /// drive of `teeth` with `fixed`; none if neither names faults.
+    pub fn families(
+        &self,
+        signal: Option<&Path>,
+        teeth: (u32, u32),
+        fixed: FixedPart,
+    ) -> Result<FaultFamilies> {
+        for (flag, n) in [
+            ("--fault-harmonics", self.fault_harmonics),
+            ("--fault-sidebands", self.fault_sidebands),
+        ] {
+            if n > MOST {
+                anyhow::bail!("{flag} {n}: at most {MOST}");
+            }
+        }
+        let config = match (&self.faults, signal) {
+            (Some(path), _) => Some(hdvib_io::read::config_of(path)?),
+            (None, Some(path)) => hdvib_io::read::run_config(path)?,
+            (None, None) => None,
+        };
+        Ok(match config {
+            Some(c) => {
+                // Every fault frequency is proportional to fn: state them at 1 Hz.
+                let unit = Kinematics::new(teeth.0, teeth.1, fixed, 1.0);
+                let r = &c.rollers;
+                FaultFamilies {
+                    per_input_hz: fault_frequencies(&c.faults, r.orbit.as_ref(), r.count, &unit),
+                    harmonics: self.fault_harmonics,
+                    sidebands: self.fault_sidebands,
+                }
+            }
+            None => FaultFamilies::default(),
+        })
+    }
+}
