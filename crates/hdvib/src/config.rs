@@ -719,7 +719,19 @@ pub fn render_commented(config: &Config, header: &str) -> String {
     for line in header.lines() {
         out.push_str(&format!("# {line}\n").replace("# \n", "#\n"));
     }
-    render_table(&mut out, &to_table(config), &defaults, "");
+    let table = to_table(config);
+    render_table(&mut out, &table, &defaults, "");
+    // An absent list of tables goes last, commented, as the tables it would be.
+    if !table.contains_key("faults") {
+        if let Some(d) = key_doc("faults") {
+            out.push('\n');
+            comment_lines(&mut out, &describe(d, None));
+            out.push_str(
+                "# [[faults]]\n# kind = \"tooth\"\n# part = \"flexspline\"\n# position = 0.0\n\
+                 # stiffness_loss = 0.3\n# chip_depth = 0.0\n",
+            );
+        }
+    }
     out
 }
 

@@ -40,7 +40,7 @@
 //! 8. [`model`]: [`Model`], the validated, resolved and built model;
 //! 9. [`modal`]: the time-averaged model, its modes and FRFs;
 //! 10. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
-//!    and the periodic steady state;
+//!     and the periodic steady state;
 //! 11. [`config`]: TOML loading, the documented printout, the config-key view of errors;
 //! 12. [`sweep`]: parameter sweeps: the spec, the case list, the per-case summary.
 

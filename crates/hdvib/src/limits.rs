@@ -8,6 +8,9 @@
 pub const TEETH: u32 = 10_000;
 /// Input speed, rpm.
 pub const SPEED_RPM: f64 = 1e6;
+/// Slowest input speed, rpm: slower, the response period `p/fn` (101 turns of the wave for exp1)
+/// is longer than any record could be, and sizes derived from it overflow.
+pub const MIN_SPEED_RPM: f64 = 1e-3;
 /// Torques, N·m.
 pub const TORQUE: f64 = 1e7;
 /// Masses, kg, and inertias, kg·m².

@@ -184,10 +184,14 @@ fn a_bearing_defect_is_the_sum_over_every_roller_of_its_lost_contact() {
                     e.roller_force
                 );
             }
-            for j in 0..3 {
-                let got = e.roller_stiffness[j] - h.roller_stiffness[j];
+            for ((got, healthy), want) in e
+                .roller_stiffness
+                .iter()
+                .zip(h.roller_stiffness)
+                .zip(stiffness)
+            {
                 assert!(
-                    (got - stiffness[j]).abs() < 1e-6 * h.roller_stiffness[j].abs(),
+                    (got - healthy - want).abs() < 1e-6 * healthy.abs(),
                     "{name} t = {t}"
                 );
             }

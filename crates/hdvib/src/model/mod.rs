@@ -196,7 +196,7 @@ impl Model {
     pub(crate) fn averaging_points(&self) -> usize {
         let k = &self.kinematics;
         let f_high = configured_highest_hz(&self.resolved) + 2.0 * k.input_hz + k.output_hz;
-        (4.0 * f_high * k.response_period).ceil() as usize + 64
+        ((4.0 * f_high * k.response_period).ceil() as usize).saturating_add(64)
     }
 }
 

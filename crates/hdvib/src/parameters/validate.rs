@@ -14,6 +14,21 @@ fn positive(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
     checks::positive(v, unit).map_err(|e| e.at(key))
 }
 
+/// Ok if the speed `rpm` is at least [`limits::MIN_SPEED_RPM`].
+fn slowest(key: &str, rpm: f64) -> Result<(), ConfigError> {
+    if rpm < limits::MIN_SPEED_RPM {
+        return Err(ConfigError::invalid(
+            key,
+            rpm,
+            format!(
+                "must be at least {} rpm (slower, the response period p/fn is beyond any record)",
+                limits::MIN_SPEED_RPM
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
     checks::non_negative(v, unit).map_err(|e| e.at(key))
 }
@@ -184,6 +199,7 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
     // [operation]
     let o = &c.operation;
     positive("operation.input_speed_rpm", o.input_speed_rpm, "rpm")?;
+    slowest("operation.input_speed_rpm", o.input_speed_rpm)?;
     at_most(
         "operation.input_speed_rpm",
         o.input_speed_rpm,
@@ -214,6 +230,7 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
     }
     if let Some(rpm) = o.speed.constant_rpm() {
         positive("operation.speed", rpm, "rpm")?;
+        slowest("operation.speed", rpm)?;
     }
 
     // bodies
