@@ -105,6 +105,12 @@ pub enum SignalError {
         /// Rising edges found.
         edges: usize,
     },
+    /// A record whose samples are all equal, where a statistic needs variance.
+    #[error("every sample equals {value}: a constant record has no kurtosis or skewness")]
+    Constant {
+        /// The value of every sample.
+        value: f64,
+    },
     /// Any other parameter out of its range (segment length, overlap, number of points ...).
     #[error("{name} = {value}: {expected}")]
     Parameter {
@@ -122,11 +128,25 @@ pub(crate) fn check_signal(x: &[f64], sample_rate: f64) -> Result<(), SignalErro
     if !(sample_rate.is_finite() && sample_rate > 0.0) {
         return Err(SignalError::SampleRate(sample_rate));
     }
+    check_samples(x)
+}
+
+/// Check the samples of a signal: non-empty, every sample finite.
+pub(crate) fn check_samples(x: &[f64]) -> Result<(), SignalError> {
     if x.is_empty() {
         return Err(SignalError::Empty);
     }
     if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(SignalError::NonFinite { index, value });
+    }
+    Ok(())
+}
+
+/// Check a band `[low, high]` Hz against a sample rate: `0 <= low < high <= sample_rate / 2`.
+pub(crate) fn check_band(low: f64, high: f64, sample_rate: f64) -> Result<(), SignalError> {
+    let nyquist = sample_rate / 2.0;
+    if !(low >= 0.0 && low < high && high <= nyquist) {
+        return Err(SignalError::Band { low, high, nyquist });
     }
     Ok(())
 }

@@ -20,6 +20,15 @@
 //! - [`angle_from_tacho`], [`angle_from_pulse_times`], [`angle_from_speed`] (`tacho.rs`): the shaft
 //!   angle at every sample from a tacho pulse train or a speed;
 //! - [`zoom_spectrum`] (`zoom.rs`): the spectrum on a fine grid over a band (chirp-z transform);
+//! - [`analytic_signal`] (`hilbert.rs`): the analytic signal by the DFT, as
+//!   `scipy.signal.hilbert`;
+//! - [`BandPass`], [`band_envelope`], [`envelope_spectrum`] (`envelope.rs`): a zero-phase
+//!   DFT-domain band-pass with raised-cosine edges, the Hilbert envelope of the band and its
+//!   amplitude spectrum;
+//! - [`kurtogram`], [`Kurtogram`] (`kurtogram.rs`): the fast kurtogram (Antoni 2007), the
+//!   spectral kurtosis over the 1/3-binary tree of bands and the band where it is largest;
+//! - [`indicators`](fn@indicators), [`Indicators`] (`indicators.rs`): RMS, peak, crest factor,
+//!   kurtosis and skewness;
 //! - [`find_peaks`] (`peaks.rs`): peaks above a median noise floor, with frequency and amplitude
 //!   refined by the window's exact spectrum;
 //! - [`SignalError`] (`error.rs`).
@@ -39,8 +48,12 @@
 //! ```
 
 mod detrend;
+mod envelope;
 mod error;
 mod fft;
+mod hilbert;
+mod indicators;
+mod kurtogram;
 mod order;
 mod peaks;
 mod spectrum;
@@ -51,7 +64,14 @@ mod window;
 mod zoom;
 
 pub use detrend::Detrend;
+pub use envelope::{band_envelope, envelope_spectrum, BandPass, DEFAULT_TAPER};
 pub use error::SignalError;
+pub use hilbert::{analytic_signal, ANALYTIC_MAX_SAMPLES};
+pub use indicators::{indicators, Indicators};
+pub use kurtogram::{
+    default_kurtogram_level, kurtogram, Kurtogram, KurtogramBand, KurtogramLevel,
+    KURTOGRAM_MAX_LEVEL, KURTOGRAM_MIN_BINS,
+};
 pub use order::{order_spectrum, resample_to_angle, AngleSignal, OrderOptions, MAX_ANGLE_SAMPLES};
 pub use peaks::{find_peaks, noise_floor, refine_peak, NoiseFloor, Peak, PeakOptions, Refinement};
 pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use realfft::num_complex::Complex64;
 
-use super::error::check_signal;
+use super::error::{check_band, check_signal};
 use super::fft::{complex_fft, RealForward};
 use super::{Detrend, SignalError, Spectrum, Window};
 
@@ -39,10 +39,7 @@ pub fn zoom_spectrum(
     detrend: Detrend,
 ) -> Result<Spectrum, SignalError> {
     check_signal(x, sample_rate)?;
-    let nyquist = sample_rate / 2.0;
-    if !(low >= 0.0 && low < high && high <= nyquist) {
-        return Err(SignalError::Band { low, high, nyquist });
-    }
+    check_band(low, high, sample_rate)?;
     if points < 2 {
         return Err(SignalError::Parameter {
             name: "points",
@@ -84,7 +81,7 @@ pub fn zoom_spectrum(
     let amplitude = (0..points)
         .map(|m| {
             let f = low + m as f64 * step;
-            let factor = if f.abs() <= tolerance || (f - nyquist).abs() <= tolerance {
+            let factor = if f.abs() <= tolerance || (f - sample_rate / 2.0).abs() <= tolerance {
                 1.0
             } else {
                 2.0

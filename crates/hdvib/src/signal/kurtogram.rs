@@ -1,0 +1,276 @@
+//! The fast kurtogram (Antoni 2007): the spectral kurtosis of a record over the 1/3-binary tree of
+//! frequency bands, and the band where it is largest (the band an impulsive fault excites).
+
+use std::collections::HashMap;
+
+use realfft::num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+use super::error::check_signal;
+use super::fft::{complex_fft, RealForward};
+use super::hilbert::check_length;
+use super::SignalError;
+
+/// The highest level a kurtogram may have: 16 (65 536 bands of `fs / 2^17`).
+pub const KURTOGRAM_MAX_LEVEL: u32 = 16;
+
+/// The fewest DFT bins (so envelope samples) a band of a kurtogram may hold: 16. Below it the
+/// kurtosis estimate is mostly noise (its standard deviation for Gaussian noise is `2 / √M`).
+pub const KURTOGRAM_MIN_BINS: usize = 16;
+
+/// One row of a [`Kurtogram`]: a level of the 1/3-binary tree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KurtogramLevel {
+    /// The level, `log2(bands)`: 0, 1, 1.585 (Antoni's "1.6"), 2, 2.585, 3, ...
+    pub level: f64,
+    /// Number of bands, `2^k` on level `k` and `3 · 2^(k−1)` on level `k + 0.585`.
+    pub bands: usize,
+    /// Width of each band, `sample_rate / (2 bands)`, Hz.
+    pub band_width_hz: f64,
+    /// DFT bins (complex envelope samples) per band, the fewest of the row.
+    pub samples: usize,
+    /// Spectral kurtosis of each band, lowest band first (dimensionless; 0 for Gaussian noise,
+    /// and for a band without energy).
+    pub kurtosis: Vec<f64>,
+}
+
+/// One band of a [`Kurtogram`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KurtogramBand {
+    /// Its level (see [`KurtogramLevel::level`]).
+    pub level: f64,
+    /// Its index on the level, 0 for the lowest band.
+    pub index: usize,
+    /// Lower edge, Hz.
+    pub low_hz: f64,
+    /// Upper edge, Hz.
+    pub high_hz: f64,
+    /// Centre, Hz.
+    pub center_hz: f64,
+    /// Its spectral kurtosis.
+    pub kurtosis: f64,
+}
+
+/// The kurtogram of a record: the spectral kurtosis of every band of every level, and the band
+/// where it is largest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Kurtogram {
+    /// Sample rate of the record, Hz.
+    pub sample_rate: f64,
+    /// Samples of the record.
+    pub record_length: usize,
+    /// The levels, coarsest (level 0, the whole band) first.
+    pub levels: Vec<KurtogramLevel>,
+    /// The band of largest kurtosis (of two equal ones, the coarser, then the lower).
+    pub best: KurtogramBand,
+}
+
+impl Kurtogram {
+    /// Band `index` of row `row` (of [`Kurtogram::levels`]), `None` outside the grid.
+    pub fn band(&self, row: usize, index: usize) -> Option<KurtogramBand> {
+        let level = self.levels.get(row)?;
+        let kurtosis = *level.kurtosis.get(index)?;
+        let low_hz = index as f64 * level.band_width_hz;
+        Some(KurtogramBand {
+            level: level.level,
+            index,
+            low_hz,
+            high_hz: low_hz + level.band_width_hz,
+            center_hz: low_hz + 0.5 * level.band_width_hz,
+            kurtosis,
+        })
+    }
+}
+
+/// The default highest level for a record of `n` samples: `floor(log2 n) − 7` (Antoni's rule,
+/// so the narrowest bands hold at least 64 envelope samples), at least 1 and at most 10.
+pub fn default_kurtogram_level(n: usize) -> u32 {
+    let log2 = usize::BITS - 1 - n.max(1).leading_zeros();
+    log2.saturating_sub(7).clamp(1, 10)
+}
+
+/// The band counts of the rows of a kurtogram up to level `max_level`: 1, 2, 3, 4, 6, 8, 12, ...
+/// `2^max_level` (the 1/3-binary tree: each level `k >= 1` is followed by `3 · 2^(k−1)` bands,
+/// except the last), `2 max_level` rows.
+fn row_bands(max_level: u32) -> Vec<usize> {
+    let mut rows = vec![1];
+    for k in 1..=max_level {
+        rows.push(1 << k);
+        if k < max_level {
+            rows.push(3 << (k - 1));
+        }
+    }
+    rows
+}
+
+/// The fast kurtogram of `x` (sampled at `sample_rate` Hz) up to level `max_level` (default
+/// [`default_kurtogram_level`]).
+///
+/// The bands are those of Antoni's 1/3-binary filter-bank tree ("Fast computation of the
+/// kurtogram for the detection of transient faults", MSSP 21, 2007): on a level of `B` bands, band
+/// `i` is `[i, i + 1] · sample_rate / (2 B)`, for `B = 1, 2, 3, 4, 6, 8, 12, ... 2^max_level`.
+/// Each band's complex envelope is computed exactly in the DFT domain instead of by the tree's
+/// quasi-analytic FIR filters: the record's mean is removed, its one-sided DFT taken once, and
+/// the bins of the band (bin `k` at `k · sample_rate / N` Hz belongs to band
+/// `floor(2 B k / N)`, the Nyquist bin to the last) are inverse transformed on their own, which
+/// is the band's analytic signal shifted to base band and decimated to its bandwidth (an ideal
+/// band-pass, so adjacent bands share no bin). Its spectral kurtosis is
+/// `K = mean |z|^4 / (mean |z|^2)^2 − 2`: 0 for (circular) Gaussian noise, −1 for a pure tone,
+/// large and positive for a band of repeated transients. The cost is one DFT of the record per
+/// row, `2 max_level` rows.
+///
+/// Errors: [`SignalError::SampleRate`], [`SignalError::Empty`], [`SignalError::NonFinite`],
+/// [`SignalError::TooLarge`] beyond [`crate::signal::ANALYTIC_MAX_SAMPLES`], and
+/// [`SignalError::Parameter`] if `max_level` is 0, above [`KURTOGRAM_MAX_LEVEL`], or leaves the
+/// narrowest bands fewer than [`KURTOGRAM_MIN_BINS`] bins (a record shorter than 64 samples has
+/// no kurtogram).
+pub fn kurtogram(
+    x: &[f64],
+    sample_rate: f64,
+    max_level: Option<u32>,
+) -> Result<Kurtogram, SignalError> {
+    check_signal(x, sample_rate)?;
+    check_length(x.len())?;
+    let n = x.len();
+    let max_level = max_level.unwrap_or_else(|| default_kurtogram_level(n));
+    let half = n / 2 + 1;
+    if max_level == 0
+        || max_level > KURTOGRAM_MAX_LEVEL
+        || (n / 2) >> max_level < KURTOGRAM_MIN_BINS
+    {
+        let most = (1..=KURTOGRAM_MAX_LEVEL)
+            .take_while(|l| (n / 2) >> l >= KURTOGRAM_MIN_BINS)
+            .last();
+        return Err(SignalError::Parameter {
+            name: "levels",
+            value: max_level.to_string(),
+            expected: match most {
+                Some(most) => format!(
+                    "the kurtogram of {n} samples has levels 1 to {most} (each band at least \
+                     {KURTOGRAM_MIN_BINS} DFT bins)"
+                ),
+                None => format!(
+                    "a record of {n} samples is too short for a kurtogram: it needs at least {} \
+                     samples",
+                    4 * KURTOGRAM_MIN_BINS
+                ),
+            },
+        });
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let mut forward = RealForward::new(n);
+    forward
+        .input()
+        .iter_mut()
+        .zip(x)
+        .for_each(|(slot, v)| *slot = v - mean);
+    let spectrum: Vec<Complex64> = forward.run().to_vec();
+    drop(forward);
+    let mut plans: HashMap<usize, RealForward> = HashMap::new();
+    let mut levels = Vec::new();
+    for bands in row_bands(max_level) {
+        // Band i holds the bins k with floor(2 B k / N) = i, i.e. k from ceil(i N / (2 B)).
+        let start = |i: usize| (i * n).div_ceil(2 * bands).min(half);
+        let mut kurtosis = Vec::with_capacity(bands);
+        let mut fewest = usize::MAX;
+        for i in 0..bands {
+            let (lo, hi) = (start(i), if i + 1 == bands { half } else { start(i + 1) });
+            let mut z = spectrum[lo..hi].to_vec();
+            fewest = fewest.min(z.len());
+            let plan = plans
+                .entry(z.len())
+                .or_insert_with(|| RealForward::new(z.len()));
+            complex_fft(&mut z, plan, true);
+            kurtosis.push(spectral_kurtosis(&z));
+        }
+        plans.retain(|m, _| *m <= fewest + 1);
+        levels.push(KurtogramLevel {
+            level: (bands as f64).log2(),
+            bands,
+            band_width_hz: sample_rate / (2 * bands) as f64,
+            samples: fewest,
+            kurtosis,
+        });
+    }
+    let mut best = (0, 0, f64::NEG_INFINITY);
+    for (row, level) in levels.iter().enumerate() {
+        for (i, &k) in level.kurtosis.iter().enumerate() {
+            if k > best.2 {
+                best = (row, i, k);
+            }
+        }
+    }
+    let mut gram = Kurtogram {
+        sample_rate,
+        record_length: n,
+        levels,
+        best: KurtogramBand {
+            level: 0.0,
+            index: 0,
+            low_hz: 0.0,
+            high_hz: sample_rate / 2.0,
+            center_hz: sample_rate / 4.0,
+            kurtosis: 0.0,
+        },
+    };
+    if let Some(band) = gram.band(best.0, best.1) {
+        gram.best = band;
+    }
+    Ok(gram)
+}
+
+/// `mean |z|^4 / (mean |z|^2)^2 − 2` (0 for no energy).
+fn spectral_kurtosis(z: &[Complex64]) -> f64 {
+    let (mut m2, mut m4) = (0.0, 0.0);
+    for v in z {
+        let p = v.norm_sqr();
+        m2 += p;
+        m4 += p * p;
+    }
+    if m2 <= 0.0 {
+        return 0.0;
+    }
+    let m = z.len() as f64;
+    (m4 / m) / (m2 / m).powi(2) - 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tree_has_antonis_rows() {
+        assert_eq!(row_bands(3), vec![1, 2, 3, 4, 6, 8]);
+        assert_eq!(row_bands(1), vec![1, 2]);
+        assert_eq!(default_kurtogram_level(65536), 9);
+        assert_eq!(default_kurtogram_level(100), 1);
+        assert_eq!(default_kurtogram_level(1 << 24), 10);
+    }
+
+    #[test]
+    fn a_tone_has_kurtosis_minus_one_in_its_band() {
+        let fs = 1024.0;
+        let x: Vec<f64> = (0..4096)
+            .map(|j| (std::f64::consts::TAU * 300.0 * j as f64 / fs).cos())
+            .collect();
+        let k = kurtogram(&x, fs, Some(3)).unwrap();
+        // Level 3: bands of 64 Hz; 300 Hz is in band 4 (256..320 Hz).
+        let row = &k.levels[5];
+        assert_eq!((row.bands, row.band_width_hz, row.samples), (8, 64.0, 256));
+        assert!((row.kurtosis[4] + 1.0).abs() < 1e-9, "{:?}", row.kurtosis);
+    }
+
+    #[test]
+    fn bad_levels_say_which_are_valid() {
+        let x = vec![1.0, 2.0, 0.5, 3.0].repeat(64);
+        let e = kurtogram(&x, 100.0, Some(4)).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "levels = 4: the kurtogram of 256 samples has levels 1 to 3 (each band at least 16 \
+             DFT bins)"
+        );
+        let e = kurtogram(&x[..40], 100.0, None).unwrap_err().to_string();
+        assert!(e.contains("too short for a kurtogram"), "{e}");
+        assert!(kurtogram(&x, 100.0, Some(0)).is_err());
+    }
+}
