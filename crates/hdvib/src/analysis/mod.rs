@@ -10,7 +10,12 @@
 //! - [`match_peaks`], [`energy_share`], [`estimate_input_hz`]: the parts (`matching.rs`);
 //! - [`analyze_orders`], [`order_lines`], [`match_orders`] (`orders.rs`): the same in the angle
 //!   domain, an order spectrum's peaks matched to the drive's families in orders of the input
-//!   shaft.
+//!   shaft;
+//! - [`analyze_envelope`] (`envelope.rs`): envelope analysis in a band (given, or the kurtogram's),
+//!   the envelope spectrum's peaks matched to any [`FeatureSet`], whose lines for a drive
+//!   [`envelope_features`] lists;
+//! - [`condition_indicators`], [`sideband_ratios`] (`indicators.rs`): RMS, peak, crest factor,
+//!   kurtosis, skewness, and the sideband ratio of every carrier of a [`FeatureSet`].
 //!
 //! ```
 //! use hdvib::analysis::{analyze, AnalyzeOptions, Speed};
@@ -21,8 +26,16 @@
 //! assert_eq!(a.report.matched[0].family.name(), "C0");
 //! ```
 
+mod envelope;
+mod indicators;
 mod matching;
 mod orders;
+
+pub use envelope::{
+    analyze_envelope, envelope_features, EnvelopeAnalysis, EnvelopeBand, EnvelopeOptions,
+    EnvelopePeak, EnvelopeReport, ENVELOPE_AMPLITUDE_CONVENTION,
+};
+pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, SidebandRatio};
 
 pub use matching::{
     energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,

@@ -110,13 +110,18 @@ fn row_bands(max_level: u32) -> Vec<usize> {
 /// kurtogram for the detection of transient faults", MSSP 21, 2007): on a level of `B` bands, band
 /// `i` is `[i, i + 1] · sample_rate / (2 B)`, for `B = 1, 2, 3, 4, 6, 8, 12, ... 2^max_level`.
 /// Each band's complex envelope is computed exactly in the DFT domain instead of by the tree's
-/// quasi-analytic FIR filters: the record's mean is removed, its one-sided DFT taken once, and
+/// quasi-analytic FIR filters: the record's mean is removed, its ends tapered (a half cosine over
+/// 2 % of the record at each end, so that the record's periodic extension has no jump, whose
+/// leakage next to a strong tone would read as one huge transient), its one-sided DFT taken once, and
 /// the bins of the band (bin `k` at `k · sample_rate / N` Hz belongs to band
 /// `floor(2 B k / N)`, the Nyquist bin to the last) are inverse transformed on their own, which
 /// is the band's analytic signal shifted to base band and decimated to its bandwidth (an ideal
-/// band-pass, so adjacent bands share no bin). Its spectral kurtosis is
-/// `K = mean |z|^4 / (mean |z|^2)^2 − 2`: 0 for (circular) Gaussian noise, −1 for a pure tone,
-/// large and positive for a band of repeated transients. The cost is one DFT of the record per
+/// band-pass, so adjacent bands share no bin). Its spectral kurtosis, over the envelope samples
+/// past the tapers, is `K = mean |z|^4 / (mean |z|^2)^2 − 2`: 0 for (circular) Gaussian noise
+/// (estimated with a standard error of `2 / √M` from `M` samples), −1 for a pure tone,
+/// large and positive for a band of repeated transients. A band that holds nothing but the leakage
+/// of a strong line (a record without noise, as a simulation writes) can still read large: the
+/// leakage comes from the ends. The cost is one DFT of the record per
 /// row, `2 max_level` rows.
 ///
 /// Errors: [`SignalError::SampleRate`], [`SignalError::Empty`], [`SignalError::NonFinite`],
@@ -158,13 +163,14 @@ pub fn kurtogram(
         });
     }
     let mean = x.iter().sum::<f64>() / n as f64;
+    let edge = n / KURTOGRAM_EDGE;
     let mut forward = RealForward::new(n);
-    forward
-        .input()
-        .iter_mut()
-        .zip(x)
-        .for_each(|(slot, v)| *slot = v - mean);
-    let spectrum: Vec<Complex64> = forward.run().to_vec();
+    for (j, (slot, v)) in forward.input().iter_mut().zip(x).enumerate() {
+        *slot = (v - mean) * end_taper(j, n, edge);
+    }
+    let mut spectrum: Vec<Complex64> = forward.run().to_vec();
+    // The tapers change the mean: remove it again.
+    spectrum[0] = Complex64::new(0.0, 0.0);
     drop(forward);
     let mut plans: HashMap<usize, RealForward> = HashMap::new();
     let mut levels = Vec::new();
@@ -181,7 +187,11 @@ pub fn kurtogram(
                 .entry(z.len())
                 .or_insert_with(|| RealForward::new(z.len()));
             complex_fft(&mut z, plan, true);
-            kurtosis.push(spectral_kurtosis(&z));
+            // Envelope sample j is at sample j N / M of the record: keep those past the tapers.
+            let m = z.len();
+            let first = (edge * m).div_ceil(n);
+            let last = ((n - edge) * m / n).max(first + 1).min(m);
+            kurtosis.push(spectral_kurtosis(&z[first.min(m - 1)..last]));
         }
         plans.retain(|m, _| *m <= fewest + 1);
         levels.push(KurtogramLevel {
@@ -219,6 +229,20 @@ pub fn kurtogram(
     Ok(gram)
 }
 
+/// The record's ends are tapered over `1 / KURTOGRAM_EDGE` of its length each (2 %).
+const KURTOGRAM_EDGE: usize = 50;
+
+/// The end taper of sample `j` of `n`: a half cosine from 0 to 1 over the first `edge` samples,
+/// and back to 0 over the last `edge`; 1 between.
+fn end_taper(j: usize, n: usize, edge: usize) -> f64 {
+    let from_end = j.min(n - 1 - j);
+    if from_end >= edge {
+        1.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * (from_end as f64 + 0.5) / edge as f64).cos())
+    }
+}
+
 /// `mean |z|^4 / (mean |z|^2)^2 − 2` (0 for no energy).
 fn spectral_kurtosis(z: &[Complex64]) -> f64 {
     let (mut m2, mut m4) = (0.0, 0.0);
@@ -248,16 +272,36 @@ mod tests {
     }
 
     #[test]
-    fn a_tone_has_kurtosis_minus_one_in_its_band() {
+    fn a_tone_in_noise_has_kurtosis_minus_one_in_its_band_and_the_noise_zero() {
         let fs = 1024.0;
+        let mut state = 1u64;
         let x: Vec<f64> = (0..4096)
-            .map(|j| (std::f64::consts::TAU * 300.0 * j as f64 / fs).cos())
+            .map(|j| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                (std::f64::consts::TAU * 300.37 * j as f64 / fs).cos() + 0.1 * u
+            })
             .collect();
         let k = kurtogram(&x, fs, Some(3)).unwrap();
         // Level 3: bands of 64 Hz; 300 Hz is in band 4 (256..320 Hz).
         let row = &k.levels[5];
         assert_eq!((row.bands, row.band_width_hz, row.samples), (8, 64.0, 256));
-        assert!((row.kurtosis[4] + 1.0).abs() < 1e-9, "{:?}", row.kurtosis);
+        assert!((row.kurtosis[4] + 1.0).abs() < 1e-3, "{:?}", row.kurtosis);
+        // With noise power r (relative to the tone's) in its band, K = −1 / (1 + r)², r ≈ 2e-4.
+        // The other bands hold the noise (and the tone's leakage, far below it): K within 5
+        // standard errors (2 / √256) of 0.
+        for (i, v) in row.kurtosis.iter().enumerate().filter(|(i, _)| *i != 4) {
+            assert!(v.abs() < 5.0 * 2.0 / 16.0, "band {i}: {:?}", row.kurtosis);
+        }
+        assert_eq!(
+            k.best.kurtosis,
+            k.levels
+                .iter()
+                .flat_map(|l| l.kurtosis.iter().copied())
+                .fold(f64::MIN, f64::max)
+        );
     }
 
     #[test]

@@ -14,6 +14,13 @@ impl Lcg {
             .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
+
+    /// The next standard Gaussian value (mean 0, variance 1), by Box-Muller from two uniforms.
+    pub fn gaussian(&mut self) -> f64 {
+        let u1 = 0.5 * (self.next() + 1.0);
+        let u2 = 0.5 * (self.next() + 1.0);
+        (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
 }
 
 /// A JSON fixture of `tests/fixtures/`, parsed.

@@ -1,0 +1,224 @@
+//! Envelope analysis against a drive's feature lines (what `hdvib envelope` prints): the Hilbert
+//! envelope of a band (given, or the kurtogram's), the peaks of its spectrum and their match to
+//! any [`FeatureSet`].
+
+use serde::{Deserialize, Serialize};
+
+use super::{match_peaks, AnalysisError, Match, Unmatched, DEFAULT_SIDEBANDS};
+use crate::features::{feature_lines, FeatureOptions, FeatureSet};
+use crate::kinematics::Kinematics;
+use crate::signal::{
+    envelope_spectrum, find_peaks, kurtogram, BandPass, Kurtogram, Peak, PeakOptions, Spectrum,
+    Window, DEFAULT_TAPER,
+};
+
+/// Which band is demodulated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EnvelopeBand {
+    /// The band `[low_hz, high_hz]` Hz, `0 <= low_hz < high_hz <= sample_rate / 2`.
+    Given {
+        /// Lower edge, Hz.
+        low_hz: f64,
+        /// Upper edge, Hz.
+        high_hz: f64,
+    },
+    /// The band of largest spectral kurtosis of the fast kurtogram
+    /// ([`crate::signal::kurtogram`]) up to `max_level` (default from the record length).
+    Auto {
+        /// Highest level of the kurtogram (`None`: [`crate::signal::default_kurtogram_level`]).
+        max_level: Option<u32>,
+    },
+}
+
+/// The options of [`analyze_envelope`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvelopeOptions {
+    /// The band.
+    pub band: EnvelopeBand,
+    /// Width of each raised-cosine edge of the band-pass, as a fraction of the band (default
+    /// [`DEFAULT_TAPER`], 0.1; see [`BandPass`]).
+    pub taper: f64,
+    /// Window of the envelope spectrum (default Hann).
+    pub window: Window,
+    /// Peak detection in the envelope spectrum (default [`PeakOptions::default`]).
+    pub peaks: PeakOptions,
+    /// Matching tolerance, Hz (default `None`: two bins of the record).
+    pub tolerance_hz: Option<f64>,
+}
+
+impl EnvelopeOptions {
+    /// The defaults for `band`.
+    pub fn new(band: EnvelopeBand) -> Self {
+        EnvelopeOptions {
+            band,
+            taper: DEFAULT_TAPER,
+            window: Window::Hann,
+            peaks: PeakOptions::default(),
+            tolerance_hz: None,
+        }
+    }
+}
+
+/// A peak of an envelope spectrum.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EnvelopePeak {
+    /// Refined frequency, Hz.
+    pub hz: f64,
+    /// Refined amplitude of the envelope's line, in the signal's unit.
+    pub amplitude: f64,
+}
+
+/// The result of an envelope analysis, as `hdvib envelope --json` prints it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvelopeReport {
+    /// The demodulated band `[low, high]`, Hz (its −6 dB edges).
+    pub band: [f64; 2],
+    /// Width of each raised-cosine edge of the band-pass, Hz.
+    pub taper_hz: f64,
+    /// Whether the band was chosen by the kurtogram.
+    pub auto: bool,
+    /// The spectral kurtosis of the band, when the kurtogram chose it.
+    pub band_kurtosis: Option<f64>,
+    /// The peaks of the envelope spectrum, strongest first.
+    pub peaks: Vec<EnvelopePeak>,
+    /// Peaks matched to feature lines (by predicted frequency; empty without feature lines).
+    pub matched: Vec<Match>,
+    /// Peaks matching no feature line, strongest first.
+    pub unmatched: Vec<Unmatched>,
+    /// Matching tolerance used, Hz.
+    pub tolerance_hz: f64,
+    /// Grid step of the envelope spectrum, Hz.
+    pub frequency_step: f64,
+    /// The unit of the amplitudes, where the caller knows it (e.g. `m/s^2`).
+    pub amplitude_unit: Option<String>,
+    /// What the amplitudes are.
+    pub amplitude_convention: String,
+}
+
+/// What the amplitudes of an [`EnvelopeReport`] are.
+pub const ENVELOPE_AMPLITUDE_CONVENTION: &str = "peak amplitude of the one-sided spectrum of the \
+     band's Hilbert envelope (mean removed, window gain corrected): an envelope 1 + m cos(2 pi fm \
+     t) reads m at fm";
+
+/// An envelope spectrum, its peaks, their match and (with [`EnvelopeBand::Auto`]) the kurtogram.
+#[derive(Debug, Clone)]
+pub struct EnvelopeAnalysis {
+    /// The report.
+    pub report: EnvelopeReport,
+    /// The envelope spectrum ([`envelope_spectrum`]).
+    pub spectrum: Spectrum,
+    /// Its peaks, in increasing frequency.
+    pub peaks: Vec<Peak>,
+    /// The kurtogram that chose the band, with [`EnvelopeBand::Auto`].
+    pub kurtogram: Option<Kurtogram>,
+}
+
+/// The feature lines an envelope spectrum is matched against for a drive with kinematics `k`:
+/// the carriers `C0`, `C−`, `C+` of even orders to `max_order` with their `±k fc` sidebands
+/// (k to [`DEFAULT_SIDEBANDS`]), the odd orders of fn, the output harmonics and two meshing
+/// harmonics ([`feature_lines`]). The one place that lists them, so that `hdvib envelope` and the
+/// Python package match the same lines (and the fault families join them here).
+pub fn envelope_features(k: &Kinematics, max_order: u32) -> Result<FeatureSet, AnalysisError> {
+    let options = FeatureOptions {
+        max_order,
+        sidebands: DEFAULT_SIDEBANDS,
+        mesh_harmonics: 2,
+    };
+    options.validate()?;
+    Ok(feature_lines(k, options))
+}
+
+/// Envelope analysis of the record `x` (sampled at `sample_rate` Hz): the band (given, or the
+/// kurtogram's band of largest spectral kurtosis), the envelope spectrum there
+/// ([`envelope_spectrum`], mean removed), its peaks (`options.peaks`), and their match to
+/// `features` as [`super::analyze`] matches a spectrum ([`match_peaks`]: the nearest line within
+/// the tolerance, of coinciding lines the one of smallest `|k|`). Without `features` nothing is
+/// matched and every peak is unmatched.
+///
+/// Errors: [`AnalysisError::Signal`] for a bad record or band (the band's error names it and the
+/// valid range) or a kurtogram level out of range; [`AnalysisError::Option`] for a tolerance or
+/// taper that is not valid.
+pub fn analyze_envelope(
+    x: &[f64],
+    sample_rate: f64,
+    options: &EnvelopeOptions,
+    features: Option<&FeatureSet>,
+) -> Result<EnvelopeAnalysis, AnalysisError> {
+    if !(options.taper.is_finite() && (0.0..=1.0).contains(&options.taper)) {
+        return Err(AnalysisError::Option {
+            option: "taper",
+            value: crate::error::number(options.taper),
+            expected: "must be a fraction of the band from 0 to 1",
+        });
+    }
+    if let Some(t) = options.tolerance_hz {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(AnalysisError::Option {
+                option: "tolerance_hz",
+                value: crate::error::number(t),
+                expected: "must be a positive number of Hz",
+            });
+        }
+    }
+    let (band, gram) = match options.band {
+        EnvelopeBand::Given { low_hz, high_hz } => {
+            (BandPass::with_taper(low_hz, high_hz, options.taper), None)
+        }
+        EnvelopeBand::Auto { max_level } => {
+            let gram = kurtogram(x, sample_rate, max_level)?;
+            let best = gram.best;
+            (
+                BandPass::with_taper(best.low_hz, best.high_hz, options.taper),
+                Some(gram),
+            )
+        }
+    };
+    let spectrum = envelope_spectrum(x, sample_rate, &band, options.window)?;
+    let peaks = find_peaks(&spectrum, &options.peaks);
+    let tolerance_hz = options
+        .tolerance_hz
+        .unwrap_or(2.0 * spectrum.frequency_step);
+    let (matched, unmatched) = match features {
+        Some(f) => match_peaks(&peaks, f, tolerance_hz),
+        None => (
+            Vec::new(),
+            strongest_first(&peaks)
+                .map(|p| Unmatched {
+                    hz: p.frequency,
+                    amplitude: p.amplitude,
+                })
+                .collect(),
+        ),
+    };
+    let report = EnvelopeReport {
+        band: [band.low_hz, band.high_hz],
+        taper_hz: band.taper_hz,
+        auto: gram.is_some(),
+        band_kurtosis: gram.as_ref().map(|g| g.best.kurtosis),
+        peaks: strongest_first(&peaks)
+            .map(|p| EnvelopePeak {
+                hz: p.frequency,
+                amplitude: p.amplitude,
+            })
+            .collect(),
+        matched,
+        unmatched,
+        tolerance_hz,
+        frequency_step: spectrum.frequency_step,
+        amplitude_unit: None,
+        amplitude_convention: ENVELOPE_AMPLITUDE_CONVENTION.to_string(),
+    };
+    Ok(EnvelopeAnalysis {
+        report,
+        spectrum,
+        peaks,
+        kurtogram: gram,
+    })
+}
+
+/// `peaks`, strongest first (of equal ones, the lower first).
+fn strongest_first(peaks: &[Peak]) -> impl Iterator<Item = &Peak> {
+    let mut sorted: Vec<&Peak> = peaks.iter().collect();
+    sorted.sort_by(|a, b| b.amplitude.total_cmp(&a.amplitude));
+    sorted.into_iter()
+}
