@@ -9,7 +9,9 @@
 
 mod analyze_cmd;
 mod args;
+mod envelope_cmd;
 mod features_cmd;
+mod indicators_cmd;
 mod interrupt;
 mod modes_cmd;
 mod orders_cmd;
@@ -131,6 +133,41 @@ enum Command {
     ///   hdvib orders out/exp1 --rpm 3000 --out out/exp1-orders
     #[command(verbatim_doc_comment)]
     Orders(orders_cmd::OrdersArgs),
+    /// Envelope analysis: band-pass, Hilbert envelope spectrum, peaks matched to the drive.
+    ///
+    /// FILE is read as by `spectrum` (a run directory or run.json, .npy, .csv, .wav; --channel,
+    /// --fs). The band LO:HI (--band) or the band of largest spectral kurtosis of the fast
+    /// kurtogram (--auto; Antoni's 1/3-binary tree of bands up to --levels) is band-passed in the
+    /// DFT domain (zero phase; raised-cosine edges --taper of the band wide, -6 dB at LO and HI),
+    /// its Hilbert envelope taken and its mean removed, and the envelope's amplitude spectrum
+    /// (--window) searched for peaks: an envelope 1 + m cos(2 pi fm t) reads m at fm. Impulses
+    /// that repeat (a bearing or tooth defect) show as lines at their rate. With --teeth and --rpm
+    /// the peaks are matched to the drive's lines (n fn, the carriers, k fc, the mesh).
+    /// With --out DIR: envelope.json (what --json prints), envelope_spectrum.csv/.npy, peaks.csv,
+    /// envelope_spectrum_{linear,log}.{png,svg}, with --auto kurtogram.json/.csv/.png/.svg, and
+    /// run.json.
+    ///
+    /// Examples:
+    ///   hdvib envelope out/exp1 --band 9000:11000 --teeth 200,202 --rpm 3000
+    ///   hdvib envelope rig.wav --auto --json
+    ///   hdvib envelope data.npy --fs 51200 --auto --levels 6 --out out/env
+    #[command(verbatim_doc_comment)]
+    Envelope(envelope_cmd::EnvelopeArgs),
+    /// Condition indicators: RMS, peak, crest factor, kurtosis, skewness, sideband ratios.
+    ///
+    /// FILE is read as by `spectrum`. RMS and peak (max |x|) of the samples as given, crest factor
+    /// peak/RMS, kurtosis m4/m2^2 (Pearson's: 3 for Gaussian noise, 1.5 for a sine) and skewness
+    /// m3/m2^1.5 of the central moments. With --teeth and --rpm also, for every carrier whose
+    /// peak the spectrum shows (C0, C-, C+ of even n up to --orders), the sum of its found
+    /// sidebands +-k fc (k up to --sidebands) over it, in amplitude (sum A_k / A_0) and energy
+    /// (sum A_k^2 / A_0^2).
+    ///
+    /// Examples:
+    ///   hdvib indicators out/exp1
+    ///   hdvib indicators out/exp1 --teeth 200,202 --rpm 3000 --json
+    ///   hdvib indicators rig.wav --channel 1
+    #[command(verbatim_doc_comment)]
+    Indicators(indicators_cmd::IndicatorsArgs),
     /// The STFT of a signal against time, and against the input speed with the order lines.
     ///
     /// FILE is read as by `spectrum`. Segments of --segment samples (Hann by default, --window),
@@ -240,6 +277,8 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze_cmd::run(&args),
         Command::Orders(args) => orders_cmd::run(&args),
         Command::Spectrogram(args) => spectrogram_cmd::run(&args),
+        Command::Envelope(args) => envelope_cmd::run(&args),
+        Command::Indicators(args) => indicators_cmd::run(&args),
         Command::Theory(args) => theory_cmd::run(&args),
         Command::Modes(args) => modes_cmd::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),

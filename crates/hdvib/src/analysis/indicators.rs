@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{match_peaks, spectrum_of, AnalysisError, Match};
 use crate::features::{Family, FeatureSet};
-use crate::signal::{find_peaks, indicators, Indicators, PeakOptions, Window};
+use crate::signal::{check_resolution, find_peaks, indicators, Indicators, PeakOptions, Window};
 
 /// How strong the sidebands of one carrier line are against it, measured on a spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -88,7 +88,9 @@ pub struct IndicatorReport {
 /// ratios of the carriers measured on its amplitude spectrum (`window`, mean removed, default
 /// peaks; matched within `tolerance_hz`, default two bins).
 ///
-/// Errors: [`AnalysisError::Signal`] for a bad record or sample rate (a constant record included);
+/// Errors: [`AnalysisError::Signal`] for a bad record or sample rate (a constant record included),
+/// or, with `features`, a record too short to resolve the sidebands `|f|` from their carrier
+/// ([`check_resolution`]);
 /// [`AnalysisError::Option`] for a tolerance that is not a positive number of Hz.
 pub fn condition_indicators(
     x: &[f64],
@@ -101,6 +103,8 @@ pub fn condition_indicators(
         None => (Vec::new(), None),
         Some((sample_rate, features)) => {
             let s = spectrum_of(x, sample_rate, window, None)?;
+            // The sidebands must be resolvable from their carrier.
+            check_resolution(x.len(), sample_rate, window, features.output_hz)?;
             let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
             if !(tolerance.is_finite() && tolerance > 0.0) {
                 return Err(AnalysisError::Option {

@@ -1,0 +1,361 @@
+//! `hdvib envelope`: the Hilbert envelope spectrum of a band (given, or the kurtogram's), its peaks
+//! and their match to the drive's feature lines.
+
+use std::path::Path;
+
+use anyhow::{anyhow, Result};
+use clap::Args;
+use hdvib::analysis::{
+    analyze_envelope, envelope_features, AnalysisError, EnvelopeAnalysis, EnvelopeBand,
+    EnvelopeOptions, EnvelopeReport,
+};
+use hdvib::features::FeatureSet;
+use hdvib::kinematics::{FixedPart, Kinematics};
+use hdvib::signal::{Kurtogram, DEFAULT_TAPER};
+use hdvib_io::manifest::{file, Manifest};
+use hdvib_io::write::{write_csv_table, write_json};
+use serde_json::json;
+
+use crate::analyze_cmd::{markers_of, match_table};
+use crate::args::MaybeOutArgs;
+use crate::features_cmd::{parse_teeth, positive_rpm, Fixed};
+use crate::output;
+use crate::plot::{write_heat_map, HeatMap};
+use crate::spectrum_cmd::{
+    parse_band, plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
+};
+
+/// The drive whose lines are matched (`envelope`, `indicators`): given both its teeth and its
+/// speed; without them nothing is matched.
+#[derive(Debug, Clone, Args)]
+pub struct MatchArgs {
+    /// Tooth counts of flexspline and circular spline, e.g. 200,202 (with --rpm).
+    #[arg(long, value_name = "NF,NC", requires = "rpm")]
+    pub teeth: Option<String>,
+    /// Which part is fixed.
+    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
+    pub fixed: Fixed,
+    /// Input speed, rpm (with --teeth): the drive's lines are matched.
+    #[arg(long, value_name = "R", requires = "teeth")]
+    pub rpm: Option<f64>,
+    /// Highest order n of fn of the carriers matched.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub orders: u32,
+    /// Matching tolerance, Hz (default: two bins of the record).
+    #[arg(long, value_name = "HZ")]
+    pub tolerance: Option<f64>,
+}
+
+impl MatchArgs {
+    /// The drive's kinematics, given --teeth and --rpm.
+    pub fn kinematics(&self) -> Result<Option<Kinematics>> {
+        let (Some(teeth), Some(rpm)) = (&self.teeth, self.rpm) else {
+            return Ok(None);
+        };
+        let (nf, nc) = parse_teeth(teeth)?;
+        let rpm = positive_rpm("--rpm", rpm)?;
+        Ok(Some(Kinematics::new(
+            nf,
+            nc,
+            FixedPart::from(self.fixed),
+            Kinematics::rpm_to_hz(rpm),
+        )))
+    }
+}
+
+/// The lines an envelope spectrum is matched against (none without --teeth and --rpm): the one
+/// place that lists them, where the fault families join.
+fn envelope_lines(args: &MatchArgs) -> Result<Option<FeatureSet>> {
+    args.kinematics()?
+        .map(|k| envelope_features(&k, args.orders).map_err(|e| anyhow!("--orders: {e}")))
+        .transpose()
+}
+
+/// Arguments of `hdvib envelope`.
+#[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("which").required(true).args(["band", "auto"]))]
+pub struct EnvelopeArgs {
+    #[command(flatten)]
+    pub signal: SignalArgs,
+    /// Demodulate the band LO:HI, Hz (its -6 dB edges; 0 <= LO < HI <= fs/2).
+    #[arg(long, value_name = "LO:HI")]
+    pub band: Option<String>,
+    /// Demodulate the band of largest spectral kurtosis (the fast kurtogram).
+    #[arg(long)]
+    pub auto: bool,
+    /// Highest level of the kurtogram (default: log2(samples) - 7, at most 10).
+    #[arg(long, value_name = "L", requires = "auto")]
+    pub levels: Option<u32>,
+    /// Width of each raised-cosine edge of the band-pass, a fraction of the band.
+    #[arg(long, value_name = "F", default_value_t = DEFAULT_TAPER)]
+    pub taper: f64,
+    #[command(flatten)]
+    pub drive: MatchArgs,
+    /// Print JSON: {"band": [lo, hi], "taper_hz", "auto", "band_kurtosis", "peaks": [{"hz",
+    /// "amplitude"}] (strongest first), "matched", "unmatched", "tolerance_hz", "frequency_step",
+    /// "amplitude_unit", "amplitude_convention"}.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub out: MaybeOutArgs,
+}
+
+/// An analysis error in the terms of the command line.
+fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
+    match e {
+        AnalysisError::Option {
+            option,
+            value,
+            expected,
+        } => {
+            let flag = if option == "taper" {
+                "--taper"
+            } else {
+                "--tolerance"
+            };
+            anyhow!("{flag} {value}: {expected}")
+        }
+        AnalysisError::Signal(hdvib::signal::SignalError::Parameter {
+            name: "levels",
+            value,
+            expected,
+        }) => anyhow!("--levels {value}: {expected}"),
+        AnalysisError::Signal(e @ hdvib::signal::SignalError::Band { .. }) => {
+            anyhow!("--band: {e}")
+        }
+        other => anyhow!("{}: {other}", file.display()),
+    }
+}
+
+/// Runs `hdvib envelope`.
+pub fn run(args: &EnvelopeArgs) -> Result<()> {
+    let lines = envelope_lines(&args.drive)?;
+    let signal = args.signal.read()?;
+    let band = match &args.band {
+        Some(text) => {
+            let (low_hz, high_hz) = parse_band(text, signal.sample_rate)?;
+            EnvelopeBand::Given { low_hz, high_hz }
+        }
+        None => EnvelopeBand::Auto {
+            max_level: args.levels,
+        },
+    };
+    let options = EnvelopeOptions {
+        taper: args.taper,
+        window: args.signal.window()?,
+        tolerance_hz: args.drive.tolerance,
+        ..EnvelopeOptions::new(band)
+    };
+    let staging = args.out.staging()?;
+    let mut analysis = analyze_envelope(
+        &signal.samples,
+        signal.sample_rate,
+        &options,
+        lines.as_ref(),
+    )
+    .map_err(|e| in_flags(&args.signal.file, e))?;
+    analysis.report.amplitude_unit = signal.unit.clone();
+    output::report(args.json, &analysis.report, table)?;
+    if let Some(staging) = staging {
+        let dir = staging.dir();
+        let title = format!(
+            "{} ({}): envelope of {:.1}..{:.1} Hz",
+            args.signal.file.display(),
+            signal.channel,
+            analysis.report.band[0],
+            analysis.report.band[1]
+        );
+        write_json(
+            &dir.join("envelope.json"),
+            &serde_json::to_value(&analysis.report)?,
+        )?;
+        let mut files = vec![file("envelope.json", "the report printed by --json")];
+        files.extend(write_outputs(
+            dir,
+            &title,
+            signal.unit.as_deref(),
+            &analysis,
+            lines.as_ref(),
+        )?);
+        files.push(file("run.json", "this manifest"));
+        let manifest = Manifest::new("envelope").extend(json!({
+            "input": args.signal.file.display().to_string(),
+            "channel": signal.channel,
+            "unit": signal.unit,
+            "sample_rate": signal.sample_rate,
+            "samples": signal.samples.len(),
+            "window": options.window.to_string(),
+            "band": analysis.report.band,
+            "auto": analysis.report.auto,
+            "taper": args.taper,
+            "teeth": args.drive.teeth,
+            "rpm": args.drive.rpm,
+            "files": files,
+        }));
+        write_json(&dir.join("run.json"), &manifest.into_value())?;
+        crate::interrupt::commit(staging)?;
+    }
+    Ok(())
+}
+
+/// Writes the envelope spectrum, its peaks, its plots with the matched lines marked and, with
+/// --auto, the kurtogram; returns the manifest entries of the files.
+fn write_outputs(
+    dir: &Path,
+    title: &str,
+    unit: Option<&str>,
+    analysis: &EnvelopeAnalysis,
+    lines: Option<&FeatureSet>,
+) -> Result<Vec<serde_json::Value>> {
+    let (s, report) = (&analysis.spectrum, &analysis.report);
+    write_spectrum_files(dir, "envelope_spectrum", s, true)?;
+    write_peaks(dir, &analysis.peaks)?;
+    let mut files = vec![
+        file(
+            "envelope_spectrum.csv",
+            "one-sided amplitude spectrum of the band's Hilbert envelope (mean removed): frequency_hz, amplitude (an envelope 1 + m cos 2 pi fm t reads m at fm)",
+        ),
+        file("envelope_spectrum.npy", "the same as float64, shape (bins, 2)"),
+        file("peaks.csv", "the peaks of the envelope spectrum (refined frequency and amplitude, noise floor, height and prominence in dB)"),
+    ];
+    // Only the matched lines are marked: the envelope holds few, and most listed lines are
+    // carriers far above it.
+    let markers = lines.map_or_else(Vec::new, |set| {
+        markers_of(set.lines.iter().filter(|l| {
+            report
+                .matched
+                .iter()
+                .any(|m| m.family == l.family && m.n == l.n && m.k == l.k)
+        }))
+    });
+    // The envelope of a band holds frequencies up to the band's width.
+    let top = (report.band[1] - report.band[0] + report.taper_hz).min(s.sample_rate / 2.0);
+    for f in plot_both_scales(
+        dir,
+        "envelope_spectrum",
+        title,
+        unit,
+        s,
+        &Decorations {
+            band: Some((0.0, top)),
+            markers: &markers,
+            ..Default::default()
+        },
+    )? {
+        files.push(json!({"name": f, "holds": "the envelope spectrum up to the band's width, the matched lines marked"}));
+    }
+    if let Some(gram) = &analysis.kurtogram {
+        write_json(&dir.join("kurtogram.json"), &serde_json::to_value(gram)?)?;
+        write_kurtogram_csv(dir, gram)?;
+        plot_kurtogram(dir, title, gram)?;
+        files.push(file(
+            "kurtogram.json",
+            "the kurtogram: every level's bands and spectral kurtosis, and the band chosen",
+        ));
+        files.push(file(
+            "kurtogram.csv",
+            "level, bands, band, low_hz, high_hz, kurtosis: one row per band",
+        ));
+        files.push(file(
+            "kurtogram.png",
+            "the spectral kurtosis against frequency (columns) and level (rows)",
+        ));
+        files.push(file("kurtogram.svg", "the same as SVG"));
+    }
+    Ok(files)
+}
+
+/// Writes `kurtogram.csv`, one row per band.
+fn write_kurtogram_csv(dir: &Path, gram: &Kurtogram) -> Result<()> {
+    let rows = gram.levels.iter().flat_map(|l| {
+        l.kurtosis.iter().enumerate().map(move |(i, k)| {
+            let low = i as f64 * l.band_width_hz;
+            [
+                format!("{:.3}", l.level),
+                l.bands.to_string(),
+                i.to_string(),
+                format!("{low}"),
+                format!("{}", low + l.band_width_hz),
+                format!("{k}"),
+            ]
+        })
+    });
+    Ok(write_csv_table(
+        &dir.join("kurtogram.csv"),
+        &["level", "bands", "band", "low_hz", "high_hz", "kurtosis"],
+        rows,
+    )?)
+}
+
+/// Draws the kurtogram as a heat map: each level's kurtosis on a common grid of the finest
+/// level's band width (halved, so the 1/3 levels' bands land on it too).
+fn plot_kurtogram(dir: &Path, title: &str, gram: &Kurtogram) -> Result<()> {
+    let finest = gram.levels.iter().map(|l| l.bands).max().unwrap_or(1);
+    let columns_n = 3 * finest;
+    let step = gram.sample_rate / 2.0 / columns_n as f64;
+    let columns: Vec<f64> = (0..columns_n).map(|c| (c as f64 + 0.5) * step).collect();
+    let rows: Vec<f64> = gram.levels.iter().map(|l| l.level).collect();
+    let mut values = Vec::with_capacity(columns_n * rows.len());
+    for f in &columns {
+        for l in &gram.levels {
+            let i = ((f / l.band_width_hz) as usize).min(l.bands - 1);
+            values.push(l.kurtosis[i]);
+        }
+    }
+    let top = values.iter().copied().fold(0.0, f64::max);
+    write_heat_map(
+        &HeatMap {
+            title: &format!("{title}: kurtogram"),
+            x_label: "frequency [Hz]",
+            y_label: "level",
+            value_label: "spectral kurtosis",
+            columns: &columns,
+            rows: &rows,
+            values: &values,
+            range: (0.0, top.max(1e-3)),
+            lines: &[],
+        },
+        &dir.join("kurtogram.png"),
+        &dir.join("kurtogram.svg"),
+    )
+}
+
+fn table(r: &EnvelopeReport) -> String {
+    use std::fmt::Write;
+    let mut t = String::new();
+    let _ = write!(
+        t,
+        "band {:.3} .. {:.3} Hz{}",
+        r.band[0],
+        r.band[1],
+        if r.auto { " (kurtogram)" } else { "" }
+    );
+    if let Some(k) = r.band_kurtosis {
+        let _ = write!(t, ", spectral kurtosis {k:.3}");
+    }
+    let _ = writeln!(t, "; {} peaks, {} matched", r.peaks.len(), r.matched.len());
+    let rows: Vec<_> = r
+        .matched
+        .iter()
+        .map(|m| {
+            (
+                m.family,
+                m.n,
+                m.k,
+                m.predicted_hz,
+                m.measured_hz,
+                m.amplitude,
+            )
+        })
+        .collect();
+    let unmatched: Vec<_> = r.unmatched.iter().map(|u| (u.hz, u.amplitude)).collect();
+    match_table(
+        &mut t,
+        r.amplitude_unit.as_deref(),
+        ("Hz", 13, 4),
+        &rows,
+        &unmatched,
+    );
+    let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
+    t
+}

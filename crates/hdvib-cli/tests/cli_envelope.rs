@@ -1,0 +1,243 @@
+//! `hdvib envelope` and `hdvib indicators` on synthetic records: the JSON keys of their contract,
+//! the files of `--out`, and one-line errors.
+
+mod common;
+
+use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
+
+use common::{assert_one_line_error, hdvib, read_json, stderr};
+use hdvib_io::write::write_npy;
+
+const FS: f64 = 20_000.0;
+
+/// `(1 + 0.3 cos 2π 100 t + 0.1 cos 2π fc t) cos(2π 6000 t)` for 10 s, fc = 100 / 202 Hz (the
+/// 200/202 drive at 3000 rpm: 2 fn and fc), as a 1-D .npy.
+fn write_am(dir: &Path) -> PathBuf {
+    let fc = 100.0 / 202.0;
+    let x: Vec<f64> = (0..(10.0 * FS) as usize)
+        .map(|j| {
+            let t = j as f64 / FS;
+            (1.0 + 0.3 * (TAU * 100.0 * t).cos() + 0.1 * (TAU * fc * t).cos())
+                * (TAU * 6000.0 * t).cos()
+        })
+        .collect();
+    let path = dir.join("am.npy");
+    write_npy(&path, &x, 1).unwrap();
+    path
+}
+
+/// Impulses every 10 ms ringing at 6 kHz (damping ratio 0.05, peak 8) in unit Gaussian noise, 4 s.
+fn write_impulses(dir: &Path) -> PathBuf {
+    let mut state = 5u64;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let x: Vec<f64> = (0..(4.0 * FS) as usize)
+        .map(|j| {
+            let t = (j % 200) as f64 / FS;
+            let ringing = 8.0 * (-0.05 * TAU * 6000.0 * t).exp() * (TAU * 6000.0 * t).sin();
+            let noise = (-2.0 * uniform().ln()).sqrt() * (TAU * uniform()).cos();
+            ringing + noise
+        })
+        .collect();
+    let path = dir.join("impulses.npy");
+    write_npy(&path, &x, 1).unwrap();
+    path
+}
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let o = hdvib(args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn envelope_prints_band_peaks_and_matches() {
+    let tmp = tempfile::tempdir().unwrap();
+    let npy = write_am(tmp.path());
+    let npy = npy.to_str().unwrap();
+    let v = json_of(&[
+        "envelope",
+        npy,
+        "--fs",
+        "20000",
+        "--band",
+        "5000:7000",
+        "--json",
+    ]);
+    assert_eq!(v["band"], serde_json::json!([5000.0, 7000.0]));
+    assert_eq!(v["matched"], serde_json::json!([]));
+    let peaks = v["peaks"].as_array().unwrap();
+    let first = &peaks[0];
+    assert!(
+        (first["hz"].as_f64().unwrap() - 100.0).abs() < 1e-3,
+        "{first}"
+    );
+    assert!(
+        (first["amplitude"].as_f64().unwrap() - 0.3).abs() < 1e-3,
+        "{first}"
+    );
+    let amplitudes: Vec<f64> = peaks
+        .iter()
+        .map(|p| p["amplitude"].as_f64().unwrap())
+        .collect();
+    assert!(
+        amplitudes.windows(2).all(|w| w[0] >= w[1]),
+        "strongest first"
+    );
+
+    let v = json_of(&[
+        "envelope",
+        npy,
+        "--fs",
+        "20000",
+        "--band",
+        "5000:7000",
+        "--teeth",
+        "200,202",
+        "--rpm",
+        "3000",
+        "--json",
+    ]);
+    let matched = v["matched"].as_array().unwrap();
+    let find = |family: &str, n: u64| {
+        matched
+            .iter()
+            .find(|m| m["family"] == family && m["n"] == n && m["k"] == 0)
+            .unwrap_or_else(|| panic!("{family} {n} not in {matched:?}"))
+    };
+    assert!((find("C0", 2)["amplitude"].as_f64().unwrap() - 0.3).abs() < 1e-3);
+    assert!((find("fc", 1)["amplitude"].as_f64().unwrap() - 0.1).abs() < 1e-3);
+}
+
+#[test]
+fn envelope_auto_writes_the_spectrum_the_kurtogram_and_a_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let npy = write_impulses(tmp.path());
+    let out = tmp.path().join("env");
+    let o = hdvib(&[
+        "envelope",
+        npy.to_str().unwrap(),
+        "--fs",
+        "20000",
+        "--auto",
+        "--levels",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(kurtogram)"));
+    for f in [
+        "envelope.json",
+        "envelope_spectrum.csv",
+        "envelope_spectrum.npy",
+        "peaks.csv",
+        "envelope_spectrum_linear.png",
+        "envelope_spectrum_log.svg",
+        "kurtogram.json",
+        "kurtogram.csv",
+        "kurtogram.png",
+        "kurtogram.svg",
+        "run.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let report = read_json(&out.join("envelope.json"));
+    assert_eq!(report["auto"], true);
+    let band: Vec<f64> = report["band"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(band[0] < 6000.0 && 6000.0 < band[1], "{band:?}");
+    // The impulses' rate, 100 Hz, is the envelope's strongest line.
+    assert!(
+        (report["peaks"][0]["hz"].as_f64().unwrap() - 100.0).abs() < 0.5,
+        "{report}"
+    );
+    let gram = read_json(&out.join("kurtogram.json"));
+    assert_eq!(gram["levels"].as_array().unwrap().len(), 8);
+    let manifest = read_json(&out.join("run.json"));
+    assert_eq!(manifest["command"], "envelope");
+}
+
+#[test]
+fn indicators_print_the_statistics_and_sideband_ratios() {
+    let tmp = tempfile::tempdir().unwrap();
+    let npy = write_am(tmp.path());
+    let npy = npy.to_str().unwrap();
+    let v = json_of(&["indicators", npy, "--fs", "20000", "--json"]);
+    for key in ["rms", "peak", "crest_factor", "kurtosis", "skewness"] {
+        assert!(v[key].is_number(), "{key}: {v}");
+    }
+    assert_eq!(v["sideband_ratios"], serde_json::json!([]));
+    let v = json_of(&[
+        "indicators",
+        npy,
+        "--fs",
+        "20000",
+        "--teeth",
+        "200,202",
+        "--rpm",
+        "3000",
+        "--orders",
+        "4",
+        "--json",
+    ]);
+    assert!(v["sideband_ratios"].is_array(), "{v}");
+    let text = String::from_utf8(hdvib(&["indicators", npy, "--fs", "20000"]).stdout).unwrap();
+    assert!(text.contains("crest factor"), "{text}");
+}
+
+#[test]
+fn bad_input_gets_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let npy = write_am(tmp.path());
+    let npy = npy.to_str().unwrap();
+    for band in ["7000:5000", "5000:12000", "-1:100", "abc", "5000"] {
+        assert_one_line_error(
+            &hdvib(&["envelope", npy, "--fs", "20000", &format!("--band={band}")]),
+            &format!("--band {band:?}: expected LO:HI in Hz with 0 <= LO < HI <= 10000 (fs/2)"),
+        );
+    }
+    assert_one_line_error(
+        &hdvib(&["envelope", npy, "--fs", "20000", "--auto", "--levels", "30"]),
+        "--levels 30: the kurtogram of 200000 samples has levels 1 to 12",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "envelope", npy, "--fs", "20000", "--band", "10:20", "--taper", "2",
+        ]),
+        "--taper 2: must be a fraction of the band from 0 to 1",
+    );
+    assert_one_line_error(
+        &hdvib(&[
+            "indicators",
+            npy,
+            "--fs",
+            "20000",
+            "--teeth",
+            "200",
+            "--rpm",
+            "3000",
+        ]),
+        "--teeth \"200\": expected NF,NC",
+    );
+    let csv = tmp.path().join("flat.csv");
+    std::fs::write(&csv, "x\n1\n1\n1\n").unwrap();
+    assert_one_line_error(
+        &hdvib(&["indicators", csv.to_str().unwrap(), "--fs", "10"]),
+        "every sample equals 1: a constant record has no kurtosis or skewness",
+    );
+    let help = String::from_utf8(hdvib(&["envelope", "--help"]).stdout).unwrap();
+    assert!(
+        help.contains("hdvib envelope rig.wav --auto --json"),
+        "{help}"
+    );
+}
