@@ -1,10 +1,14 @@
-//! The analyses: `read`, `features`, `analyze`, `spectrum`, `modes`, `theory`, `stiffness`. Each
+//! The analyses: `read`, `features`, `analyze`, `spectrum`, `envelope`, `indicators`, `modes`,
+//! `theory`, `stiffness`. Each
 //! returns what the matching command writes as JSON (`--json`, or its JSON file), as Python
 //! values by the rule of [`crate::convert`].
 
 use std::path::PathBuf;
 
-use hdvib::analysis::{analyze as run_analysis, AnalysisError, AnalyzeOptions, Speed};
+use hdvib::analysis::{
+    analyze as run_analysis, analyze_envelope, condition_indicators, envelope_features,
+    AnalysisError, AnalyzeOptions, EnvelopeBand, EnvelopeOptions, Speed,
+};
 use hdvib::features::{feature_lines, FeatureOptions};
 use hdvib::kinematics::{FixedPart, Kinematics};
 use hdvib::signal::{find_peaks, PeakOptions, SignalError, Window};
@@ -260,6 +264,162 @@ pub fn spectrum(
     convert::json(py, &value)
 }
 
+/// The kinematics of a drive of `teeth` at `rpm`, for matching (`None` without `rpm`).
+fn drive(teeth: (i64, i64), fixed: &str, rpm: Option<f64>) -> PyResult<Option<Kinematics>> {
+    let Some(rpm) = rpm else {
+        return Ok(None);
+    };
+    if !(rpm.is_finite() && rpm > 0.0 && rpm <= limits::SPEED_RPM) {
+        return Err(errors::option(format!(
+            "rpm = {}: must be a positive number of revolutions per minute, at most {}",
+            hdvib::error::number(rpm),
+            hdvib::error::number(limits::SPEED_RPM)
+        )));
+    }
+    let (nf, nc) = self::teeth(teeth)?;
+    Ok(Some(Kinematics::new(
+        nf,
+        nc,
+        self::fixed(fixed)?,
+        Kinematics::rpm_to_hz(rpm),
+    )))
+}
+
+/// Envelope analysis of the signal `x` (sampled at `fs` Hz), as `hdvib envelope --json` reports
+/// it: a dict of `band` (`[lo, hi]` Hz, the -6 dB edges), `taper_hz`, `auto`, `band_kurtosis`,
+/// `peaks` (a list of `{hz, amplitude}`, strongest first), `matched` (`{family, n, k,
+/// predicted_hz, measured_hz, amplitude}`), `unmatched`, `tolerance_hz`, `frequency_step`,
+/// `amplitude_unit`, `amplitude_convention` (an envelope `1 + m cos 2π fm t` reads `m` at `fm`);
+/// plus `frequency_hz` and `amplitude`, the envelope spectrum (float64 arrays), and `kurtogram`
+/// (with `auto=True`: `sample_rate`, `record_length`, `levels` (a list of `{level, bands,
+/// band_width_hz, samples, kurtosis}`) and `best`; else `None`).
+///
+/// `band`: `(lo, hi)` Hz with `0 <= lo < hi <= fs/2`, or `auto=True` for the band of largest
+/// spectral kurtosis (the fast kurtogram up to `levels`, default `log2(len(x)) - 7`, at most
+/// 10); `taper`: the width of each raised-cosine band edge, a fraction of the band (0.1);
+/// `window` of the envelope spectrum (`"hann"`); with `rpm` (and `teeth`, `fixed`, `orders` as
+/// for `analyze`) the peaks are matched to the drive's lines; `tolerance_hz` (default two bins);
+/// `unit`: the signal's unit, reported as `amplitude_unit`.
+#[pyfunction]
+#[pyo3(signature = (x, fs, band = None, auto = false, levels = None, taper = hdvib::signal::DEFAULT_TAPER, window = "hann", teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, tolerance_hz = None, unit = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn envelope(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    fs: f64,
+    band: Option<(f64, f64)>,
+    auto: bool,
+    levels: Option<u32>,
+    taper: f64,
+    window: &str,
+    teeth: (i64, i64),
+    rpm: Option<f64>,
+    fixed: &str,
+    orders: u32,
+    tolerance_hz: Option<f64>,
+    unit: Option<String>,
+) -> PyResult<PyObject> {
+    let band = match (band, auto) {
+        (Some((low_hz, high_hz)), false) => {
+            if levels.is_some() {
+                return Err(errors::option("levels: only with auto=True"));
+            }
+            EnvelopeBand::Given { low_hz, high_hz }
+        }
+        (None, true) => EnvelopeBand::Auto { max_level: levels },
+        _ => {
+            return Err(errors::option(
+                "give band=(lo, hi) in Hz, or auto=True for the kurtogram's band (one of them)",
+            ))
+        }
+    };
+    let lines = drive(teeth, fixed, rpm)?
+        .map(|k| envelope_features(&k, orders))
+        .transpose()
+        .map_err(analysis_error)?;
+    let options = EnvelopeOptions {
+        taper,
+        window: self::window(window)?,
+        tolerance_hz,
+        ..EnvelopeOptions::new(band)
+    };
+    let x = signal(x)?;
+    let readonly = x.readonly();
+    let samples = readonly.as_slice()?;
+    let mut analysis = py
+        .allow_threads(|| analyze_envelope(samples, fs, &options, lines.as_ref()))
+        .map_err(analysis_error)?;
+    analysis.report.amplitude_unit = unit;
+    let mut value = serde_json::to_value(&analysis.report).unwrap_or_default();
+    value["frequency_hz"] = analysis.spectrum.frequencies().into();
+    value["amplitude"] = analysis.spectrum.amplitude.clone().into();
+    value["kurtogram"] = serde_json::to_value(&analysis.kurtogram).unwrap_or_default();
+    convert::json(py, &value)
+}
+
+/// The condition indicators of the signal `x`, as `hdvib indicators --json` prints them: a dict
+/// of `samples`, `mean`, `rms` (of the samples as given), `peak` (max |x|), `crest_factor`,
+/// `kurtosis` (Pearson's: 3 for Gaussian noise), `skewness`, `sideband_ratios` (with `rpm`: a
+/// list of `{family, n, carrier_hz, carrier_amplitude, sidebands_found, amplitude_ratio
+/// (Σ A_k / A_0), energy_ratio (Σ A_k² / A_0²)}` for each carrier the spectrum shows),
+/// `tolerance_hz` and `amplitude_unit`.
+///
+/// `fs` (Hz) is needed only for the sideband ratios, which are measured when `rpm` is given (with
+/// `teeth`, `fixed`, `orders`, `sidebands` (6) as for `analyze`, on a `window` spectrum, matched
+/// within `tolerance_hz`, default two bins); the record must resolve fc.
+#[pyfunction]
+#[pyo3(signature = (x, fs = None, teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, window = "hann", tolerance_hz = None, unit = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn indicators(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    fs: Option<f64>,
+    teeth: (i64, i64),
+    rpm: Option<f64>,
+    fixed: &str,
+    orders: u32,
+    sidebands: u32,
+    window: &str,
+    tolerance_hz: Option<f64>,
+    unit: Option<String>,
+) -> PyResult<PyObject> {
+    let lines = match (drive(teeth, fixed, rpm)?, fs) {
+        (None, _) => None,
+        (Some(_), None) => {
+            return Err(errors::option(
+                "rpm given without fs: the sideband ratios need the sample rate",
+            ))
+        }
+        (Some(k), Some(fs)) => {
+            let options = FeatureOptions {
+                max_order: orders,
+                sidebands,
+                mesh_harmonics: 2,
+            };
+            options
+                .validate()
+                .map_err(|e| errors::option(format!("orders/sidebands: {e}")))?;
+            Some((fs, feature_lines(&k, options)))
+        }
+    };
+    let window = self::window(window)?;
+    let x = signal(x)?;
+    let readonly = x.readonly();
+    let samples = readonly.as_slice()?;
+    let mut report = py
+        .allow_threads(|| {
+            condition_indicators(
+                samples,
+                lines.as_ref().map(|(fs, l)| (*fs, l)),
+                window,
+                tolerance_hz,
+            )
+        })
+        .map_err(analysis_error)?;
+    report.amplitude_unit = unit;
+    convert::json(py, &serde_json::to_value(&report).unwrap_or_default())
+}
+
 /// The model of a config (validated, contact models resolved), without the GIL.
 fn model_of(py: Python<'_>, config: &PyConfig) -> PyResult<Model> {
     let c = config.config.clone();
@@ -338,6 +498,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(features, m)?)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope, m)?)?;
+    m.add_function(wrap_pyfunction!(indicators, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(theory, m)?)?;
     m.add_function(wrap_pyfunction!(stiffness, m)?)?;

@@ -184,3 +184,89 @@ def test_errors_form_a_hierarchy():
     assert issubclass(hdvib.SignalError, ValueError) and issubclass(hdvib.OptionError, ValueError)
     assert issubclass(hdvib.SimulationError, RuntimeError)
     assert issubclass(hdvib.OutputError, OSError)
+
+
+def _am(fs=20000.0, seconds=10.0):
+    """(1 + 0.3 cos 2π 100 t + 0.1 cos 2π fc t) cos 2π 6000 t, fc = 100/202 Hz (2 fn and fc of
+    the 200/202 drive at 3000 rpm)."""
+    t = np.arange(int(seconds * fs)) / fs
+    fc = 100.0 / 202.0
+    return (1 + 0.3 * np.cos(2 * np.pi * 100 * t) + 0.1 * np.cos(2 * np.pi * fc * t)) * np.cos(
+        2 * np.pi * 6000 * t
+    )
+
+
+def test_envelope_recovers_the_modulation_and_equals_the_cli_json(cli, tmp_path):
+    fs, x = 20000.0, _am()
+    e = hdvib.envelope(x, fs, band=(5000, 7000))
+    assert e["band"].tolist() == [5000.0, 7000.0] and e["matched"] == [] and e["kurtogram"] is None
+    top = e["peaks"][0]
+    assert top["hz"] == pytest.approx(100.0, abs=1e-3) and top["amplitude"] == pytest.approx(0.3, rel=1e-3)
+    amplitudes = [p["amplitude"] for p in e["peaks"]]
+    assert amplitudes == sorted(amplitudes, reverse=True)
+    assert e["frequency_hz"].shape == e["amplitude"].shape
+    k = int(np.argmax(e["amplitude"]))
+    assert e["frequency_hz"][k] == 100.0
+
+    m = hdvib.envelope(x, fs, band=(5000, 7000), rpm=3000)
+    np.save(tmp_path / "am.npy", x)
+    expected = json.loads(
+        cli("envelope", tmp_path / "am.npy", "--fs", "20000", "--band", "5000:7000", "--teeth", "200,202", "--rpm", "3000", "--json").stdout
+    )
+    got = plain(m)
+    for key in ["frequency_hz", "amplitude", "kurtogram"]:
+        got.pop(key)
+    expected["amplitude_unit"] = None
+    assert got == expected
+    names = {(r["family"], r["n"], r["k"]) for r in m["matched"]}
+    assert ("C0", 2, 0) in names and ("fc", 1, 0) in names
+
+
+def test_envelope_auto_returns_the_kurtogram_and_errors_name_the_value():
+    fs, n = 20000.0, 80000
+    rng = np.random.default_rng(3)
+    t = (np.arange(n) % 200) / fs
+    x = 8 * np.exp(-0.05 * 2 * np.pi * 6000 * t) * np.sin(2 * np.pi * 6000 * t) + rng.standard_normal(n)
+    e = hdvib.envelope(x, fs, auto=True)
+    lo, hi = e["band"]
+    assert lo < 6000 < hi and e["auto"] and e["band_kurtosis"] > 2
+    g = e["kurtogram"]
+    assert g["best"]["kurtosis"] == e["band_kurtosis"]
+    assert [row["bands"] for row in g["levels"][:4]] == [1, 2, 3, 4]
+    assert e["peaks"][0]["hz"] == pytest.approx(100.0, abs=0.5)
+    with pytest.raises(hdvib.SignalError, match=r"band \[7000, 5000\] Hz is not valid: it must satisfy 0 <= low < high <= 10000 Hz"):
+        hdvib.envelope(x, fs, band=(7000, 5000))
+    with pytest.raises(hdvib.SignalError, match=r"band \[5000, 12000\] Hz"):
+        hdvib.envelope(x, fs, band=(5000, 12000))
+    with pytest.raises(hdvib.OptionError, match="auto=True"):
+        hdvib.envelope(x, fs)
+    with pytest.raises(hdvib.SignalError, match="levels = 20"):
+        hdvib.envelope(x, fs, auto=True, levels=20)
+    with pytest.raises(hdvib.SignalError, match="empty signal"):
+        hdvib.envelope([], fs, band=(1, 2))
+    with pytest.raises(hdvib.SignalError, match="not finite"):
+        hdvib.envelope([0.0, np.inf, 1.0], fs, band=(1, 2))
+
+
+def test_indicators_of_noise_and_a_sine_and_the_cli_json(cli, tmp_path):
+    n = 100000
+    g = np.random.default_rng(7).standard_normal(n)
+    i = hdvib.indicators(g)
+    assert abs(i["kurtosis"] - 3) < 3 * np.sqrt(24 / n) and abs(i["skewness"]) < 3 * np.sqrt(6 / n)
+    assert i["kurtosis"] == pytest.approx(np.mean((g - g.mean()) ** 4) / np.var(g) ** 2, rel=1e-12)
+    s = 2.0 * np.cos(2 * np.pi * 25 * np.arange(4000) / 4000)
+    i = hdvib.indicators(s)
+    assert i["rms"] == pytest.approx(np.sqrt(2), rel=1e-12) and i["peak"] == 2.0
+    assert i["crest_factor"] == pytest.approx(np.sqrt(2), rel=1e-12)
+    assert i["sideband_ratios"] == []
+    fs, x = 20000.0, _am()
+    np.save(tmp_path / "am.npy", x)
+    expected = json.loads(
+        cli("indicators", tmp_path / "am.npy", "--fs", "20000", "--teeth", "200,202", "--rpm", "3000", "--json").stdout
+    )
+    expected["amplitude_unit"] = None
+    assert plain(hdvib.indicators(x, fs, rpm=3000)) == expected
+    with pytest.raises(hdvib.OptionError, match="without fs"):
+        hdvib.indicators(x, rpm=3000)
+    with pytest.raises(hdvib.SignalError, match="constant record"):
+        hdvib.indicators(np.ones(10))

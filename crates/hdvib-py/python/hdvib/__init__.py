@@ -9,9 +9,12 @@ results as the ``hdvib`` command line, in memory::
     r = hdvib.simulate(cfg)                 # r.data: float64 (samples, channels), no copy
     s = hdvib.spectrum(r["yf.acc"], r.sample_rate)
     a = hdvib.analyze(r["yf.acc"], r.sample_rate, teeth=(200, 202), rpm=3000)
+    e = hdvib.envelope(r["yf.acc"], r.sample_rate, band=(9000, 11000), rpm=3000)
+    i = hdvib.indicators(r["yf.acc"])          # rms, peak, crest_factor, kurtosis, skewness
     index = hdvib.sweep("study.toml", "out/study")   # or client=dask.distributed.Client(...)
 
-SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``modes``, ``theory``,
+SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``envelope``,
+``indicators``, ``modes``, ``theory``,
 ``stiffness``, ``Run.manifest``) are the command line's JSON as Python values: objects become
 dicts, arrays of numbers 1-D numpy arrays (int64 when all are integers, else float64),
 rectangular arrays of such arrays 2-D arrays, empty and other arrays lists.
@@ -23,7 +26,9 @@ from ._hdvib import (
     Run,
     __version__,
     analyze,
+    envelope,
     features,
+    indicators,
     modes,
     presets,
     read,
@@ -47,7 +52,9 @@ __all__ = [
     "Run",
     "__version__",
     "analyze",
+    "envelope",
     "features",
+    "indicators",
     "modes",
     "presets",
     "read",

@@ -127,6 +127,37 @@ def spectrum(
 ) -> Dict[str, Any]:
     """The amplitude spectrum and its peaks (``hdvib spectrum``)."""
 
+def envelope(
+    x: npt.ArrayLike,
+    fs: float,
+    band: Optional[Tuple[float, float]] = None,
+    auto: bool = False,
+    levels: Optional[int] = None,
+    taper: float = 0.1,
+    window: str = "hann",
+    teeth: Tuple[int, int] = (200, 202),
+    rpm: Optional[float] = None,
+    fixed: str = "flexspline",
+    orders: int = 10,
+    tolerance_hz: Optional[float] = None,
+    unit: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Envelope analysis in a band or the kurtogram's (``hdvib envelope --json``)."""
+
+def indicators(
+    x: npt.ArrayLike,
+    fs: Optional[float] = None,
+    teeth: Tuple[int, int] = (200, 202),
+    rpm: Optional[float] = None,
+    fixed: str = "flexspline",
+    orders: int = 10,
+    sidebands: int = 6,
+    window: str = "hann",
+    tolerance_hz: Optional[float] = None,
+    unit: Optional[str] = None,
+) -> Dict[str, Any]:
+    """RMS, peak, crest factor, kurtosis, skewness, sideband ratios (``hdvib indicators --json``)."""
+
 def modes(config: Config) -> Dict[str, Any]:
     """The time-averaged model's modes (``hdvib modes --json``)."""
 
