@@ -4,7 +4,9 @@ use std::path::Path;
 
 use anyhow::{anyhow, Result};
 use clap::Args;
-use hdvib::analysis::{analyze, Analysis, AnalysisError, AnalyzeOptions, Report, Speed};
+use hdvib::analysis::{
+    analyze, Analysis, AnalysisError, AnalyzeOptions, Match, Report, Speed, Unmatched,
+};
 use hdvib::features::Family;
 use hdvib::kinematics::FixedPart;
 use hdvib_io::manifest::{file, Manifest};
@@ -162,8 +164,30 @@ fn table(r: &Report) -> String {
         r.matched.len(),
         r.unmatched.len()
     );
-    let rows: Vec<_> = r
-        .matched
+    hz_match_table(
+        &mut t,
+        r.amplitude_unit.as_deref(),
+        &r.matched,
+        &r.unmatched,
+    );
+    let e = &r.energy_share;
+    let _ = writeln!(
+        t,
+        "energy: carriers {:.4}, odd orders {:.2e}, fc harmonics {:.2e}, mesh band {:.2e}, other {:.2e}",
+        e.carriers, e.odd_orders, e.output_harmonics, e.mesh_band, e.other
+    );
+    let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
+    t
+}
+
+/// [`match_table`] of peaks matched in Hz (`analyze`, `envelope`).
+pub fn hz_match_table(
+    t: &mut String,
+    amplitude_unit: Option<&str>,
+    matched: &[Match],
+    unmatched: &[Unmatched],
+) {
+    let rows: Vec<_> = matched
         .iter()
         .map(|m| {
             (
@@ -176,22 +200,8 @@ fn table(r: &Report) -> String {
             )
         })
         .collect();
-    let unmatched: Vec<_> = r.unmatched.iter().map(|u| (u.hz, u.amplitude)).collect();
-    match_table(
-        &mut t,
-        r.amplitude_unit.as_deref(),
-        ("Hz", 13, 4),
-        &rows,
-        &unmatched,
-    );
-    let e = &r.energy_share;
-    let _ = writeln!(
-        t,
-        "energy: carriers {:.4}, odd orders {:.2e}, fc harmonics {:.2e}, mesh band {:.2e}, other {:.2e}",
-        e.carriers, e.odd_orders, e.output_harmonics, e.mesh_band, e.other
-    );
-    let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
-    t
+    let unmatched: Vec<_> = unmatched.iter().map(|u| (u.hz, u.amplitude)).collect();
+    match_table(t, amplitude_unit, ("Hz", 13, 4), &rows, &unmatched);
 }
 
 /// The rows of a peak-matching table (matched: family, n, k, predicted, measured, amplitude;

@@ -16,7 +16,7 @@ use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::{write_csv_table, write_json};
 use serde_json::json;
 
-use crate::analyze_cmd::{markers_of, match_table};
+use crate::analyze_cmd::{hz_match_table, markers_of};
 use crate::args::MaybeOutArgs;
 use crate::features_cmd::{parse_teeth, positive_rpm, Fixed};
 use crate::output;
@@ -334,27 +334,11 @@ fn table(r: &EnvelopeReport) -> String {
         let _ = write!(t, ", spectral kurtosis {k:.3}");
     }
     let _ = writeln!(t, "; {} peaks, {} matched", r.peaks.len(), r.matched.len());
-    let rows: Vec<_> = r
-        .matched
-        .iter()
-        .map(|m| {
-            (
-                m.family,
-                m.n,
-                m.k,
-                m.predicted_hz,
-                m.measured_hz,
-                m.amplitude,
-            )
-        })
-        .collect();
-    let unmatched: Vec<_> = r.unmatched.iter().map(|u| (u.hz, u.amplitude)).collect();
-    match_table(
+    hz_match_table(
         &mut t,
         r.amplitude_unit.as_deref(),
-        ("Hz", 13, 4),
-        &rows,
-        &unmatched,
+        &r.matched,
+        &r.unmatched,
     );
     let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
     t

@@ -58,6 +58,18 @@ fn fixed(name: &str) -> PyResult<FixedPart> {
     }
 }
 
+/// Refuses a speed unless positive and at most the config's limit, rpm.
+fn check_rpm(rpm: f64) -> PyResult<()> {
+    if !(rpm.is_finite() && rpm > 0.0 && rpm <= limits::SPEED_RPM) {
+        return Err(errors::option(format!(
+            "rpm = {}: must be a positive number of revolutions per minute, at most {}",
+            hdvib::error::number(rpm),
+            hdvib::error::number(limits::SPEED_RPM)
+        )));
+    }
+    Ok(())
+}
+
 /// Tooth counts `(nf, nc)` with `0 < nf < nc <= 10000`.
 fn teeth(teeth: (i64, i64)) -> PyResult<(u32, u32)> {
     let (nf, nc) = teeth;
@@ -114,13 +126,7 @@ pub fn features(
     sidebands: u32,
     mesh_harmonics: u32,
 ) -> PyResult<PyObject> {
-    if !(rpm.is_finite() && rpm > 0.0 && rpm <= limits::SPEED_RPM) {
-        return Err(errors::option(format!(
-            "rpm = {}: must be a positive number of revolutions per minute, at most {}",
-            hdvib::error::number(rpm),
-            hdvib::error::number(limits::SPEED_RPM)
-        )));
-    }
+    check_rpm(rpm)?;
     let (nf, nc) = self::teeth(teeth)?;
     let k = Kinematics::new(nf, nc, self::fixed(fixed)?, Kinematics::rpm_to_hz(rpm));
     let options = FeatureOptions {
@@ -269,13 +275,7 @@ fn drive(teeth: (i64, i64), fixed: &str, rpm: Option<f64>) -> PyResult<Option<Ki
     let Some(rpm) = rpm else {
         return Ok(None);
     };
-    if !(rpm.is_finite() && rpm > 0.0 && rpm <= limits::SPEED_RPM) {
-        return Err(errors::option(format!(
-            "rpm = {}: must be a positive number of revolutions per minute, at most {}",
-            hdvib::error::number(rpm),
-            hdvib::error::number(limits::SPEED_RPM)
-        )));
-    }
+    check_rpm(rpm)?;
     let (nf, nc) = self::teeth(teeth)?;
     Ok(Some(Kinematics::new(
         nf,

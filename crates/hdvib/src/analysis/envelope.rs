@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{match_peaks, AnalysisError, Match, Unmatched, DEFAULT_SIDEBANDS};
+use super::{match_peaks, matching_tolerance, AnalysisError, Match, Unmatched, DEFAULT_SIDEBANDS};
 use crate::features::{feature_lines, FeatureOptions, FeatureSet};
 use crate::kinematics::Kinematics;
 use crate::signal::{
@@ -151,15 +151,6 @@ pub fn analyze_envelope(
             expected: "must be a fraction of the band from 0 to 1",
         });
     }
-    if let Some(t) = options.tolerance_hz {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(AnalysisError::Option {
-                option: "tolerance_hz",
-                value: crate::error::number(t),
-                expected: "must be a positive number of Hz",
-            });
-        }
-    }
     let (band, gram) = match options.band {
         EnvelopeBand::Given { low_hz, high_hz } => {
             (BandPass::with_taper(low_hz, high_hz, options.taper), None)
@@ -174,10 +165,8 @@ pub fn analyze_envelope(
         }
     };
     let spectrum = envelope_spectrum(x, sample_rate, &band, options.window)?;
+    let tolerance_hz = matching_tolerance(options.tolerance_hz, &spectrum)?;
     let peaks = find_peaks(&spectrum, &options.peaks);
-    let tolerance_hz = options
-        .tolerance_hz
-        .unwrap_or(2.0 * spectrum.frequency_step);
     let (matched, unmatched) = match features {
         Some(f) => match_peaks(&peaks, f, tolerance_hz),
         None => (

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{match_peaks, spectrum_of, AnalysisError, Match};
+use super::{match_peaks, matching_tolerance, spectrum_of, AnalysisError, Match};
 use crate::features::{Family, FeatureSet};
 use crate::signal::{check_resolution, find_peaks, indicators, Indicators, PeakOptions, Window};
 
@@ -105,14 +105,7 @@ pub fn condition_indicators(
             let s = spectrum_of(x, sample_rate, window, None)?;
             // The sidebands must be resolvable from their carrier.
             check_resolution(x.len(), sample_rate, window, features.output_hz)?;
-            let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
-            if !(tolerance.is_finite() && tolerance > 0.0) {
-                return Err(AnalysisError::Option {
-                    option: "tolerance_hz",
-                    value: crate::error::number(tolerance),
-                    expected: "must be a positive number of Hz",
-                });
-            }
+            let tolerance = matching_tolerance(tolerance_hz, &s)?;
             let peaks = find_peaks(&s, &PeakOptions::default());
             let (matched, _) = match_peaks(&peaks, features, tolerance);
             (sideband_ratios(&matched, features), Some(tolerance))

@@ -241,6 +241,20 @@ fn positive_rpm(option: &'static str, rpm: f64) -> Result<f64, AnalysisError> {
     Ok(rpm)
 }
 
+/// The matching tolerance on spectrum `s`: `tolerance_hz`, default two grid steps; refused
+/// unless a positive number of Hz.
+fn matching_tolerance(tolerance_hz: Option<f64>, s: &Spectrum) -> Result<f64, AnalysisError> {
+    let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(AnalysisError::Option {
+            option: "tolerance_hz",
+            value: crate::error::number(tolerance),
+            expected: "must be a positive number of Hz",
+        });
+    }
+    Ok(tolerance)
+}
+
 /// Refuses tooth counts `(nf, nc)` unless `0 < nf < nc <= 10000`.
 fn check_teeth((nf, nc): (u32, u32)) -> Result<(), AnalysisError> {
     if nf == 0 || nc <= nf || nc > crate::limits::TEETH {
@@ -330,14 +344,7 @@ pub fn analyze_spectrum(
     check_resolution(samples, sample_rate, window, k.output_hz)?;
     let feature_options = features;
     let features = feature_lines(k, features);
-    let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        return Err(AnalysisError::Option {
-            option: "tolerance_hz",
-            value: crate::error::number(tolerance),
-            expected: "must be a positive number of Hz",
-        });
-    }
+    let tolerance = matching_tolerance(tolerance_hz, &s)?;
     let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
     let report = Report {
         input_hz: k.input_hz,

@@ -306,7 +306,7 @@ mod tests {
 
     #[test]
     fn bad_levels_say_which_are_valid() {
-        let x = vec![1.0, 2.0, 0.5, 3.0].repeat(64);
+        let x = [1.0, 2.0, 0.5, 3.0].repeat(64);
         let e = kurtogram(&x, 100.0, Some(4)).unwrap_err().to_string();
         assert_eq!(
             e,
