@@ -64,8 +64,8 @@ pub struct AnalyzeArgs {
     pub out: MaybeOutArgs,
 }
 
-/// An analysis error in the terms of the command line.
-fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
+/// An analysis error in the terms of the command line (`analyze`, `envelope`).
+pub fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
     match e {
         AnalysisError::Option {
             option,
@@ -76,6 +76,7 @@ fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
                 "rpm_near" => "--rpm-near",
                 "tolerance_hz" => "--tolerance",
                 "teeth" => "--teeth",
+                "taper" => "--taper",
                 _ => "--rpm",
             };
             anyhow!("{flag} {value}: {expected}")

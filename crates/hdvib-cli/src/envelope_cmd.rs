@@ -11,7 +11,7 @@ use hdvib::analysis::{
 };
 use hdvib::features::FeatureSet;
 use hdvib::kinematics::{FixedPart, Kinematics};
-use hdvib::signal::{Kurtogram, DEFAULT_TAPER};
+use hdvib::signal::{Kurtogram, SignalError, DEFAULT_TAPER};
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::{write_csv_table, write_json};
 use serde_json::json;
@@ -103,27 +103,13 @@ pub struct EnvelopeArgs {
 /// An analysis error in the terms of the command line.
 fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
     match e {
-        AnalysisError::Option {
-            option,
-            value,
-            expected,
-        } => {
-            let flag = if option == "taper" {
-                "--taper"
-            } else {
-                "--tolerance"
-            };
-            anyhow!("{flag} {value}: {expected}")
-        }
-        AnalysisError::Signal(hdvib::signal::SignalError::Parameter {
+        AnalysisError::Signal(SignalError::Parameter {
             name: "levels",
             value,
             expected,
         }) => anyhow!("--levels {value}: {expected}"),
-        AnalysisError::Signal(e @ hdvib::signal::SignalError::Band { .. }) => {
-            anyhow!("--band: {e}")
-        }
-        other => anyhow!("{}: {other}", file.display()),
+        AnalysisError::Signal(e @ SignalError::Band { .. }) => anyhow!("--band: {e}"),
+        other => crate::analyze_cmd::in_flags(file, other),
     }
 }
 
