@@ -10,7 +10,12 @@
 //! - [`match_peaks`], [`energy_share`], [`estimate_input_hz`]: the parts (`matching.rs`);
 //! - [`analyze_orders`], [`order_lines`], [`match_orders`] (`orders.rs`): the same in the angle
 //!   domain, an order spectrum's peaks matched to the drive's families in orders of the input
-//!   shaft.
+//!   shaft;
+//! - [`analyze_envelope`] (`envelope.rs`): envelope analysis in a band (given, or the kurtogram's),
+//!   the envelope spectrum's peaks matched to any [`FeatureSet`], whose lines for a drive
+//!   [`envelope_features`] lists;
+//! - [`condition_indicators`], [`sideband_ratios`] (`indicators.rs`): RMS, peak, crest factor,
+//!   kurtosis, skewness, and the sideband ratio of every carrier of a [`FeatureSet`].
 //!
 //! ```
 //! use hdvib::analysis::{analyze, AnalyzeOptions, Speed};
@@ -21,8 +26,16 @@
 //! assert_eq!(a.report.matched[0].family.name(), "C0");
 //! ```
 
+mod envelope;
+mod indicators;
 mod matching;
 mod orders;
+
+pub use envelope::{
+    analyze_envelope, envelope_features, EnvelopeAnalysis, EnvelopeBand, EnvelopeOptions,
+    EnvelopePeak, EnvelopeReport, ENVELOPE_AMPLITUDE_CONVENTION,
+};
+pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, SidebandRatio};
 
 pub use matching::{
     energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,
@@ -259,6 +272,20 @@ fn positive_rpm(option: &'static str, rpm: f64) -> Result<f64, AnalysisError> {
     Ok(rpm)
 }
 
+/// The matching tolerance on spectrum `s`: `tolerance_hz`, default two grid steps; refused
+/// unless a positive number of Hz.
+fn matching_tolerance(tolerance_hz: Option<f64>, s: &Spectrum) -> Result<f64, AnalysisError> {
+    let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(AnalysisError::Option {
+            option: "tolerance_hz",
+            value: crate::error::number(tolerance),
+            expected: "must be a positive number of Hz",
+        });
+    }
+    Ok(tolerance)
+}
+
 /// Refuses tooth counts `(nf, nc)` unless `0 < nf < nc <= 10000`.
 fn check_teeth((nf, nc): (u32, u32)) -> Result<(), AnalysisError> {
     if nf == 0 || nc <= nf || nc > crate::limits::TEETH {
@@ -350,14 +377,7 @@ pub fn analyze_spectrum(
     check_resolution(samples, sample_rate, window, k.output_hz)?;
     let feature_options = features;
     let features = feature_lines(k, features).with_lines(fault_lines.to_vec());
-    let tolerance = tolerance_hz.unwrap_or(2.0 * s.frequency_step);
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        return Err(AnalysisError::Option {
-            option: "tolerance_hz",
-            value: crate::error::number(tolerance),
-            expected: "must be a positive number of Hz",
-        });
-    }
+    let tolerance = matching_tolerance(tolerance_hz, &s)?;
     let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
     let report = Report {
         input_hz: k.input_hz,
