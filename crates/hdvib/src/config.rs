@@ -145,6 +145,19 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation.repeat_period", "integrate the settling and one repeat unit of the steady response (the fewest whole response periods on whole samples), then repeat it over the record; exact for this constant-speed model once it has settled, refused when the response is not periodic to periodicity_tolerance after settle", "-", "chosen; docs/model.md §9"),
     doc("simulation.periodicity_tolerance", "largest periodicity defect repeat_period accepts: per displacement and velocity of the subsystems integrated, |x(t0 + unit) - x(t0)| / max|x| over the unit", "-", "chosen"),
     doc("simulation.tacho_ppr", "pulses per revolution of the wave generator in the tacho channel (1 over the first half of each pulse, 0 over the second)", "-", "chosen"),
+    doc("housing", "Housing transfer path of the channel sensor.acc: a housing mode m x'' + c x' + k x = F(t) driven by the support forces k q + c q' of the three bodies projected on the sensor axis; one-way (the housing's motion does not act on the 9-DoF model); no other channel depends on it", "", "docs/model.md §13"),
+    doc("housing.frequency", "natural frequency of the housing mode (in (0, 1e6))", "Hz", "paper Sec. 6, Fig. 22 (the rig's 1008 Hz)"),
+    doc("housing.damping_ratio", "damping ratio of the housing mode (in (0, 1))", "-", "assumed"),
+    doc("housing.modal_mass", "modal mass of the housing mode at the sensor (in (0, 1e6)); the sensor's level scales as its inverse", "kg", "assumed"),
+    doc("sensor", "The accelerometer on the housing and its acquisition (channel sensor.acc): noise, Butterworth anti-alias low-pass, ADC", "", "docs/model.md §13"),
+    doc("sensor.angle_deg", "angle of the sensor's axis from OX (90 = vertical, the y axis; in (-360, 360))", "degrees", "paper Sec. 6 (accelerometer on top of the housing)"),
+    doc("sensor.sensitivity", "sensitivity (0.0102 = 100 mV/g; in (0, 1e3)): sets the ADC's step in m/s^2 and the WAV scale", "V/(m/s^2)", "assumed"),
+    doc("sensor.noise_density", "white noise added to the housing acceleration before the anti-alias filter, one-sided density (0 = none; in [0, 1e6))", "(m/s^2)/sqrt(Hz)", "assumed (off)"),
+    doc("sensor.seed", "seed of the noise generator (xoshiro256**, Box-Muller)", "-", "chosen"),
+    doc("sensor.antialias_order", "order of the Butterworth anti-alias low-pass (bilinear, pre-warped; 0 = none; at most 16)", "-", "assumed"),
+    doc("sensor.antialias_cutoff", "-3 dB cutoff of the anti-alias filter as a fraction of simulation.sample_rate (in (0, 0.5))", "-", "assumed (0.4 fs)"),
+    doc("sensor.adc_bits", "ADC resolution, 16 or 24: step = adc_full_scale / 2^(bits-1), codes -2^(bits-1) ..= 2^(bits-1) - 1, clipped beyond; --wav sensor.acc writes the codes as int16/int24 PCM", "-", "assumed"),
+    doc("sensor.adc_full_scale", "ADC input range +-adc_full_scale (in (0, 1e3)); in acceleration +-adc_full_scale / sensitivity", "V", "assumed"),
 ];
 
 /// Where a value in the merged table came from, for error messages.

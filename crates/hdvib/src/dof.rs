@@ -207,6 +207,10 @@ pub enum Quantity {
     /// A tacho pulse train on the wave generator (channel `tacho`): 1 over the first half of
     /// each of the `tacho_ppr` pulses per revolution, 0 over the second.
     Tacho,
+    /// The housing sensor's digitised acceleration, m/s² (channel `sensor.acc`, docs/model.md
+    /// §13): the support forces through the housing mode, the noise, the anti-alias filter and
+    /// the ADC.
+    Sensor,
 }
 
 impl Quantity {
@@ -226,6 +230,7 @@ impl Quantity {
             Quantity::Angle => "angle",
             Quantity::Speed => "speed",
             Quantity::Tacho => "tacho",
+            Quantity::Sensor => "sensor",
         }
     }
 }
@@ -272,6 +277,16 @@ impl Channel {
         Channel::new(Dof::Tw, Quantity::Tacho),
     ];
 
+    /// The housing sensor's channel `sensor.acc` (docs/model.md §13). It is computed from the
+    /// translational state (its DoF is nominal: `yc`, translational, so that translation is
+    /// integrated for it).
+    pub const SENSOR: Channel = Channel::new(Dof::Yc, Quantity::Sensor);
+
+    /// True for `sensor.acc`.
+    pub fn is_sensor(&self) -> bool {
+        self.quantity == Quantity::Sensor
+    }
+
     /// True for x and y DoFs.
     pub fn is_translational(&self) -> bool {
         self.dof.is_translational()
@@ -291,6 +306,7 @@ impl Channel {
             Quantity::Angle => "w.angle".to_string(),
             Quantity::Speed => "w.speed".to_string(),
             Quantity::Tacho => "tacho".to_string(),
+            Quantity::Sensor => "sensor.acc".to_string(),
             q => format!("{}.{}", self.dof.name(), q.suffix()),
         }
     }
@@ -301,6 +317,7 @@ impl Channel {
             (_, Quantity::Angle) => "rad",
             (_, Quantity::Speed) => "rpm",
             (_, Quantity::Tacho) => "1",
+            (_, Quantity::Sensor) => "m/s^2",
             (true, Quantity::Displacement) => "m",
             (true, Quantity::Velocity) => "m/s",
             (true, Quantity::Acceleration) => "m/s^2",
@@ -323,12 +340,13 @@ impl Channel {
     pub fn parse(name: &str) -> Result<Channel, String> {
         let valid = || {
             format!(
-                "valid channels are DOF.QUANTITY with DOF one of {} and QUANTITY one of disp, vel, acc (e.g. yf.acc), and w.angle, w.speed, tacho",
+                "valid channels are DOF.QUANTITY with DOF one of {} and QUANTITY one of disp, vel, acc (e.g. yf.acc), and w.angle, w.speed, tacho, sensor.acc",
                 Dof::NAMES.join(", ")
             )
         };
         if let Some(c) = Channel::KINEMATIC
             .into_iter()
+            .chain([Channel::SENSOR])
             .find(|c| c.name() == name.trim())
         {
             return Ok(c);

@@ -34,7 +34,9 @@
 //! 4. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
 //!    stiffness, loads), behind [`excitation::Source`];
 //! 5. [`parameters`]: the config's typed sections, the presets, the value checks;
-//! 6. [`dynamics`], [`paper`]: the equations of motion; what the paper reports, as data;
+//! 6. [`dynamics`], [`paper`], [`sensor`]: the equations of motion; what the paper reports, as
+//!    data; the measurement chain of `sensor.acc` (housing transfer path, noise, anti-alias
+//!    filter, ADC);
 //! 7. [`model`]: [`Model`], the validated, resolved and built model;
 //! 8. [`modal`]: the time-averaged model, its modes and FRFs;
 //! 9. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
@@ -59,6 +61,7 @@ pub mod modal;
 pub mod model;
 pub mod paper;
 pub mod parameters;
+pub mod sensor;
 pub mod series;
 pub mod signal;
 pub mod simulate;

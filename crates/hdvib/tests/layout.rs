@@ -13,7 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["integrate", "lines", "analysis"],
     &["excitation"],
     &["parameters"],
-    &["dynamics", "paper"],
+    &["dynamics", "paper", "sensor"],
     &["model"],
     &["modal"],
     &["simulate", "theory"],

@@ -83,7 +83,7 @@ impl LinearModel {
                         Quantity::Velocity => C64::new(0.0, w),
                         Quantity::Acceleration => C64::new(-w * w, 0.0),
                         // Not a response of the vibration model.
-                        Quantity::Angle | Quantity::Speed | Quantity::Tacho => {
+                        Quantity::Angle | Quantity::Speed | Quantity::Tacho | Quantity::Sensor => {
                             C64::new(f64::NAN, f64::NAN)
                         }
                     }

@@ -47,6 +47,7 @@ pub struct Model {
     resolved: Config,
     kinematics: Kinematics,
     drive: DriveModel,
+    measurement: crate::sensor::MeasurementChain,
 }
 
 impl Model {
@@ -106,10 +107,17 @@ impl Model {
         }
         Ok(Model {
             config: config.clone(),
+            measurement: crate::sensor::MeasurementChain::new(&resolved),
             resolved,
             kinematics,
             drive,
         })
+    }
+
+    /// The measurement chain of the channel `sensor.acc` (`[housing]`, `[sensor]` and the
+    /// bodies' supports; docs/model.md §13).
+    pub fn measurement(&self) -> &crate::sensor::MeasurementChain {
+        &self.measurement
     }
 
     /// The config as given.

@@ -5,11 +5,13 @@
 //! kept in one table, [`crate::config::KEY_DOCS`], which `hdvib config show` prints as comments; the
 //! field docs here give meaning and unit.
 
+mod measurement;
 mod preset;
 mod speed;
 mod validate;
 
 pub use crate::excitation::{Move, MoveShape};
+pub use measurement::{Housing, Sensor, MAX_ANTIALIAS_ORDER};
 pub use preset::{Preset, TABLE2_INSTALLATION_ERROR};
 pub use speed::{Speed, SPEED_FORMS};
 
@@ -45,6 +47,12 @@ pub struct Config {
     pub installation_error: InstallationError,
     /// Time integration and sampling.
     pub simulation: Simulation,
+    /// The housing transfer path of the channel `sensor.acc` (docs/model.md §13).
+    #[serde(default)]
+    pub housing: Housing,
+    /// The sensor and its acquisition, of the channel `sensor.acc` (docs/model.md §13).
+    #[serde(default)]
+    pub sensor: Sensor,
 }
 
 /// Gear geometry (paper Sec. 5.1).
@@ -316,7 +324,8 @@ impl Config {
     /// fewer than two samples, an unstable RK4 step) is checked when a simulation is planned
     /// ([`crate::Model::plan`]).
     pub fn validate_model(&self) -> Result<(), ConfigError> {
-        validate::model(self)
+        validate::model(self)?;
+        measurement::validate(&self.housing, &self.sensor)
     }
 
     /// The meshing geometry of the `[mesh]` and `[drive]` sections and the load torque: the

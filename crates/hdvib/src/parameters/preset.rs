@@ -205,6 +205,8 @@ impl Config {
                 periodicity_tolerance: super::default_periodicity_tolerance(),
                 tacho_ppr: 1,
             },
+            housing: Housing::default(),
+            sensor: Sensor::default(),
         }
     }
 }

@@ -86,6 +86,15 @@ pub(super) fn run(
         )
         .into());
     }
+    if wanted.iter().any(Channel::is_sensor) {
+        return Err(OptionError::new(
+            "repeat_period",
+            true,
+            "cannot repeat sensor.acc, whose housing filter and noise run over the whole record; \
+             integrate the whole record (repeat_period = false)",
+        )
+        .into());
+    }
     let (translation, torsion) = runner::subsystems(&wanted);
     let state: Vec<Channel> = Channel::all()
         .into_iter()

@@ -20,6 +20,9 @@ pub struct SimulationStats {
     /// repeated (absent when the whole record was integrated).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub repeated: Option<RepeatStats>,
+    /// With the channel `sensor.acc`: what its measurement chain did (docs/model.md §13).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<crate::sensor::SensorStats>,
 }
 
 /// What [`crate::simulate::SimOptions::repeat_period`] integrated and repeated.

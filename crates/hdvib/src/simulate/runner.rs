@@ -63,6 +63,8 @@ fn taps(channels: &[Channel], index: impl Fn(Dof) -> Option<(usize, usize)>) -> 
                 },
                 // Functions of time, recorded by `Kinematic`.
                 Quantity::Angle | Quantity::Speed | Quantity::Tacho => return None,
+                // Computed from the translational state by `SensorTap`.
+                Quantity::Sensor => return None,
             })
         })
         .collect()
@@ -74,6 +76,63 @@ fn subsystem_index(dofs: &'static [Dof]) -> impl Fn(Dof) -> Option<(usize, usize
         dofs.iter()
             .position(|&d| d == dof)
             .map(|j| (j, dofs.len() + j))
+    }
+}
+
+/// The channel `sensor.acc` among a runner's columns: the translational state's indices, and
+/// the measurement chain it is fed through (docs/model.md §13).
+struct SensorTap {
+    column: usize,
+    disp: [usize; 6],
+    vel: [usize; 6],
+    chain: crate::sensor::MeasurementChain,
+    stream: crate::sensor::SensorStream,
+    /// Samples fed to the chain before the first recorded one.
+    preroll: usize,
+}
+
+impl SensorTap {
+    /// The tap of `sensor.acc` if `channels` hold it and the system (of state indices `index`)
+    /// holds the translational DoFs; `preroll` samples come before the record.
+    fn of(
+        channels: &[Channel],
+        model: &Model,
+        sample_rate: f64,
+        preroll: u64,
+        index: impl Fn(Dof) -> Option<(usize, usize)>,
+    ) -> Option<SensorTap> {
+        let column = channels.iter().position(Channel::is_sensor)?;
+        let mut disp = [0; 6];
+        let mut vel = [0; 6];
+        for (j, d) in Dof::TRANSLATIONAL.into_iter().enumerate() {
+            (disp[j], vel[j]) = index(d)?;
+        }
+        let chain = model.measurement().clone();
+        Some(SensorTap {
+            column,
+            disp,
+            vel,
+            stream: chain.stream(sample_rate),
+            chain,
+            preroll: preroll as usize,
+        })
+    }
+
+    /// The digitised acceleration at state `y`.
+    fn value<const N: usize>(&mut self, y: &[f64; N]) -> f64 {
+        let q = self.disp.map(|i| y[i]);
+        let v = self.vel.map(|i| y[i]);
+        self.stream.push(self.chain.support_force(&q, &v))
+    }
+
+    fn stats(&self) -> crate::sensor::SensorStats {
+        let adc = self.chain.adc();
+        crate::sensor::SensorStats {
+            preroll_samples: self.preroll as u64,
+            clipped_samples: self.stream.clipped(),
+            acceleration_per_count: adc.acceleration_per_count(),
+            volts_per_count: adc.volts_per_count(),
+        }
     }
 }
 
@@ -97,6 +156,8 @@ struct Recorder<'r, 'p, 'e> {
     emit: &'r mut Emit<'e>,
     /// The kinematic channels (column, quantity), computed from the sample's time.
     kinematic: Kinematic<'r>,
+    /// The channel `sensor.acc`, if recorded here.
+    sensor: Option<SensorTap>,
 }
 
 /// The wave generator's channels `w.angle`, `w.speed`, `tacho` among a runner's columns.
@@ -142,6 +203,20 @@ impl<'a> Kinematic<'a> {
 
 impl<const N: usize> Observer<N> for Recorder<'_, '_, '_> {
     fn sample(&mut self, k: usize, t: f64, y: &[f64; N], dydt: &[f64; N]) -> ControlFlow<()> {
+        let mut k = k;
+        let mut sensor_value = None;
+        if let Some(s) = &mut self.sensor {
+            if k == s.preroll {
+                // The clipped count is of the recorded samples.
+                s.stream.reset_clipped();
+            }
+            let v = s.value(y);
+            if k < s.preroll {
+                return ControlFlow::Continue(());
+            }
+            k -= s.preroll;
+            sensor_value = Some((s.column, v));
+        }
         if k.is_multiple_of(CHUNK) {
             (self.progress)(Progress {
                 done: k as u64,
@@ -161,6 +236,9 @@ impl<const N: usize> Observer<N> for Recorder<'_, '_, '_> {
         }
         for &(column, quantity) in &self.kinematic.columns {
             let v = self.kinematic.value(quantity, t);
+            self.chunk.columns[column].push(v);
+        }
+        if let Some((column, v)) = sensor_value {
             self.chunk.columns[column].push(v);
         }
         if (k + 1).is_multiple_of(CHUNK) || k + 1 == self.samples {
@@ -189,14 +267,43 @@ struct Runner<'a> {
 }
 
 impl<'a> Runner<'a> {
-    /// The recorder of this runner's channels through `taps`, handing chunks to `emit`.
+    /// Samples before the record that `sensor.acc`'s chain runs through (0 without it).
+    fn preroll(&self) -> u64 {
+        if !self.channels.iter().any(Channel::is_sensor) {
+            return 0;
+        }
+        self.model
+            .measurement()
+            .preroll(self.plan.sample_rate, self.plan.first_sample)
+    }
+
+    /// The sample grid: the record's, from the pre-roll of `sensor.acc` on.
+    fn grid(&self) -> crate::integrate::SampleGrid {
+        let mut grid = self.plan.grid();
+        let preroll = self.preroll();
+        grid.first -= preroll;
+        grid.samples += preroll as usize;
+        grid
+    }
+
+    /// The recorder of this runner's channels through `taps` (of a system whose DoFs sit at
+    /// `index`), handing chunks to `emit`.
     fn recorder<'r, 'e>(
         &'r mut self,
         taps: Vec<Tap>,
+        index: impl Fn(Dof) -> Option<(usize, usize)>,
         emit: &'r mut Emit<'e>,
     ) -> Recorder<'r, 'a, 'e> {
         let samples = self.plan.samples;
+        let sensor = SensorTap::of(
+            &self.channels,
+            self.model,
+            self.plan.sample_rate,
+            self.preroll(),
+            index,
+        );
         Recorder {
+            sensor,
             taps,
             samples,
             chunk: Chunk {
@@ -303,11 +410,12 @@ impl<'a> Runner<'a> {
     ) -> Result<IntegrationStats, SimulateError> {
         let (solver, y0) = self.prepare(system, index, subsystem)?;
         let failed = |error| SimulateError::Integration { subsystem, error };
-        let grid = self.plan.grid();
-        let mut observer = self.recorder(taps(&self.channels, index), emit);
-        let mut stats = solver
-            .integrate(system, y0, grid, &mut observer)
-            .map_err(failed)?;
+        let grid = self.grid();
+        let mut observer = self.recorder(taps(&self.channels, index), index, emit);
+        let result = solver.integrate(system, y0, grid, &mut observer);
+        let sensor = observer.sensor.as_ref().map(|s| s.stats());
+        let mut stats = result.map_err(failed)?;
+        self.stats.sensor = sensor.or(self.stats.sensor);
         if let Solver::Abm6(m) = solver {
             stats.steps_per_sample = m.substeps;
         }
@@ -333,21 +441,17 @@ impl<'a> Runner<'a> {
         let (Solver::Abm6(a), Solver::Abm6(b)) = (trans_solver, tors_solver) else {
             unreachable!("run_split is for ABM6 only")
         };
-        let grid = self.plan.grid();
-        let mut observer = self.recorder(
-            taps(&self.channels, |d| Some(Coupled::state_index(d))),
-            emit,
-        );
-        let (mut st, mut sr) = integrate_split::<_, _, 12, 6, 18>(
-            (a, &trans, yt),
-            (b, &tors, yr),
-            grid,
-            &mut observer,
-        )
-        .map_err(|error| SimulateError::Integration {
+        let grid = self.grid();
+        let index = |d| Some(Coupled::state_index(d));
+        let mut observer = self.recorder(taps(&self.channels, index), index, emit);
+        let result =
+            integrate_split::<_, _, 12, 6, 18>((a, &trans, yt), (b, &tors, yr), grid, &mut observer);
+        let sensor = observer.sensor.as_ref().map(|s| s.stats());
+        let (mut st, mut sr) = result.map_err(|error| SimulateError::Integration {
             subsystem: "coupled",
             error,
         })?;
+        self.stats.sensor = sensor;
         st.steps_per_sample = a.substeps;
         sr.steps_per_sample = b.substeps;
         Ok((st, sr))
@@ -568,6 +672,7 @@ fn run_both_in_parallel(
     });
     let trans_stats = trans_stats?;
     let (tors_stats, frequencies) = tors?;
+    runner.stats.sensor = trans.stats.sensor;
     runner.stats.natural_frequencies_hz = trans.stats.natural_frequencies_hz;
     runner.stats.natural_frequencies_hz.extend(frequencies);
     Ok((trans_stats, tors_stats))

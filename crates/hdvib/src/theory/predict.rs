@@ -605,7 +605,7 @@ impl Model {
                 Quantity::Displacement => 1.0,
                 Quantity::Velocity => w,
                 Quantity::Acceleration => w * w,
-                Quantity::Angle | Quantity::Speed | Quantity::Tacho => f64::NAN,
+                Quantity::Angle | Quantity::Speed | Quantity::Tacho | Quantity::Sensor => f64::NAN,
             };
             lines.push((hz, 2.0 * response.norm() * scale));
         }
