@@ -151,7 +151,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("housing.modal_mass", "modal mass of the housing mode at the sensor (in (0, 1e6)); the sensor's level scales as its inverse", "kg", "assumed"),
     doc("sensor", "The accelerometer on the housing and its acquisition (channel sensor.acc): noise, Butterworth anti-alias low-pass, ADC", "", "docs/model.md §13"),
     doc("sensor.angle_deg", "angle of the sensor's axis from OX (90 = vertical, the y axis; in (-360, 360))", "degrees", "paper Sec. 6 (accelerometer on top of the housing)"),
-    doc("sensor.sensitivity", "sensitivity (0.0102 = 100 mV/g; in (0, 1e3)): sets the ADC's step in m/s^2 and the WAV scale", "V/(m/s^2)", "assumed"),
+    doc("sensor.sensitivity", "sensitivity (1.02 = 10 V/g, a seismic accelerometer for the model's small housing levels, docs/model.md §13.5; in (0, 1e3)): sets the ADC's step in m/s^2 and the WAV scale", "V/(m/s^2)", "assumed"),
     doc("sensor.noise_density", "white noise added to the housing acceleration before the anti-alias filter, one-sided density (0 = none; in [0, 1e6))", "(m/s^2)/sqrt(Hz)", "assumed (off)"),
     doc("sensor.seed", "seed of the noise generator (xoshiro256**, Box-Muller)", "-", "chosen"),
     doc("sensor.antialias_order", "order of the Butterworth anti-alias low-pass (bilinear, pre-warped; 0 = none; at most 16)", "-", "assumed"),

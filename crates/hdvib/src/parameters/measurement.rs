@@ -37,7 +37,7 @@ impl Default for Housing {
 pub struct Sensor {
     /// Angle of the sensor's axis from OX, degrees (90: vertical, the y axis; paper Sec. 6).
     pub angle_deg: f64,
-    /// Sensitivity, V per m/s² (0.0102 = 100 mV/g, assumed).
+    /// Sensitivity, V per m/s² (1.02 = 10 V/g, a seismic accelerometer, assumed).
     pub sensitivity: f64,
     /// White noise added to the housing's acceleration, one-sided density in (m/s²)/√Hz
     /// (0: none).
@@ -51,7 +51,7 @@ pub struct Sensor {
     pub antialias_cutoff: f64,
     /// ADC resolution, bits: 16 or 24 (24).
     pub adc_bits: u32,
-    /// ADC full scale: the input range is ±`adc_full_scale` volts (5, assumed).
+    /// ADC full scale: the input range is ±`adc_full_scale` volts (0.2, assumed).
     pub adc_full_scale: f64,
 }
 
@@ -59,13 +59,13 @@ impl Default for Sensor {
     fn default() -> Self {
         Sensor {
             angle_deg: 90.0,
-            sensitivity: 0.0102,
+            sensitivity: 1.02,
             noise_density: 0.0,
             seed: 1,
             antialias_order: 6,
             antialias_cutoff: 0.4,
             adc_bits: 24,
-            adc_full_scale: 5.0,
+            adc_full_scale: 0.2,
         }
     }
 }
