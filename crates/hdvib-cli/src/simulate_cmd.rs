@@ -87,7 +87,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             DtypeArg::F64 => Dtype::F64,
             DtypeArg::F32 => Dtype::F32,
         },
-    };
+        adc: None,
+    }
+    .with_adc_of(&model);
     let mut options = SimOptions::from(&model.config().simulation);
     options.limits.max_steps = args.max_steps;
     files.check(&channels, options.sample_rate)?;

@@ -1678,6 +1678,7 @@ mod tests {
             },
             wav: None,
             dtype: Default::default(),
+            adc: None,
         };
         let plan = hdvib::simulate::RecordPlan {
             sample_rate: 512.0,

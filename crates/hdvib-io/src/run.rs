@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use std::ops::ControlFlow;
 
+use hdvib::sensor::Adc;
 use hdvib::simulate::{Progress, RecordPlan, RunSummary, Sink};
 use hdvib::{Channel, Model, Response, SimOptions, SimulateError};
 use serde_json::{json, Value};
@@ -71,17 +72,46 @@ impl Dtype {
 }
 
 /// What a run directory holds besides `run.json`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunFiles {
     /// The data file's format.
     pub format: DataFormat,
-    /// A channel also written as mono 32-bit float WAV (`<channel>.wav`), unscaled.
+    /// A channel also written as mono WAV (`<channel>.wav`): 32-bit float, unscaled; for
+    /// `sensor.acc` the ADC's codes as integer PCM (int16 or int24), ± full scale at ± the
+    /// largest code, as a DAQ writes it (docs/model.md §13.5).
     pub wav: Option<Channel>,
     /// The precision of the data file (default float64; the WAV is float32 either way).
     pub dtype: Dtype,
+    /// The ADC of `sensor.acc` (`Model::measurement().adc()`), which a WAV of `sensor.acc`
+    /// needs ([`RunFiles::with_adc_of`] sets it).
+    pub adc: Option<Adc>,
+}
+
+/// The integer PCM of a WAV of `sensor.acc`: its sample format and scales, for `run.json`.
+fn pcm_entry(adc: &Adc) -> Value {
+    json!({
+        "sample_format": format!("int{}", adc.bits),
+        "acceleration_per_count": adc.acceleration_per_count(),
+        "volts_per_count": adc.volts_per_count(),
+        "full_scale_v": adc.full_scale,
+        "sensitivity_v_per_m_s2": adc.sensitivity,
+    })
 }
 
 impl RunFiles {
+    /// These files with the ADC of `model`'s `sensor.acc` when the WAV is of it.
+    pub fn with_adc_of(mut self, model: &Model) -> Self {
+        if self.wav.is_some_and(|c| c.is_sensor()) {
+            self.adc = Some(model.measurement().adc());
+        }
+        self
+    }
+
+    /// The ADC whose codes the WAV holds, if it is of `sensor.acc`.
+    fn pcm(&self) -> Option<Adc> {
+        self.wav.filter(Channel::is_sensor).and(self.adc)
+    }
+
     /// Checks, before a run, that the files can be written for `channels` at `sample_rate`: the
     /// WAV channel is recorded, and the rate is an integer number of Hz.
     pub fn check(&self, channels: &[Channel], sample_rate: f64) -> Result<()> {
@@ -92,6 +122,12 @@ impl RunFiles {
                 )));
             }
             check_wav_rate(sample_rate)?;
+            if c.is_sensor() && self.adc.is_none() {
+                return Err(Error::Write(
+                    "--wav sensor.acc: the ADC's scale is not known (bug: RunFiles::with_adc_of)"
+                        .to_string(),
+                ));
+            }
         }
         Ok(())
     }
@@ -106,6 +142,7 @@ pub fn simulation_manifest(
     files: &RunFiles,
     wall_time_s: f64,
 ) -> Value {
+    let files = &files.with_adc_of(model);
     let plan = &run.plan;
     let channels = &run.channels;
     let mut listed = vec![match files.format {
@@ -118,15 +155,31 @@ pub fn simulation_manifest(
     let mut wav_entry = Value::Null;
     if let Some(c) = files.wav {
         let name = format!("{c}.wav");
+        let pcm = files.pcm();
         listed.push(file(
             &name,
-            &format!(
-                "channel {c} ({}) as mono 32-bit float WAV at {} Hz, unscaled",
-                c.unit(),
-                plan.sample_rate
-            ),
+            &match pcm {
+                Some(adc) => format!(
+                    "channel {c} as mono {}-bit integer PCM WAV at {} Hz: the ADC's codes, {} {} per count ({} V per count)",
+                    adc.bits,
+                    plan.sample_rate,
+                    adc.acceleration_per_count(),
+                    c.unit(),
+                    adc.volts_per_count()
+                ),
+                None => format!(
+                    "channel {c} ({}) as mono 32-bit float WAV at {} Hz, unscaled",
+                    c.unit(),
+                    plan.sample_rate
+                ),
+            },
         ));
         wav_entry = json!({"file": name, "channel": c.name(), "sample_format": "float32"});
+        if let (Some(adc), Value::Object(entry)) = (pcm, &mut wav_entry) {
+            if let Value::Object(more) = pcm_entry(&adc) {
+                entry.extend(more);
+            }
+        }
     }
     listed.push(file("run.json", "this manifest"));
     Manifest::new("simulate")
@@ -168,7 +221,8 @@ enum Data {
 pub struct RunWriter {
     data: Data,
     data_path: PathBuf,
-    wav: Option<(hound::WavWriter<BufWriter<File>>, usize, PathBuf)>,
+    /// The WAV, its column, its path, and the ADC when it holds codes.
+    wav: Option<(hound::WavWriter<BufWriter<File>>, usize, PathBuf, Option<Adc>)>,
     columns: usize,
     samples: usize,
     written: usize,
@@ -223,16 +277,20 @@ impl RunWriter {
         let wav = match files.wav {
             Some(c) => {
                 let path = dir.join(format!("{c}.wav"));
+                let pcm = files.pcm();
                 let spec = hound::WavSpec {
                     channels: 1,
                     sample_rate: plan.sample_rate as u32,
-                    bits_per_sample: 32,
-                    sample_format: hound::SampleFormat::Float,
+                    bits_per_sample: pcm.map_or(32, |a| a.bits as u16),
+                    sample_format: match pcm {
+                        Some(_) => hound::SampleFormat::Int,
+                        None => hound::SampleFormat::Float,
+                    },
                 };
                 let w = hound::WavWriter::new(create(&path)?, spec)
                     .map_err(|e| write_error(&path, e))?;
                 let j = channels.iter().position(|x| *x == c).unwrap_or(0);
-                Some((w, j, path))
+                Some((w, j, path, pcm))
             }
             None => None,
         };
@@ -300,9 +358,14 @@ impl RunWriter {
                 }
             }
         }
-        if let Some((w, j, path)) = &mut self.wav {
+        if let Some((w, j, path, pcm)) = &mut self.wav {
             for &s in columns[*j] {
-                w.write_sample(s as f32).map_err(|e| write_error(path, e))?;
+                match pcm {
+                    // sensor.acc is a whole number of steps: the code back, exactly.
+                    Some(adc) => w.write_sample((s / adc.acceleration_per_count()).round() as i32),
+                    None => w.write_sample(s as f32),
+                }
+                .map_err(|e| write_error(path, e))?;
             }
         }
         self.written += n;
@@ -324,7 +387,7 @@ impl RunWriter {
             Data::Npy(mut out) => out.flush().map_err(|e| write_error(path, e))?,
             Data::Csv { mut writer, .. } => writer.flush().map_err(|e| write_error(path, e))?,
         }
-        if let Some((w, _, path)) = self.wav {
+        if let Some((w, _, path, _)) = self.wav {
             w.finalize().map_err(|e| write_error(&path, e))?;
         }
         Ok(())
@@ -394,6 +457,7 @@ pub fn simulate_run(
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
 ) -> std::result::Result<RunSummary, RunError> {
     let started = std::time::Instant::now();
+    let files = &files.with_adc_of(model);
     files.check(channels, options.sample_rate)?;
     let plan = model.plan(options).map_err(RunError::Simulate)?;
     // The files are written on a thread of their own, overlapping the integration.
@@ -463,6 +527,7 @@ mod tests {
                 format,
                 wav,
                 dtype: Dtype::F64,
+                adc: None,
             };
             let (one, many) = (dir.path().join("one"), dir.path().join("many"));
             for d in [&one, &many] {
@@ -501,6 +566,7 @@ mod tests {
             format: DataFormat::Npy,
             wav: None,
             dtype: Dtype::F32,
+            adc: None,
         };
         let f32_dir = dir.path().join("f32");
         std::fs::create_dir_all(&f32_dir).unwrap();
@@ -528,6 +594,7 @@ mod tests {
             format: DataFormat::Npy,
             wav: None,
             dtype: Dtype::F64,
+            adc: None,
         };
         let mut w = RunWriter::create(dir.path(), &files, &channels, &plan(n)).unwrap();
         let part: Vec<&[f64]> = columns.iter().map(|c| &c[10..20]).collect();

@@ -247,6 +247,7 @@ impl Run {
             format: DataFormat::Npy,
             wav: None,
             dtype: Dtype::F64,
+            adc: None,
         };
         convert::json(py, &self.manifest_value(&files))
     }
@@ -290,7 +291,13 @@ impl Run {
             .map(Channel::parse)
             .transpose()
             .map_err(|e| errors::config(format!("wav: {e}")))?;
-        let files = RunFiles { format, wav, dtype };
+        let files = RunFiles {
+            format,
+            wav,
+            dtype,
+            adc: None,
+        }
+        .with_adc_of(&self.model);
         let channels = &self.summary.channels;
         let plan = *self.plan();
         files

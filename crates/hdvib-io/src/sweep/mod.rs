@@ -289,6 +289,7 @@ pub fn run_case(
         } else {
             Dtype::F64
         },
+        adc: None,
     };
     let attempt = || -> std::result::Result<(Staging, Vec<f64>), String> {
         let config = sweep.case_config(case).map_err(|e| e.to_string())?;
