@@ -85,6 +85,7 @@ pub fn render(s: &Summary, theory: &[String], both_scales: bool) -> String {
     absent_section(&mut o, s);
     decoupling_section(&mut o, s);
     modes_section(&mut o, s);
+    housing_section(&mut o, s);
     origins_section(&mut o, s);
     disagreement_section(&mut o, s);
     let _ = writeln!(o, "</body></html>");
@@ -97,7 +98,7 @@ fn contents(o: &mut String) {
         "<nav><ol><li><a href=\"#checks\">Checks at a glance</a></li><li><a href=\"#parameters\">Parameters</a></li>\
          <li><a href=\"#theory\">Theory line spectra (Fig. 10-11)</a></li><li><a href=\"#stiffness\">Contact stiffness (Fig. 12)</a></li>\
          <li><a href=\"#simulation\">Simulated response (Fig. 13-14)</a></li><li><a href=\"#agreement\">Theory vs simulation</a></li>\
-         <li><a href=\"#experiments\">Experiments 1-4 (Fig. 17-20)</a></li><li><a href=\"#peaks\">Reported peaks vs hdvib</a></li>\
+         <li><a href=\"#experiments\">Experiments 1-4 (Fig. 17-20)</a></li><li><a href=\"#peaks\">Reported peaks vs hdvib</a></li><li><a href=\"#housing\">Housing sensor (Fig. 21-22)</a></li>\
          <li><a href=\"#absent\">Meshing frequency and odd orders</a></li><li><a href=\"#decoupling\">Decoupling</a></li><li><a href=\"#origins\">Where the carriers come from</a></li>\
          <li><a href=\"#modes\">Modes and the 1008 Hz resonance</a></li><li><a href=\"#disagree\">What disagrees</a></li></ol></nav>"
     );
@@ -429,6 +430,46 @@ fn modes_section(o: &mut String, s: &Summary) {
     );
     figure(o, "modes/frf.svg", "frequency response of the averaged model (force at yf to acceleration of yf) to 35 kHz, natural frequencies marked");
     let _ = writeln!(o, "</div>");
+}
+
+/// Fig. 21-22: the carrier groups of `sensor.acc` against those of `yf.acc` near the housing
+/// mode, for Exp. 1 and 2 (the paper's Fig. 21).
+fn housing_section(o: &mut String, s: &Summary) {
+    let Some(first) = s.experiments.first() else {
+        return;
+    };
+    let h = &first.housing;
+    let _ = writeln!(o, "<h2 id=\"housing\">The housing sensor: sidebands swelling near the rig's resonance (Fig. 21-22)</h2>\
+        <p>The channel sensor.acc is what an accelerometer on the housing reads (docs/model.md §13): the bodies' support forces along the vertical, \
+        which equal minus their inertial forces, drive a housing mode at {:.0} Hz (Fig. 22), damping ratio {} (assumed), and pass a Butterworth \
+        anti-alias filter and a 24-bit ADC. Per carrier group n fn (its lines within ±fn/2), the level in sensor.acc over that in yf.acc, \
+        relative to the median group's, follows the housing's |H|: the groups near the resonance are lifted whatever the speed, \
+        the paper's explanation of Fig. 21. Within a group the sideband-to-carrier ratio barely changes: the mode's half-power band \
+        ({:.0} Hz) is far wider than a group's sidebands (±6 fc). But the model's own groups fall by about 30 dB per order of fn: \
+        near 1008 Hz they are 110-170 dB below the largest in yf.acc, and the lift of at most 1/(2ζ) cannot raise them above \
+        the ADC's quantisation floor ({:.0} dB re the largest sensor.acc group; rows marked — read that floor). \
+        The rig's swelling needs content near 1 kHz that the 9-DoF model does not produce.</p>",
+        h.housing_hz, h.damping_ratio, 2.0 * h.damping_ratio * h.housing_hz, h.adc_floor_db);
+    for e in s.experiments.iter().filter(|e| e.preset == "exp1" || e.preset == "exp2") {
+        let h = &e.housing;
+        let peak = match (h.peak_gain_hz, h.peak_gain_db) {
+            (Some(hz), Some(db)) => format!("largest lift {db:.1} dB at {hz:.0} Hz"),
+            _ => "no group".to_string(),
+        };
+        let _ = writeln!(o, "<h3>{} ({} rpm): {peak}</h3><table><tr><th>n</th><th>n fn [Hz]</th>\
+            <th>yf.acc group [dB re largest]</th><th>sensor.acc group [dB re largest]</th><th>lift [dB re median]</th>\
+            <th>housing |H| [dB re median]</th><th>yf.acc sidebands/carrier [dB]</th><th>sensor.acc sidebands/carrier [dB]</th></tr>",
+            esc(&e.preset), e.rpm);
+        for g in h.groups.iter().filter(|g| g.hz >= 300.0 && g.hz <= 1700.0) {
+            let measured = |v: f64| if g.above_floor { format!("{v:.1}") } else { "—".to_string() };
+            let _ = writeln!(
+                o,
+                "<tr><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td></tr>",
+                g.order, g.hz, g.yf_db, g.sensor_db, measured(g.gain_db), g.frf_db, g.yf_sideband_db, measured(g.sensor_sideband_db)
+            );
+        }
+        let _ = writeln!(o, "</table>");
+    }
 }
 
 fn origins_section(o: &mut String, s: &Summary) {

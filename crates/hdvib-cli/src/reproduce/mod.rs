@@ -2,10 +2,12 @@
 //! hdvib's, in one self-contained report.
 //!
 //! Runs Exp. 1-4 (simulation, spectrum, feature matching, the periodic solution and the
-//! first-order theory), the theory line spectra (Fig. 10-11), the contact stiffnesses (Fig. 12),
-//! the modal analysis (Fig. 22a), and writes `index.html` (figures as SVG files beside it; it
+//! first-order theory, the housing sensor's carrier groups against the body's: Fig. 21-22), the
+//! theory line spectra (Fig. 10-11), the contact stiffnesses (Fig. 12), the modal analysis
+//! (Fig. 22a), and writes `index.html` (figures as SVG files beside it; it
 //! opens from disk with no network) and `summary.json` (every number of the report).
 
+mod housing;
 mod html;
 mod origins;
 mod summary;
@@ -205,14 +207,22 @@ fn experiment(
         Channel::new(Dof::Yf, Quantity::Acceleration),
         Channel::new(Dof::Xf, Quantity::Acceleration),
     );
+    // sensor.acc leaves the other channels as they are, to the bit (docs/model.md §13).
     let response = model
-        .simulate(&options, &[yf_acc, xf_acc], &mut crate::interrupt::progress)
+        .simulate(
+            &options,
+            &[yf_acc, xf_acc, Channel::SENSOR],
+            &mut crate::interrupt::progress,
+        )
         .map_err(explained)?;
     let simulate_s = t.elapsed().as_secs_f64();
     let plan = response.plan;
     let missing = |c: Channel| anyhow!("{c} missing");
     let xf = response.get(xf_acc).ok_or_else(|| missing(xf_acc))?;
     let yf = response.get(yf_acc).ok_or_else(|| missing(yf_acc))?;
+    let sensor = response
+        .get(Channel::SENSOR)
+        .ok_or_else(|| missing(Channel::SENSOR))?;
     let unit = Some(yf_acc.unit());
     // A synchronous record has every line on a bin: the rectangular window reads them exactly.
     let window = if plan.synchronous {
@@ -364,6 +374,7 @@ fn experiment(
         largest: (largest.1, largest.0),
     };
     let resonant_band = resonant_band(model, &measured, largest.1)?;
+    let housing = housing::housing_path(model, yf, sensor, plan.duration, plan.response_period);
 
     let xy_shared = shared_lines(&measured, xf, plan.duration, 40);
     let carriers = carrier_rows(e.preset, &analysis, largest.1);
@@ -407,6 +418,7 @@ fn experiment(
         speed_fit,
         absent_lines,
         resonant_band,
+        housing,
         theory: TheoryAgreement {
             f1_frf,
             first_order,

@@ -103,6 +103,8 @@ pub struct ExperimentResult {
     pub absent_lines: AbsentLines,
     /// The band of the model's translational modes (where Fig. 13b shows amplified sidebands).
     pub resonant_band: ResonantBand,
+    /// The carrier groups of `sensor.acc` against `yf.acc` (Fig. 21-22, docs/model.md §13).
+    pub housing: HousingPath,
     /// The first-order theory and the exact periodic solution against the simulation.
     pub theory: TheoryAgreement,
     /// Fraction of the 40 strongest yf lines that are also lines of xf (x and y share
@@ -202,6 +204,47 @@ pub struct ResonantBand {
     pub strongest_hz: Option<f64>,
     /// Its amplitude relative to the largest line, dB.
     pub strongest_db: Option<f64>,
+}
+
+/// The carrier groups of the housing sensor `sensor.acc` against the body channel `yf.acc`: where
+/// the housing mode (Fig. 22's 1008 Hz) lifts them (Fig. 21).
+#[derive(Debug, Clone, Serialize)]
+pub struct HousingPath {
+    /// The housing mode's frequency, Hz (`housing.frequency`).
+    pub housing_hz: f64,
+    /// Its damping ratio (`housing.damping_ratio`).
+    pub damping_ratio: f64,
+    /// The groups n fn (up to 2 kHz) that both channels hold.
+    pub groups: Vec<HousingGroup>,
+    /// The 24-bit ADC's quantisation floor of a group, dB re the largest group of `sensor.acc`.
+    pub adc_floor_db: f64,
+    /// Of the groups 10 dB above that floor, the one `sensor.acc` lifts most over `yf.acc`, Hz.
+    pub peak_gain_hz: Option<f64>,
+    /// That lift, dB over the median group's.
+    pub peak_gain_db: Option<f64>,
+}
+
+/// One carrier group: the lines within ±fn/2 of `n fn`.
+#[derive(Debug, Clone, Serialize)]
+pub struct HousingGroup {
+    /// The order n.
+    pub order: u32,
+    /// n fn, Hz.
+    pub hz: f64,
+    /// The group's level (root sum square of its lines) in `yf.acc`, dB re its largest group.
+    pub yf_db: f64,
+    /// The same in `sensor.acc`.
+    pub sensor_db: f64,
+    /// The level in `sensor.acc` over that in `yf.acc`, dB re the median group's.
+    pub gain_db: f64,
+    /// The housing mode's |H| at n fn, dB re its median over the groups.
+    pub frf_db: f64,
+    /// The sidebands (every line but the strongest) against the strongest, `yf.acc`, dB.
+    pub yf_sideband_db: f64,
+    /// The same in `sensor.acc`.
+    pub sensor_sideband_db: f64,
+    /// The group in `sensor.acc` stands 10 dB above the ADC's floor (else it reads the floor).
+    pub above_floor: bool,
 }
 
 /// The even orders of fn the fitted roller stiffnesses hold.
