@@ -53,6 +53,7 @@ fn the_readme_tour_runs_as_written() {
         "out/tour/exp2/response.npy",
         "out/tour/y/response.csv",
         "out/tour/y/yf.acc.wav",
+        "out/tour/sensor/sensor.acc.wav",
         "out/tour/wav.json",
         "out/tour/report/index.html",
     ] {

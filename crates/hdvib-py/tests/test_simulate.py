@@ -194,3 +194,17 @@ def test_repeat_period_equals_the_cli_and_tiles_the_integrated_period(cli, tmp_p
     # The first period is the integration's own.
     full = hdvib.simulate(hdvib.Config.preset("exp1").set(*SHORT), channels="yf.acc,tc.vel")
     assert np.array_equal(run.data[:m], full.data)
+
+
+def test_sensor_acc_is_a_channel_that_leaves_the_others_alone():
+    cfg = hdvib.Config.preset("exp1").set("simulation.duration", 0.02).set("simulation.settle", 0.1)
+    with_sensor = hdvib.simulate(cfg, channels=["yf.acc", "sensor.acc"])
+    without = hdvib.simulate(cfg, channels="yf.acc")
+    assert with_sensor.channels == ["yf.acc", "sensor.acc"]
+    assert with_sensor.units == ["m/s^2", "m/s^2"]
+    assert np.array_equal(with_sensor.data[:, 0], without.data[:, 0])
+    # The ADC's output: a whole number of steps (docs/model.md §13.5).
+    step = with_sensor.manifest["stats"]["sensor"]["acceleration_per_count"]
+    codes = with_sensor.data[:, 1] / step
+    assert np.array_equal(codes, np.round(codes))
+    assert np.abs(codes).max() > 0
