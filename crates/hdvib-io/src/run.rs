@@ -217,12 +217,21 @@ enum Data {
     },
 }
 
+/// A WAV being written: the writer, the column it holds, its path, and the ADC when it holds
+/// `sensor.acc`'s codes.
+type WavOut = (
+    hound::WavWriter<BufWriter<File>>,
+    usize,
+    PathBuf,
+    Option<Adc>,
+);
+
 /// Writes a run's data files as the samples arrive; [`RunWriter::finish`] completes them.
 pub struct RunWriter {
     data: Data,
     data_path: PathBuf,
-    /// The WAV, its column, its path, and the ADC when it holds codes.
-    wav: Option<(hound::WavWriter<BufWriter<File>>, usize, PathBuf, Option<Adc>)>,
+    /// The WAV being written.
+    wav: Option<WavOut>,
     columns: usize,
     samples: usize,
     written: usize,

@@ -60,7 +60,11 @@ fn sensor_wav_is_integer_pcm_with_its_scale_in_run_json_and_round_trips() {
         let recorded = read_signal(dir.path(), Some("sensor.acc"), None).unwrap();
         assert_eq!(codes.len(), recorded.samples.len());
         for (c, v) in codes.iter().zip(&recorded.samples) {
-            assert_eq!(*c as f64 * per_count, *v, "the code times the scale is sensor.acc");
+            assert_eq!(
+                *c as f64 * per_count,
+                *v,
+                "the code times the scale is sensor.acc"
+            );
         }
         let max = codes.iter().map(|c| c.abs()).max().unwrap();
         println!("int{bits}: largest |code| {max}, {per_count:e} m/s^2 per count");

@@ -120,7 +120,12 @@ fn antialias_filter_matches_scipy_butter_sosfreqz_and_sosfilt() {
         for (j, f) in floats(&case["freqs"]).into_iter().enumerate() {
             let h = response(&sos, f, fs);
             let err = (h - nalgebra::Complex::new(re[j], im[j])).norm();
-            assert!(err < 1e-12, "order {order}, {f} Hz: {h} vs {} {}: {err:e}", re[j], im[j]);
+            assert!(
+                err < 1e-12,
+                "order {order}, {f} Hz: {h} vs {} {}: {err:e}",
+                re[j],
+                im[j]
+            );
         }
         // −3 dB at the cutoff.
         assert!((response(&sos, fc, fs).norm() - 0.5f64.sqrt()).abs() < 1e-12);
@@ -129,7 +134,10 @@ fn antialias_filter_matches_scipy_butter_sosfreqz_and_sosfilt() {
         let peak = expected.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (j, x) in floats(&case["input"]).into_iter().enumerate() {
             let y = filter.push(x);
-            assert!((y - expected[j]).abs() < 1e-12 * peak, "order {order}, sample {j}");
+            assert!(
+                (y - expected[j]).abs() < 1e-12 * peak,
+                "order {order}, sample {j}"
+            );
         }
     }
 }
@@ -175,8 +183,15 @@ fn noise_is_seeded_and_its_psd_is_the_configured_density() {
         / m;
     let rel = mean / (n * n) - 1.0;
     let se = 1.0 / m.sqrt();
-    println!("PSD {mean:.4e} vs n² {:.4e}: {rel:+.2e} ({:.1} standard errors)", n * n, rel / se);
-    assert!(rel.abs() < 4.0 * se, "{rel:e} beyond 4 standard errors {se:e}");
+    println!(
+        "PSD {mean:.4e} vs n² {:.4e}: {rel:+.2e} ({:.1} standard errors)",
+        n * n,
+        rel / se
+    );
+    assert!(
+        rel.abs() < 4.0 * se,
+        "{rel:e} beyond 4 standard errors {se:e}"
+    );
 }
 
 #[test]
@@ -239,12 +254,18 @@ fn recording_sensor_acc_leaves_every_other_channel_bit_identical() {
         for (c, column) in without.columns() {
             let other = with.get(c).unwrap();
             assert!(
-                column.iter().zip(other).all(|(a, b)| a.to_bits() == b.to_bits()),
+                column
+                    .iter()
+                    .zip(other)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
                 "{name}: {c} changed by recording sensor.acc"
             );
         }
         let s = with.stats.sensor.unwrap();
-        assert_eq!(s.preroll_samples, 5120, "{name}: the whole settle (shorter than 30 τ)");
+        assert_eq!(
+            s.preroll_samples, 5120,
+            "{name}: the whole settle (shorter than 30 τ)"
+        );
         assert_eq!(s.clipped_samples, 0);
         let acc = with.channel("sensor.acc").unwrap();
         let rms = (acc.iter().map(|v| v * v).sum::<f64>() / acc.len() as f64).sqrt();
@@ -288,13 +309,37 @@ fn config_errors_name_the_key_and_the_valid_range() {
     };
     for (set, key, range) in [
         ("sensor.adc_bits=12", "sensor.adc_bits", "must be 16 or 24"),
-        ("sensor.antialias_cutoff=0.6", "sensor.antialias_cutoff", "(0, 0.5)"),
-        ("sensor.antialias_order=40", "sensor.antialias_order", "0..=16"),
-        ("sensor.noise_density=-1.0", "sensor.noise_density", "[0, 1e6)"),
-        ("housing.damping_ratio=1.5", "housing.damping_ratio", "(0, 1)"),
+        (
+            "sensor.antialias_cutoff=0.6",
+            "sensor.antialias_cutoff",
+            "(0, 0.5)",
+        ),
+        (
+            "sensor.antialias_order=40",
+            "sensor.antialias_order",
+            "0..=16",
+        ),
+        (
+            "sensor.noise_density=-1.0",
+            "sensor.noise_density",
+            "[0, 1e6)",
+        ),
+        (
+            "housing.damping_ratio=1.5",
+            "housing.damping_ratio",
+            "(0, 1)",
+        ),
         ("housing.frequency=0.0", "housing.frequency", "(0, 1e6) Hz"),
-        ("sensor.sensitivity=0.0", "sensor.sensitivity", "(0, 1000) V per m/s²"),
-        ("sensor.adc_full_scale=-5.0", "sensor.adc_full_scale", "(0, 1000) V"),
+        (
+            "sensor.sensitivity=0.0",
+            "sensor.sensitivity",
+            "(0, 1000) V per m/s²",
+        ),
+        (
+            "sensor.adc_full_scale=-5.0",
+            "sensor.adc_full_scale",
+            "(0, 1000) V",
+        ),
     ] {
         let e = load(set);
         println!("{e}");
@@ -327,7 +372,11 @@ fn the_support_forces_sum_to_minus_the_bodies_inertial_forces() {
     let names = "xw.disp,yw.disp,xf.disp,yf.disp,xc.disp,yc.disp,xw.vel,yw.vel,xf.vel,yf.vel,xc.vel,yc.vel,xw.acc,yw.acc,xf.acc,yf.acc,xc.acc,yc.acc";
     let r = simulate(&config, &options, names);
     let chain = Model::new(&config).unwrap().measurement().clone();
-    let masses = [config.cam.mass, config.flexspline.mass, config.circular_spline.mass];
+    let masses = [
+        config.cam.mass,
+        config.flexspline.mass,
+        config.circular_spline.mass,
+    ];
     let (ny, nx) = 30f64.to_radians().sin_cos();
     let mut worst: f64 = 0.0;
     let mut scale: f64 = 0.0;

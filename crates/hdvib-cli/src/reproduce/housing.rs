@@ -65,7 +65,11 @@ pub fn housing_path(
         v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
     };
     let gain_median = median(rows.iter().map(|r| r.3 / r.2).collect());
-    let frf_median = median(rows.iter().map(|r| housing.accelerance(r.1).norm()).collect());
+    let frf_median = median(
+        rows.iter()
+            .map(|r| housing.accelerance(r.1).norm())
+            .collect(),
+    );
     let top_y = rows.iter().map(|r| r.2).fold(0.0, f64::max);
     let top_s = rows.iter().map(|r| r.3).fold(0.0, f64::max);
     let db = |x: f64| 20.0 * x.log10();

@@ -450,7 +450,11 @@ fn housing_section(o: &mut String, s: &Summary) {
         the ADC's quantisation floor ({:.0} dB re the largest sensor.acc group; rows marked — read that floor). \
         The rig's swelling needs content near 1 kHz that the 9-DoF model does not produce.</p>",
         h.housing_hz, h.damping_ratio, 2.0 * h.damping_ratio * h.housing_hz, h.adc_floor_db);
-    for e in s.experiments.iter().filter(|e| e.preset == "exp1" || e.preset == "exp2") {
+    for e in s
+        .experiments
+        .iter()
+        .filter(|e| e.preset == "exp1" || e.preset == "exp2")
+    {
         let h = &e.housing;
         let peak = match (h.peak_gain_hz, h.peak_gain_db) {
             (Some(hz), Some(db)) => format!("largest lift {db:.1} dB at {hz:.0} Hz"),
@@ -461,7 +465,13 @@ fn housing_section(o: &mut String, s: &Summary) {
             <th>housing |H| [dB re median]</th><th>yf.acc sidebands/carrier [dB]</th><th>sensor.acc sidebands/carrier [dB]</th></tr>",
             esc(&e.preset), e.rpm);
         for g in h.groups.iter().filter(|g| g.hz >= 300.0 && g.hz <= 1700.0) {
-            let measured = |v: f64| if g.above_floor { format!("{v:.1}") } else { "—".to_string() };
+            let measured = |v: f64| {
+                if g.above_floor {
+                    format!("{v:.1}")
+                } else {
+                    "—".to_string()
+                }
+            };
             let _ = writeln!(
                 o,
                 "<tr><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td></tr>",

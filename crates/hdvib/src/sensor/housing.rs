@@ -32,7 +32,10 @@ impl HousingMode {
     /// The accelerance `ẍ/F` at `f` Hz, (m/s²)/N: `−ω² / (kh − mh ω² + j ch ω)`.
     pub fn accelerance(&self, f: f64) -> Complex<f64> {
         let w = std::f64::consts::TAU * f;
-        let den = Complex::new(self.stiffness() - self.modal_mass * w * w, self.damping() * w);
+        let den = Complex::new(
+            self.stiffness() - self.modal_mass * w * w,
+            self.damping() * w,
+        );
         Complex::new(-w * w, 0.0) / den
     }
 

@@ -89,8 +89,8 @@ impl MeasurementChain {
     /// Samples to run before the first recorded one: [`PREROLL_TIME_CONSTANTS`] of the housing
     /// mode at `sample_rate`, at most the `available` samples of the settling.
     pub fn preroll(&self, sample_rate: f64, available: u64) -> u64 {
-        let tau = 1.0
-            / (self.housing.damping_ratio * std::f64::consts::TAU * self.housing.frequency);
+        let tau =
+            1.0 / (self.housing.damping_ratio * std::f64::consts::TAU * self.housing.frequency);
         ((PREROLL_TIME_CONSTANTS * tau * sample_rate).ceil() as u64).min(available)
     }
 
@@ -134,7 +134,7 @@ impl SensorStream {
     pub fn analog(&mut self, force: f64) -> f64 {
         let mut a = self.housing.push(force);
         if let Some((g, sigma)) = &mut self.noise {
-            a += *sigma * g.next();
+            a += *sigma * g.sample();
         }
         self.antialias.push(a)
     }

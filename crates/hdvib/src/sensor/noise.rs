@@ -46,7 +46,7 @@ impl Gaussian {
     }
 
     /// The next standard normal deviate.
-    pub fn next(&mut self) -> f64 {
+    pub fn sample(&mut self) -> f64 {
         if let Some(z) = self.spare.take() {
             return z;
         }

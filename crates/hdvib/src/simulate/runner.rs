@@ -444,8 +444,12 @@ impl<'a> Runner<'a> {
         let grid = self.grid();
         let index = |d| Some(Coupled::state_index(d));
         let mut observer = self.recorder(taps(&self.channels, index), index, emit);
-        let result =
-            integrate_split::<_, _, 12, 6, 18>((a, &trans, yt), (b, &tors, yr), grid, &mut observer);
+        let result = integrate_split::<_, _, 12, 6, 18>(
+            (a, &trans, yt),
+            (b, &tors, yr),
+            grid,
+            &mut observer,
+        );
         let sensor = observer.sensor.as_ref().map(|s| s.stats());
         let (mut st, mut sr) = result.map_err(|error| SimulateError::Integration {
             subsystem: "coupled",
