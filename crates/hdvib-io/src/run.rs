@@ -78,7 +78,7 @@ pub struct RunFiles {
     pub format: DataFormat,
     /// A channel also written as mono WAV (`<channel>.wav`): 32-bit float, unscaled; for
     /// `sensor.acc` the ADC's codes as integer PCM (int16 or int24), ± full scale at ± the
-    /// largest code, as a DAQ writes it (docs/model.md §13.5).
+    /// largest code, as a DAQ writes it (docs/model.md §14.5).
     pub wav: Option<Channel>,
     /// The precision of the data file (default float64; the WAV is float32 either way).
     pub dtype: Dtype,

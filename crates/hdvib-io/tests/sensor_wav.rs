@@ -1,4 +1,4 @@
-//! `--wav sensor.acc` as a DAQ writes it (docs/model.md §13.5): int16 or int24 PCM of the ADC's
+//! `--wav sensor.acc` as a DAQ writes it (docs/model.md §14.5): int16 or int24 PCM of the ADC's
 //! codes, the scale in `run.json`; a round trip gives `sensor.acc` back exactly. Other channels'
 //! WAVs stay 32-bit float.
 

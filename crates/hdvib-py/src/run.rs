@@ -63,7 +63,7 @@ pub(crate) fn bar(shown: bool) -> ProgressBar {
 /// `channels`: `None` (all 27: `DOF.QUANTITY` for DoF `xw yw tw xf yf tf xc yc tc` and quantity
 /// `disp vel acc`), a comma-separated string or a list of names (also `w.angle`, `w.speed`,
 /// `tacho`, and `sensor.acc`, the housing accelerometer of `[housing]` and `[sensor]`,
-/// docs/model.md §13). `progress=True` shows a bar on
+/// docs/model.md §14). `progress=True` shows a bar on
 /// standard error. `max_steps` refuses a run estimated to take more integration steps (settling
 /// included; default 1e10, as `hdvib simulate --max-steps`).
 ///

@@ -208,7 +208,7 @@ pub enum Quantity {
     /// each of the `tacho_ppr` pulses per revolution, 0 over the second.
     Tacho,
     /// The housing sensor's digitised acceleration, m/s² (channel `sensor.acc`, docs/model.md
-    /// §13): the support forces through the housing mode, the noise, the anti-alias filter and
+    /// §14): the support forces through the housing mode, the noise, the anti-alias filter and
     /// the ADC.
     Sensor,
 }
@@ -277,7 +277,7 @@ impl Channel {
         Channel::new(Dof::Tw, Quantity::Tacho),
     ];
 
-    /// The housing sensor's channel `sensor.acc` (docs/model.md §13). It is computed from the
+    /// The housing sensor's channel `sensor.acc` (docs/model.md §14). It is computed from the
     /// translational state (its DoF is nominal: `yc`, translational, so that translation is
     /// integrated for it).
     pub const SENSOR: Channel = Channel::new(Dof::Yc, Quantity::Sensor);

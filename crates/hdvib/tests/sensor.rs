@@ -1,4 +1,4 @@
-//! The measurement chain of `sensor.acc` (docs/model.md §13) against its oracles: the housing
+//! The measurement chain of `sensor.acc` (docs/model.md §14) against its oracles: the housing
 //! mode against its analytic FRF and the exact ramp response, the anti-alias filter against
 //! `scipy.signal.butter`/`sosfreqz`/`sosfilt` (fixture from
 //! `tests/fixtures/make_antialias_fixture.py`), the noise's level and reproducibility, the ADC's
@@ -59,7 +59,7 @@ fn housing_steady_response_is_the_analytic_frf_below_at_and_above_resonance() {
         let expected = h.accelerance(f) * nalgebra::Complex::new(0.0, -1.0);
         let got = nalgebra::Complex::new(re, im);
         let rel = (got - expected).norm() / expected.norm();
-        // The first-order hold's error to leading order (docs/model.md §13.2):
+        // The first-order hold's error to leading order (docs/model.md §14.2):
         // (ωh h)²/12 |1 + 2jζ ω/ωh| whatever f; the next order is (ωh h)⁴.
         let predicted = (TAU * h.frequency / fs).powi(2) / 12.0
             * nalgebra::Complex::new(1.0, 2.0 * h.damping_ratio * ratio).norm();
@@ -363,7 +363,7 @@ fn repeat_period_refuses_sensor_acc() {
 
 #[test]
 fn the_support_forces_sum_to_minus_the_bodies_inertial_forces() {
-    // Mesh and roller forces are internal: Σ (k q + c v) = −Σ m a along any axis (§13.1).
+    // Mesh and roller forces are internal: Σ (k q + c v) = −Σ m a along any axis (§14.1).
     let mut config = Preset::Exp1.config();
     config.sensor.angle_deg = 30.0;
     let options = SimOptions::from(&config.simulation)

@@ -1,5 +1,5 @@
 //! Fig. 21-22: the sidebands around the carriers swelling near the rig's 1008 Hz resonance,
-//! seen in `sensor.acc` (the support forces through the housing mode, docs/model.md §13) against
+//! seen in `sensor.acc` (the support forces through the housing mode, docs/model.md §14) against
 //! the body channel `yf.acc`.
 
 use hdvib::theory::predict::period_lines;

@@ -440,7 +440,7 @@ fn housing_section(o: &mut String, s: &Summary) {
     };
     let h = &first.housing;
     let _ = writeln!(o, "<h2 id=\"housing\">The housing sensor: sidebands swelling near the rig's resonance (Fig. 21-22)</h2>\
-        <p>The channel sensor.acc is what an accelerometer on the housing reads (docs/model.md §13): the bodies' support forces along the vertical, \
+        <p>The channel sensor.acc is what an accelerometer on the housing reads (docs/model.md §14): the bodies' support forces along the vertical, \
         which equal minus their inertial forces, drive a housing mode at {:.0} Hz (Fig. 22), damping ratio {} (assumed), and pass a Butterworth \
         anti-alias filter and a 24-bit ADC. Per carrier group n fn (its lines within ±fn/2), the level in sensor.acc over that in yf.acc, \
         relative to the median group's, follows the housing's |H|: the groups near the resonance are lifted whatever the speed, \

@@ -207,7 +207,7 @@ fn experiment(
         Channel::new(Dof::Yf, Quantity::Acceleration),
         Channel::new(Dof::Xf, Quantity::Acceleration),
     );
-    // sensor.acc leaves the other channels as they are, to the bit (docs/model.md §13).
+    // sensor.acc leaves the other channels as they are, to the bit (docs/model.md §14).
     let response = model
         .simulate(
             &options,

@@ -103,7 +103,7 @@ pub struct ExperimentResult {
     pub absent_lines: AbsentLines,
     /// The band of the model's translational modes (where Fig. 13b shows amplified sidebands).
     pub resonant_band: ResonantBand,
-    /// The carrier groups of `sensor.acc` against `yf.acc` (Fig. 21-22, docs/model.md §13).
+    /// The carrier groups of `sensor.acc` against `yf.acc` (Fig. 21-22, docs/model.md §14).
     pub housing: HousingPath,
     /// The first-order theory and the exact periodic solution against the simulation.
     pub theory: TheoryAgreement,

@@ -115,7 +115,7 @@ impl Model {
     }
 
     /// The measurement chain of the channel `sensor.acc` (`[housing]`, `[sensor]` and the
-    /// bodies' supports; docs/model.md §13).
+    /// bodies' supports; docs/model.md §14).
     pub fn measurement(&self) -> &crate::sensor::MeasurementChain {
         &self.measurement
     }

@@ -1,4 +1,4 @@
-//! The measurement chain's sections `[housing]` and `[sensor]` (docs/model.md §13): the housing
+//! The measurement chain's sections `[housing]` and `[sensor]` (docs/model.md §14): the housing
 //! transfer path from the support forces to the sensor, and the sensor with its noise,
 //! anti-alias filter and ADC. They shape only the channel `sensor.acc`; every other channel is
 //! the same whatever they hold.
@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
 
-/// The housing mode driven by the support forces (docs/model.md §13.2): one-way, the housing's
+/// The housing mode driven by the support forces (docs/model.md §14.2): one-way, the housing's
 /// motion does not act back on the bodies.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -31,7 +31,7 @@ impl Default for Housing {
     }
 }
 
-/// The accelerometer on the housing and its acquisition (docs/model.md §13.3-§13.5).
+/// The accelerometer on the housing and its acquisition (docs/model.md §14.3-§14.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sensor {

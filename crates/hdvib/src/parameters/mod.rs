@@ -47,10 +47,10 @@ pub struct Config {
     pub installation_error: InstallationError,
     /// Time integration and sampling.
     pub simulation: Simulation,
-    /// The housing transfer path of the channel `sensor.acc` (docs/model.md §13).
+    /// The housing transfer path of the channel `sensor.acc` (docs/model.md §14).
     #[serde(default)]
     pub housing: Housing,
-    /// The sensor and its acquisition, of the channel `sensor.acc` (docs/model.md §13).
+    /// The sensor and its acquisition, of the channel `sensor.acc` (docs/model.md §14).
     #[serde(default)]
     pub sensor: Sensor,
 }

@@ -1,4 +1,4 @@
-//! The ADC (docs/model.md §13.5): the sensor's voltage `S a` rounded to the step
+//! The ADC (docs/model.md §14.5): the sensor's voltage `S a` rounded to the step
 //! `q = FS / 2^(bits−1)` and clipped to the codes `−2^(bits−1) ..= 2^(bits−1) − 1`.
 
 use serde::Serialize;

@@ -1,6 +1,6 @@
 //! The anti-alias low-pass: a digital Butterworth filter designed by the bilinear transform with
 //! the cutoff pre-warped (the design of `scipy.signal.butter(N, fc, fs=fs, output="sos")`), run as
-//! cascaded second-order sections in transposed direct form II (docs/model.md §13.4).
+//! cascaded second-order sections in transposed direct form II (docs/model.md §14.4).
 
 use nalgebra::Complex;
 

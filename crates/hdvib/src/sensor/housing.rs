@@ -1,5 +1,5 @@
 //! The housing mode `m ẍ + c ẋ + k x = F(t)` driven by the support forces, discretised exactly
-//! for a force linear between samples (docs/model.md §13.2).
+//! for a force linear between samples (docs/model.md §14.2).
 
 use nalgebra::Complex;
 

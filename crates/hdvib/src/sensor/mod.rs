@@ -1,4 +1,4 @@
-//! The measurement chain of the channel `sensor.acc` (docs/model.md §13): the support forces of
+//! The measurement chain of the channel `sensor.acc` (docs/model.md §14): the support forces of
 //! the three bodies on the housing, projected on the sensor's axis, drive a housing mode
 //! ([`housing`]); its acceleration, with the sensor's noise ([`noise`]), passes the anti-alias
 //! filter ([`antialias`]) and the ADC ([`adc`]). One-way: nothing of it acts back on the 9-DoF
@@ -35,7 +35,7 @@ pub struct MeasurementChain {
 /// What the chain did over a record (in `run.json`'s `stats.sensor`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct SensorStats {
-    /// Samples run through the chain before the first recorded one (docs/model.md §13.6).
+    /// Samples run through the chain before the first recorded one (docs/model.md §14.6).
     pub preroll_samples: u64,
     /// Recorded samples the ADC clipped.
     pub clipped_samples: u64,

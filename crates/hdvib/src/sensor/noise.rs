@@ -1,4 +1,4 @@
-//! Seeded Gaussian white noise (docs/model.md §13.3): xoshiro256** (Blackman & Vigna 2018) seeded
+//! Seeded Gaussian white noise (docs/model.md §14.3): xoshiro256** (Blackman & Vigna 2018) seeded
 //! through SplitMix64, normal deviates by the Box–Muller transform. Written out here so that a
 //! seed gives the same sequence whatever crate versions are in use.
 

@@ -20,7 +20,7 @@ pub struct SimulationStats {
     /// repeated (absent when the whole record was integrated).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub repeated: Option<RepeatStats>,
-    /// With the channel `sensor.acc`: what its measurement chain did (docs/model.md §13).
+    /// With the channel `sensor.acc`: what its measurement chain did (docs/model.md §14).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensor: Option<crate::sensor::SensorStats>,
 }

@@ -80,7 +80,7 @@ fn subsystem_index(dofs: &'static [Dof]) -> impl Fn(Dof) -> Option<(usize, usize
 }
 
 /// The channel `sensor.acc` among a runner's columns: the translational state's indices, and
-/// the measurement chain it is fed through (docs/model.md §13).
+/// the measurement chain it is fed through (docs/model.md §14).
 struct SensorTap {
     column: usize,
     disp: [usize; 6],
