@@ -203,8 +203,9 @@ def test_sensor_acc_is_a_channel_that_leaves_the_others_alone():
     assert with_sensor.channels == ["yf.acc", "sensor.acc"]
     assert with_sensor.units == ["m/s^2", "m/s^2"]
     assert np.array_equal(with_sensor.data[:, 0], without.data[:, 0])
-    # The ADC's output: a whole number of steps (docs/model.md §14.5).
+    # The ADC's output: a whole number of steps (docs/model.md §14.5), code * step in floating
+    # point, so the division back is whole to rounding.
     step = with_sensor.manifest["stats"]["sensor"]["acceleration_per_count"]
     codes = with_sensor.data[:, 1] / step
-    assert np.array_equal(codes, np.round(codes))
+    assert np.abs(codes - np.round(codes)).max() < 1e-9
     assert np.abs(codes).max() > 0

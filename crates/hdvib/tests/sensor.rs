@@ -295,8 +295,12 @@ fn a_small_full_scale_clips_and_counts() {
     // Every clipped sample sits on an end code (a sample may land there unclipped too).
     assert!(counted >= s.clipped_samples);
     for v in acc {
+        // code · step in floating point: the division back is whole to rounding.
         let code = v / adc.acceleration_per_count();
-        assert_eq!(code, code.round(), "sensor.acc is a whole number of steps");
+        assert!(
+            (code - code.round()).abs() < 1e-9,
+            "sensor.acc is a whole number of steps"
+        );
     }
 }
 
