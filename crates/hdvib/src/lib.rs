@@ -36,7 +36,9 @@
 //! 5. [`faults`]: the local faults (tooth defects, flexspline cracks, bearing defects), each a
 //!    source of excitation in a file of its own, and their characteristic frequencies;
 //! 6. [`parameters`]: the config's typed sections, the presets, the value checks;
-//! 7. [`dynamics`], [`paper`]: the equations of motion; what the paper reports, as data;
+//! 7. [`dynamics`], [`paper`], [`sensor`]: the equations of motion; what the paper reports, as
+//!    data; the measurement chain of `sensor.acc` (housing transfer path, noise, anti-alias
+//!    filter, ADC);
 //! 8. [`model`]: [`Model`], the validated, resolved and built model;
 //! 9. [`modal`]: the time-averaged model, its modes and FRFs;
 //! 10. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
@@ -62,6 +64,7 @@ pub mod modal;
 pub mod model;
 pub mod paper;
 pub mod parameters;
+pub mod sensor;
 pub mod series;
 pub mod signal;
 pub mod simulate;

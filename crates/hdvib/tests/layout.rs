@@ -14,7 +14,7 @@ const LAYERS: &[&[&str]] = &[
     &["excitation"],
     &["faults"],
     &["parameters"],
-    &["dynamics", "paper"],
+    &["dynamics", "paper", "sensor"],
     &["model"],
     &["modal"],
     &["simulate", "theory"],
