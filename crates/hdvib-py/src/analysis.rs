@@ -114,9 +114,13 @@ pub fn read<'py>(
 ///
 /// `rpm`: input speed (rpm); `teeth`: `(nf, nc)`; `fixed`: `"flexspline"` (default; the
 /// paper's rig) or `"circular-spline"`; `orders`: highest order n of fn (10); `sidebands`:
-/// K of `±k fc`, k = 1..K, and of the output harmonics (4); `mesh_harmonics` (2).
+/// K of `±k fc`, k = 1..K, and of the output harmonics (4); `mesh_harmonics` (2); `faults`: a
+/// `Config` whose `faults` (and `rollers.orbit`) add the fault families (`tooth`, `crack`,
+/// `BPFO`, `BPFI`, `BSF`, `cage`; docs/model.md §13.5) with `fault_harmonics` harmonics (5) and
+/// `fault_sidebands` sidebands of their modulation (2), as `hdvib features --faults`.
 #[pyfunction]
-#[pyo3(signature = (rpm, teeth = (200, 202), fixed = "flexspline", orders = 10, sidebands = 4, mesh_harmonics = 2))]
+#[pyo3(signature = (rpm, teeth = (200, 202), fixed = "flexspline", orders = 10, sidebands = 4, mesh_harmonics = 2, faults = None, fault_harmonics = 5, fault_sidebands = 2))]
+#[allow(clippy::too_many_arguments)]
 pub fn features(
     py: Python<'_>,
     rpm: f64,
@@ -125,10 +129,14 @@ pub fn features(
     orders: u32,
     sidebands: u32,
     mesh_harmonics: u32,
+    faults: Option<PyRef<'_, PyConfig>>,
+    fault_harmonics: u32,
+    fault_sidebands: u32,
 ) -> PyResult<PyObject> {
     check_rpm(rpm)?;
     let (nf, nc) = self::teeth(teeth)?;
-    let k = Kinematics::new(nf, nc, self::fixed(fixed)?, Kinematics::rpm_to_hz(rpm));
+    let fixed_part = self::fixed(fixed)?;
+    let k = Kinematics::new(nf, nc, fixed_part, Kinematics::rpm_to_hz(rpm));
     let options = FeatureOptions {
         max_order: orders,
         sidebands,
@@ -137,7 +145,25 @@ pub fn features(
     options
         .validate()
         .map_err(|e| errors::option(e.to_string()))?;
-    let set = py.allow_threads(|| feature_lines(&k, options));
+    let fault_lines = match faults {
+        Some(c) => {
+            let c = &c.config;
+            let unit = Kinematics::new(nf, nc, fixed_part, 1.0);
+            hdvib::analysis::FaultFamilies {
+                per_input_hz: hdvib::faults::fault_frequencies(
+                    &c.faults,
+                    c.rollers.orbit.as_ref(),
+                    c.rollers.count,
+                    &unit,
+                ),
+                harmonics: fault_harmonics.min(1000),
+                sidebands: fault_sidebands.min(1000),
+            }
+            .lines(k.input_hz)
+        }
+        None => Vec::new(),
+    };
+    let set = py.allow_threads(|| feature_lines(&k, options).with_lines(fault_lines));
     convert::json(py, &serde_json::to_value(&set).unwrap_or_default())
 }
 

@@ -71,7 +71,7 @@ fn preset_named(name: &str) -> PyResult<Preset> {
 /// A Python value as the TOML literal the command line's `--set key=VALUE` would receive:
 /// `True`/`False` as `true`/`false`, integers in decimal, floats by `repr` (which reads back
 /// exactly; `inf` and `nan` as TOML spells them), strings quoted and escaped, lists and tuples
-/// as arrays.
+/// as arrays, dicts as inline tables (`[{"kind": "tooth", ...}]` for `faults`).
 fn literal(value: &Bound<'_, PyAny>) -> PyResult<String> {
     if value.is_instance_of::<PyBool>() {
         return Ok(if value.is_truthy()? { "true" } else { "false" }.to_string());
@@ -91,6 +91,17 @@ fn literal(value: &Bound<'_, PyAny>) -> PyResult<String> {
     }
     if let Ok(s) = value.downcast::<PyString>() {
         return Ok(toml::Value::String(s.to_cow()?.into_owned()).to_string());
+    }
+    if let Ok(d) = value.downcast::<PyDict>() {
+        // An inline table (a [[faults]] entry): keys quoted as TOML keys.
+        let parts = d
+            .iter()
+            .map(|(k, v)| {
+                let key: String = k.extract()?;
+                Ok(format!("{} = {}", toml::Value::String(key), literal(&v)?))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(format!("{{ {} }}", parts.join(", ")));
     }
     if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
         let parts = value

@@ -49,6 +49,23 @@ def test_read_errors_are_the_cli_messages(tmp_path, cli_error):
     assert str(e.value) == cli_error("spectrum", tmp_path / "a.npy", "--out", tmp_path / "o")
 
 
+def test_fault_families_equal_the_cli_s(cli, tmp_path):
+    orbit = {"ball_diameter": 0.00476, "pitch_diameter": 0.0548, "contact_angle": 0.0}
+    faults = [{"kind": "bearing", "location": "outer_race", "depth": 1e-7},
+              {"kind": "tooth", "part": "circular_spline", "stiffness_loss": 0.2}]
+    config = hdvib.Config.preset("exp1").set("rollers.orbit", orbit).set("faults", faults)
+    toml = tmp_path / "faults.toml"
+    toml.write_text(config.to_toml())
+    expected = json.loads(cli("features", "--rpm", "3000", "--teeth", "200,202", "--faults", str(toml),
+                              "--fault-harmonics", "2", "--json").stdout)
+    got = hdvib.features(rpm=3000, faults=config, fault_harmonics=2)
+    assert plain(got) == expected
+    bpfo = [l for l in got["lines"] if l["family"] == "BPFO" and l["n"] == 1 and l["k"] == 0]
+    # 21 balls, the cage at fn (1 - d/D)/2 with the outer race still.
+    assert bpfo and bpfo[0]["hz"] == pytest.approx(21 * 50 * (1 - 0.00476 / 0.0548) / 2, rel=1e-12)
+    assert any(l["family"] == "tooth" and l["hz"] == pytest.approx(2 * (50 - 100 / 202)) for l in got["lines"])
+
+
 def test_features_equal_the_cli_json(cli):
     for args, kwargs in [
         (["--rpm", "3000", "--teeth", "200,202"], dict(rpm=3000)),

@@ -100,8 +100,12 @@ def features(
     orders: int = 10,
     sidebands: int = 4,
     mesh_harmonics: int = 2,
+    faults: Optional[Config] = None,
+    fault_harmonics: int = 5,
+    fault_sidebands: int = 2,
 ) -> Dict[str, Any]:
-    """The feature frequencies (``hdvib features --json``)."""
+    """The feature frequencies (``hdvib features --json``); with ``faults``, a Config, its
+    faults' families too (``hdvib features --faults``)."""
 
 def analyze(
     x: npt.ArrayLike,
