@@ -130,14 +130,31 @@ impl DriveModel {
         q: &[f64; 6],
         v: &[f64; 6],
     ) -> [f64; 6] {
+        let (d_minus, d_minus_rate) = Self::d_minus(e, q, v);
+        let mesh_force = e.mesh_stiffness * d_minus + self.mesh_damping * d_minus_rate;
+        self.translational_with_mesh_force(e, q, v, mesh_force)
+    }
+
+    /// `D−` and `Ḋ−` (docs/model.md §5) at translational displacements `q` and velocities `v`.
+    #[inline(always)]
+    fn d_minus(e: &ExcitationState, q: &[f64; 6], v: &[f64; 6]) -> (f64, f64) {
         let (c, s) = (e.cos_psi, e.sin_psi);
         let (dx, dy) = (q[2] - q[4], q[3] - q[5]);
         let (dvx, dvy) = (v[2] - v[4], v[3] - v[5]);
         let d_minus = -2.0 * (dx * c + dy * s) + e.errors.difference;
         let d_minus_rate = -2.0 * (dvx * c + dvy * s + e.input_angular_speed * (-dx * s + dy * c))
             + e.errors.difference_rate;
-        let mesh_force = e.mesh_stiffness * d_minus + self.mesh_damping * d_minus_rate;
-        self.translational_with_mesh_force(e, q, v, mesh_force)
+        (d_minus, d_minus_rate)
+    }
+
+    /// `D+` and `Ḋ+` at torsional angles `q` and rates `v`.
+    #[inline(always)]
+    fn d_plus(&self, e: &ExcitationState, q: &[f64; 3], v: &[f64; 3]) -> (f64, f64) {
+        let r = self.mesh_radius;
+        (
+            2.0 * r * (q[1] - q[2]) + e.errors.sum,
+            2.0 * r * (v[1] - v[2]) + e.errors.sum_rate,
+        )
     }
 
     /// Translational accelerations under the mesh force `mesh_force` (N, along `u`): the
@@ -176,10 +193,9 @@ impl DriveModel {
         q: &[f64; 3],
         v: &[f64; 3],
     ) -> [f64; 3] {
-        let r = self.mesh_radius;
-        let d_plus = 2.0 * r * (q[1] - q[2]) + e.errors.sum;
-        let d_plus_rate = 2.0 * r * (v[1] - v[2]) + e.errors.sum_rate;
-        let mesh_torque = r * (e.mesh_stiffness * d_plus + self.mesh_damping * d_plus_rate);
+        let (d_plus, d_plus_rate) = self.d_plus(e, q, v);
+        let mesh_torque =
+            self.mesh_radius * (e.mesh_stiffness * d_plus + self.mesh_damping * d_plus_rate);
         self.torsional_with_mesh_torque(e, q, v, mesh_torque)
     }
 
@@ -224,15 +240,9 @@ impl DriveModel {
         (q, v): (&[f64; 6], &[f64; 6]),
         (qt, vt): (&[f64; 3], &[f64; 3]),
     ) -> ([f64; 6], [f64; 3]) {
-        let (c, s) = (e.cos_psi, e.sin_psi);
-        let (dx, dy) = (q[2] - q[4], q[3] - q[5]);
-        let (dvx, dvy) = (v[2] - v[4], v[3] - v[5]);
-        let d_minus = -2.0 * (dx * c + dy * s) + e.errors.difference;
-        let d_minus_rate = -2.0 * (dvx * c + dvy * s + e.input_angular_speed * (-dx * s + dy * c))
-            + e.errors.difference_rate;
+        let (d_minus, d_minus_rate) = Self::d_minus(e, q, v);
+        let (d_plus, d_plus_rate) = self.d_plus(e, qt, vt);
         let r = self.mesh_radius;
-        let d_plus = 2.0 * r * (qt[1] - qt[2]) + e.errors.sum;
-        let d_plus_rate = 2.0 * r * (vt[1] - vt[2]) + e.errors.sum_rate;
         let (k, kd) = (e.mesh_stiffness, e.mesh_stiffness_difference);
         let mesh_force = k * d_minus + kd * d_plus + self.mesh_damping * d_minus_rate;
         let mesh_torque = r * (k * d_plus + kd * d_minus + self.mesh_damping * d_plus_rate);

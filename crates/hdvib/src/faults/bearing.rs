@@ -9,7 +9,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use serde::{Deserialize, Serialize};
 
-use super::roller_contact::{ContactChange, Loss};
+use super::roller_contact::{rollers_near, ContactChange, Loss};
 use super::window::Window;
 use crate::contact::rollers::RollerSet;
 use crate::excitation::{ExcitationState, Parts, PhaseBlock, Phases, Slot, Source, StateBlock};
@@ -161,10 +161,7 @@ impl BearingDefect {
             BearingLocation::OuterRace => self.position + self.outer_ratio * wave_angle,
             BearingLocation::InnerRace => self.position + FRAC_PI_2 + wave_angle,
         };
-        let spacing = std::f64::consts::TAU / r.count as f64;
-        let nearest = ((race - cage) / spacing).round();
-        for k in [nearest - 1.0, nearest, nearest + 1.0] {
-            let angle = cage + k * spacing;
+        for angle in rollers_near(cage, r.count, race, 1) {
             let h = self.depth * self.window.at_cos((angle - race).cos());
             if h > 0.0 {
                 change.add_roller(r, angle, wave_angle, Loss::Deflection(h));

@@ -5,7 +5,7 @@
 //! of their spring and their push), and the meshing zone over the crack loses
 //! `stiffness_loss · min(1, arc / 2φ2)` of its stiffness at its centre, as a tooth defect does.
 
-use super::roller_contact::{ContactChange, Loss};
+use super::roller_contact::{rollers_near, ContactChange, Loss};
 use super::tooth::ToothDefect;
 use super::window::Window;
 use crate::contact::rollers::RollerSet;
@@ -75,10 +75,7 @@ impl FlexsplineCrack {
         let r = &self.rollers;
         let cage = r.first_angle + self.cage_ratio * wave_angle;
         let crack = self.position + self.flexspline_ratio * wave_angle;
-        let spacing = std::f64::consts::TAU / r.count as f64;
-        let nearest = ((crack - cage) / spacing).round();
-        for k in -self.reach..=self.reach {
-            let angle = cage + (nearest + f64::from(k)) * spacing;
+        for angle in rollers_near(cage, r.count, crack, self.reach) {
             let s = self.loss * self.window.at_cos((angle - crack).cos());
             if s > 0.0 {
                 change.add_roller(r, angle, wave_angle, Loss::Stiffness(s));

@@ -4,6 +4,20 @@
 use crate::contact::rollers::RollerSet;
 use crate::excitation::{ExcitationState, StateBlock};
 
+/// The absolute angles (rad) of the rollers `reach` places either side of the one nearest the
+/// angle `target` (rad), for `count` rollers evenly spaced from `first` (rad; with a cage, its
+/// angle added).
+pub fn rollers_near(
+    first: f64,
+    count: usize,
+    target: f64,
+    reach: i32,
+) -> impl Iterator<Item = f64> {
+    let spacing = std::f64::consts::TAU / count as f64;
+    let nearest = ((target - first) / spacing).round();
+    (-reach..=reach).map(move |k| first + (nearest + f64::from(k)) * spacing)
+}
+
 /// The change at one instant of the roller slots: the force on the flexspline (N, opposite on
 /// the cam) and `[kwfx, kwfy, kwfτ]` (N/m).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
