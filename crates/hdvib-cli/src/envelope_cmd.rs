@@ -77,6 +77,34 @@ fn envelope_lines(args: &MatchArgs, faults: &FaultArgs, file: &Path) -> Result<O
     Ok(Some(set.with_lines(families.lines(k.input_hz))))
 }
 
+/// The kurtogram's highest level when fault families are matched: the narrowest bands still pass
+/// the largest fault frequency with its first sidebands (at least 3 times as wide), so that the
+/// envelope can hold it (docs/model.md §9.14). `None` without fault lines.
+fn levels_for_faults(set: &FeatureSet, sample_rate: f64) -> Option<u32> {
+    let highest = set
+        .lines
+        .iter()
+        .filter(|l| l.family.is_fault() && l.n == 1 && l.k == 0)
+        .map(|l| l.hz)
+        .fold(0.0, f64::max);
+    (highest > 0.0).then(|| {
+        let bands = (sample_rate / 2.0 / (3.0 * highest)).max(1.0);
+        (bands.log2().floor() as u32).clamp(1, hdvib::signal::KURTOGRAM_MAX_LEVEL)
+    })
+}
+
+/// The anti-alias cutoff of the sensor (Hz) when `channel` is `sensor.acc` of the run `file`:
+/// above it the record holds only the filter's leftovers and the ADC's quantisation.
+fn sensor_cutoff(file: &Path, channel: &str) -> Result<Option<f64>> {
+    if channel != "sensor.acc" {
+        return Ok(None);
+    }
+    Ok(hdvib_io::read::run_config(file)?.and_then(|c| {
+        (c.sensor.antialias_order > 0)
+            .then_some(c.sensor.antialias_cutoff * c.simulation.sample_rate)
+    }))
+}
+
 /// Arguments of `hdvib envelope`.
 #[derive(Debug, Args)]
 #[command(group = clap::ArgGroup::new("which").required(true).args(["band", "auto"]))]
@@ -92,6 +120,10 @@ pub struct EnvelopeArgs {
     /// Highest level of the kurtogram (default: log2(samples) - 7, at most 10).
     #[arg(long, value_name = "L", requires = "auto")]
     pub levels: Option<u32>,
+    /// With --auto: choose among the bands that end at or below HZ (default: for a run's
+    /// sensor.acc, its anti-alias cutoff; else the Nyquist frequency).
+    #[arg(long, value_name = "HZ", requires = "auto")]
+    pub max_hz: Option<f64>,
     /// Width of each raised-cosine edge of the band-pass, a fraction of the band.
     #[arg(long, value_name = "F", default_value_t = DEFAULT_TAPER)]
     pub taper: f64,
@@ -131,7 +163,15 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
             EnvelopeBand::Given { low_hz, high_hz }
         }
         None => EnvelopeBand::Auto {
-            max_level: args.levels,
+            max_level: args.levels.or_else(|| {
+                lines
+                    .as_ref()
+                    .and_then(|set| levels_for_faults(set, signal.sample_rate))
+            }),
+            max_hz: match args.max_hz {
+                Some(f) => Some(f),
+                None => sensor_cutoff(&args.signal.file, &signal.channel)?,
+            },
         },
     };
     let options = EnvelopeOptions {

@@ -326,9 +326,10 @@ fn drive(teeth: (i64, i64), fixed: &str, rpm: Option<f64>) -> PyResult<Option<Ki
 /// 10); `taper`: the width of each raised-cosine band edge, a fraction of the band (0.1);
 /// `window` of the envelope spectrum (`"hann"`); with `rpm` (and `teeth`, `fixed`, `orders` as
 /// for `analyze`) the peaks are matched to the drive's lines; `tolerance_hz` (default two bins);
-/// `unit`: the signal's unit, reported as `amplitude_unit`.
+/// `unit`: the signal's unit, reported as `amplitude_unit`. `max_hz`: with `auto`, choose among
+/// the bands that end at or below it (Hz; e.g. a sensor's anti-alias cutoff).
 #[pyfunction]
-#[pyo3(signature = (x, fs, band = None, auto = false, levels = None, taper = hdvib::signal::DEFAULT_TAPER, window = "hann", teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, tolerance_hz = None, unit = None))]
+#[pyo3(signature = (x, fs, band = None, auto = false, levels = None, taper = hdvib::signal::DEFAULT_TAPER, window = "hann", teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, tolerance_hz = None, unit = None, max_hz = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn envelope(
     py: Python<'_>,
@@ -345,6 +346,7 @@ pub fn envelope(
     orders: u32,
     tolerance_hz: Option<f64>,
     unit: Option<String>,
+    max_hz: Option<f64>,
 ) -> PyResult<PyObject> {
     let band = match (band, auto) {
         (Some((low_hz, high_hz)), false) => {
@@ -353,7 +355,10 @@ pub fn envelope(
             }
             EnvelopeBand::Given { low_hz, high_hz }
         }
-        (None, true) => EnvelopeBand::Auto { max_level: levels },
+        (None, true) => EnvelopeBand::Auto {
+            max_level: levels,
+            max_hz,
+        },
         _ => {
             return Err(errors::option(
                 "give band=(lo, hi) in Hz, or auto=True for the kurtogram's band (one of them)",

@@ -156,7 +156,10 @@ fn the_kurtogram_finds_the_band_of_the_impulses_and_white_noise_has_none() {
     let a = analyze_envelope(
         &x,
         fs,
-        &EnvelopeOptions::new(EnvelopeBand::Auto { max_level: None }),
+        &EnvelopeOptions::new(EnvelopeBand::Auto {
+            max_level: None,
+            max_hz: None,
+        }),
         None,
     )
     .unwrap();
@@ -303,7 +306,10 @@ fn bad_input_is_an_error_naming_the_value() {
         1000.0,
         &EnvelopeOptions {
             taper: 2.0,
-            ..EnvelopeOptions::new(EnvelopeBand::Auto { max_level: None })
+            ..EnvelopeOptions::new(EnvelopeBand::Auto {
+                max_level: None,
+                max_hz: None,
+            })
         },
         None,
     )

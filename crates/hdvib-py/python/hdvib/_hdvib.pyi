@@ -145,6 +145,7 @@ def envelope(
     orders: int = 10,
     tolerance_hz: Optional[float] = None,
     unit: Optional[str] = None,
+    max_hz: Optional[float] = None,
 ) -> Dict[str, Any]:
     """Envelope analysis in a band or the kurtogram's (``hdvib envelope --json``)."""
 

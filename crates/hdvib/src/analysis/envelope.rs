@@ -23,10 +23,13 @@ pub enum EnvelopeBand {
         high_hz: f64,
     },
     /// The band of largest spectral kurtosis of the fast kurtogram
-    /// ([`crate::signal::kurtogram`]) up to `max_level` (default from the record length).
+    /// ([`crate::signal::kurtogram`]) up to `max_level` (default from the record length), among
+    /// the bands that end at or below `max_hz` (default: all).
     Auto {
         /// Highest level of the kurtogram (`None`: [`crate::signal::default_kurtogram_level`]).
         max_level: Option<u32>,
+        /// Highest frequency a chosen band may reach, Hz (`None`: the Nyquist frequency).
+        max_hz: Option<f64>,
     },
 }
 
@@ -155,9 +158,26 @@ pub fn analyze_envelope(
         EnvelopeBand::Given { low_hz, high_hz } => {
             (BandPass::with_taper(low_hz, high_hz, options.taper), None)
         }
-        EnvelopeBand::Auto { max_level } => {
+        EnvelopeBand::Auto { max_level, max_hz } => {
             let gram = kurtogram(x, sample_rate, max_level)?;
-            let best = gram.best;
+            let best = match max_hz {
+                None => gram.best,
+                Some(f) => gram.best_below(f).ok_or_else(|| {
+                    AnalysisError::Signal(crate::signal::SignalError::Parameter {
+                        name: "max_hz",
+                        value: crate::error::number(f),
+                        expected: format!(
+                            "a frequency that the kurtogram's narrowest bands fit under, at \
+                             least {} Hz",
+                            crate::error::number(
+                                gram.levels
+                                    .last()
+                                    .map_or(sample_rate / 2.0, |l| l.band_width_hz)
+                            )
+                        ),
+                    })
+                })?,
+            };
             (
                 BandPass::with_taper(best.low_hz, best.high_hz, options.taper),
                 Some(gram),

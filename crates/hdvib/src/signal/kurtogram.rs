@@ -82,6 +82,26 @@ impl Kurtogram {
     }
 }
 
+impl Kurtogram {
+    /// The band of largest kurtosis among those that end at or below `max_hz` (Hz): a search
+    /// kept under a sensor's anti-alias cutoff, above which a record holds only what the filter
+    /// let through and the ADC's quantisation. `None` if no band ends there.
+    pub fn best_below(&self, max_hz: f64) -> Option<KurtogramBand> {
+        let mut best: Option<KurtogramBand> = None;
+        for (row, level) in self.levels.iter().enumerate() {
+            for i in 0..level.kurtosis.len() {
+                let band = self.band(row, i)?;
+                if band.high_hz <= max_hz * (1.0 + 1e-12)
+                    && best.as_ref().is_none_or(|b| band.kurtosis > b.kurtosis)
+                {
+                    best = Some(band);
+                }
+            }
+        }
+        best
+    }
+}
+
 /// The default highest level for a record of `n` samples: `floor(log2 n) − 7` (Antoni's rule,
 /// so the narrowest bands hold at least 64 envelope samples), at least 1 and at most 10.
 pub fn default_kurtogram_level(n: usize) -> u32 {
@@ -261,6 +281,37 @@ fn spectral_kurtosis(z: &[Complex64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_best_band_below_a_frequency_is_the_largest_of_those_that_end_there() {
+        let fs = 1024.0;
+        let mut state = 7u64;
+        let x: Vec<f64> = (0..4096)
+            .map(|j| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                // Impulses every 256 samples, ringing at 400 Hz, over noise.
+                let t = (j % 256) as f64 / fs;
+                u + 20.0 * (-t * 200.0).exp() * (std::f64::consts::TAU * 400.0 * t).sin()
+            })
+            .collect();
+        let k = kurtogram(&x, fs, Some(3)).unwrap();
+        assert!(k.best.high_hz > 256.0, "{:?}", k.best);
+        let below = k.best_below(256.0).unwrap();
+        assert!(below.high_hz <= 256.0);
+        for (row, level) in k.levels.iter().enumerate() {
+            for i in 0..level.kurtosis.len() {
+                let band = k.band(row, i).unwrap();
+                if band.high_hz <= 256.0 {
+                    assert!(band.kurtosis <= below.kurtosis);
+                }
+            }
+        }
+        assert_eq!(k.best_below(k.sample_rate / 2.0), Some(k.best));
+        assert!(k.best_below(1.0).is_none());
+    }
 
     #[test]
     fn the_tree_has_antonis_rows() {
