@@ -6,8 +6,8 @@ use std::path::Path;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hdvib::analysis::{
-    analyze_envelope, envelope_features, AnalysisError, EnvelopeAnalysis, EnvelopeBand,
-    EnvelopeOptions, EnvelopeReport,
+    analyze_envelope, envelope_features, kurtogram_level_for_faults, AnalysisError,
+    EnvelopeAnalysis, EnvelopeBand, EnvelopeOptions, EnvelopeReport,
 };
 use hdvib::features::FeatureSet;
 use hdvib::kinematics::{FixedPart, Kinematics};
@@ -75,22 +75,6 @@ fn envelope_lines(args: &MatchArgs, faults: &FaultArgs, file: &Path) -> Result<O
     let (nf, nc) = parse_teeth(args.teeth.as_deref().unwrap_or_default())?;
     let families = faults.families(Some(file), (nf, nc), FixedPart::from(args.fixed))?;
     Ok(Some(set.with_lines(families.lines(k.input_hz))))
-}
-
-/// The kurtogram's highest level when fault families are matched: the narrowest bands still pass
-/// the largest fault frequency with its first sidebands (at least 3 times as wide), so that the
-/// envelope can hold it (docs/model.md §9.14). `None` without fault lines.
-fn levels_for_faults(set: &FeatureSet, sample_rate: f64) -> Option<u32> {
-    let highest = set
-        .lines
-        .iter()
-        .filter(|l| l.family.is_fault() && l.n == 1 && l.k == 0)
-        .map(|l| l.hz)
-        .fold(0.0, f64::max);
-    (highest > 0.0).then(|| {
-        let bands = (sample_rate / 2.0 / (3.0 * highest)).max(1.0);
-        (bands.log2().floor() as u32).clamp(1, hdvib::signal::KURTOGRAM_MAX_LEVEL)
-    })
 }
 
 /// The anti-alias cutoff of the sensor (Hz) when `channel` is `sensor.acc` of the run `file`:
@@ -166,7 +150,7 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
             max_level: args.levels.or_else(|| {
                 lines
                     .as_ref()
-                    .and_then(|set| levels_for_faults(set, signal.sample_rate))
+                    .and_then(|set| kurtogram_level_for_faults(set, signal.sample_rate))
             }),
             max_hz: match args.max_hz {
                 Some(f) => Some(f),

@@ -5,8 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use clap::Args;
 use hdvib::analysis::FaultFamilies;
-use hdvib::faults::fault_frequencies;
-use hdvib::kinematics::{FixedPart, Kinematics};
+use hdvib::kinematics::FixedPart;
 
 /// Where the fault families come from.
 #[derive(Debug, Clone, Args)]
@@ -19,8 +18,9 @@ pub struct FaultArgs {
     /// Harmonics of each fault frequency listed.
     #[arg(long, value_name = "N", default_value_t = 5)]
     pub fault_harmonics: u32,
-    /// Sidebands of each fault harmonic's modulation (fn, or the load zone's passing).
-    #[arg(long, value_name = "K", default_value_t = 2)]
+    /// Sidebands of each fault harmonic's modulation (fn, or the load zone's passing; the
+    /// impulses of an outer-race defect carry many of 2 fn).
+    #[arg(long, value_name = "K", default_value_t = 6)]
     pub fault_sidebands: u32,
 }
 
@@ -50,16 +50,14 @@ impl FaultArgs {
             (None, None) => None,
         };
         Ok(match config {
-            Some(c) => {
-                // Every fault frequency is proportional to fn: state them at 1 Hz.
-                let unit = Kinematics::new(teeth.0, teeth.1, fixed, 1.0);
-                let r = &c.rollers;
-                FaultFamilies {
-                    per_input_hz: fault_frequencies(&c.faults, r.orbit.as_ref(), r.count, &unit),
-                    harmonics: self.fault_harmonics,
-                    sidebands: self.fault_sidebands,
-                }
-            }
+            Some(c) => hdvib::faults::families(
+                &c.faults,
+                c.rollers.orbit.as_ref(),
+                c.rollers.count,
+                (teeth, fixed),
+                self.fault_harmonics,
+                self.fault_sidebands,
+            ),
             None => FaultFamilies::default(),
         })
     }

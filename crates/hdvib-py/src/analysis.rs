@@ -117,9 +117,9 @@ pub fn read<'py>(
 /// K of `±k fc`, k = 1..K, and of the output harmonics (4); `mesh_harmonics` (2); `faults`: a
 /// `Config` whose `faults` (and `rollers.orbit`) add the fault families (`tooth`, `crack`,
 /// `BPFO`, `BPFI`, `BSF`, `cage`; docs/model.md §13.5) with `fault_harmonics` harmonics (5) and
-/// `fault_sidebands` sidebands of their modulation (2), as `hdvib features --faults`.
+/// `fault_sidebands` sidebands of their modulation (6), as `hdvib features --faults`.
 #[pyfunction]
-#[pyo3(signature = (rpm, teeth = (200, 202), fixed = "flexspline", orders = 10, sidebands = 4, mesh_harmonics = 2, faults = None, fault_harmonics = 5, fault_sidebands = 2))]
+#[pyo3(signature = (rpm, teeth = (200, 202), fixed = "flexspline", orders = 10, sidebands = 4, mesh_harmonics = 2, faults = None, fault_harmonics = 5, fault_sidebands = 6))]
 #[allow(clippy::too_many_arguments)]
 pub fn features(
     py: Python<'_>,
@@ -145,26 +145,37 @@ pub fn features(
     options
         .validate()
         .map_err(|e| errors::option(e.to_string()))?;
-    let fault_lines = match faults {
-        Some(c) => {
-            let c = &c.config;
-            let unit = Kinematics::new(nf, nc, fixed_part, 1.0);
-            hdvib::analysis::FaultFamilies {
-                per_input_hz: hdvib::faults::fault_frequencies(
-                    &c.faults,
-                    c.rollers.orbit.as_ref(),
-                    c.rollers.count,
-                    &unit,
-                ),
-                harmonics: fault_harmonics.min(1000),
-                sidebands: fault_sidebands.min(1000),
-            }
-            .lines(k.input_hz)
-        }
-        None => Vec::new(),
-    };
+    let fault_lines = fault_families(
+        faults.as_deref(),
+        (nf, nc),
+        fixed_part,
+        fault_harmonics,
+        fault_sidebands,
+    )
+    .lines(k.input_hz);
     let set = py.allow_threads(|| feature_lines(&k, options).with_lines(fault_lines));
     convert::json(py, &serde_json::to_value(&set).unwrap_or_default())
+}
+
+/// The fault families of the config `faults` (none if `None`), as `--faults` gives them.
+fn fault_families(
+    faults: Option<&PyConfig>,
+    teeth: (u32, u32),
+    fixed: FixedPart,
+    harmonics: u32,
+    sidebands: u32,
+) -> hdvib::analysis::FaultFamilies {
+    faults.map_or_else(Default::default, |c| {
+        let c = &c.config;
+        hdvib::faults::families(
+            &c.faults,
+            c.rollers.orbit.as_ref(),
+            c.rollers.count,
+            (teeth, fixed),
+            harmonics.min(1000),
+            sidebands.min(1000),
+        )
+    })
 }
 
 /// The exception of an analysis error, named by the Python arguments.
@@ -327,9 +338,12 @@ fn drive(teeth: (i64, i64), fixed: &str, rpm: Option<f64>) -> PyResult<Option<Ki
 /// `window` of the envelope spectrum (`"hann"`); with `rpm` (and `teeth`, `fixed`, `orders` as
 /// for `analyze`) the peaks are matched to the drive's lines; `tolerance_hz` (default two bins);
 /// `unit`: the signal's unit, reported as `amplitude_unit`. `max_hz`: with `auto`, choose among
-/// the bands that end at or below it (Hz; e.g. a sensor's anti-alias cutoff).
+/// the bands that end at or below it (Hz; e.g. a sensor's anti-alias cutoff). `faults`: a `Config`
+/// whose faults' families (`fault_harmonics` 5, `fault_sidebands` 6) are matched too, as
+/// `hdvib envelope --faults`; with them and `auto` but no `levels`, the kurtogram's finest bands
+/// are 3 times the largest fault frequency wide.
 #[pyfunction]
-#[pyo3(signature = (x, fs, band = None, auto = false, levels = None, taper = hdvib::signal::DEFAULT_TAPER, window = "hann", teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, tolerance_hz = None, unit = None, max_hz = None))]
+#[pyo3(signature = (x, fs, band = None, auto = false, levels = None, taper = hdvib::signal::DEFAULT_TAPER, window = "hann", teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, tolerance_hz = None, unit = None, max_hz = None, faults = None, fault_harmonics = 5, fault_sidebands = 6))]
 #[allow(clippy::too_many_arguments)]
 pub fn envelope(
     py: Python<'_>,
@@ -347,6 +361,9 @@ pub fn envelope(
     tolerance_hz: Option<f64>,
     unit: Option<String>,
     max_hz: Option<f64>,
+    faults: Option<PyRef<'_, PyConfig>>,
+    fault_harmonics: u32,
+    fault_sidebands: u32,
 ) -> PyResult<PyObject> {
     let band = match (band, auto) {
         (Some((low_hz, high_hz)), false) => {
@@ -365,10 +382,37 @@ pub fn envelope(
             ))
         }
     };
-    let lines = drive(teeth, fixed, rpm)?
-        .map(|k| envelope_features(&k, orders))
-        .transpose()
-        .map_err(analysis_error)?;
+    let lines = match drive(teeth, fixed, rpm)? {
+        Some(k) => {
+            let (nf, nc) = self::teeth(teeth)?;
+            let families = fault_families(
+                faults.as_deref(),
+                (nf, nc),
+                self::fixed(fixed)?,
+                fault_harmonics,
+                fault_sidebands,
+            );
+            Some(
+                envelope_features(&k, orders)
+                    .map_err(analysis_error)?
+                    .with_lines(families.lines(k.input_hz)),
+            )
+        }
+        None => None,
+    };
+    // As hdvib envelope: with fault lines and no levels, the finest bands pass the faults.
+    let band = match band {
+        EnvelopeBand::Auto {
+            max_level: None,
+            max_hz,
+        } => EnvelopeBand::Auto {
+            max_level: lines
+                .as_ref()
+                .and_then(|set| hdvib::analysis::kurtogram_level_for_faults(set, fs)),
+            max_hz,
+        },
+        other => other,
+    };
     let options = EnvelopeOptions {
         taper,
         window: self::window(window)?,

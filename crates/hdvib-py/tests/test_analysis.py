@@ -239,6 +239,31 @@ def test_envelope_recovers_the_modulation_and_equals_the_cli_json(cli, tmp_path)
     assert ("C0", 2, 0) in names and ("fc", 1, 0) in names
 
 
+def test_an_inner_race_defect_s_envelope_names_bpfi_as_the_cli_does(cli, tmp_path):
+    orbit = {"ball_diameter": 0.00476, "pitch_diameter": 0.0548, "contact_angle": 0.0}
+    config = (hdvib.Config.preset("exp1").set("rollers.orbit", orbit)
+              .set("faults", [{"kind": "bearing", "location": "inner_race", "depth": 1e-7}])
+              .set("simulation.duration", 0.6))
+    x = hdvib.simulate(config, channels=["sensor.acc"])["sensor.acc"]
+    e = hdvib.envelope(x, 51200.0, auto=True, rpm=3000, faults=config)
+    # The finest kurtogram bands pass BPFI (570.6 Hz) with its sidebands: level 3, 3.2 kHz.
+    finest = e["kurtogram"]["levels"][-1]
+    assert finest["bands"] == 8 and finest["band_width_hz"] == pytest.approx(3200.0)
+    top = e["peaks"][0]["hz"]
+    named = [m for m in e["matched"] if m["measured_hz"] == top]
+    assert [(m["family"], m["n"], m["k"]) for m in named] == [("BPFI", 1, 0)]
+    np.save(tmp_path / "inner.npy", x)
+    toml = tmp_path / "faults.toml"
+    toml.write_text(config.to_toml())
+    expected = json.loads(cli("envelope", tmp_path / "inner.npy", "--fs", "51200", "--auto", "--teeth", "200,202",
+                              "--rpm", "3000", "--faults", str(toml), "--json").stdout)
+    got = plain(e)
+    for key in ["frequency_hz", "amplitude", "kurtogram"]:
+        got.pop(key)
+    expected["amplitude_unit"] = None
+    assert got == expected
+
+
 def test_envelope_auto_returns_the_kurtogram_and_errors_name_the_value():
     fs, n = 20000.0, 80000
     rng = np.random.default_rng(3)

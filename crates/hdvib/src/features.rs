@@ -283,7 +283,8 @@ pub struct FaultFrequency {
 /// The lines of the faults whose characteristic frequencies are `faults`
 /// (`faults::fault_frequencies`) on a drive turning at `input_hz`: harmonics
 /// `n = 1..=harmonics` of each, with sidebands `k = −sidebands..=sidebands` of its modulation
-/// (see [`Family`]); lines at or below 0 Hz are left out.
+/// (see [`Family`]); a sideband below 0 Hz is listed at `|hz|` (a real signal's line at `−f` is
+/// its line at `f`), one at 0 Hz is left out.
 pub fn fault_lines(
     faults: &[FaultFrequency],
     input_hz: f64,
@@ -322,7 +323,8 @@ pub fn fault_lines(
         };
         for n in 1..=harmonics {
             for k in -kk..=kk {
-                let hz = f64::from(n) * fundamental + f64::from(k) * modulation;
+                // A sideband below 0 Hz folds: cos(−2π f t) = cos(2π f t).
+                let hz = (f64::from(n) * fundamental + f64::from(k) * modulation).abs();
                 if hz > 0.0 {
                     lines.push(FeatureLine { family, n, k, hz });
                 }

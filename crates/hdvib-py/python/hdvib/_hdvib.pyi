@@ -102,7 +102,7 @@ def features(
     mesh_harmonics: int = 2,
     faults: Optional[Config] = None,
     fault_harmonics: int = 5,
-    fault_sidebands: int = 2,
+    fault_sidebands: int = 6,
 ) -> Dict[str, Any]:
     """The feature frequencies (``hdvib features --json``); with ``faults``, a Config, its
     faults' families too (``hdvib features --faults``)."""
@@ -146,6 +146,9 @@ def envelope(
     tolerance_hz: Optional[float] = None,
     unit: Optional[str] = None,
     max_hz: Optional[float] = None,
+    faults: Optional[Config] = None,
+    fault_harmonics: int = 5,
+    fault_sidebands: int = 6,
 ) -> Dict[str, Any]:
     """Envelope analysis in a band or the kurtogram's (``hdvib envelope --json``)."""
 

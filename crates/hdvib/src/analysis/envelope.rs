@@ -131,6 +131,22 @@ pub fn envelope_features(k: &Kinematics, max_order: u32) -> Result<FeatureSet, A
     Ok(feature_lines(k, options))
 }
 
+/// The kurtogram's highest level when fault families are matched: the narrowest bands still pass
+/// the largest fault frequency with its first sidebands (at least 3 times as wide), so that the
+/// envelope can hold it (docs/model.md §9.14), for `sample_rate` (Hz). `None` without fault lines in `set`.
+pub fn kurtogram_level_for_faults(set: &FeatureSet, sample_rate: f64) -> Option<u32> {
+    let highest = set
+        .lines
+        .iter()
+        .filter(|l| l.family.is_fault() && l.n == 1 && l.k == 0)
+        .map(|l| l.hz)
+        .fold(0.0, f64::max);
+    (highest > 0.0).then(|| {
+        let bands = (sample_rate / 2.0 / (3.0 * highest)).max(1.0);
+        (bands.log2().floor() as u32).clamp(1, crate::signal::KURTOGRAM_MAX_LEVEL)
+    })
+}
+
 /// Envelope analysis of the record `x` (sampled at `sample_rate` Hz): the band (given, or the
 /// kurtogram's band of largest spectral kurtosis), the envelope spectrum there
 /// ([`envelope_spectrum`], mean removed), its peaks (`options.peaks`), and their match to

@@ -32,8 +32,8 @@ mod matching;
 mod orders;
 
 pub use envelope::{
-    analyze_envelope, envelope_features, EnvelopeAnalysis, EnvelopeBand, EnvelopeOptions,
-    EnvelopePeak, EnvelopeReport, ENVELOPE_AMPLITUDE_CONVENTION,
+    analyze_envelope, envelope_features, kurtogram_level_for_faults, EnvelopeAnalysis,
+    EnvelopeBand, EnvelopeOptions, EnvelopePeak, EnvelopeReport, ENVELOPE_AMPLITUDE_CONVENTION,
 };
 pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, SidebandRatio};
 
@@ -119,9 +119,9 @@ pub struct AnalyzeOptions {
 pub struct FaultFamilies {
     /// The faults' characteristic frequencies at fn = 1 Hz.
     pub per_input_hz: Vec<crate::features::FaultFrequency>,
-    /// Harmonics of each (default 5).
+    /// Harmonics of each (the command line's default is 5).
     pub harmonics: u32,
-    /// Sidebands of each harmonic's modulation (default 2).
+    /// Sidebands of each harmonic's modulation (the command line's default is 6).
     pub sidebands: u32,
 }
 

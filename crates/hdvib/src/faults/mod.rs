@@ -398,3 +398,23 @@ pub fn fault_frequencies(
     }
     out
 }
+
+/// The fault families of `faults` (with the rollers' `orbit` and `rollers` count) that an
+/// analysis of a drive with `teeth` and `fixed` lists, with `harmonics` and `sidebands`: every
+/// fault frequency is proportional to fn, so they are stated at fn = 1 Hz
+/// ([`crate::analysis::FaultFamilies`]).
+pub fn families(
+    faults: &[Fault],
+    orbit: Option<&Orbit>,
+    rollers: u32,
+    (teeth, fixed): ((u32, u32), crate::kinematics::FixedPart),
+    harmonics: u32,
+    sidebands: u32,
+) -> crate::analysis::FaultFamilies {
+    let unit = Kinematics::new(teeth.0, teeth.1, fixed, 1.0);
+    crate::analysis::FaultFamilies {
+        per_input_hz: fault_frequencies(faults, orbit, rollers, &unit),
+        harmonics,
+        sidebands,
+    }
+}
