@@ -202,9 +202,10 @@ fn analysis_error(e: AnalysisError) -> PyErr {
 /// `features`; `window` (`"hann"`, `"rectangular"`, `"hamming"`, `"blackman-harris"`,
 /// `"flat-top"`); `tolerance_hz` (default two bins); `orders` (default: the even order covering
 /// the highest detected peak, at least 10); `sidebands` (6); `unit`: the signal's unit, reported
-/// as `amplitude_unit`.
+/// as `amplitude_unit`; `faults`: a `Config` whose faults' families are matched too
+/// (`fault_harmonics` 5, `fault_sidebands` 6), as `hdvib analyze --faults`.
 #[pyfunction]
-#[pyo3(signature = (x, fs, teeth = (200, 202), rpm = None, estimate_speed = false, rpm_near = None, fixed = "flexspline", window = "hann", tolerance_hz = None, orders = None, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, unit = None))]
+#[pyo3(signature = (x, fs, teeth = (200, 202), rpm = None, estimate_speed = false, rpm_near = None, fixed = "flexspline", window = "hann", tolerance_hz = None, orders = None, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, unit = None, faults = None, fault_harmonics = 5, fault_sidebands = 6))]
 #[allow(clippy::too_many_arguments)]
 pub fn analyze(
     py: Python<'_>,
@@ -220,6 +221,9 @@ pub fn analyze(
     orders: Option<u32>,
     sidebands: u32,
     unit: Option<String>,
+    faults: Option<PyRef<'_, PyConfig>>,
+    fault_harmonics: u32,
+    fault_sidebands: u32,
 ) -> PyResult<PyObject> {
     let speed = match (rpm, estimate_speed) {
         (Some(_), true) => {
@@ -250,7 +254,13 @@ pub fn analyze(
         tolerance_hz,
         orders,
         sidebands,
-        faults: Default::default(),
+        faults: fault_families(
+            faults.as_deref(),
+            self::teeth(teeth)?,
+            self::fixed(fixed)?,
+            fault_harmonics,
+            fault_sidebands,
+        ),
     };
     let x = signal(x)?;
     let readonly = x.readonly();

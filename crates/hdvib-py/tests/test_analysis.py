@@ -66,6 +66,24 @@ def test_fault_families_equal_the_cli_s(cli, tmp_path):
     assert any(l["family"] == "tooth" and l["hz"] == pytest.approx(2 * (50 - 100 / 202)) for l in got["lines"])
 
 
+def test_analyze_with_faults_equals_the_cli_s(cli, tmp_path):
+    orbit = {"ball_diameter": 0.00476, "pitch_diameter": 0.0548, "contact_angle": 0.0}
+    config = (hdvib.Config.preset("exp1").set("rollers.orbit", orbit)
+              .set("faults", [{"kind": "bearing", "location": "outer_race", "depth": 1e-7}])
+              .set("simulation.periods", 2))
+    x = hdvib.simulate(config, channels=["yf.acc"])["yf.acc"]
+    a = hdvib.analyze(x, 51200.0, rpm=3000, faults=config)
+    assert any(m["family"] == "BPFO" for m in a["matched"])
+    assert a["energy_share"]["faults"] > 0
+    np.save(tmp_path / "outer.npy", x)
+    toml = tmp_path / "faults.toml"
+    toml.write_text(config.to_toml())
+    expected = json.loads(cli("analyze", tmp_path / "outer.npy", "--fs", "51200", "--teeth", "200,202", "--rpm", "3000",
+                              "--faults", str(toml), "--json").stdout)
+    expected["amplitude_unit"] = None
+    assert plain(a) == expected
+
+
 def test_features_equal_the_cli_json(cli):
     for args, kwargs in [
         (["--rpm", "3000", "--teeth", "200,202"], dict(rpm=3000)),

@@ -120,6 +120,9 @@ def analyze(
     orders: Optional[int] = None,
     sidebands: int = 6,
     unit: Optional[str] = None,
+    faults: Optional[Config] = None,
+    fault_harmonics: int = 5,
+    fault_sidebands: int = 6,
 ) -> Dict[str, Any]:
     """Peaks matched to the feature frequencies (``hdvib analyze --json``)."""
 
