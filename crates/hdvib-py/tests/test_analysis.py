@@ -66,11 +66,16 @@ def test_fault_families_equal_the_cli_s(cli, tmp_path):
     assert any(l["family"] == "tooth" and l["hz"] == pytest.approx(2 * (50 - 100 / 202)) for l in got["lines"])
 
 
-def test_analyze_with_faults_equals_the_cli_s(cli, tmp_path):
+def _bearing_fault(location, key, value):
+    """exp1 with a 0.1 um bearing defect at `location` and the rollers' orbit, `key` set to `value`."""
     orbit = {"ball_diameter": 0.00476, "pitch_diameter": 0.0548, "contact_angle": 0.0}
-    config = (hdvib.Config.preset("exp1").set("rollers.orbit", orbit)
-              .set("faults", [{"kind": "bearing", "location": "outer_race", "depth": 1e-7}])
-              .set("simulation.periods", 2))
+    return (hdvib.Config.preset("exp1").set("rollers.orbit", orbit)
+            .set("faults", [{"kind": "bearing", "location": location, "depth": 1e-7}])
+            .set(key, value))
+
+
+def test_analyze_with_faults_equals_the_cli_s(cli, tmp_path):
+    config = _bearing_fault("outer_race", "simulation.periods", 2)
     x = hdvib.simulate(config, channels=["yf.acc"])["yf.acc"]
     a = hdvib.analyze(x, 51200.0, rpm=3000, faults=config)
     assert any(m["family"] == "BPFO" for m in a["matched"])
@@ -258,10 +263,7 @@ def test_envelope_recovers_the_modulation_and_equals_the_cli_json(cli, tmp_path)
 
 
 def test_an_inner_race_defect_s_envelope_names_bpfi_as_the_cli_does(cli, tmp_path):
-    orbit = {"ball_diameter": 0.00476, "pitch_diameter": 0.0548, "contact_angle": 0.0}
-    config = (hdvib.Config.preset("exp1").set("rollers.orbit", orbit)
-              .set("faults", [{"kind": "bearing", "location": "inner_race", "depth": 1e-7}])
-              .set("simulation.duration", 0.6))
+    config = _bearing_fault("inner_race", "simulation.duration", 0.6)
     x = hdvib.simulate(config, channels=["sensor.acc"])["sensor.acc"]
     e = hdvib.envelope(x, 51200.0, auto=True, rpm=3000, faults=config)
     # The finest kurtogram bands pass BPFI (570.6 Hz) with its sidebands: level 3, 3.2 kHz.

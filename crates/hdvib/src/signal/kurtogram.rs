@@ -282,16 +282,26 @@ fn spectral_kurtosis(z: &[Complex64]) -> f64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_best_band_below_a_frequency_is_the_largest_of_those_that_end_there() {
-        let fs = 1024.0;
-        let mut state = 7u64;
-        let x: Vec<f64> = (0..4096)
-            .map(|j| {
+    /// Seeded uniform noise on [−0.5, 0.5) (a 64-bit LCG), `n` samples.
+    fn uniform_noise(seed: u64, n: usize) -> Vec<f64> {
+        let mut state = seed;
+        (0..n)
+            .map(|_| {
                 state = state
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
-                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_best_band_below_a_frequency_is_the_largest_of_those_that_end_there() {
+        let fs = 1024.0;
+        let x: Vec<f64> = uniform_noise(7, 4096)
+            .iter()
+            .enumerate()
+            .map(|(j, u)| {
                 // Impulses every 256 samples, ringing at 400 Hz, over noise.
                 let t = (j % 256) as f64 / fs;
                 u + 20.0 * (-t * 200.0).exp() * (std::f64::consts::TAU * 400.0 * t).sin()
@@ -325,15 +335,10 @@ mod tests {
     #[test]
     fn a_tone_in_noise_has_kurtosis_minus_one_in_its_band_and_the_noise_zero() {
         let fs = 1024.0;
-        let mut state = 1u64;
-        let x: Vec<f64> = (0..4096)
-            .map(|j| {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                let u = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-                (std::f64::consts::TAU * 300.37 * j as f64 / fs).cos() + 0.1 * u
-            })
+        let x: Vec<f64> = uniform_noise(1, 4096)
+            .iter()
+            .enumerate()
+            .map(|(j, u)| (std::f64::consts::TAU * 300.37 * j as f64 / fs).cos() + 0.1 * u)
             .collect();
         let k = kurtogram(&x, fs, Some(3)).unwrap();
         // Level 3: bands of 64 Hz; 300 Hz is in band 4 (256..320 Hz).
