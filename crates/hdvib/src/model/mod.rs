@@ -283,10 +283,13 @@ fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
     healthy.into_iter().chain(fault_sources(c, k)).collect()
 }
 
-/// The zone window of a tooth: the load distribution of a meshing zone (Eq. 1, a cosine over the
-/// zone of half-width φ2) as a von Mises window of the same width at half height, `2φ2/3`.
-fn zone_window(c: &Config) -> faults::window::Window {
-    faults::window::Window::of_half_width(2.0 * c.mesh.zone_half_width / 3.0)
+/// The zone pattern of a defect at `position` (rad on its part): the zones of `c` weigh it by
+/// their load distribution (Eq. 1, a cosine over the zone of half-width φ2) as a von Mises window
+/// of the same width at half height, `2φ2/3`.
+fn zone_pattern(c: &Config, position: f64) -> faults::ZonePattern {
+    let window = faults::window::Window::of_half_width(2.0 * c.mesh.zone_half_width / 3.0);
+    faults::ZonePattern::new(position, c.mesh.zone_centre, window)
+        .expect("a zone window of half-width 2 phi2/3 needs few orders")
 }
 
 /// The mean of kfc(t), N/m: what a zone's stiffness loss is a fraction of.
@@ -303,9 +306,7 @@ fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
     for fault in c.faults.iter().filter(|f| !f.is_null()) {
         match fault {
             faults::Fault::Tooth(t) => {
-                let pattern =
-                    faults::ZonePattern::new(t.position, c.mesh.zone_centre, zone_window(c))
-                        .expect("a zone window of half-width 2 phi2/3 needs few orders");
+                let pattern = zone_pattern(c, t.position);
                 if let Some(d) = faults::ToothDefect::new(
                     faults::motion(t.part.part(), k),
                     &pattern,
@@ -318,9 +319,7 @@ fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
                 }
             }
             faults::Fault::Crack(cr) => {
-                let pattern =
-                    faults::ZonePattern::new(cr.position, c.mesh.zone_centre, zone_window(c))
-                        .expect("a zone window of half-width 2 phi2/3 needs few orders");
+                let pattern = zone_pattern(c, cr.position);
                 let share = (cr.arc / (2.0 * c.mesh.zone_half_width)).min(1.0);
                 let mesh = faults::ToothDefect::new(
                     faults::motion(Part::Flexspline, k),
