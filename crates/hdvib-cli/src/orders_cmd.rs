@@ -7,7 +7,7 @@ use hdvib::analysis::{
     analyze_orders, AnalysisError, OrderAnalysis, OrderAnalysisOptions, OrderError, OrderReport,
 };
 use hdvib::features::Family;
-use hdvib::signal::{OrderOptions, SignalError};
+use hdvib::signal::{Direction, OrderOptions, SignalError};
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::write_json;
 use serde_json::json;
@@ -52,14 +52,54 @@ pub struct OrdersArgs {
     /// from a strong sideband stands out by 1-3 dB only: try 1.
     #[arg(long, value_name = "DB", default_value_t = 6.0)]
     pub prominence: f64,
+    /// Which motion to follow: the whole record (monotone: its angle must turn one way), or
+    /// only its forward or reverse strokes (a move with a return stroke), joined end to end in
+    /// angle. Joined strokes of A revolutions put every line on a comb 1/A orders apart, so
+    /// lines closer than that (C- and C+ when a stroke is shorter than the output's revolution)
+    /// cannot be told apart.
+    #[arg(long, value_enum, default_value = "monotone")]
+    pub direction: DirectionArg,
+    /// Refer the amplitudes to the record's top speed: multiply each sample by (top speed /
+    /// speed)^P before resampling. A quasi-static line of an acceleration grows with the speed
+    /// squared, so a run-up or a move spreads it into its speed profile's sidebands; P = 2 for
+    /// an acceleration (1 a velocity) removes that envelope. 0 (the default) analyses the record
+    /// as it is; at most 4.
+    #[arg(long, value_name = "P", default_value_t = 0.0)]
+    pub speed_power: f64,
+    /// With --speed-power, leave out the samples slower than this fraction of the top speed
+    /// (near standstill the factor would amplify start-up transients without bound).
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.05)]
+    pub min_speed: f64,
     /// Print JSON: {"ratio", "output_order", "revolutions", "samples_per_rev", "max_order",
-    /// "min_rpm", "max_rpm", "tolerance_order", "matched": [{"family", "n", "k",
+    /// "min_rpm", "max_rpm", "tolerance_order", "direction", "speed_power", "matched":
+    /// [{"family", "n", "k",
     /// "predicted_order", "measured_order", "amplitude"}], "unmatched": [{"order", "amplitude"}],
     /// "amplitude_unit", "amplitude_convention"}.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
     pub out: MaybeOutArgs,
+}
+
+/// `--direction`: which motion `hdvib orders` follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DirectionArg {
+    /// The whole record; its angle must turn one way
+    Monotone,
+    /// Only where the angle increases
+    Forward,
+    /// Only where the angle decreases
+    Reverse,
+}
+
+impl From<DirectionArg> for Direction {
+    fn from(d: DirectionArg) -> Self {
+        match d {
+            DirectionArg::Monotone => Direction::Monotone,
+            DirectionArg::Forward => Direction::Forward,
+            DirectionArg::Reverse => Direction::Reverse,
+        }
+    }
 }
 
 /// An order-analysis error in the terms of the command line.
@@ -74,11 +114,17 @@ fn in_flags(args: &OrdersArgs, source: &str, e: OrderError) -> anyhow::Error {
             let flag = match name {
                 "samples_per_rev" => "--samples-per-rev".to_string(),
                 "max_order" => "--max-order".to_string(),
+                "speed_power" => "--speed-power".to_string(),
+                "min_speed_fraction" => "--min-speed".to_string(),
                 _ => return anyhow!("{source}: {name} = {value}: {expected}"),
             };
             anyhow!("{flag} {value}: {expected}")
         }
-        OrderError::Signal(e @ SignalError::AngleNotMonotone { .. }) => anyhow!("{source}: {e}"),
+        OrderError::Signal(SignalError::AngleNotMonotone { index, time }) => anyhow!(
+            "{source}: the shaft angle turns back at sample {index} ({} s): give a monotone \
+             angle, or follow one direction of motion (--direction forward or --direction reverse)",
+            hdvib::error::brief(time)
+        ),
         OrderError::Signal(e) => anyhow!("{file}: {e}"),
         OrderError::Analysis(AnalysisError::Option {
             option,
@@ -107,6 +153,9 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     if let Some(n) = args.samples_per_rev {
         order.samples_per_rev = n;
     }
+    order.direction = args.direction.into();
+    order.speed_power = args.speed_power;
+    order.min_speed_fraction = args.min_speed;
     if !(args.prominence.is_finite() && args.prominence >= 0.0) {
         bail!(
             "--prominence {}: must be a finite number of dB >= 0",
@@ -159,6 +208,8 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
             "teeth": args.drive.teeth,
             "max_order": analysis.resampled.max_order,
             "samples_per_rev": analysis.resampled.samples_per_rev,
+            "direction": report.direction,
+            "speed_power": report.speed_power,
             "resampling": "angle-domain Kaiser-windowed sinc (120 dB), docs/model.md §9.13",
             "files": files,
         }));
@@ -184,6 +235,20 @@ fn table(r: &OrderReport) -> String {
         r.matched.len(),
         r.unmatched.len()
     );
+    if r.direction != "monotone" {
+        let _ = writeln!(
+            t,
+            "following the {} strokes only, joined in angle",
+            r.direction
+        );
+    }
+    if r.speed_power > 0.0 {
+        let _ = writeln!(
+            t,
+            "amplitudes referred to the top speed of {:.1} rpm (speed power {})",
+            r.max_rpm, r.speed_power
+        );
+    }
     let rows: Vec<_> = r
         .matched
         .iter()

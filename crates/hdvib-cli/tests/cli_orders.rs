@@ -135,6 +135,8 @@ fn orders_of_a_run_up_match_the_carriers_from_each_speed_source() {
         "min_rpm",
         "max_rpm",
         "tolerance_order",
+        "direction",
+        "speed_power",
         "matched",
         "unmatched",
         "amplitude_unit",
@@ -340,7 +342,37 @@ fn bad_input_gets_one_line_naming_the_argument() {
     );
     assert_one_line_error(
         &orders(&["--angle-channel", "back"]),
-        "--angle-channel back: the shaft angle turns back at sample 40961 (10 s)",
+        "--angle-channel back: the shaft angle turns back at sample 40961 (10 s): give a \
+         monotone angle, or follow one direction of motion (--direction forward or --direction \
+         reverse)",
+    );
+    // Forward, `back` turns 200 revolutions (199.5 on the grid) before it returns: too few for
+    // lines 1/101 order apart.
+    assert_one_line_error(
+        &orders(&["--angle-channel", "back", "--direction", "forward"]),
+        "the record turns 199.53125 revolutions of the input shaft, too few to resolve its lines",
+    );
+    assert_one_line_error(
+        &orders(&["--angle-channel", "w.angle", "--speed-power", "5"]),
+        "--speed-power 5: must be a number from 0 to 4 (2 for an acceleration, 1 for a velocity",
+    );
+    assert_one_line_error(
+        &orders(&[
+            "--angle-channel",
+            "w.angle",
+            "--speed-power",
+            "2",
+            "--min-speed",
+            "1",
+        ]),
+        "--min-speed 1: must be a fraction of the top speed between 0 and 1 (exclusive)",
+    );
+    let sideways = orders(&["--angle-channel", "w.angle", "--direction", "sideways"]);
+    assert!(!sideways.status.success());
+    assert!(
+        stderr(&sideways).contains("[possible values: monotone, forward, reverse]"),
+        "{}",
+        stderr(&sideways)
     );
     assert_one_line_error(
         &orders(&["--rpm", "3000", "--teeth", "202,200"]),

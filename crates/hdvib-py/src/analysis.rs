@@ -1,5 +1,5 @@
-//! The analyses: `read`, `features`, `analyze`, `spectrum`, `envelope`, `indicators`, `modes`,
-//! `theory`, `stiffness`. Each
+//! The analyses: `read`, `features`, `analyze`, `spectrum`, `envelope`, `indicators`, `orders`,
+//! `modes`, `theory`, `stiffness`. Each
 //! returns what the matching command writes as JSON (`--json`, or its JSON file), as Python
 //! values by the rule of [`crate::convert`].
 
@@ -578,6 +578,158 @@ pub fn stiffness(py: Python<'_>, config: PyRef<'_, PyConfig>) -> PyResult<PyObje
     convert::json(py, &value)
 }
 
+/// The shaft angle at every sample for `orders`: given (`angle`, rad), from a constant `rpm`, or
+/// from a tacho pulse train `tacho` with `ppr` pulses per revolution (one of them).
+fn shaft_angle(
+    angle: Option<&Bound<'_, PyAny>>,
+    rpm: Option<f64>,
+    tacho: Option<&Bound<'_, PyAny>>,
+    ppr: Option<u32>,
+    samples: usize,
+    fs: f64,
+) -> PyResult<Vec<f64>> {
+    let given = [angle.is_some(), rpm.is_some(), tacho.is_some()];
+    if given.iter().filter(|g| **g).count() != 1 {
+        return Err(errors::option(
+            "give the input shaft's angle as one of angle= (rad at every sample), rpm= (a \
+             constant speed) or tacho= with ppr= (a pulse train)",
+        ));
+    }
+    if let Some(a) = angle {
+        return Ok(signal(a)?.readonly().as_slice()?.to_vec());
+    }
+    if let Some(rpm) = rpm {
+        if !(rpm.is_finite() && rpm != 0.0 && rpm.abs() <= limits::SPEED_RPM) {
+            return Err(errors::option(format!(
+                "rpm = {}: must be a nonzero number of revolutions per minute, at most {} in size",
+                hdvib::error::number(rpm),
+                hdvib::error::number(limits::SPEED_RPM)
+            )));
+        }
+        return Ok((0..samples)
+            .map(|j| std::f64::consts::TAU * rpm / 60.0 * j as f64 / fs)
+            .collect());
+    }
+    let ppr = match ppr {
+        Some(n) if (1..=1_000_000).contains(&n) => n,
+        other => {
+            return Err(errors::option(format!(
+                "ppr = {other:?}: a tacho needs a whole number of pulses per revolution, 1 to \
+                 1000000"
+            )))
+        }
+    };
+    let pulses = signal(tacho.expect("one of the three is given"))?;
+    let pulses = pulses.readonly();
+    hdvib::signal::angle_from_tacho(pulses.as_slice()?, fs, ppr)
+        .map_err(|e| errors::error(Kind::Signal, format!("tacho: {e}")))
+}
+
+/// Order analysis of the signal `x` (sampled at `fs` Hz), as `hdvib orders --json` reports it:
+/// a dict of `ratio`, `output_order`, `revolutions`, `samples_per_rev`, `max_order`, `min_rpm`,
+/// `max_rpm`, `tolerance_order`, `direction`, `speed_power`, `matched` (a list of `{family, n,
+/// k, predicted_order, measured_order, amplitude}`), `unmatched` (`{order, amplitude}`,
+/// strongest first), `amplitude_unit`, `amplitude_convention`; plus `order` and `amplitude`, the
+/// order spectrum (float64 arrays).
+///
+/// The input shaft's angle is one of `angle` (rad at every sample, unwrapped, e.g. a run's
+/// `w.angle`), `rpm` (a constant speed) or `tacho` (a 0/1 or TTL-like pulse train sampled with
+/// `x`) with `ppr` pulses per revolution. `teeth`, `fixed` as for `features`; `max_order` (20):
+/// the highest order, carriers matched for even n up to it; `samples_per_rev` (default 4 ×
+/// `max_order`); `window` ("hann"); `tolerance` (orders, default two bins); `sidebands` (6);
+/// `prominence` (6 dB); `direction`: "monotone" (the default: the whole record, which must turn
+/// one way), "forward" or "reverse" (only that direction's strokes, joined); `speed_power` (0):
+/// refer amplitudes to the top speed by `(top / speed)^P`, 2 for an acceleration, with samples
+/// below `min_speed` (0.05) of the top speed left out; `unit` as for `analyze`.
+#[pyfunction]
+#[pyo3(signature = (x, fs, angle = None, rpm = None, tacho = None, ppr = None, teeth = (200, 202), fixed = "flexspline", max_order = 20.0, samples_per_rev = None, window = "hann", tolerance = None, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, prominence = 6.0, direction = "monotone", speed_power = 0.0, min_speed = 0.05, unit = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn orders(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    fs: f64,
+    angle: Option<&Bound<'_, PyAny>>,
+    rpm: Option<f64>,
+    tacho: Option<&Bound<'_, PyAny>>,
+    ppr: Option<u32>,
+    teeth: (i64, i64),
+    fixed: &str,
+    max_order: f64,
+    samples_per_rev: Option<usize>,
+    window: &str,
+    tolerance: Option<f64>,
+    sidebands: u32,
+    prominence: f64,
+    direction: &str,
+    speed_power: f64,
+    min_speed: f64,
+    unit: Option<String>,
+) -> PyResult<PyObject> {
+    use hdvib::analysis::{analyze_orders, OrderAnalysisOptions, OrderError};
+    use hdvib::signal::{Direction as Travel, OrderOptions};
+    let direction = match direction {
+        "monotone" => Travel::Monotone,
+        "forward" => Travel::Forward,
+        "reverse" => Travel::Reverse,
+        other => {
+            return Err(errors::option(format!(
+                "direction {other:?}: expected \"monotone\", \"forward\" or \"reverse\""
+            )))
+        }
+    };
+    if !(prominence.is_finite() && prominence >= 0.0) {
+        return Err(errors::option(format!(
+            "prominence = {}: must be a finite number of dB >= 0",
+            hdvib::error::number(prominence)
+        )));
+    }
+    let mut order = OrderOptions::new(max_order);
+    if let Some(n) = samples_per_rev {
+        order.samples_per_rev = n;
+    }
+    order.direction = direction;
+    order.speed_power = speed_power;
+    order.min_speed_fraction = min_speed;
+    let options = OrderAnalysisOptions {
+        teeth: self::teeth(teeth)?,
+        fixed: self::fixed(fixed)?,
+        order,
+        window: self::window(window)?,
+        tolerance,
+        sidebands,
+        peaks: PeakOptions {
+            min_prominence_db: prominence,
+            ..Default::default()
+        },
+    };
+    let x = signal(x)?;
+    let readonly = x.readonly();
+    let samples = readonly.as_slice()?;
+    let angle = shaft_angle(angle, rpm, tacho, ppr, samples.len(), fs)?;
+    let mut analysis = py
+        .allow_threads(|| analyze_orders(samples, &angle, fs, &options))
+        .map_err(|e| match e {
+            OrderError::Analysis(e) => analysis_error(e),
+            OrderError::Signal(SignalError::Parameter {
+                name,
+                value,
+                expected,
+            }) => {
+                let name = match name {
+                    "min_speed_fraction" => "min_speed",
+                    other => other,
+                };
+                errors::option(format!("{name} = {value}: {expected}"))
+            }
+            other => errors::error(Kind::Signal, other.to_string()),
+        })?;
+    analysis.report.amplitude_unit = unit;
+    let mut value = serde_json::to_value(&analysis.report).unwrap_or_default();
+    value["order"] = analysis.spectrum.frequencies().into();
+    value["amplitude"] = analysis.spectrum.amplitude.clone().into();
+    convert::json(py, &value)
+}
+
 /// Registers the analyses.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read, m)?)?;
@@ -586,6 +738,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(envelope, m)?)?;
     m.add_function(wrap_pyfunction!(indicators, m)?)?;
+    m.add_function(wrap_pyfunction!(orders, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(theory, m)?)?;
     m.add_function(wrap_pyfunction!(stiffness, m)?)?;

@@ -332,3 +332,71 @@ def test_indicators_of_noise_and_a_sine_and_the_cli_json(cli, tmp_path):
         hdvib.indicators(x, rpm=3000)
     with pytest.raises(hdvib.SignalError, match="constant record"):
         hdvib.indicators(np.ones(10))
+
+
+def test_orders_of_a_run_up_chirp_and_the_cli_json(cli, tmp_path):
+    # sin(4 φ) over a run-up 10 -> 50 rev/s in 10 s, its amplitude growing with the speed
+    # squared; with speed_power=2 it is the pure order 4 at amplitude 1.
+    fs = 4096.0
+    t = np.arange(10 * 4096) / fs
+    phi = 2 * np.pi * (10 * t + 2 * t * t)
+    x = ((10 + 4 * t) / 50) ** 2 * np.sin(4 * phi)
+    o = hdvib.orders(x, fs, angle=phi, max_order=10, speed_power=2)
+    assert o["direction"] == "monotone" and o["speed_power"] == 2.0
+    assert o["max_rpm"] == pytest.approx(3000, rel=1e-4) and o["min_rpm"] == pytest.approx(600, rel=1e-3)
+    assert "referred to the top speed" in o["amplitude_convention"]
+    (line,) = [m for m in o["matched"] if m["amplitude"] > 0.1]
+    assert (line["family"], line["n"], line["k"]) == ("C0", 4, 0)
+    assert line["measured_order"] == pytest.approx(4.0, abs=1e-3) and line["amplitude"] == pytest.approx(1.0, rel=1e-3)
+    assert o["order"].shape == o["amplitude"].shape and o["order"][-1] <= 10
+    k = int(np.argmax(o["amplitude"]))
+    assert abs(o["order"][k] - 4.0) < 0.01
+    # As recorded, the envelope stays: the line's amplitude is its mean over the angle grid.
+    plain_line = max(hdvib.orders(x, fs, angle=phi, max_order=10)["matched"], key=lambda m: m["amplitude"])
+    assert plain_line["amplitude"] < 0.7
+    # Equal to the CLI's JSON (report keys; the spectrum arrays are the Python extras).
+    np.save(tmp_path / "chirp.npy", np.stack([x, phi], axis=1))
+    expected = json.loads(
+        cli("orders", tmp_path / "chirp.npy", "--fs", "4096", "--channel", "0", "--angle-channel", "1",
+            "--max-order", "10", "--speed-power", "2", "--json").stdout
+    )
+    got = plain(o)
+    for key in ["order", "amplitude"]:
+        got.pop(key)
+    assert got == expected
+    # A tacho of one pulse per revolution gives the same line; a constant rpm is an angle too.
+    tacho = (np.sin(phi) > 0).astype(float)
+    by_tacho = hdvib.orders(x, fs, tacho=tacho, ppr=1, max_order=10, speed_power=2)
+    top = max(by_tacho["matched"], key=lambda m: m["amplitude"])
+    assert top["n"] == 4 and abs(top["measured_order"] - 4.0) < 0.01
+    steady = hdvib.orders(np.sin(2 * np.pi * 100 * t), fs, rpm=3000, max_order=10)
+    assert [(m["family"], m["n"]) for m in steady["matched"]] == [("C0", 2)]
+
+
+def test_orders_follows_one_direction_and_errors_name_the_argument():
+    fs = 4096.0
+    t = np.arange(12 * 4096) / fs
+    theta = 2 * np.pi * 20 * (1 - np.cos(2 * np.pi * t / 4)) / 2  # 20 revolutions there and back
+    x = np.sin(4 * theta)
+    with pytest.raises(hdvib.SignalError, match="turns back at sample .*one direction of motion"):
+        hdvib.orders(x, fs, angle=theta, max_order=10)
+    for direction in ["forward", "reverse"]:
+        # (a drive of ratio 11, whose lines 1/11 order apart 60 revolutions resolve)
+        o = hdvib.orders(x, fs, angle=theta, teeth=(20, 22), max_order=10, direction=direction)
+        assert o["direction"] == direction and o["revolutions"] == pytest.approx(60, abs=0.5)
+        top = max(o["matched"], key=lambda m: m["amplitude"])
+        assert (top["family"], top["n"]) == ("C0", 4) and top["amplitude"] == pytest.approx(1.0, rel=1e-3)
+    with pytest.raises(hdvib.OptionError, match='direction "sideways"'):
+        hdvib.orders(x, fs, angle=theta, direction="sideways")
+    with pytest.raises(hdvib.OptionError, match="speed_power = 5: must be a number from 0 to 4"):
+        hdvib.orders(x, fs, angle=theta, direction="forward", speed_power=5)
+    with pytest.raises(hdvib.OptionError, match="min_speed = 1: must be a fraction"):
+        hdvib.orders(x, fs, angle=theta, direction="forward", speed_power=2, min_speed=1.0)
+    with pytest.raises(hdvib.OptionError, match="one of angle="):
+        hdvib.orders(x, fs)
+    with pytest.raises(hdvib.OptionError, match="one of angle="):
+        hdvib.orders(x, fs, angle=theta, rpm=3000)
+    with pytest.raises(hdvib.OptionError, match="ppr = None"):
+        hdvib.orders(x, fs, tacho=x)
+    with pytest.raises(hdvib.OptionError, match="angle = 100 samples: the shaft angle needs one value per sample"):
+        hdvib.orders(x, fs, angle=theta[:100])

@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 use common::Lcg;
 use hdvib::signal::{
     amplitude_spectrum, angle_from_pulse_times, angle_from_speed, angle_from_tacho, find_peaks,
-    order_spectrum, resample_to_angle, tacho_edges, Detrend, OrderOptions, PeakOptions,
+    order_spectrum, resample_to_angle, tacho_edges, Detrend, Direction, OrderOptions, PeakOptions,
     SignalError, Window,
 };
 
@@ -357,7 +357,8 @@ fn bad_angles_and_grids_are_errors_naming_the_valid_range() {
     assert_eq!(
         e.to_string(),
         "the shaft angle turns back at sample 1000 (1 s): it must be monotone (increasing or \
-         decreasing, standing still allowed); analyse each direction of motion separately"
+         decreasing, standing still allowed), or only one direction of motion followed (forward \
+         or reverse)"
     );
     let message = |angle: &[f64], options: &OrderOptions| {
         resample_to_angle(&x, angle, fs, options)
@@ -377,7 +378,8 @@ fn bad_angles_and_grids_are_errors_naming_the_valid_range() {
             &turning,
             &OrderOptions {
                 samples_per_rev: 20,
-                max_order: 10.0
+                max_order: 10.0,
+                ..OrderOptions::new(10.0)
             }
         ),
         "samples_per_rev = 20: must be above twice the highest order 10 (at least 21)"
@@ -387,7 +389,8 @@ fn bad_angles_and_grids_are_errors_naming_the_valid_range() {
             &turning,
             &OrderOptions {
                 samples_per_rev: 40,
-                max_order: f64::NAN
+                max_order: f64::NAN,
+                ..OrderOptions::new(10.0)
             }
         ),
         "max_order = NaN: the highest order must be a finite number > 0"
@@ -399,7 +402,8 @@ fn bad_angles_and_grids_are_errors_naming_the_valid_range() {
             &turning,
             &OrderOptions {
                 samples_per_rev: 100,
-                max_order: 10.0
+                max_order: 10.0,
+                ..OrderOptions::new(10.0)
             }
         ),
         "samples_per_rev = 100: at the record's top speed of 10 rev/s the resampling reaches \
@@ -424,6 +428,197 @@ fn bad_angles_and_grids_are_errors_naming_the_valid_range() {
         "angle = 0.2 revolutions: the record must turn more than 0.425 revolutions, the \
          resampling kernel's length plus two samples at 40 per revolution"
     );
+}
+
+/// The largest difference between `resampled` and `f(φ)` at its grid angles `φ` (rad).
+fn worst_against(resampled: &hdvib::signal::AngleSignal, f: impl Fn(f64) -> f64) -> f64 {
+    let n = resampled.samples_per_rev as f64;
+    resampled
+        .samples
+        .iter()
+        .enumerate()
+        .map(|(m, y)| (y - f(2.0 * PI * (resampled.start_revolution + m as f64 / n))).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn speed_power_refers_a_run_ups_amplitude_to_the_top_speed() {
+    // An acceleration-like record over the run-up: sin(3 φ) with an amplitude growing as the
+    // speed squared, (f / 50)² with f = 10 + 4t rev/s. With speed power 2 it resamples to the
+    // pure order of amplitude 1 (to the kernel's accuracy, as the plain chirp above, and the
+    // top speed's half-step offset, 2e-5); with 0 it keeps its envelope.
+    let fs = 4096.0;
+    let samples = 10 * 4096;
+    let t = |j: usize| j as f64 / fs;
+    let speed = |t: f64| 10.0 + 4.0 * t;
+    let x: Vec<f64> = (0..samples)
+        .map(|j| (speed(t(j)) / 50.0).powi(2) * (3.0 * run_up_angle(t(j))).sin())
+        .collect();
+    let angle: Vec<f64> = (0..samples).map(|j| run_up_angle(t(j))).collect();
+    let referred = OrderOptions {
+        speed_power: 2.0,
+        ..OrderOptions::new(10.0)
+    };
+    let r = resample_to_angle(&x, &angle, fs, &referred).unwrap();
+    let worst = worst_against(&r, |phi| (3.0 * phi).sin());
+    assert!(
+        worst < 1e-4,
+        "referred to the top speed: off by {worst:.2e}"
+    );
+    let peaks = find_peaks(
+        &order_spectrum(&r, Window::Hann).unwrap(),
+        &PeakOptions::default(),
+    );
+    assert_eq!(peaks.len(), 1, "{peaks:?}");
+    assert!((peaks[0].frequency - 3.0).abs() < 1e-3, "{peaks:?}");
+    assert!((peaks[0].amplitude - 1.0).abs() < 1e-3, "{peaks:?}");
+    // As recorded: the envelope stays, sample for sample (φ = 2π (10t + 2t²), so f² = 100 + 8φ/2π).
+    let plain = resample_to_angle(&x, &angle, fs, &OrderOptions::new(10.0)).unwrap();
+    let worst = worst_against(&plain, |phi| {
+        (100.0 + 8.0 * phi / (2.0 * PI)) / 2500.0 * (3.0 * phi).sin()
+    });
+    assert!(worst < 1e-4, "as recorded: off by {worst:.2e}");
+    // Power 1 on a velocity-like record (amplitude ∝ f) gives the pure order too.
+    let v: Vec<f64> = (0..samples)
+        .map(|j| speed(t(j)) / 50.0 * (3.0 * run_up_angle(t(j))).sin())
+        .collect();
+    let r = resample_to_angle(
+        &v,
+        &angle,
+        fs,
+        &OrderOptions {
+            speed_power: 1.0,
+            ..OrderOptions::new(10.0)
+        },
+    )
+    .unwrap();
+    let worst = worst_against(&r, |phi| (3.0 * phi).sin());
+    assert!(worst < 1e-4, "power 1: off by {worst:.2e}");
+}
+
+/// A reciprocating shaft: `A = 20` revolutions forward and back every 4 s, smoothly
+/// (`θ = 2π A (1 − cos(2π t / 4)) / 2`, top speed 15.7 rev/s), at 4096 Hz for 12 s.
+fn reciprocating() -> (Vec<f64>, f64) {
+    let fs = 4096.0;
+    let angle = (0..12 * 4096)
+        .map(|j| {
+            let t = j as f64 / fs;
+            2.0 * PI * 20.0 * (1.0 - (2.0 * PI * t / 4.0).cos()) / 2.0
+        })
+        .collect();
+    (angle, fs)
+}
+
+#[test]
+fn one_direction_of_a_reciprocating_motion_resamples_to_its_orders() {
+    // sin(4θ) of the shaft's own angle. Each stroke is 20 revolutions, a whole number of the
+    // line's periods, so the joined strokes of either direction hold the pure order 4: forward
+    // the travel u is θ (mod 20 revolutions), in reverse it is −θ, so the line reads sin(4u)
+    // and −sin(4u).
+    let (angle, fs) = reciprocating();
+    let x: Vec<f64> = angle.iter().map(|a| (4.0 * a).sin()).collect();
+    let forward = OrderOptions {
+        direction: Direction::Forward,
+        ..OrderOptions::new(10.0)
+    };
+    let f = resample_to_angle(&x, &angle, fs, &forward).unwrap();
+    assert!(!f.reversed);
+    assert!((f.revolutions() - 60.0).abs() < 0.5, "{}", f.revolutions());
+    let worst = worst_against(&f, |u| (4.0 * u).sin());
+    assert!(worst < 1e-4, "forward: off by {worst:.2e}");
+    let reverse = OrderOptions {
+        direction: Direction::Reverse,
+        ..forward
+    };
+    let r = resample_to_angle(&x, &angle, fs, &reverse).unwrap();
+    assert!(r.reversed);
+    assert!((r.revolutions() - 60.0).abs() < 0.5, "{}", r.revolutions());
+    let worst = worst_against(&r, |u| -(4.0 * u).sin());
+    assert!(worst < 1e-4, "reverse: off by {worst:.2e}");
+    // Its order spectrum: the one line, at its amplitude.
+    let peaks = find_peaks(
+        &order_spectrum(&f, Window::Hann).unwrap(),
+        &PeakOptions::default(),
+    );
+    assert_eq!(peaks.len(), 1, "{peaks:?}");
+    assert!((peaks[0].frequency - 4.0).abs() < 1e-3, "{peaks:?}");
+    assert!((peaks[0].amplitude - 1.0).abs() < 1e-3, "{peaks:?}");
+    // The whole record is refused, with the way out named.
+    let e = resample_to_angle(&x, &angle, fs, &OrderOptions::new(10.0)).unwrap_err();
+    assert!(matches!(e, SignalError::AngleNotMonotone { .. }), "{e}");
+    // A stroke of 20.1 revolutions is not a whole number of periods: the joins spread the line
+    // onto a comb 1/20.1 orders apart, and the strongest tooth stays within half of that.
+    let long: Vec<f64> = angle.iter().map(|a| a * 20.1 / 20.0).collect();
+    let x: Vec<f64> = long.iter().map(|a| (4.0 * a).sin()).collect();
+    let f = resample_to_angle(&x, &long, fs, &forward).unwrap();
+    let spectrum = order_spectrum(&f, Window::Hann).unwrap();
+    let peaks = find_peaks(&spectrum, &PeakOptions::default());
+    assert!(peaks.len() > 1, "{peaks:?}");
+    let strongest = peaks
+        .iter()
+        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+        .unwrap();
+    assert!(
+        (strongest.frequency - 4.0).abs() < 0.5 / 20.1,
+        "{strongest:?}"
+    );
+}
+
+#[test]
+fn bad_directions_and_speed_powers_are_errors_naming_the_valid_range() {
+    let (angle, fs) = reciprocating();
+    let x = vec![0.0; angle.len()];
+    let message = |angle: &[f64], options: OrderOptions| {
+        resample_to_angle(&x, angle, fs, &options)
+            .unwrap_err()
+            .to_string()
+    };
+    let falling: Vec<f64> = (0..angle.len()).map(|j| -0.01 * j as f64).collect();
+    assert_eq!(
+        message(
+            &falling,
+            OrderOptions {
+                direction: Direction::Forward,
+                ..OrderOptions::new(10.0)
+            }
+        ),
+        "angle = no travel: the shaft never turns forward (increasing angle) during the record"
+    );
+    for p in [-1.0, 4.5, f64::NAN, f64::INFINITY] {
+        assert!(
+            message(
+                &angle,
+                OrderOptions {
+                    speed_power: p,
+                    direction: Direction::Forward,
+                    ..OrderOptions::new(10.0)
+                }
+            )
+            .starts_with(&format!(
+                "speed_power = {}: must be a number from 0 to 4",
+                hdvib::error::brief(p)
+            )),
+            "{p}"
+        );
+    }
+    for gate in [0.0, 1.0, -0.1, f64::NAN] {
+        assert_eq!(
+            message(
+                &angle,
+                OrderOptions {
+                    speed_power: 2.0,
+                    min_speed_fraction: gate,
+                    direction: Direction::Forward,
+                    ..OrderOptions::new(10.0)
+                }
+            ),
+            format!(
+                "min_speed_fraction = {}: must be a fraction of the top speed between 0 and 1 \
+                 (exclusive)",
+                hdvib::error::brief(gate)
+            )
+        );
+    }
 }
 
 #[test]

@@ -4,6 +4,7 @@
 use hdvib::analysis::{analyze_orders, OrderAnalysisOptions};
 use hdvib::features::Family;
 use hdvib::parameters::{Move, MoveShape, Speed};
+use hdvib::signal::Direction;
 use hdvib::simulate::{no_progress, SimOptions};
 use std::f64::consts::TAU;
 
@@ -34,30 +35,15 @@ fn simulate(speed: Speed, duration: f64) -> (Model, Vec<f64>, Vec<f64>, f64) {
 /// predicted order, measured order, amplitude, height over the spectrum's median)`. The
 /// measured order is the largest local maximum within ±0.005 order (1.5 bins) of the predicted
 /// one. With `check_matcher`, the peak finder and matcher (`report.matched`) must list it too,
-/// within 0.01 order (in a move, whose strokes broaden every line, they may miss a carrier).
+/// within 0.01 order.
 fn carriers_found(
     x: &[f64],
     angle: &[f64],
     fs: f64,
+    options: &OrderAnalysisOptions,
     check_matcher: bool,
 ) -> Vec<(Family, u32, f64, f64, f64, f64)> {
-    // With `check_matcher`, as `hdvib orders --max-order 8 --prominence 1` (the README's
-    // run-up), else the defaults (orders to 20, 80 samples per revolution): a run-up broadens
-    // its lines, and C+ (15 times weaker than C−, three bins from C−'s first lower sideband)
-    // stands out by 1-3 dB only.
-    let options = if check_matcher {
-        OrderAnalysisOptions {
-            order: hdvib::signal::OrderOptions::new(8.0),
-            peaks: hdvib::signal::PeakOptions {
-                min_prominence_db: 1.0,
-                ..Default::default()
-            },
-            ..OrderAnalysisOptions::new((200, 202))
-        }
-    } else {
-        OrderAnalysisOptions::new((200, 202))
-    };
-    let a = analyze_orders(x, angle, fs, &options).unwrap();
+    let a = analyze_orders(x, angle, fs, options).unwrap();
     let s = &a.spectrum;
     // The median over orders 1 to 7, where the carriers are.
     let mut sorted: Vec<f64> = (0..s.amplitude.len())
@@ -126,6 +112,20 @@ fn check(found: &[(Family, u32, f64, f64, f64, f64)]) {
     }
 }
 
+/// As `hdvib orders --max-order 8 --prominence 1` (the README's run-up). A run-up of 285
+/// revolutions resolves C+ (15 times weaker than C−) 2.9 bins from C−'s first lower sideband,
+/// where it stands out by 1-3 dB only.
+fn run_up_options() -> OrderAnalysisOptions {
+    OrderAnalysisOptions {
+        order: hdvib::signal::OrderOptions::new(8.0),
+        peaks: hdvib::signal::PeakOptions {
+            min_prominence_db: 1.0,
+            ..Default::default()
+        },
+        ..OrderAnalysisOptions::new((200, 202))
+    }
+}
+
 #[test]
 fn a_run_up_has_the_carriers_at_their_orders() {
     let speed = Speed::Ramp {
@@ -133,22 +133,94 @@ fn a_run_up_has_the_carriers_at_their_orders() {
         duration: 10.0,
     };
     let (_, yf, angle, fs) = simulate(speed, 9.5);
-    check(&carriers_found(&yf, &angle, fs, true));
+    check(&carriers_found(&yf, &angle, fs, &run_up_options(), true));
+    // Referred to the top speed (`--speed-power 2`), the carriers are all matched too.
+    let referred = OrderAnalysisOptions {
+        order: hdvib::signal::OrderOptions {
+            speed_power: 2.0,
+            ..hdvib::signal::OrderOptions::new(8.0)
+        },
+        ..run_up_options()
+    };
+    check(&carriers_found(&yf, &angle, fs, &referred, true));
 }
 
-#[test]
-fn a_point_to_point_move_has_the_carriers_at_their_orders() {
-    let m = Move {
+/// A robot-like point-to-point move, 20 s long: S-curve to 3000 rpm at 20 000 rpm/s, 1 s of
+/// cruise, a dwell of 0.1 s, repeated (15 strokes, 825 revolutions).
+fn point_to_point(return_stroke: bool) -> Move {
+    Move {
         cruise_rpm: 3000.0,
         acceleration: 20_000.0,
         deceleration: None,
         cruise: 1.0,
         dwell: 0.1,
-        return_stroke: false,
+        return_stroke,
         shape: MoveShape::SCurve,
+    }
+}
+
+#[test]
+fn a_point_to_point_move_has_the_carriers_at_their_orders() {
+    let (_, yf, angle, fs) = simulate(Speed::Move(point_to_point(false)), 20.0);
+    // As `hdvib orders --speed-power 2`, with the default peaks and tolerance: every stroke
+    // swells and fades each line with the speed squared, and that envelope's sidebands, 1/55
+    // order apart, would bury C+; referred to the top speed, it stands 23-29 dB over its floor.
+    let options = OrderAnalysisOptions {
+        order: hdvib::signal::OrderOptions {
+            speed_power: 2.0,
+            ..Default::default()
+        },
+        ..OrderAnalysisOptions::new((200, 202))
     };
-    let (_, yf, angle, fs) = simulate(Speed::Move(m), 6.0);
-    check(&carriers_found(&yf, &angle, fs, false));
+    let found = carriers_found(&yf, &angle, fs, &options, true);
+    check(&found);
+    // As recorded, the C+ lines are 5-18 dB over the local floor: the peaks are local maxima
+    // at their orders (checked above), but the default peak finder does not list them all.
+    let plain = carriers_found(
+        &yf,
+        &angle,
+        fs,
+        &OrderAnalysisOptions::new((200, 202)),
+        false,
+    );
+    check(&plain);
+}
+
+#[test]
+fn a_move_with_a_return_stroke_has_c0_at_its_orders_in_either_direction() {
+    // Forward 57.5 revolutions, back, and again: the output turns 0.57 of a revolution and
+    // back, so no analysis can resolve lines 1/101 order apart (C0, C−, C+ and the output
+    // sidebands); joined, each direction's strokes put every line on a comb 1/57.5 order apart.
+    // C0 = n is a whole number of cycles per stroke (2 · 57.5 = 115), so it stays a line.
+    let (_, yf, angle, fs) = simulate(Speed::Move(point_to_point(true)), 10.0);
+    for direction in [Direction::Forward, Direction::Reverse] {
+        let options = OrderAnalysisOptions {
+            order: hdvib::signal::OrderOptions {
+                speed_power: 2.0,
+                direction,
+                ..Default::default()
+            },
+            ..OrderAnalysisOptions::new((200, 202))
+        };
+        let a = analyze_orders(&yf, &angle, fs, &options).unwrap();
+        assert_eq!(a.report.direction, direction.to_string());
+        for n in [2u32, 4, 6] {
+            let m = a
+                .report
+                .matched
+                .iter()
+                .find(|m| m.family == Family::CarrierInput && m.n == n && m.k == 0)
+                .unwrap_or_else(|| panic!("{direction}: C0 n = {n} not matched"));
+            eprintln!(
+                "{direction}: C0 n = {n} at {:.5}, amplitude {:.3e}",
+                m.measured_order, m.amplitude
+            );
+            assert!((m.measured_order - n as f64).abs() < 0.01, "{m:?}");
+        }
+    }
+    // The whole record turns back, and is refused with the way out named.
+    let e = analyze_orders(&yf, &angle, fs, &OrderAnalysisOptions::new((200, 202))).unwrap_err();
+    assert!(e.to_string().contains("one direction of motion"), "{e}");
 }
 
 #[test]

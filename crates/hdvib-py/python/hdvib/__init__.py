@@ -11,13 +11,14 @@ results as the ``hdvib`` command line, in memory::
     a = hdvib.analyze(r["yf.acc"], r.sample_rate, teeth=(200, 202), rpm=3000)
     e = hdvib.envelope(r["yf.acc"], r.sample_rate, band=(9000, 11000), rpm=3000)
     i = hdvib.indicators(r["yf.acc"])          # rms, peak, crest_factor, kurtosis, skewness
+    o = hdvib.orders(r["yf.acc"], r.sample_rate, rpm=3000)  # or angle=r["w.angle"]
     index = hdvib.sweep("study.toml", "out/study")   # or client=dask.distributed.Client(...)
 
 SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``envelope``,
-``indicators``, ``modes``, ``theory``,
-``stiffness``, ``Run.manifest``) are the command line's JSON as Python values: objects become
-dicts, arrays of numbers 1-D numpy arrays (int64 when all are integers, else float64),
-rectangular arrays of such arrays 2-D arrays, empty and other arrays lists.
+``indicators``, ``orders``, ``modes``, ``theory``, ``stiffness``, ``Run.manifest``) are the
+command line's JSON as Python values: objects become dicts, arrays of numbers 1-D numpy arrays
+(int64 when all are integers, else float64), rectangular arrays of such arrays 2-D arrays, empty
+and other arrays lists.
 """
 
 from . import errors
@@ -30,6 +31,7 @@ from ._hdvib import (
     features,
     indicators,
     modes,
+    orders,
     presets,
     read,
     simulate,
@@ -56,6 +58,7 @@ __all__ = [
     "features",
     "indicators",
     "modes",
+    "orders",
     "presets",
     "read",
     "simulate",

@@ -169,6 +169,28 @@ def indicators(
 ) -> Dict[str, Any]:
     """RMS, peak, crest factor, kurtosis, skewness, sideband ratios (``hdvib indicators --json``)."""
 
+def orders(
+    x: npt.ArrayLike,
+    fs: float,
+    angle: Optional[npt.ArrayLike] = None,
+    rpm: Optional[float] = None,
+    tacho: Optional[npt.ArrayLike] = None,
+    ppr: Optional[int] = None,
+    teeth: Tuple[int, int] = (200, 202),
+    fixed: str = "flexspline",
+    max_order: float = 20.0,
+    samples_per_rev: Optional[int] = None,
+    window: str = "hann",
+    tolerance: Optional[float] = None,
+    sidebands: int = 6,
+    prominence: float = 6.0,
+    direction: str = "monotone",
+    speed_power: float = 0.0,
+    min_speed: float = 0.05,
+    unit: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Order tracking, the order spectrum and the families in orders (``hdvib orders --json``)."""
+
 def modes(config: Config) -> Dict[str, Any]:
     """The time-averaged model's modes (``hdvib modes --json``)."""
 

@@ -160,6 +160,22 @@ pub enum OrderError {
 pub const ORDER_AMPLITUDE_CONVENTION: &str = "peak amplitude of the one-sided order spectrum, \
      window gain corrected: an order component of amplitude A reads A";
 
+/// [`ORDER_AMPLITUDE_CONVENTION`], with the reference to the top speed when the amplitudes are
+/// referred to it.
+fn convention(order: &OrderOptions, top_rpm: f64) -> String {
+    if order.speed_power > 0.0 {
+        format!(
+            "{ORDER_AMPLITUDE_CONVENTION}, referred to the top speed of {top_rpm:.1} rpm: each \
+             sample multiplied by (top speed / speed)^{}, samples below {} of the top speed left \
+             out",
+            crate::error::brief(order.speed_power),
+            crate::error::brief(order.min_speed_fraction)
+        )
+    } else {
+        ORDER_AMPLITUDE_CONVENTION.to_string()
+    }
+}
+
 /// The result of an order analysis, as `hdvib orders --json` prints it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OrderReport {
@@ -179,6 +195,12 @@ pub struct OrderReport {
     pub max_rpm: f64,
     /// Matching tolerance, orders.
     pub tolerance_order: f64,
+    /// The motion followed: `"monotone"` (the whole record), `"forward"` or `"reverse"` (one
+    /// direction's strokes, joined; see [`resample_to_angle`]).
+    pub direction: String,
+    /// The power `P` of the speed the amplitudes are referred to the top speed by (see
+    /// [`OrderOptions::speed_power`]); 0: as recorded.
+    pub speed_power: f64,
     /// Peaks matched to lines, by predicted order.
     pub matched: Vec<OrderMatch>,
     /// Peaks matching no line, strongest first.
@@ -258,10 +280,12 @@ pub fn analyze_orders(
         min_rpm: 60.0 * resampled.speed_range.0,
         max_rpm: 60.0 * resampled.speed_range.1,
         tolerance_order: tolerance,
+        direction: options.order.direction.to_string(),
+        speed_power: options.order.speed_power,
         matched,
         unmatched,
         amplitude_unit: None,
-        amplitude_convention: ORDER_AMPLITUDE_CONVENTION.to_string(),
+        amplitude_convention: convention(&options.order, 60.0 * resampled.speed_range.1),
     };
     Ok(OrderAnalysis {
         report,

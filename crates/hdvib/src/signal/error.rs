@@ -87,7 +87,8 @@ pub enum SignalError {
     /// A shaft angle that turns back: order tracking needs it monotone.
     #[error(
         "the shaft angle turns back at sample {index} ({} s): it must be monotone (increasing or \
-         decreasing, standing still allowed); analyse each direction of motion separately",
+         decreasing, standing still allowed), or only one direction of motion followed (forward \
+         or reverse)",
         brief(*time)
     )]
     AngleNotMonotone {

@@ -72,7 +72,9 @@ pub use kurtogram::{
     default_kurtogram_level, kurtogram, Kurtogram, KurtogramBand, KurtogramLevel,
     KURTOGRAM_MAX_LEVEL, KURTOGRAM_MIN_BINS,
 };
-pub use order::{order_spectrum, resample_to_angle, AngleSignal, OrderOptions, MAX_ANGLE_SAMPLES};
+pub use order::{
+    order_spectrum, resample_to_angle, AngleSignal, Direction, OrderOptions, MAX_ANGLE_SAMPLES,
+};
 pub use peaks::{find_peaks, noise_floor, refine_peak, NoiseFloor, Peak, PeakOptions, Refinement};
 pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};
 pub use stft::{stft, stft_segments, Stft, StftOptions, StftPadding, STFT_MAX_VALUES};

@@ -43,6 +43,31 @@ const ATTENUATION_DB: f64 = 120.0;
 /// Kernel table points per output sample.
 const TABLE_RESOLUTION: usize = 4096;
 
+/// Which motion of the shaft [`resample_to_angle`] follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Direction {
+    /// The whole record, whose angle must be monotone (increasing or decreasing, standing still
+    /// allowed). The default.
+    #[default]
+    Monotone,
+    /// Only the samples where the angle increases: the forward strokes of a reciprocating
+    /// motion, joined end to end in angle (the grid follows the forward travel).
+    Forward,
+    /// Only the samples where the angle decreases, joined as [`Direction::Forward`] joins the
+    /// forward ones (the grid follows the reverse travel).
+    Reverse,
+}
+
+impl std::fmt::Display for Direction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Direction::Monotone => "monotone",
+            Direction::Forward => "forward",
+            Direction::Reverse => "reverse",
+        })
+    }
+}
+
 /// How [`resample_to_angle`] samples the angle domain.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrderOptions {
@@ -53,11 +78,28 @@ pub struct OrderOptions {
     /// record is exact (to the kernel's 1e-6 ripple) up to it, and the order spectrum ends there.
     /// Default 20.
     pub max_order: f64,
+    /// Which motion to follow (default [`Direction::Monotone`]: the whole record, which must
+    /// turn one way).
+    pub direction: Direction,
+    /// Refers the record's amplitude to the top speed: each sample is multiplied by
+    /// `(f_max / f)^P`, `f` the shaft speed at the sample and `f_max` the record's top speed,
+    /// before it is resampled. A quasi-static order line of a displacement keeps its amplitude
+    /// at every speed, so that of its velocity grows as `f` and of its acceleration as `f²`:
+    /// `P = 2` for an acceleration (`P = 1` a velocity) gives each line the amplitude it has at
+    /// the top speed, over the whole record, instead of the speed profile's envelope, which
+    /// spreads every line into sidebands. Dimensionless, finite, `0 ..= 4`; default 0, which
+    /// leaves the record as it is.
+    pub speed_power: f64,
+    /// With `speed_power > 0`, samples slower than this fraction of the top speed are left out
+    /// (weight 0): the factor `(f_max / f)^P` would otherwise amplify what the record holds
+    /// near standstill (start-up transients, noise) without bound. In `(0, 1)`; default 0.05.
+    pub min_speed_fraction: f64,
 }
 
 impl OrderOptions {
     /// Orders up to `max_order`, `4 · ceil(max_order)` samples per revolution (at least 8): the
     /// kernel's transition band is then half the grid's band, and its half-length 8 samples.
+    /// The other options at their defaults.
     pub fn new(max_order: f64) -> Self {
         let spr = if max_order.is_finite() && max_order > 0.0 {
             (4.0 * max_order.ceil()).clamp(8.0, 1e9) as usize
@@ -67,6 +109,9 @@ impl OrderOptions {
         OrderOptions {
             samples_per_rev: spr,
             max_order,
+            direction: Direction::Monotone,
+            speed_power: 0.0,
+            min_speed_fraction: 0.05,
         }
     }
 }
@@ -172,11 +217,37 @@ fn parameter(name: &'static str, value: impl ToString, expected: String) -> Sign
 
 /// Check a shaft angle against its record: as long, finite, and monotone (non-decreasing or
 /// non-increasing, advancing overall). Returns the direction, `+1` or `−1`.
-pub(crate) fn check_angle(
-    angle: &[f64],
-    samples: usize,
-    sample_rate: f64,
-) -> Result<f64, SignalError> {
+/// The travel of `angle` in `direction` (+1 forward, −1 reverse), in output samples (`n` per
+/// revolution) from `direction · angle[0]`: steps against `direction` count 0, so the result is
+/// monotone and stands still wherever the shaft turns the other way.
+fn travel(angle: &[f64], samples: usize, direction: f64, n: f64) -> Result<Vec<f64>, SignalError> {
+    check_length_and_finite(angle, samples)?;
+    let scale = n / (2.0 * PI);
+    let mut s = Vec::with_capacity(angle.len());
+    let mut at = direction * angle[0] * scale;
+    s.push(at);
+    for w in angle.windows(2) {
+        at += (direction * (w[1] - w[0])).max(0.0) * scale;
+        s.push(at);
+    }
+    if at == s[0] {
+        return Err(parameter(
+            "angle",
+            "no travel".to_string(),
+            format!(
+                "the shaft never turns {} during the record",
+                if direction > 0.0 {
+                    "forward (increasing angle)"
+                } else {
+                    "in reverse (decreasing angle)"
+                }
+            ),
+        ));
+    }
+    Ok(s)
+}
+
+fn check_length_and_finite(angle: &[f64], samples: usize) -> Result<(), SignalError> {
     if angle.len() != samples {
         return Err(parameter(
             "angle",
@@ -191,6 +262,15 @@ pub(crate) fn check_angle(
             "every angle must be a finite number of radians".into(),
         ));
     }
+    Ok(())
+}
+
+pub(crate) fn check_angle(
+    angle: &[f64],
+    samples: usize,
+    sample_rate: f64,
+) -> Result<f64, SignalError> {
+    check_length_and_finite(angle, samples)?;
     let total = angle[samples - 1] - angle[0];
     if total == 0.0 {
         return Err(parameter(
@@ -217,12 +297,26 @@ pub(crate) fn check_angle(
 /// decreasing; standing still is allowed and contributes nothing), by the angle-domain
 /// windowed-sinc kernel of the module docs.
 ///
+/// With [`Direction::Forward`] (or `Reverse`) the angle may turn back: the grid follows the
+/// travel in that direction only, and the samples turning the other way contribute nothing, as
+/// at standstill. The strokes are then joined end to end in angle, so a line keeps its order but
+/// its phase jumps at each join unless the stroke is a whole number of the line's periods: a
+/// reciprocating motion of `A` revolutions per stroke spreads every line onto a comb `1 / A`
+/// orders apart, and lines closer than that (the output sidebands `1 / i`, when `A < i`) cannot
+/// be told apart by any resampling.
+///
+/// With `speed_power` `P > 0` each sample's quadrature weight is multiplied by `(f_max / f_j)^P`
+/// (the speed `f_j` from the central step of the angle at sample `j`, `f_max` the top speed),
+/// and set to 0 below `min_speed_fraction · f_max`; `P = 0` leaves the computation as it is.
+///
 /// Errors: [`SignalError::SampleRate`], [`SignalError::Empty`], [`SignalError::NonFinite`];
 /// [`SignalError::Parameter`] for an angle of another length, not finite or constant, for
-/// `max_order` not positive or `samples_per_rev` not above `2 · max_order`, for a grid too fine
+/// `max_order` not positive or `samples_per_rev` not above `2 · max_order`, for `speed_power`
+/// outside `0 ..= 4` or `min_speed_fraction` outside `(0, 1)`, for a grid too fine
 /// for the record at its top speed (`samples_per_rev` must be at most
 /// `fs / (2 f_max) + max_order`), and for a record too short to hold two grid points beyond the
-/// kernel's ends; [`SignalError::AngleNotMonotone`]; [`SignalError::TooLarge`] above
+/// kernel's ends, and for a direction the shaft never turns in;
+/// [`SignalError::AngleNotMonotone`] for [`Direction::Monotone`]; [`SignalError::TooLarge`] above
 /// [`MAX_ANGLE_SAMPLES`] samples (checked before allocating).
 pub fn resample_to_angle(
     x: &[f64],
@@ -258,12 +352,43 @@ pub fn resample_to_angle(
             "order tracking needs at least 2 samples".into(),
         ));
     }
-    let direction = check_angle(angle, x.len(), sample_rate)?;
+    let p = options.speed_power;
+    if !(p.is_finite() && (0.0..=4.0).contains(&p)) {
+        return Err(parameter(
+            "speed_power",
+            brief(p),
+            "must be a number from 0 to 4 (2 for an acceleration, 1 for a velocity, 0 to leave \
+             the record as it is)"
+                .into(),
+        ));
+    }
+    let gate = options.min_speed_fraction;
+    if p > 0.0 && !(gate > 0.0 && gate < 1.0) {
+        return Err(parameter(
+            "min_speed_fraction",
+            brief(gate),
+            "must be a fraction of the top speed between 0 and 1 (exclusive)".into(),
+        ));
+    }
     let n = spr as f64;
-    let s: Vec<f64> = angle
-        .iter()
-        .map(|a| direction * a * n / (2.0 * PI))
-        .collect();
+    let (direction, s) = match options.direction {
+        Direction::Monotone => {
+            let direction = check_angle(angle, x.len(), sample_rate)?;
+            let s: Vec<f64> = angle
+                .iter()
+                .map(|a| direction * a * n / (2.0 * PI))
+                .collect();
+            (direction, s)
+        }
+        Direction::Forward | Direction::Reverse => {
+            let direction = if options.direction == Direction::Forward {
+                1.0
+            } else {
+                -1.0
+            };
+            (direction, travel(angle, x.len(), direction, n)?)
+        }
+    };
     let steps = s.windows(2).map(|w| w[1] - w[0]);
     let (min_step, max_step) = steps.fold((f64::INFINITY, 0.0f64), |(lo, hi), d| {
         (lo.min(d), hi.max(d))
@@ -320,10 +445,28 @@ pub fn resample_to_angle(
         });
     }
     let count = count as usize;
-    let weight = |j: usize| {
+    let step = |j: usize| {
         let lo = s[j.saturating_sub(1)];
         let hi = s[(j + 1).min(s.len() - 1)];
         (hi - lo) / 2.0
+    };
+    // The quadrature weight Δs_j, times (f_max / f_j)^P when the amplitude is referred to the
+    // top speed (f_j ∝ Δs_j, the central step); 0 below the speed gate.
+    let referred: Vec<f64>;
+    let weight: &dyn Fn(usize) -> f64 = if p > 0.0 {
+        referred = (0..s.len())
+            .map(|j| {
+                let d = step(j);
+                if d < gate * max_step {
+                    0.0
+                } else {
+                    d * (max_step / d).powf(p)
+                }
+            })
+            .collect();
+        &|j| referred[j]
+    } else {
+        &step
     };
     let mut samples = Vec::with_capacity(count);
     let (mut lo, mut hi) = (0usize, 0usize);
