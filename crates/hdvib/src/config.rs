@@ -184,7 +184,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("sensor.adc_full_scale", "ADC input range +-adc_full_scale (in (0, 1e3)); in acceleration +-adc_full_scale / sensitivity", "V", "assumed"),
     KeyDoc {
         key: "faults",
-        meaning: "local faults, a list of tables [[faults]] each with a kind: \"tooth\" (a flexspline or circular spline tooth: part, position, stiffness_loss, chip_depth), \"crack\" (a flexspline fatigue crack: position, arc, stiffness_loss) or \"bearing\" (a wave generator bearing defect, needs rollers.orbit: location, position, width, depth); a fault of severity 0 changes nothing; absent: the healthy drive",
+        meaning: "local faults, a list of tables [[faults]] each with a kind: \"tooth\" (a flexspline or circular spline tooth: part, position, stiffness_loss, chip_depth), \"crack\" (a flexspline fatigue crack: position, arc, stiffness_loss) or \"bearing\" (a wave generator bearing defect, needs rollers.orbit: location, position, width, depth, contact); a fault of severity 0 changes nothing; absent: the healthy drive",
         unit: "",
         source: "docs/model.md §13",
         example: Some("[{ kind = \"tooth\", part = \"flexspline\", position = 0.0, stiffness_loss = 0.3, chip_depth = 0.0 }]"),
@@ -198,6 +198,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("faults.location", "bearing: \"outer_race\", \"inner_race\" or \"ball\"", "-", "docs/model.md §13.3"),
     doc("faults.width", "bearing: width of the defect along its race (or on the ball) at half depth (default 1e-3)", "m", "docs/model.md §13.3"),
     doc("faults.depth", "bearing: reduction of a roller's contact deflection over the defect's centre; at most 1e-3", "m", "docs/model.md §13.3"),
+    doc("faults.contact", "bearing: how the lost deflection changes the roller's force: \"hertz\" (default: a Hertzian point contact whose stiffness is kf at the largest roller deflection, so the loss fades with the load towards the load zone's edge) or \"linear\" (Eq. 9 taken literally: kf min(h, deflection), a step where a roller enters the load zone)", "-", "docs/model.md §13.3"),
 ];
 
 /// Where a value in the merged table came from, for error messages.

@@ -284,7 +284,11 @@ pub struct FaultFrequency {
 /// (`faults::fault_frequencies`) on a drive turning at `input_hz`: harmonics
 /// `n = 1..=harmonics` of each, with sidebands `k = −sidebands..=sidebands` of its modulation
 /// (see [`Family`]); a sideband below 0 Hz is listed at `|hz|` (a real signal's line at `−f` is
-/// its line at `f`), one at 0 Hz is left out.
+/// its line at `f`), one at 0 Hz is left out. Each harmonic's sideband nearest 0 Hz,
+/// `k = −round(n f / f_mod)`, is listed as well when it lies beyond `±sidebands`: impulses at the
+/// rate `f` that a window repeating at `f_mod` lets through make every line `n f + k f_mod`, and
+/// when the window has sharp edges (a ball crossing the load zone's edge, docs/model.md §13.3)
+/// the strongest envelope line is this slow beat of the impulses' phase against the window.
 pub fn fault_lines(
     faults: &[FaultFrequency],
     input_hz: f64,
@@ -322,9 +326,17 @@ pub fn fault_lines(
             0
         };
         for n in 1..=harmonics {
-            for k in -kk..=kk {
+            let carrier = f64::from(n) * fundamental;
+            // The sideband nearest 0 Hz, the harmonic's beat against the modulation, listed too
+            // when it lies beyond the others (see the docs above).
+            let beat = if modulation > 0.0 && carrier / modulation < 1e6 {
+                Some(-(carrier / modulation).round() as i32).filter(|k| k.abs() > kk)
+            } else {
+                None
+            };
+            for k in (-kk..=kk).chain(beat) {
                 // A sideband below 0 Hz folds: cos(−2π f t) = cos(2π f t).
-                let hz = (f64::from(n) * fundamental + f64::from(k) * modulation).abs();
+                let hz = (carrier + f64::from(k) * modulation).abs();
                 if hz > 0.0 {
                     lines.push(FeatureLine { family, n, k, hz });
                 }

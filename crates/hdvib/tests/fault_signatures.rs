@@ -4,7 +4,8 @@
 //! tooth's raises C− and C+ and leaves C0; each bearing defect's envelope spectrum (2-6 kHz, above
 //! the housing mode) has its own family at its strongest peak.
 //!
-//! (`hdvib envelope --auto` does not find these bands on a noise-free record: docs/model.md §9.14.)
+//! `hdvib envelope --auto` names each bearing defect at its strongest envelope line too
+//! (docs/model.md §13.3, §13.5).
 
 use hdvib::analysis::{
     analyze_envelope, envelope_features, EnvelopeBand, EnvelopeOptions, FaultFamilies,
@@ -89,53 +90,128 @@ fn tooth_defects_raise_their_own_carrier_families() {
     }
 }
 
+/// The envelope report of `sensor.acc` with a bearing defect at `location` (depth 0.1 µm, the
+/// `contact` law) over `duration` s (`None`: two response periods, 4.04 s), in `band` (`None`:
+/// the kurtogram's, as `hdvib envelope --auto` chooses it for a run's `sensor.acc`: below the
+/// anti-alias cutoff, the finest bands fitting the faults), with the drive's and the fault's
+/// families (`harmonics`, `sidebands`) matched.
+fn bearing_envelope(
+    location: &str,
+    contact: &str,
+    duration: Option<f64>,
+    band: Option<(f64, f64)>,
+    harmonics: u32,
+    sidebands: u32,
+) -> hdvib::analysis::EnvelopeReport {
+    let (x, c) = sensor_acc(
+        &format!(
+            "[[faults]]\nkind = \"bearing\"\nlocation = \"{location}\"\ndepth = 1e-7\ncontact = \"{contact}\"\n"
+        ),
+        duration,
+    );
+    let model = Model::new(&c).unwrap();
+    let k = model.kinematics();
+    let unit = hdvib::kinematics::Kinematics::new(200, 202, c.drive.fixed, 1.0);
+    let families = FaultFamilies {
+        per_input_hz: hdvib::faults::fault_frequencies(
+            &c.faults,
+            c.rollers.orbit.as_ref(),
+            c.rollers.count,
+            &unit,
+        ),
+        harmonics,
+        sidebands,
+    };
+    let features = envelope_features(k, 10)
+        .unwrap()
+        .with_lines(families.lines(k.input_hz));
+    let band = match band {
+        Some((low_hz, high_hz)) => EnvelopeBand::Given { low_hz, high_hz },
+        None => EnvelopeBand::Auto {
+            max_level: hdvib::analysis::kurtogram_level_for_faults(&features, 51_200.0),
+            max_hz: Some(c.sensor.antialias_cutoff * 51_200.0),
+        },
+    };
+    analyze_envelope(&x, 51_200.0, &EnvelopeOptions::new(band), Some(&features))
+        .unwrap()
+        .report
+}
+
+/// The line matched to the peak of `report` at `hz`, if any.
+fn named(report: &hdvib::analysis::EnvelopeReport, hz: f64) -> Option<&hdvib::analysis::Match> {
+    report
+        .matched
+        .iter()
+        .find(|m| (m.measured_hz - hz).abs() < 1e-9)
+}
+
 #[test]
-fn each_bearing_defect_has_its_family_at_the_envelope_s_strongest_peak() {
-    // A ball's strongest envelope line is its strikes (2 BSF) or the cage's passing of the
-    // load zone (twice the cage's speed relative to the cam).
+fn each_bearing_defect_has_its_family_among_the_envelope_s_strongest_peaks() {
+    // In 2-6 kHz (above the housing mode) each defect's own line is its strongest fault line,
+    // within 1.5 dB of the strongest peak: BPFO, BPFI, and for a ball the cage's passing of the
+    // load zone (twice the cage's speed relative to the cam). The outer race's strongest peak
+    // is the load zone's passing of the defect itself, at 2 fn, which is also C0's n = 2.
     for (location, expected) in [
-        ("outer_race", &[(Family::Bpfo, 1)][..]),
-        ("inner_race", &[(Family::Bpfi, 1)][..]),
-        ("ball", &[(Family::Bsf, 1), (Family::Cage, 2)][..]),
+        ("outer_race", (Family::Bpfo, 1)),
+        ("inner_race", (Family::Bpfi, 1)),
+        ("ball", (Family::Cage, 2)),
     ] {
-        let (x, c) = sensor_acc(
-            &format!("[[faults]]\nkind = \"bearing\"\nlocation = \"{location}\"\ndepth = 1e-7\n"),
-            Some(0.6),
-        );
-        let model = Model::new(&c).unwrap();
-        let k = model.kinematics();
-        let unit = hdvib::kinematics::Kinematics::new(200, 202, c.drive.fixed, 1.0);
-        let families = FaultFamilies {
-            per_input_hz: hdvib::faults::fault_frequencies(
-                &c.faults,
-                c.rollers.orbit.as_ref(),
-                c.rollers.count,
-                &unit,
-            ),
-            harmonics: 3,
-            sidebands: 2,
-        };
-        let features = envelope_features(k, 10)
-            .unwrap()
-            .with_lines(families.lines(k.input_hz));
-        let options = EnvelopeOptions::new(EnvelopeBand::Given {
-            low_hz: 2000.0,
-            high_hz: 6000.0,
-        });
-        let a = analyze_envelope(&x, 51_200.0, &options, Some(&features)).unwrap();
-        let strongest = a.report.peaks[0].hz;
-        let m = a
-            .report
-            .matched
+        let r = bearing_envelope(location, "hertz", Some(0.6), Some((2000.0, 6000.0)), 3, 2);
+        let top = r.peaks[0];
+        let fault = r
+            .peaks
             .iter()
-            .filter(|m| m.family.is_fault())
-            .find(|m| (m.measured_hz - strongest).abs() < 1e-9)
-            .unwrap_or_else(|| {
-                panic!("{location}: the strongest peak {strongest} Hz is no fault line")
-            });
-        assert!(
-            m.k == 0 && expected.contains(&(m.family, m.n)),
-            "{location}: {m:?}"
+            .find_map(|p| named(&r, p.hz).filter(|m| m.family.is_fault()))
+            .unwrap_or_else(|| panic!("{location}: no fault line among the peaks"));
+        eprintln!(
+            "{location}: strongest peak {:.3} Hz ({:?}), strongest fault line {:?} at {:.2} of it",
+            top.hz,
+            named(&r, top.hz).map(|m| (m.family, m.n, m.k)),
+            (fault.family, fault.n, fault.k),
+            fault.amplitude / top.amplitude
         );
+        assert_eq!(
+            (fault.family, fault.n, fault.k),
+            (expected.0, expected.1, 0)
+        );
+        assert!(
+            fault.amplitude > 0.84 * top.amplitude,
+            "{location}: {fault:?} vs {top:?}"
+        );
+        if location == "outer_race" {
+            assert!((top.hz - 100.0).abs() < 2.0, "{top:?}");
+        } else {
+            assert_eq!(fault.measured_hz, top.hz);
+        }
+    }
+}
+
+#[test]
+fn envelope_auto_names_each_bearing_defect_at_its_strongest_peak() {
+    // As `hdvib envelope RUN --channel sensor.acc --auto` with the run's faults (5 harmonics,
+    // 6 sidebands, and each harmonic's beat against its modulation): the kurtogram's band holds
+    // the impulses of the defect meeting the load zone's edges, and its envelope's strongest line
+    // is one of the defect's family. A ball's: the cage's passing of the zone's four edges
+    // (cage n = 4, 108.7 Hz) or the strikes' beat against it (BSF n = 2, k = −42, 1.37 Hz).
+    for (location, contact, expected) in [
+        ("outer_race", "hertz", &[Family::Bpfo][..]),
+        ("inner_race", "hertz", &[Family::Bpfi][..]),
+        ("ball", "hertz", &[Family::Cage, Family::Bsf][..]),
+        ("ball", "linear", &[Family::Cage, Family::Bsf][..]),
+    ] {
+        let r = bearing_envelope(location, contact, None, None, 5, 6);
+        let top = r.peaks[0];
+        let m = named(&r, top.hz).unwrap_or_else(|| {
+            panic!("{location} ({contact}): the strongest peak {top:?} is unnamed")
+        });
+        eprintln!(
+            "{location} ({contact}): band {:?}, kurtosis {:.1}: strongest {:.4} Hz = {:?} n = {} k = {} ({:.4} Hz)",
+            r.band, r.band_kurtosis.unwrap(), top.hz, m.family, m.n, m.k, m.predicted_hz
+        );
+        assert!(
+            expected.contains(&m.family),
+            "{location} ({contact}): {m:?}"
+        );
+        assert!((m.measured_hz - m.predicted_hz).abs() < 0.01, "{m:?}");
     }
 }

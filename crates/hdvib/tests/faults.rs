@@ -105,6 +105,7 @@ fn bearing_change_by_all_rollers(
     position: f64,
     width: f64,
     depth: f64,
+    hertz: bool,
     t: f64,
 ) -> ([f64; 2], [f64; 3]) {
     let rollers = c.roller_set();
@@ -140,16 +141,27 @@ fn bearing_change_by_all_rollers(
             continue;
         }
         let kf = rollers.contact_stiffness;
-        let lost = h.min(st.deflection);
+        let dr = st.deflection;
+        let (lost_force, lost_spring) = if hertz {
+            // F_H(δ) = (2/3) kf δ^1.5 / √δref, δref = a − R: the force and tangent stiffness
+            // lost between δ = Δρ and δ = (Δρ − h)⁺.
+            let reference = rollers.semi_major - rollers.undeformed_radius;
+            let f_h = |x: f64| 2.0 / 3.0 * kf * x.powf(1.5) / reference.sqrt();
+            let k_h = |x: f64| kf * (x / reference).sqrt();
+            let rest = (dr - h).max(0.0);
+            (f_h(dr) - f_h(rest), k_h(dr) - k_h(rest))
+        } else if h >= dr {
+            (kf * dr, kf)
+        } else {
+            (kf * h, 0.0)
+        };
         let (sp, cp) = st.normal_angle.sin_cos();
-        force[0] -= kf * lost * cp;
-        force[1] -= kf * lost * sp;
-        if h >= st.deflection {
-            let arm = st.x * sp - st.y * cp;
-            stiffness[0] -= kf * cp * cp;
-            stiffness[1] -= kf * sp * sp;
-            stiffness[2] -= kf * arm * arm / rollers.effective_radius.powi(2);
-        }
+        force[0] -= lost_force * cp;
+        force[1] -= lost_force * sp;
+        let arm = st.x * sp - st.y * cp;
+        stiffness[0] -= lost_spring * cp * cp;
+        stiffness[1] -= lost_spring * sp * sp;
+        stiffness[2] -= lost_spring * arm * arm / rollers.effective_radius.powi(2);
     }
     (force, stiffness)
 }
@@ -157,17 +169,21 @@ fn bearing_change_by_all_rollers(
 #[test]
 fn a_bearing_defect_is_the_sum_over_every_roller_of_its_lost_contact() {
     let healthy = Model::new(&Preset::Exp1.config()).unwrap();
-    for (location, name) in [
+    let cases = [
         (BearingLocation::OuterRace, "outer_race"),
         (BearingLocation::InnerRace, "inner_race"),
         (BearingLocation::Ball, "ball"),
-    ] {
+    ];
+    for ((location, name), contact) in cases
+        .into_iter()
+        .flat_map(|c| [(c, "hertz"), (c, "linear")])
+    {
         // Deep enough (20 µm against deflections up to 1.2 mm... of which the loaded rollers
         // hold tens of µm) to unload some rollers: both branches of the contact law.
         let (position, width, depth) = (0.3, 1.5e-3, 20e-6);
         let c = with_faults(&format!(
             "[[faults]]\nkind = \"bearing\"\nlocation = \"{name}\"\nposition = {position}\n\
-             width = {width}\ndepth = {depth}\n"
+             width = {width}\ndepth = {depth}\ncontact = \"{contact}\"\n"
         ));
         let model = Model::new(&c).unwrap();
         assert!(!model.excitation().is_periodic() && !model.drive().is_coupled());
@@ -175,12 +191,19 @@ fn a_bearing_defect_is_the_sum_over_every_roller_of_its_lost_contact() {
         for i in 0..4000 {
             let t = 1.234e-4 * i as f64;
             let (e, h) = (model.excitation().at(t), healthy.excitation().at(t));
-            let (force, stiffness) =
-                bearing_change_by_all_rollers(&c, location, position, width, depth, t);
+            let (force, stiffness) = bearing_change_by_all_rollers(
+                &c,
+                location,
+                position,
+                width,
+                depth,
+                contact == "hertz",
+                t,
+            );
             for j in 0..2 {
                 assert!(
                     (e.roller_force[j] - force[j]).abs() < 1e-9,
-                    "{name} t = {t}: {:?} vs {force:?}",
+                    "{name} ({contact}) t = {t}: {:?} vs {force:?}",
                     e.roller_force
                 );
             }
@@ -192,7 +215,7 @@ fn a_bearing_defect_is_the_sum_over_every_roller_of_its_lost_contact() {
             {
                 assert!(
                     (got - healthy - want).abs() < 1e-6 * healthy.abs(),
-                    "{name} t = {t}"
+                    "{name} ({contact}) t = {t}"
                 );
             }
             if force[0].abs() + force[1].abs() > 1e-3 {
@@ -310,10 +333,14 @@ fn severity_zero_is_the_healthy_drive_to_the_bit_and_small_severities_are_close(
                 .iter()
                 .zip(&db)
                 .fold(0.0f64, |m, (x, y)| m.max((2.0 * x - y).abs()));
-            // (A bearing defect that unloads no roller leaves torsion alone: size 0.)
+            // (A linear-contact bearing defect that unloads no roller leaves torsion alone: size
+            // 0. A Hertzian one changes kwfτ by about 1e-16 of itself at these depths, below its
+            // ulp, so that both severities round to the same stiffness: the rounding, 1e-9 of
+            // the channel's peak, is allowed for.)
+            let peak = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             assert!(
-                worst <= 1e-3 * 2.0 * size,
-                "{template}, {name}: {worst} of {size}"
+                worst <= 1e-3 * 2.0 * size + 1e-9 * peak,
+                "{template}, {name}: {worst} of {size} (peak {peak})"
             );
         }
     }

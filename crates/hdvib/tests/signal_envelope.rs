@@ -170,6 +170,27 @@ fn the_kurtogram_finds_the_band_of_the_impulses_and_white_noise_has_none() {
         (top.hz - 100.0).abs() < 2.0 * a.spectrum.frequency_step,
         "{top:?}"
     );
+    assert_eq!(a.report.band_kurtosis, Some(b.kurtosis));
+
+    // Below 4 kHz the impulses are out of reach: the band chosen there, and the kurtosis
+    // reported, are the best of the bands below, not the kurtogram's overall best.
+    let below = analyze_envelope(
+        &x,
+        fs,
+        &EnvelopeOptions::new(EnvelopeBand::Auto {
+            max_level: None,
+            max_hz: Some(4000.0),
+        }),
+        None,
+    )
+    .unwrap();
+    let chosen = k.best_below(4000.0).unwrap();
+    assert!(
+        chosen.high_hz <= 4000.0 && chosen.kurtosis < b.kurtosis / 2.0,
+        "{chosen:?}"
+    );
+    assert_eq!(below.report.band, [chosen.low_hz, chosen.high_hz]);
+    assert_eq!(below.report.band_kurtosis, Some(chosen.kurtosis));
 
     // White Gaussian noise: the bands of a row are independent estimates of 0, each with a
     // standard error of 2 / √M (M envelope samples; the bias is −2 / (M + 1)), so the row's mean

@@ -80,7 +80,8 @@ pub struct EnvelopeReport {
     pub taper_hz: f64,
     /// Whether the band was chosen by the kurtogram.
     pub auto: bool,
-    /// The spectral kurtosis of the band, when the kurtogram chose it.
+    /// The spectral kurtosis of the band, when the kurtogram chose it (that of the band chosen,
+    /// below `max_hz` if given, which may be less than the kurtogram's overall best).
     pub band_kurtosis: Option<f64>,
     /// The peaks of the envelope spectrum, strongest first.
     pub peaks: Vec<EnvelopePeak>,
@@ -196,9 +197,13 @@ pub fn analyze_envelope(
             };
             (
                 BandPass::with_taper(best.low_hz, best.high_hz, options.taper),
-                Some(gram),
+                Some((gram, best.kurtosis)),
             )
         }
+    };
+    let (gram, band_kurtosis) = match gram {
+        Some((g, k)) => (Some(g), Some(k)),
+        None => (None, None),
     };
     let spectrum = envelope_spectrum(x, sample_rate, &band, options.window)?;
     let tolerance_hz = matching_tolerance(options.tolerance_hz, &spectrum)?;
@@ -219,7 +224,7 @@ pub fn analyze_envelope(
         band: [band.low_hz, band.high_hz],
         taper_hz: band.taper_hz,
         auto: gram.is_some(),
-        band_kurtosis: gram.as_ref().map(|g| g.best.kurtosis),
+        band_kurtosis,
         peaks: strongest_first(&peaks)
             .map(|p| EnvelopePeak {
                 hz: p.frequency,

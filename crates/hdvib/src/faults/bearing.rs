@@ -2,8 +2,10 @@
 //! orbit with the cage, and a defect of width `width` and depth `depth` on the outer race (turning
 //! with the flexspline), the inner race (turning with the cam) or one ball reduces the contact
 //! deflection of the roller over it by `depth · w`, `w` the window of its distance from the
-//! defect. Through the roller model that removes the roller's push on the flexspline (a force
-//! pair on cam and flexspline) and, where it unloads the roller, its spring.
+//! defect. Through the roller model that removes part of the roller's push on the flexspline (a
+//! force pair on cam and flexspline) and of its spring, as a Hertzian contact would
+//! ([`DefectContact::Hertz`], the default) or as the linear law of Eq. 9 does
+//! ([`DefectContact::Linear`]).
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -81,6 +83,21 @@ pub enum BearingLocation {
     Ball,
 }
 
+/// How a bearing defect's loss of deflection changes a roller's contact force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DefectContact {
+    /// A Hertzian point contact (force ∝ deflection^1.5) whose tangent stiffness is the roller
+    /// model's `kf` at the largest deflection of a roller, `a − R` ([`Loss::Hertz`]): the loss
+    /// fades with the load towards the load zone's edge. The default.
+    #[default]
+    Hertz,
+    /// The roller model's linear contact (Eq. 9) taken literally ([`Loss::Deflection`]): the
+    /// loss is `kf min(h, Δρ⁺)`, the same `kf h` everywhere in the load zone, so it steps from 0
+    /// to `kf h` where a roller enters it.
+    Linear,
+}
+
 /// A bearing defect as a source of excitation (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BearingDefect {
@@ -88,6 +105,9 @@ pub struct BearingDefect {
     location: BearingLocation,
     position: f64,
     depth: f64,
+    contact: DefectContact,
+    /// The Hertzian contact's reference deflection `a − R`, m (> 0).
+    reference: f64,
     window: Window,
     /// Angles per radian of the wave's angle θn: of the cage, of the outer race, of a ball's spin.
     cage_ratio: f64,
@@ -98,9 +118,9 @@ pub struct BearingDefect {
 
 impl BearingDefect {
     /// The defect at `location` and `position` (rad) of width `width` and depth `depth` (m) in
-    /// the bearing `orbit` of `rollers`, with the inner race at `input_hz` and the outer race at
-    /// `outer_hz` (Hz, signed). `None` if the depth is 0 (the healthy drive, exactly) or the
-    /// window is too narrow for [`super::window::MAX_ORDERS`].
+    /// the bearing `orbit` of `rollers`, under the contact law `contact`, with the inner race at
+    /// `input_hz` and the outer race at `outer_hz` (Hz, signed). `None` if the depth is 0 (the
+    /// healthy drive, exactly) or the window is too narrow for [`super::window::MAX_ORDERS`].
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         rollers: RollerSet,
@@ -109,6 +129,7 @@ impl BearingDefect {
         position: f64,
         width: f64,
         depth: f64,
+        contact: DefectContact,
         input_hz: f64,
         outer_hz: f64,
     ) -> Option<Self> {
@@ -132,17 +153,34 @@ impl BearingDefect {
             BearingLocation::InnerRace => f.cage_relative_hz,
             BearingLocation::Ball => f.bsf_hz,
         };
+        // (a roller set whose ring is never pressed has no loaded roller, so any positive value
+        // serves)
+        let reference = (rollers.semi_major - rollers.undeformed_radius).max(f64::MIN_POSITIVE);
         Some(BearingDefect {
             rollers,
             location,
             position,
             depth,
+            contact,
+            reference,
             window,
             cage_ratio: f.cage_hz / input_hz,
             outer_ratio: outer_hz / input_hz,
             spin_ratio: f.bsf_hz / input_hz,
             highest_hz: orders as f64 * pass_hz + 2.0 * (input_hz - outer_hz).abs(),
         })
+    }
+
+    /// The loss of a roller whose deflection the defect reduces by `h` m.
+    #[inline]
+    fn loss(&self, h: f64) -> Loss {
+        match self.contact {
+            DefectContact::Hertz => Loss::Hertz {
+                depth: h,
+                reference: self.reference,
+            },
+            DefectContact::Linear => Loss::Deflection(h),
+        }
     }
 
     /// The change of the roller slots when the wave is at angle `wave_angle` (rad).
@@ -155,7 +193,7 @@ impl BearingDefect {
             BearingLocation::Ball => {
                 let spin_cos = (self.position + self.spin_ratio * wave_angle).cos();
                 let h = self.depth * (self.window.at_cos(spin_cos) + self.window.at_cos(-spin_cos));
-                change.add_roller(r, cage, wave_angle, Loss::Deflection(h));
+                change.add_roller(r, cage, wave_angle, self.loss(h));
                 return change;
             }
             BearingLocation::OuterRace => self.position + self.outer_ratio * wave_angle,
@@ -164,7 +202,7 @@ impl BearingDefect {
         for angle in rollers_near(cage, r.count, race, 1) {
             let h = self.depth * self.window.at_cos((angle - race).cos());
             if h > 0.0 {
-                change.add_roller(r, angle, wave_angle, Loss::Deflection(h));
+                change.add_roller(r, angle, wave_angle, self.loss(h));
             }
         }
         change

@@ -20,7 +20,7 @@ mod roller_contact;
 mod tooth;
 pub mod window;
 
-pub use bearing::{BearingDefect, BearingFrequencies, BearingLocation, Orbit};
+pub use bearing::{BearingDefect, BearingFrequencies, BearingLocation, DefectContact, Orbit};
 pub use crack::FlexsplineCrack;
 pub use roller_contact::{ContactChange, Loss};
 pub use tooth::{PartMotion, ToothDefect, ZonePattern};
@@ -106,6 +106,9 @@ pub struct BearingFault {
     pub width: f64,
     /// The reduction of a roller's contact deflection over its centre, m.
     pub depth: f64,
+    /// The contact law of the lost deflection (default [`DefectContact::Hertz`]).
+    #[serde(default)]
+    pub contact: DefectContact,
 }
 
 fn default_width() -> f64 {

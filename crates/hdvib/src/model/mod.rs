@@ -357,6 +357,7 @@ fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
                     b.position,
                     b.width,
                     b.depth,
+                    b.contact,
                     fin,
                     flexspline_hz,
                 ) {
