@@ -43,7 +43,20 @@ impl SignalArgs {
                 bail!("--fs {fs}: must be a positive sample rate in Hz");
             }
         }
-        Ok(read_signal(&self.file, self.channel.as_deref(), self.fs)?)
+        let signal = read_signal(&self.file, self.channel.as_deref(), self.fs)?;
+        if signal.clipped_samples > 0 {
+            // Not an error, but every analysis of it should know: clipping adds impulses.
+            eprintln!(
+                "note: {}: {} of {} samples of {} were clipped at the ADC's full scale \
+                 (stats.sensor.clipped_samples in run.json); clipping adds impulses of its own: \
+                 raise sensor.adc_full_scale",
+                self.file.display(),
+                signal.clipped_samples,
+                signal.samples.len(),
+                signal.channel
+            );
+        }
+        Ok(signal)
     }
 
     /// The window.

@@ -241,3 +241,52 @@ fn bad_input_gets_one_line() {
         "{help}"
     );
 }
+
+#[test]
+fn an_analysis_of_a_clipped_sensor_record_says_so_on_stderr() {
+    // A full scale of 1e-9 V clips the healthy drive's sensor.acc (about 1e-6 m/s², 1 V/(m/s²)).
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |name: &str, full_scale: &str| {
+        let dir = tmp.path().join(name);
+        let o = hdvib(&[
+            "simulate",
+            "--set",
+            "simulation.duration=0.05",
+            "--set",
+            &format!("sensor.adc_full_scale={full_scale}"),
+            "--channels",
+            "yf.acc,sensor.acc",
+            "-q",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let clipped = read_json(&dir.join("run.json"))["stats"]["sensor"]["clipped_samples"]
+            .as_u64()
+            .unwrap();
+        (dir, clipped)
+    };
+    let (clipped_run, clipped) = run("clipped", "1e-9");
+    let (clean_run, none) = run("clean", "0.2");
+    assert!(clipped > 100 && none == 0, "{clipped} {none}");
+    let indicators = |dir: &Path, channel: &str| {
+        hdvib(&["indicators", dir.to_str().unwrap(), "--channel", channel])
+    };
+    let o = indicators(&clipped_run, "sensor.acc");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with("note: ")
+            && e.contains(&format!(
+                "{clipped} of 2560 samples of sensor.acc were clipped"
+            ))
+            && e.contains("sensor.adc_full_scale"),
+        "{e}"
+    );
+    // Nothing for the other channels, or for a record that did not clip.
+    for (dir, channel) in [(&clipped_run, "yf.acc"), (&clean_run, "sensor.acc")] {
+        let o = indicators(dir, channel);
+        assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
+    }
+}

@@ -60,6 +60,9 @@ pub struct Signal {
     pub channel: String,
     /// The unit, where the file says it (hdvib runs).
     pub unit: Option<String>,
+    /// Samples the ADC clipped at its full scale, where the run says so (`sensor.acc` of an
+    /// hdvib run: its `run.json`'s `stats.sensor.clipped_samples`); 0 otherwise.
+    pub clipped_samples: u64,
 }
 
 /// Relative tolerance on the steps of a CSV time column.
@@ -137,6 +140,7 @@ fn finish(
         sample_rate,
         channel,
         unit,
+        clipped_samples: 0,
     })
 }
 
@@ -192,6 +196,20 @@ struct Manifest {
     channels: Vec<ManifestChannel>,
     data: String,
     format: String,
+    #[serde(default)]
+    stats: Option<ManifestStats>,
+}
+
+#[derive(Deserialize)]
+struct ManifestStats {
+    #[serde(default)]
+    sensor: Option<ManifestSensor>,
+}
+
+#[derive(Deserialize)]
+struct ManifestSensor {
+    #[serde(default)]
+    clipped_samples: u64,
 }
 
 #[derive(Deserialize)]
@@ -330,7 +348,14 @@ fn read_run(
         }
     }
     let unit = m.channels[index].unit.clone();
-    finish(&data_path, samples, m.sample_rate, name.to_string(), unit)
+    let mut signal = finish(&data_path, samples, m.sample_rate, name.to_string(), unit)?;
+    if name == "sensor.acc" {
+        signal.clipped_samples = m
+            .stats
+            .and_then(|s| s.sensor)
+            .map_or(0, |s| s.clipped_samples);
+    }
+    Ok(signal)
 }
 
 // ---- .npy --------------------------------------------------------------------------------------

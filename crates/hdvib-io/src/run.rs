@@ -107,9 +107,13 @@ impl RunFiles {
         self
     }
 
-    /// The ADC whose codes the WAV holds, if it is of `sensor.acc`.
+    /// The ADC whose codes the WAV holds, if it is of `sensor.acc` and there is an ADC (without
+    /// one, the WAV is float32 as for any channel).
     fn pcm(&self) -> Option<Adc> {
-        self.wav.filter(Channel::is_sensor).and(self.adc)
+        self.wav
+            .filter(Channel::is_sensor)
+            .and(self.adc)
+            .filter(|a| !a.is_ideal())
     }
 
     /// Checks, before a run, that the files can be written for `channels` at `sample_rate`: the

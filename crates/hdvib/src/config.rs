@@ -180,7 +180,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("sensor.seed", "seed of the noise generator (xoshiro256**, Box-Muller)", "-", "chosen"),
     doc("sensor.antialias_order", "order of the Butterworth anti-alias low-pass (bilinear, pre-warped; 0 = none; at most 16)", "-", "assumed"),
     doc("sensor.antialias_cutoff", "-3 dB cutoff of the anti-alias filter as a fraction of simulation.sample_rate (in (0, 0.5))", "-", "assumed (0.4 fs)"),
-    doc("sensor.adc_bits", "ADC resolution, 16 or 24: step = adc_full_scale / 2^(bits-1), codes -2^(bits-1) ..= 2^(bits-1) - 1, clipped beyond; --wav sensor.acc writes the codes as int16/int24 PCM", "-", "assumed"),
+    doc("sensor.adc_bits", "ADC resolution, 16 or 24: step = adc_full_scale / 2^(bits-1), codes -2^(bits-1) ..= 2^(bits-1) - 1, clipped beyond; --wav sensor.acc writes the codes as int16/int24 PCM; 0: no ADC (sensor.acc is the analog signal, --wav writes it as float32)", "-", "assumed"),
     doc("sensor.adc_full_scale", "ADC input range +-adc_full_scale (in (0, 1e3)); in acceleration +-adc_full_scale / sensitivity", "V", "assumed"),
     KeyDoc {
         key: "faults",

@@ -305,6 +305,41 @@ fn a_small_full_scale_clips_and_counts() {
 }
 
 #[test]
+fn without_an_adc_sensor_acc_is_the_analog_signal_the_adc_rounds() {
+    // adc_bits = 0: nothing quantised or clipped, even at a full scale that clips at 24 bits;
+    // the 24-bit record is this one rounded to its step, within half a step.
+    let mut config = Preset::Exp1.config();
+    let options = SimOptions::from(&config.simulation)
+        .with_duration(0.01)
+        .with_settle(0.05);
+    let digital = simulate(&config, &options, "sensor.acc");
+    let q = Model::new(&config)
+        .unwrap()
+        .measurement()
+        .adc()
+        .acceleration_per_count();
+    config.sensor.adc_bits = 0;
+    config.sensor.adc_full_scale = 1e-9;
+    assert!(Model::new(&config).unwrap().measurement().adc().is_ideal());
+    let analog = simulate(&config, &options, "sensor.acc");
+    assert_eq!(analog.stats.sensor.unwrap().clipped_samples, 0);
+    let (a, d) = (
+        analog.channel("sensor.acc").unwrap(),
+        digital.channel("sensor.acc").unwrap(),
+    );
+    assert_eq!(digital.stats.sensor.unwrap().clipped_samples, 0);
+    for (x, y) in a.iter().zip(d) {
+        assert!((x - y).abs() <= 0.5 * q * (1.0 + 1e-9), "{x} vs {y}");
+    }
+    // (and it is not on the grid of steps)
+    assert!(a.iter().any(|x| ((x / q) - (x / q).round()).abs() > 0.1));
+    // At that full scale a 24-bit ADC clips.
+    config.sensor.adc_bits = 24;
+    let clipped = simulate(&config, &options, "sensor.acc");
+    assert!(clipped.stats.sensor.unwrap().clipped_samples > 0);
+}
+
+#[test]
 fn config_errors_name_the_key_and_the_valid_range() {
     let load = |set: &str| {
         hdvib::config::load(Preset::Exp1, None, &[set.to_string()])

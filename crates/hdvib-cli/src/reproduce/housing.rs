@@ -11,11 +11,13 @@ use super::summary::{HousingGroup, HousingPath};
 const MAX_HZ: f64 = 2000.0;
 /// Lines above this fraction of a record's largest are counted.
 const FLOOR: f64 = 1e-9;
-/// A group counts as measured when it stands this far above the ADC's quantisation floor.
+/// A group counts as resolved by a 24-bit ADC when it stands this far above its quantisation
+/// floor.
 const ABOVE_FLOOR: f64 = 10.0;
 
 /// Per carrier group `n fn` (the lines within ±fn/2 of it, harmonics of the response period
-/// only): the level of `yf` and of `sensor`, their ratio, and the housing's |H| there.
+/// only): the level of `yf` and of `sensor` (the analog `sensor.acc` of a sensor without ADC),
+/// their ratio, the housing's |H| there, and whether the paper's 24-bit ADC would resolve it.
 pub fn housing_path(
     model: &Model,
     yf: &[f64],
@@ -88,9 +90,14 @@ pub fn housing_path(
         })
         .collect();
     // The ADC's error on a periodic record is periodic: its power (q/S)²/12 spread over the
-    // T fs/2 harmonics of 1/T, of which a group holds fn T: a group floor of (q/S) √(fn/(3 fs)).
+    // T fs/2 harmonics of 1/T, of which a group holds fn T: a group floor of (q/S) √(fn/(3 fs)),
+    // for a 24-bit ADC of the sensor's full scale and sensitivity.
     let fs = yf.len() as f64 / duration;
-    let floor = model.measurement().adc().acceleration_per_count() * (fnz / (3.0 * fs)).sqrt();
+    let adc = hdvib::sensor::Adc {
+        bits: 24,
+        ..model.measurement().adc()
+    };
+    let floor = adc.acceleration_per_count() * (fnz / (3.0 * fs)).sqrt();
     let floor_db = db(floor / top_s);
     let groups: Vec<HousingGroup> = groups
         .into_iter()
@@ -99,10 +106,7 @@ pub fn housing_path(
             g
         })
         .collect();
-    let peak = groups
-        .iter()
-        .filter(|g| g.above_floor)
-        .max_by(|a, b| a.gain_db.total_cmp(&b.gain_db));
+    let peak = groups.iter().max_by(|a, b| a.gain_db.total_cmp(&b.gain_db));
     HousingPath {
         adc_floor_db: floor_db,
         housing_hz: housing.frequency,

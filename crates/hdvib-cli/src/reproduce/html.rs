@@ -442,13 +442,14 @@ fn housing_section(o: &mut String, s: &Summary) {
     let _ = writeln!(o, "<h2 id=\"housing\">The housing sensor: sidebands swelling near the rig's resonance (Fig. 21-22)</h2>\
         <p>The channel sensor.acc is what an accelerometer on the housing reads (docs/model.md §14): the bodies' support forces along the vertical, \
         which equal minus their inertial forces, drive a housing mode at {:.0} Hz (Fig. 22), damping ratio {} (assumed), and pass a Butterworth \
-        anti-alias filter and a 24-bit ADC. Per carrier group n fn (its lines within ±fn/2), the level in sensor.acc over that in yf.acc, \
-        relative to the median group's, follows the housing's |H|: the groups near the resonance are lifted whatever the speed, \
-        the paper's explanation of Fig. 21. Within a group the sideband-to-carrier ratio barely changes: the mode's half-power band \
-        ({:.0} Hz) is far wider than a group's sidebands (±6 fc). But the model's own groups fall by about 30 dB per order of fn: \
-        near 1008 Hz they are 110-170 dB below the largest in yf.acc, and the lift of at most 1/(2ζ) cannot raise them above \
-        the ADC's quantisation floor ({:.0} dB re the largest sensor.acc group; rows marked — read that floor). \
-        The rig's swelling needs content near 1 kHz that the 9-DoF model does not produce.</p>",
+        anti-alias filter; here the sensor has no ADC (sensor.adc_bits = 0), so that every group can be measured. Per carrier group n fn \
+        (its lines within ±fn/2), the level in sensor.acc over that in yf.acc, relative to the median group's (the lift), follows the \
+        housing's |H|: the groups near the resonance are lifted whatever the speed, the paper's explanation of Fig. 21. Within a group \
+        the sideband-to-carrier ratio barely changes: the mode's half-power band ({:.0} Hz) is far wider than a group's sidebands (±6 fc). \
+        But the model's own groups fall by about 30 dB per order of fn: near 1008 Hz they are 110-170 dB below the largest in yf.acc, and \
+        the lift of at most 1/(2ζ) cannot raise them above a 24-bit ADC's quantisation floor ({:.0} dB re the largest sensor.acc group; \
+        rows marked * lie under it, where the paper's DAQ would read that floor). The rig's visible swelling needs content near 1 kHz \
+        that the 9-DoF model does not produce.</p>",
         h.housing_hz, h.damping_ratio, 2.0 * h.damping_ratio * h.housing_hz, h.adc_floor_db);
     for e in s
         .experiments
@@ -469,7 +470,7 @@ fn housing_section(o: &mut String, s: &Summary) {
                 if g.above_floor {
                     format!("{v:.1}")
                 } else {
-                    "—".to_string()
+                    format!("{v:.1}*")
                 }
             };
             let _ = writeln!(

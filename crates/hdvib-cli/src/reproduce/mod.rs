@@ -76,9 +76,15 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     };
 
     // Each experiment's model, built once; exp1's serves the theory, stiffness and modes too.
+    // Its sensor has no ADC (`sensor.adc_bits = 0`, which changes no other channel): the
+    // housing section measures groups that lie under a 24-bit ADC's floor, and marks them.
     let models = EXPERIMENTS
         .iter()
-        .map(|e| Model::new(&e.preset.config()))
+        .map(|e| {
+            let mut config = e.preset.config();
+            config.sensor.adc_bits = 0;
+            Model::new(&config)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let exp1 = EXPERIMENTS
         .iter()

@@ -218,7 +218,7 @@ pub struct HousingPath {
     pub groups: Vec<HousingGroup>,
     /// The 24-bit ADC's quantisation floor of a group, dB re the largest group of `sensor.acc`.
     pub adc_floor_db: f64,
-    /// Of the groups 10 dB above that floor, the one `sensor.acc` lifts most over `yf.acc`, Hz.
+    /// The group that `sensor.acc` (the analog signal, no ADC) lifts most over `yf.acc`, Hz.
     pub peak_gain_hz: Option<f64>,
     /// That lift, dB over the median group's.
     pub peak_gain_db: Option<f64>,
@@ -243,7 +243,8 @@ pub struct HousingGroup {
     pub yf_sideband_db: f64,
     /// The same in `sensor.acc`.
     pub sensor_sideband_db: f64,
-    /// The group in `sensor.acc` stands 10 dB above the ADC's floor (else it reads the floor).
+    /// The group stands 10 dB above a 24-bit ADC's floor (else the paper's DAQ would read that
+    /// floor there; `sensor.acc` here has no ADC).
     pub above_floor: bool,
 }
 

@@ -49,7 +49,8 @@ pub struct Sensor {
     /// Cutoff (−3 dB) of the anti-alias filter as a fraction of the sample rate, in (0, 0.5)
     /// (0.4: 20.48 kHz at 51.2 kHz, assumed).
     pub antialias_cutoff: f64,
-    /// ADC resolution, bits: 16 or 24 (24).
+    /// ADC resolution, bits: 16 or 24 (24); 0 for no ADC (an ideal sensor: `sensor.acc` is the
+    /// analog signal, neither quantised nor clipped).
     pub adc_bits: u32,
     /// ADC full scale: the input range is ±`adc_full_scale` volts (0.2, assumed).
     pub adc_full_scale: f64,
@@ -116,11 +117,11 @@ pub(crate) fn validate(h: &Housing, s: &Sensor) -> Result<(), ConfigError> {
         0.5,
         " of the sample rate (below Nyquist)",
     )?;
-    if s.adc_bits != 16 && s.adc_bits != 24 {
+    if ![0, 16, 24].contains(&s.adc_bits) {
         return Err(ConfigError::invalid(
             "sensor.adc_bits",
             s.adc_bits,
-            "must be 16 or 24",
+            "must be 16 or 24 (or 0 for no ADC)",
         ));
     }
     in_open_range("sensor.adc_full_scale", s.adc_full_scale, 0.0, 1e3, " V")

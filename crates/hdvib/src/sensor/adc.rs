@@ -6,7 +6,7 @@ use serde::Serialize;
 /// An ADC behind a sensor of some sensitivity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Adc {
-    /// Resolution, bits (16 or 24).
+    /// Resolution, bits (16 or 24; 0: no ADC, see [`Adc::is_ideal`]).
     pub bits: u32,
     /// Full scale: the input range is ±`full_scale` V.
     pub full_scale: f64,
@@ -15,8 +15,16 @@ pub struct Adc {
 }
 
 impl Adc {
-    /// The step `q = FS / 2^(bits−1)`, V per count.
+    /// Whether there is no ADC (`bits = 0`): the sensor's signal is recorded as it is.
+    pub fn is_ideal(&self) -> bool {
+        self.bits == 0
+    }
+
+    /// The step `q = FS / 2^(bits−1)`, V per count (0 without an ADC).
     pub fn volts_per_count(&self) -> f64 {
+        if self.is_ideal() {
+            return 0.0;
+        }
         self.full_scale / (1u64 << (self.bits - 1)) as f64
     }
 
@@ -25,8 +33,11 @@ impl Adc {
         self.volts_per_count() / self.sensitivity
     }
 
-    /// The largest code, `2^(bits−1) − 1` (the smallest is `−2^(bits−1)`).
+    /// The largest code, `2^(bits−1) − 1` (the smallest is `−2^(bits−1)`; 0 without an ADC).
     pub fn max_code(&self) -> i32 {
+        if self.is_ideal() {
+            return 0;
+        }
         ((1u64 << (self.bits - 1)) - 1) as i32
     }
 

@@ -139,9 +139,13 @@ impl SensorStream {
         self.antialias.push(a)
     }
 
-    /// The digitised acceleration (m/s²) at the sample whose support force is `force` (N).
+    /// The digitised acceleration (m/s²) at the sample whose support force is `force` (N); the
+    /// analog one without an ADC ([`Adc::is_ideal`]).
     pub fn push(&mut self, force: f64) -> f64 {
         let a = self.analog(force);
+        if self.adc.is_ideal() {
+            return a;
+        }
         let (code, clipped) = self.adc.code(a);
         self.clipped += u64::from(clipped);
         self.adc.acceleration(code)
