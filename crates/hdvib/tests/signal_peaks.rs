@@ -184,14 +184,24 @@ fn the_sliding_noise_floor_is_the_median_of_each_window_to_the_bit() {
             .collect()
     };
     let mut rng = Lcg(7);
-    for (n, half_width) in [(3, 1), (10, 4), (1000, 32), (5000, 7)] {
-        // Noise, with ties (a quantised stretch) and exact zeros, as spectra have.
+    for (n, half_width, signed) in [
+        (3, 1, false),
+        (10, 4, false),
+        (1000, 32, false),
+        (5000, 7, false),
+        (2000, 32, true),
+    ] {
+        // Noise, with ties (a quantised stretch) and exact zeros, as spectra have; and any
+        // order `total_cmp` knows: negative values, −0 against +0, infinities.
         let a: Vec<f64> = (0..n)
             .map(|k| {
-                let x = rng.next().abs();
+                let x = if signed { rng.next() } else { rng.next().abs() };
                 match k % 5 {
                     0 => (x * 8.0).floor() / 8.0,
+                    1 if signed && k % 3 == 0 => -0.0,
                     1 => 0.0,
+                    2 if signed && k % 7 == 0 => f64::INFINITY,
+                    3 if signed && k % 7 == 0 => f64::NEG_INFINITY,
                     _ => x,
                 }
             })

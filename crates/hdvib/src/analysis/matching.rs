@@ -114,11 +114,16 @@ pub fn energy_share(spectrum: &Spectrum, features: &FeatureSet, tolerance_hz: f6
         .collect();
     let mut share = EnergyShare::default();
     let mut total = 0.0;
+    // The first line at or above the bin's frequency: the bins rise, so it only moves up (what
+    // `lines.partition_point(|l| l.0 < f)` finds, without a search per bin).
+    let mut at = 0;
     for (i, a) in spectrum.amplitude.iter().enumerate().skip(1) {
         let f = spectrum.frequency(i);
         let e = a * a;
         total += e;
-        let at = lines.partition_point(|l| l.0 < f);
+        while at < lines.len() && lines[at].0 < f {
+            at += 1;
+        }
         let near = [at.checked_sub(1), Some(at)]
             .into_iter()
             .flatten()

@@ -135,32 +135,46 @@ pub fn noise_floor(amplitude: &[f64], floor: NoiseFloor) -> Vec<f64> {
 /// held inside the slice at its ends), for `2 half_width < amplitude.len()`.
 ///
 /// The window is kept sorted (by `f64::total_cmp`) as it slides: one value leaves and one
-/// enters per step, each placed by binary search, so a step costs a memmove of at most the
-/// window rather than a selection over it. The window's values are those a selection would see,
-/// so its middle one is the same number.
+/// enters per step, each placed by binary search, and the values between the two
+/// places shift by one (a third of the window on average) rather than a selection over it. The
+/// window's values are those a selection would see, so its middle one is the same number.
 fn sliding_median(amplitude: &[f64], half_width: usize) -> Vec<f64> {
     let n = amplitude.len();
     let width = 2 * half_width + 1;
-    let mut window: Vec<f64> = amplitude[..width].to_vec();
-    window.sort_unstable_by(f64::total_cmp);
+    // Each value as its key in `f64::total_cmp`'s order, an integer (the sign bit flips the
+    // rest): the window is kept sorted by key, and a place in it is the count of keys below,
+    // found by binary search on integers.
+    let key = |v: f64| {
+        let bits = v.to_bits() as i64;
+        bits ^ ((((bits >> 63) as u64) >> 1) as i64)
+    };
+    let value = |k: i64| f64::from_bits((k ^ ((((k >> 63) as u64) >> 1) as i64)) as u64);
+    let mut window: Vec<i64> = amplitude[..width].iter().map(|&v| key(v)).collect();
+    window.sort_unstable();
+    let below = |window: &[i64], k: i64| window.partition_point(|&w| w < k);
     let mut start = 0;
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         let wanted = i.saturating_sub(half_width).min(n - width);
         if wanted > start {
-            let leaving = amplitude[start];
-            let at = window
-                .binary_search_by(|v| v.total_cmp(&leaving))
-                .unwrap_or_else(|at| at);
-            window.remove(at);
-            let entering = amplitude[start + width];
-            let at = window
-                .binary_search_by(|v| v.total_cmp(&entering))
-                .unwrap_or_else(|at| at);
-            window.insert(at, entering);
+            let leaving = key(amplitude[start]);
+            let entering = key(amplitude[start + width]);
+            // The leaving value's first place, and the entering one's in the window as it
+            // stands (leaving included).
+            let out_at = below(&window, leaving);
+            let into = below(&window, entering);
+            if into <= out_at {
+                // Those in [into, out) move up over the leaving value.
+                window.copy_within(into..out_at, into + 1);
+                window[into] = entering;
+            } else {
+                // Those in (out, into) move down over it; the entering value goes before `into`.
+                window.copy_within(out_at + 1..into, out_at);
+                window[into - 1] = entering;
+            }
             start = wanted;
         }
-        out.push(window[half_width]);
+        out.push(value(window[half_width]));
     }
     out
 }

@@ -88,13 +88,17 @@ pub fn amplitude_spectrum(
 ) -> Result<Spectrum, SignalError> {
     check_signal(x, sample_rate)?;
     let n = x.len();
-    let w = window.coefficients(n);
     let mut fft = RealForward::new(n);
     let input = fft.input();
     input.copy_from_slice(x);
     detrend.apply_in_place(input);
-    input.iter_mut().zip(&w).for_each(|(v, wk)| *v *= wk);
-    let sum_w: f64 = w.iter().sum();
+    // The window's samples as they are applied (summed in the order `Σ w` would take them).
+    let mut sum_w = -0.0;
+    for (i, v) in input.iter_mut().enumerate() {
+        let wk = window.coefficient(i, n);
+        *v *= wk;
+        sum_w += wk;
+    }
     let amplitude = fft
         .run()
         .iter()

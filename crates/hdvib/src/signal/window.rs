@@ -88,23 +88,31 @@ impl Window {
     /// `scipy.signal.get_window(name, n)`. `n = 0` gives an empty vector and `n = 1` gives `[1.0]`
     /// (as scipy does).
     pub fn coefficients(&self, n: usize) -> Vec<f64> {
+        (0..n).map(|i| self.coefficient(i, n)).collect()
+    }
+
+    /// Sample `i` of the `n`-sample window ([`Window::coefficients`]`(n)[i]`, without building
+    /// the others), for `i < n`.
+    #[inline]
+    pub fn coefficient(&self, i: usize, n: usize) -> f64 {
         if n <= 1 {
-            return vec![1.0; n];
+            return 1.0;
         }
-        let terms = self.cosine_terms();
-        (0..n)
-            .map(|i| {
-                let phase = 2.0 * PI * i as f64 / n as f64;
-                terms
-                    .iter()
-                    .enumerate()
-                    .map(|(m, a)| {
-                        let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
-                        sign * a * (m as f64 * phase).cos()
-                    })
-                    .sum()
+        let phase = 2.0 * PI * i as f64 / n as f64;
+        self.cosine_terms()
+            .iter()
+            .enumerate()
+            .map(|(m, a)| {
+                let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+                // (cos 0 = 1 exactly: the constant term needs no cosine)
+                let c = if m == 0 {
+                    1.0
+                } else {
+                    (m as f64 * phase).cos()
+                };
+                sign * a * c
             })
-            .collect()
+            .sum()
     }
 
     /// Coherent gain of the `n`-sample window: `Σ w / n` (dimensionless; 1 for rectangular,
