@@ -336,13 +336,29 @@ impl RunWriter {
         let path = &self.data_path;
         match &mut self.data {
             Data::Npy(out) => {
+                // Row-major little-endian rows, each cell written in place.
+                let size = match self.dtype {
+                    Dtype::F64 => 8,
+                    Dtype::F32 => 4,
+                };
+                let width = columns.len() * size;
                 self.bytes.clear();
-                for k in 0..n {
-                    for c in columns {
-                        match self.dtype {
-                            Dtype::F64 => self.bytes.extend_from_slice(&c[k].to_le_bytes()),
-                            Dtype::F32 => {
-                                self.bytes.extend_from_slice(&(c[k] as f32).to_le_bytes())
+                self.bytes.resize(n * width, 0);
+                if width > 0 {
+                    let rows = self.bytes.chunks_exact_mut(width).enumerate();
+                    match self.dtype {
+                        Dtype::F64 => {
+                            for (k, row) in rows {
+                                for (c, cell) in columns.iter().zip(row.chunks_exact_mut(8)) {
+                                    cell.copy_from_slice(&c[k].to_le_bytes());
+                                }
+                            }
+                        }
+                        Dtype::F32 => {
+                            for (k, row) in rows {
+                                for (c, cell) in columns.iter().zip(row.chunks_exact_mut(4)) {
+                                    cell.copy_from_slice(&(c[k] as f32).to_le_bytes());
+                                }
                             }
                         }
                     }
