@@ -285,7 +285,8 @@ pub struct FaultFrequency {
 /// `n = 1..=harmonics` of each, with sidebands `k = −sidebands..=sidebands` of its modulation
 /// (see [`Family`]); a sideband below 0 Hz is listed at `|hz|` (a real signal's line at `−f` is
 /// its line at `f`), one at 0 Hz is left out. Each harmonic's sideband nearest 0 Hz,
-/// `k = −round(n f / f_mod)`, is listed as well when it lies beyond `±sidebands`: impulses at the
+/// `k = −round(n f / f_mod)`, is listed as well when it lies beyond `±sidebands` (and
+/// `sidebands > 0`: without sidebands only the harmonics are listed): impulses at the
 /// rate `f` that a window repeating at `f_mod` lets through make every line `n f + k f_mod`, and
 /// when the window has sharp edges (a ball crossing the load zone's edge, docs/model.md §13.3)
 /// the strongest envelope line is this slow beat of the impulses' phase against the window.
@@ -330,7 +331,7 @@ pub fn fault_lines(
             // The sideband nearest 0 Hz, the harmonic's beat against the modulation, listed too
             // when it lies beyond the others (see the docs above).
             let beat = if modulation > 0.0 && carrier / modulation < 1e6 {
-                Some(-(carrier / modulation).round() as i32).filter(|k| k.abs() > kk)
+                Some(-(carrier / modulation).round() as i32).filter(|k| kk > 0 && k.abs() > kk)
             } else {
                 None
             };
@@ -492,5 +493,49 @@ mod tests {
         let json = serde_json::to_value(&s).unwrap();
         assert_eq!(json["fn"], 50.0);
         assert_eq!(json["lines"][0]["family"], "C0");
+    }
+
+    #[test]
+    fn fault_families_list_each_harmonic_s_beat_against_its_modulation() {
+        // exp1's ball defect: strikes at 2 BSF = 571.287 Hz, the cage at 27.1715 Hz relative to
+        // the cam; 2 BSF − 21 · 27.1715 = 0.685 Hz, 4 BSF − 42 · 27.1715 = 1.370 Hz.
+        let (bsf, cage) = (285.643_593_2, 27.171_532_8);
+        let faults = [
+            FaultFrequency {
+                fault: 0,
+                kind: "bearing".into(),
+                name: "bsf".into(),
+                hz: bsf,
+            },
+            FaultFrequency {
+                fault: 0,
+                kind: "bearing".into(),
+                name: "cage".into(),
+                hz: cage,
+            },
+        ];
+        let lines = fault_lines(&faults, 50.0, 2, 6);
+        let find = |n: u32, k: i32| {
+            lines
+                .iter()
+                .find(|l| l.family == Family::Bsf && l.n == n && l.k == k)
+                .map(|l| l.hz)
+        };
+        assert!((find(1, -21).unwrap() - (2.0 * bsf - 21.0 * cage)).abs() < 1e-12);
+        assert!((find(2, -42).unwrap() - 1.369_993).abs() < 1e-5);
+        // Each harmonic: 13 sidebands and its beat; the cage's harmonics have no modulation.
+        let bsf_lines = lines.iter().filter(|l| l.family == Family::Bsf).count();
+        assert_eq!(bsf_lines, 2 * (13 + 1));
+        assert_eq!(lines.iter().filter(|l| l.family == Family::Cage).count(), 2);
+        // Without sidebands, no beat; with enough of them, the beat is one of them (not twice).
+        assert!(fault_lines(&faults, 50.0, 2, 0).iter().all(|l| l.k == 0));
+        let wide = fault_lines(&faults, 50.0, 1, 30);
+        assert_eq!(
+            wide.iter()
+                .filter(|l| l.family == Family::Bsf && l.k == -21)
+                .count(),
+            1
+        );
+        assert_eq!(wide.iter().filter(|l| l.family == Family::Bsf).count(), 61);
     }
 }

@@ -2,7 +2,7 @@
 //! housing sensor's channel `sensor.acc` of the exp1 drive: a flexspline tooth's root crack raises
 //! the C0 carriers (2n fn, its tooth-pass harmonics) and leaves C− and C+; a circular spline
 //! tooth's raises C− and C+ and leaves C0; each bearing defect's envelope spectrum (2-6 kHz, above
-//! the housing mode) has its own family at its strongest peak.
+//! the housing mode) has its own family at its strongest fault line, near its strongest peak.
 //!
 //! `hdvib envelope --auto` names each bearing defect at its strongest envelope line too
 //! (docs/model.md §13.3, §13.5).

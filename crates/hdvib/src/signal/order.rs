@@ -215,8 +215,6 @@ fn parameter(name: &'static str, value: impl ToString, expected: String) -> Sign
     }
 }
 
-/// Check a shaft angle against its record: as long, finite, and monotone (non-decreasing or
-/// non-increasing, advancing overall). Returns the direction, `+1` or `−1`.
 /// The travel of `angle` in `direction` (+1 forward, −1 reverse), in output samples (`n` per
 /// revolution) from `direction · angle[0]`: steps against `direction` count 0, so the result is
 /// monotone and stands still wherever the shaft turns the other way.
@@ -247,6 +245,7 @@ fn travel(angle: &[f64], samples: usize, direction: f64, n: f64) -> Result<Vec<f
     Ok(s)
 }
 
+/// Check a shaft angle against its record: as long, and finite.
 fn check_length_and_finite(angle: &[f64], samples: usize) -> Result<(), SignalError> {
     if angle.len() != samples {
         return Err(parameter(
@@ -265,6 +264,8 @@ fn check_length_and_finite(angle: &[f64], samples: usize) -> Result<(), SignalEr
     Ok(())
 }
 
+/// Check a shaft angle against its record: as long, finite, and monotone (non-decreasing or
+/// non-increasing, advancing overall). Returns the direction, `+1` or `−1`.
 pub(crate) fn check_angle(
     angle: &[f64],
     samples: usize,
