@@ -1,12 +1,11 @@
 //! How `orders` and `spectrogram` know the input shaft's angle at every sample: an angle channel,
 //! a speed channel, a tacho pulse train (a channel or a file), or a constant speed.
 
-use std::f64::consts::PI;
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
-use hdvib::signal::{angle_from_speed, angle_from_tacho};
+use hdvib::signal::{angle_at_constant_speed, angle_from_speed, angle_from_tacho};
 use hdvib_io::read::{read_signal, Signal};
 
 use crate::spectrum_cmd::SignalArgs;
@@ -114,9 +113,7 @@ impl ShaftArgs {
             if !(rpm.is_finite() && rpm != 0.0 && rpm.abs() <= hdvib::limits::SPEED_RPM) {
                 bail!("--rpm {rpm}: must be a nonzero number of revolutions per minute, at most 1e6 in size");
             }
-            (0..n)
-                .map(|j| 2.0 * PI * rpm / 60.0 * j as f64 / fs)
-                .collect()
+            angle_at_constant_speed(rpm, n, fs)
         } else {
             bail!(
                 "the input shaft's angle is needed: give --angle-channel C, --rpm-channel C, \

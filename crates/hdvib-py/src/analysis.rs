@@ -606,9 +606,7 @@ fn shaft_angle(
                 hdvib::error::number(limits::SPEED_RPM)
             )));
         }
-        return Ok((0..samples)
-            .map(|j| std::f64::consts::TAU * rpm / 60.0 * j as f64 / fs)
-            .collect());
+        return Ok(hdvib::signal::angle_at_constant_speed(rpm, samples, fs));
     }
     let ppr = match ppr {
         Some(n) if (1..=1_000_000).contains(&n) => n,

@@ -78,7 +78,10 @@ pub use order::{
 pub use peaks::{find_peaks, noise_floor, refine_peak, NoiseFloor, Peak, PeakOptions, Refinement};
 pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};
 pub use stft::{stft, stft_segments, Stft, StftOptions, StftPadding, STFT_MAX_VALUES};
-pub use tacho::{angle_from_pulse_times, angle_from_speed, angle_from_tacho, tacho_edges};
+pub use tacho::{
+    angle_at_constant_speed, angle_from_pulse_times, angle_from_speed, angle_from_tacho,
+    tacho_edges,
+};
 pub use welch::{welch, welch_amplitude, Psd, WelchOptions};
 pub use window::Window;
 pub use zoom::zoom_spectrum;

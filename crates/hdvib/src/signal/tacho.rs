@@ -173,6 +173,15 @@ pub fn angle_from_tacho(
     angle_from_pulse_times(&edges, pulses_per_rev, pulses.len(), sample_rate)
 }
 
+/// The shaft angle at each of `samples` samples (at `sample_rate` Hz) of a shaft turning at the
+/// constant speed `rpm` (revolutions per minute), rad: `2π · rpm/60 · j / sample_rate`, 0 at the
+/// first sample. The caller checks the speed (finite, nonzero).
+pub fn angle_at_constant_speed(rpm: f64, samples: usize, sample_rate: f64) -> Vec<f64> {
+    (0..samples)
+        .map(|j| 2.0 * PI * rpm / 60.0 * j as f64 / sample_rate)
+        .collect()
+}
+
 /// The shaft angle at every sample of a sampled speed `rpm` (revolutions per minute, sampled at
 /// `sample_rate` Hz), rad: the trapezoidal integral of `2π · rpm / 60` from 0 at the first
 /// sample (exact for a speed linear between samples).
