@@ -8,9 +8,12 @@ accuracy, all measured in the same run on the same machine.
 1. Full default run: `hdvib simulate --out DIR` (exp1: 20.2 s record + 0.5 s settle at 51.2 kHz,
    all 27 channels, written to npy), wall time of the whole command (median of --repeat), and the
    real-time factor = record length / wall time.
-   The same with `--set simulation.threads=1` (one core: the coupled system).
-2. Accuracy on one steady period: every translational channel of the default (ABM6) and of RK4 at
-   12 substeps against RK4 at 48, as max |x - x_ref| / max |x_ref| (examples/accuracy.rs).
+   The same with `--set simulation.threads=1` (one core: the two subsystems in lock-step), and,
+   as baselines in the same run, on one thread with the previous default (`method = "abm6"`) and
+   the paper's RK4 at 12 substeps.
+2. Accuracy on one steady period: every translational channel of the default (EABM6), of ABM6 and
+   of RK4 at 12 substeps against RK4 at 48, as max |x - x_ref| / max |x_ref|
+   (examples/accuracy.rs).
 3. Peer: on a short record (0.5 s settle + 0.1 s, the 18 translational channels), hdvib's default
    run and scipy's solve_ivp(DOP853) (bench/peer_scipy.py, max_step = half a sample so its dense
    output meets the same accuracy) are both compared with an hdvib DOPRI5 run at rtol 1e-12; the
@@ -95,6 +98,19 @@ def main():
             "simulate_only_s": json.load(open(os.path.join(tmp, "one", "run.json")))["wall_time_s"],
             "real_time_factor": manifest["duration"] / statistics.median(one),
         }
+        # 1b'. Baselines on one thread in the same run: the previous default and the paper's RK4.
+        for method in ("abm6", "rk4"):
+            base = []
+            for _ in range(args.repeat):
+                start = time.perf_counter()
+                run([HDVIB, "simulate", "-q", "--force", "--set", "simulation.threads=1", "--set",
+                     f"simulation.method={method}", "--out", os.path.join(tmp, method)])
+                base.append(time.perf_counter() - start)
+            out[f"full_one_thread_{method}"] = {
+                "wall_s_median": statistics.median(base),
+                "real_time_factor": manifest["duration"] / statistics.median(base),
+                "default_speedup": statistics.median(base) / out["full_one_thread"]["wall_s_median"],
+            }
         # 1c. Integration throughput: one channel (yf.acc: the translational subsystem) on one
         #     thread, from run.json's simulate-only wall time.
         one_ch = []
@@ -141,13 +157,14 @@ def main():
             "vs_full_worst": max(dev.values()),
             "vs_full_worst_channel": max(dev, key=dev.get),
         }
-        # 2. Accuracy of the default (ABM6) and of RK4 at 12 substeps, both against RK4 at 48, on
-        #    one steady period.
+        # 2. Accuracy of the default (EABM6), of ABM6 and of RK4 at 12 substeps, all against RK4 at
+        #    48, on one steady period.
         def worst_of(*argv, **env):
             text = run([ACCURACY, *argv], env=dict(os.environ, PERIODS="1", **env)).stdout
             return float([l for l in text.splitlines() if l.startswith("worst")][0].split()[1])
 
         out["accuracy"] = {
+            "eabm6_worst_relative_error": worst_of("exp1", "0", "48", METHOD="eabm6"),
             "abm6_worst_relative_error": worst_of("exp1", "0", "48", METHOD="abm6"),
             "rk4_12_worst_relative_error": worst_of("exp1", "12", "48"),
             "against": "RK4 48 substeps, one period",
@@ -212,6 +229,10 @@ def main():
           f"{f['real_time_factor']:.1f}x real time")
     print(f"  on one thread (simulation.threads = 1): {o['wall_s_median']:.2f} s wall (simulate alone "
           f"{o['simulate_only_s']:.2f} s), {o['real_time_factor']:.1f}x real time")
+    for method in ("abm6", "rk4"):
+        b = out[f"full_one_thread_{method}"]
+        print(f"    baseline, same run, one thread, method = {method}: {b['wall_s_median']:.2f} s wall, "
+              f"{b['real_time_factor']:.1f}x real time (the default is {b['default_speedup']:.2f}x faster)")
     i = out["integration"]
     print(f"integration throughput ({i['integrated_s']:.1f} s integrated, simulate alone): one channel "
           f"(yf.acc), one thread {i['one_channel_one_thread_rtf']:.1f}x real time; all channels, one thread "
@@ -223,8 +244,9 @@ def main():
           f"periodicity defect {r['periodicity_defect']:.1e}; against the full run: translational "
           f"displacements and velocities {r['vs_full_translational_state']:.1e} of their peaks, worst channel "
           f"{r['vs_full_worst_channel']} {r['vs_full_worst']:.1e} (the full run's own drift, docs/model.md 9.10)")
-    print(f"accuracy (worst translational channel, of its peak, vs {a['against']}): default abm6 "
-          f"{a['abm6_worst_relative_error']:.2e}, rk4 at 12 substeps {a['rk4_12_worst_relative_error']:.2e}")
+    print(f"accuracy (worst translational channel, of its peak, vs {a['against']}): default eabm6 "
+          f"{a['eabm6_worst_relative_error']:.2e}, abm6 {a['abm6_worst_relative_error']:.2e}, "
+          f"rk4 at 12 substeps {a['rk4_12_worst_relative_error']:.2e}")
     print(f"peer ({q['record']}): hdvib {q['hdvib_wall_s']:.3f} s (error {q['hdvib_worst_error_vs_ref']:.1e}), "
           f"scipy DOP853 {q['scipy_wall_s']:.2f} s (error {q['scipy_worst_error_vs_ref']:.1e}, nfev {q['scipy_nfev']}): "
           f"scipy/hdvib = {q['scipy_over_hdvib']:.0f}")

@@ -45,7 +45,7 @@ const CASES: &[Case] = &[
             "--out",
             "o",
         ],
-        &["about 6.66e17 integration steps", "--max-steps"],
+        &["about 1.02e17 integration steps", "--max-steps"],
     ),
     case(
         &[
@@ -66,7 +66,7 @@ const CASES: &[Case] = &[
             "--out",
             "o",
         ],
-        &["about 1.34e15 integration steps", "limit of 1e10"],
+        &["about 2.07e14 integration steps", "limit of 1e10"],
     ),
     case(
         &[
@@ -163,7 +163,7 @@ const CASES: &[Case] = &[
         &[
             "simulate",
             "--set",
-            "simulation.abm6_substeps=100000",
+            "simulation.eabm6_substeps=100000",
             "--out",
             "o",
         ],
@@ -171,7 +171,7 @@ const CASES: &[Case] = &[
     ),
     case(
         &["simulate", "--set", "simulation.settle=1e9", "--out", "o"],
-        &["about 6.66e14 integration steps"],
+        &["about 1.02e14 integration steps"],
     ),
     case(
         &["simulate", "--set", "rollers.count=1000000", "--out", "o"],

@@ -133,9 +133,14 @@ fn quick_reproduction_writes_a_self_contained_report() {
             "no disagreement names {needle}"
         );
     }
-    // The strongest line near the translational modes is far below anything visible.
+    // Near the translational modes there is no line at all (EABM6), or only far below anything
+    // visible (ABM6 found one at -175 dB).
     let band = &experiments[0]["resonant_band"];
-    assert!(band["strongest_db"].as_f64().unwrap() < -100.0, "{band}");
+    assert!(band["band_hz"].is_array(), "{band}");
+    assert!(
+        band["strongest_db"].as_f64().is_none_or(|db| db < -100.0),
+        "{band}"
+    );
     // The run's wall time is recorded (benchmarks, not tests, judge it).
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
 }

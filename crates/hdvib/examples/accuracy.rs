@@ -1,8 +1,9 @@
 //! Accuracy of a run against a converged reference: `cargo run --release --example accuracy --
 //! PRESET SUBSTEPS [REFERENCE_SUBSTEPS]`; prints, per translational channel, max |x − x_ref| / max |x_ref|.
 //! The reference is RK4 with REFERENCE_SUBSTEPS (4 × SUBSTEPS); the run under test is RK4 with
-//! SUBSTEPS, or with `METHOD=abm6` ABM6 with `abm6_substeps = SUBSTEPS` (0: chosen per
-//! subsystem), or with `RTOL=...` Dormand-Prince. `CHANNELS=all` compares all 27 channels.
+//! SUBSTEPS, or with `METHOD=abm6` (`METHOD=eabm6`) ABM6 (EABM6) with `abm6_substeps`
+//! (`eabm6_substeps`) `= SUBSTEPS` (0: chosen per subsystem), or with `RTOL=...` Dormand-Prince.
+//! `CHANNELS=all` compares all 27 channels; `THREADS`, `SETTLE`, `PERIODS` set those keys.
 
 use hdvib::parameters::Preset;
 use hdvib::simulate::{no_progress, SimOptions};
@@ -20,14 +21,18 @@ fn main() {
         .into_iter()
         .filter(|c| all || c.is_translational())
         .collect();
-    let abm6 = std::env::var("METHOD").as_deref() == Ok("abm6");
+    let method = std::env::var("METHOD").unwrap_or_default();
     let with_substeps = |s: u32, test: bool| {
         let mut c = preset.config();
         c.simulation.method = hdvib::parameters::Method::Rk4;
         c.simulation.substeps = s;
-        if test && abm6 {
+        if test && method == "abm6" {
             c.simulation.method = hdvib::parameters::Method::Abm6;
             c.simulation.abm6_substeps = s;
+        }
+        if test && method == "eabm6" {
+            c.simulation.method = hdvib::parameters::Method::Eabm6;
+            c.simulation.eabm6_substeps = s;
         }
         if test {
             if let Ok(v) = std::env::var("RTOL") {
@@ -38,6 +43,9 @@ fn main() {
         }
         if let Ok(v) = std::env::var("SETTLE") {
             c.simulation.settle = v.parse().unwrap();
+        }
+        if let Ok(v) = std::env::var("THREADS") {
+            c.simulation.threads = v.parse().unwrap();
         }
         if let Ok(v) = std::env::var("PERIODS") {
             c.simulation.periods = v.parse().unwrap();

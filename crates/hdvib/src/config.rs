@@ -159,9 +159,10 @@ pub const KEY_DOCS: &[KeyDoc] = &[
         source: "absent",
         example: Some("2.0"),
     },
-    doc("simulation.method", "integrator: \"rk4\" (fixed step, substeps per sample; the paper's), \"abm6\" (Adams-Bashforth-Moulton 6, PECE, fixed steps: abm6_substeps; 5x faster at 25x the accuracy) or \"dopri5\" (adaptive Dormand-Prince 5(4), dense output)", "-", "paper Sec. 5.2; docs/model.md §9"),
+    doc("simulation.method", "integrator: \"eabm6\" (exponential Adams-Bashforth-Moulton 6, PECE, about each subsystem's averaged linear part, which it takes exactly: fixed steps, eabm6_substeps, one per sample for a steady record), \"rk4\" (fixed step, substeps per sample; the paper's), \"abm6\" (Adams-Bashforth-Moulton 6, PECE, fixed steps: abm6_substeps) or \"dopri5\" (adaptive Dormand-Prince 5(4), dense output)", "-", "paper Sec. 5.2; docs/model.md §9.15"),
     doc("simulation.substeps", "RK4 steps per output sample; 12 keeps every translational channel of exp1 within 1e-6 of its peak against a converged run (accelerations need it: they are the small difference of large stiffness and mesh forces); at least 2 at 51.2 kHz, or RK4 is unstable for the 30.8 kHz torsional mode", "-", "chosen (README, Accuracy)"),
     doc("simulation.abm6_substeps", "abm6 steps per output sample; 0 = the fewest that keep each integrated subsystem's fastest mode (frozen over a period) at omega h <= 0.40, chosen per subsystem", "-", "chosen; docs/model.md §9.12"),
+    doc("simulation.eabm6_substeps", "eabm6 steps per output sample; 0 = chosen per subsystem: the fewest (from 1 for a steady record, from omega h <= 0.25 of the fastest mode when the record holds free vibration) whose recurrence does not grow on the system frozen at 128 instants of a period; exp1: 1 and 1 (a move: 5 and 16); a given count is checked the same way", "-", "chosen; docs/model.md §9.15"),
     doc("simulation.rtol", "relative tolerance of dopri5", "-", "chosen"),
     doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
     doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "docs/model.md §5"),
@@ -434,6 +435,27 @@ pub fn explain(error: &SimulateError) -> String {
             )
             .to_string()
             }
+            IntegrationError::Grows {
+                step,
+                time,
+                growth,
+                steps,
+                steps_needed,
+                ..
+            } => ConfigError::invalid(
+                "simulation.eabm6_substeps",
+                *steps,
+                format!(
+                    "EABM6 with step {step:.3e} s grows by a factor {growth:.9} per step on the \
+                     {subsystem} system frozen at t = {time:.4e} s (its stiffness there is too \
+                     far from the mean); {}",
+                    match steps_needed {
+                        Some(n) => format!("use eabm6_substeps >= {n}, or 0 to choose"),
+                        None => "use method = \"abm6\" or \"rk4\"".to_string(),
+                    }
+                ),
+            )
+            .to_string(),
             IntegrationError::NonFinite { time, state, value } => format!(
                 "integration blew up at t = {time:.6e} s: state `{state}` = {value} (reduce the \
                  step: raise simulation.substeps, or use method = \"dopri5\")"
@@ -593,19 +615,39 @@ fn unused_keys(c: &Config) -> Vec<(&'static str, &'static str)> {
                 "simulation.rtol",
                 "simulation.atol",
                 "simulation.abm6_substeps",
+                "simulation.eabm6_substeps",
             ],
             "simulation.method = \"rk4\" has fixed steps, set by substeps; set method = \
-             \"dopri5\" to use tolerances, \"abm6\" to use abm6_substeps",
+             \"dopri5\" to use tolerances, \"abm6\" or \"eabm6\" to use their substeps",
         ),
         Method::Abm6 => add(
-            &["simulation.rtol", "simulation.atol", "simulation.substeps"],
+            &[
+                "simulation.rtol",
+                "simulation.atol",
+                "simulation.substeps",
+                "simulation.eabm6_substeps",
+            ],
             "simulation.method = \"abm6\" has fixed steps, set by abm6_substeps; set method = \
-             \"dopri5\" to use tolerances, \"rk4\" to use substeps",
+             \"dopri5\" to use tolerances, \"rk4\" or \"eabm6\" to use their substeps",
+        ),
+        Method::Eabm6 => add(
+            &[
+                "simulation.rtol",
+                "simulation.atol",
+                "simulation.substeps",
+                "simulation.abm6_substeps",
+            ],
+            "simulation.method = \"eabm6\" has fixed steps, set by eabm6_substeps; set method = \
+             \"dopri5\" to use tolerances, \"rk4\" or \"abm6\" to use their substeps",
         ),
         Method::Dopri5 => add(
-            &["simulation.substeps", "simulation.abm6_substeps"],
-            "simulation.method = \"dopri5\" chooses its steps; set method = \"rk4\" or \
-             \"abm6\" to use fixed steps",
+            &[
+                "simulation.substeps",
+                "simulation.abm6_substeps",
+                "simulation.eabm6_substeps",
+            ],
+            "simulation.method = \"dopri5\" chooses its steps; set method = \"rk4\", \
+             \"abm6\" or \"eabm6\" to use fixed steps",
         ),
     }
     if c.simulation.duration.is_some() {
@@ -1079,7 +1121,7 @@ mod tests {
         );
         let e = load_err(None, &["simulation.rtol=1e-6"]);
         assert!(
-            e.contains("simulation.method = \"abm6\" has fixed steps"),
+            e.contains("simulation.method = \"eabm6\" has fixed steps"),
             "{e}"
         );
         let e = load_err(None, &["simulation.duration=1.0", "simulation.periods=3"]);

@@ -309,6 +309,9 @@ impl OdeSystem<12> for Translational<'_> {
     fn forcing(&self, t: f64) -> ExcitationState {
         self.0.excitation.parts_at(t, Parts::TRANSLATION)
     }
+    fn kinematic_rows(&self) -> usize {
+        6
+    }
     fn forcing_on_grid(&self, t0: f64, dt: f64, out: &mut [ExcitationState]) {
         self.0.excitation.on_grid(t0, dt, Parts::TRANSLATION, out)
     }
@@ -331,6 +334,9 @@ impl OdeSystem<6> for Torsional<'_> {
     #[inline]
     fn forcing(&self, t: f64) -> ExcitationState {
         self.0.excitation.parts_at(t, Parts::TORSION)
+    }
+    fn kinematic_rows(&self) -> usize {
+        3
     }
     fn forcing_on_grid(&self, t0: f64, dt: f64, out: &mut [ExcitationState]) {
         self.0.excitation.on_grid(t0, dt, Parts::TORSION, out)

@@ -232,6 +232,31 @@ pub enum IntegrationError {
         /// The fewest steps per sample that are stable.
         steps_needed: f64,
     },
+    /// An exponential method's step for which the explicit part makes the recurrence grow: on
+    /// the system frozen at an instant, one step multiplies some solution by more than 1.
+    #[error(
+        "{method} with step {step:.3e} s grows by a factor {growth:.9} per step on the system \
+         frozen at t = {time:.4e} s (its stiffness there is too far from the mean for the step); \
+         {}",
+        match steps_needed {
+            Some(n) => format!("use {n} or more steps per sample"),
+            None => format!("no step count up to {steps} per sample is stable"),
+        }
+    )]
+    Grows {
+        /// The method, e.g. `EABM6`.
+        method: &'static str,
+        /// The step, s.
+        step: f64,
+        /// The instant whose frozen system grows most, s.
+        time: f64,
+        /// The largest modulus of an eigenvalue of one step's recurrence there.
+        growth: f64,
+        /// The steps per sample given (or the most tried when none was stable).
+        steps: u32,
+        /// The fewest steps per sample that do not grow, if any up to the most tried.
+        steps_needed: Option<u32>,
+    },
     /// A setting of the method out of its range.
     #[error("{setting} = {value}: {expected}")]
     Setting {

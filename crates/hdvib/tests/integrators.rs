@@ -1,10 +1,11 @@
 //! The integrators against the closed-form damped, harmonically forced oscillator, their
-//! observed orders of convergence, and ABM6's stability bound.
+//! observed orders of convergence, ABM6's stability bound, and the exponential ABM6 on a stiff
+//! oscillator with a varying stiffness.
 
 use std::ops::ControlFlow;
 
-use hdvib::integrate::test_problems::DampedOscillator;
-use hdvib::integrate::{Abm6, Dopri5, Integrator, Rk4, SampleGrid, ABM6_STABILITY_LIMIT};
+use hdvib::integrate::test_problems::{DampedOscillator, ParametricOscillator};
+use hdvib::integrate::{Abm6, Dopri5, Eabm6, Integrator, Rk4, SampleGrid, ABM6_STABILITY_LIMIT};
 
 const OSC: DampedOscillator = DampedOscillator {
     mass: 1.0,
@@ -114,6 +115,195 @@ fn abm6_converges_with_order_six() {
     // At RK4's steps, a quarter of its evaluations buy 100 times the accuracy here.
     let (abm6, rk4) = (abm6_error(8), rk4_error(8));
     assert!(abm6 < 1e-2 * rk4, "abm6 {abm6:e}, rk4 {rk4:e}");
+}
+
+/// EABM6's largest error of `x` (of its peak) on [`OSC`] forced at `force_hz` instead.
+fn eabm6_error(substeps: u32, force_hz: f64) -> f64 {
+    let system = DampedOscillator { force_hz, ..OSC };
+    let mut err: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    Eabm6 {
+        substeps: Some(substeps),
+    }
+    .integrate(
+        &system,
+        [X0, V0],
+        grid(200.0, 401),
+        &mut |_, t, y: &[f64; 2], _: &[f64; 2]| {
+            let exact = system.exact(t, X0, V0);
+            err = err.max((y[0] - exact[0]).abs());
+            peak = peak.max(exact[0].abs());
+            ControlFlow::Continue(())
+        },
+    )
+    .unwrap();
+    err / peak
+}
+
+#[test]
+fn eabm6_converges_with_order_six() {
+    // About the oscillator's own linear part the rest is the force alone: the polynomials
+    // interpolate it with order 6.
+    // Forced at 40 Hz against 200 Hz samples (at 3 Hz the errors are at rounding already).
+    let errors: Vec<f64> = [2, 4, 8].map(|s| eabm6_error(s, 40.0)).to_vec();
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        // Measured 6.0 and 6.5.
+        assert!(
+            (5.7..=6.8).contains(&order),
+            "observed order {order:.3} from errors {errors:?}"
+        );
+    }
+    // The free response is exact, so only the forced one errs: ahead of ABM6 at equal steps.
+    let (eabm6, abm6) = (eabm6_error(8, OSC.force_hz), abm6_error(8));
+    assert!(eabm6 < abm6, "eabm6 {eabm6:e}, abm6 {abm6:e}");
+}
+
+#[test]
+fn eabm6_carries_the_free_response_exactly_at_any_step() {
+    // ωh = 3: ABM6 (bound 0.527) and RK4 (2.83) would blow up; after the five RK4 start steps
+    // the exponential method propagates the free response as the closed form does.
+    let free = DampedOscillator { force: 0.0, ..OSC };
+    let omega = (free.stiffness / free.mass).sqrt();
+    let sample_rate = omega / 3.0;
+    let mut start = None;
+    let mut worst: f64 = 0.0;
+    Eabm6 { substeps: Some(1) }
+        .integrate(
+            &free,
+            [X0, V0],
+            grid(sample_rate, 2001),
+            &mut |k: usize, t: f64, y: &[f64; 2], _: &[f64; 2]| {
+                match start {
+                    None if k == 5 => start = Some((t, *y)),
+                    Some((t5, y5)) => {
+                        let exact = free.exact(t - t5, y5[0], y5[1]);
+                        worst = worst.max((y[0] - exact[0]).abs() / y5[0].hypot(y5[1] / omega));
+                    }
+                    None => {}
+                }
+                ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
+    assert!(worst <= 1e-12, "{worst:e}");
+}
+
+/// The parametric oscillator of the drive's torsion in miniature: a 3 kHz mode (`ωh = 3.8` at
+/// 5 kHz), lightly damped (ζ = 0.02), forced at 150 Hz, whose stiffness varies by
+/// `±stiffness_variation` at 40 Hz.
+fn parametric(stiffness_variation: f64) -> ParametricOscillator {
+    ParametricOscillator {
+        mean: DampedOscillator {
+            mass: 1.0,
+            damping: 2.0 * 0.02 * 18_849.6,
+            stiffness: 18_849.6 * 18_849.6,
+            force: 1.0,
+            force_hz: 150.0,
+        },
+        stiffness_variation,
+        variation_hz: 40.0,
+    }
+}
+
+const PARAMETRIC_RATE: f64 = 5_000.0;
+
+/// The mean linear part of [`parametric`].
+fn mean_linear(system: &ParametricOscillator) -> [[f64; 2]; 2] {
+    let m = &system.mean;
+    [[0.0, 1.0], [-m.stiffness / m.mass, -m.damping / m.mass]]
+}
+
+/// `x` of the parametric oscillator for 2000 samples: by EABM6 about its mean stiffness with
+/// `eabm6` steps per sample, or by RK4 with `rk4_substeps`.
+fn parametric_run(
+    system: &ParametricOscillator,
+    eabm6: Option<u32>,
+    rk4_substeps: u32,
+) -> Vec<f64> {
+    let mut x = Vec::new();
+    let mut record = |_: usize, _: f64, y: &[f64; 2], _: &[f64; 2]| {
+        x.push(y[0]);
+        ControlFlow::Continue(())
+    };
+    let grid = grid(PARAMETRIC_RATE, 2000);
+    match eabm6 {
+        Some(substeps) => Eabm6 {
+            substeps: Some(substeps),
+        }
+        .integrate_about(system, &mean_linear(system), [0.0, 0.0], grid, &mut record)
+        .unwrap(),
+        None => Rk4 {
+            substeps: rk4_substeps,
+        }
+        .integrate(system, [0.0, 0.0], grid, &mut record)
+        .unwrap(),
+    };
+    x
+}
+
+/// The steps [`Eabm6::stable_for`] chooses for [`parametric`] frozen at 64 instants of its
+/// variation's period, or its refusal of `given` steps.
+fn parametric_steps(
+    system: &ParametricOscillator,
+    given: Option<u32>,
+) -> Result<u32, hdvib::IntegrationError> {
+    let frozen: Vec<(f64, [[f64; 2]; 2])> = (0..64)
+        .map(|i| {
+            let t = i as f64 / 64.0 / system.variation_hz;
+            (t, hdvib::integrate::jacobian_at(system, t))
+        })
+        .collect();
+    Eabm6 { substeps: given }
+        .stable_for(&mean_linear(system), &frozen, PARAMETRIC_RATE)
+        .map(|m| m.substeps.unwrap())
+}
+
+#[test]
+fn eabm6_takes_a_stiff_oscillator_with_a_varying_stiffness_at_the_steps_it_chooses() {
+    for variation in [0.02, 0.1] {
+        let system = parametric(variation);
+        let reference = parametric_run(&system, None, 256);
+        let peak = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        // The steady response: after 1000 samples (77 time constants of the mode's decay).
+        let error = |x: &[f64]| {
+            x[1000..]
+                .iter()
+                .zip(&reference[1000..])
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+                / peak
+        };
+        let steps = parametric_steps(&system, None).unwrap();
+        let (at_steps, at_twice) = (
+            error(&parametric_run(&system, Some(steps), 0)),
+            error(&parametric_run(&system, Some(2 * steps), 0)),
+        );
+        // The reference is converged: RK4 at half its substeps is within 1.3e-11.
+        assert!(error(&parametric_run(&system, None, 128)) < 1e-10);
+        if variation == 0.02 {
+            // Measured: one step, 5.7e-7; two, 6.5e-9.
+            assert_eq!(steps, 1);
+            assert!(at_steps < 1e-6, "{at_steps:e}");
+        } else {
+            // ±10 % at ωh = 3.8 grows at one step (by 1.095 per step), so two are chosen
+            // (8.3e-9, and 1.3e-10 at four); one step given is refused, naming two.
+            assert_eq!(steps, 2);
+            assert!(at_steps < 1e-7, "{at_steps:e}");
+            match parametric_steps(&system, Some(1)) {
+                Err(hdvib::IntegrationError::Grows {
+                    growth,
+                    steps_needed: Some(2),
+                    ..
+                }) => assert!(growth > 1.05, "{growth}"),
+                other => panic!("{other:?}"),
+            }
+            // The frozen test is conservative: the varying system at one step does not blow up,
+            // but it is 1.5e-5 off, 1800 times the two steps' error.
+            let one = error(&parametric_run(&system, Some(1), 0));
+            assert!(one > 100.0 * at_steps, "{one:e}");
+        }
+        assert!(at_twice < at_steps / 32.0, "{at_twice:e} vs {at_steps:e}");
+    }
 }
 
 /// The amplitude of an undamped, unforced oscillator after `steps` ABM6 steps of `omega_h`.
@@ -301,6 +491,18 @@ fn step_counts_are_pinned() {
         .unwrap();
     counts.push(format!(
         "abm6 4 substeps: {} steps, {} evaluations",
+        s.steps, s.derivative_evaluations
+    ));
+    let s = Eabm6 { substeps: Some(4) }
+        .integrate(
+            &OSC,
+            [X0, V0],
+            grid(200.0, 401),
+            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+        )
+        .unwrap();
+    counts.push(format!(
+        "eabm6 4 substeps: {} steps, {} evaluations",
         s.steps, s.derivative_evaluations
     ));
     insta::assert_snapshot!(counts.join("\n"));

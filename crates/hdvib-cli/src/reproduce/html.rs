@@ -271,7 +271,7 @@ fn agreement_section(o: &mut String, s: &Summary) {
             e.preset, t.iterations, t.time_domain_difference, t.first_order_time_difference
         );
     }
-    let _ = writeln!(o, "</table><p>The time-domain differences are relative to the record's peak; the exact solution's is the time integration's own error (the configured integrator: ABM6 by default, docs/model.md §9.12).</p>");
+    let _ = writeln!(o, "</table><p>The time-domain differences are relative to the record's peak; the exact solution's is the time integration's own error (the configured integrator: EABM6 by default, docs/model.md §9.15).</p>");
     if let Some(e) = s.experiments.first() {
         figure(
             o,

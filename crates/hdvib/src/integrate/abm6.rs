@@ -22,8 +22,8 @@
 //! not of its average, so that the stiffnesses' variation is inside the margin.
 
 use super::{
-    axpy, check_finite, check_fixed_step, hand_over, visit, IntegrationStats, Integrator, Observer,
-    OdeSystem, SampleGrid,
+    axpy, check_fixed_step, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid,
+    SampleStepper,
 };
 use crate::error::IntegrationError;
 
@@ -125,30 +125,13 @@ impl Integrator for Abm6 {
     ) -> Result<IntegrationStats, IntegrationError> {
         self.check(0.0, grid.sample_rate)?;
         let mut stepper = Stepper::new(*self, system, y0, grid.sample_rate);
-        if grid.samples == 0 {
-            return Ok(IntegrationStats::default());
-        }
-        let last_sample = grid.first + grid.samples as u64 - 1;
-        for j in 0..=last_sample {
-            visit(
-                system,
-                &grid,
-                observer,
-                j,
-                (&stepper.y, stepper.derivative()),
-            )?;
-            if j == last_sample {
-                break;
-            }
-            stepper.advance(j);
-        }
-        Ok(stepper.stats)
+        super::drive(&mut stepper, system, grid, observer)
     }
 }
 
 /// The ABM6 integration of one system, advanced one output sample at a time: what
-/// [`Abm6::integrate`] runs, and what [`integrate_split`] runs two of in lock-step.
-struct Stepper<'a, S: OdeSystem<N>, const N: usize> {
+/// [`Abm6::integrate`] runs, and what [`super::integrate_split`] runs two of in lock-step.
+pub(crate) struct Stepper<'a, S: OdeSystem<N>, const N: usize> {
     system: &'a S,
     substeps: usize,
     h: f64,
@@ -169,7 +152,7 @@ struct Stepper<'a, S: OdeSystem<N>, const N: usize> {
 }
 
 impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
-    fn new(method: Abm6, system: &'a S, y0: [f64; N], sample_rate: f64) -> Self {
+    pub(crate) fn new(method: Abm6, system: &'a S, y0: [f64; N], sample_rate: f64) -> Self {
         let substeps = method.substeps.unwrap_or(1).max(1) as usize;
         let mut hist = [[0.0; N]; 6];
         hist[0] = system.derivative(&system.forcing(0.0), &y0);
@@ -191,13 +174,21 @@ impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
             },
         }
     }
+}
 
-    /// `ẏ` at the current sample.
+impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Stepper<'_, S, N> {
+    fn state(&self) -> &[f64; N] {
+        &self.y
+    }
+
     fn derivative(&self) -> &[f64; N] {
         &self.hist[self.newest]
     }
 
-    /// From sample `j` to sample `j + 1`.
+    fn stats(&self) -> IntegrationStats {
+        self.stats
+    }
+
     fn advance(&mut self, j: u64) {
         let (system, s, h) = (self.system, self.substeps, self.h);
         let t = j as f64 / self.sample_rate;
@@ -217,7 +208,15 @@ impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
                 self.next_kink = system.next_kink(t_step + h);
             }
             if self.steps_taken < self.start_until {
-                *y = rk4_start(system, *y, self.hist[self.newest], t_step, h, end);
+                *y = rk4_start(
+                    system,
+                    *y,
+                    self.hist[self.newest],
+                    t_step,
+                    h,
+                    end,
+                    START_SUBSTEPS,
+                );
                 self.stats.derivative_evaluations += 4 * START_SUBSTEPS as u64 - 1;
             } else {
                 let hist = &self.hist;
@@ -253,66 +252,24 @@ impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
     }
 }
 
-/// Integrates two independent systems `a` (state of `NA`) and `b` (of `NB`) in lock-step on this
-/// thread, each with its own ABM6 steps (`method_a`, `method_b`), calling `observer` at every
-/// output sample with their states and derivatives side by side (`a`'s first; `NA + NB = N`).
-/// Each system's numbers are those of integrating it alone, to the bit. Returns the work of
-/// each.
-#[allow(clippy::too_many_arguments)]
-pub fn integrate_split<A, B, const NA: usize, const NB: usize, const N: usize>(
-    (method_a, a, ya): (Abm6, &A, [f64; NA]),
-    (method_b, b, yb): (Abm6, &B, [f64; NB]),
-    grid: SampleGrid,
-    observer: &mut impl Observer<N>,
-) -> Result<(IntegrationStats, IntegrationStats), IntegrationError>
-where
-    A: OdeSystem<NA>,
-    B: OdeSystem<NB>,
-{
-    assert_eq!(NA + NB, N, "the observer's state holds both systems'");
-    method_a.check(0.0, grid.sample_rate)?;
-    method_b.check(0.0, grid.sample_rate)?;
-    let mut first = Stepper::new(method_a, a, ya, grid.sample_rate);
-    let mut second = Stepper::new(method_b, b, yb, grid.sample_rate);
-    if grid.samples == 0 {
-        return Ok(Default::default());
-    }
-    let last_sample = grid.first + grid.samples as u64 - 1;
-    let (mut y, mut f) = ([0.0; N], [0.0; N]);
-    for j in 0..=last_sample {
-        let t = j as f64 / grid.sample_rate;
-        check_finite(a, t, &first.y)?;
-        check_finite(b, t, &second.y)?;
-        y[..NA].copy_from_slice(&first.y);
-        y[NA..].copy_from_slice(&second.y);
-        f[..NA].copy_from_slice(first.derivative());
-        f[NA..].copy_from_slice(second.derivative());
-        hand_over(&grid, observer, j, (&y, &f))?;
-        if j == last_sample {
-            break;
-        }
-        first.advance(j);
-        second.advance(j);
-    }
-    Ok((first.stats, second.stats))
-}
-
-/// One step of `h` from `(t, y)` with derivative `f0` by RK4 with [`START_SUBSTEPS`] substeps,
-/// the excitations at the inner instants evaluated directly (`end` at `t + h`).
-fn rk4_start<S: OdeSystem<N>, const N: usize>(
+/// One step of `h` from `(t, y)` with derivative `f0` by RK4 with `substeps` substeps
+/// ([`START_SUBSTEPS`] for ABM6), the excitations at the inner instants evaluated directly
+/// (`end` at `t + h`).
+pub(super) fn rk4_start<S: OdeSystem<N>, const N: usize>(
     system: &S,
     mut y: [f64; N],
     f0: [f64; N],
     t: f64,
     h: f64,
     end: &S::Forcing,
+    substeps: usize,
 ) -> [f64; N] {
-    let dt = h / START_SUBSTEPS as f64;
+    let dt = h / substeps as f64;
     let mut k1 = f0;
-    for i in 0..START_SUBSTEPS {
+    for i in 0..substeps {
         let t0 = t + i as f64 * dt;
         let mid = system.forcing(t0 + 0.5 * dt);
-        let last = i + 1 == START_SUBSTEPS;
+        let last = i + 1 == substeps;
         let stop = if last { *end } else { system.forcing(t0 + dt) };
         let k2 = system.derivative(&mid, &axpy(&y, 0.5 * dt, &k1));
         let k3 = system.derivative(&mid, &axpy(&y, 0.5 * dt, &k2));

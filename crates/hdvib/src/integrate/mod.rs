@@ -6,6 +6,9 @@
 //!   sample instants (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.5).
 //! - [`abm6`]: Adams–Bashforth–Moulton 6 in PECE mode, fixed steps (two evaluations per step,
 //!   the excitations at the steps' instants only).
+//! - [`eabm6`]: exponential Adams–Bashforth–Moulton 6 (PECE), fixed steps: a constant linear
+//!   part integrated exactly through matrix exponentials, the rest by ABM6's polynomials, so a
+//!   stiff mode sets no step (one evaluation of the excitations per step).
 //!
 //! A system separates its time-dependent inputs ([`OdeSystem::forcing`]) from the state map
 //! ([`OdeSystem::derivative`]) so an integrator evaluates the excitations once per distinct time
@@ -17,11 +20,15 @@
 
 pub mod abm6;
 pub mod dopri5;
+pub mod eabm6;
 pub mod rk4;
 pub mod test_problems;
 
-pub use abm6::{integrate_split, Abm6, ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT};
+pub use abm6::{Abm6, ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT};
 pub use dopri5::Dopri5;
+pub use eabm6::{
+    jacobian_at, Eabm6, EABM6_GROWTH_LIMIT, EABM6_MAX_AUTO_STEPS, EABM6_TRANSIENT_LIMIT,
+};
 pub use rk4::{Rk4, RK4_STABILITY_LIMIT};
 
 use std::ops::ControlFlow;
@@ -57,6 +64,8 @@ pub enum Solver {
     Dopri5(Dopri5),
     /// Adams–Bashforth–Moulton 6 (PECE), fixed steps.
     Abm6(Abm6),
+    /// Exponential Adams–Bashforth–Moulton 6 (PECE), fixed steps.
+    Eabm6(Eabm6),
 }
 
 impl Solver {
@@ -75,6 +84,7 @@ impl Solver {
         match self {
             Solver::Rk4(m) => Some(m.substeps),
             Solver::Abm6(m) => m.substeps,
+            Solver::Eabm6(m) => m.substeps,
             Solver::Dopri5(_) => None,
         }
     }
@@ -86,6 +96,7 @@ impl Integrator for Solver {
             Solver::Rk4(m) => m.name(),
             Solver::Dopri5(m) => m.name(),
             Solver::Abm6(m) => m.name(),
+            Solver::Eabm6(m) => m.name(),
         }
     }
 
@@ -94,6 +105,7 @@ impl Integrator for Solver {
             Solver::Rk4(m) => m.check(omega_max, sample_rate),
             Solver::Dopri5(m) => m.check(omega_max, sample_rate),
             Solver::Abm6(m) => m.check(omega_max, sample_rate),
+            Solver::Eabm6(m) => m.check(omega_max, sample_rate),
         }
     }
 
@@ -108,6 +120,7 @@ impl Integrator for Solver {
             Solver::Rk4(m) => m.integrate(system, y0, grid, observer),
             Solver::Dopri5(m) => m.integrate(system, y0, grid, observer),
             Solver::Abm6(m) => m.integrate(system, y0, grid, observer),
+            Solver::Eabm6(m) => m.integrate(system, y0, grid, observer),
         }
     }
 }
@@ -131,6 +144,13 @@ pub trait OdeSystem<const N: usize> {
     /// Name of state component `i`, for error messages.
     fn state_name(&self, i: usize) -> String {
         format!("y[{i}]")
+    }
+    /// `K` when the first `K` equations are `ẏᵣ = yᵣ₊ₖ` exactly (a second-order system whose
+    /// state is `[q, q̇]`, with `K = N/2`), else 0 (the default). An exponential integrator about
+    /// a linear part with those rows ([`Eabm6`]) then knows that they leave nothing to the rest
+    /// and skips them; the numbers are the same.
+    fn kinematic_rows(&self) -> usize {
+        0
     }
     /// The first time after `t` (s) at which the inputs' time derivatives jump (the joins of a
     /// speed profile's pieces, say), or `f64::INFINITY` (the default: smooth). A multistep
@@ -293,4 +313,115 @@ pub(crate) fn hand_over<const N: usize>(
         return Err(IntegrationError::Stopped { time: t });
     }
     Ok(())
+}
+
+/// A fixed-step integration of one system advanced one output sample at a time, which
+/// [`drive`] runs alone and [`integrate_split`] runs two of in lock-step.
+pub(crate) trait SampleStepper<const N: usize> {
+    /// The state at the current sample.
+    fn state(&self) -> &[f64; N];
+    /// `ẏ` at the current sample.
+    fn derivative(&self) -> &[f64; N];
+    /// The work done so far.
+    fn stats(&self) -> IntegrationStats;
+    /// From sample `j` to sample `j + 1`.
+    fn advance(&mut self, j: u64);
+}
+
+/// The stepper of a fixed-step multistep or exponential `solver` ([`Abm6`], its steps chosen;
+/// [`Eabm6`] about the linear part `linear`) for `system` from `y0`, at `sample_rate` (Hz).
+/// Refuses the other methods, which are not run in lock-step.
+pub(crate) fn sample_stepper<'s, S: OdeSystem<N>, const N: usize>(
+    solver: Solver,
+    system: &'s S,
+    linear: &[[f64; N]; N],
+    y0: [f64; N],
+    sample_rate: f64,
+) -> Result<Box<dyn SampleStepper<N> + 's>, IntegrationError> {
+    match solver {
+        Solver::Abm6(m) => {
+            m.check(0.0, sample_rate)?;
+            Ok(Box::new(abm6::Stepper::new(m, system, y0, sample_rate)))
+        }
+        Solver::Eabm6(m) => Ok(Box::new(eabm6::Eabm6Stepper::new(
+            m,
+            system,
+            linear,
+            y0,
+            sample_rate,
+        )?)),
+        other => Err(IntegrationError::Setting {
+            setting: "method",
+            value: other.name().to_string(),
+            expected: "abm6 or eabm6 to integrate two systems in lock-step".to_string(),
+        }),
+    }
+}
+
+/// Runs `stepper` (of `system`, at its initial state) over `grid`, handing each sample to
+/// `observer`.
+pub(crate) fn drive<S: OdeSystem<N>, const N: usize>(
+    stepper: &mut impl SampleStepper<N>,
+    system: &S,
+    grid: SampleGrid,
+    observer: &mut impl Observer<N>,
+) -> Result<IntegrationStats, IntegrationError> {
+    if grid.samples == 0 {
+        return Ok(IntegrationStats::default());
+    }
+    let last_sample = grid.first + grid.samples as u64 - 1;
+    for j in 0..=last_sample {
+        visit(
+            system,
+            &grid,
+            observer,
+            j,
+            (stepper.state(), stepper.derivative()),
+        )?;
+        if j == last_sample {
+            break;
+        }
+        stepper.advance(j);
+    }
+    Ok(stepper.stats())
+}
+
+/// Integrates two independent systems `a` (state of `NA`) and `b` (of `NB`) in lock-step on this
+/// thread, each by its own stepper (`first`, `second`, which start from the initial states),
+/// calling `observer` at every
+/// output sample with their states and derivatives side by side (`a`'s first; `NA + NB = N`).
+/// Each system's numbers are those of integrating it alone, to the bit. Returns the work of
+/// each.
+pub(crate) fn integrate_split<A, B, const NA: usize, const NB: usize, const N: usize>(
+    (first, a): (&mut dyn SampleStepper<NA>, &A),
+    (second, b): (&mut dyn SampleStepper<NB>, &B),
+    grid: SampleGrid,
+    observer: &mut impl Observer<N>,
+) -> Result<(IntegrationStats, IntegrationStats), IntegrationError>
+where
+    A: OdeSystem<NA>,
+    B: OdeSystem<NB>,
+{
+    assert_eq!(NA + NB, N, "the observer's state holds both systems'");
+    if grid.samples == 0 {
+        return Ok(Default::default());
+    }
+    let last_sample = grid.first + grid.samples as u64 - 1;
+    let (mut y, mut f) = ([0.0; N], [0.0; N]);
+    for j in 0..=last_sample {
+        let t = j as f64 / grid.sample_rate;
+        check_finite(a, t, first.state())?;
+        check_finite(b, t, second.state())?;
+        y[..NA].copy_from_slice(first.state());
+        y[NA..].copy_from_slice(second.state());
+        f[..NA].copy_from_slice(first.derivative());
+        f[NA..].copy_from_slice(second.derivative());
+        hand_over(&grid, observer, j, (&y, &f))?;
+        if j == last_sample {
+            break;
+        }
+        first.advance(j);
+        second.advance(j);
+    }
+    Ok((first.stats(), second.stats()))
 }

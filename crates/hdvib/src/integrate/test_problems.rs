@@ -60,4 +60,43 @@ impl OdeSystem<2> for DampedOscillator {
     fn state_name(&self, i: usize) -> String {
         ["x", "v"][i].to_string()
     }
+    fn kinematic_rows(&self) -> usize {
+        1
+    }
+}
+
+/// A damped oscillator whose stiffness varies in time (a Mathieu oscillator), under a harmonic
+/// force: `m ẍ + c ẋ + k (1 + ε cos 2π fk t) x = F cos(2π f t)`, state `[x, ẋ]`. No closed
+/// form: its oracle is a converged run. The varying stiffness is what an exponential integrator
+/// about the mean stiffness integrates explicitly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParametricOscillator {
+    /// The oscillator at its mean stiffness.
+    pub mean: DampedOscillator,
+    /// Relative amplitude ε of the stiffness's variation.
+    pub stiffness_variation: f64,
+    /// Frequency fk of the stiffness's variation, Hz.
+    pub variation_hz: f64,
+}
+
+impl OdeSystem<2> for ParametricOscillator {
+    /// The force, N, and the stiffness, N/m.
+    type Forcing = (f64, f64);
+    fn forcing(&self, t: f64) -> (f64, f64) {
+        let m = &self.mean;
+        (
+            m.force * (std::f64::consts::TAU * m.force_hz * t).cos(),
+            m.stiffness
+                * (1.0
+                    + self.stiffness_variation
+                        * (std::f64::consts::TAU * self.variation_hz * t).cos()),
+        )
+    }
+    fn derivative(&self, &(force, stiffness): &(f64, f64), y: &[f64; 2]) -> [f64; 2] {
+        let m = &self.mean;
+        [y[1], (force - m.damping * y[1] - stiffness * y[0]) / m.mass]
+    }
+    fn kinematic_rows(&self) -> usize {
+        1
+    }
 }

@@ -128,6 +128,13 @@ impl AveragedSystem {
     /// The slowest decay rate of the free response, `min |Re λ|` over the eigenvalues `λ` of the
     /// state matrix `[[0, I], [−Ā, −C̄]]`, 1/s; `None` if they cannot be computed.
     pub fn slowest_decay_rate(&self) -> Option<f64> {
+        eigenvalues(&self.state_matrix())
+            .map(|l| l.iter().map(|z| z.re.abs()).fold(f64::INFINITY, f64::min))
+    }
+
+    /// The state matrix `[[0, I], [−Ā, −C̄]]` of the averaged system for the state `[q, q̇]`
+    /// (`2H × 2H`; 1/s and 1/s² in its blocks): `ẏ = A y + [0, b̄]`.
+    pub fn state_matrix(&self) -> DMatrix<f64> {
         let h = self.stiffness_over_mass.nrows();
         let mut a = DMatrix::<f64>::zeros(2 * h, 2 * h);
         for i in 0..h {
@@ -137,7 +144,23 @@ impl AveragedSystem {
                 a[(h + i, h + j)] = -self.damping_over_mass[(i, j)];
             }
         }
-        eigenvalues(&a).map(|l| l.iter().map(|z| z.re.abs()).fold(f64::INFINITY, f64::min))
+        a
+    }
+
+    /// [`AveragedSystem::state_matrix`] in the state order of a system of `N` states whose
+    /// degree of freedom `r` has its displacement and velocity at `layout[r]` (as given to
+    /// [`AveragedSystem::of_layout`]); rows and columns of states outside the layout are zero.
+    pub fn state_matrix_in<const N: usize>(&self, layout: &[(usize, usize)]) -> [[f64; N]; N] {
+        let a = self.state_matrix();
+        let h = layout.len();
+        let index = |i: usize| if i < h { layout[i].0 } else { layout[i - h].1 };
+        let mut out = [[0.0; N]; N];
+        for i in 0..2 * h {
+            for j in 0..2 * h {
+                out[index(i)][index(j)] = a[(i, j)];
+            }
+        }
+        out
     }
 
     /// Undamped natural angular frequencies `sqrt(|λ|)` of `Ā`, rad/s, ascending; `None` if `Ā`

@@ -263,6 +263,9 @@ pub enum Method {
     Dopri5,
     /// Adams–Bashforth–Moulton 6 in PECE mode with `abm6_substeps` fixed steps per sample.
     Abm6,
+    /// Exponential Adams–Bashforth–Moulton 6 (PECE) about each subsystem's averaged linear
+    /// part, with `eabm6_substeps` fixed steps per sample.
+    Eabm6,
 }
 
 /// Initial state of the integration.
@@ -288,7 +291,7 @@ pub struct Simulation {
     /// Record length, s; overrides `periods` when present (absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
-    /// Integration method ("abm6"; "rk4" is the paper's).
+    /// Integration method ("eabm6"; "rk4" is the paper's).
     pub method: Method,
     /// RK4 steps per output sample (12: the fewest that keep every translational channel of exp1
     /// within 1e-6 of its peak against a converged run; see the README).
@@ -297,6 +300,10 @@ pub struct Simulation {
     /// stable (0).
     #[serde(default)]
     pub abm6_substeps: u32,
+    /// Exponential ABM6 steps per output sample; 0 = the fewest that do not grow on each
+    /// integrated subsystem frozen over a period (0).
+    #[serde(default)]
+    pub eabm6_substeps: u32,
     /// Relative tolerance of the adaptive method (1e-9).
     pub rtol: f64,
     /// Absolute tolerance of the adaptive method, in state units (m, m/s, rad, rad/s) (1e-15).

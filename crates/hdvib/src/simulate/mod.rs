@@ -25,7 +25,7 @@ use std::ops::ControlFlow;
 use crate::checks;
 use crate::dof::Channel;
 use crate::error::{OptionError, SimulateError};
-use crate::integrate::{Abm6, Dopri5, Integrator, Rk4, Solver};
+use crate::integrate::{Abm6, Dopri5, Eabm6, Integrator, Rk4, Solver};
 use crate::model::Model;
 use crate::parameters::{Config, Initial, Method, Simulation};
 
@@ -45,8 +45,8 @@ pub enum RecordLength {
 pub struct Limits {
     /// Most integration steps a run may take, settling included (default 1e10, about half an
     /// hour on a 2-core machine of 2026; exp1's default run takes 1.4e7). RK4 takes `substeps`
-    /// per sample, ABM6 its `substeps` or, when they are chosen per subsystem,
-    /// [`ABM6_AUTO_STEPS_ESTIMATE`]; Dormand-Prince is estimated at [`DOPRI5_STEPS_PER_SAMPLE`].
+    /// per sample, ABM6 and EABM6 their `substeps` or, when they are chosen per subsystem,
+    /// [`ABM6_AUTO_STEPS_ESTIMATE`] and [`EABM6_AUTO_STEPS_ESTIMATE`]; Dormand-Prince is estimated at [`DOPRI5_STEPS_PER_SAMPLE`].
     pub max_steps: f64,
     /// Most bytes a record held in memory may take, `samples × channels × 8` (default 4 GiB;
     /// exp1's default record with all 27 channels takes 224 MB). [`Model::simulate_to`] streams
@@ -67,6 +67,10 @@ impl Default for Limits {
 /// (exp1's torsion takes 13 at 51.2 kHz, its translation 3).
 pub const ABM6_AUTO_STEPS_ESTIMATE: f64 = 13.0;
 
+/// EABM6 steps per sample that [`Limits::max_steps`] assumes when they are chosen per subsystem
+/// (exp1's steady response takes 1 for each subsystem; a transient takes more, 4 and 16).
+pub const EABM6_AUTO_STEPS_ESTIMATE: f64 = 2.0;
+
 /// Dormand-Prince steps per 51.2 kHz sample on exp1 (the coupled system, rtol 1e-9: 12.2e6 steps
 /// for 1.06e6 samples), the estimate [`Limits::max_steps`] uses for it.
 pub const DOPRI5_STEPS_PER_SAMPLE: f64 = 12.0;
@@ -75,7 +79,7 @@ pub const DOPRI5_STEPS_PER_SAMPLE: f64 = 12.0;
 /// [`Model`]; the `[simulation]` section of a config holds them (`SimOptions::from(&config.simulation)`).
 ///
 /// The defaults are the exp1 preset's: 51 200 Hz, 10 response periods after 0.5 s of settling,
-/// ABM6 with its steps chosen per subsystem, a zero initial state, threads chosen automatically.
+/// EABM6 with its steps chosen per subsystem, a zero initial state, threads chosen automatically.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimOptions {
     /// Output sample rate, Hz (51 200: the paper's accelerometer).
@@ -85,7 +89,7 @@ pub struct SimOptions {
     /// Time integrated and discarded before the first sample, s, rounded to the sample grid
     /// (0.5).
     pub settle: f64,
-    /// The integrator and its settings (ABM6, steps chosen per subsystem; RK4 with 12 substeps
+    /// The integrator and its settings (EABM6, steps chosen per subsystem; RK4 with 12 substeps
     /// is the paper's method).
     pub solver: Solver,
     /// Initial state (zero).
@@ -130,7 +134,8 @@ impl Default for SimOptions {
 impl From<&Simulation> for SimOptions {
     /// The options that a config's `[simulation]` section holds (unchecked; see
     /// [`SimOptions::validate`]). `duration`, when given, overrides `periods`; the tolerances of
-    /// `dopri5`, the substeps of `rk4` and the abm6_substeps of `abm6` are read for the method
+    /// `dopri5`, the substeps of `rk4` and the abm6_substeps / eabm6_substeps of `abm6` / `eabm6`
+    /// are read for the method
     /// chosen.
     fn from(s: &Simulation) -> Self {
         SimOptions {
@@ -146,6 +151,9 @@ impl From<&Simulation> for SimOptions {
                 }),
                 Method::Abm6 => Solver::Abm6(Abm6 {
                     substeps: (s.abm6_substeps > 0).then_some(s.abm6_substeps),
+                }),
+                Method::Eabm6 => Solver::Eabm6(Eabm6 {
+                    substeps: (s.eabm6_substeps > 0).then_some(s.eabm6_substeps),
                 }),
                 Method::Dopri5 => Solver::Dopri5(Dopri5 {
                     rtol: s.rtol,
@@ -291,6 +299,7 @@ impl Model {
             Solver::Rk4(m) => f64::from(m.substeps),
             Solver::Dopri5(_) => DOPRI5_STEPS_PER_SAMPLE,
             Solver::Abm6(m) => m.substeps.map_or(ABM6_AUTO_STEPS_ESTIMATE, f64::from),
+            Solver::Eabm6(m) => m.substeps.map_or(EABM6_AUTO_STEPS_ESTIMATE, f64::from),
         };
         let steps = ((options.settle * fs).round() + samples) * per_sample;
         if steps.is_nan() || steps > options.limits.max_steps {

@@ -12,8 +12,8 @@ use crate::dynamics::{Coupled, Torsional, Translational};
 use crate::error::{IntegrationError, OptionError, SimulateError};
 use crate::excitation::Excitation;
 use crate::integrate::{
-    integrate_split, IntegrationStats, Integrator, Observer, OdeSystem, Solver,
-    ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT,
+    integrate_split, jacobian_at, sample_stepper, Eabm6, IntegrationStats, Integrator, Observer,
+    OdeSystem, Solver, ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT,
 };
 use crate::modal::AveragedSystem;
 use crate::model::Model;
@@ -255,6 +255,17 @@ impl<const N: usize> Observer<N> for Recorder<'_, '_, '_> {
     }
 }
 
+/// What the integration of a system of `N` states starts from ([`Runner::prepare`]).
+struct Prepared<const N: usize> {
+    /// The method, with what it leaves to the system chosen.
+    solver: Solver,
+    /// The initial state.
+    y0: [f64; N],
+    /// The state matrix of the averaged system in the system's state order: the linear part
+    /// an exponential integrator takes exactly.
+    linear: [[f64; N]; N],
+}
+
 /// One integration of one (sub)system into some of the recorded channels.
 struct Runner<'a> {
     model: &'a Model,
@@ -322,13 +333,13 @@ impl<'a> Runner<'a> {
 
     /// What the integration of `system` (whose DoFs sit at `index`) starts from: its solver,
     /// with what the method leaves to the system chosen and checked against its fastest mode,
-    /// and its initial state. Records the natural frequencies.
+    /// its initial state and its averaged linear part. Records the natural frequencies.
     fn prepare<S: OdeSystem<N>, const N: usize>(
         &mut self,
         system: &S,
         index: impl Fn(Dof) -> Option<(usize, usize)>,
         subsystem: &'static str,
-    ) -> Result<(Solver, [f64; N]), SimulateError> {
+    ) -> Result<Prepared<N>, SimulateError> {
         let layout: Vec<(usize, usize)> = Dof::ALL.into_iter().filter_map(&index).collect();
         let averaged = AveragedSystem::of_layout(
             system,
@@ -350,36 +361,67 @@ impl<'a> Runner<'a> {
             .natural_frequencies_hz
             .extend(omegas.iter().map(|w| w / std::f64::consts::TAU));
         let mut solver = self.options.solver;
-        if let Solver::Abm6(_) = solver {
-            // Its stability margin is narrow: the fastest mode of the system frozen over a
-            // revolution of the wave and over a response period, not the average's.
-            let period = self.plan.response_period;
-            let revolution = 1.0 / self.model.kinematics().input_hz;
-            let instants = (0..FROZEN_INSTANTS)
-                .map(|i| revolution * i as f64 / FROZEN_INSTANTS as f64)
-                .chain((0..FROZEN_INSTANTS).map(|i| period * i as f64 / FROZEN_INSTANTS as f64));
-            let frozen = AveragedSystem::frozen_max_angular_frequency(system, instants, &layout)
-                .ok_or_else(|| SimulateError::Model {
-                    subsystem,
-                    reason: "its stiffness at an instant is not finite, or the eigenvalue \
-                             iteration does not converge"
-                        .to_string(),
-                })?;
+        // The instants at which a fixed-step method's stability is checked on the system frozen
+        // there: over a revolution of the wave and over a response period.
+        let period = self.plan.response_period;
+        let revolution = 1.0 / self.model.kinematics().input_hz;
+        let instants = (0..FROZEN_INSTANTS)
+            .map(|i| revolution * i as f64 / FROZEN_INSTANTS as f64)
+            .chain((0..FROZEN_INSTANTS).map(|i| period * i as f64 / FROZEN_INSTANTS as f64));
+        let linear = averaged.state_matrix_in(&layout);
+        if matches!(solver, Solver::Abm6(_) | Solver::Eabm6(_)) {
+            let instants: Vec<f64> = instants.collect();
+            // ABM6's stability margin is narrow, and EABM6 in a transient follows the fastest
+            // mode: of the system frozen over a revolution of the wave and over a response
+            // period, not of the average.
+            let frozen = AveragedSystem::frozen_max_angular_frequency(
+                system,
+                instants.iter().copied(),
+                &layout,
+            )
+            .ok_or_else(|| SimulateError::Model {
+                subsystem,
+                reason: "its stiffness at an instant is not finite, or the eigenvalue \
+                         iteration does not converge"
+                    .to_string(),
+            })?;
             omega_max = omega_max.max(frozen);
-            // At the stability limit while the record is the steady response (a periodic drive
-            // and a settling of at least 20 time constants of the slowest free mode); else the
-            // free vibration is in the record, and the steps are chosen for its accuracy.
+            // The steady response (a periodic drive and a settling of at least 20 time
+            // constants of the slowest free mode) is smooth; else the free vibration is in the
+            // record, and the steps are chosen for its accuracy.
             let decay = averaged.slowest_decay_rate().unwrap_or(0.0);
             let steady = self.model.excitation().is_periodic()
                 && self.plan.t0 * decay >= SETTLED_TIME_CONSTANTS;
-            let limit = if steady {
-                ABM6_STABILITY_LIMIT
-            } else {
-                ABM6_TRANSIENT_LIMIT
+            let fs = self.plan.sample_rate;
+            solver = match solver {
+                Solver::Abm6(m) => Solver::Abm6(m.within(
+                    omega_max,
+                    fs,
+                    if steady {
+                        ABM6_STABILITY_LIMIT
+                    } else {
+                        ABM6_TRANSIENT_LIMIT
+                    },
+                )),
+                Solver::Eabm6(m) => {
+                    // The varying part of the stiffness is explicit: no growth on the system
+                    // frozen at each instant.
+                    let fewest = if steady {
+                        1
+                    } else {
+                        Eabm6::steps_for_transients(omega_max, fs)
+                    };
+                    let jacobians: Vec<(f64, [[f64; N]; N])> = instants
+                        .iter()
+                        .map(|&t| (t, jacobian_at(system, t)))
+                        .collect();
+                    Solver::Eabm6(
+                        m.stable_from(fewest, &linear, &jacobians, fs)
+                            .map_err(|error| SimulateError::Integration { subsystem, error })?,
+                    )
+                }
+                other => other,
             };
-            if let Solver::Abm6(m) = solver {
-                solver = Solver::Abm6(m.within(omega_max, self.plan.sample_rate, limit));
-            }
         }
         solver
             .check(omega_max, self.plan.sample_rate)
@@ -397,7 +439,7 @@ impl<'a> Runner<'a> {
                 y0[disp] = *value;
             }
         }
-        Ok((solver, y0))
+        Ok(Prepared { solver, y0, linear })
     }
 
     /// Integrates `system`, handing each chunk of its channels to `emit`.
@@ -408,57 +450,66 @@ impl<'a> Runner<'a> {
         subsystem: &'static str,
         emit: &mut Emit<'_>,
     ) -> Result<IntegrationStats, SimulateError> {
-        let (solver, y0) = self.prepare(system, index, subsystem)?;
+        let Prepared { solver, y0, linear } = self.prepare(system, index, subsystem)?;
         let failed = |error| SimulateError::Integration { subsystem, error };
         let grid = self.grid();
         let mut observer = self.recorder(taps(&self.channels, index), index, emit);
-        let result = solver.integrate(system, y0, grid, &mut observer);
+        let result = match solver {
+            Solver::Eabm6(m) => m.integrate_about(system, &linear, y0, grid, &mut observer),
+            other => other.integrate(system, y0, grid, &mut observer),
+        };
         let sensor = observer.sensor.as_ref().map(|s| s.stats());
         let mut stats = result.map_err(failed)?;
         self.stats.sensor = sensor.or(self.stats.sensor);
-        if let Solver::Abm6(m) = solver {
-            stats.steps_per_sample = m.substeps;
-        }
+        stats.steps_per_sample = chosen_steps(solver);
         Ok(stats)
     }
 
-    /// Integrates translation and torsion in lock-step on this thread, each with the ABM6 steps
-    /// chosen for it (the same numbers as on two threads, to the bit), handing each chunk of the
-    /// channels to `emit`.
+    /// Integrates translation and torsion in lock-step on this thread, each with the fixed
+    /// steps chosen for it (the same numbers as on two threads, to the bit), handing each chunk
+    /// of the channels to `emit`.
     fn run_split(
         &mut self,
         emit: &mut Emit<'_>,
     ) -> Result<(IntegrationStats, IntegrationStats), SimulateError> {
         let drive = self.model.drive();
         let (trans, tors) = (Translational(drive), Torsional(drive));
-        let (trans_solver, yt) = self.prepare(
+        let t = self.prepare(
             &trans,
             subsystem_index(&Dof::TRANSLATIONAL),
             "translational",
         )?;
-        let (tors_solver, yr) =
-            self.prepare(&tors, subsystem_index(&Dof::TORSIONAL), "torsional")?;
-        let (Solver::Abm6(a), Solver::Abm6(b)) = (trans_solver, tors_solver) else {
-            unreachable!("run_split is for ABM6 only")
-        };
+        let r = self.prepare(&tors, subsystem_index(&Dof::TORSIONAL), "torsional")?;
+        let fs = self.plan.sample_rate;
+        let failed = |subsystem| move |error| SimulateError::Integration { subsystem, error };
+        let mut first = sample_stepper(t.solver, &trans, &t.linear, t.y0, fs)
+            .map_err(failed("translational"))?;
+        let mut second =
+            sample_stepper(r.solver, &tors, &r.linear, r.y0, fs).map_err(failed("torsional"))?;
         let grid = self.grid();
         let index = |d| Some(Coupled::state_index(d));
         let mut observer = self.recorder(taps(&self.channels, index), index, emit);
         let result = integrate_split::<_, _, 12, 6, 18>(
-            (a, &trans, yt),
-            (b, &tors, yr),
+            (first.as_mut(), &trans),
+            (second.as_mut(), &tors),
             grid,
             &mut observer,
         );
         let sensor = observer.sensor.as_ref().map(|s| s.stats());
-        let (mut st, mut sr) = result.map_err(|error| SimulateError::Integration {
-            subsystem: "coupled",
-            error,
-        })?;
+        let (mut st, mut sr) = result.map_err(failed("coupled"))?;
         self.stats.sensor = sensor;
-        st.steps_per_sample = a.substeps;
-        sr.steps_per_sample = b.substeps;
+        st.steps_per_sample = chosen_steps(t.solver);
+        sr.steps_per_sample = chosen_steps(r.solver);
         Ok((st, sr))
+    }
+}
+
+/// The fixed steps per sample of a method that chooses them per subsystem (ABM6, EABM6).
+fn chosen_steps(solver: Solver) -> Option<u32> {
+    match solver {
+        Solver::Abm6(m) => m.substeps,
+        Solver::Eabm6(m) => m.substeps,
+        _ => None,
     }
 }
 
@@ -528,7 +579,9 @@ pub(super) fn run(
                 runner.stats.translational = Some(s.0);
                 runner.stats.torsional = Some(s.1);
             }),
-        (true, true) if !coupled && matches!(options.solver, Solver::Abm6(_)) => {
+        (true, true)
+            if !coupled && matches!(options.solver, Solver::Abm6(_) | Solver::Eabm6(_)) =>
+        {
             runner.run_split(&mut to_sink).map(|(t, r)| {
                 runner.stats.translational = Some(t);
                 runner.stats.torsional = Some(r);
