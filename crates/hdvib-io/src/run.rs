@@ -342,7 +342,8 @@ impl RunWriter {
                     Dtype::F32 => 4,
                 };
                 let width = columns.len() * size;
-                self.bytes.clear();
+                // Every byte is overwritten below: resized (zeroed) only when the chunk's size
+                // changes, not cleared per chunk.
                 self.bytes.resize(n * width, 0);
                 if width > 0 {
                     let rows = self.bytes.chunks_exact_mut(width).enumerate();

@@ -490,6 +490,39 @@ fn rest<const N: usize>(
     out
 }
 
+impl<S: OdeSystem<N>, const N: usize> Eabm6Stepper<'_, S, N> {
+    /// One PECE step to the excitations `end` (at the step's end), the first `kinematic` rows of
+    /// `N` being zero: predict, evaluate, correct, evaluate (into `y`, `f`). The history's sums
+    /// of the predictor and of the corrector are accumulated in one pass over the history.
+    #[inline(always)]
+    fn exponential_step(&mut self, end: &S::Forcing, kinematic: usize) {
+        let c = &self.c;
+        let ey = mul_add([0.0; N], &c.exp, &self.y, 0);
+        let (mut predicted, mut history) = (ey, [0.0; N]);
+        for m in 0..ORDER {
+            let n = &self.hist[(self.newest + m) % ORDER];
+            let (b, corrector) = (&c.predictor[m], c.corrector.get(m + 1));
+            for k in kinematic..N {
+                let nk = n[k];
+                for r in 0..N {
+                    predicted[r] += b[k][r] * nk;
+                }
+                if let Some(cm) = corrector {
+                    for r in 0..N {
+                        history[r] += cm[k][r] * nk;
+                    }
+                }
+            }
+        }
+        let fp = self.system.derivative(end, &predicted);
+        let np = rest(&c.linear, &fp, &predicted, kinematic);
+        let corrected: [f64; N] = std::array::from_fn(|r| ey[r] + history[r]);
+        self.y = mul_add(corrected, &c.corrector[0], &np, kinematic);
+        self.f = self.system.derivative(end, &self.y);
+        self.stats.derivative_evaluations += 1;
+    }
+}
+
 impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Eabm6Stepper<'_, S, N> {
     fn state(&self) -> &[f64; N] {
         &self.y
@@ -511,7 +544,8 @@ impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Eabm6Stepper<'_, S, N
             system.forcing_on_grid(t, h, &mut self.forcing);
         }
         for i in 0..s {
-            let end = &self.forcing[in_block * s + i + 1];
+            let end = self.forcing[in_block * s + i + 1];
+            let end = &end;
             let t_step = t + i as f64 * h;
             if t_step + h >= self.next_kink {
                 // As ABM6: the history does not extrapolate past a kink of the inputs.
@@ -521,26 +555,14 @@ impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Eabm6Stepper<'_, S, N
             if self.steps_taken < self.start_until {
                 self.y = rk4_start(system, self.y, self.f, t_step, h, end, START_SUBSTEPS);
                 self.stats.derivative_evaluations += 4 * START_SUBSTEPS as u64 - 1;
+                self.f = system.derivative(end, &self.y);
+            } else if self.kinematic == N / 2 {
+                // The drive's subsystems: the same operations with the bounds known at compile
+                // time, so the loops unroll.
+                self.exponential_step(end, N / 2);
             } else {
-                let c = &self.c;
-                let hist = &self.hist;
-                let at = |m: usize| &hist[(self.newest + m) % ORDER];
-                let k = self.kinematic;
-                let ey = mul_add([0.0; N], &c.exp, &self.y, 0);
-                let mut predicted = ey;
-                for (m, b) in c.predictor.iter().enumerate() {
-                    predicted = mul_add(predicted, b, at(m), k);
-                }
-                let fp = system.derivative(end, &predicted);
-                let np = rest(&c.linear, &fp, &predicted, k);
-                let mut corrected = mul_add(ey, &c.corrector[0], &np, k);
-                for (m, b) in c.corrector[1..].iter().enumerate() {
-                    corrected = mul_add(corrected, b, at(m), k);
-                }
-                self.y = corrected;
-                self.stats.derivative_evaluations += 1;
+                self.exponential_step(end, self.kinematic);
             }
-            self.f = system.derivative(end, &self.y);
             self.newest = (self.newest + ORDER - 1) % ORDER;
             self.hist[self.newest] = rest(&self.c.linear, &self.f, &self.y, self.kinematic);
             self.stats.derivative_evaluations += 1;
