@@ -17,7 +17,9 @@ accuracy, all measured in the same run on the same machine.
 3. Peer: on a short record (0.5 s settle + 0.1 s, the 18 translational channels), hdvib's default
    run and scipy's solve_ivp(DOP853) (bench/peer_scipy.py, max_step = half a sample so its dense
    output meets the same accuracy) are both compared with an hdvib DOPRI5 run at rtol 1e-12; the
-   ratio of their integration wall times is reported.
+   ratio of their integration wall times is reported. So is a numba RK4 of the same translational
+   equations (bench/peer_numba.py, compilation excluded) at the paper's 12 substeps and at 32,
+   where its error matches hdvib's default.
    Integration throughput: record + settling over simulate's own wall time (run.json), for one
    channel (yf.acc, the translational subsystem) on one thread and all channels on one and two.
    The steady-state option (simulation.repeat_period = true) for all channels and for one, and
@@ -181,6 +183,15 @@ def main():
         peer = json.loads(run([sys.executable, os.path.join(ROOT, "bench", "peer_scipy.py"), "--run", ref,
                                "--max-step", str(0.5 / 51200), "--json"]).stdout)
         hd = statistics.median(hd_times)
+        numba = {}
+        for substeps in (12, 32):
+            r = json.loads(run([sys.executable, os.path.join(ROOT, "bench", "peer_numba.py"), "--run", ref,
+                                "--substeps", str(substeps), "--json"]).stdout)
+            numba[str(substeps)] = {
+                "wall_s": r["wall_s"],
+                "worst_error_vs_ref": r["worst_rel_err_translational"],
+                "over_hdvib": r["wall_s"] / hd,
+            }
         out["peer"] = {
             "record": "0.5 s settle + 0.1 s, 18 translational channels",
             "hdvib_wall_s": hd,
@@ -189,6 +200,7 @@ def main():
             "scipy_nfev": peer["nfev"],
             "scipy_worst_error_vs_ref": peer["worst_rel_err_translational"],
             "scipy_over_hdvib": peer["wall_s"] / hd,
+            "numba_rk4": numba,
         }
         # 4. Analysis of the full run's yf.acc (1M samples) against numpy reading the column and
         #    taking a Hann-windowed rfft, interleaved so that both see the same machine.
@@ -250,6 +262,9 @@ def main():
     print(f"peer ({q['record']}): hdvib {q['hdvib_wall_s']:.3f} s (error {q['hdvib_worst_error_vs_ref']:.1e}), "
           f"scipy DOP853 {q['scipy_wall_s']:.2f} s (error {q['scipy_worst_error_vs_ref']:.1e}, nfev {q['scipy_nfev']}): "
           f"scipy/hdvib = {q['scipy_over_hdvib']:.0f}")
+    for substeps, nb in q["numba_rk4"].items():
+        print(f"  numba RK4 at {substeps} substeps: {nb['wall_s']:.3f} s (error {nb['worst_error_vs_ref']:.1e}): "
+              f"numba/hdvib = {nb['over_hdvib']:.0f}")
     n = out["analysis"]
     print(f"analysis of yf.acc ({n['samples']} samples): numpy read + Hann rfft {n['numpy_read_hann_rfft_s']:.3f} s; "
           f"hdvib analyze {n['analyze_s']:.3f} s ({n['analyze_over_numpy']:.1f}x numpy); "

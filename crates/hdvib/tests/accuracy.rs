@@ -31,12 +31,17 @@ fn worst(model: &Model, options: SimOptions, channels: &[Channel], substeps: u32
         .fold(0.0, f64::max)
 }
 
-#[test]
-fn abm6_meets_the_bar_on_exp1_to_exp4_with_25_times_to_spare() {
-    let translational: Vec<Channel> = Channel::all()
+/// The 18 translational channels.
+fn translational() -> Vec<Channel> {
+    Channel::all()
         .into_iter()
         .filter(Channel::is_translational)
-        .collect();
+        .collect()
+}
+
+#[test]
+fn abm6_meets_the_bar_on_exp1_to_exp4_with_25_times_to_spare() {
+    let translational = translational();
     for preset in [Preset::Exp1, Preset::Exp2, Preset::Exp3, Preset::Exp4] {
         let config = preset.config();
         let model = Model::new(&config).unwrap();
@@ -56,10 +61,7 @@ fn eabm6_the_default_meets_the_bar_on_exp1_to_exp4_at_one_step_per_sample() {
         SimOptions::default().solver,
         Solver::Eabm6(Eabm6 { substeps: None })
     ));
-    let translational: Vec<Channel> = Channel::all()
-        .into_iter()
-        .filter(Channel::is_translational)
-        .collect();
+    let translational = translational();
     for preset in [Preset::Exp1, Preset::Exp2, Preset::Exp3, Preset::Exp4] {
         let config = preset.config();
         let model = Model::new(&config).unwrap();

@@ -5,7 +5,9 @@
 use std::ops::ControlFlow;
 
 use hdvib::integrate::test_problems::{DampedOscillator, ParametricOscillator};
-use hdvib::integrate::{Abm6, Dopri5, Eabm6, Integrator, Rk4, SampleGrid, ABM6_STABILITY_LIMIT};
+use hdvib::integrate::{
+    Abm6, Dopri5, Eabm6, Integrator, Rk4, SampleGrid, Solver, ABM6_STABILITY_LIMIT,
+};
 
 const OSC: DampedOscillator = DampedOscillator {
     mass: 1.0,
@@ -469,42 +471,28 @@ fn step_counts_are_pinned() {
             s.steps, s.rejected, s.derivative_evaluations
         ));
     }
-    let s = Rk4 { substeps: 8 }
-        .integrate(
-            &OSC,
-            [X0, V0],
-            grid(200.0, 401),
-            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
-        )
-        .unwrap();
-    counts.push(format!(
-        "rk4 8 substeps: {} steps, {} evaluations",
-        s.steps, s.derivative_evaluations
-    ));
-    let s = Abm6 { substeps: Some(4) }
-        .integrate(
-            &OSC,
-            [X0, V0],
-            grid(200.0, 401),
-            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
-        )
-        .unwrap();
-    counts.push(format!(
-        "abm6 4 substeps: {} steps, {} evaluations",
-        s.steps, s.derivative_evaluations
-    ));
-    let s = Eabm6 { substeps: Some(4) }
-        .integrate(
-            &OSC,
-            [X0, V0],
-            grid(200.0, 401),
-            &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
-        )
-        .unwrap();
-    counts.push(format!(
-        "eabm6 4 substeps: {} steps, {} evaluations",
-        s.steps, s.derivative_evaluations
-    ));
+    let fixed: [(&str, Solver); 3] = [
+        ("rk4 8 substeps", Solver::Rk4(Rk4 { substeps: 8 })),
+        ("abm6 4 substeps", Solver::Abm6(Abm6 { substeps: Some(4) })),
+        (
+            "eabm6 4 substeps",
+            Solver::Eabm6(Eabm6 { substeps: Some(4) }),
+        ),
+    ];
+    for (name, solver) in fixed {
+        let s = solver
+            .integrate(
+                &OSC,
+                [X0, V0],
+                grid(200.0, 401),
+                &mut |_, _, _: &[f64; 2], _: &[f64; 2]| ControlFlow::Continue(()),
+            )
+            .unwrap();
+        counts.push(format!(
+            "{name}: {} steps, {} evaluations",
+            s.steps, s.derivative_evaluations
+        ));
+    }
     insta::assert_snapshot!(counts.join("\n"));
 }
 

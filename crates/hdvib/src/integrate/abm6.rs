@@ -143,12 +143,47 @@ pub(crate) struct Stepper<'a, S: OdeSystem<N>, const N: usize> {
     /// The derivatives of the last six steps, a ring: f(n − m) at `hist[(newest + m) % 6]`.
     hist: [[f64; N]; 6],
     newest: usize,
-    steps_taken: u64,
-    /// Steps before this index are RK4 steps (the start, and a restart after a kink).
-    start_until: u64,
-    /// The next kink of the inputs ([`OdeSystem::next_kink`]).
-    next_kink: f64,
+    /// Which steps are RK4 steps.
+    start: StartSchedule,
     stats: IntegrationStats,
+}
+
+/// Which steps of a six-step Adams method are RK4 steps: the first five (the history the method
+/// needs), and where the inputs' derivatives jump ([`OdeSystem::next_kink`]) the step that holds
+/// the jump and the six after it (a whole new history: the old one does not extrapolate past it).
+pub(super) struct StartSchedule {
+    steps_taken: u64,
+    /// Steps before this index are RK4 steps.
+    start_until: u64,
+    /// The next kink of the inputs.
+    next_kink: f64,
+}
+
+impl StartSchedule {
+    /// The schedule of an integration from `t = 0`.
+    pub(super) fn new<S: OdeSystem<N>, const N: usize>(system: &S) -> Self {
+        StartSchedule {
+            steps_taken: 0,
+            start_until: 5,
+            next_kink: system.next_kink(0.0),
+        }
+    }
+
+    /// Whether the next step, from `t_step` to `t_step + h` (s), is an RK4 step; counts it.
+    pub(super) fn rk4_step<S: OdeSystem<N>, const N: usize>(
+        &mut self,
+        system: &S,
+        t_step: f64,
+        h: f64,
+    ) -> bool {
+        if t_step + h >= self.next_kink {
+            self.start_until = self.steps_taken + 7;
+            self.next_kink = system.next_kink(t_step + h);
+        }
+        let rk4 = self.steps_taken < self.start_until;
+        self.steps_taken += 1;
+        rk4
+    }
 }
 
 impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
@@ -165,9 +200,7 @@ impl<'a, S: OdeSystem<N>, const N: usize> Stepper<'a, S, N> {
             y: y0,
             hist,
             newest: 0,
-            steps_taken: 0,
-            start_until: 5,
-            next_kink: system.next_kink(0.0),
+            start: StartSchedule::new(system),
             stats: IntegrationStats {
                 derivative_evaluations: 1,
                 ..IntegrationStats::default()
@@ -200,14 +233,7 @@ impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Stepper<'_, S, N> {
         for i in 0..s {
             let end = &self.forcing[in_block * s + i + 1];
             let t_step = t + i as f64 * h;
-            if t_step + h >= self.next_kink {
-                // The inputs' derivatives jump within this step: the history before it does not
-                // extrapolate past it. This step and the six after it (a whole new history) are
-                // RK4 steps.
-                self.start_until = self.steps_taken + 7;
-                self.next_kink = system.next_kink(t_step + h);
-            }
-            if self.steps_taken < self.start_until {
+            if self.start.rk4_step(system, t_step, h) {
                 *y = rk4_start(
                     system,
                     *y,
@@ -246,7 +272,6 @@ impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Stepper<'_, S, N> {
             self.newest = (self.newest + 5) % 6;
             self.hist[self.newest] = system.derivative(end, y);
             self.stats.derivative_evaluations += 1;
-            self.steps_taken += 1;
         }
         self.stats.steps += s as u64;
     }

@@ -30,7 +30,7 @@
 
 use nalgebra::{DMatrix, SMatrix};
 
-use super::abm6::rk4_start;
+use super::abm6::{rk4_start, StartSchedule};
 use super::{IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid, SampleStepper};
 use crate::error::IntegrationError;
 
@@ -423,11 +423,8 @@ pub(crate) struct Eabm6Stepper<'a, S: OdeSystem<N>, const N: usize> {
     /// `N = f − L y` of the last six steps, a ring: `N(n − m)` at `hist[(newest + m) % 6]`.
     hist: [[f64; N]; ORDER],
     newest: usize,
-    steps_taken: u64,
-    /// Steps before this index are RK4 steps (the start, and a restart after a kink).
-    start_until: u64,
-    /// The next kink of the inputs ([`OdeSystem::next_kink`]).
-    next_kink: f64,
+    /// Which steps are RK4 steps (as ABM6's).
+    start: StartSchedule,
     stats: IntegrationStats,
 }
 
@@ -459,9 +456,7 @@ impl<'a, S: OdeSystem<N>, const N: usize> Eabm6Stepper<'a, S, N> {
             f,
             hist,
             newest: 0,
-            steps_taken: 0,
-            start_until: 5,
-            next_kink: system.next_kink(0.0),
+            start: StartSchedule::new(system),
             stats: IntegrationStats {
                 derivative_evaluations: 1,
                 ..IntegrationStats::default()
@@ -547,12 +542,7 @@ impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Eabm6Stepper<'_, S, N
             let end = self.forcing[in_block * s + i + 1];
             let end = &end;
             let t_step = t + i as f64 * h;
-            if t_step + h >= self.next_kink {
-                // As ABM6: the history does not extrapolate past a kink of the inputs.
-                self.start_until = self.steps_taken + 7;
-                self.next_kink = system.next_kink(t_step + h);
-            }
-            if self.steps_taken < self.start_until {
+            if self.start.rk4_step(system, t_step, h) {
                 self.y = rk4_start(system, self.y, self.f, t_step, h, end, START_SUBSTEPS);
                 self.stats.derivative_evaluations += 4 * START_SUBSTEPS as u64 - 1;
                 self.f = system.derivative(end, &self.y);
@@ -566,7 +556,6 @@ impl<S: OdeSystem<N>, const N: usize> SampleStepper<N> for Eabm6Stepper<'_, S, N
             self.newest = (self.newest + ORDER - 1) % ORDER;
             self.hist[self.newest] = rest(&self.c.linear, &self.f, &self.y, self.kinematic);
             self.stats.derivative_evaluations += 1;
-            self.steps_taken += 1;
         }
         self.stats.steps += s as u64;
     }
