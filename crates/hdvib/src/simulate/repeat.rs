@@ -196,10 +196,19 @@ pub(super) fn run(
                 },
             });
         }
+        let first = start % unit_samples;
+        if first + n <= unit_samples {
+            // Within one repeat of the unit: handed on from it, without a copy.
+            let views: Vec<&[f64]> = (0..channels.len())
+                .map(|j| &column(j)[first..first + n])
+                .collect();
+            sink.write(start, &views).map_err(SimulateError::Sink)?;
+            continue;
+        }
         for (j, b) in buffers.iter_mut().enumerate() {
             let x = &column(j)[..unit_samples];
             b.clear();
-            let mut k = start % unit_samples;
+            let mut k = first;
             while b.len() < n {
                 let take = (n - b.len()).min(unit_samples - k);
                 b.extend_from_slice(&x[k..k + take]);
