@@ -6,8 +6,8 @@ accuracy, all measured in the same run on the same machine.
     python3 bench/bench.py [--repeat 3] [--json]
 
 1. Full default run: `hdvib simulate --out DIR` (exp1: 20.2 s record + 0.5 s settle at 51.2 kHz,
-   all 27 channels, written to npy), wall time of the whole command (median of --repeat), and the
-   real-time factor = record length / wall time.
+   all 27 channels, written to npy) into a new DIR, wall time of the whole command (median of
+   --repeat), and the real-time factor = record length / wall time.
    The same with `--set simulation.threads=1` (one core: the two subsystems in lock-step), and,
    as baselines in the same run, on one thread with the previous default (`method = "abm6"`) and
    the paper's RK4 at 12 substeps.
@@ -33,6 +33,7 @@ accuracy, all measured in the same run on the same machine.
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -50,6 +51,16 @@ SHORT = ["--set", "simulation.duration=0.1"]
 
 def run(cmd, **kw):
     return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw)
+
+
+def timed(cmd, out_dir):
+    """Wall time of an hdvib run into `out_dir`, which is removed first, outside the timing: a
+    run into a new directory, as a user's is (replacing a 224 MB output with --force adds its
+    deletion, 0.1-0.2 s on this machine)."""
+    shutil.rmtree(out_dir, ignore_errors=True)
+    start = time.perf_counter()
+    run([*cmd, "--out", out_dir])
+    return time.perf_counter() - start
 
 
 def worst_error(a_dir, ref_dir):
@@ -70,9 +81,7 @@ def main():
         # 1. Full default run.
         times = []
         for _ in range(args.repeat):
-            start = time.perf_counter()
-            run([HDVIB, "simulate", "-q", "--force", "--out", os.path.join(tmp, "full")])
-            times.append(time.perf_counter() - start)
+            times.append(timed([HDVIB, "simulate", "-q"], os.path.join(tmp, "full")))
         manifest = json.load(open(os.path.join(tmp, "full", "run.json")))
         wall = statistics.median(times)
         out["full"] = {
@@ -91,9 +100,7 @@ def main():
         # 1b. The same on one thread (the coupled system): the single-core figure.
         one = []
         for _ in range(args.repeat):
-            start = time.perf_counter()
-            run([HDVIB, "simulate", "-q", "--force", "--set", "simulation.threads=1", "--out", os.path.join(tmp, "one")])
-            one.append(time.perf_counter() - start)
+            one.append(timed([HDVIB, "simulate", "-q", "--set", "simulation.threads=1"], os.path.join(tmp, "one")))
         out["full_one_thread"] = {
             "wall_s_median": statistics.median(one),
             "wall_s_all": one,
@@ -104,10 +111,8 @@ def main():
         for method in ("abm6", "rk4"):
             base = []
             for _ in range(args.repeat):
-                start = time.perf_counter()
-                run([HDVIB, "simulate", "-q", "--force", "--set", "simulation.threads=1", "--set",
-                     f"simulation.method={method}", "--out", os.path.join(tmp, method)])
-                base.append(time.perf_counter() - start)
+                base.append(timed([HDVIB, "simulate", "-q", "--set", "simulation.threads=1", "--set",
+                                   f"simulation.method={method}"], os.path.join(tmp, method)))
             out[f"full_one_thread_{method}"] = {
                 "wall_s_median": statistics.median(base),
                 "real_time_factor": manifest["duration"] / statistics.median(base),
@@ -131,14 +136,10 @@ def main():
         # 1d. The steady-state option: integrate the settling and one period, repeat it.
         rep, rep1 = [], []
         for _ in range(args.repeat):
-            start = time.perf_counter()
-            run([HDVIB, "simulate", "-q", "--force", "--set", "simulation.repeat_period=true",
-                 "--out", os.path.join(tmp, "repeat")])
-            rep.append(time.perf_counter() - start)
-            start = time.perf_counter()
-            run([HDVIB, "simulate", "-q", "--force", "--channels", "yf.acc", "--set", "simulation.threads=1",
-                 "--set", "simulation.repeat_period=true", "--out", os.path.join(tmp, "repeat1")])
-            rep1.append(time.perf_counter() - start)
+            rep.append(timed([HDVIB, "simulate", "-q", "--set", "simulation.repeat_period=true"],
+                             os.path.join(tmp, "repeat")))
+            rep1.append(timed([HDVIB, "simulate", "-q", "--channels", "yf.acc", "--set", "simulation.threads=1",
+                               "--set", "simulation.repeat_period=true"], os.path.join(tmp, "repeat1")))
         rmanifest = json.load(open(os.path.join(tmp, "repeat", "run.json")))
         a = np.load(os.path.join(tmp, "repeat", "response.npy"), mmap_mode="r")
         r = np.load(os.path.join(tmp, "full", "response.npy"), mmap_mode="r")
