@@ -31,7 +31,9 @@
 use nalgebra::{DMatrix, SMatrix};
 
 use super::abm6::{rk4_start, StartSchedule};
-use super::{IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid, SampleStepper};
+use super::{
+    jacobian_at, IntegrationStats, Integrator, Observer, OdeSystem, SampleGrid, SampleStepper,
+};
 use crate::error::IntegrationError;
 
 /// Samples whose step instants the excitations are asked for at once.
@@ -250,23 +252,6 @@ pub fn phi_functions<const N: usize>(
     (0..=p)
         .map(|b| SMatrix::<f64, N, N>::from_fn(|r, k| e[(r, b * N + k)]))
         .collect()
-}
-
-/// The Jacobian `∂f/∂y` of `system` at time `t` (row-major), by differences of unit steps from
-/// `y = 0`: exact to rounding for a system affine in the state, such as the drive's subsystems.
-pub fn jacobian_at<S: OdeSystem<N>, const N: usize>(system: &S, t: f64) -> [[f64; N]; N] {
-    let forcing = system.forcing(t);
-    let base = system.derivative(&forcing, &[0.0; N]);
-    let mut jacobian = [[0.0; N]; N];
-    for k in 0..N {
-        let mut y = [0.0; N];
-        y[k] = 1.0;
-        let d = system.derivative(&forcing, &y);
-        for r in 0..N {
-            jacobian[r][k] = d[r] - base[r];
-        }
-    }
-    jacobian
 }
 
 /// The system's [`OdeSystem::kinematic_rows`] `K` if `linear`'s first `K` rows are the unit

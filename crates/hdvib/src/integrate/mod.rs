@@ -26,9 +26,7 @@ pub mod test_problems;
 
 pub use abm6::{Abm6, ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT};
 pub use dopri5::Dopri5;
-pub use eabm6::{
-    jacobian_at, Eabm6, EABM6_GROWTH_LIMIT, EABM6_MAX_AUTO_STEPS, EABM6_TRANSIENT_LIMIT,
-};
+pub use eabm6::{Eabm6, EABM6_GROWTH_LIMIT, EABM6_MAX_AUTO_STEPS, EABM6_TRANSIENT_LIMIT};
 pub use rk4::{Rk4, RK4_STABILITY_LIMIT};
 
 use std::ops::ControlFlow;
@@ -158,6 +156,29 @@ pub trait OdeSystem<const N: usize> {
     fn next_kink(&self, _t: f64) -> f64 {
         f64::INFINITY
     }
+}
+
+/// The Jacobian `∂f/∂y` of `system` at time `t` (row-major), by differences of unit steps from
+/// `y = 0`: exact to rounding for a system affine in the state, such as the drive's subsystems.
+pub fn jacobian_at<S: OdeSystem<N>, const N: usize>(system: &S, t: f64) -> [[f64; N]; N] {
+    affine_at(system, t).1
+}
+
+/// `(f(t, 0), ∂f/∂y)` of `system` at time `t`: the constant term and the Jacobian (row-major,
+/// as [`jacobian_at`]) of `f(t, y) = f(t, 0) + J y` for a system affine in the state.
+pub fn affine_at<S: OdeSystem<N>, const N: usize>(system: &S, t: f64) -> ([f64; N], [[f64; N]; N]) {
+    let forcing = system.forcing(t);
+    let base = system.derivative(&forcing, &[0.0; N]);
+    let mut jacobian = [[0.0; N]; N];
+    for k in 0..N {
+        let mut y = [0.0; N];
+        y[k] = 1.0;
+        let d = system.derivative(&forcing, &y);
+        for r in 0..N {
+            jacobian[r][k] = d[r] - base[r];
+        }
+    }
+    (base, jacobian)
 }
 
 /// The output instants: `t_k = (first + k) / sample_rate` for `k = 0..samples`; integration

@@ -10,7 +10,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use crate::integrate::OdeSystem;
+use crate::integrate::{affine_at, OdeSystem};
 
 /// The averaged system `q̈ = b̄ − Ā q` of `H = N/2` degrees of freedom.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,25 +92,14 @@ impl AveragedSystem {
         let mut c = DMatrix::<f64>::zeros(h, h);
         let mut b = DVector::<f64>::zeros(h);
         for t in times {
-            let forcing = system.forcing(t);
-            let base = system.derivative(&forcing, &[0.0; N]);
+            let (base, jacobian) = affine_at(system, t);
             for (r, &(_, vel)) in layout.iter().enumerate() {
                 b[r] += base[vel];
             }
-            for (j, &(disp, _)) in layout.iter().enumerate() {
-                let mut y = [0.0; N];
-                y[disp] = 1.0;
-                let d = system.derivative(&forcing, &y);
+            for (j, &(disp, vel_j)) in layout.iter().enumerate() {
                 for (r, &(_, vel)) in layout.iter().enumerate() {
-                    a[(r, j)] -= d[vel] - base[vel];
-                }
-            }
-            for (j, &(_, vel_j)) in layout.iter().enumerate() {
-                let mut y = [0.0; N];
-                y[vel_j] = 1.0;
-                let d = system.derivative(&forcing, &y);
-                for (r, &(_, vel)) in layout.iter().enumerate() {
-                    c[(r, j)] -= d[vel] - base[vel];
+                    a[(r, j)] -= jacobian[vel][disp];
+                    c[(r, j)] -= jacobian[vel][vel_j];
                 }
             }
         }
