@@ -328,27 +328,33 @@ impl Eabm6 {
                 steps,
                 steps_needed,
             };
+        // The fewest steps from `from` on (up to the most tried) that do not grow.
+        let first_stable = |from: u32| -> Result<Option<u32>, IntegrationError> {
+            for steps in from..=EABM6_MAX_AUTO_STEPS {
+                if worst(steps)?.0 <= EABM6_GROWTH_LIMIT {
+                    return Ok(Some(steps));
+                }
+            }
+            Ok(None)
+        };
         if let Some(steps) = self.substeps {
             let w = worst(steps)?;
             if w.0 <= EABM6_GROWTH_LIMIT {
                 return Ok(self);
             }
-            let needed = (steps + 1..=steps.max(EABM6_MAX_AUTO_STEPS))
-                .find(|&s| worst(s).is_ok_and(|w| w.0 <= EABM6_GROWTH_LIMIT));
+            let needed = first_stable(steps + 1).ok().flatten();
             return Err(grows(steps, w, needed));
         }
-        for steps in fewest..=EABM6_MAX_AUTO_STEPS {
-            if worst(steps)?.0 <= EABM6_GROWTH_LIMIT {
-                return Ok(Eabm6 {
-                    substeps: Some(steps),
-                });
-            }
+        match first_stable(fewest)? {
+            Some(steps) => Ok(Eabm6 {
+                substeps: Some(steps),
+            }),
+            None => Err(grows(
+                EABM6_MAX_AUTO_STEPS,
+                worst(EABM6_MAX_AUTO_STEPS)?,
+                None,
+            )),
         }
-        Err(grows(
-            EABM6_MAX_AUTO_STEPS,
-            worst(EABM6_MAX_AUTO_STEPS)?,
-            None,
-        ))
     }
 
     /// Integrates `system` about the linear part `linear` (row-major, 1/s): as
@@ -378,8 +384,9 @@ impl Integrator for Eabm6 {
     }
 
     /// Integrates with step `h = 1/(sample_rate·substeps)` (one step per sample when the steps
-    /// are not given) about the system's Jacobian at `t = 0` ([`jacobian_at`]), calling `observer` at every output sample with the state and
-    /// its derivative (the step's last evaluation).
+    /// are not given) about the system's Jacobian at `t = 0` ([`jacobian_at`]), calling
+    /// `observer` at every output sample with the state and its derivative (the step's last
+    /// evaluation).
     fn integrate<S: OdeSystem<N>, const N: usize>(
         &self,
         system: &S,
