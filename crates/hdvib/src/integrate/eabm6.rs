@@ -60,8 +60,9 @@ pub struct Eabm6 {
 pub const EABM6_MAX_AUTO_STEPS: u32 = 64;
 
 /// `ω_max h` for which the simulator chooses EABM6's steps when the record holds free vibration
-/// (a varying speed or load, or a settling too short for the free response to decay): 0.25, 4
-/// steps per sample for exp1's translation and 16 for its torsion (docs/model.md §9.15).
+/// (a varying speed or load, or a settling too short for the free response to decay): 0.25, 5
+/// steps per sample for exp1's translation (its frozen 8153 Hz mode) and 16 for its torsion
+/// (docs/model.md §9.15).
 pub const EABM6_TRANSIENT_LIMIT: f64 = 0.25;
 
 /// Largest growth per step [`Eabm6::stable_for`] accepts: `1 + 1e-9` (an undamped mode's exact

@@ -46,7 +46,8 @@ pub struct Limits {
     /// Most integration steps a run may take, settling included (default 1e10, about half an
     /// hour on a 2-core machine of 2026; exp1's default run takes 1.4e7). RK4 takes `substeps`
     /// per sample, ABM6 and EABM6 their `substeps` or, when they are chosen per subsystem,
-    /// [`ABM6_AUTO_STEPS_ESTIMATE`] and [`EABM6_AUTO_STEPS_ESTIMATE`]; Dormand-Prince is estimated at [`DOPRI5_STEPS_PER_SAMPLE`].
+    /// [`ABM6_AUTO_STEPS_ESTIMATE`] and [`EABM6_AUTO_STEPS_ESTIMATE`]; Dormand-Prince is
+    /// estimated at [`DOPRI5_STEPS_PER_SAMPLE`].
     pub max_steps: f64,
     /// Most bytes a record held in memory may take, `samples × channels × 8` (default 4 GiB;
     /// exp1's default record with all 27 channels takes 224 MB). [`Model::simulate_to`] streams
@@ -68,7 +69,7 @@ impl Default for Limits {
 pub const ABM6_AUTO_STEPS_ESTIMATE: f64 = 13.0;
 
 /// EABM6 steps per sample that [`Limits::max_steps`] assumes when they are chosen per subsystem
-/// (exp1's steady response takes 1 for each subsystem; a transient takes more, 4 and 16).
+/// (exp1's steady response takes 1 for each subsystem; a transient takes more, 5 and 16).
 pub const EABM6_AUTO_STEPS_ESTIMATE: f64 = 2.0;
 
 /// Dormand-Prince steps per 51.2 kHz sample on exp1 (the coupled system, rtol 1e-9: 12.2e6 steps
