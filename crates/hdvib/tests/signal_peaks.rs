@@ -5,8 +5,8 @@
 use std::f64::consts::PI;
 
 use hdvib::signal::{
-    amplitude_spectrum, find_peaks, noise_floor, refine_peak, zoom_spectrum, Detrend, NoiseFloor,
-    PeakOptions, Refinement, Window,
+    amplitude_spectrum, find_peaks, noise_floor, refine_peak, to_db, zoom_spectrum, Detrend,
+    NoiseFloor, Peak, PeakOptions, Refinement, Spectrum, Window,
 };
 
 const FS: f64 = 51200.0;
@@ -272,6 +272,154 @@ fn prominences_are_those_of_a_scan_to_the_nearest_higher_point() {
             p.index
         );
     }
+}
+
+/// `find_peaks` as its definition reads, the oracle of the test below: the floor at every
+/// point ([`noise_floor`]), each maximum's bases by a scan to the nearest strictly higher
+/// point, then the same filters, separation and refinement.
+fn reference_peaks(s: &Spectrum, o: &PeakOptions) -> Vec<Peak> {
+    let a = &s.amplitude;
+    if a.len() < 3 {
+        return Vec::new();
+    }
+    let floor = noise_floor(a, o.floor);
+    let scan = |i: usize, side: &mut dyn Iterator<Item = usize>| {
+        let mut low = a[i];
+        for j in side {
+            if a[j] > a[i] {
+                break;
+            }
+            low = low.min(a[j]);
+        }
+        low
+    };
+    let mut candidates: Vec<(usize, f64)> = (1..a.len() - 1)
+        .filter(|&i| a[i] > a[i - 1] && a[i] >= a[i + 1])
+        .filter(|&i| to_db(a[i], floor[i]) >= o.min_above_floor_db)
+        .map(|i| {
+            let base = scan(i, &mut (0..i).rev()).max(scan(i, &mut (i + 1..a.len())));
+            (i, to_db(a[i], base))
+        })
+        .filter(|&(_, prominence)| prominence >= o.min_prominence_db)
+        .collect();
+    let largest = candidates.iter().map(|&(i, _)| a[i]).fold(0.0, f64::max);
+    if let Some(below) = o.max_below_largest_db {
+        candidates.retain(|&(i, _)| to_db(a[i], largest) >= -below);
+    }
+    candidates.sort_by(|&(i, _), &(j, _)| a[j].total_cmp(&a[i]).then(i.cmp(&j)));
+    let separation = o
+        .min_separation_bins
+        .unwrap_or_else(|| s.window.main_lobe_half_width())
+        / s.step_in_bins();
+    let mut kept: Vec<(usize, f64)> = Vec::new();
+    for (i, prominence) in candidates {
+        if kept
+            .iter()
+            .all(|&(j, _)| (i as f64 - j as f64).abs() >= separation)
+        {
+            kept.push((i, prominence));
+        }
+    }
+    kept.sort_unstable_by_key(|&(i, _)| i);
+    kept.into_iter()
+        .map(|(index, prominence_db)| {
+            let (frequency, amplitude) = refine_peak(s, index, o.refinement);
+            Peak {
+                index,
+                frequency,
+                amplitude,
+                floor: floor[index],
+                above_floor_db: to_db(a[index], floor[index]),
+                prominence_db,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn peaks_are_those_of_the_floor_at_every_point_and_a_scan_to_the_bit() {
+    // Lengths about the block sizes of the walk (64, 64², 64³), spectra falling with frequency
+    // (a strong line's right walk then runs to the end), lines of many heights, plateaus, zeros.
+    let mut rng = Lcg(23);
+    let every = PeakOptions {
+        min_above_floor_db: f64::NEG_INFINITY,
+        min_prominence_db: f64::NEG_INFINITY,
+        max_below_largest_db: None,
+        min_separation_bins: Some(0.0),
+        ..PeakOptions::default()
+    };
+    let options = [
+        PeakOptions::default(),
+        every,
+        PeakOptions {
+            min_above_floor_db: 3.0,
+            min_prominence_db: 1.0,
+            floor: NoiseFloor::Sliding { half_width: 3 },
+            ..PeakOptions::default()
+        },
+        PeakOptions {
+            floor: NoiseFloor::Global,
+            min_above_floor_db: 6.0,
+            ..PeakOptions::default()
+        },
+        PeakOptions {
+            min_above_floor_db: -3.0,
+            max_below_largest_db: None,
+            ..PeakOptions::default()
+        },
+    ];
+    let mut checked = 0;
+    for n in [
+        3, 4, 5, 63, 64, 65, 66, 127, 128, 129, 200, 4095, 4096, 4097, 4161, 262_145,
+    ] {
+        let mut a: Vec<f64> = (0..n)
+            .map(|k| {
+                let trend = 1.0 / (1.0 + k as f64 / 50.0);
+                let v = trend * (1.0 + 0.5 * rng.next());
+                match k % 7 {
+                    0 => (v * 4.0).round() / 4.0,
+                    3 if k % 5 == 0 => 0.0,
+                    _ => v,
+                }
+            })
+            .collect();
+        for line in 0..n / 40 {
+            let at = (rng.next().abs() * n as f64) as usize % n;
+            a[at] += 10f64.powf(3.0 * rng.next()) * (1.0 + line as f64 % 3.0);
+        }
+        let s = Spectrum {
+            start_frequency: 0.0,
+            frequency_step: 1.0,
+            amplitude: a,
+            window: Window::Hann,
+            record_length: 2 * n,
+            sample_rate: 2.0 * n as f64,
+        };
+        for (k, o) in options.iter().enumerate() {
+            if n > 5000 && ![0, 3].contains(&k) {
+                continue; // the oracle's scans from most maxima: quadratic on a falling spectrum
+            }
+            let got = find_peaks(&s, o);
+            let want = reference_peaks(&s, o);
+            let bits = |p: &Peak| {
+                (
+                    p.index,
+                    p.frequency.to_bits(),
+                    p.amplitude.to_bits(),
+                    p.floor.to_bits(),
+                    p.above_floor_db.to_bits(),
+                    p.prominence_db.to_bits(),
+                )
+            };
+            assert_eq!(
+                got.iter().map(bits).collect::<Vec<_>>(),
+                want.iter().map(bits).collect::<Vec<_>>(),
+                "n = {n}, options {k}"
+            );
+            checked += want.len();
+        }
+    }
+    assert!(checked > 5000, "{checked} peaks checked");
 }
 
 #[test]

@@ -194,136 +194,257 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 /// The peaks of `spectrum` by `options` ([`PeakOptions`]), in increasing frequency.
+///
+/// The floor and the prominence are computed at the local maxima only, not at every grid
+/// point: the floor as the median of the window [`noise_floor`] would take there (after a
+/// count that rejects, without the median, a maximum the floor is sure to fail), the bases by
+/// a walk over block maxima and minima. The numbers are those [`noise_floor`] and a scan to
+/// the nearest higher point give.
 pub fn find_peaks(spectrum: &Spectrum, options: &PeakOptions) -> Vec<Peak> {
     let a = &spectrum.amplitude;
     if a.len() < 3 {
         return Vec::new();
     }
-    let floor = noise_floor(a, options.floor);
-    let maxima: Vec<usize> = (1..a.len() - 1)
-        .filter(|&i| a[i] > a[i - 1] && a[i] >= a[i + 1])
-        .filter(|&i| to_db(a[i], floor[i]) >= options.min_above_floor_db)
-        .collect();
+    let mut floor = FloorAt::new(a, options.floor, options.min_above_floor_db);
     let bases = Bases::new(a);
-    let mut candidates: Vec<(usize, f64)> = maxima
-        .into_iter()
-        .map(|i| (i, to_db(a[i], bases.base(i))))
-        .filter(|&(_, prominence)| prominence >= options.min_prominence_db)
+    let mut candidates: Vec<(usize, f64, f64)> = (1..a.len() - 1)
+        .filter(|&i| a[i] > a[i - 1] && a[i] >= a[i + 1])
+        .filter_map(|i| floor.passing(i).map(|f| (i, f)))
+        .map(|(i, f)| (i, f, to_db(a[i], bases.base(i))))
+        .filter(|&(_, _, prominence)| prominence >= options.min_prominence_db)
         .collect();
-    let largest = candidates.iter().map(|&(i, _)| a[i]).fold(0.0, f64::max);
+    let largest = candidates.iter().map(|&(i, ..)| a[i]).fold(0.0, f64::max);
     if let Some(below) = options.max_below_largest_db {
-        candidates.retain(|&(i, _)| to_db(a[i], largest) >= -below);
+        candidates.retain(|&(i, ..)| to_db(a[i], largest) >= -below);
     }
     // Strongest first; keep a peak unless a stronger kept one is too close.
-    candidates.sort_by(|&(i, _), &(j, _)| a[j].total_cmp(&a[i]).then(i.cmp(&j)));
+    candidates.sort_by(|&(i, ..), &(j, ..)| a[j].total_cmp(&a[i]).then(i.cmp(&j)));
     let separation = options
         .min_separation_bins
         .unwrap_or_else(|| spectrum.window.main_lobe_half_width())
         / spectrum.step_in_bins();
-    let mut kept: Vec<(usize, f64)> = Vec::new();
-    for (i, prominence) in candidates {
+    let mut kept: Vec<(usize, f64, f64)> = Vec::new();
+    for candidate in candidates {
+        let i = candidate.0;
         if kept
             .iter()
-            .all(|&(j, _)| (i as f64 - j as f64).abs() >= separation)
+            .all(|&(j, ..)| (i as f64 - j as f64).abs() >= separation)
         {
-            kept.push((i, prominence));
+            kept.push(candidate);
         }
     }
-    kept.sort_unstable_by_key(|&(i, _)| i);
+    kept.sort_unstable_by_key(|&(i, ..)| i);
     kept.into_iter()
-        .map(|(index, prominence_db)| {
+        .map(|(index, floor, prominence_db)| {
             let (frequency, amplitude) = refine_peak(spectrum, index, options.refinement);
             Peak {
                 index,
                 frequency,
                 amplitude,
-                floor: floor[index],
-                above_floor_db: to_db(a[index], floor[index]),
+                floor,
+                above_floor_db: to_db(a[index], floor),
                 prominence_db,
             }
         })
         .collect()
 }
 
-/// The bases of the maxima of a spectrum `a` (see [`PeakOptions::min_prominence_db`]): for
-/// each index, the nearest strictly higher point on either side (two monotonic-stack passes),
-/// and a segment tree of minima for the lowest value in between. Each base then costs
-/// `O(log n)` instead of a scan that, for a strong line, runs to the ends of the spectrum.
+/// The noise floor of [`noise_floor`] at single grid points of `a`, and the test of a point
+/// against it.
+struct FloorAt<'a> {
+    a: &'a [f64],
+    /// Least height above the floor, dB.
+    db: f64,
+    /// `10^(-db/20) (1 + 1e-9)` when `|db| <= 1000`: a point passes only if at least
+    /// `half_width + 1` values of its window are at or below it times this.
+    scale: Option<f64>,
+    /// The global median, when the floor is one for the whole spectrum.
+    global: Option<f64>,
+    /// Half-width of the sliding window (when `global` is `None`).
+    half_width: usize,
+    /// The window's values, reordered by the selection.
+    scratch: Vec<f64>,
+}
+
+impl<'a> FloorAt<'a> {
+    fn new(a: &'a [f64], floor: NoiseFloor, db: f64) -> Self {
+        let (global, half_width) = match floor {
+            NoiseFloor::Sliding { half_width } if 2 * half_width < a.len() => (None, half_width),
+            _ => (Some(median(&mut a.to_vec())), 0),
+        };
+        FloorAt {
+            a,
+            db,
+            scale: (db.abs() <= 1000.0).then(|| 10f64.powf(-db / 20.0) * (1.0 + 1e-9)),
+            global,
+            half_width,
+            scratch: Vec::with_capacity(2 * half_width + 1),
+        }
+    }
+
+    /// The floor at `i` if `a[i]` stands at least `db` above it (`to_db(a[i], floor) >= db`).
+    fn passing(&mut self, i: usize) -> Option<f64> {
+        let floor = match self.global {
+            Some(floor) => floor,
+            None => {
+                let (n, h) = (self.a.len(), self.half_width);
+                let width = 2 * h + 1;
+                let start = i.saturating_sub(h).min(n - width);
+                let window = &self.a[start..start + width];
+                // The median is the (h + 1)-th smallest: with h or fewer values at or below
+                // `t`, it is above `t`, and `a[i]` is more than 8e-9 dB short of `db` above it
+                // (the margin covers the rounding of `t` and of `to_db`, for |db| <= 1000).
+                if let Some(t) = self.scale.map(|scale| self.a[i] * scale) {
+                    if t.is_finite() && window.iter().filter(|&&v| v <= t).count() <= h {
+                        return None;
+                    }
+                }
+                self.scratch.clear();
+                self.scratch.extend_from_slice(window);
+                *self.scratch.select_nth_unstable_by(h, f64::total_cmp).1
+            }
+        };
+        (to_db(self.a[i], floor) >= self.db).then_some(floor)
+    }
+}
+
+/// Points per block of [`Bases`]' levels.
+const BLOCK: usize = 64;
+
+/// The bases of the maxima of a spectrum `a` (see [`PeakOptions::min_prominence_db`]). On each
+/// side of a maximum the walk looks for the nearest strictly higher point, keeping the lowest
+/// value it passes; it skips whole blocks of points whose maximum is not higher, on levels of
+/// blocks of 64, 64², … points. A base costs a few hundred steps, however far the higher point
+/// is (a strong line's runs to the ends of the spectrum), and the levels take `2n/63` values.
 struct Bases<'a> {
     a: &'a [f64],
-    /// Nearest index to the left with a strictly higher value, or `usize::MAX`.
-    higher_left: Vec<usize>,
-    /// Nearest index to the right with a strictly higher value, or `a.len()`.
-    higher_right: Vec<usize>,
-    /// Minima: leaf `i` at `tree[n + i]`, node `k` the minimum of `2k` and `2k + 1`.
-    tree: Vec<f64>,
+    /// `levels[k]`: the (maximum, minimum) of each block of `BLOCK^(k+1)` points, the last
+    /// block of a level possibly shorter; the last level has at most `BLOCK` blocks.
+    levels: Vec<Vec<(f64, f64)>>,
 }
 
 impl<'a> Bases<'a> {
     fn new(a: &'a [f64]) -> Self {
-        let n = a.len();
-        let mut higher_left = vec![usize::MAX; n];
-        let mut higher_right = vec![n; n];
-        let mut stack: Vec<usize> = Vec::new();
-        for i in 0..n {
-            while stack.last().is_some_and(|&j| a[j] <= a[i]) {
-                stack.pop();
-            }
-            higher_left[i] = stack.last().copied().unwrap_or(usize::MAX);
-            stack.push(i);
+        let mut levels: Vec<Vec<(f64, f64)>> = Vec::new();
+        if a.len() > BLOCK {
+            levels.push(
+                a.chunks(BLOCK)
+                    .map(|c| {
+                        c.iter()
+                            .fold((f64::NEG_INFINITY, f64::INFINITY), |(hi, lo), &v| {
+                                (hi.max(v), lo.min(v))
+                            })
+                    })
+                    .collect(),
+            );
         }
-        stack.clear();
-        for i in (0..n).rev() {
-            while stack.last().is_some_and(|&j| a[j] <= a[i]) {
-                stack.pop();
-            }
-            higher_right[i] = stack.last().copied().unwrap_or(n);
-            stack.push(i);
+        while let Some(last) = levels.last().filter(|l| l.len() > BLOCK) {
+            let next = last
+                .chunks(BLOCK)
+                .map(|c| {
+                    c.iter()
+                        .fold((f64::NEG_INFINITY, f64::INFINITY), |(hi, lo), &(h, l)| {
+                            (hi.max(h), lo.min(l))
+                        })
+                })
+                .collect();
+            levels.push(next);
         }
-        let mut tree = vec![f64::INFINITY; 2 * n];
-        tree[n..].copy_from_slice(a);
-        for k in (1..n).rev() {
-            tree[k] = tree[2 * k].min(tree[2 * k + 1]);
-        }
-        Bases {
-            a,
-            higher_left,
-            higher_right,
-            tree,
+        Bases { a, levels }
+    }
+
+    /// Entries on level `k` (0: the points).
+    fn len(&self, k: usize) -> usize {
+        match k {
+            0 => self.a.len(),
+            _ => self.levels[k - 1].len(),
         }
     }
 
-    /// The minimum of `a[lo..hi]` (`lo < hi`).
-    fn min(&self, lo: usize, hi: usize) -> f64 {
-        let n = self.a.len();
-        let (mut l, mut r) = (lo + n, hi + n);
-        let mut m = f64::INFINITY;
-        while l < r {
-            if l % 2 == 1 {
-                m = m.min(self.tree[l]);
-                l += 1;
-            }
-            if r % 2 == 1 {
-                r -= 1;
-                m = m.min(self.tree[r]);
-            }
-            l /= 2;
-            r /= 2;
+    /// The (maximum, minimum) of entry `p` of level `k`.
+    fn entry(&self, k: usize, p: usize) -> (f64, f64) {
+        match k {
+            0 => (self.a[p], self.a[p]),
+            _ => self.levels[k - 1][p],
         }
-        m
     }
 
     /// The higher of the two bases of the maximum at `i`: on each side, the lowest value
     /// between `i` and the nearest strictly higher point (or the end), `a[i]` included.
     fn base(&self, i: usize) -> f64 {
-        let left_start = match self.higher_left[i] {
-            usize::MAX => 0,
-            j => j + 1,
-        };
-        let left = self.min(left_start, i + 1);
-        let right = self.min(i, self.higher_right[i]);
-        left.max(right)
+        self.walk(i, Side::Left).max(self.walk(i, Side::Right))
     }
+
+    /// The lowest value from `a[i]` to the nearest point beyond it on `side` higher than
+    /// `a[i]` (that point excluded), or to the end.
+    fn walk(&self, i: usize, side: Side) -> f64 {
+        let t = self.a[i];
+        let mut lowest = t;
+        let top = self.levels.len();
+        let (mut k, mut p) = match side {
+            Side::Left if i == 0 => return lowest,
+            Side::Left => (0, i - 1),
+            Side::Right if i + 1 == self.a.len() => return lowest,
+            Side::Right => (0, i + 1),
+        };
+        // Invariant: entry `p` of level `k` is the next one to look at, and every point
+        // between `i` and it has been taken into `lowest`.
+        loop {
+            // An entry that starts a block on its side stands for that whole block: look at
+            // the block on the level above instead.
+            let starts_block = match side {
+                Side::Left => p % BLOCK == BLOCK - 1,
+                Side::Right => p % BLOCK == 0,
+            };
+            if k < top && starts_block {
+                p /= BLOCK;
+                k += 1;
+                continue;
+            }
+            let (high, low) = self.entry(k, p);
+            if high > t {
+                return self.descend(k, p, t, lowest, side);
+            }
+            lowest = lowest.min(low);
+            match side {
+                Side::Left if p == 0 => return lowest,
+                Side::Left => p -= 1,
+                Side::Right if p + 1 == self.len(k) => return lowest,
+                Side::Right => p += 1,
+            }
+        }
+    }
+
+    /// From entry `p` of level `k`, which holds a point higher than `t`, down to the first such
+    /// point on the walk's side, taking the points before it into `lowest`.
+    fn descend(&self, mut k: usize, mut p: usize, t: f64, mut lowest: f64, side: Side) -> f64 {
+        while k > 0 {
+            k -= 1;
+            p = match side {
+                Side::Left => ((p + 1) * BLOCK).min(self.len(k)) - 1,
+                Side::Right => p * BLOCK,
+            };
+            loop {
+                let (high, low) = self.entry(k, p);
+                if high > t {
+                    break;
+                }
+                lowest = lowest.min(low);
+                match side {
+                    Side::Left => p -= 1,
+                    Side::Right => p += 1,
+                }
+            }
+        }
+        lowest
+    }
+}
+
+/// The direction of a walk from a maximum.
+#[derive(Clone, Copy)]
+enum Side {
+    Left,
+    Right,
 }
 
 /// The refined `(frequency Hz, amplitude)` of the line whose local maximum is at grid `index`
