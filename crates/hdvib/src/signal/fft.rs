@@ -18,13 +18,20 @@ pub(crate) struct RealForward {
 impl RealForward {
     /// Plan a forward transform of `n >= 1` real samples.
     pub(crate) fn new(n: usize) -> Self {
+        let mut forward = Self::without_input(n);
+        forward.input = forward.plan.make_input_vec();
+        forward
+    }
+
+    /// Plan a forward transform of `n >= 1` real samples that is run only on buffers of the
+    /// caller's ([`RealForward::run_on`]).
+    fn without_input(n: usize) -> Self {
         let plan = RealFftPlanner::<f64>::new().plan_fft_forward(n);
-        let input = plan.make_input_vec();
         let output = plan.make_output_vec();
         let scratch = plan.make_scratch_vec();
         RealForward {
             plan,
-            input,
+            input: Vec::new(),
             output,
             scratch,
         }
@@ -43,6 +50,43 @@ impl RealForward {
             .expect("buffers made by the plan have its lengths");
         &self.output
     }
+
+    /// Transform `input` (length `n`, destroyed) as [`RealForward::run`] does its own buffer.
+    pub(crate) fn run_on(&mut self, input: &mut [f64]) -> &[Complex64] {
+        self.plan
+            .process_with_scratch(input, &mut self.output, &mut self.scratch)
+            .expect("an input of the plan's length, and buffers made by the plan");
+        &self.output
+    }
+}
+
+/// Transforms at least this long are planned on a second thread while the caller prepares
+/// their input ([`planned_alongside`]): below it, planning takes less than starting a thread.
+const PLAN_ALONGSIDE_MIN: usize = 1 << 16;
+
+/// A plan of a forward transform of `n >= 1` real samples, for [`RealForward::run_on`], and
+/// the result of `prepare`, run meanwhile on this thread. A long transform's plan (its
+/// twiddle factors: `n` sines and cosines for a record of a million samples) is made on a
+/// second thread when the machine has two cores or more; the plan and the result are the
+/// same either way.
+pub(crate) fn planned_alongside<T: Send>(
+    n: usize,
+    prepare: impl FnOnce() -> T,
+) -> (RealForward, T) {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if n < PLAN_ALONGSIDE_MIN || cores < 2 {
+        let forward = RealForward::without_input(n);
+        return (forward, prepare());
+    }
+    std::thread::scope(|scope| {
+        let planner = scope.spawn(|| RealForward::without_input(n));
+        let prepared = prepare();
+        let forward = match planner.join() {
+            Ok(forward) => forward,
+            Err(panic) => std::panic::resume_unwind(panic),
+        };
+        (forward, prepared)
+    })
 }
 
 /// The full DFT of a real sequence from its one-sided half (Hermitian symmetry).

@@ -2,7 +2,7 @@
 //! analyses, decibels, and the record length needed to resolve two lines.
 
 use super::error::check_signal;
-use super::fft::RealForward;
+use super::fft::planned_alongside;
 use super::{Detrend, SignalError, Window};
 
 /// An amplitude spectrum on an equally spaced frequency grid.
@@ -88,19 +88,20 @@ pub fn amplitude_spectrum(
 ) -> Result<Spectrum, SignalError> {
     check_signal(x, sample_rate)?;
     let n = x.len();
-    let mut fft = RealForward::new(n);
-    let input = fft.input();
-    input.copy_from_slice(x);
-    detrend.apply_in_place(input);
-    // The window's samples as they are applied (summed in the order `Σ w` would take them).
-    let mut sum_w = -0.0;
-    for (i, v) in input.iter_mut().enumerate() {
-        let wk = window.coefficient(i, n);
-        *v *= wk;
-        sum_w += wk;
-    }
+    let (mut fft, (mut input, sum_w)) = planned_alongside(n, || {
+        let mut input = x.to_vec();
+        detrend.apply_in_place(&mut input);
+        // The window's samples as they are applied (summed in the order `Σ w` would take them).
+        let mut sum_w = -0.0;
+        for (i, v) in input.iter_mut().enumerate() {
+            let wk = window.coefficient(i, n);
+            *v *= wk;
+            sum_w += wk;
+        }
+        (input, sum_w)
+    });
     let amplitude = fft
-        .run()
+        .run_on(&mut input)
         .iter()
         .enumerate()
         .map(|(k, v)| one_sided_factor(k, n) * v.norm() / sum_w)
