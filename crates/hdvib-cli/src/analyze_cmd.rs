@@ -19,7 +19,7 @@ use crate::features_cmd::{parse_teeth, Fixed};
 use crate::output;
 use crate::plot::Marker;
 use crate::spectrum_cmd::{
-    plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
+    files_alongside, plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
 };
 
 /// Arguments of `hdvib analyze`.
@@ -324,8 +324,6 @@ pub fn write_outputs(
 ) -> Result<Vec<serde_json::Value>> {
     let (s, report, features) = (&analysis.spectrum, &analysis.report, &analysis.features);
     let both_scales = choice.both_scales;
-    write_spectrum_files(dir, "spectrum", s, choice.spectrum_csv)?;
-    write_peaks(dir, &analysis.peaks)?;
     // Over the whole spectrum only C0 = n fn and the odd orders are marked (one line each per
     // fn, so no line hides a peak); the zooms mark every line of their carriers.
     let carriers = markers_of(
@@ -350,20 +348,29 @@ pub fn write_outputs(
         .filter(|l| l.family != Family::Mesh)
         .map(|l| l.hz)
         .fold(0.0, f64::max);
-    for f in plot_both_scales(
-        dir,
-        "spectrum",
-        title,
-        unit,
-        s,
-        &Decorations {
-            band: Some((0.0, 1.1 * top)),
-            markers: &carriers,
-            legend: &legend_of(&carriers),
-            log_only: !both_scales,
-            ..Default::default()
+    let plots = files_alongside(
+        || {
+            write_spectrum_files(dir, "spectrum", s, choice.spectrum_csv)?;
+            write_peaks(dir, &analysis.peaks)
         },
-    )? {
+        || {
+            plot_both_scales(
+                dir,
+                "spectrum",
+                title,
+                unit,
+                s,
+                &Decorations {
+                    band: Some((0.0, 1.1 * top)),
+                    markers: &carriers,
+                    legend: &legend_of(&carriers),
+                    log_only: !both_scales,
+                    ..Default::default()
+                },
+            )
+        },
+    )?;
+    for f in plots {
         files.push(
             json!({"name": f, "holds": "the spectrum up to the highest carrier, C0 = n fn and the odd orders marked"}),
         );

@@ -10,7 +10,7 @@ use hdvib::signal::{
 };
 use hdvib_io::manifest::Manifest;
 use hdvib_io::read::{read_signal, Signal};
-use hdvib_io::write::{write_csv_table, write_json, write_npy};
+use hdvib_io::write::{write_csv_floats, write_csv_table, write_json, write_npy, FloatStyle};
 use serde_json::json;
 
 use crate::args::OutArgs;
@@ -117,13 +117,13 @@ pub fn write_spectrum_table(
     }
     write_npy(&dir.join(format!("{name}.npy")), &data, 2)?;
     if csv {
-        write_csv_table(
+        write_csv_floats(
             &dir.join(format!("{name}.csv")),
             &[x_name, "amplitude"],
-            freqs
-                .iter()
-                .zip(&s.amplitude)
-                .map(|(f, a)| [format!("{f}"), format!("{a:e}")]),
+            &[
+                (&freqs, FloatStyle::Decimal),
+                (&s.amplitude, FloatStyle::Exponential),
+            ],
         )?;
     }
     Ok(())
@@ -170,6 +170,23 @@ pub struct Decorations<'a> {
     pub log_only: bool,
     /// The x axis's label (default `frequency [Hz]`).
     pub x_label: Option<&'a str>,
+}
+
+/// Runs `files` on a second thread while `plots` runs on this one, so that a long spectrum's
+/// CSV (formatted on every core) and its plots overlap; then the first error (the files'
+/// first), or the plots' result.
+pub fn files_alongside<P>(
+    files: impl FnOnce() -> Result<()> + Send,
+    plots: impl FnOnce() -> Result<P>,
+) -> Result<P> {
+    std::thread::scope(|scope| {
+        let written = scope.spawn(files);
+        let plotted = plots();
+        match written.join() {
+            Ok(written) => written.and(plotted),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
 }
 
 /// Plots a spectrum (both scales) into `<stem>_linear` and `<stem>_log` PNG and SVG files.
@@ -243,8 +260,6 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         }
     })?;
     let peaks = find_peaks(&s, &PeakOptions::default());
-    write_spectrum_files(dir, "spectrum", &s, true)?;
-    write_peaks(dir, &peaks)?;
     let title = format!(
         "{} ({}), {} window",
         args.signal.file.display(),
@@ -256,14 +271,23 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         json!({"name": "spectrum.npy", "holds": "the same as float64, shape (bins, 2)"}),
         json!({"name": "peaks.csv", "holds": "detected peaks (refined frequency and amplitude, noise floor, height and prominence in dB)"}),
     ];
-    for f in plot_both_scales(
-        dir,
-        "spectrum",
-        &title,
-        signal.unit.as_deref(),
-        &s,
-        &Decorations::default(),
-    )? {
+    let plots = files_alongside(
+        || {
+            write_spectrum_files(dir, "spectrum", &s, true)?;
+            write_peaks(dir, &peaks)
+        },
+        || {
+            plot_both_scales(
+                dir,
+                "spectrum",
+                &title,
+                signal.unit.as_deref(),
+                &s,
+                &Decorations::default(),
+            )
+        },
+    )?;
+    for f in plots {
         files.push(json!({"name": f, "holds": "the whole spectrum"}));
     }
     for (lo, hi) in bands {

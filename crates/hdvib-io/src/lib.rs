@@ -17,6 +17,7 @@
 //! Every error is one line that names the file and what went wrong ([`Error`]).
 
 pub mod background;
+mod float_text;
 pub mod manifest;
 pub mod read;
 pub mod report;
