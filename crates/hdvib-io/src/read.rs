@@ -486,6 +486,7 @@ fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn> {
     let big = ts.endianness() == Endianness::Big;
     let fortran = header.order() == Order::Fortran;
     let read = npy_read(
+        path,
         reader,
         data_start,
         at,
@@ -547,11 +548,17 @@ fn decoder(kind: NpyKind, big: bool) -> fn(&[u8]) -> f64 {
 /// Bytes read at once.
 const BLOCK_BYTES: usize = 1 << 20;
 
-/// Reads column `at.column` of the array whose data start at `data_start` (its size checked
-/// against the file's), `item` bytes an element, decoded by `decode`: a 1-D or Fortran-order
-/// array's column is one run of bytes; a C-order array's is read a block of whole rows at a time
-/// (about 1 MiB), or element by element when one row is longer than that.
+/// A C-order array at least this large is read by several threads, each its share of the rows
+/// through a file handle of its own: the copy out of the page cache is most of the time.
+const PARALLEL_BYTES: usize = 16 << 20;
+
+/// Reads column `at.column` of the array of file `path` whose data start at `data_start` (its
+/// size checked against the file's), `item` bytes an element, decoded by `decode`: a 1-D or
+/// Fortran-order array's column is one run of bytes; a C-order array's is read a block of whole
+/// rows at a time (about 1 MiB; by up to four threads when the array is 16 MiB or more), or
+/// element by element when one row is longer than that.
 fn npy_read(
+    path: &Path,
     mut reader: BufReader<File>,
     data_start: u64,
     at: Layout,
@@ -559,9 +566,9 @@ fn npy_read(
     fortran: bool,
     decode: fn(&[u8]) -> f64,
 ) -> io::Result<Vec<f64>> {
-    let mut out = Vec::with_capacity(at.rows);
     let row_bytes = at.cols * item;
     if at.cols == 1 || fortran {
+        let mut out = Vec::with_capacity(at.rows);
         reader.seek(SeekFrom::Start(
             data_start + (at.column * at.rows * item) as u64,
         ))?;
@@ -575,24 +582,46 @@ fn npy_read(
             out.extend(bytes.chunks_exact(item).map(decode));
             left -= n;
         }
+        Ok(out)
     } else if row_bytes <= BLOCK_BYTES {
-        reader.seek(SeekFrom::Start(data_start))?;
-        let per_block = BLOCK_BYTES / row_bytes;
-        let mut buf = vec![0u8; per_block.min(at.rows) * row_bytes];
-        let offset = at.column * item;
-        let mut left = at.rows;
-        while left > 0 {
-            let n = left.min(per_block);
-            let bytes = &mut buf[..n * row_bytes];
-            reader.read_exact(bytes)?;
-            out.extend(
-                bytes
-                    .chunks_exact(row_bytes)
-                    .map(|row| decode(&row[offset..offset + item])),
-            );
-            left -= n;
+        let rows = RowBlocks {
+            row_bytes,
+            offset: at.column * item,
+            item,
+            decode,
+        };
+        let mut out = vec![0.0; at.rows];
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = cores
+            .min(4)
+            .min((at.rows * row_bytes).div_ceil(PARALLEL_BYTES));
+        if threads <= 1 {
+            reader.seek(SeekFrom::Start(data_start))?;
+            rows.read_into(&mut reader, &mut out)?;
+            return Ok(out);
         }
+        drop(reader);
+        let share = at.rows.div_ceil(threads);
+        std::thread::scope(|scope| {
+            let readers: Vec<_> = out
+                .chunks_mut(share)
+                .enumerate()
+                .map(|(t, part)| {
+                    scope.spawn(move || {
+                        let mut file = File::open(path)?;
+                        file.seek(SeekFrom::Start(data_start + (t * share * row_bytes) as u64))?;
+                        rows.read_into(&mut file, part)
+                    })
+                })
+                .collect();
+            readers.into_iter().try_for_each(|r| match r.join() {
+                Ok(read) => read,
+                Err(panic) => std::panic::resume_unwind(panic),
+            })
+        })?;
+        Ok(out)
     } else {
+        let mut out = Vec::with_capacity(at.rows);
         let mut one = vec![0u8; item];
         for r in 0..at.rows {
             let at_byte = data_start + (r * row_bytes + at.column * item) as u64;
@@ -600,8 +629,37 @@ fn npy_read(
             reader.read_exact(&mut one)?;
             out.push(decode(&one));
         }
+        Ok(out)
     }
-    Ok(out)
+}
+
+/// One column out of whole rows of a C-order array, read a block of rows (about 1 MiB) at a
+/// time.
+#[derive(Clone, Copy)]
+struct RowBlocks {
+    /// Bytes a row.
+    row_bytes: usize,
+    /// Where the column's element starts in a row, bytes.
+    offset: usize,
+    /// Bytes an element.
+    item: usize,
+    decode: fn(&[u8]) -> f64,
+}
+
+impl RowBlocks {
+    /// Fills `out` with the column of the next `out.len()` rows of `reader`.
+    fn read_into(&self, reader: &mut impl Read, out: &mut [f64]) -> io::Result<()> {
+        let per_block = BLOCK_BYTES / self.row_bytes;
+        let mut buf = vec![0u8; per_block.min(out.len()) * self.row_bytes];
+        for part in out.chunks_mut(per_block) {
+            let bytes = &mut buf[..part.len() * self.row_bytes];
+            reader.read_exact(bytes)?;
+            for (v, row) in part.iter_mut().zip(bytes.chunks_exact(self.row_bytes)) {
+                *v = (self.decode)(&row[self.offset..self.offset + self.item]);
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Reads the `.npy` header text ahead of `npyz` to refuse a shape whose element count does not
@@ -1411,9 +1469,10 @@ mod tests {
 
     #[test]
     fn npy_columns_across_read_blocks_and_rows_longer_than_a_block() {
-        // (rows, cols): rows spanning many 1 MiB blocks and a partial last block; and rows of
-        // 1.2 MB, longer than a block, read element by element.
-        for (rows, cols) in [(150_001usize, 3usize), (3, 150_000)] {
+        // (rows, cols): rows spanning many 1 MiB blocks and a partial last block; rows of
+        // 1.2 MB, longer than a block, read element by element; and 28 MB of float64 (14 MB of
+        // int32), read by a thread a share of the rows on two cores or more (by one).
+        for (rows, cols) in [(150_001usize, 3usize), (3, 150_000), (700_001, 5)] {
             let value = |r: usize, c: usize| (r * 7 + c * 1_000_003) as f64 * 0.5 - 1e5;
             let mut le = Vec::with_capacity(rows * cols * 8);
             let mut be_i32 = Vec::with_capacity(rows * cols * 4);
