@@ -259,7 +259,6 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
             other => anyhow!("{}: {other}", args.signal.file.display()),
         }
     })?;
-    let peaks = find_peaks(&s, &PeakOptions::default());
     let title = format!(
         "{} ({}), {} window",
         args.signal.file.display(),
@@ -271,22 +270,23 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         json!({"name": "spectrum.npy", "holds": "the same as float64, shape (bins, 2)"}),
         json!({"name": "peaks.csv", "holds": "detected peaks (refined frequency and amplitude, noise floor, height and prominence in dB)"}),
     ];
-    let plots = files_alongside(
+    // The tables need no peaks: they are written while the peaks are found and plotted.
+    let (peaks, plots) = files_alongside(
+        || write_spectrum_files(dir, "spectrum", &s, true),
         || {
-            write_spectrum_files(dir, "spectrum", &s, true)?;
-            write_peaks(dir, &peaks)
-        },
-        || {
-            plot_both_scales(
+            let peaks = find_peaks(&s, &PeakOptions::default());
+            let plots = plot_both_scales(
                 dir,
                 "spectrum",
                 &title,
                 signal.unit.as_deref(),
                 &s,
                 &Decorations::default(),
-            )
+            )?;
+            Ok((peaks, plots))
         },
     )?;
+    write_peaks(dir, &peaks)?;
     for f in plots {
         files.push(json!({"name": f, "holds": "the whole spectrum"}));
     }

@@ -89,6 +89,32 @@ pub(crate) fn planned_alongside<T: Send>(
     })
 }
 
+/// `f(k, &items[k])` for every `k`, on two threads when there are many items and two cores
+/// (a long spectrum's magnitudes: a `hypot` each); the same values either way.
+pub(crate) fn map_indexed<T: Sync>(items: &[T], f: impl Fn(usize, &T) -> f64 + Sync) -> Vec<f64> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let mut out = vec![0.0; items.len()];
+    let fill = |start: usize, items: &[T], out: &mut [f64]| {
+        for (k, (slot, item)) in out.iter_mut().zip(items).enumerate() {
+            *slot = f(start + k, item);
+        }
+    };
+    if items.len() < PLAN_ALONGSIDE_MIN || cores < 2 {
+        fill(0, items, &mut out);
+        return out;
+    }
+    let half = items.len() / 2;
+    let (first, second) = out.split_at_mut(half);
+    std::thread::scope(|scope| {
+        let helper = scope.spawn(|| fill(half, &items[half..], second));
+        fill(0, &items[..half], first);
+        if let Err(panic) = helper.join() {
+            std::panic::resume_unwind(panic);
+        }
+    });
+    out
+}
+
 /// The full DFT of a real sequence from its one-sided half (Hermitian symmetry).
 fn full_from_half(half: &[Complex64], n: usize) -> impl Iterator<Item = Complex64> + '_ {
     (0..n).map(move |k| {

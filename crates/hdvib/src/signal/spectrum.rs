@@ -2,7 +2,7 @@
 //! analyses, decibels, and the record length needed to resolve two lines.
 
 use super::error::check_signal;
-use super::fft::planned_alongside;
+use super::fft::{map_indexed, planned_alongside};
 use super::{Detrend, SignalError, Window};
 
 /// An amplitude spectrum on an equally spaced frequency grid.
@@ -100,12 +100,9 @@ pub fn amplitude_spectrum(
         }
         (input, sum_w)
     });
-    let amplitude = fft
-        .run_on(&mut input)
-        .iter()
-        .enumerate()
-        .map(|(k, v)| one_sided_factor(k, n) * v.norm() / sum_w)
-        .collect();
+    let amplitude = map_indexed(fft.run_on(&mut input), |k, v| {
+        one_sided_factor(k, n) * v.norm() / sum_w
+    });
     Ok(Spectrum {
         start_frequency: 0.0,
         frequency_step: sample_rate / n as f64,
