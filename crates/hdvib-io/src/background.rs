@@ -10,10 +10,21 @@ use hdvib::simulate::Sink;
 /// smooth the writer's pauses, a few MB at most.
 const IN_FLIGHT: usize = 4;
 
-/// A chunk of samples, owned: `columns[j]` holds samples `start..` of channel `j`.
-struct Chunk {
-    start: usize,
-    columns: Vec<Vec<f64>>,
+/// What the writer thread is sent, in the order of the [`Sink`] calls.
+enum Message {
+    /// A chunk of samples, owned: `columns[j]` holds samples `start..` of channel `j`.
+    Chunk {
+        start: usize,
+        columns: Vec<Vec<f64>>,
+    },
+    /// [`Sink::keep_unit`]'s unit, owned; the inner sink's answer comes back on `replies`.
+    Unit(Vec<Vec<f64>>),
+    /// [`Sink::write_repeat`]'s arguments.
+    Repeat {
+        start: usize,
+        first: usize,
+        n: usize,
+    },
 }
 
 /// Runs a sink on a thread of its own: [`Sink::write`] copies the chunk and sends it (waiting
@@ -21,20 +32,35 @@ struct Chunk {
 /// The first error of the inner sink is returned by the next `write` (so the run stops), or by
 /// [`Background::finish`]. The samples written are the same, in the same order.
 pub struct Background<S: Sink + Send + 'static> {
-    sender: Option<SyncSender<Chunk>>,
+    sender: Option<SyncSender<Message>>,
     errors: Receiver<String>,
+    /// The inner sink's answers to [`Sink::keep_unit`].
+    replies: Receiver<bool>,
     handle: Option<JoinHandle<S>>,
 }
 
 impl<S: Sink + Send + 'static> Background<S> {
     /// Starts the writer thread with `sink`.
     pub fn new(mut sink: S) -> Self {
-        let (sender, chunks) = sync_channel::<Chunk>(IN_FLIGHT);
+        let (sender, messages) = sync_channel::<Message>(IN_FLIGHT);
         let (report, errors) = sync_channel::<String>(1);
+        let (reply, replies) = sync_channel::<bool>(1);
         let handle = std::thread::spawn(move || {
-            for chunk in chunks {
-                let columns: Vec<&[f64]> = chunk.columns.iter().map(Vec::as_slice).collect();
-                if let Err(e) = sink.write(chunk.start, &columns) {
+            for message in messages {
+                let done = match message {
+                    Message::Chunk { start, columns } => {
+                        let columns: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+                        sink.write(start, &columns)
+                    }
+                    Message::Unit(unit) => {
+                        let unit: Vec<&[f64]> = unit.iter().map(Vec::as_slice).collect();
+                        sink.keep_unit(&unit).map(|kept| {
+                            let _ = reply.send(kept);
+                        })
+                    }
+                    Message::Repeat { start, first, n } => sink.write_repeat(start, first, n),
+                };
+                if let Err(e) = done {
                     let _ = report.send(e);
                     // Drain without writing: the run stops at its next chunk.
                     break;
@@ -45,6 +71,7 @@ impl<S: Sink + Send + 'static> Background<S> {
         Background {
             sender: Some(sender),
             errors,
+            replies,
             handle: Some(handle),
         }
     }
@@ -67,24 +94,43 @@ impl<S: Sink + Send + 'static> Background<S> {
     }
 }
 
-impl<S: Sink + Send + 'static> Sink for Background<S> {
-    fn write(&mut self, start: usize, columns: &[&[f64]]) -> Result<(), String> {
+impl<S: Sink + Send + 'static> Background<S> {
+    /// Sends `message` to the writer thread, or returns the error that stopped it.
+    fn send(&mut self, message: Message) -> Result<(), String> {
         if let Ok(e) = self.errors.try_recv() {
             return Err(e);
         }
-        let chunk = Chunk {
-            start,
-            columns: columns.iter().map(|c| c.to_vec()).collect(),
-        };
-        let sent = self.sender.as_ref().map(|s| s.send(chunk));
+        let sent = self.sender.as_ref().map(|s| s.send(message));
         match sent {
             Some(Ok(())) => Ok(()),
-            // The writer stopped: its error says why.
-            _ => Err(self
-                .errors
-                .recv()
-                .unwrap_or_else(|_| "the writer thread stopped".to_string())),
+            _ => Err(self.stopped()),
         }
+    }
+
+    /// The error that stopped the writer thread.
+    fn stopped(&self) -> String {
+        self.errors
+            .recv()
+            .unwrap_or_else(|_| "the writer thread stopped".to_string())
+    }
+}
+
+impl<S: Sink + Send + 'static> Sink for Background<S> {
+    fn write(&mut self, start: usize, columns: &[&[f64]]) -> Result<(), String> {
+        self.send(Message::Chunk {
+            start,
+            columns: columns.iter().map(|c| c.to_vec()).collect(),
+        })
+    }
+
+    /// Sends a copy of the unit to the inner sink and waits for its answer.
+    fn keep_unit(&mut self, unit: &[&[f64]]) -> Result<bool, String> {
+        self.send(Message::Unit(unit.iter().map(|c| c.to_vec()).collect()))?;
+        self.replies.recv().map_err(|_| self.stopped())
+    }
+
+    fn write_repeat(&mut self, start: usize, first: usize, n: usize) -> Result<(), String> {
+        self.send(Message::Repeat { start, first, n })
     }
 }
 

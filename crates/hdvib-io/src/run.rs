@@ -241,6 +241,19 @@ pub struct RunWriter {
     written: usize,
     bytes: Vec<u8>,
     dtype: Dtype,
+    /// The repeat unit, kept by [`Sink::keep_unit`].
+    unit: Option<KeptUnit>,
+}
+
+/// A repeat unit as [`RunWriter`] keeps it: its rows encoded as the data file holds them, and
+/// the WAV's channel.
+struct KeptUnit {
+    /// Samples in the unit.
+    samples: usize,
+    /// Its rows, encoded (npy).
+    rows: Vec<u8>,
+    /// The WAV's channel, if one is written.
+    wav: Option<Vec<f64>>,
 }
 
 fn create(path: &Path) -> Result<BufWriter<File>> {
@@ -316,54 +329,36 @@ impl RunWriter {
             written: 0,
             bytes: Vec::new(),
             dtype: files.dtype,
+            unit: None,
         })
+    }
+
+    /// Refuses samples `start..start + n` of `columns` channels unless they are the next ones.
+    fn check_order(&self, start: usize, n: usize, columns: usize) -> Result<()> {
+        if start != self.written || columns != self.columns || start + n > self.samples {
+            return Err(Error::Write(format!(
+                "{}: samples {start}..{} of {columns} columns arrived out of order (bug)",
+                self.data_path.display(),
+                start + n,
+            )));
+        }
+        Ok(())
     }
 
     fn write_chunk(&mut self, start: usize, columns: &[&[f64]]) -> Result<()> {
         let n = columns.first().map_or(0, |c| c.len());
-        if start != self.written
-            || columns.len() != self.columns
-            || columns.iter().any(|c| c.len() != n)
-            || start + n > self.samples
-        {
+        self.check_order(start, n, columns.len())?;
+        if columns.iter().any(|c| c.len() != n) {
             return Err(Error::Write(format!(
-                "{}: samples {start}..{} of {} columns arrived out of order (bug)",
+                "{}: samples {start}..{} of columns of unequal lengths (bug)",
                 self.data_path.display(),
                 start + n,
-                columns.len()
             )));
         }
         let path = &self.data_path;
         match &mut self.data {
             Data::Npy(out) => {
-                // Row-major little-endian rows, each cell written in place.
-                let size = match self.dtype {
-                    Dtype::F64 => 8,
-                    Dtype::F32 => 4,
-                };
-                let width = columns.len() * size;
-                // Every byte is overwritten below: resized (zeroed) only when the chunk's size
-                // changes, not cleared per chunk.
-                self.bytes.resize(n * width, 0);
-                if width > 0 {
-                    let rows = self.bytes.chunks_exact_mut(width).enumerate();
-                    match self.dtype {
-                        Dtype::F64 => {
-                            for (k, row) in rows {
-                                for (c, cell) in columns.iter().zip(row.chunks_exact_mut(8)) {
-                                    cell.copy_from_slice(&c[k].to_le_bytes());
-                                }
-                            }
-                        }
-                        Dtype::F32 => {
-                            for (k, row) in rows {
-                                for (c, cell) in columns.iter().zip(row.chunks_exact_mut(4)) {
-                                    cell.copy_from_slice(&(c[k] as f32).to_le_bytes());
-                                }
-                            }
-                        }
-                    }
-                }
+                encode_rows(columns, self.dtype, &mut self.bytes);
                 out.write_all(&self.bytes)
                     .map_err(|e| write_error(path, e))?;
             }
@@ -388,8 +383,17 @@ impl RunWriter {
                 }
             }
         }
-        if let Some((w, j, path, pcm)) = &mut self.wav {
-            for &s in columns[*j] {
+        if let Some(j) = self.wav.as_ref().map(|w| w.1) {
+            self.write_wav(columns[j])?;
+        }
+        self.written += n;
+        Ok(())
+    }
+
+    /// Appends `samples` to the WAV being written.
+    fn write_wav(&mut self, samples: &[f64]) -> Result<()> {
+        if let Some((w, _, path, pcm)) = &mut self.wav {
+            for &s in samples {
                 match pcm {
                     // sensor.acc is a whole number of steps: the code back, exactly.
                     Some(adc) => w.write_sample((s / adc.acceleration_per_count()).round() as i32),
@@ -398,6 +402,60 @@ impl RunWriter {
                 .map_err(|e| write_error(path, e))?;
             }
         }
+        Ok(())
+    }
+
+    /// Keeps `unit` (see [`Sink::keep_unit`]): an npy file's rows encoded once, so that each
+    /// repeat is written from them; a CSV file keeps none.
+    fn keep(&mut self, unit: &[&[f64]]) -> Result<bool> {
+        let samples = unit.first().map_or(0, |c| c.len());
+        if !matches!(self.data, Data::Npy(_))
+            || samples == 0
+            || unit.len() != self.columns
+            || unit.iter().any(|c| c.len() != samples)
+        {
+            return Ok(false);
+        }
+        let mut rows = Vec::new();
+        encode_rows(unit, self.dtype, &mut rows);
+        let wav = self.wav.as_ref().map(|w| unit[w.1].to_vec());
+        self.unit = Some(KeptUnit { samples, rows, wav });
+        Ok(true)
+    }
+
+    /// Writes samples `start..start + n` from the kept unit, from its sample `first` on.
+    fn write_from_unit(&mut self, start: usize, first: usize, n: usize) -> Result<()> {
+        self.check_order(start, n, self.columns)?;
+        let Some(unit) = self.unit.take() else {
+            return Err(Error::Write(format!(
+                "{}: samples {start}..{} sent as a repeat of no unit (bug)",
+                self.data_path.display(),
+                start + n
+            )));
+        };
+        let width = unit.rows.len() / unit.samples;
+        let mut written = Ok(());
+        let (mut k, mut left) = (first % unit.samples, n);
+        while left > 0 && written.is_ok() {
+            let take = left.min(unit.samples - k);
+            if let Data::Npy(out) = &mut self.data {
+                // Straight to the file, past the buffer: the rows are already in memory.
+                written = out
+                    .flush()
+                    .and_then(|()| {
+                        out.get_mut()
+                            .write_all(&unit.rows[k * width..(k + take) * width])
+                    })
+                    .map_err(|e| write_error(&self.data_path, e));
+            }
+            if let (Some(samples), true) = (&unit.wav, written.is_ok()) {
+                written = self.write_wav(&samples[k..k + take]);
+            }
+            left -= take;
+            k = 0;
+        }
+        self.unit = Some(unit);
+        written?;
         self.written += n;
         Ok(())
     }
@@ -424,9 +482,56 @@ impl RunWriter {
     }
 }
 
+/// Encodes `columns` (all of one length) as the rows of a C-order little-endian array of
+/// `dtype` into `bytes`, which it resizes (zeroing only when the size changes: every byte is
+/// overwritten).
+fn encode_rows(columns: &[&[f64]], dtype: Dtype, bytes: &mut Vec<u8>) {
+    let n = columns.first().map_or(0, |c| c.len());
+    let size = match dtype {
+        Dtype::F64 => 8,
+        Dtype::F32 => 4,
+    };
+    let width = columns.len() * size;
+    bytes.resize(n * width, 0);
+    if width == 0 {
+        return;
+    }
+    let rows = bytes.chunks_exact_mut(width).enumerate();
+    match dtype {
+        Dtype::F64 => {
+            for (k, row) in rows {
+                for (c, cell) in columns.iter().zip(row.chunks_exact_mut(8)) {
+                    cell.copy_from_slice(&c[k].to_le_bytes());
+                }
+            }
+        }
+        Dtype::F32 => {
+            for (k, row) in rows {
+                for (c, cell) in columns.iter().zip(row.chunks_exact_mut(4)) {
+                    cell.copy_from_slice(&(c[k] as f32).to_le_bytes());
+                }
+            }
+        }
+    }
+}
+
 impl Sink for RunWriter {
     fn write(&mut self, start: usize, columns: &[&[f64]]) -> std::result::Result<(), String> {
         self.write_chunk(start, columns).map_err(|e| e.to_string())
+    }
+
+    fn keep_unit(&mut self, unit: &[&[f64]]) -> std::result::Result<bool, String> {
+        self.keep(unit).map_err(|e| e.to_string())
+    }
+
+    fn write_repeat(
+        &mut self,
+        start: usize,
+        first: usize,
+        n: usize,
+    ) -> std::result::Result<(), String> {
+        self.write_from_unit(start, first, n)
+            .map_err(|e| e.to_string())
     }
 }
 
@@ -466,6 +571,23 @@ impl Sink for Tee<'_, '_> {
             Some(s) => s.write(start, columns),
             None => Ok(()),
         }
+    }
+
+    /// Kept only without a second sink (both would have to keep it).
+    fn keep_unit(&mut self, unit: &[&[f64]]) -> std::result::Result<bool, String> {
+        match self.second {
+            Some(_) => Ok(false),
+            None => self.first.keep_unit(unit),
+        }
+    }
+
+    fn write_repeat(
+        &mut self,
+        start: usize,
+        first: usize,
+        n: usize,
+    ) -> std::result::Result<(), String> {
+        self.first.write_repeat(start, first, n)
     }
 }
 
@@ -539,6 +661,77 @@ mod tests {
             response_period: 1.0,
             synchronous: false,
         }
+    }
+
+    #[test]
+    fn a_kept_unit_writes_the_files_its_repeats_would() {
+        // A unit of 700 samples repeated over 2500: chunks of 600 that wrap, one of 1500 that
+        // wraps twice; float64 and float32, with a WAV; directly and through Background.
+        let channels = Channel::parse_list("xf.acc,yf.acc,yf.disp").unwrap();
+        let (unit_len, n) = (700, 2500);
+        let unit: Vec<Vec<f64>> = (0..3)
+            .map(|j| {
+                (0..unit_len)
+                    .map(|k| (k * 3 + j) as f64 * 0.1 - 7.0)
+                    .collect()
+            })
+            .collect();
+        let units: Vec<&[f64]> = unit.iter().map(Vec::as_slice).collect();
+        let pieces = [(0, 600), (600, 600), (1200, 1500)].map(|(s, l)| (s, l.min(n - s)));
+        let dir = tempfile::tempdir().unwrap();
+        for (dtype, background) in [(Dtype::F64, false), (Dtype::F32, false), (Dtype::F64, true)] {
+            let files = RunFiles {
+                format: DataFormat::Npy,
+                wav: Some(channels[1]),
+                dtype,
+                adc: None,
+            };
+            let (sent, kept) = (dir.path().join("sent"), dir.path().join("kept"));
+            for d in [&sent, &kept] {
+                let _ = std::fs::remove_dir_all(d);
+                std::fs::create_dir_all(d).unwrap();
+            }
+            let mut w = RunWriter::create(&sent, &files, &channels, &plan(n)).unwrap();
+            for &(start, len) in &pieces {
+                let part: Vec<Vec<f64>> = unit
+                    .iter()
+                    .map(|c| (start..start + len).map(|k| c[k % unit_len]).collect())
+                    .collect();
+                let part: Vec<&[f64]> = part.iter().map(Vec::as_slice).collect();
+                w.write(start, &part).unwrap();
+            }
+            w.finish().unwrap();
+            let w = RunWriter::create(&kept, &files, &channels, &plan(n)).unwrap();
+            let repeat = |sink: &mut dyn Sink| {
+                assert_eq!(sink.keep_unit(&units), Ok(true));
+                for &(start, len) in &pieces {
+                    sink.write_repeat(start, start % unit_len, len).unwrap();
+                }
+            };
+            if background {
+                let mut b = Background::new(w);
+                repeat(&mut b);
+                b.finish().unwrap().finish().unwrap();
+            } else {
+                let mut w = w;
+                repeat(&mut w);
+                w.finish().unwrap();
+            }
+            for f in ["response.npy", "yf.acc.wav"] {
+                let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
+                assert_eq!(read(&sent), read(&kept), "{f}, {dtype:?}");
+            }
+        }
+        // A CSV keeps no unit: its chunks come by write.
+        let files = RunFiles {
+            format: DataFormat::Csv,
+            wav: None,
+            dtype: Dtype::F64,
+            adc: None,
+        };
+        let mut w = RunWriter::create(dir.path(), &files, &channels, &plan(n)).unwrap();
+        assert_eq!(w.keep_unit(&units), Ok(false));
+        assert!(w.write_repeat(0, 0, 10).unwrap_err().contains("(bug)"));
     }
 
     #[test]

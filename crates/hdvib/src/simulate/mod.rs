@@ -260,6 +260,28 @@ pub trait Sink {
     /// all of one length `n`. An error stops the run, which ends with
     /// [`SimulateError::Sink`] carrying it.
     fn write(&mut self, start: usize, columns: &[&[f64]]) -> Result<(), String>;
+
+    /// Offered once, before any sample, by a run whose record repeats one unit
+    /// ([`SimOptions::repeat_period`]): sample `k` of channel `j` is `unit[j][k % U]`, `U` the
+    /// unit's length. A sink that keeps the unit (in its own form: a file writer its encoded
+    /// rows) returns `Ok(true)`, and is then sent [`Sink::write_repeat`] for every chunk
+    /// instead of [`Sink::write`]. The default declines (`Ok(false)`): chunks arrive by
+    /// `write` as in any run.
+    fn keep_unit(&mut self, unit: &[&[f64]]) -> Result<bool, String> {
+        let _ = unit;
+        Ok(false)
+    }
+
+    /// After [`Sink::keep_unit`] returned `Ok(true)`: samples `start..start + n` of every
+    /// channel are those of the kept unit from its sample `first < U` on, wrapping at its end
+    /// (as often as `n` needs). The default, for a sink that keeps no unit, is an error.
+    fn write_repeat(&mut self, start: usize, first: usize, n: usize) -> Result<(), String> {
+        let _ = first;
+        Err(format!(
+            "samples {start}..{} sent as a repeat of a unit this sink did not keep (bug)",
+            start + n
+        ))
+    }
 }
 
 /// The in-memory record of [`Model::simulate`]: channel by channel.

@@ -178,6 +178,10 @@ pub(super) fn run(
         worst_channel: worst_channel.name(),
     });
     let channels = wanted;
+    let unit_views: Vec<&[f64]> = (0..channels.len())
+        .map(|j| &column(j)[..unit_samples])
+        .collect();
+    let kept = sink.keep_unit(&unit_views).map_err(SimulateError::Sink)?;
 
     let mut buffers = vec![Vec::with_capacity(CHUNK); channels.len()];
     for start in (0..plan.samples).step_by(CHUNK) {
@@ -197,6 +201,11 @@ pub(super) fn run(
             });
         }
         let first = start % unit_samples;
+        if kept {
+            sink.write_repeat(start, first, n)
+                .map_err(SimulateError::Sink)?;
+            continue;
+        }
         if first + n <= unit_samples {
             // Within one repeat of the unit: handed on from it, without a copy.
             let views: Vec<&[f64]> = (0..channels.len())
