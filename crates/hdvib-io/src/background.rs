@@ -4,7 +4,7 @@
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::thread::JoinHandle;
 
-use hdvib::simulate::Sink;
+use hdvib::simulate::{RepeatUnit, Sink};
 
 /// Chunks in flight between the integration and the writer (4096 samples each): enough to
 /// smooth the writer's pauses, a few MB at most.
@@ -17,8 +17,9 @@ enum Message {
         start: usize,
         columns: Vec<Vec<f64>>,
     },
-    /// [`Sink::keep_unit`]'s unit, owned; the inner sink's answer comes back on `replies`.
-    Unit(Vec<Vec<f64>>),
+    /// [`Sink::keep_unit`]'s unit (shared, not copied); the inner sink's answer comes back on
+    /// `replies`.
+    Unit(RepeatUnit),
     /// [`Sink::write_repeat`]'s arguments.
     Repeat {
         start: usize,
@@ -52,12 +53,9 @@ impl<S: Sink + Send + 'static> Background<S> {
                         let columns: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
                         sink.write(start, &columns)
                     }
-                    Message::Unit(unit) => {
-                        let unit: Vec<&[f64]> = unit.iter().map(Vec::as_slice).collect();
-                        sink.keep_unit(&unit).map(|kept| {
-                            let _ = reply.send(kept);
-                        })
-                    }
+                    Message::Unit(unit) => sink.keep_unit(&unit).map(|kept| {
+                        let _ = reply.send(kept);
+                    }),
                     Message::Repeat { start, first, n } => sink.write_repeat(start, first, n),
                 };
                 if let Err(e) = done {
@@ -123,9 +121,9 @@ impl<S: Sink + Send + 'static> Sink for Background<S> {
         })
     }
 
-    /// Sends a copy of the unit to the inner sink and waits for its answer.
-    fn keep_unit(&mut self, unit: &[&[f64]]) -> Result<bool, String> {
-        self.send(Message::Unit(unit.iter().map(|c| c.to_vec()).collect()))?;
+    /// Sends the unit (shared) to the inner sink and waits for its answer.
+    fn keep_unit(&mut self, unit: &RepeatUnit) -> Result<bool, String> {
+        self.send(Message::Unit(unit.clone()))?;
         self.replies.recv().map_err(|_| self.stopped())
     }
 

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::ops::ControlFlow;
 
 use hdvib::sensor::Adc;
-use hdvib::simulate::{Progress, RecordPlan, RunSummary, Sink};
+use hdvib::simulate::{Progress, RecordPlan, RepeatUnit, RunSummary, Sink};
 use hdvib::{Channel, Model, Response, SimOptions, SimulateError};
 use serde_json::{json, Value};
 
@@ -407,18 +407,14 @@ impl RunWriter {
 
     /// Keeps `unit` (see [`Sink::keep_unit`]): an npy file's rows encoded once, so that each
     /// repeat is written from them; a CSV file keeps none.
-    fn keep(&mut self, unit: &[&[f64]]) -> Result<bool> {
-        let samples = unit.first().map_or(0, |c| c.len());
-        if !matches!(self.data, Data::Npy(_))
-            || samples == 0
-            || unit.len() != self.columns
-            || unit.iter().any(|c| c.len() != samples)
-        {
+    fn keep(&mut self, unit: &RepeatUnit) -> Result<bool> {
+        let samples = unit.samples();
+        if !matches!(self.data, Data::Npy(_)) || samples == 0 || unit.channels() != self.columns {
             return Ok(false);
         }
         let mut rows = Vec::new();
-        encode_rows(unit, self.dtype, &mut rows);
-        let wav = self.wav.as_ref().map(|w| unit[w.1].to_vec());
+        encode_rows(&unit.columns(), self.dtype, &mut rows);
+        let wav = self.wav.as_ref().map(|w| unit.column(w.1).to_vec());
         self.unit = Some(KeptUnit { samples, rows, wav });
         Ok(true)
     }
@@ -520,7 +516,7 @@ impl Sink for RunWriter {
         self.write_chunk(start, columns).map_err(|e| e.to_string())
     }
 
-    fn keep_unit(&mut self, unit: &[&[f64]]) -> std::result::Result<bool, String> {
+    fn keep_unit(&mut self, unit: &RepeatUnit) -> std::result::Result<bool, String> {
         self.keep(unit).map_err(|e| e.to_string())
     }
 
@@ -574,7 +570,7 @@ impl Sink for Tee<'_, '_> {
     }
 
     /// Kept only without a second sink (both would have to keep it).
-    fn keep_unit(&mut self, unit: &[&[f64]]) -> std::result::Result<bool, String> {
+    fn keep_unit(&mut self, unit: &RepeatUnit) -> std::result::Result<bool, String> {
         match self.second {
             Some(_) => Ok(false),
             None => self.first.keep_unit(unit),
@@ -676,7 +672,7 @@ mod tests {
                     .collect()
             })
             .collect();
-        let units: Vec<&[f64]> = unit.iter().map(Vec::as_slice).collect();
+        let units = RepeatUnit::from_columns(&unit.iter().map(Vec::as_slice).collect::<Vec<_>>());
         let pieces = [(0, 600), (600, 600), (1200, 1500)].map(|(s, l)| (s, l.min(n - s)));
         let dir = tempfile::tempdir().unwrap();
         for (dtype, background) in [(Dtype::F64, false), (Dtype::F32, false), (Dtype::F64, true)] {

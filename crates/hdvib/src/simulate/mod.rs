@@ -18,6 +18,7 @@ mod response;
 mod runner;
 
 pub use record::RecordPlan;
+pub use repeat::RepeatUnit;
 pub use response::{Progress, RepeatStats, Response, RunSummary, SimulationStats};
 
 use std::ops::ControlFlow;
@@ -262,12 +263,12 @@ pub trait Sink {
     fn write(&mut self, start: usize, columns: &[&[f64]]) -> Result<(), String>;
 
     /// Offered once, before any sample, by a run whose record repeats one unit
-    /// ([`SimOptions::repeat_period`]): sample `k` of channel `j` is `unit[j][k % U]`, `U` the
-    /// unit's length. A sink that keeps the unit (in its own form: a file writer its encoded
-    /// rows) returns `Ok(true)`, and is then sent [`Sink::write_repeat`] for every chunk
-    /// instead of [`Sink::write`]. The default declines (`Ok(false)`): chunks arrive by
-    /// `write` as in any run.
-    fn keep_unit(&mut self, unit: &[&[f64]]) -> Result<bool, String> {
+    /// ([`SimOptions::repeat_period`]): sample `k` of channel `j` is
+    /// `unit.column(j)[k % unit.samples()]`. A sink that keeps the unit (a clone of it, or its
+    /// own form: a file writer its encoded rows) returns `Ok(true)`, and is then sent
+    /// [`Sink::write_repeat`] for every chunk instead of [`Sink::write`]. The default declines
+    /// (`Ok(false)`): chunks arrive by `write` as in any run.
+    fn keep_unit(&mut self, unit: &RepeatUnit) -> Result<bool, String> {
         let _ = unit;
         Ok(false)
     }

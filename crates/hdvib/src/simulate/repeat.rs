@@ -12,6 +12,7 @@
 //! rather than repeat a transient.
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
 
 use super::runner::{self, CHUNK};
 use super::{
@@ -20,6 +21,55 @@ use super::{
 use crate::dof::{Channel, Quantity};
 use crate::error::{OptionError, SimulateError};
 use crate::model::Model;
+
+/// The repeat unit of a periodic record, as [`Sink::keep_unit`] is offered it: every recorded
+/// channel's samples over one unit, shared (cloning it copies no samples).
+#[derive(Debug, Clone)]
+pub struct RepeatUnit {
+    /// Channel `j`'s samples at `j * stride ..`, the unit's the first `samples` of them.
+    data: Arc<Vec<f64>>,
+    stride: usize,
+    samples: usize,
+    channels: usize,
+}
+
+impl RepeatUnit {
+    /// A unit of the given columns (channel `j`'s samples in `columns[j]`, all of one length),
+    /// copied.
+    pub fn from_columns(columns: &[&[f64]]) -> Self {
+        let samples = columns.first().map_or(0, |c| c.len());
+        let data: Vec<f64> = columns
+            .iter()
+            .flat_map(|c| c[..samples.min(c.len())].iter().copied())
+            .collect();
+        RepeatUnit {
+            channels: data.len().checked_div(samples).unwrap_or(0),
+            data: Arc::new(data),
+            stride: samples,
+            samples,
+        }
+    }
+
+    /// Samples in the unit.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Channels in the unit, in the order of the run's columns.
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// Channel `j`'s samples over the unit (`j < channels()`).
+    pub fn column(&self, j: usize) -> &[f64] {
+        &self.data[j * self.stride..j * self.stride + self.samples]
+    }
+
+    /// Every channel's samples, as [`Sink::write`] would be sent them.
+    pub fn columns(&self) -> Vec<&[f64]> {
+        (0..self.channels).map(|j| self.column(j)).collect()
+    }
+}
 
 /// How close to a whole number of samples `m·T·fs` must be for `m` periods to make a unit.
 const WHOLE_SAMPLES: f64 = 1e-9;
@@ -147,7 +197,8 @@ pub(super) fn run(
         &mut integrating,
     )?;
 
-    let column = |j: usize| &unit.data[j * integrated..(j + 1) * integrated];
+    let data = Arc::new(std::mem::take(&mut unit.data));
+    let column = |j: usize| &data[j * integrated..(j + 1) * integrated];
     let (mut worst, mut worst_channel) = (0.0f64, state[0]);
     for c in &state {
         let j = recorded.iter().position(|r| r == c).unwrap_or(0);
@@ -178,10 +229,14 @@ pub(super) fn run(
         worst_channel: worst_channel.name(),
     });
     let channels = wanted;
-    let unit_views: Vec<&[f64]> = (0..channels.len())
-        .map(|j| &column(j)[..unit_samples])
-        .collect();
-    let kept = sink.keep_unit(&unit_views).map_err(SimulateError::Sink)?;
+    let kept = sink
+        .keep_unit(&RepeatUnit {
+            data: Arc::clone(&data),
+            stride: integrated,
+            samples: unit_samples,
+            channels: channels.len(),
+        })
+        .map_err(SimulateError::Sink)?;
 
     let mut buffers = vec![Vec::with_capacity(CHUNK); channels.len()];
     for start in (0..plan.samples).step_by(CHUNK) {
