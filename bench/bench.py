@@ -56,8 +56,10 @@ def run(cmd, **kw):
 def timed(cmd, out_dir):
     """Wall time of an hdvib run into `out_dir`, which is removed first, outside the timing: a
     run into a new directory, as a user's is (replacing a 224 MB output with --force adds its
-    deletion, 0.1-0.2 s on this machine)."""
+    deletion, 0.1-0.2 s on this machine). Dirty pages of earlier runs are flushed first
+    (`os.sync`), so that a run does not pay for the writeback of the one before."""
     shutil.rmtree(out_dir, ignore_errors=True)
+    os.sync()
     start = time.perf_counter()
     run([*cmd, "--out", out_dir])
     return time.perf_counter() - start
