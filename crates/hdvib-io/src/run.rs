@@ -647,6 +647,16 @@ mod tests {
     use super::*;
     use crate::write::write_npy;
 
+    /// The files of a run without an ADC.
+    fn run_files(format: DataFormat, wav: Option<Channel>, dtype: Dtype) -> RunFiles {
+        RunFiles {
+            format,
+            wav,
+            dtype,
+            adc: None,
+        }
+    }
+
     fn plan(samples: usize) -> RecordPlan {
         RecordPlan {
             sample_rate: 512.0,
@@ -676,12 +686,7 @@ mod tests {
         let pieces = [(0, 600), (600, 600), (1200, 1500)].map(|(s, l)| (s, l.min(n - s)));
         let dir = tempfile::tempdir().unwrap();
         for (dtype, background) in [(Dtype::F64, false), (Dtype::F32, false), (Dtype::F64, true)] {
-            let files = RunFiles {
-                format: DataFormat::Npy,
-                wav: Some(channels[1]),
-                dtype,
-                adc: None,
-            };
+            let files = run_files(DataFormat::Npy, Some(channels[1]), dtype);
             let (sent, kept) = (dir.path().join("sent"), dir.path().join("kept"));
             for d in [&sent, &kept] {
                 let _ = std::fs::remove_dir_all(d);
@@ -719,12 +724,7 @@ mod tests {
             }
         }
         // A CSV keeps no unit: its chunks come by write.
-        let files = RunFiles {
-            format: DataFormat::Csv,
-            wav: None,
-            dtype: Dtype::F64,
-            adc: None,
-        };
+        let files = run_files(DataFormat::Csv, None, Dtype::F64);
         let mut w = RunWriter::create(dir.path(), &files, &channels, &plan(n)).unwrap();
         assert_eq!(w.keep_unit(&units), Ok(false));
         assert!(w.write_repeat(0, 0, 10).unwrap_err().contains("(bug)"));
@@ -742,12 +742,7 @@ mod tests {
             (DataFormat::Npy, None),
             (DataFormat::Csv, Some(channels[1])),
         ] {
-            let files = RunFiles {
-                format,
-                wav,
-                dtype: Dtype::F64,
-                adc: None,
-            };
+            let files = run_files(format, wav, Dtype::F64);
             let (one, many) = (dir.path().join("one"), dir.path().join("many"));
             for d in [&one, &many] {
                 std::fs::create_dir_all(d).unwrap();
@@ -781,12 +776,7 @@ mod tests {
             std::fs::read(dir.path().join("one/response.npy")).unwrap()
         );
         // float32: the same rows, each value rounded to f32; the header says '<f4'.
-        let f32_files = RunFiles {
-            format: DataFormat::Npy,
-            wav: None,
-            dtype: Dtype::F32,
-            adc: None,
-        };
+        let f32_files = run_files(DataFormat::Npy, None, Dtype::F32);
         let f32_dir = dir.path().join("f32");
         std::fs::create_dir_all(&f32_dir).unwrap();
         let all: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
@@ -809,12 +799,7 @@ mod tests {
             .zip(&columns[1])
             .all(|(b, c)| *b == f64::from(*c as f32)));
         // Out of order, or short, is an error rather than a wrong file.
-        let files = RunFiles {
-            format: DataFormat::Npy,
-            wav: None,
-            dtype: Dtype::F64,
-            adc: None,
-        };
+        let files = run_files(DataFormat::Npy, None, Dtype::F64);
         let mut w = RunWriter::create(dir.path(), &files, &channels, &plan(n)).unwrap();
         let part: Vec<&[f64]> = columns.iter().map(|c| &c[10..20]).collect();
         assert!(w.write(10, &part).is_err());
