@@ -291,11 +291,12 @@ impl<'a> FloorAt<'a> {
                 let width = 2 * h + 1;
                 let start = i.saturating_sub(h).min(n - width);
                 let window = &self.a[start..start + width];
-                // The median is the (h + 1)-th smallest: with h or fewer values at or below
-                // `t`, it is above `t`, and `a[i]` is more than 8e-9 dB short of `db` above it
-                // (the margin covers the rounding of `t` and of `to_db`, for |db| <= 1000).
+                // The median is the (h + 1)-th smallest: with h + 1 values or more above `t`
+                // (a NaN is not above), it is above `t` too (or a NaN, which no point passes),
+                // and `a[i]` is more than 8e-9 dB short of `db` above it (the margin covers the
+                // rounding of `t` and of `to_db`, for |db| <= 1000).
                 if let Some(t) = self.scale.map(|scale| self.a[i] * scale) {
-                    if t.is_finite() && window.iter().filter(|&&v| v <= t).count() <= h {
+                    if t.is_finite() && window.iter().filter(|&&v| v > t).count() > h {
                         return None;
                     }
                 }
