@@ -209,14 +209,8 @@ impl<const N: usize> Eabm6Coefficients<N> {
         // drive): balanced first (a diagonal similarity), the eigenvalues come out accurate
         // (unbalanced, the drive's 0.999 came out as 1.35).
         nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
-        let schur = nalgebra::Schur::try_new(m, f64::EPSILON, MAX_SCHUR_ITERATIONS)?;
-        Some(
-            schur
-                .complex_eigenvalues()
-                .iter()
-                .map(|z| z.norm())
-                .fold(0.0, f64::max),
-        )
+        // The eigenvalues of the Schur form, without its vectors (the same numbers).
+        super::spectral_radius::spectral_radius(m, f64::EPSILON, MAX_SCHUR_ITERATIONS)
     }
 }
 
