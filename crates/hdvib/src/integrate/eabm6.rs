@@ -210,7 +210,7 @@ impl<const N: usize> Eabm6Coefficients<N> {
         // (unbalanced, the drive's 0.999 came out as 1.35).
         nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
         // The eigenvalues of the Schur form, without its vectors (the same numbers).
-        super::spectral_radius::spectral_radius(m, f64::EPSILON, MAX_SCHUR_ITERATIONS)
+        super::eigenvalues::spectral_radius(m, f64::EPSILON, MAX_SCHUR_ITERATIONS)
     }
 }
 

@@ -21,8 +21,8 @@
 pub mod abm6;
 pub mod dopri5;
 pub mod eabm6;
+pub(crate) mod eigenvalues;
 pub mod rk4;
-mod spectral_radius;
 pub mod test_problems;
 
 pub use abm6::{Abm6, ABM6_STABILITY_LIMIT, ABM6_TRANSIENT_LIMIT};

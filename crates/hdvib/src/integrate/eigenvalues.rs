@@ -1,11 +1,11 @@
-//! The spectral radius of a real square matrix: the eigenvalues of its real Schur form, without
-//! the Schur vectors.
+//! The eigenvalues of a real square matrix, from its real Schur form without the Schur vectors,
+//! and its spectral radius.
 //!
 //! The growth check of EABM6 ([`super::eabm6`]) needs only the largest eigenvalue modulus of
-//! 128 matrices of 42 rows. `nalgebra::Schur::try_new` accumulates the orthogonal factor `Q` as
-//! well, which is most of its work; nalgebra's own `complex_eigenvalues` of a matrix skips it,
-//! but iterates without a bound (a matrix on which the QR iteration does not converge would
-//! hang it). This is nalgebra 0.33's implicit double-shift QR (`src/linalg/schur.rs`,
+//! 128 matrices of 42 rows, the modal analysis of the averaged system its eigenvalues.
+//! `nalgebra::Schur::try_new` accumulates the orthogonal factor `Q` as well, which is most of
+//! its work; nalgebra's own `complex_eigenvalues` of a matrix skips it, but iterates without a
+//! bound (a matrix on which the QR iteration does not converge would hang it). This is nalgebra 0.33's implicit double-shift QR (`src/linalg/schur.rs`,
 //! Apache-2.0, © Sébastien Crozet and the nalgebra contributors) for `f64`, without `Q`, with
 //! an iteration bound: the same operations on the quasi-triangular factor, so the same
 //! eigenvalues to the bit as `Schur::try_new(..).complex_eigenvalues()`.
@@ -17,13 +17,27 @@ use nalgebra::{
     Complex, DMatrix, DVector, Dyn, Matrix2, Reflection, Unit, Vector2, Vector3, U2, U3,
 };
 
-/// The largest modulus of the eigenvalues of `m` (square), or `None` when the QR iteration has
-/// not converged after `max_iterations` sweeps. `eps` is the relative size below which a
-/// subdiagonal entry counts as zero (nalgebra's `Schur::try_new` argument).
+/// The eigenvalues of `m` (square), or `None` when the QR iteration has not converged after
+/// `max_iterations` sweeps. `eps` is the relative size below which a subdiagonal entry counts
+/// as zero (nalgebra's `Schur::try_new` argument; `f64::EPSILON` is what nalgebra's own
+/// `complex_eigenvalues` uses). Real ones and complex pairs in the order of the Schur form's
+/// diagonal, as nalgebra gives them.
+pub(crate) fn eigenvalues(
+    m: DMatrix<f64>,
+    eps: f64,
+    max_iterations: usize,
+) -> Option<Vec<Complex<f64>>> {
+    Some(complex_eigenvalues(&quasi_triangular(
+        m,
+        eps,
+        max_iterations,
+    )?))
+}
+
+/// The largest modulus of the eigenvalues of `m` ([`eigenvalues`]).
 pub(crate) fn spectral_radius(m: DMatrix<f64>, eps: f64, max_iterations: usize) -> Option<f64> {
-    let t = quasi_triangular(m, eps, max_iterations)?;
     Some(
-        complex_eigenvalues(&t)
+        eigenvalues(m, eps, max_iterations)?
             .iter()
             .map(|z| z.norm())
             .fold(0.0, f64::max),
