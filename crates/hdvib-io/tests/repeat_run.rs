@@ -1,13 +1,11 @@
 //! `simulate_run` with `repeat_period`: the writer keeps the unit's encoded rows and writes each
 //! repeat from them (`Sink::keep_unit`); the files hold what the in-memory record holds.
 
-use std::ops::ControlFlow;
-
 use hdvib::simulate::{no_progress, Periodicity};
 use hdvib::{Channel, Model, Preset, SimOptions};
-use hdvib_io::manifest::Provenance;
 use hdvib_io::read::read_signal;
-use hdvib_io::run::{simulate_run, DataFormat, Dtype, RunFiles};
+
+mod common;
 
 #[test]
 fn a_repeated_run_on_disk_is_the_repeated_record_to_the_bit() {
@@ -23,23 +21,7 @@ fn a_repeated_run_on_disk_is_the_repeated_record_to_the_bit() {
         .simulate(&options, &channels, &mut no_progress)
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let files = RunFiles {
-        format: DataFormat::Npy,
-        wav: Some(channels[0]),
-        dtype: Dtype::F64,
-        adc: None,
-    };
-    simulate_run(
-        dir.path(),
-        &model,
-        &Provenance::preset("exp1"),
-        &options,
-        &channels,
-        &files,
-        None,
-        &mut |_| ControlFlow::Continue(()),
-    )
-    .unwrap();
+    common::run_npy(dir.path(), &model, &options, &channels, Some(channels[0]));
     let unit = record.stats.repeated.as_ref().unwrap().unit_samples;
     for name in channels.iter().map(Channel::name) {
         let on_disk = read_signal(dir.path(), Some(&name), None).unwrap().samples;

@@ -2,12 +2,10 @@
 //! codes, the scale in `run.json`; a round trip gives `sensor.acc` back exactly. Other channels'
 //! WAVs stay 32-bit float.
 
-use std::ops::ControlFlow;
-
 use hdvib::{Channel, Model, Preset, SimOptions};
-use hdvib_io::manifest::Provenance;
 use hdvib_io::read::read_signal;
-use hdvib_io::run::{simulate_run, DataFormat, Dtype, RunFiles};
+
+mod common;
 
 fn run(bits: u32, wav: Channel, dir: &std::path::Path) -> serde_json::Value {
     let mut config = Preset::Exp1.config();
@@ -17,23 +15,7 @@ fn run(bits: u32, wav: Channel, dir: &std::path::Path) -> serde_json::Value {
         .with_duration(0.01)
         .with_settle(0.05);
     let channels = [Channel::SENSOR, Channel::parse("yf.acc").unwrap()];
-    let files = RunFiles {
-        format: DataFormat::Npy,
-        wav: Some(wav),
-        dtype: Dtype::F64,
-        adc: None,
-    };
-    simulate_run(
-        dir,
-        &model,
-        &Provenance::preset("exp1"),
-        &options,
-        &channels,
-        &files,
-        None,
-        &mut |_| ControlFlow::Continue(()),
-    )
-    .unwrap();
+    common::run_npy(dir, &model, &options, &channels, Some(wav));
     serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap()
 }
 
