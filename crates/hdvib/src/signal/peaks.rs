@@ -115,19 +115,24 @@ pub struct Peak {
     pub prominence_db: f64,
 }
 
+impl NoiseFloor {
+    /// The half-width of the sliding window over a spectrum of `n` points, or `None` where the
+    /// floor is the global median (`Global`, or a window not shorter than the spectrum).
+    fn sliding_half_width(self, n: usize) -> Option<usize> {
+        match self {
+            NoiseFloor::Sliding { half_width } if 2 * half_width < n => Some(half_width),
+            _ => None,
+        }
+    }
+}
+
 /// The noise floor under every grid point of `amplitude` (same length, same unit).
 pub fn noise_floor(amplitude: &[f64], floor: NoiseFloor) -> Vec<f64> {
     let n = amplitude.len();
-    let global = |a: &[f64]| {
-        let mut v = a.to_vec();
-        median(&mut v)
-    };
-    match floor {
-        NoiseFloor::Sliding { half_width } if 2 * half_width < n => {
-            sliding_median(amplitude, half_width)
-        }
-        _ if n == 0 => Vec::new(),
-        _ => vec![global(amplitude); n],
+    match floor.sliding_half_width(n) {
+        Some(half_width) => sliding_median(amplitude, half_width),
+        None if n == 0 => Vec::new(),
+        None => vec![median(&mut amplitude.to_vec()); n],
     }
 }
 
@@ -268,9 +273,9 @@ struct FloorAt<'a> {
 
 impl<'a> FloorAt<'a> {
     fn new(a: &'a [f64], floor: NoiseFloor, db: f64) -> Self {
-        let (global, half_width) = match floor {
-            NoiseFloor::Sliding { half_width } if 2 * half_width < a.len() => (None, half_width),
-            _ => (Some(median(&mut a.to_vec())), 0),
+        let (global, half_width) = match floor.sliding_half_width(a.len()) {
+            Some(half_width) => (None, half_width),
+            None => (Some(median(&mut a.to_vec())), 0),
         };
         FloorAt {
             a,
