@@ -23,9 +23,9 @@
 //! `hdvib-cli`. Its layout, lowest layer first; a module imports only from the layers above it
 //! (a test checks it, so there is no import cycle):
 //!
-//! 1. [`error`], [`limits`], [`series`], [`kinematics`], [`dof`]: error types, the bounds on a
-//!    config's magnitudes, Fourier series, the drive's frequencies, degrees of freedom and
-//!    channels;
+//! 1. [`error`], [`limits`], [`series`], [`kinematics`], [`dof`], [`eigenvalues`]: error types,
+//!    the bounds on a config's magnitudes, Fourier series, the drive's frequencies, degrees of
+//!    freedom and channels, the eigenvalues of a real matrix;
 //! 2. [`signal`], [`contact`], [`features`]: spectral analysis; the meshing force model and the
 //!    roller model (paper Sec. 3); the feature frequencies of a drive;
 //! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s ABM6 (the
@@ -52,6 +52,7 @@ pub mod config;
 pub mod contact;
 pub mod dof;
 pub mod dynamics;
+pub mod eigenvalues;
 pub mod error;
 pub mod excitation;
 pub mod faults;

@@ -8,7 +8,14 @@ use std::path::Path;
 /// The layers, lowest first; a module may import from lower layers only (within a layer, the
 /// modules are independent of each other).
 const LAYERS: &[&[&str]] = &[
-    &["error", "limits", "series", "kinematics", "dof"],
+    &[
+        "error",
+        "limits",
+        "series",
+        "kinematics",
+        "dof",
+        "eigenvalues",
+    ],
     &["signal", "checks", "contact", "features"],
     &["integrate", "lines", "analysis"],
     &["excitation"],

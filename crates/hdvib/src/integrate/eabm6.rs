@@ -69,9 +69,6 @@ pub const EABM6_TRANSIENT_LIMIT: f64 = 0.25;
 /// step has modulus 1 to rounding).
 pub const EABM6_GROWTH_LIMIT: f64 = 1.0 + 1e-9;
 
-/// Iterations the eigenvalue computation of a recurrence may take.
-const MAX_SCHUR_ITERATIONS: usize = 100_000;
-
 /// The matrices of one step of `h` about the linear part `L`, each stored by columns
 /// (`m[k][r]` is row `r` of column `k`).
 #[derive(Debug, Clone, PartialEq)]
@@ -169,8 +166,17 @@ impl<const N: usize> Eabm6Coefficients<N> {
     /// nₙ   = δ_R yₙ,
     /// ```
     ///
-    /// `Bᵢ`, `Cᵢ` restricted to the columns `R`. `None` if the eigenvalues do not converge.
+    /// `Bᵢ`, `Cᵢ` restricted to the columns `R`. `None` if an entry of the recurrence is not
+    /// finite or its eigenvalues do not converge.
     pub fn growth(&self, jacobian: &[[f64; N]; N]) -> Option<f64> {
+        let m = self.recurrence(jacobian)?;
+        let steps = crate::eigenvalues::STEPS_PER_EIGENVALUE * m.nrows();
+        crate::eigenvalues::spectral_radius(&m, steps)
+    }
+
+    /// The matrix of the step recurrence whose spectral radius is [`Self::growth`], balanced (a
+    /// diagonal similarity, which keeps its eigenvalues); `None` if an entry is not finite.
+    pub fn recurrence(&self, jacobian: &[[f64; N]; N]) -> Option<DMatrix<f64>> {
         let from_columns = |m: &Columns<N>| DMatrix::<f64>::from_fn(N, N, |r, k| m[k][r]);
         let l = from_columns(&self.linear);
         let delta = DMatrix::<f64>::from_fn(N, N, |r, k| jacobian[r][k]) - &l;
@@ -209,8 +215,7 @@ impl<const N: usize> Eabm6Coefficients<N> {
         // drive): balanced first (a diagonal similarity), the eigenvalues come out accurate
         // (unbalanced, the drive's 0.999 came out as 1.35).
         nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
-        // The eigenvalues of the Schur form, without its vectors (the same numbers).
-        super::eigenvalues::spectral_radius(m, f64::EPSILON, MAX_SCHUR_ITERATIONS)
+        Some(m)
     }
 }
 

@@ -21,7 +21,6 @@
 pub mod abm6;
 pub mod dopri5;
 pub mod eabm6;
-pub(crate) mod eigenvalues;
 pub mod rk4;
 pub mod test_problems;
 

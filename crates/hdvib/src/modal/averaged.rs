@@ -164,19 +164,12 @@ impl AveragedSystem {
     }
 }
 
-/// Iterations the eigenvalue computation may take (a 36×36 state matrix needs tens).
-const MAX_SCHUR_ITERATIONS: usize = 100_000;
-
-/// The eigenvalues of `m` by its real Schur form, or `None` if `m` has an entry that is not
-/// finite or the iteration does not converge within [`MAX_SCHUR_ITERATIONS`] (nalgebra's own
-/// eigenvalue call iterates without a bound, and never ends on such a matrix). The numbers are
-/// nalgebra's `complex_eigenvalues` (`crate::integrate::eigenvalues`).
+/// The eigenvalues of `m` ([`crate::eigenvalues::eigenvalues`], bounded at
+/// [`crate::eigenvalues::STEPS_PER_EIGENVALUE`] steps per row), or `None` if `m` has an entry
+/// that is not finite or the iteration does not converge.
 pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Option<DVector<Complex<f64>>> {
-    if !m.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    crate::integrate::eigenvalues::eigenvalues(m.clone(), f64::EPSILON, MAX_SCHUR_ITERATIONS)
-        .map(DVector::from_vec)
+    let steps = crate::eigenvalues::STEPS_PER_EIGENVALUE * m.nrows();
+    crate::eigenvalues::eigenvalues(m, steps).map(DVector::from_vec)
 }
 
 #[cfg(test)]

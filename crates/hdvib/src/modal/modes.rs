@@ -10,8 +10,8 @@
 //!    [`COUPLING_ROUNDOFF`] of the diagonal scale are taken as the round-off of the average that
 //!    they are; they stay in the matrices used for the residuals and the FRFs.
 //! 2. Per block, the state matrix, scaled to `[[0, ω0 I], [−Ā/ω0, −C̄]]` (state `[φ, λφ/ω0]`,
-//!    `ω0² = max |Āij|`) so that its entries are of one size, gives its eigenvalues by nalgebra's
-//!    real Schur decomposition (which has no eigenvectors for nonsymmetric matrices).
+//!    `ω0² = max |Āij|`) so that its entries are of one size, gives its eigenvalues by the
+//!    Francis QR iteration ([`crate::eigenvalues`]; no eigenvectors).
 //! 3. The eigenvalues with `Im λ ≥ 0` (one per complex-conjugate pair, and the real ones) are
 //!    grouped into clusters closer than [`DEGENERATE`] (relative). Each cluster's invariant
 //!    subspace comes from inverse (subspace) iteration with a complex LU of `S − σI`, the shift
@@ -660,7 +660,19 @@ mod tests {
             let total: f64 = mode.energy_share.iter().sum();
             assert!((total - 1.0).abs() < 1e-14);
         }
-        assert_ne!(modes[1].dominant_index, modes[2].dominant_index);
+        // Each aligned shape is zero at the other's pivot DoF, so the two are zero at different
+        // DoFs; orthogonal to the in-phase mode, each is (1, −1) on its other two DoFs: half
+        // the energy on each. (Which of the two is "dominant" is a tie, decided by round-off.)
+        let zero_at = |mode: &Mode| mode.shape.iter().position(|p| p.norm() < 1e-12).unwrap();
+        assert_ne!(zero_at(&modes[1]), zero_at(&modes[2]));
+        for mode in &modes[1..] {
+            let mut shares = mode.energy_share.clone();
+            shares.sort_by(f64::total_cmp);
+            assert!(
+                shares[0] < 1e-24 && (shares[1] - 0.5).abs() < 1e-12,
+                "{shares:?}"
+            );
+        }
         // In phase: equal shares.
         for s in &modes[0].energy_share {
             assert!((s - 1.0 / 3.0).abs() < 1e-12);
