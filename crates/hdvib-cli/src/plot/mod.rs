@@ -1,9 +1,8 @@
 //! Spectrum, stem and heat-map plots, written as PNG (1600×900) and SVG (same size).
 //!
-//! Plain data in, files out: nothing here knows hdvib's types. Text is drawn with the bundled
-//! DejaVu Sans (`assets/DejaVuSans.ttf`, from matplotlib's `mpl-data/fonts/ttf`; license in
-//! `assets/DejaVu-LICENSE.txt`), registered once with plotters' `ab_glyph` renderer, so no system
-//! font is needed. Each file is rendered next to its target as `<name>.tmp.<ext>` and renamed
+//! Plain data in, files out: nothing here knows hdvib's types. Text is drawn with DejaVu Sans,
+//! which the `dejavu` crate compiles into the binary, registered once with plotters' `ab_glyph`
+//! renderer, so no system font is needed. Each file is rendered next to its target as `<name>.tmp.<ext>` and renamed
 //! into place, so a failed render never leaves a half-written plot under the final name.
 //!
 //! One room a picture kind: [`spectrum`] (line spectra with markers), [`stem`] (line sets as

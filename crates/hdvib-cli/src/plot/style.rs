@@ -6,8 +6,7 @@ use anyhow::{anyhow, bail, Result};
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
-const FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
-/// The family the bundled font is registered under (plotters' `FontFamily::SansSerif`), which is
+/// The family DejaVu Sans is registered under (plotters' `FontFamily::SansSerif`), which is
 /// also what the SVG names, so SVG viewers fall back to their own sans-serif.
 const FONT: &str = "sans-serif";
 
@@ -37,18 +36,19 @@ pub(super) fn group_color(group: usize) -> RGBColor {
     GROUP_COLORS[group % GROUP_COLORS.len()]
 }
 
-/// Registers the bundled font with plotters, once; every render calls it first.
+/// Registers DejaVu Sans with plotters, once; every render calls it first.
 pub(super) fn ensure_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok());
+    let ok = *REGISTERED
+        .get_or_init(|| register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
     if ok {
         Ok(())
     } else {
-        bail!("the bundled font DejaVuSans.ttf could not be loaded")
+        bail!("the font DejaVu Sans (from the dejavu crate) could not be loaded")
     }
 }
 
-/// Black text in the bundled font.
+/// Black text in DejaVu Sans.
 pub(super) fn font(size: f64) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).color(&BLACK)
 }
