@@ -1,11 +1,9 @@
 //! The x-y chart that spectrum and stem plots share: axes, grid, the data as a line or as stems,
 //! dashed markers with rotated labels, and a legend.
 
-use std::fs;
 use std::ops::Range;
-use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -13,13 +11,12 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontTransform;
 
 use super::axes::{linear_ticks, log_tick};
-use super::output::write_via_temp;
+use super::output::{Format, Picture};
 use super::spectrum::Marker;
 use super::style::{
-    drawing_error, ensure_font, font, group_color, DESC_SIZE, LEGEND_SIZE, LINE_COLOR,
-    MARKER_LABEL_SIZE, TICK_SIZE, TITLE_SIZE,
+    dashed_line, drawing_error, font, group_color, DESC_SIZE, LEGEND_SIZE, LINE_COLOR,
+    MARKER_LABEL_SIZE, TICK_SIZE,
 };
-use super::{HEIGHT, WIDTH};
 
 /// Height of the strip above the plotting area that holds the rotated marker labels.
 const LABEL_STRIP: u32 = 120;
@@ -49,36 +46,25 @@ pub(super) struct Figure<'a> {
     pub(super) overlays: Vec<(usize, Vec<(f64, f64)>)>,
 }
 
-pub(super) fn write_both(figure: &Figure, png: &Path, svg: &Path) -> Result<()> {
-    ensure_font()?;
-    write_via_temp(png, "png", |tmp| {
-        let root = BitMapBackend::new(tmp, (WIDTH, HEIGHT)).into_drawing_area();
-        render(&root, figure)
-    })?;
-    write_via_temp(svg, "svg", |tmp| {
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, (WIDTH, HEIGHT)).into_drawing_area();
-            render(&root, figure)?;
-        }
-        fs::write(tmp, text).with_context(|| format!("writing {}", tmp.display()))
-    })
-}
-
-fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure) -> Result<()> {
-    root.fill(&WHITE).map_err(drawing_error)?;
-    let area = root
-        .margin(12, 0, 0, 0)
-        .titled(figure.title, font(TITLE_SIZE))
-        .map_err(drawing_error)?;
-    if figure.log_y {
-        let y = figure.y.clone().log_scale();
-        draw_chart(root, &area, figure, y, &log_tick)?;
-    } else {
-        let ticks = linear_ticks(&figure.y);
-        draw_chart(root, &area, figure, figure.y.clone(), &ticks)?;
+impl Picture for Figure<'_> {
+    fn title(&self) -> &str {
+        self.title
     }
-    root.present().map_err(drawing_error)
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        _: Format,
+    ) -> Result<()> {
+        if self.log_y {
+            let y = self.y.clone().log_scale();
+            draw_chart(root, area, self, y, &log_tick)
+        } else {
+            let ticks = linear_ticks(&self.y);
+            draw_chart(root, area, self, self.y.clone(), &ticks)
+        }
+    }
 }
 
 fn draw_chart<DB, Y>(
@@ -120,13 +106,10 @@ where
 
     let (y_lo, y_hi) = (figure.y.start, figure.y.end);
     for marker in &figure.markers {
-        let style = group_color(marker.group).stroke_width(2);
         chart
-            .draw_series(DashedLineSeries::new(
+            .draw_series(dashed_line(
                 [(marker.hz, y_lo), (marker.hz, y_hi)],
-                9,
-                6,
-                style,
+                marker.group,
             ))
             .map_err(drawing_error)?;
     }

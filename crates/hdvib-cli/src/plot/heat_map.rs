@@ -1,21 +1,19 @@
 //! Heat maps: spectrograms and Campbell maps, with order lines over them.
 
-use std::fs;
 use std::ops::Range;
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axes::{linear_ticks, min_max, pad_degenerate};
-use super::output::write_via_temp;
+use super::output::{write_png_and_svg, Format, Picture};
 use super::style::{
-    drawing_error, ensure_font, font, group_color, DESC_SIZE, LEGEND_SIZE, MARKER_LABEL_SIZE,
-    TICK_SIZE, TITLE_SIZE,
+    dashed_line, drawing_error, font, DESC_SIZE, LEGEND_SIZE, MARKER_LABEL_SIZE, TICK_SIZE,
 };
-use super::{HEIGHT, WIDTH};
+use super::WIDTH;
 
 /// A polyline drawn over a heat map (e.g. an order line `f = order · rpm / 60`), coloured by
 /// group, labelled at its end.
@@ -63,19 +61,7 @@ pub fn write_heat_map(map: &HeatMap, png: &Path, svg: &Path) -> Result<()> {
     if map.columns.iter().chain(map.rows).any(|v| !v.is_finite()) {
         bail!("cannot plot a heat map with non-finite coordinates");
     }
-    ensure_font()?;
-    write_via_temp(png, "png", |tmp| {
-        let root = BitMapBackend::new(tmp, (WIDTH, HEIGHT)).into_drawing_area();
-        render_heat_map(&root, map, PNG_CELLS)
-    })?;
-    write_via_temp(svg, "svg", |tmp| {
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, (WIDTH, HEIGHT)).into_drawing_area();
-            render_heat_map(&root, map, SVG_CELLS)?;
-        }
-        fs::write(tmp, text).with_context(|| format!("writing {}", tmp.display()))
-    })
+    write_png_and_svg(map, png, svg)
 }
 
 /// The x range of `values` padded by half the typical spacing (never empty).
@@ -140,16 +126,30 @@ fn viridis(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-fn render_heat_map<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
+impl Picture for HeatMap<'_> {
+    fn title(&self) -> &str {
+        self.title
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        _: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        format: Format,
+    ) -> Result<()> {
+        let cells = match format {
+            Format::Png => PNG_CELLS,
+            Format::Svg => SVG_CELLS,
+        };
+        draw_heat_map(area, self, cells)
+    }
+}
+
+fn draw_heat_map<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     map: &HeatMap,
     (gx, gy): (usize, usize),
 ) -> Result<()> {
-    root.fill(&WHITE).map_err(drawing_error)?;
-    let area = root
-        .margin(12, 0, 0, 0)
-        .titled(map.title, font(TITLE_SIZE))
-        .map_err(drawing_error)?;
     let (plot_area, bar_area) = area.split_horizontally(WIDTH - 190);
     let x = padded_range(map.columns);
     let y = padded_range(map.rows);
@@ -197,7 +197,6 @@ fn render_heat_map<DB: DrawingBackend>(
     }
     chart.draw_series(cells).map_err(drawing_error)?;
     for line in map.lines {
-        let color = group_color(line.group);
         let points: Vec<(f64, f64)> = line
             .points
             .iter()
@@ -208,12 +207,7 @@ fn render_heat_map<DB: DrawingBackend>(
             continue;
         }
         chart
-            .draw_series(DashedLineSeries::new(
-                points.iter().copied(),
-                9,
-                6,
-                color.stroke_width(2),
-            ))
+            .draw_series(dashed_line(points.iter().copied(), line.group))
             .map_err(drawing_error)?;
         if !line.label.is_empty() {
             let end = points[points.len() - 1];
@@ -254,5 +248,5 @@ fn render_heat_map<DB: DrawingBackend>(
         )
     }))
     .map_err(drawing_error)?;
-    root.present().map_err(drawing_error)
+    Ok(())
 }

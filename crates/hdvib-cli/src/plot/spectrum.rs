@@ -6,7 +6,8 @@ use std::path::Path;
 use anyhow::{bail, Result};
 
 use super::axes::{min_max, pad_degenerate, y_axis};
-use super::chart::{write_both, Figure, Kind};
+use super::chart::{Figure, Kind};
+use super::output::write_png_and_svg;
 use super::WIDTH;
 
 /// Above this many points in view a line spectrum is decimated to the min and max of each pixel
@@ -47,7 +48,7 @@ pub struct SpectrumPlot<'a> {
 /// are drawn at the axis floor.
 pub fn write_spectrum_plot(plot: &SpectrumPlot, png: &Path, svg: &Path) -> Result<()> {
     let figure = Figure::spectrum(plot)?;
-    write_both(&figure, png, svg)
+    write_png_and_svg(&figure, png, svg)
 }
 
 impl<'a> Figure<'a> {

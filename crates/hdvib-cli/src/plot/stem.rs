@@ -6,7 +6,8 @@ use std::path::Path;
 use anyhow::{bail, Result};
 
 use super::axes::{min_max, pad_degenerate, y_axis};
-use super::chart::{write_both, Figure, Kind};
+use super::chart::{Figure, Kind};
+use super::output::write_png_and_svg;
 
 /// Stem plot of lines `(frequency, amplitude)`, e.g. per-tooth forces or a theory line spectrum.
 pub fn write_stem_plot(
@@ -19,7 +20,7 @@ pub fn write_stem_plot(
     svg: &Path,
 ) -> Result<()> {
     let figure = Figure::stems(title, x_label, y_label, points, log_y)?;
-    write_both(&figure, png, svg)
+    write_png_and_svg(&figure, png, svg)
 }
 
 /// Stem plot of measured lines `(frequency, amplitude)` with predicted line sets drawn over them
@@ -71,7 +72,7 @@ pub fn write_stem_comparison(
         .map(|(i, (name, _))| (i + 1, *name))
         .collect();
     figure.legend = &legend;
-    write_both(&figure, png, svg)
+    write_png_and_svg(&figure, png, svg)
 }
 
 impl<'a> Figure<'a> {

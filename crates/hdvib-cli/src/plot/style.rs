@@ -36,6 +36,15 @@ pub(super) fn group_color(group: usize) -> RGBColor {
     GROUP_COLORS[group % GROUP_COLORS.len()]
 }
 
+/// A dashed line through `points` in the colour of `group`: a marker, or a line over a heat map.
+pub(super) fn dashed_line<I>(points: I, group: usize) -> DashedLineSeries<I::IntoIter, i32>
+where
+    I: IntoIterator,
+    I::IntoIter: Clone,
+{
+    DashedLineSeries::new(points, 9, 6, group_color(group).stroke_width(2))
+}
+
 /// Registers DejaVu Sans with plotters, once; every render calls it first.
 pub(super) fn ensure_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
