@@ -128,8 +128,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             report.input_hz,
             report.output_hz
         );
-        write_json(&dir.join("analysis.json"), &serde_json::to_value(report)?)?;
-        let mut files = vec![file("analysis.json", "the report printed by --json")];
+        let mut files = vec![output::report_file(dir, "analysis.json", report)?];
         files.extend(write_outputs(
             dir,
             &title,

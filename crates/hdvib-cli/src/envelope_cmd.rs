@@ -183,11 +183,7 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
             analysis.report.band[0],
             analysis.report.band[1]
         );
-        write_json(
-            &dir.join("envelope.json"),
-            &serde_json::to_value(&analysis.report)?,
-        )?;
-        let mut files = vec![file("envelope.json", "the report printed by --json")];
+        let mut files = vec![output::report_file(dir, "envelope.json", &analysis.report)?];
         files.extend(write_outputs(
             dir,
             &title,

@@ -189,8 +189,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
             report.min_rpm,
             report.max_rpm
         );
-        write_json(&dir.join("orders.json"), &serde_json::to_value(report)?)?;
-        let mut files = vec![file("orders.json", "the report printed by --json")];
+        let mut files = vec![output::report_file(dir, "orders.json", report)?];
         files.extend(write_outputs(
             dir,
             &title,

@@ -1,8 +1,11 @@
-//! Standard output.
+//! Standard output, and the report it prints kept as a file.
 
 use std::io::Write;
+use std::path::Path;
 
 use anyhow::{Context, Result};
+use hdvib_io::manifest::file;
+use hdvib_io::write::write_json;
 
 /// Prints `text` to standard output; a closed pipe (as in `hdvib features ... | head`) ends the
 /// output quietly instead of failing.
@@ -27,4 +30,15 @@ pub fn report<T: serde::Serialize>(
     } else {
         print(&table(report))
     }
+}
+
+/// Writes `report` to `<dir>/<name>` as the JSON `--json` prints, and returns its entry for the
+/// manifest's `files`.
+pub fn report_file<T: serde::Serialize>(
+    dir: &Path,
+    name: &str,
+    report: &T,
+) -> Result<serde_json::Value> {
+    write_json(&dir.join(name), &serde_json::to_value(report)?)?;
+    Ok(file(name, "the report printed by --json"))
 }
