@@ -44,6 +44,15 @@ struct ManifestChannel {
     unit: Option<String>,
 }
 
+/// The text of the manifest `path` (a run's `run.json`), refusing an empty file.
+fn manifest_text(path: &Path) -> Result<String> {
+    let (mut file, _) = open_nonempty(path)?;
+    let mut text = String::new();
+    file.read_to_string(&mut text)
+        .map_err(|e| read_error!("{}: cannot read: {e}", path.display()))?;
+    Ok(text)
+}
+
 /// The config of an hdvib run (`DIR` or `DIR/run.json`: its recorded `config`), or `None` if
 /// `path` is not a run (another signal file).
 pub fn run_config(path: &Path) -> Result<Option<hdvib::Config>> {
@@ -58,10 +67,7 @@ pub fn run_config(path: &Path) -> Result<Option<hdvib::Config>> {
         return Ok(None);
     }
     let shown = manifest.display();
-    let (mut file, _) = open_nonempty(&manifest)?;
-    let mut text = String::new();
-    file.read_to_string(&mut text)
-        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
+    let text = manifest_text(&manifest)?;
     #[derive(Deserialize)]
     struct WithConfig {
         config: hdvib::Config,
@@ -102,10 +108,7 @@ pub(super) fn read_run(
     sample_rate: Option<f64>,
 ) -> Result<Signal> {
     let shown = manifest_path.display();
-    let (mut file, _) = open_nonempty(manifest_path)?;
-    let mut text = String::new();
-    file.read_to_string(&mut text)
-        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
+    let text = manifest_text(manifest_path)?;
     let m: Manifest = serde_json::from_str(&text)
         .map_err(|e| read_error!("{shown}: not an hdvib run manifest: {e}"))?;
     if !(m.sample_rate.is_finite() && m.sample_rate > 0.0) {
