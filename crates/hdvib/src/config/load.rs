@@ -8,7 +8,7 @@ use toml::{Table, Value};
 
 use super::overrides::apply_override;
 use super::validate::validate;
-use super::{lookup, to_table};
+use super::{dotted, lookup, to_table};
 use crate::error::ConfigError;
 use crate::parameters::{Config, Preset};
 
@@ -93,11 +93,7 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 
 fn merge(base: &mut Table, over: Table, prefix: &str, keys: &mut BTreeSet<String>) {
     for (k, v) in over {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
+        let path = dotted(prefix, &k);
         match (base.get_mut(&k), v) {
             (Some(Value::Table(b)), Value::Table(o)) => merge(b, o, &path, keys),
             (_, v) => {

@@ -44,15 +44,20 @@ fn lookup<'a>(table: &'a Table, path: &str) -> Option<&'a Value> {
     Some(v)
 }
 
+/// The dotted path of `key` in the section at `prefix` (`""` for the top level).
+fn dotted(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
 /// Every dotted key of a table (sections included), depth first.
 pub fn keys_of(table: &Table) -> Vec<String> {
     fn walk(t: &Table, prefix: &str, out: &mut Vec<String>) {
         for (k, v) in t {
-            let path = if prefix.is_empty() {
-                k.clone()
-            } else {
-                format!("{prefix}.{k}")
-            };
+            let path = dotted(prefix, k);
             out.push(path.clone());
             match v {
                 Value::Table(sub) => walk(sub, &path, out),

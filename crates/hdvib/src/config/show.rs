@@ -4,7 +4,7 @@
 use toml::{Table, Value};
 
 use super::docs::{KeyDoc, KEY_DOCS};
-use super::{lookup, to_table};
+use super::{dotted, lookup, to_table};
 use crate::parameters::{Config, Preset};
 
 /// Formats a TOML value: floats in the shortest form that reads back exactly, with an exponent
@@ -104,16 +104,9 @@ pub fn render_commented(config: &Config, header: &str) -> String {
 }
 
 fn render_table(out: &mut String, table: &Table, defaults: &Table, prefix: &str) {
-    let path_of = |k: &str| {
-        if prefix.is_empty() {
-            k.to_string()
-        } else {
-            format!("{prefix}.{k}")
-        }
-    };
     // Plain keys first (TOML needs them before any sub-table), then documented absent keys.
     for (k, v) in table.iter().filter(|(_, v)| !v.is_table()) {
-        let path = path_of(k);
+        let path = dotted(prefix, k);
         let default = lookup(defaults, &path).map(format_value);
         if let Some(d) = key_doc(&path) {
             comment_lines(out, &describe(d, default.as_deref()));
@@ -130,7 +123,7 @@ fn render_table(out: &mut String, table: &Table, defaults: &Table, prefix: &str)
     }
     for (k, v) in table.iter() {
         if let Value::Table(sub) = v {
-            let path = path_of(k);
+            let path = dotted(prefix, k);
             out.push('\n');
             if let Some(d) = key_doc(&path) {
                 comment_lines(out, &format!("{}. Source: {}.", d.meaning, d.source));
