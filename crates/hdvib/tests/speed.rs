@@ -112,9 +112,9 @@ fn check(found: &[(Family, u32, f64, f64, f64, f64)]) {
     }
 }
 
-/// As `hdvib orders --max-order 8 --prominence 1` (the README's run-up). A run-up of 285
-/// revolutions resolves C+ (15 times weaker than C−) 2.9 bins from C−'s first lower sideband,
-/// where it stands out by 1-3 dB only.
+/// As `hdvib orders --max-order 8 --prominence 1` (the tour's run-up, docs/tour.md). A run-up
+/// of 285 revolutions resolves C+ (15 times weaker than C−) 2.9 bins from C−'s first lower
+/// sideband, where it stands out by 1-3 dB only.
 fn run_up_options() -> OrderAnalysisOptions {
     OrderAnalysisOptions {
         order: hdvib::signal::OrderOptions::new(8.0),

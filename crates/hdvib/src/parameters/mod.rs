@@ -294,7 +294,7 @@ pub struct Simulation {
     /// Integration method ("eabm6"; "rk4" is the paper's).
     pub method: Method,
     /// RK4 steps per output sample (12: the fewest that keep every translational channel of exp1
-    /// within 1e-6 of its peak against a converged run; see the README).
+    /// within 1e-6 of its peak against a converged run; see docs/accuracy.md).
     pub substeps: u32,
     /// ABM6 steps per output sample; 0 = the fewest that keep each subsystem's fastest mode
     /// stable (0).
