@@ -44,7 +44,9 @@
 //! 10. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
 //!     and the periodic steady state;
 //! 11. [`config`]: TOML loading, the documented printout, the config-key view of errors;
-//! 12. [`sweep`]: parameter sweeps: the spec, the case list, the per-case summary.
+//! 12. [`sweep`], [`reproduce`]: parameter sweeps: the spec, the case list, the per-case
+//!     summary; the paper's experiments run and compared with the paper (what `hdvib
+//!     reproduce` reports).
 
 pub mod analysis;
 mod checks;
@@ -64,6 +66,7 @@ pub mod modal;
 pub mod model;
 pub mod paper;
 pub mod parameters;
+pub mod reproduce;
 pub mod sensor;
 pub mod series;
 pub mod signal;

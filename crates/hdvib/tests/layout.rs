@@ -19,7 +19,7 @@ const LAYERS: &[&[&str]] = &[
     &["modal"],
     &["simulate", "theory"],
     &["config"],
-    &["sweep"],
+    &["sweep", "reproduce"],
 ];
 
 /// What the crate root re-exports, by the module that defines it.

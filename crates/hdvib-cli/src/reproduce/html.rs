@@ -1,9 +1,12 @@
-//! The report page: [`Summary`] rendered as one HTML file that links the SVG figures beside it
+//! The report page: [`Summary`] and the report's files rendered as one HTML file that links the SVG figures beside it
 //! (relative paths, no scripts, no network).
 
 use std::fmt::Write;
 
-use super::summary::*;
+use hdvib::reproduce::summary::*;
+use hdvib::reproduce::{COMPARE_RANGE_DB, ORDERS, SIDEBANDS};
+
+use super::FileEntry;
 
 /// Escapes text for HTML.
 fn esc(s: &str) -> String {
@@ -51,8 +54,8 @@ th{background:#f2f2f2}td.l,th.l{text-align:left}tr.assumed td{background:#fff6e0
 figure{margin:1em 0}img{width:100%;border:1px solid #ddd}figcaption{font-size:0.9em;color:#555}\
 .grid{display:grid;grid-template-columns:1fr 1fr;gap:1em}.note{background:#f6f8fa;padding:0.6em 1em;border-left:4px solid #888}";
 
-/// The report page.
-pub fn render(s: &Summary, theory: &[String], both_scales: bool) -> String {
+/// The report page: the summary `s`, the report's `files`, the theory's figures `theory`.
+pub fn render(s: &Summary, files: &[FileEntry], theory: &[String], both_scales: bool) -> String {
     let mut o = String::new();
     let _ = write!(
         o,
@@ -87,7 +90,7 @@ pub fn render(s: &Summary, theory: &[String], both_scales: bool) -> String {
     modes_section(&mut o, s);
     housing_section(&mut o, s);
     origins_section(&mut o, s);
-    disagreement_section(&mut o, s);
+    disagreement_section(&mut o, s, files);
     let _ = writeln!(o, "</body></html>");
     o
 }
@@ -243,7 +246,7 @@ fn agreement_section(o: &mut String, s: &Summary) {
         <b>First order</b>: the same with the mesh damping's share of the excitation. Both leave out the feedback of the fluctuating stiffnesses (F2, F3, Eq. 41-42). \
         <b>Exact</b>: the periodic solution of the full time-periodic model by harmonic balance (the first-order response plus every round of feedback). \
         Compared: the simulated lines of yf.acc within {} dB of the largest; \"missing\" lines are those a prediction does not hold at all.</p>\
-        <table><tr><th class=\"l\">experiment</th><th class=\"l\">prediction</th><th>lines</th><th>missing</th><th>median |error| [dB]</th><th>max |error| [dB]</th><th>within 1 dB</th><th>within 3 dB</th><th>energy predicted</th></tr>", super::COMPARE_RANGE_DB);
+        <table><tr><th class=\"l\">experiment</th><th class=\"l\">prediction</th><th>lines</th><th>missing</th><th>median |error| [dB]</th><th>max |error| [dB]</th><th>within 1 dB</th><th>within 3 dB</th><th>energy predicted</th></tr>", COMPARE_RANGE_DB);
     for e in &s.experiments {
         let t = &e.theory;
         for (i, (name, a)) in [
@@ -308,7 +311,7 @@ fn experiment_section(o: &mut String, e: &ExperimentResult, both_scales: bool) {
         "<p>fn = {:.4} Hz (paper {:.2}), fc = {:.5} Hz (paper {:.4}), fm = {:.0} Hz. Record: {} periods, {:.2} s, {} samples; simulated in {:.2} s, periodic solution in {:.2} s. \
          {} of {} peaks matched to feature lines (orders ≤ {}, sidebands ±{}); energy share of the carrier families {:.7}.</p>",
         e.input_hz, e.paper_input_hz, e.output_hz, e.paper_output_hz, e.mesh_hz, e.record.periods, e.record.duration_s, e.record.samples,
-        e.simulate_s, e.balance_s, e.matched, e.peaks, super::ORDERS, super::SIDEBANDS, e.energy_share.carriers
+        e.simulate_s, e.balance_s, e.matched, e.peaks, ORDERS, SIDEBANDS, e.energy_share.carriers
     );
     let _ = writeln!(o, "<div class=\"grid\">");
     let scale = if both_scales { "linear" } else { "log" };
@@ -336,7 +339,7 @@ fn experiment_section(o: &mut String, e: &ExperimentResult, both_scales: bool) {
 }
 
 fn peak_table(o: &mut String, s: &Summary) {
-    let fits: Vec<&crate::reproduce::summary::SpeedFit> = s
+    let fits: Vec<&SpeedFit> = s
         .experiments
         .iter()
         .filter_map(|e| e.speed_fit.as_ref())
@@ -502,7 +505,7 @@ fn origins_section(o: &mut String, s: &Summary) {
     let _ = writeln!(o, "</table>");
 }
 
-fn disagreement_section(o: &mut String, s: &Summary) {
+fn disagreement_section(o: &mut String, s: &Summary, files: &[FileEntry]) {
     let _ = writeln!(
         o,
         "<h2 id=\"disagree\">What disagrees with the paper</h2><ul>"
@@ -511,7 +514,7 @@ fn disagreement_section(o: &mut String, s: &Summary) {
         let _ = writeln!(o, "<li>{}</li>", esc(d));
     }
     let _ = writeln!(o, "</ul><h2>Files</h2><ul>");
-    for f in &s.files {
+    for f in files {
         let _ = writeln!(
             o,
             "<li><a href=\"{0}\"><code>{0}</code></a>: {1}</li>",

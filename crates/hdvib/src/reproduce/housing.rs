@@ -2,10 +2,10 @@
 //! seen in `sensor.acc` (the support forces through the housing mode, docs/model.md §14) against
 //! the body channel `yf.acc`.
 
-use hdvib::theory::predict::period_lines;
-use hdvib::Model;
-
 use super::summary::{HousingGroup, HousingPath};
+use crate::model::Model;
+use crate::sensor::Adc;
+use crate::theory::predict::period_lines;
 
 /// Groups up to this frequency, Hz.
 const MAX_HZ: f64 = 2000.0;
@@ -18,7 +18,7 @@ const ABOVE_FLOOR: f64 = 10.0;
 /// Per carrier group `n fn` (the lines within ±fn/2 of it, harmonics of the response period
 /// only): the level of `yf` and of `sensor` (the analog `sensor.acc` of a sensor without ADC),
 /// their ratio, the housing's |H| there, and whether the paper's 24-bit ADC would resolve it.
-pub fn housing_path(
+pub(super) fn housing_path(
     model: &Model,
     yf: &[f64],
     sensor: &[f64],
@@ -93,7 +93,7 @@ pub fn housing_path(
     // T fs/2 harmonics of 1/T, of which a group holds fn T: a group floor of (q/S) √(fn/(3 fs)),
     // for a 24-bit ADC of the sensor's full scale and sensitivity.
     let fs = yf.len() as f64 / duration;
-    let adc = hdvib::sensor::Adc {
+    let adc = Adc {
         bits: 24,
         ..model.measurement().adc()
     };

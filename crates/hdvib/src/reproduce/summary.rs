@@ -1,18 +1,22 @@
-//! The results of `hdvib reproduce` as plain data: what `summary.json` holds and the report
-//! renders. Nothing here draws or writes.
+//! The results of [`reproduce`](super::reproduce) as plain data: what `hdvib reproduce`'s
+//! `summary.json` holds (less its file list) and its report renders. Nothing here computes,
+//! draws or writes.
 
-use hdvib::analysis::EnergyShare;
-use hdvib::theory::predict::Agreement;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// Everything `hdvib reproduce` found.
-#[derive(Debug, Clone, Serialize)]
+use crate::analysis::EnergyShare;
+use crate::theory::predict::Agreement;
+
+/// Everything [`reproduce`](super::reproduce) found: the paper's experiments and analyses beside
+/// hdvib's, every number of the report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// hdvib's version.
     pub hdvib_version: String,
-    /// `"full"` or `"quick"`.
+    /// `"full"` or `"quick"` ([`ReproduceOptions::quick`](super::ReproduceOptions::quick)).
     pub mode: String,
-    /// Wall time of the whole run, s (filled in last).
+    /// Wall time of the run, s: of [`reproduce`](super::reproduce) alone (`hdvib reproduce`
+    /// replaces it by its own, which includes writing the report).
     pub wall_time_s: f64,
     /// The parameters of the paper's drive (exp1) with their sources.
     pub parameters: Vec<ParameterRow>,
@@ -28,21 +32,10 @@ pub struct Summary {
     pub carrier_origins: Vec<CarrierOrigin>,
     /// Where hdvib and the paper disagree, in words.
     pub disagreements: Vec<String>,
-    /// Files of the report and what each holds.
-    pub files: Vec<FileEntry>,
-}
-
-/// A file of the report.
-#[derive(Debug, Clone, Serialize)]
-pub struct FileEntry {
-    /// Path relative to the report directory.
-    pub name: String,
-    /// What it holds.
-    pub holds: String,
 }
 
 /// One configuration key with its value and source.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ParameterRow {
     /// Dotted key, e.g. `mesh.stiffness`.
     pub key: String,
@@ -59,7 +52,7 @@ pub struct ParameterRow {
 }
 
 /// One experiment reproduced.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ExperimentResult {
     /// Preset name, e.g. `exp1`.
     pub preset: String,
@@ -113,7 +106,7 @@ pub struct ExperimentResult {
 }
 
 /// The simulated record.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Record {
     /// Whole response periods.
     pub periods: u32,
@@ -132,7 +125,7 @@ pub struct Record {
 }
 
 /// A strong line of the simulated spectrum.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StrongLine {
     /// Frequency, Hz.
     pub hz: f64,
@@ -143,7 +136,7 @@ pub struct StrongLine {
 }
 
 /// A carrier: the paper's reported peak, the nominal formula and hdvib's simulated peak.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CarrierRow {
     /// `C0`, `C-` or `C+`.
     pub family: String,
@@ -162,7 +155,7 @@ pub struct CarrierRow {
 }
 
 /// Lines the theory says are absent, as found in the simulation.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AbsentLines {
     /// Amplitude at the meshing frequency relative to the largest line, dB (`None`: exactly 0,
     /// or above the Nyquist frequency).
@@ -181,7 +174,7 @@ pub struct AbsentLines {
 
 /// The input speed that best explains the offsets of the paper's reported peaks from the
 /// nominal formulas (each carrier is a fixed multiple of fn).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpeedFit {
     /// Smallest and largest offset paper − nominal, Hz.
     pub offsets_hz: (f64, f64),
@@ -196,7 +189,7 @@ pub struct SpeedFit {
 }
 
 /// The strongest simulated line in the band of the model's translational modes.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResonantBand {
     /// The band, Hz: 0.9 times the lowest to 1.1 times the highest translational mode.
     pub band_hz: (f64, f64),
@@ -208,7 +201,7 @@ pub struct ResonantBand {
 
 /// The carrier groups of the housing sensor `sensor.acc` against the body channel `yf.acc`: where
 /// the housing mode (Fig. 22's 1008 Hz) lifts them (Fig. 21).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HousingPath {
     /// The housing mode's frequency, Hz (`housing.frequency`).
     pub housing_hz: f64,
@@ -225,7 +218,7 @@ pub struct HousingPath {
 }
 
 /// One carrier group: the lines within ±fn/2 of `n fn`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HousingGroup {
     /// The order n.
     pub order: u32,
@@ -249,7 +242,7 @@ pub struct HousingGroup {
 }
 
 /// The even orders of fn the fitted roller stiffnesses hold.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RollerOrders {
     /// Even orders fitted (`rollers.orders`; Fig. 12 shows seven).
     pub fitted: u32,
@@ -264,7 +257,7 @@ pub struct RollerOrders {
 /// One case of the carriers' origin: exp1's exact periodic yf acceleration with some sources
 /// removed, its strongest line per family (n ≤ 14) relative to the full model's largest line, dB
 /// (`None`: no line above −240 dB).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CarrierOrigin {
     /// Short name.
     pub case: String,
@@ -281,7 +274,7 @@ pub struct CarrierOrigin {
 }
 
 /// Theory weighted by the model, against the simulated lines of yf.acc.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TheoryAgreement {
     /// The paper's F1 lines (x and y) times the averaged model's FRF.
     pub f1_frf: Agreement,
@@ -300,7 +293,7 @@ pub struct TheoryAgreement {
 }
 
 /// The decoupling check.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Decoupling {
     /// Largest |difference| of yf.acc between the 18-state coupled integration and the 12-state
     /// translational one (m/s²); 0 means identical to the bit.
@@ -310,7 +303,7 @@ pub struct Decoupling {
 }
 
 /// The modal table and its comparison with the rig.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModalSummary {
     /// The modes.
     pub modes: Vec<ModeRow>,
@@ -326,7 +319,7 @@ pub struct ModalSummary {
 }
 
 /// One mode.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModeRow {
     /// Natural frequency, Hz.
     pub natural_hz: f64,

@@ -2,12 +2,13 @@
 //! harmonic balance, docs/model.md §6.4) with sources of excitation removed one at a time, its
 //! lines sorted into the carrier families and the rest.
 
-use anyhow::{anyhow, Result};
-use hdvib::features::{feature_lines, Family, FeatureOptions};
-use hdvib::theory::predict::{period_lines, SteadyStateOptions};
-use hdvib::{Dof, Model};
-
 use super::summary::CarrierOrigin;
+use super::{Observer, ReproduceError};
+use crate::dof::Dof;
+use crate::features::{feature_lines, Family, FeatureOptions};
+use crate::model::Model;
+use crate::parameters::Config;
+use crate::theory::predict::{period_lines, SteadyStateOptions};
 
 /// Carriers up to this order of fn are sorted (the simulated spectra's visible lines).
 const MAX_ORDER: u32 = 14;
@@ -15,23 +16,23 @@ const MAX_ORDER: u32 = 14;
 const FLOOR: f64 = 1e-12;
 
 /// The cases: a name, what changes, and the change.
-type Case = (&'static str, &'static str, fn(&mut hdvib::Config));
+type Case = (&'static str, &'static str, fn(&mut Config));
 
-fn constant_kfc(c: &mut hdvib::Config) {
+fn constant_kfc(c: &mut Config) {
     // The same mean (the printed series' s0 = 1/2), no ripple: a constant load.
     let mean = c.mesh.series.first().copied().unwrap_or(1.0);
     c.mesh.series = vec![mean];
     c.mesh.series_phase.clear();
 }
 
-fn no_cs_eccentricity(c: &mut hdvib::Config) {
+fn no_cs_eccentricity(c: &mut Config) {
     c.installation_error
         .circular_spline
         .iter_mut()
         .for_each(|e| *e = 0.0);
 }
 
-fn no_fs_eccentricity(c: &mut hdvib::Config) {
+fn no_fs_eccentricity(c: &mut Config) {
     c.installation_error
         .flexspline
         .iter_mut()
@@ -68,8 +69,12 @@ const CASES: [Case; 4] = [
 ];
 
 /// The carriers' origin cases of `exp1`, each with its strongest line per family relative to the
-/// full model's largest line (dB; `None`: no line above the rounding floor).
-pub fn carrier_origins(exp1: &Model) -> Result<Vec<CarrierOrigin>> {
+/// full model's largest line (dB; `None`: no line above the rounding floor). Stops with
+/// [`ReproduceError::Cancelled`] before a case when `observer` asks to.
+pub(super) fn carrier_origins(
+    exp1: &Model,
+    observer: &dyn Observer,
+) -> Result<Vec<CarrierOrigin>, ReproduceError> {
     let kinematics = *exp1.kinematics();
     let carriers = feature_lines(
         &kinematics,
@@ -90,12 +95,15 @@ pub fn carrier_origins(exp1: &Model) -> Result<Vec<CarrierOrigin>> {
     let mut reference = None;
     let mut out = Vec::new();
     for (case, changes, change) in CASES {
-        crate::interrupt::check()?;
+        super::check(observer)?;
+        let fail = |e: &dyn std::fmt::Display| ReproduceError::step("carrier origins", case, e);
         let mut config = exp1.config().clone();
         change(&mut config);
-        let model = Model::new(&config)?;
-        let ss = model.steady_state(&SteadyStateOptions::default())?;
-        let dof = ss.dof(Dof::Yf).ok_or_else(|| anyhow!("yf missing"))?;
+        let model = Model::new(&config).map_err(|e| fail(&e))?;
+        let ss = model
+            .steady_state(&SteadyStateOptions::default())
+            .map_err(|e| fail(&e))?;
+        let dof = ss.dof(Dof::Yf).ok_or_else(|| fail(&"yf missing"))?;
         let lines = period_lines(&ss.acceleration[dof], ss.period, 0.0);
         let largest = lines.iter().map(|l| l.1).fold(0.0, f64::max);
         let reference = *reference.get_or_insert(largest);
