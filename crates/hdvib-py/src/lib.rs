@@ -10,6 +10,7 @@
 //!   what `hdvib simulate --out` writes);
 //! - [`analysis`]: `read()`, `features()`, `analyze()`, `spectrum()`, `modes()`, `theory()`,
 //!   `stiffness()`;
+//! - [`reproduce`]: `reproduce()`, the summary of `hdvib reproduce` (the paper's experiments);
 //! - [`sweep`]: the steps of `hdvib.sweep` (`python/hdvib/_sweep.py`): a sweep run here, or
 //!   prepared, run case by case on a Dask cluster, and finished;
 //! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
@@ -23,6 +24,7 @@ pub mod analysis;
 pub mod config;
 pub mod convert;
 pub mod errors;
+pub mod reproduce;
 pub mod run;
 pub mod sweep;
 
@@ -35,6 +37,7 @@ fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     config::register(m)?;
     run::register(m)?;
     analysis::register(m)?;
+    reproduce::register(m)?;
     sweep::register(m)?;
     Ok(())
 }

@@ -15,10 +15,10 @@ results as the ``hdvib`` command line, in memory::
     index = hdvib.sweep("study.toml", "out/study")   # or client=dask.distributed.Client(...)
 
 SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``envelope``,
-``indicators``, ``orders``, ``modes``, ``theory``, ``stiffness``, ``Run.manifest``) are the
-command line's JSON as Python values: objects become dicts, arrays of numbers 1-D numpy arrays
-(int64 when all are integers, else float64), rectangular arrays of such arrays 2-D arrays, empty
-and other arrays lists.
+``indicators``, ``orders``, ``modes``, ``theory``, ``stiffness``, ``reproduce``,
+``Run.manifest``) are the command line's JSON as Python values: objects become dicts, arrays of
+numbers 1-D numpy arrays (int64 when all are integers, else float64), rectangular arrays of such
+arrays 2-D arrays, empty and other arrays lists.
 """
 
 from . import errors
@@ -34,6 +34,7 @@ from ._hdvib import (
     orders,
     presets,
     read,
+    reproduce,
     simulate,
     spectrum,
     stiffness,
@@ -61,6 +62,7 @@ __all__ = [
     "orders",
     "presets",
     "read",
+    "reproduce",
     "simulate",
     "spectrum",
     "stiffness",

@@ -200,6 +200,9 @@ def theory(config: Config, direction: str = "y") -> Dict[str, Any]:
 def stiffness(config: Config) -> Dict[str, Any]:
     """The contact models' stiffnesses (stiffness.json of ``hdvib stiffness``)."""
 
+def reproduce(quick: bool = False) -> Dict[str, Any]:
+    """The paper's experiments reproduced (summary.json of ``hdvib reproduce``, without ``files``)."""
+
 # The steps of hdvib.sweep (python/hdvib/_sweep.py); not public API.
 def _sweep_run(
     name: str,
