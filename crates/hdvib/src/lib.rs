@@ -28,9 +28,9 @@
 //!    freedom and channels, the eigenvalues of a real matrix;
 //! 2. [`signal`], [`contact`], [`features`]: spectral analysis; the meshing force model and the
 //!    roller model (paper Sec. 3); the feature frequencies of a drive;
-//! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s ABM6 (the
-//!    default), RK4 (the paper's) and Dormand-Prince 5(4) with test problems; line spectra; the matching of a spectrum's peaks
-//!    to the drive's families;
+//! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s EABM6 (the
+//!    default), ABM6, RK4 (the paper's) and Dormand-Prince 5(4) with test problems; line
+//!    spectra; the matching of a spectrum's peaks to the drive's families;
 //! 4. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
 //!    stiffness, loads), behind [`excitation::Source`];
 //! 5. [`faults`]: the local faults (tooth defects, flexspline cracks, bearing defects), each a
