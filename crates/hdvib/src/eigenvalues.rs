@@ -172,8 +172,8 @@ impl Reflector {
     fn reflect(&self, x: &mut [f64; 3], len: usize) {
         let dot: f64 = (0..len).map(|i| self.u[i] * x[i]).sum();
         let d = self.beta * dot;
-        for i in 0..len {
-            x[i] -= d * self.u[i];
+        for (xi, ui) in x.iter_mut().zip(&self.u).take(len) {
+            *xi -= d * ui;
         }
     }
 }
