@@ -103,5 +103,6 @@ pub fn sweep_files() -> Value {
         file("cases.csv", "one row per case: case, the varied keys, status (ok, error, pending), error, wall_s, then the summary: <channel>.rms of each acceleration channel and yf.acc.<C0|C-|C+>_n<2|4>, the carriers' amplitudes"),
         file("cases/<case>/", "each case's run directory, as hdvib simulate --out writes it, with case.json (its values, status, error, wall time and summary)"),
         file("run.json", "this manifest"),
+        file(".hdvib-sweep.lock", "locked while a sweep writes into this directory; the process id of the sweep that last did"),
     ])
 }

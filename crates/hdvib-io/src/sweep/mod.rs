@@ -6,8 +6,14 @@
 //! DIR/run.json            this run of the sweep: shard, jobs, counts, wall time
 //! DIR/cases.csv           the index: one row per case of this shard (see index::header)
 //! DIR/cases/<case>/       a normal run directory (what `hdvib simulate --out` writes) and
-//!                         case.json (the case's values, status, error, wall time, summary)
+//!                         case.json (the case's values, status, error, wall time, summary
+//!                         and the size of each of its files)
+//! DIR/.hdvib-sweep.lock   locked while a sweep writes into DIR (holds its process id)
 //! ```
+//!
+//! One sweep at a time writes into a directory ([`run`] holds its lock; a second is refused).
+//! `--resume` takes a finished case as done only when its files have the sizes its `case.json`
+//! recorded; one that does not is run again.
 //!
 //! Each case directory is written atomically ([`crate::staging`]), so a killed sweep leaves only
 //! whole cases; [`prepare`] with `resume` keeps them and [`run`] redoes the rest (a failed case
@@ -139,6 +145,173 @@ pub fn case_dir(dir: &Path, sweep: &Sweep, index: usize) -> PathBuf {
     dir.join("cases").join(&sweep.cases[index].name)
 }
 
+/// The lock file of a sweep directory: locked while a sweep writes into it; holds the process
+/// id of the sweep that last did. It stays (removing it would let two sweeps lock two files).
+pub const LOCK_FILE: &str = ".hdvib-sweep.lock";
+
+/// The lock on a sweep directory; released when dropped (or when its process dies).
+#[derive(Debug)]
+pub struct SweepLock {
+    _file: fs::File,
+}
+
+/// Locks the sweep directory `dir` (created if need be) for this process: fails with a clear
+/// error when another sweep holds it. A lock that a dead process held is free (the system
+/// releases it), so a killed sweep never blocks the next. On a file system without locks the
+/// sweep runs unlocked.
+pub fn lock(dir: &Path) -> Result<Option<SweepLock>> {
+    use std::io::Write;
+    let shown = dir.display();
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::Write(format!(
+            "--out {shown}: exists and is not a directory"
+        )));
+    }
+    fs::create_dir_all(dir).map_err(|e| Error::Write(format!("cannot create {shown}: {e}")))?;
+    let path = dir.join(LOCK_FILE);
+    let mut file = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .read(true)
+        .write(true)
+        .open(&path)
+        .map_err(|e| Error::Write(format!("cannot create {}: {e}", path.display())))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(fs::TryLockError::WouldBlock) => {
+            let holder = fs::read_to_string(&path).unwrap_or_default();
+            let holder = holder.trim();
+            let who = if holder.is_empty() {
+                String::new()
+            } else {
+                format!(" (process {holder})")
+            };
+            return Err(Error::Write(format!(
+                "--out {shown}: another hdvib sweep{who} is writing into it; wait for it to \
+                 finish, or give this sweep another --out"
+            )));
+        }
+        Err(fs::TryLockError::Error(_)) => return Ok(None),
+    }
+    file.set_len(0)
+        .and_then(|()| writeln!(file, "{}", std::process::id()))
+        .map_err(|e| crate::write_error(&path, e))?;
+    Ok(Some(SweepLock { _file: file }))
+}
+
+/// The first entry of the sweep directory `dir` (relative to it) that is not part of the sweep
+/// hdvib wrote: anything but `run.json`, `sweep.json`, `cases.csv`, the lock file and `cases/`,
+/// whose entries must be the directories of the cases `sweep.json` names (or what a killed run
+/// of one left, proven by its staging marker), each holding its `case.json` and the files its
+/// `run.json` lists.
+pub(crate) fn first_foreign(dir: &Path) -> Result<Option<PathBuf>> {
+    use crate::staging::{is_stale_leftover, sorted_entries};
+    let names: Vec<String> = read_definition(dir)
+        .ok()
+        .and_then(|d| {
+            d.get("cases")?
+                .as_array()?
+                .iter()
+                .map(|c| c.get("case")?.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    let top = ["run.json", "sweep.json", "cases.csv", LOCK_FILE].map(String::from);
+    for entry in sorted_entries(dir)? {
+        let name = entry.file_name();
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if name == "cases" && is_dir {
+            continue;
+        }
+        if is_dir || !name.to_str().is_some_and(|n| top.iter().any(|t| t == n)) {
+            return Ok(Some(PathBuf::from(name)));
+        }
+    }
+    let cases = dir.join("cases");
+    if !cases.exists() {
+        return Ok(None);
+    }
+    for entry in sorted_entries(&cases)? {
+        let os_name = entry.file_name();
+        let here = Path::new("cases").join(&os_name);
+        let Some(name) = os_name.to_str() else {
+            return Ok(Some(here));
+        };
+        if is_stale_leftover(&cases, name) {
+            continue;
+        }
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if !is_dir || !names.iter().any(|n| n == name) {
+            return Ok(Some(here));
+        }
+        if let Some(inner) = first_foreign_in_case(&entry.path())? {
+            return Ok(Some(here.join(inner)));
+        }
+    }
+    Ok(None)
+}
+
+/// The first entry of the case directory `dir` that is not what hdvib wrote there: its
+/// `case.json` and the files its `run.json` lists.
+fn first_foreign_in_case(dir: &Path) -> Result<Option<PathBuf>> {
+    let mut own = crate::staging::hdvib_manifest(dir)
+        .as_ref()
+        .and_then(crate::staging::listed_names)
+        .unwrap_or_default();
+    own.push("case.json".to_string());
+    crate::staging::first_unlisted(dir, &own)
+}
+
+/// The sizes of the files of the case directory being written at `dir`, for its `case.json`.
+fn file_sizes(dir: &Path) -> Result<serde_json::Map<String, Value>> {
+    let mut sizes = serde_json::Map::new();
+    for entry in crate::staging::sorted_entries(dir)? {
+        let meta = entry
+            .metadata()
+            .map_err(|e| Error::Write(format!("cannot read {}: {e}", entry.path().display())))?;
+        if meta.is_file() {
+            sizes.insert(
+                entry.file_name().to_string_lossy().to_string(),
+                json!(meta.len()),
+            );
+        }
+    }
+    Ok(sizes)
+}
+
+/// Checks that the finished case in `case_dir` is whole: each file its `case.json` recorded has
+/// the size it had when the case finished. The error says what is wrong.
+pub fn verify_case(case_dir: &Path) -> std::result::Result<(), String> {
+    let text = fs::read_to_string(case_dir.join("case.json")).map_err(|e| e.to_string())?;
+    let record: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    let Some(sizes) = record.get("file_sizes").and_then(Value::as_object) else {
+        return Err(
+            "its case.json records no file sizes (an older hdvib's), so it cannot be checked"
+                .into(),
+        );
+    };
+    if sizes.is_empty() {
+        return Err("its case.json records no files".into());
+    }
+    for (name, size) in sizes {
+        let plain = Path::new(name).file_name() == Some(std::ffi::OsStr::new(name));
+        let (Some(size), true) = (size.as_u64(), plain) else {
+            return Err(format!("its case.json records {name:?} oddly"));
+        };
+        match fs::metadata(case_dir.join(name)) {
+            Ok(m) if m.len() == size => {}
+            Ok(m) => {
+                return Err(format!(
+                    "{name} is {} bytes, {size} when the case finished",
+                    m.len()
+                ))
+            }
+            Err(_) => return Err(format!("{name} is missing")),
+        }
+    }
+    Ok(())
+}
+
 fn is_current_or_parent(dir: &Path) -> bool {
     match (
         std::env::current_dir().and_then(|d| d.canonicalize()),
@@ -159,9 +332,24 @@ fn write_run_json(dir: &Path, fields: Value) -> Result<()> {
 /// those finished before (with `resume`) and the pending ones.
 ///
 /// A new or empty `dir` is created with `sweep.json`; an existing sweep directory is resumed
-/// (`resume`: the same sweep and shard, else an error) or replaced (`force`: only a directory
-/// that holds a sweep written by hdvib, never the current one); anything else is refused.
+/// (`resume`: the same sweep and shard, else an error; a finished case whose files fail
+/// [`verify_case`] is run again, and stderr says so) or replaced (`force`: only a directory
+/// whose every entry is part of the sweep hdvib wrote there, never the current one); anything
+/// else is refused. The directory is locked while it is prepared ([`lock`]).
 pub fn prepare(
+    sweep: &Sweep,
+    spec_text: &str,
+    dir: &Path,
+    shard: Shard,
+    resume: bool,
+    force: bool,
+) -> Result<Vec<Row>> {
+    let _lock = lock(dir)?;
+    prepare_locked(sweep, spec_text, dir, shard, resume, force)
+}
+
+/// [`prepare`] of a directory this process has locked.
+fn prepare_locked(
     sweep: &Sweep,
     spec_text: &str,
     dir: &Path,
@@ -173,15 +361,9 @@ pub fn prepare(
     let def = definition(sweep, spec_text);
     let mut resumed = false;
     if dir.exists() {
-        if !dir.is_dir() {
-            return Err(Error::Write(format!(
-                "--out {shown}: exists and is not a directory"
-            )));
-        }
         let empty = fs::read_dir(dir)
             .map_err(|e| Error::Write(format!("cannot read --out directory {shown}: {e}")))?
-            .next()
-            .is_none();
+            .all(|e| e.is_ok_and(|e| e.file_name() == LOCK_FILE));
         if !empty {
             let old = read_definition(dir).map_err(|_| {
                 Error::Write(format!(
@@ -215,8 +397,22 @@ pub fn prepare(
                         "--out {shown}: is the current directory, or contains it; name another"
                     )));
                 }
-                fs::remove_dir_all(dir)
-                    .map_err(|e| Error::Write(format!("cannot remove {shown}: {e}")))?;
+                crate::staging::check_replaceable(dir)?;
+                // Everything but the lock, which this process holds.
+                for entry in crate::staging::sorted_entries(dir)? {
+                    if entry.file_name() == LOCK_FILE {
+                        continue;
+                    }
+                    let path = entry.path();
+                    let removed = if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                        fs::remove_dir_all(&path)
+                    } else {
+                        fs::remove_file(&path)
+                    };
+                    removed.map_err(|e| {
+                        Error::Write(format!("cannot remove {}: {e}", path.display()))
+                    })?;
+                }
             } else {
                 return Err(Error::Write(format!(
                     "--out {shown}: holds a sweep already; pass --resume to finish it, or --force \
@@ -242,7 +438,16 @@ pub fn prepare(
         .filter(|&i| shard.holds(i))
         .map(|i| {
             let done = if resumed {
-                Row::read(sweep, i, &case_dir(dir, sweep, i)).filter(|r| r.status == Status::Ok)
+                let cd = case_dir(dir, sweep, i);
+                Row::read(sweep, i, &cd)
+                    .filter(|r| r.status == Status::Ok)
+                    .filter(|r| match verify_case(&cd) {
+                        Ok(()) => true,
+                        Err(why) => {
+                            eprintln!("note: case {}: {why}; running it again", r.case);
+                            false
+                        }
+                    })
             } else {
                 None
             };
@@ -265,11 +470,11 @@ pub fn run_case(
     let started = Instant::now();
     let case = &sweep.cases[index];
     let target = case_dir(dir, sweep, index);
-    // What a failed attempt left (a directory holding only case.json) is replaced.
-    if fs::read_dir(&target)
-        .is_ok_and(|mut d| d.all(|e| e.is_ok_and(|e| e.file_name() == "case.json")))
-    {
-        fs::remove_dir_all(&target).ok();
+    // What an earlier attempt left (a failed case's case.json, a finished case whose files
+    // failed verify_case) is replaced, if everything in it is that case's.
+    if target.is_dir() && first_foreign_in_case(&target)?.is_none() {
+        fs::remove_dir_all(&target)
+            .map_err(|e| Error::Write(format!("cannot remove {}: {e}", target.display())))?;
     }
     let mut row = Row::pending(sweep, index);
     let provenance = Provenance {
@@ -339,7 +544,9 @@ pub fn run_case(
             Staging::new(&target, false)?
         }
     };
-    write_json(&staging.path("case.json"), &row.to_json(sweep))?;
+    let mut record = row.to_json(sweep);
+    record["file_sizes"] = Value::Object(file_sizes(staging.dir())?);
+    write_json(&staging.path("case.json"), &record)?;
     staging.commit()?;
     Ok(Some(row))
 }
@@ -449,7 +656,8 @@ pub fn run(
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<Outcome> {
     let started = Instant::now();
-    let rows = prepare(
+    let _lock = lock(dir)?;
+    let rows = prepare_locked(
         sweep,
         spec_text,
         dir,

@@ -311,3 +311,128 @@ fn directories_that_are_not_sweeps_are_never_replaced() {
     let e = load_spec(&spec).unwrap_err().to_string();
     assert!(e.contains("config = \"missing.toml\": cannot read"), "{e}");
 }
+
+#[test]
+fn force_replaces_a_sweep_only_when_everything_in_it_is_the_sweeps() {
+    let sweep = sweep_of(SPEC);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    run_all(&sweep, &dir, &SweepOptions::default());
+    // The user's files in the sweep directory, in cases/, in a case directory: each is named,
+    // and nothing is removed.
+    for (mine, named) in [
+        ("notes.txt", "notes.txt"),
+        ("plots/a.png", "plots"),
+        ("cases/extra/x", "cases/extra"),
+        ("cases/0000/mine.csv", "cases/0000/mine.csv"),
+    ] {
+        let path = dir.join(mine);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, "keep").unwrap();
+        let e = prepare(&sweep, SPEC, &dir, Shard::ALL, false, true)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&dir.join(named).display().to_string()), "{e}");
+        assert!(e.contains("not part of the sweep"), "{e}");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "keep");
+        assert!(dir.join("cases/0001/case.json").exists());
+        std::fs::remove_file(&path).unwrap();
+        if named != mine {
+            std::fs::remove_dir(dir.join(named)).unwrap();
+        }
+    }
+    // Only the sweep's own files: replaced (the lock stays, held).
+    prepare(&sweep, SPEC, &dir, Shard::ALL, false, true).unwrap();
+    assert!(!dir.join("cases/0000").exists());
+    assert!(dir.join(LOCK_FILE).exists() && dir.join("sweep.json").exists());
+}
+
+#[test]
+fn a_second_sweep_into_a_locked_directory_is_refused() {
+    let sweep = sweep_of(SPEC);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    let held = lock(&dir).unwrap().expect("a file system with locks");
+    let pid = std::process::id().to_string();
+    for (resume, force) in [(false, false), (true, false), (false, true)] {
+        let e = prepare(&sweep, SPEC, &dir, Shard::ALL, resume, force)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("another hdvib sweep") && e.contains(&pid), "{e}");
+    }
+    let e = run(
+        &sweep,
+        SPEC,
+        &dir,
+        &SweepOptions::default(),
+        &|_, _, _| {},
+        &never,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("another hdvib sweep"), "{e}");
+    assert!(!dir.join("sweep.json").exists());
+    // Released (as when its process dies): the lock file left behind blocks nothing.
+    drop(held);
+    let outcome = run_all(&sweep, &dir, &SweepOptions::default());
+    assert_eq!(outcome.ran, 6);
+}
+
+#[test]
+fn resume_runs_again_a_finished_case_whose_files_were_cut_short() {
+    let sweep = sweep_of(SPEC);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    let first = run_all(&sweep, &dir, &SweepOptions::default());
+    assert_eq!(first.rows[0].status, Status::Ok);
+    let failed = first.count(Status::Error);
+    let whole = data(&dir, "0000");
+    let record = read_json(&dir.join("cases/0000/case.json"));
+    assert_eq!(
+        record["file_sizes"]["response.npy"].as_u64(),
+        Some(whole.len() as u64)
+    );
+    assert!(record["file_sizes"]["run.json"].as_u64().is_some());
+    verify_case(&dir.join("cases/0000")).unwrap();
+    // Cut short: not done, run again, and whole after.
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(dir.join("cases/0000/response.npy"))
+        .unwrap();
+    f.set_len(whole.len() as u64 / 2).unwrap();
+    drop(f);
+    let e = verify_case(&dir.join("cases/0000")).unwrap_err();
+    assert!(
+        e.contains("response.npy is") && e.contains("when the case finished"),
+        "{e}"
+    );
+    let rows = prepare(&sweep, SPEC, &dir, Shard::ALL, true, false).unwrap();
+    assert_eq!(rows[0].status, Status::Pending);
+    assert_eq!(count(&rows, Status::Ok), 6 - failed - 1);
+    let outcome = run_all(
+        &sweep,
+        &dir,
+        &SweepOptions {
+            resume: true,
+            ..Default::default()
+        },
+    );
+    // Case 0000 and the failed cases (mesh.stiffness = -1) again.
+    assert_eq!(outcome.ran, 1 + failed);
+    assert_eq!(data(&dir, "0000"), whole);
+    // A case.json of an older hdvib (no sizes) cannot be checked: run again too.
+    let k = (1..6)
+        .find(|&k| first.rows[k].status == Status::Ok)
+        .unwrap();
+    let path = case_dir(&dir, &sweep, k).join("case.json");
+    let mut record = read_json(&path);
+    record.as_object_mut().unwrap().remove("file_sizes");
+    std::fs::write(&path, record.to_string()).unwrap();
+    let rows = prepare(&sweep, SPEC, &dir, Shard::ALL, true, false).unwrap();
+    assert_eq!(rows[k].status, Status::Pending);
+    assert_eq!(rows[0].status, Status::Ok);
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
