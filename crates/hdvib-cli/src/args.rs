@@ -2,7 +2,7 @@
 //! `--config`, `--set`), where the outputs go (`--out`, `--force`), and `--quiet`; and the
 //! `config show` and `config list` commands.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -58,6 +58,12 @@ impl ConfigArgs {
         Ok(Model::new(&self.load()?)?)
     }
 
+    /// The files the configuration is read from (the `--config` file), which `--out` must not
+    /// replace.
+    pub fn inputs(&self) -> Vec<&Path> {
+        self.config.iter().map(PathBuf::as_path).collect()
+    }
+
     /// Where the configuration came from, as a manifest records it.
     pub fn provenance(&self) -> Provenance {
         Provenance {
@@ -74,16 +80,18 @@ pub struct OutArgs {
     /// Output directory (created; must be empty or absent unless --force; written atomically).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Replace an existing output of hdvib (a directory whose run.json hdvib wrote); any other
-    /// non-empty directory, and the current directory, are refused.
+    /// Replace an existing output of hdvib (a directory whose run.json lists everything in it as
+    /// hdvib's); any other non-empty directory, the current directory, and a directory that is
+    /// or holds an input of the command are refused.
     #[arg(long)]
     pub force: bool,
 }
 
 impl OutArgs {
-    /// Prepares the output directory.
-    pub fn staging(&self) -> Result<Staging> {
-        Ok(Staging::new(&self.out, self.force)?)
+    /// Prepares the output directory of a command that reads `inputs` (refused if it is, or
+    /// contains, one of them).
+    pub fn staging(&self, inputs: &[&Path]) -> Result<Staging> {
+        Ok(Staging::reading(&self.out, self.force, inputs)?)
     }
 }
 
@@ -94,19 +102,21 @@ pub struct MaybeOutArgs {
     /// atomically).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Replace an existing output of hdvib (a directory whose run.json hdvib wrote); any other
-    /// non-empty directory, and the current directory, are refused.
+    /// Replace an existing output of hdvib (a directory whose run.json lists everything in it as
+    /// hdvib's); any other non-empty directory, the current directory, and a directory that is
+    /// or holds an input of the command are refused.
     #[arg(long)]
     pub force: bool,
 }
 
 impl MaybeOutArgs {
-    /// Prepares the output directory, if one is asked for.
-    pub fn staging(&self) -> Result<Option<Staging>> {
+    /// Prepares the output directory, if one is asked for, of a command that reads `inputs`
+    /// (refused if it is, or contains, one of them).
+    pub fn staging(&self, inputs: &[&Path]) -> Result<Option<Staging>> {
         Ok(self
             .out
             .as_ref()
-            .map(|d| Staging::new(d, self.force))
+            .map(|d| Staging::reading(d, self.force, inputs))
             .transpose()?)
     }
 }

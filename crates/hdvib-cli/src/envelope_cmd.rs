@@ -164,7 +164,15 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
         tolerance_hz: args.drive.tolerance,
         ..EnvelopeOptions::new(band)
     };
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(
+        &[
+            Some(args.signal.file.as_path()),
+            args.faults.faults.as_deref(),
+        ]
+        .into_iter()
+        .flatten()
+        .collect::<Vec<_>>(),
+    )?;
     let mut analysis = analyze_envelope(
         &signal.samples,
         signal.sample_rate,

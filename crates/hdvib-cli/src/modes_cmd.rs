@@ -232,7 +232,7 @@ pub fn run(args: &ModesArgs) -> Result<()> {
     let model = args.config.model()?;
     let linear = model.linear_model()?;
     let modes = linear.modes();
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&args.config.inputs())?;
     let frf = FrfChoice {
         input,
         output,

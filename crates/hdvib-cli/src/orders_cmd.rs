@@ -174,7 +174,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
             ..Default::default()
         },
     };
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&[&args.signal.file])?;
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
         .map_err(|e| in_flags(args, &shaft.source, e))?;
     analysis.report.amplitude_unit = signal.unit.clone();

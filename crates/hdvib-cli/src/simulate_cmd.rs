@@ -94,7 +94,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     options.limits.max_steps = args.max_steps;
     files.check(&channels, options.sample_rate)?;
     model.plan(&options).map_err(explained)?;
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&args.config.inputs())?;
     let mut bar = DelayedBar::new("simulating", args.quiet.quiet);
     let mut on_progress = |p: Progress| {
         bar.update(p.done, p.total);

@@ -95,7 +95,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
     } else {
         None
     };
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&[&args.signal.file])?;
     let dir = staging.dir();
     let z = stft(&signal.samples, fs, &options).map_err(|e| match e {
         SignalError::TooLarge { .. } => anyhow!(

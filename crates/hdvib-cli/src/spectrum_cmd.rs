@@ -242,7 +242,7 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         .iter()
         .map(|b| parse_band(b, signal.sample_rate))
         .collect::<Result<Vec<_>>>()?;
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&[&args.signal.file])?;
     let dir = staging.dir();
     let s = spectrum_of(&signal.samples, signal.sample_rate, window, args.welch).map_err(|e| {
         match e {

@@ -30,7 +30,7 @@ const SAMPLES_PER_REVOLUTION: usize = 4096;
 pub fn run(args: &StiffnessArgs) -> Result<()> {
     let config = args.config.load()?;
     let report = stiffness_report(&config)?;
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&args.config.inputs())?;
     write_dir(staging.dir(), &config, &args.config.provenance(), &report)?;
     crate::interrupt::commit(staging)
 }

@@ -34,7 +34,7 @@ pub struct SweepArgs {
     /// Finish the sweep in DIR: keep its finished cases, run the others (and the failed ones).
     #[arg(long, conflicts_with = "force")]
     pub resume: bool,
-    /// Replace the sweep in DIR (only a directory holding a sweep written by hdvib).
+    /// Replace the sweep in DIR (only a directory holding nothing but a sweep written by hdvib).
     #[arg(long)]
     pub force: bool,
     #[command(flatten)]
@@ -89,6 +89,10 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         None => Shard::ALL,
     };
     let (sweep, text) = sweep::load_spec(spec)?;
+    if args.force {
+        // --force replaces the directory: never one that holds the spec.
+        hdvib_io::staging::refuse_inputs(out, &[spec])?;
+    }
     let options = SweepOptions {
         jobs: args.jobs,
         shard,

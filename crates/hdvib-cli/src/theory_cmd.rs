@@ -130,7 +130,7 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
         ..TheoryOptions::default()
     };
     let theory = model.theory(&options)?;
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&args.config.inputs())?;
     let range = PlotRange {
         max_hz: args.max_hz,
         zoom_order: args.zoom_order,

@@ -66,7 +66,7 @@ const COMPARE_RANGE_DB: f64 = 60.0;
 /// Runs `hdvib reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let start = Instant::now();
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&[])?;
     let steps = EXPERIMENTS.len() as u64 + 5;
     let bar = crate::progress::steps(steps, args.quiet.quiet);
     let periods = if args.quick {
