@@ -1,6 +1,8 @@
 //! `hdvib orders`: computed order tracking, the order spectrum, and its peaks matched to the
 //! drive's families in orders of the input shaft.
 
+use std::path::Path;
+
 use anyhow::{anyhow, bail, Result};
 use clap::{ArgGroup, Args};
 use hdvib::analysis::{
@@ -174,7 +176,15 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
             ..Default::default()
         },
     };
-    let staging = args.out.staging(&[&args.signal.file])?;
+    let staging = args.out.staging(
+        &[
+            Some(args.signal.file.as_path()),
+            args.shaft.tacho.as_deref().map(Path::new),
+        ]
+        .into_iter()
+        .flatten()
+        .collect::<Vec<_>>(),
+    )?;
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
         .map_err(|e| in_flags(args, &shaft.source, e))?;
     analysis.report.amplitude_unit = signal.unit.clone();

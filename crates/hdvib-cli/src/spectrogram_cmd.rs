@@ -3,6 +3,8 @@
 
 use std::f64::consts::PI;
 
+use std::path::Path;
+
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use hdvib::analysis::order_lines;
@@ -95,7 +97,15 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
     } else {
         None
     };
-    let staging = args.out.staging(&[&args.signal.file])?;
+    let staging = args.out.staging(
+        &[
+            Some(args.signal.file.as_path()),
+            args.shaft.tacho.as_deref().map(Path::new),
+        ]
+        .into_iter()
+        .flatten()
+        .collect::<Vec<_>>(),
+    )?;
     let dir = staging.dir();
     let z = stft(&signal.samples, fs, &options).map_err(|e| match e {
         SignalError::TooLarge { .. } => anyhow!(

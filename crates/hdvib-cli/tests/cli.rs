@@ -129,10 +129,17 @@ fn refuses_a_non_empty_directory_unless_forced() {
     std::fs::remove_file(out.join("keep.txt")).unwrap();
     args.pop();
     assert!(hdvib(&args).status.success());
+    // A file of the user's beside the run: not among run.json's files, so refused, and kept.
     std::fs::write(out.join("notes.txt"), "a file beside the run").unwrap();
     args.push("--force");
+    assert_one_line_error(
+        &hdvib(&args),
+        "notes.txt is not among the files its run.json lists",
+    );
+    assert!(out.join("notes.txt").exists());
+    std::fs::remove_file(out.join("notes.txt")).unwrap();
     assert!(hdvib(&args).status.success(), "an hdvib output is replaced");
-    assert!(!out.join("notes.txt").exists() && out.join("run.json").exists());
+    assert!(out.join("run.json").exists());
     // Never the current directory, by any name.
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_hdvib"))
         .args(["simulate", "-q", "--force", "--out"])
@@ -213,7 +220,15 @@ fn a_signal_stops_a_run_cleanly_and_a_killed_runs_leftovers_are_removed() {
     let stale = tmp.path().join(".r.partial-4000000");
     std::fs::create_dir(&stale).unwrap();
     std::fs::write(stale.join("response.npy"), "partial").unwrap();
-    std::fs::write(tmp.path().join(".r.partial-4000000.lock"), "").unwrap();
+    std::fs::write(
+        tmp.path().join(".r.partial-4000000.lock"),
+        "hdvib staging directory, process 4000000\n",
+    )
+    .unwrap();
+    // A directory of that shape without hdvib's marker is the user's: it stays.
+    let mine = tmp.path().join(".r.partial-4000001");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("data.txt"), "keep").unwrap();
     let mut args = vec![
         "simulate",
         "-q",
@@ -225,6 +240,10 @@ fn a_signal_stops_a_run_cleanly_and_a_killed_runs_leftovers_are_removed() {
     args.extend(SHORT);
     assert!(hdvib(&args).status.success());
     assert!(!stale.exists() && !tmp.path().join(".r.partial-4000000.lock").exists());
+    assert_eq!(
+        std::fs::read_to_string(mine.join("data.txt")).unwrap(),
+        "keep"
+    );
 }
 
 #[test]

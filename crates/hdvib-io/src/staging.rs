@@ -72,8 +72,8 @@ pub(crate) fn sorted_entries(dir: &Path) -> Result<Vec<fs::DirEntry>> {
 }
 
 /// The first entry of `dir` (its path relative to `dir`) that `names` does not list: a file is
-/// listed by its name, a directory by `NAME/` (all of it; checked against its own `run.json`
-/// when it has one) or by the names `NAME/...` of what it holds. Symbolic links are entries
+/// listed by its name, a directory by `NAME/` (all of it) or by the names `NAME/...` of what it
+/// holds; a directory with a `run.json` of its own is held to that list too. Symbolic links are entries
 /// like files (removing one removes the link, not what it points to).
 pub(crate) fn first_unlisted(dir: &Path, names: &[String]) -> Result<Option<PathBuf>> {
     for entry in sorted_entries(dir)? {
@@ -97,7 +97,7 @@ pub(crate) fn first_unlisted(dir: &Path, names: &[String]) -> Result<Option<Path
                 None => None,
             }
         } else {
-            let below: Vec<String> = names
+            let mut below: Vec<String> = names
                 .iter()
                 .filter_map(|n| n.strip_prefix(&whole))
                 .filter(|n| !n.is_empty())
@@ -105,6 +105,11 @@ pub(crate) fn first_unlisted(dir: &Path, names: &[String]) -> Result<Option<Path
                 .collect();
             if below.is_empty() {
                 return Ok(Some(PathBuf::from(name)));
+            }
+            // Named files of a run directory of its own: what its own run.json lists is hdvib's
+            // too.
+            if let Some(own) = hdvib_manifest(&path).as_ref().and_then(listed_names) {
+                below.extend(own);
             }
             first_unlisted(&path, &below)?
         };

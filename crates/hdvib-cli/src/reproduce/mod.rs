@@ -966,6 +966,11 @@ fn report_files(s: &Summary, theory: &[String], both_scales: bool) -> Vec<FileEn
         ),
         f("summary.json".into(), "every number of the report"),
         f("run.json".into(), "this run's manifest"),
+        f(
+            "frf_rig.png".into(),
+            "the model's yf receptance against the rig's measured resonance (Fig. 22)",
+        ),
+        f("frf_rig.svg".into(), "the same as SVG"),
     ];
     for t in theory {
         files.push(f(
