@@ -78,7 +78,7 @@ pub struct FileEntry {
 /// Runs `hdvib reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let start = std::time::Instant::now();
-    let staging = args.out.staging()?;
+    let staging = args.out.staging(&[])?;
     // The library's steps, then writing the figures.
     let bar = crate::progress::steps(hdvib::reproduce::steps() + 1, args.quiet.quiet);
     let options = ReproduceOptions { quick: args.quick };
@@ -300,6 +300,11 @@ fn report_files(s: &Summary, theory: &[String], both_scales: bool) -> Vec<FileEn
         ),
         f("summary.json".into(), "every number of the report"),
         f("run.json".into(), "this run's manifest"),
+        f(
+            "frf_rig.png".into(),
+            "the model's yf receptance against the rig's measured resonance (Fig. 22)",
+        ),
+        f("frf_rig.svg".into(), "the same as SVG"),
     ];
     for t in theory {
         files.push(f(
