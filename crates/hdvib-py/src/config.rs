@@ -68,11 +68,64 @@ fn preset_named(name: &str) -> PyResult<Preset> {
     Preset::from_name(name).map_err(errors::config)
 }
 
+/// The deepest nesting of lists, tuples and dicts that a config value may have: a plain value
+/// is depth 0, `[1.0]` depth 1, `[{"kind": "tooth"}]` (a `faults` entry) depth 2. No key of
+/// the config needs more than 2; the bound stops a self-referential list
+/// (`l = [1.0]; l.append(l)`) or a deep nesting from exhausting the stack.
+pub const MAX_VALUE_DEPTH: usize = 16;
+
+/// The most list, tuple and dict elements (dict entries) that one config value may hold in all,
+/// nested ones counted too: a value that large could only come by mistake, and would otherwise
+/// be spelled out as a `--set` literal of hundreds of megabytes before any check.
+pub const MAX_VALUE_ELEMENTS: usize = 100_000;
+
+/// The walk of one value by [`literal`]: its key (for messages) and the elements still allowed.
+struct Walk<'k> {
+    key: &'k str,
+    elements_left: usize,
+}
+
+impl Walk<'_> {
+    /// Takes `n` more elements at nesting `depth` (of the container holding them), or the
+    /// error naming the key and the bound.
+    fn take(&mut self, n: usize, depth: usize) -> PyResult<()> {
+        if depth > MAX_VALUE_DEPTH {
+            return Err(errors::config(format!(
+                "config value for {}: lists/dicts nested more than {MAX_VALUE_DEPTH} deep (a \
+                 list that contains itself?); no config key takes more than 2 levels",
+                self.key
+            )));
+        }
+        match self.elements_left.checked_sub(n) {
+            Some(left) => {
+                self.elements_left = left;
+                Ok(())
+            }
+            None => Err(errors::config(format!(
+                "config value for {}: more than {MAX_VALUE_ELEMENTS} list/dict elements in all; \
+                 a config value holds at most {MAX_VALUE_ELEMENTS}",
+                self.key
+            ))),
+        }
+    }
+}
+
 /// A Python value as the TOML literal the command line's `--set key=VALUE` would receive:
 /// `True`/`False` as `true`/`false`, integers in decimal, floats by `repr` (which reads back
 /// exactly; `inf` and `nan` as TOML spells them), strings quoted and escaped, lists and tuples
-/// as arrays, dicts as inline tables (`[{"kind": "tooth", ...}]` for `faults`).
-fn literal(value: &Bound<'_, PyAny>) -> PyResult<String> {
+/// as arrays, dicts as inline tables (`[{"kind": "tooth", ...}]` for `faults`). At most
+/// [`MAX_VALUE_DEPTH`] levels of nesting and [`MAX_VALUE_ELEMENTS`] elements in all (a
+/// `ValueError` naming `key` beyond them).
+fn literal(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    let mut walk = Walk {
+        key,
+        elements_left: MAX_VALUE_ELEMENTS,
+    };
+    literal_at(&mut walk, value, 0)
+}
+
+/// [`literal`] of `value` at nesting `depth` (0 for the value itself).
+fn literal_at(walk: &mut Walk<'_>, value: &Bound<'_, PyAny>, depth: usize) -> PyResult<String> {
     if value.is_instance_of::<PyBool>() {
         return Ok(if value.is_truthy()? { "true" } else { "false" }.to_string());
     }
@@ -93,20 +146,27 @@ fn literal(value: &Bound<'_, PyAny>) -> PyResult<String> {
         return Ok(toml::Value::String(s.to_cow()?.into_owned()).to_string());
     }
     if let Ok(d) = value.downcast::<PyDict>() {
-        // An inline table (a [[faults]] entry): keys quoted as TOML keys.
+        // An inline table (a [[faults]] entry): keys quoted as TOML keys. The size is checked
+        // before any entry is written.
+        walk.take(d.len(), depth + 1)?;
         let parts = d
             .iter()
             .map(|(k, v)| {
                 let key: String = k.extract()?;
-                Ok(format!("{} = {}", toml::Value::String(key), literal(&v)?))
+                Ok(format!(
+                    "{} = {}",
+                    toml::Value::String(key),
+                    literal_at(walk, &v, depth + 1)?
+                ))
             })
             .collect::<PyResult<Vec<_>>>()?;
         return Ok(format!("{{ {} }}", parts.join(", ")));
     }
     if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        walk.take(value.len()?, depth + 1)?;
         let parts = value
             .try_iter()?
-            .map(|item| literal(&item?))
+            .map(|item| literal_at(walk, &item?, depth + 1))
             .collect::<PyResult<Vec<_>>>()?;
         return Ok(format!("[{}]", parts.join(", ")));
     }
@@ -117,10 +177,11 @@ fn literal(value: &Bound<'_, PyAny>) -> PyResult<String> {
         }
     }
     if let Ok(x) = value.extract::<f64>() {
-        return literal(&PyFloat::new(value.py(), x).into_any());
+        return literal_at(walk, &PyFloat::new(value.py(), x).into_any(), depth);
     }
     Err(PyTypeError::new_err(format!(
-        "a config value must be a bool, int, float, str or a list of them, not {}",
+        "config value for {}: must be a bool, int, float, str or a list of them, not {}",
+        walk.key,
         value.get_type().name()?
     )))
 }
@@ -186,7 +247,7 @@ impl PyConfig {
         key: &str,
         value: &Bound<'py, PyAny>,
     ) -> PyResult<PyRefMut<'py, Self>> {
-        let argument = format!("{key}={}", literal(value)?);
+        let argument = format!("{key}={}", literal(key, value)?);
         let mut overrides = slf.overrides.clone();
         overrides.push(argument);
         *slf = Self::load(slf.preset, slf.file.clone(), overrides)?;

@@ -92,3 +92,36 @@ def test_errors_carry_the_cli_messages(cli_error, tmp_path):
     assert str(e.value) == cli_error("config", "show", "--config", bad)
     with pytest.raises(hdvib.ConfigError, match="<text>"):
         hdvib.Config.from_toml("[mesh]\nstiffness = 'x'\n")
+
+
+def test_set_bounds_nesting_and_size():
+    # A list that contains itself, or a nesting deeper than any key takes, is a ConfigError
+    # (a ValueError) naming the key, not a crash by recursion; the config is unchanged.
+    cfg = hdvib.Config()
+    before = cfg.copy()
+    looped = [1.0]
+    looped.append(looped)
+    with pytest.raises(ValueError, match=r"config value for mesh\.series: .*nested more than 16 deep"):
+        cfg.set("mesh.series", looped)
+    deep = 1.0
+    for _ in range(100_000):
+        deep = [deep]
+    with pytest.raises(ValueError, match=r"config value for mesh\.series: .*nested more than 16 deep"):
+        cfg.set("mesh.series", deep)
+    looped_dict = {"kind": "tooth"}
+    looped_dict["self"] = looped_dict
+    with pytest.raises(ValueError, match=r"config value for faults: .*nested more than 16 deep"):
+        cfg.set("faults", [looped_dict])
+    # Ten million elements (or many short lists that add up) are refused before any is written.
+    with pytest.raises(ValueError, match=r"config value for operation\.load_table: more than 100000 list/dict elements"):
+        cfg.set("operation.load_table", [0.0] * 10_000_000)
+    with pytest.raises(ValueError, match=r"config value for operation\.load_table: more than 100000"):
+        cfg.set("operation.load_table", [[float(i), 1.0] for i in range(40_000)])
+    assert isinstance(hdvib.errors.ConfigError("x"), ValueError)
+    assert cfg == before
+    # Within the bounds a nesting is converted as before (and checked by the config's rules).
+    with pytest.raises(hdvib.errors.ConfigError) as e:
+        cfg.set("mesh.series", [[[1.0]]])
+    assert "nested" not in str(e.value)
+    cfg.set("operation.load_table", [[float(i), 1.0] for i in range(3)])
+    assert cfg.get("operation.load_table") == [[0.0, 1.0], [1.0, 1.0], [2.0, 1.0]]
