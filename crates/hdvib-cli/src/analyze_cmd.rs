@@ -116,6 +116,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     let staging = args.out.staging()?;
     let mut analysis = analyze(&signal.samples, signal.sample_rate, &options)
         .map_err(|e| in_flags(&args.signal.file, e))?;
+    crate::interrupt::check()?;
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
     output::report(args.json, report, table)?;

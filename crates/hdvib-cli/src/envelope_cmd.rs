@@ -172,6 +172,7 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
         lines.as_ref(),
     )
     .map_err(|e| in_flags(&args.signal.file, e))?;
+    crate::interrupt::check()?;
     analysis.report.amplitude_unit = signal.unit.clone();
     output::report(args.json, &analysis.report, table)?;
     if let Some(staging) = staging {
@@ -304,6 +305,7 @@ fn write_kurtogram_csv(dir: &Path, gram: &Kurtogram) -> Result<()> {
 /// Draws the kurtogram as a heat map: each level's kurtosis on a common grid of the finest
 /// level's band width (halved, so the 1/3 levels' bands land on it too).
 fn plot_kurtogram(dir: &Path, title: &str, gram: &Kurtogram) -> Result<()> {
+    crate::interrupt::check()?;
     let finest = gram.levels.iter().map(|l| l.bands).max().unwrap_or(1);
     let columns_n = 3 * finest;
     let step = gram.sample_rate / 2.0 / columns_n as f64;

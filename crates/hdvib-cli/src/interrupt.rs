@@ -1,9 +1,10 @@
-//! Interrupts: SIGINT and SIGTERM stop a run cleanly. The first one is remembered and every
-//! long loop (a simulation's progress callback, the steps of `reproduce`) stops at it; the
-//! command's staging directory is then dropped (removed) and `main` prints one line and exits
-//! with 128 + the signal number (130 for SIGINT, 143 for SIGTERM). A second signal ends the
-//! process at once, leaving the staging directory for the next run into the same target to
-//! remove.
+//! Interrupts: SIGINT, SIGTERM and SIGHUP (the terminal closed) stop a run cleanly. The first
+//! one is remembered and every long loop stops at it: a simulation's progress callback, the steps
+//! of `reproduce`, and in the analysis commands ([`check`]) each step between library calls (each
+//! `--band` zoom, each plot and table written); the command's staging directory is then dropped
+//! (removed) and `main` prints one line and exits with 128 + the signal number (130 for SIGINT,
+//! 143 for SIGTERM, 129 for SIGHUP). A second signal ends the process at once, leaving the
+//! staging directory for the next run into the same target to remove.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
@@ -25,12 +26,12 @@ static FLAGS: OnceLock<Flags> = OnceLock::new();
 pub fn install() {
     #[cfg(unix)]
     {
-        use signal_hook::consts::{SIGINT, SIGTERM};
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
         let flags = FLAGS.get_or_init(|| Flags {
             stop: Arc::new(AtomicBool::new(false)),
             signal: Arc::new(AtomicUsize::new(0)),
         });
-        for sig in [SIGINT, SIGTERM] {
+        for sig in [SIGINT, SIGTERM, SIGHUP] {
             // A second signal, with the flag already set, exits at once.
             let _ = signal_hook::flag::register_conditional_shutdown(
                 sig,
@@ -55,13 +56,15 @@ pub fn received() -> Option<i32> {
 /// The name of signal `sig`.
 pub fn name(sig: i32) -> &'static str {
     match sig {
+        1 => "SIGHUP",
         2 => "SIGINT",
         15 => "SIGTERM",
         _ => "a signal",
     }
 }
 
-/// An error if a signal was received.
+/// An error if a signal was received: the analysis commands call it between their steps, so a
+/// signal stops them within one step.
 pub fn check() -> Result<()> {
     if let Some(sig) = received() {
         bail!("interrupted by {}", name(sig));

@@ -177,6 +177,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     let staging = args.out.staging()?;
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
         .map_err(|e| in_flags(args, &shaft.source, e))?;
+    crate::interrupt::check()?;
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
     output::report(args.json, report, table)?;

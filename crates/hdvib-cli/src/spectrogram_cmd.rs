@@ -105,6 +105,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
         ),
         other => anyhow!("{}: {other}", args.signal.file.display()),
     })?;
+    crate::interrupt::check()?;
     let bins = ((max_hz / z.frequency_step).floor() as usize + 1).min(z.bins);
     let amplitudes = kept_amplitudes(&z, bins);
     let times = z.times();
@@ -135,6 +136,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
                 .map(|(s, t)| [s.to_string(), format!("{t}")]),
         )?,
     }
+    crate::interrupt::check()?;
     let top = amplitudes.iter().cloned().fold(0.0, f64::max);
     let db: Vec<f64> = amplitudes
         .iter()
@@ -180,6 +182,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
         file("spectrogram.svg", "the same as SVG"),
     ];
     if let Some(rpm) = &rpm {
+        crate::interrupt::check()?;
         let lines = order_line_set(args, teeth, rpm, max_hz);
         write_heat_map(
             &HeatMap {

@@ -110,6 +110,8 @@ pub fn write_spectrum_table(
     csv: bool,
     x_name: &str,
 ) -> Result<()> {
+    // A step of every analysis command: a signal stops it here.
+    crate::interrupt::check()?;
     let freqs = s.frequencies();
     let mut data = Vec::with_capacity(2 * s.len());
     for (f, a) in freqs.iter().zip(&s.amplitude) {
@@ -210,6 +212,8 @@ pub fn plot_both_scales(
         &[(false, "linear"), (true, "log")]
     };
     for &(log_y, scale) in scales {
+        // Each plot is a step: a signal stops the command before the next.
+        crate::interrupt::check()?;
         let name = format!("{stem}_{scale}");
         let plot = SpectrumPlot {
             title,
@@ -291,6 +295,8 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         files.push(json!({"name": f, "holds": "the whole spectrum"}));
     }
     for (lo, hi) in bands {
+        // Each zoom is a step (hundreds of them may be asked for): a signal stops here.
+        crate::interrupt::check()?;
         let stem = format!("zoom_{lo}_{hi}");
         let points = (((hi - lo) / s.frequency_step) * 8.0)
             .ceil()
