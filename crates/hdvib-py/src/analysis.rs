@@ -612,8 +612,8 @@ fn shaft_angle(
         Some(n) if (1..=1_000_000).contains(&n) => n,
         other => {
             return Err(errors::option(format!(
-                "ppr = {other:?}: a tacho needs a whole number of pulses per revolution, 1 to \
-                 1000000"
+                "ppr = {}: a tacho needs a whole number of pulses per revolution, 1 to 1000000",
+                other.map_or_else(|| "None".to_string(), |n| n.to_string())
             )))
         }
     };

@@ -398,5 +398,8 @@ def test_orders_follows_one_direction_and_errors_name_the_argument():
         hdvib.orders(x, fs, angle=theta, rpm=3000)
     with pytest.raises(hdvib.OptionError, match="ppr = None"):
         hdvib.orders(x, fs, tacho=x)
+    with pytest.raises(hdvib.OptionError, match="^ppr = 0: a tacho needs") as e:
+        hdvib.orders(x, fs, tacho=x, ppr=0)
+    assert "Some" not in str(e.value)
     with pytest.raises(hdvib.OptionError, match="angle = 100 samples: the shaft angle needs one value per sample"):
         hdvib.orders(x, fs, angle=theta[:100])

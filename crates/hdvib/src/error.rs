@@ -9,7 +9,10 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ConfigError {
     /// The TOML text could not be parsed.
-    #[error("{source_name}: TOML syntax error at line {line}, column {column}: {message}")]
+    #[error(
+        "{source_name}: TOML syntax error at line {line}, column {column}: {}",
+        tidy(message)
+    )]
     Syntax {
         /// Where the text came from (a file name, or `--set`).
         source_name: String,
@@ -21,7 +24,7 @@ pub enum ConfigError {
         message: String,
     },
     /// A key that does not exist, or whose value has the wrong type.
-    #[error("{source_name}: key `{key}`: {message}")]
+    #[error("{source_name}: key `{}`: {}", echo(key), tidy(message))]
     Key {
         /// Where the key came from (a file name, or `--set`).
         source_name: String,
@@ -31,7 +34,7 @@ pub enum ConfigError {
         message: String,
     },
     /// A `--set key=value` argument that is not of that form.
-    #[error("--set {argument:?}: {message}")]
+    #[error("--set {}: {}", echo(&format!("{argument:?}")), tidy(message))]
     Override {
         /// The argument as given.
         argument: String,
@@ -40,8 +43,10 @@ pub enum ConfigError {
     },
     /// A value of the right type that is physically impossible or inconsistent.
     #[error(
-        "{}{key} = {value}: {expected}",
-        .source_name.as_deref().map(|s| format!("{s}: ")).unwrap_or_default()
+        "{}{key} = {}: {}",
+        .source_name.as_deref().map(|s| format!("{s}: ")).unwrap_or_default(),
+        echo(value),
+        tidy(expected)
     )]
     Invalid {
         /// Dotted path of the key, e.g. `cam.mass`.
@@ -58,7 +63,7 @@ pub enum ConfigError {
         related: Vec<String>,
     },
     /// An unknown preset name.
-    #[error("unknown preset {name:?}: valid presets are {valid}")]
+    #[error("unknown preset {}: valid presets are {valid}", echo(&format!("{name:?}")))]
     UnknownPreset {
         /// The name asked for.
         name: String,
@@ -117,6 +122,79 @@ impl ConfigError {
             other => other,
         }
     }
+}
+
+/// The most characters of a value (a config value, a `--set` argument, a key) that a message
+/// echoes: a longer one is cut to its first [`ECHO_CHARS`] - 1 characters and an ellipsis.
+pub const ECHO_CHARS: usize = 80;
+
+/// The most characters of a whole free-text part of a message (a parser's message, what would
+/// be valid) after [`tidy`]; none of the library's own is longer.
+pub const MESSAGE_CHARS: usize = 400;
+
+/// `text` cut to `max` characters (the last an ellipsis) if it is longer, its control characters
+/// (newlines, tabs) escaped so that it stays on one line.
+fn clip(text: &str, max: usize) -> String {
+    let escaped: String = text
+        .chars()
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_default().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect();
+    if escaped.chars().count() <= max {
+        return escaped;
+    }
+    let mut cut: String = escaped.chars().take(max.saturating_sub(1)).collect();
+    cut.push('…');
+    cut
+}
+
+/// A value as a message echoes it: on one line, at most [`ECHO_CHARS`] characters.
+pub fn echo(text: &str) -> String {
+    clip(text, ECHO_CHARS)
+}
+
+/// A free-text part of a message (the TOML parser's, or what would be valid) made fit for one
+/// line: the deserializer's `floating point `1000…000`` (a float in full, up to 300 digits) as
+/// [`number`] prints it, every run of more than [`ECHO_CHARS`] non-blank characters (an echoed
+/// value) cut like [`echo`], and the whole at most [`MESSAGE_CHARS`] characters.
+pub fn tidy(message: &str) -> String {
+    const FLOAT: &str = "floating point `";
+    let mut text = String::with_capacity(message.len().min(4 * MESSAGE_CHARS));
+    let mut rest = message;
+    while let Some(at) = rest.find(FLOAT) {
+        let (before, after) = rest.split_at(at + FLOAT.len());
+        text.push_str(before);
+        match after.find('`') {
+            Some(end) => {
+                let digits = &after[..end];
+                match digits.parse::<f64>() {
+                    Ok(x) => text.push_str(&number(x)),
+                    Err(_) => text.push_str(digits),
+                }
+                rest = &after[end..];
+            }
+            None => rest = after,
+        }
+    }
+    text.push_str(rest);
+    let mut out = String::with_capacity(text.len().min(4 * MESSAGE_CHARS));
+    let mut word = String::new();
+    for c in text.chars() {
+        if c == ' ' {
+            out.push_str(&echo(&word));
+            word.clear();
+            out.push(' ');
+        } else {
+            word.push(c);
+        }
+    }
+    out.push_str(&echo(&word));
+    clip(&out, MESSAGE_CHARS)
 }
 
 /// A number as messages print it: the shortest form that reads back exactly, with an exponent

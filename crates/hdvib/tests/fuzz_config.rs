@@ -242,3 +242,53 @@ proptest! {
         exercise(None, &sets);
     }
 }
+
+/// Values a user may type that TOML spells differently or not at all, and values too long to
+/// echo: each error they give must stay short.
+fn odd_value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        Just(".5".to_string()),
+        Just("-.25".to_string()),
+        Just("5.".to_string()),
+        Just("1e400".to_string()),
+        Just("-1e400".to_string()),
+        Just("1e300".to_string()),
+        Just("1e-300".to_string()),
+        (100usize..5000).prop_map(|n| "a".repeat(n)),
+        (100usize..5000).prop_map(|n| format!("\"{}\"", "x ".repeat(n))),
+        (100usize..2000).prop_map(|n| format!("[{}]", vec!["1e300"; n].join(", "))),
+        any::<f64>().prop_map(|v| format!("{v:e}")),
+    ]
+}
+
+/// The most characters of a config error (a long key list or "expected" text included).
+const MAX_ERROR_CHARS: usize = 600;
+
+proptest! {
+    #![proptest_config(proptest_config())]
+
+    /// Every load error of an override with an odd or huge value is one line of at most
+    /// `MAX_ERROR_CHARS` characters, prints no float in full (no run of 25 digits) and names
+    /// the key, which is one of KEY_DOCS (or of its sections: a faults entry).
+    #[test]
+    fn config_errors_are_short_and_name_their_key(
+        key in prop::sample::select(keys_of(&to_table(&Preset::Exp1.config()))),
+        value in odd_value(),
+    ) {
+        let argument = format!("{key}={value}");
+        if let Err(e) = config::load(Preset::Exp1, None, std::slice::from_ref(&argument)) {
+            let text = e.to_string();
+            one_line("load", &text);
+            prop_assert!(text.chars().count() <= MAX_ERROR_CHARS, "{} chars: {text}", text.len());
+            let digits = text.chars().fold((0, 0), |(run, most), c| {
+                let run = if c.is_ascii_digit() { run + 1 } else { 0 };
+                (run, most.max(run))
+            }).1;
+            prop_assert!(digits < 25, "a float in full: {text}");
+            let documented = hdvib::config::KEY_DOCS
+                .iter()
+                .any(|d| text.contains(d.key) && (d.key == key || key.starts_with(d.key) || d.key.starts_with(&key)));
+            prop_assert!(documented || text.contains(&format!("`{key}`")), "names no documented key {key}: {text}");
+        }
+    }
+}

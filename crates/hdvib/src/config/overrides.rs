@@ -4,14 +4,36 @@ use toml::{Table, Value};
 
 use crate::error::ConfigError;
 
-/// Parses a `--set` value: TOML syntax if it parses (numbers, arrays, quoted strings, booleans),
-/// else the bare text as a string (so `operation.load=cyclic` works without quotes).
-fn parse_override_value(text: &str) -> Value {
-    format!("v = {text}")
+/// Parses a `--set` value: TOML syntax if it parses (numbers, arrays, quoted strings, booleans);
+/// else a number that TOML does not spell but a user may (`.5`, `5.`: a float); else the bare
+/// text as a string (so `operation.load=cyclic` works without quotes). A number beyond the range
+/// of a float (`1e400`; TOML reads none) is an error, not a string.
+fn parse_override_value(text: &str) -> Result<Value, String> {
+    if let Some(v) = format!("v = {text}")
         .parse::<Table>()
         .ok()
         .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| Value::String(text.trim().to_string()))
+    {
+        return Ok(v);
+    }
+    let trimmed = text.trim();
+    if let Ok(x) = trimmed.parse::<f64>() {
+        let spelled_infinite = trimmed
+            .trim_start_matches(['+', '-'])
+            .to_ascii_lowercase()
+            .starts_with("inf");
+        if x.is_finite() {
+            return Ok(Value::Float(x));
+        }
+        if !spelled_infinite && !x.is_nan() {
+            return Err(format!(
+                "{}: beyond the range of a float (magnitude at most {})",
+                crate::error::echo(trimmed),
+                crate::error::approx(f64::MAX)
+            ));
+        }
+    }
+    Ok(Value::String(trimmed.to_string()))
 }
 
 pub(super) fn apply_override(table: &mut Table, argument: &str) -> Result<String, ConfigError> {
@@ -46,7 +68,66 @@ pub(super) fn apply_override(table: &mut Table, argument: &str) -> Result<String
     }
     node.insert(
         parts[parts.len() - 1].to_string(),
-        parse_override_value(value),
+        parse_override_value(value).map_err(bad)?,
     );
     Ok(key.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::{tidy, ECHO_CHARS};
+    use crate::{IntegrationError, SimulateError};
+
+    #[test]
+    fn numbers_toml_does_not_spell_are_read_or_refused() {
+        assert_eq!(parse_override_value(".5"), Ok(Value::Float(0.5)));
+        assert_eq!(parse_override_value("-.25"), Ok(Value::Float(-0.25)));
+        assert_eq!(parse_override_value("5."), Ok(Value::Float(5.0)));
+        let e = parse_override_value("1e400").unwrap_err();
+        assert!(e.starts_with("1e400: beyond the range of a float"), "{e}");
+        // TOML's own spellings and bare words are as before.
+        assert_eq!(parse_override_value("inf"), Ok(Value::Float(f64::INFINITY)));
+        assert_eq!(parse_override_value("3e5"), Ok(Value::Float(3e5)));
+        assert_eq!(
+            parse_override_value("cyclic"),
+            Ok(Value::String("cyclic".into()))
+        );
+    }
+
+    #[test]
+    fn echoed_values_and_floats_are_short() {
+        let long = "a".repeat(50_000);
+        let e = ConfigError::invalid("mesh.stiffness", long.as_str(), "a number").to_string();
+        assert_eq!(
+            e,
+            format!("mesh.stiffness = {}…: a number", &long[..ECHO_CHARS - 1])
+        );
+        let m =
+            tidy("invalid type: floating point `1000000000000000000000000000000`, expected u32");
+        assert_eq!(m, "invalid type: floating point `1e30`, expected u32");
+        let e = ConfigError::invalid("operation.load", "a\nb", "x").to_string();
+        assert_eq!(e, "operation.load = a\\nb: x");
+    }
+
+    #[test]
+    fn a_non_finite_linear_part_names_no_setting() {
+        let e = SimulateError::Integration {
+            subsystem: "translational",
+            error: IntegrationError::Setting {
+                setting: crate::integrate::eabm6::LINEAR_PART,
+                value: "not finite".into(),
+                expected: "finite entries".into(),
+            },
+        };
+        let m = crate::config::explain(&e);
+        assert!(
+            m.starts_with("EABM6: the translational system's averaged linear part is not finite"),
+            "{m}"
+        );
+        assert!(
+            !m.contains("simulation.linear part") && !m.contains("finite entries"),
+            "{m}"
+        );
+    }
 }

@@ -81,27 +81,52 @@ pub fn explain(error: &SimulateError) -> String {
                 steps,
                 steps_needed,
                 ..
-            } => ConfigError::invalid(
-                "simulation.eabm6_substeps",
-                *steps,
-                format!(
+            } => {
+                let what = format!(
                     "EABM6 with step {step:.3e} s grows by a factor {growth:.9} per step on the \
-                     {subsystem} system frozen at t = {time:.4e} s (its stiffness there is too \
-                     far from the mean); {}",
-                    match steps_needed {
-                        Some(n) => format!("use eabm6_substeps >= {n}, or 0 to choose"),
-                        None => "use method = \"abm6\" or \"rk4\"".to_string(),
-                    }
-                ),
-            )
-            .to_string(),
+                     {subsystem} system frozen at t = {time:.4e} s"
+                );
+                match steps_needed {
+                    Some(n) => ConfigError::invalid(
+                        "simulation.eabm6_substeps",
+                        *steps,
+                        format!(
+                            "{what} (its stiffness there is too far from the mean); use \
+                             eabm6_substeps >= {n}, or 0 to choose"
+                        ),
+                    ),
+                    // No step count helps: the model, not the setting, is at fault.
+                    None => ConfigError::invalid(
+                        "simulation.method",
+                        "\"eabm6\"",
+                        format!(
+                            "{what}, and no eabm6_substeps up to {steps} helps: the model's \
+                             stiffness or damping there is too far from its mean (a mesh, roller \
+                             or support value far beyond the drive's?); use method = \"abm6\" or \
+                             \"rk4\""
+                        ),
+                    ),
+                }
+                .to_string()
+            }
             IntegrationError::NonFinite { time, state, value } => format!(
                 "integration blew up at t = {time:.6e} s: state `{state}` = {value} (reduce the \
-                 step: raise simulation.substeps, or use method = \"dopri5\")"
+                 step: raise simulation.substeps, abm6_substeps or eabm6_substeps, or tighten \
+                 simulation.rtol/atol for dopri5; or check the model's values)"
             ),
             IntegrationError::StepUnderflow { time, step } => format!(
                 "adaptive step size underflow at t = {time:.6e} s (h = {step:.3e} s): the problem \
                  is too stiff for simulation.rtol/atol; loosen them or use method = \"rk4\""
+            ),
+            // EABM6's matrices of the model: no setting of the method, the model's values.
+            IntegrationError::Setting {
+                setting: crate::integrate::eabm6::LINEAR_PART,
+                value,
+                ..
+            } => format!(
+                "EABM6: the {subsystem} system's averaged linear part is {value}: a model value \
+                 (a stiffness, damping or mass) is too extreme for it; check them, or use \
+                 simulation.method = \"abm6\" or \"rk4\""
             ),
             IntegrationError::Setting {
                 setting,

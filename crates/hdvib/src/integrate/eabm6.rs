@@ -140,9 +140,14 @@ impl<const N: usize> Eabm6Coefficients<N> {
     }
 }
 
+/// The `setting` of [`IntegrationError::Setting`] for a linear part (the averaged system
+/// matrix) that is not finite: no option of the method but the model's values
+/// ([`crate::config::explain`] says so).
+pub(crate) const LINEAR_PART: &str = "linear part";
+
 fn not_finite() -> IntegrationError {
     IntegrationError::Setting {
-        setting: "linear part",
+        setting: LINEAR_PART,
         value: "not finite, or its eigenvalues do not converge".to_string(),
         expected: "finite entries".to_string(),
     }

@@ -58,16 +58,40 @@ pub fn resolve(config: &Config) -> Result<Config, ConfigError> {
         for (name, series) in [("x", &fit.x), ("y", &fit.y), ("tau", &fit.tau)] {
             let ripple: f64 = series.even_orders.iter().map(|a| a.abs()).sum();
             if !(series.mean > 0.0 && ripple < series.mean) {
-                return Err(ConfigError::invalid(
-                    "rollers.form",
-                    format!("{:?}", c.rollers.form).to_lowercase(),
-                    format!(
-                        "the fitted kwf{name} has mean {} N/m and ripple {} N/m: not a usable stiffness \
-                         (the literal composition degenerates, docs/model.md §3); use \"stiffness\"",
-                        crate::error::number(series.mean),
-                        crate::error::number(ripple)
+                let fitted = format!(
+                    "the fitted kwf{name} has mean {} N/m and ripple {} N/m: not a usable \
+                     stiffness",
+                    crate::error::number(series.mean),
+                    crate::error::number(ripple)
+                );
+                return Err(match c.rollers.form {
+                    RollerForm::Literal => ConfigError::invalid(
+                        "rollers.form",
+                        "literal",
+                        format!(
+                            "{fitted} (the literal composition degenerates, docs/model.md §3); \
+                             use \"stiffness\""
+                        ),
                     ),
-                ));
+                    // The spring form degenerates only for a geometry that leaves the rollers
+                    // unloaded: the geometry's keys are at fault, not the form.
+                    RollerForm::Stiffness => ConfigError::invalid(
+                        "drive.minor_semi_axis",
+                        c.drive.minor_semi_axis,
+                        format!(
+                            "{fitted} (with drive.major_semi_axis = {} m and rollers.count = {} \
+                             the rollers barely touch over part of a turn); check these and \
+                             rollers.undeformed_radius",
+                            crate::error::number(c.drive.major_semi_axis),
+                            c.rollers.count
+                        ),
+                    )
+                    .involving(&[
+                        "drive.major_semi_axis",
+                        "rollers.count",
+                        "rollers.undeformed_radius",
+                    ]),
+                });
             }
         }
         (c.rollers.x, c.rollers.y, c.rollers.tau) = (
