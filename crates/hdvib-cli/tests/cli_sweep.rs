@@ -106,7 +106,13 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one_and_shards_merge_into_it()
     // The lock file stays (unlocked): removing it would let two sweeps lock two files.
     assert_eq!(
         entries(&whole),
-        [".hdvib-sweep.lock", "cases", "cases.csv", "run.json", "sweep.json"]
+        [
+            ".hdvib-sweep.lock",
+            "cases",
+            "cases.csv",
+            "run.json",
+            "sweep.json"
+        ]
     );
     assert_eq!(entries(&whole.join("cases")).len(), 6);
     let manifest = read_json(&whole.join("cases/0004/run.json"));
