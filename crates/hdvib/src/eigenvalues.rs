@@ -16,7 +16,7 @@
 //!    negligible entry; `|h(k,k−1)| ≤ ε (|h(k−1,k−1)| + |h(k,k)|)` (ε the machine epsilon; the
 //!    neighbouring subdiagonals when both diagonal entries are zero) is negligible and is set to
 //!    zero, which splits the problem. A trailing 1×1 block is a real eigenvalue, a trailing 2×2
-//!    block a real pair or a complex-conjugate pair ([`eigenvalues_2x2`]).
+//!    block a real pair or a complex-conjugate pair (`eigenvalues_2x2`).
 //! 3. Otherwise one implicit double-shift step is made on the active block: the shifts are the
 //!    eigenvalues of its trailing 2×2 block (entering only through their sum `s` and product
 //!    `t`), the first column of `(H − σ₁)(H − σ₂) = H² − sH + tI` is turned into a multiple of
