@@ -38,7 +38,7 @@ impl ConfigArgs {
         let preset = self.preset()?;
         let text = match &self.config {
             Some(path) => Some(
-                std::fs::read_to_string(path)
+                hdvib_io::text::read_text(path, hdvib_io::text::CONFIG_TEXT_LIMIT)
                     .with_context(|| format!("cannot read config file {}", path.display()))?,
             ),
             None => None,

@@ -326,3 +326,31 @@ fn csv_rate_conflicts_and_headerless_files() {
     assert_eq!(m["samples"], 64, "{m}");
     assert_eq!(m["channel"], "column 0", "{m}");
 }
+
+/// `--config /dev/zero`, a FIFO as `--config` and a sweep spec of `/dev/zero` are refused at
+/// once (they were read without bound, or blocked forever), one line, exit code 1.
+#[cfg(unix)]
+#[test]
+fn a_device_or_fifo_as_a_text_input_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let out = out.to_str().unwrap();
+    let o = run_in(
+        tmp.path(),
+        &["simulate", "--config", "/dev/zero", "--out", out],
+    );
+    assert_one_line_error(
+        &o,
+        "cannot read config file /dev/zero: a device, not a regular file",
+    );
+    let fifo = tmp.path().join("pipe.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        let f = fifo.to_str().unwrap();
+        let o = run_in(tmp.path(), &["simulate", "--config", f, "--out", out]);
+        assert_one_line_error(&o, "a FIFO (named pipe), not a regular file");
+    }
+    let o = run_in(tmp.path(), &["sweep", "/dev/zero", "--out", out]);
+    assert_one_line_error(&o, "a device, not a regular file");
+    assert!(!Path::new(out).exists());
+}

@@ -12,7 +12,9 @@
 //! - [`run`]: a simulation run directory, exactly as `hdvib simulate --out DIR` writes it;
 //! - [`report`]: the JSON reports of the commands (modes, theory, stiffness, spectrum), which
 //!   the command line writes and the Python package returns;
-//! - [`sweep`]: a parameter sweep's directory: its definition, index and case directories.
+//! - [`sweep`]: a parameter sweep's directory: its definition, index and case directories;
+//! - [`text`]: text inputs (configs, specs, manifests, tables) read with a bound on their size,
+//!   refusing a FIFO or a device.
 //!
 //! Every error is one line that names the file and what went wrong ([`Error`]).
 
@@ -24,6 +26,7 @@ pub mod report;
 pub mod run;
 pub mod staging;
 pub mod sweep;
+pub mod text;
 pub mod write;
 
 /// An I/O failure, as one line naming the file or directory and the problem.

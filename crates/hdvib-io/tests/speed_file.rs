@@ -53,3 +53,30 @@ fn bad_files_name_the_file_and_line() {
         "{e}"
     );
 }
+
+/// A `table_file` that is a device, a FIFO or larger than 64 MiB is refused before it is read.
+#[cfg(unix)]
+#[test]
+fn a_device_fifo_or_huge_table_file_is_refused() {
+    let mut c = Preset::Exp1.config();
+    c.operation.speed = Speed::TableFile("/dev/zero".into());
+    let e = resolve_speed_file(&mut c).unwrap_err().to_string();
+    assert!(
+        e.contains("table_file /dev/zero: a device, not a regular file"),
+        "{e}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let big = dir.path().join("big.csv");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(hdvib_io::text::TABLE_TEXT_LIMIT + 1).unwrap();
+    c.operation.speed = Speed::TableFile(big.display().to_string());
+    let e = resolve_speed_file(&mut c).unwrap_err().to_string();
+    assert!(e.contains("more than the 64 MiB"), "{e}");
+    let fifo = dir.path().join("pipe.csv");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        c.operation.speed = Speed::TableFile(fifo.display().to_string());
+        let e = resolve_speed_file(&mut c).unwrap_err().to_string();
+        assert!(e.contains("a FIFO (named pipe), not a regular file"), "{e}");
+    }
+}

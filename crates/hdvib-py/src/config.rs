@@ -168,7 +168,8 @@ impl PyConfig {
         let is_path_like = !path_or_text.is_instance_of::<PyString>()
             || (!given.contains(['\n', '=', '[']) && given.trim_end().ends_with(".toml"));
         let file = if Path::new(&given).is_file() || is_path_like {
-            let text = std::fs::read_to_string(&given)
+            let limit = hdvib_io::text::CONFIG_TEXT_LIMIT;
+            let text = hdvib_io::text::read_text(Path::new(&given), limit)
                 .map_err(|e| errors::config(format!("cannot read config file {given}: {e}")))?;
             (given, text)
         } else {

@@ -157,10 +157,12 @@ fn finish(
     })
 }
 
-/// Opens a file, refusing an empty one; returns it with its length.
+/// Opens a file, refusing an empty one and one that is not a regular file (a FIFO, a device:
+/// looked at before opening, which would block on a FIFO); returns it with its length.
 fn open_nonempty(path: &Path) -> Result<(File, u64)> {
     let shown = path.display();
-    let file = File::open(path).map_err(|e| match e.kind() {
+    let opened = crate::text::regular_file(path).and_then(|_| File::open(path));
+    let file = opened.map_err(|e| match e.kind() {
         io::ErrorKind::NotFound => read_error!("{shown}: no such file"),
         _ => read_error!("{shown}: cannot open: {e}"),
     })?;

@@ -1,15 +1,15 @@
 //! hdvib runs: a run directory or its `run.json` manifest, read as a signal (one of its
 //! channels) or for the config it recorded.
 
-use std::fs;
-use std::io::{self, Read};
+use std::io;
 use std::path::{Component, Path};
 
 use serde::Deserialize;
 
 use super::csv::csv_column;
 use super::npy::npy_column;
-use super::{finish, open_nonempty, Signal};
+use super::{finish, Signal};
+use crate::text::{read_text, CONFIG_TEXT_LIMIT, TABLE_TEXT_LIMIT};
 use crate::Result;
 
 /// The fields of `run.json` that the reader needs.
@@ -46,10 +46,14 @@ struct ManifestChannel {
 
 /// The text of the manifest `path` (a run's `run.json`), refusing an empty file.
 fn manifest_text(path: &Path) -> Result<String> {
-    let (mut file, _) = open_nonempty(path)?;
-    let mut text = String::new();
-    file.read_to_string(&mut text)
-        .map_err(|e| read_error!("{}: cannot read: {e}", path.display()))?;
+    let shown = path.display();
+    let text = read_text(path, TABLE_TEXT_LIMIT).map_err(|e| match e.kind() {
+        io::ErrorKind::NotFound => read_error!("{shown}: no such file"),
+        _ => read_error!("{shown}: cannot read: {e}"),
+    })?;
+    if text.is_empty() {
+        fail!("{shown}: empty file");
+    }
     Ok(text)
 }
 
@@ -84,7 +88,7 @@ pub fn config_of(path: &Path) -> Result<hdvib::Config> {
         return Ok(c);
     }
     let shown = path.display();
-    let text = fs::read_to_string(path).map_err(|e| match e.kind() {
+    let text = read_text(path, CONFIG_TEXT_LIMIT).map_err(|e| match e.kind() {
         io::ErrorKind::NotFound => read_error!("{shown}: no such file"),
         _ => read_error!("{shown}: cannot read: {e}"),
     })?;
@@ -190,9 +194,9 @@ pub(super) fn read_run(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::read::read_signal;
     use crate::read::tests::{assert_has, err, temp_file};
+    use std::fs;
 
     /// A run of 3 channels × 64 samples at 512 Hz: column j of row k is 100 j + k.
     fn write_run(format: &str) -> tempfile::TempDir {

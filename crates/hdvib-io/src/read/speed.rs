@@ -12,11 +12,12 @@ pub fn resolve_speed_file(config: &mut hdvib::Config) -> Result<()> {
         return Ok(());
     };
     let path = path.clone();
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        Error::Read(format!(
-            "operation.speed: cannot read table_file {path}: {e}"
-        ))
-    })?;
+    let text =
+        crate::text::read_text(path.as_ref(), crate::text::TABLE_TEXT_LIMIT).map_err(|e| {
+            Error::Read(format!(
+                "operation.speed: cannot read table_file {path}: {e}"
+            ))
+        })?;
     let mut points = Vec::new();
     let mut first = true;
     for (i, line) in text.lines().enumerate() {

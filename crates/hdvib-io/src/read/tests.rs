@@ -93,3 +93,60 @@ fn missing_empty_and_unknown_files() {
         assert_has(&e, &["--fs", "positive"]);
     }
 }
+
+/// Makes a FIFO at `path` with the system's `mkfifo`; false where there is none.
+#[cfg(unix)]
+fn make_fifo(path: &Path) -> bool {
+    std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// A device, a FIFO or an oversized file named as a config, a sweep spec, a sweep's config, a
+/// run manifest or a signal is refused at once (opening a FIFO, or reading `/dev/zero`, never
+/// returned before).
+#[cfg(unix)]
+#[test]
+fn devices_fifos_and_huge_text_inputs_are_refused() {
+    let zero = Path::new("/dev/zero");
+    let e = config_of(zero).unwrap_err().to_string();
+    assert_has(&e, &["/dev/zero", "a device, not a regular file"]);
+    let e = crate::sweep::load_spec(zero).unwrap_err().to_string();
+    assert_has(
+        &e,
+        &["sweep spec /dev/zero", "a device, not a regular file"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("spec.toml");
+    fs::write(
+        &spec,
+        "config = \"/dev/zero\"\n[grid]\n\"mesh.stiffness\" = [1e5]\n",
+    )
+    .unwrap();
+    let e = crate::sweep::load_spec(&spec).unwrap_err().to_string();
+    assert_has(
+        &e,
+        &["config = \"/dev/zero\"", "a device, not a regular file"],
+    );
+
+    let big = dir.path().join("big.toml");
+    let line = "# padding padding padding padding padding padding padding padding\n";
+    let text = line.repeat((crate::text::CONFIG_TEXT_LIMIT as usize) / line.len() + 1);
+    fs::write(&big, text).unwrap();
+    let e = config_of(&big).unwrap_err().to_string();
+    assert_has(&e, &["big.toml", "more than the 4 MiB"]);
+
+    for name in ["pipe.toml", "run.json", "pipe.csv", "pipe.npy", "pipe.wav"] {
+        let fifo = dir.path().join(name);
+        if !make_fifo(&fifo) {
+            return;
+        }
+        let e = if name.ends_with(".toml") {
+            config_of(&fifo).unwrap_err().to_string()
+        } else {
+            err(&fifo, None, Some(1.0))
+        };
+        assert_has(&e, &[name, "a FIFO (named pipe), not a regular file"]);
+    }
+}

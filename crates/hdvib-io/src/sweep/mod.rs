@@ -81,7 +81,7 @@ impl Shard {
 /// A sweep spec read from its file, with its config file (a path relative to the spec's
 /// directory) read too.
 pub fn load_spec(path: &Path) -> Result<(Sweep, String)> {
-    let text = fs::read_to_string(path)
+    let text = crate::text::read_text(path, crate::text::CONFIG_TEXT_LIMIT)
         .map_err(|e| Error::Read(format!("cannot read sweep spec {}: {e}", path.display())))?;
     let base = path.parent().unwrap_or(Path::new(""));
     parse_spec(&path.display().to_string(), &text, base).map(|s| (s, text))
@@ -94,12 +94,13 @@ pub fn parse_spec(name: &str, text: &str, base: &Path) -> Result<Sweep> {
     let config_text = match &spec.config_file {
         Some(file) => {
             let path = base.join(file);
-            let text = fs::read_to_string(&path).map_err(|e| {
-                Error::Read(format!(
-                    "{name}: config = {file:?}: cannot read {}: {e}",
-                    path.display()
-                ))
-            })?;
+            let text =
+                crate::text::read_text(&path, crate::text::CONFIG_TEXT_LIMIT).map_err(|e| {
+                    Error::Read(format!(
+                        "{name}: config = {file:?}: cannot read {}: {e}",
+                        path.display()
+                    ))
+                })?;
             Some((file.clone(), text))
         }
         None => None,
