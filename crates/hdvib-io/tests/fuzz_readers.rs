@@ -1,7 +1,7 @@
 //! Fuzzing the signal readers: arbitrary bytes and mutated valid files, as `.npy`, `.csv`,
 //! `.wav` and hdvib runs (`run.json` beside its data file). Whatever the input, a reader returns
-//! a signal or a one-line error that names the file; it never panics, aborts or allocates what
-//! the file cannot hold (an abort would fail the test binary).
+//! a signal or a one-line error that names the file; it never panics, aborts, hangs or allocates
+//! what the file cannot hold (an abort would fail the test binary; a hang would never end it).
 //!
 //! Cases per property: `PROPTEST_CASES` (default below); `.ci/run` runs the default, which fits
 //! its time in both profiles. The seed is proptest's fixed default for reproducibility of a
@@ -166,6 +166,76 @@ fn rate() -> impl Strategy<Value = Option<f64>> {
 
 const EXTENSIONS: [&str; 4] = ["npy", "csv", "wav", "json"];
 
+/// A Python value nested `depth` deep by the brackets `opens` (cycled: `(`, `[` or `{`, a dict
+/// opened as `{'k': `) around `inner`, closed as written (`close` 0), not at all (1) or by the
+/// wrong bracket (2).
+fn nested(depth: usize, opens: &[u8], close: u8, inner: &str) -> String {
+    let mut text = String::new();
+    let mut closes = String::new();
+    for i in 0..depth {
+        let c = opens[i % opens.len()];
+        text.push_str(match c {
+            b'(' => "(",
+            b'[' => "[",
+            _ => "{'k': ",
+        });
+        closes.insert(
+            0,
+            match (c, close) {
+                (b'(', 0) | (b'[', 2) => ')',
+                (b'[', 0) | (b'{', 2) => ']',
+                _ => '}',
+            },
+        );
+    }
+    text.push_str(inner);
+    if close != 1 {
+        text.push_str(&closes);
+    }
+    text
+}
+
+/// One value of a header: plain, or nested up to 40 deep (a backtracking parser took time
+/// exponential in the depth: 24 never finished).
+fn header_value(plain: &'static [&'static str]) -> impl Strategy<Value = String> {
+    prop_oneof![
+        prop::sample::select(plain.to_vec()).prop_map(str::to_string),
+        (
+            0usize..40,
+            prop::collection::vec(prop::sample::select(b"([{".to_vec()), 1..4),
+            0u8..3,
+            prop::sample::select(plain.to_vec()),
+        )
+            .prop_map(|(d, opens, close, inner)| nested(d, &opens, close, inner)),
+        "[ -~]{0,24}",
+    ]
+}
+
+prop_compose! {
+    /// A `.npy` header's dict text: the three keys (or some of them, repeated, with an extra
+    /// key) in any order, odd values and nesting, padded to a long header or not.
+    fn npy_header()(
+        descr in header_value(&["'<f8'", "'>i2'", "'|u1'", "'<f4'", "'<c16'", "'x'", "3", "None"]),
+        fortran in header_value(&["False", "True", "0", "'False'"]),
+        shape in header_value(&["(16,)", "(4, 2)", "()", "(-1,)", "(99999999999999999999,)",
+                                "[16]", "(16L,)", "(2, 2, 2)", "(16 2)"]),
+        extra in header_value(&["None", "'v'", "{}", "()"]),
+        keep in prop::collection::vec(0usize..4, 0..6),
+        pad in prop_oneof![0usize..80, 60_000usize..70_000],
+        tail in "[ -~]{0,4}",
+    ) -> String {
+        let entries = [
+            format!("'descr': {descr}"),
+            format!("'fortran_order': {fortran}"),
+            format!("'shape': {shape}"),
+            format!("{extra}: {extra}"),
+        ];
+        let order = if keep.is_empty() { vec![0, 1, 2] } else { keep };
+        let body: Vec<&str> = order.iter().map(|&i| entries[i].as_str()).collect();
+        format!("{{{}, }}{}{tail}\n", body.join(", "), " ".repeat(pad))
+    }
+}
+
 proptest! {
     #![proptest_config(config())]
 
@@ -193,6 +263,32 @@ proptest! {
         let mut bytes = seed.get(&seeds).clone();
         apply(&mut bytes, &edits);
         check(&format!("x.{ext}"), &bytes, ch.as_deref(), fs);
+    }
+
+    /// `.npy` files of generated headers (nested 0 to 40 deep, long, odd dicts) and some data:
+    /// each read ends, in a signal or a one-line error (a header parser exponential in the
+    /// nesting would never end on the deep ones: the suite would hang).
+    #[test]
+    fn npy_headers(
+        header in npy_header(),
+        data in prop_oneof![
+            prop::collection::vec(any::<u8>(), 0..64),
+            Just((0..16).flat_map(|i| f64::from(i).to_le_bytes()).collect::<Vec<u8>>()),
+        ],
+        ch in channel(),
+    ) {
+        let text = header.into_bytes();
+        let mut bytes = b"\x93NUMPY".to_vec();
+        if let Ok(len) = u16::try_from(text.len()) {
+            bytes.extend_from_slice(&[1, 0]);
+            bytes.extend_from_slice(&len.to_le_bytes());
+        } else {
+            bytes.extend_from_slice(&[2, 0]);
+            bytes.extend_from_slice(&(text.len() as u32).to_le_bytes());
+        }
+        bytes.extend_from_slice(&text);
+        bytes.extend_from_slice(&data);
+        check("h.npy", &bytes, ch.as_deref(), Some(1000.0));
     }
 
     /// An hdvib run: a manifest with edited text beside a valid or edited data file.

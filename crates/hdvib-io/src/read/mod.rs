@@ -52,6 +52,7 @@ macro_rules! fail {
 
 mod csv;
 mod npy;
+mod npy_header;
 mod run;
 mod speed;
 mod wav;

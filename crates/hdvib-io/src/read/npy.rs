@@ -5,7 +5,9 @@ use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
-use npyz::{DType, Endianness, NpyHeader, Order, TypeChar};
+use npyz::{Endianness, TypeChar};
+
+use super::npy_header::{parse_header, Descr, HeaderError};
 
 use super::{finish, open_nonempty, pick_index, Signal};
 use crate::Result;
@@ -74,13 +76,8 @@ pub(super) fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn
     let shown = path.display();
     let (file, file_len) = open_nonempty(path)?;
     let mut reader = BufReader::new(file);
-    check_npy_shape(path, &mut reader)?;
-    let header = NpyHeader::from_reader(&mut reader)
-        .map_err(|e| read_error!("{shown}: not a valid .npy file: {e}"))?;
-    let data_start = reader
-        .stream_position()
-        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
-    let shape = header.shape().to_vec();
+    let (header, data_start) = read_header(path, &mut reader)?;
+    let shape = header.shape;
     let (rows, cols) = match shape.as_slice() {
         [n] => (*n, 1),
         [n, m] => (*n, *m),
@@ -89,12 +86,11 @@ pub(super) fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn
             fmt_shape(&shape)
         ),
     };
-    let dtype = header.dtype();
-    let DType::Plain(ts) = &dtype else {
-        fail!(
-            "{shown}: unsupported dtype {}; supported: float64, float32 and integers",
-            dtype.descr()
-        );
+    let ts = match &header.descr {
+        Descr::Plain(ts) => ts,
+        Descr::Other(what) => {
+            fail!("{shown}: unsupported dtype {what}; supported: float64, float32 and integers")
+        }
     };
     let kind = match (ts.type_char(), ts.size_field()) {
         (TypeChar::Float, 8) => NpyKind::F64,
@@ -140,7 +136,7 @@ pub(super) fn npy_column(path: &Path, channel: Option<&str>) -> Result<NpyColumn
     let column = pick_index(path, channel, cols, "column")?;
     let at = Layout { rows, cols, column };
     let big = ts.endianness() == Endianness::Big;
-    let fortran = header.order() == Order::Fortran;
+    let fortran = header.fortran;
     let read = npy_read(
         path,
         reader,
@@ -318,22 +314,27 @@ impl RowBlocks {
     }
 }
 
-/// Reads the `.npy` header text ahead of `npyz` to refuse a shape whose element count does not
-/// fit in 64 bits (`npyz` would overflow on it); leaves the reader at the start.
-fn check_npy_shape(path: &Path, reader: &mut BufReader<File>) -> Result<()> {
+/// Reads and parses the `.npy` header (magic, version, length and the dict: see
+/// [`parse_header`], linear in the header's length) of a file opened at its start; returns it
+/// with where the data start, the reader left there.
+fn read_header(
+    path: &Path,
+    reader: &mut BufReader<File>,
+) -> Result<(super::npy_header::Header, u64)> {
     let shown = path.display();
     let mut pre = [0u8; 10];
     if reader.read_exact(&mut pre).is_err() || &pre[..6] != b"\x93NUMPY" {
         fail!("{shown}: not a valid .npy file: no \\x93NUMPY header");
     }
-    let len = match pre[6] {
-        1 => u64::from(u16::from_le_bytes([pre[8], pre[9]])),
+    let (len, start) = match pre[6] {
+        1 => (u64::from(u16::from_le_bytes([pre[8], pre[9]])), 10),
         2 | 3 => {
             let mut rest = [0u8; 2];
             if reader.read_exact(&mut rest).is_err() {
                 fail!("{shown}: truncated .npy header");
             }
-            u64::from(u32::from_le_bytes([pre[8], pre[9], rest[0], rest[1]]))
+            let len = u32::from_le_bytes([pre[8], pre[9], rest[0], rest[1]]);
+            (u64::from(len), 12)
         }
         v => fail!("{shown}: not a valid .npy file: unknown format version {v}"),
     };
@@ -349,30 +350,13 @@ fn check_npy_shape(path: &Path, reader: &mut BufReader<File>) -> Result<()> {
     if (got as u64) < len {
         fail!("{shown}: truncated .npy header");
     }
-    let text = String::from_utf8_lossy(&text);
-    if let Some(at) = text.find("shape") {
-        let tail = &text[at..];
-        if let (Some(open), Some(close)) = (tail.find('('), tail.find(')')) {
-            if open < close {
-                let mut count: Option<u64> = Some(1);
-                for dim in tail[open + 1..close].split(',').map(str::trim) {
-                    if let Ok(d) = dim.parse::<u64>() {
-                        count = count.and_then(|c| c.checked_mul(d));
-                    }
-                }
-                if count.is_none() {
-                    fail!(
-                        "{shown}: corrupt .npy header: shape {} is too large",
-                        &tail[open..=close]
-                    );
-                }
-            }
+    match parse_header(&String::from_utf8_lossy(&text)) {
+        Ok(header) => Ok((header, start + len)),
+        Err(HeaderError::Invalid(why)) => fail!("{shown}: not a valid .npy file: {why}"),
+        Err(HeaderError::TooLarge(shape)) => {
+            fail!("{shown}: corrupt .npy header: shape {shape} is too large")
         }
     }
-    reader
-        .seek(SeekFrom::Start(0))
-        .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
-    Ok(())
 }
 
 #[cfg(test)]
@@ -512,6 +496,32 @@ mod tests {
         bytes.extend_from_slice(text);
         let (_d, p) = temp_file("big.npy", &bytes);
         assert_has(&err(&p, None, Some(1.0)), &["big.npy", "truncated .npy"]);
+    }
+
+    /// A 208-byte file whose header nests brackets 30 deep (npyz's parser took time exponential
+    /// in the depth: 22 took 17 s, 24 never ended) is refused at once; so is an unclosed one.
+    #[test]
+    fn npy_deeply_nested_header_is_refused() {
+        for (open, close) in [("[", "]"), ("(", ")"), ("{'a': ", "}"), ("[", "")] {
+            let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+            let text = format!(
+                "{{'descr': {}'<f8'{}, 'fortran_order': False, 'shape': (3,), }}\n",
+                open.repeat(30),
+                close.repeat(30)
+            );
+            bytes.extend_from_slice(&(text.len() as u16).to_le_bytes());
+            bytes.extend_from_slice(text.as_bytes());
+            bytes.extend_from_slice(&[0; 24]);
+            let (_d, p) = temp_file("deep.npy", &bytes);
+            assert_has(
+                &err(&p, None, Some(1.0)),
+                &[
+                    "deep.npy",
+                    "not a valid .npy file",
+                    "nest more than 16 deep",
+                ],
+            );
+        }
     }
 
     #[test]
