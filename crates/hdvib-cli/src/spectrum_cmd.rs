@@ -44,6 +44,9 @@ impl SignalArgs {
             }
         }
         let signal = read_signal(&self.file, self.channel.as_deref(), self.fs)?;
+        for note in &signal.notes {
+            eprintln!("note: {}: {note}", self.file.display());
+        }
         if signal.clipped_samples > 0 {
             // Not an error, but every analysis of it should know: clipping adds impulses.
             eprintln!(

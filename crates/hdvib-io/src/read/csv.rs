@@ -7,7 +7,8 @@ use std::path::Path;
 use super::{finish, open_nonempty, Signal};
 use crate::Result;
 
-/// Relative tolerance on the steps of a CSV time column.
+/// Relative tolerance on the steps of a CSV time column (of times printed to full precision;
+/// times rounded to fewer digits get the tolerance of their printing, see [`csv_rate`]).
 const TIME_TOLERANCE: f64 = 1e-6;
 
 /// A CSV file's column `channel` as a signal, at `sample_rate` or the rate of its time column, as
@@ -24,12 +25,17 @@ pub(super) fn read_csv(
             path.display()
         );
     }
+    let mut notes = Vec::new();
     let fs = match (sample_rate, col.time.as_ref()) {
-        (None, time) => csv_rate(path, time)?,
+        (None, time) => {
+            let (rate, note) = csv_rate(path, time)?;
+            notes.extend(note);
+            rate
+        }
         (Some(fs), None) => fs,
         // Both: they must agree. A time column too irregular to give a rate yields to --fs.
         (Some(fs), Some(time)) => match csv_rate(path, Some(time)) {
-            Ok(rate) if (fs - rate).abs() > 1e-6 * rate => fail!(
+            Ok((rate, _)) if (fs - rate).abs() > 1e-6 * rate => fail!(
                 "{}: --fs {fs} disagrees with the {} column's {rate} Hz; omit --fs, or drop the \
                  column",
                 path.display(),
@@ -38,7 +44,9 @@ pub(super) fn read_csv(
             _ => fs,
         },
     };
-    finish(path, col.samples, fs, col.name, None)
+    let mut signal = finish(path, col.samples, fs, col.name, None)?;
+    signal.notes = notes;
+    Ok(signal)
 }
 
 /// One column of a CSV, with its time column where one was wanted and found.
@@ -52,6 +60,20 @@ struct TimeColumn {
     name: String,
     values: Vec<f64>,
     lines: Vec<u64>,
+    /// The power of ten of the finest last digit printed in the column (-10 for `0.0000195313`,
+    /// -11 for `1.953125e-05`), `i32::MAX` before a value is read.
+    finest_digit: i32,
+}
+
+/// The power of ten of the last digit of the number `text` as printed (`12.50` gives -2, `3e-7`
+/// gives -7, `120` gives 0); `None` if that is not plain decimal notation.
+fn last_digit(text: &str) -> Option<i32> {
+    let (mantissa, exponent) = match text.find(['e', 'E']) {
+        Some(at) => (&text[..at], text[at + 1..].parse::<i32>().ok()?),
+        None => (text, 0),
+    };
+    let decimals = mantissa.find('.').map_or(0, |dot| mantissa.len() - dot - 1);
+    exponent.checked_sub(i32::try_from(decimals).ok()?)
 }
 
 fn is_time(name: &str) -> bool {
@@ -124,6 +146,7 @@ pub(super) fn csv_column(path: &Path, channel: Option<&str>, want_time: bool) ->
         name: headers[i].clone(),
         values: Vec::new(),
         lines: Vec::new(),
+        finest_digit: i32::MAX,
     });
     let mut record = csv::ByteRecord::new();
     loop {
@@ -138,6 +161,10 @@ pub(super) fn csv_column(path: &Path, channel: Option<&str>, want_time: bool) ->
             t.values
                 .push(csv_number(path, &record, ti, &headers[ti], line)?);
             t.lines.push(line);
+            let text = String::from_utf8_lossy(record.get(ti).unwrap_or(b""));
+            if let Some(d) = last_digit(text.trim()) {
+                t.finest_digit = t.finest_digit.min(d);
+            }
         }
     }
     Ok(CsvColumn {
@@ -165,8 +192,19 @@ fn csv_number(
     })
 }
 
-/// The sample rate from a uniformly spaced time column.
-fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<f64> {
+/// The sample rate from a uniformly spaced time column, with a note when it was inferred from
+/// times rounded to their printed precision.
+///
+/// Each step must be within [`TIME_TOLERANCE`] (relative) of the median step; the rate is then
+/// 1/(mean step), snapped to a whole number of Hz within 1e-9 relative. Failing that, a column
+/// whose times are rounded to a last digit of 1e`d` s (the finest printed in it) passes if every
+/// step is within one unit of that digit of the mean step (t_last - t_first)/(n-1), plus 1/(n-1)
+/// unit for the mean's own rounding and float round-off (each time is within half a unit of its
+/// exact value, so each step within one unit of the exact step): the rate is then
+/// (n-1)/(t_last - t_first), snapped to the nearest whole number of Hz when that is within the
+/// uncertainty of the rounded span. The row named when it fails is the step farthest from the
+/// median.
+fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<(f64, Option<String>)> {
     let shown = path.display();
     let Some(t) = time else {
         fail!("{shown}: no sample rate: the CSV has no time (or t) column; pass --fs HZ");
@@ -191,26 +229,92 @@ fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<f64> {
     let mut steps: Vec<f64> = v.windows(2).map(|w| w[1] - w[0]).collect();
     steps.sort_by(f64::total_cmp);
     let typical = steps[steps.len() / 2];
-    for k in 1..n {
-        let step = v[k] - v[k - 1];
-        if (step - typical).abs() > TIME_TOLERANCE * typical {
-            fail!(
-                "{shown}: line {}: the {name} column is not uniformly spaced (step {step:e} s, \
-                 typical step {typical:e} s, tolerance {TIME_TOLERANCE:e} relative); pass --fs HZ",
-                t.lines[k]
-            );
+    let off = (1..n).find(|&k| (v[k] - v[k - 1] - typical).abs() > TIME_TOLERANCE * typical);
+    if let Some(k) = off {
+        match rounded_rate(t, typical) {
+            Ok(found) => return Ok(found),
+            Err(Some((k, tolerance))) => fail!(
+                "{shown}: line {}: the {name} column is not uniformly spaced, even for times \
+                 rounded to 1e{} s (step {:e} s, mean step {:e} s, tolerance {tolerance:e} \
+                 s); pass --fs HZ",
+                t.lines[k],
+                t.finest_digit,
+                v[k] - v[k - 1],
+                dt
+            ),
+            Err(None) => {}
         }
+        let step = v[k] - v[k - 1];
+        fail!(
+            "{shown}: line {}: the {name} column is not uniformly spaced (step {step:e} s, \
+             typical step {typical:e} s, tolerance {TIME_TOLERANCE:e} relative); pass --fs HZ",
+            t.lines[k]
+        );
     }
     // Every step agrees with the median one; the mean step is the more accurate.
     let fs = 1.0 / dt;
     // Times printed in decimal rarely give the rate exactly; snap to a whole number of Hz when
     // that is within rounding.
     let whole = fs.round();
-    Ok(if (fs - whole).abs() <= 1e-9 * fs {
+    let fs = if (fs - whole).abs() <= 1e-9 * fs {
         whole
     } else {
         fs
-    })
+    };
+    Ok((fs, None))
+}
+
+/// The rate of a time column whose times are rounded to their printed precision (see
+/// [`csv_rate`]; `typical` is the median step), with the note that says so. Else the first step
+/// off by more than the rounding explains (the index of the time after it, and the tolerance,
+/// s), or `None` if the printing does not resolve the step (or is not plain decimals).
+fn rounded_rate(
+    t: &TimeColumn,
+    typical: f64,
+) -> std::result::Result<(f64, Option<String>), Option<(usize, f64)>> {
+    let v = &t.values;
+    let n = v.len();
+    if !(-300..=300).contains(&t.finest_digit) {
+        return Err(None);
+    }
+    let unit = 10f64.powi(t.finest_digit);
+    let span = v[n - 1] - v[0];
+    let round_off = 8.0 * f64::EPSILON * v[0].abs().max(v[n - 1].abs());
+    // The printing must resolve the step.
+    if unit > 0.5 * typical {
+        return Err(None);
+    }
+    let mean = span / (n - 1) as f64;
+    let tolerance = unit * (1.0 + 1.0 / (n - 1) as f64) + round_off;
+    let bad = |k: usize| {
+        let step = v[k] - v[k - 1];
+        step <= 0.0 || (step - mean).abs() > tolerance
+    };
+    if (1..n).any(bad) {
+        let from_typical = |k: usize| (v[k] - v[k - 1] - typical).abs();
+        let worst = (1..n).max_by(|&a, &b| from_typical(a).total_cmp(&from_typical(b)));
+        return Err(worst.map(|k| (k, tolerance)));
+    }
+    let fs = (n - 1) as f64 / span;
+    // The span is known to within one unit (plus round-off): so is the rate, relatively.
+    let uncertainty = fs * (unit + round_off) / span;
+    let whole = fs.round();
+    let fs = if (fs - whole).abs() <= uncertainty {
+        whole
+    } else {
+        fs
+    };
+    let digits = if t.finest_digit < 0 {
+        format!("{} decimals", -t.finest_digit)
+    } else {
+        format!("a last digit of 1e{} s", t.finest_digit)
+    };
+    let note = format!(
+        "the {} column is rounded to {digits}: sample rate {fs} Hz inferred from its span \
+         ({n} samples in {span} s); pass --fs HZ to set it",
+        t.name
+    );
+    Ok((fs, Some(note)))
 }
 
 #[cfg(test)]
@@ -294,6 +398,84 @@ mod tests {
                 .samples
                 .len(),
             60
+        );
+    }
+
+    /// A CSV of `n` rows `t,v` at `fs`, the times printed to `decimals` decimals.
+    fn rounded_times(fs: f64, n: usize, decimals: usize) -> String {
+        let mut text = String::from("time,v\n");
+        for k in 0..n {
+            let t = k as f64 / fs;
+            text.push_str(&format!("{t:.decimals$},{}\n", (k % 7) as f64));
+        }
+        text
+    }
+
+    /// Times rounded to 6, 7, 9 or 10 decimals at 51.2 kHz and 44.1 kHz (each step off by up
+    /// to one unit of the last digit: far more than 1e-6 of the step) give the rate from the
+    /// span, snapped to the whole Hz within the rounding, and a note saying so; a column
+    /// printed to full precision gives none.
+    #[test]
+    fn csv_time_rounded_to_its_printed_precision() {
+        for fs in [51_200.0, 44_100.0] {
+            for decimals in [6, 7, 9, 10] {
+                let text = rounded_times(fs, 5000, decimals);
+                let (_d, p) = temp_file("rounded.csv", text.as_bytes());
+                let s = read_signal(&p, None, None)
+                    .unwrap_or_else(|e| panic!("{fs} Hz, {decimals} decimals: {e}"));
+                assert_eq!(s.sample_rate, fs, "{decimals} decimals");
+                assert_eq!(s.samples.len(), 5000);
+                assert_eq!(s.notes.len(), 1, "{:?}", s.notes);
+                let note = &s.notes[0];
+                assert_has(
+                    note,
+                    &[
+                        &format!("rounded to {decimals} decimals"),
+                        &format!("sample rate {fs} Hz inferred from its span"),
+                    ],
+                );
+                // --fs agrees with it.
+                assert_eq!(read_signal(&p, None, Some(fs)).unwrap().sample_rate, fs);
+            }
+            let text = rounded_times(fs, 5000, 17);
+            let (_d, p) = temp_file("full.csv", text.as_bytes());
+            let s = read_signal(&p, None, None).unwrap();
+            assert_eq!(s.sample_rate, fs);
+            assert!(s.notes.is_empty(), "{:?}", s.notes);
+        }
+        assert!(read("with_time.csv", None, None).unwrap().notes.is_empty());
+    }
+
+    /// A column uneven by more than its printing explains is still refused: a sample missing,
+    /// one time off by three units of its last digit, times repeated by a coarse printing.
+    #[test]
+    fn csv_time_uneven_beyond_its_precision_is_refused() {
+        let text = rounded_times(51_200.0, 2000, 10);
+        let mut lines: Vec<&str> = text.lines().collect();
+        lines.remove(1000);
+        let (_d, p) = temp_file("gap.csv", lines.join("\n").as_bytes());
+        assert_has(
+            &err(&p, None, None),
+            &[
+                "gap.csv",
+                "line 1001",
+                "not uniformly spaced, even for times rounded to 1e-10 s",
+            ],
+        );
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let t: f64 = lines[700].split(',').next().unwrap().parse().unwrap();
+        lines[700] = format!("{:.10},3", t + 3e-10);
+        let (_d, p) = temp_file("nudged.csv", lines.join("\n").as_bytes());
+        assert_has(
+            &err(&p, None, None),
+            &["nudged.csv", "line 701", "not uniformly spaced"],
+        );
+        // At 3 decimals, 51.2 kHz times repeat: the printing does not resolve the step.
+        let text = rounded_times(51_200.0, 200, 3);
+        let (_d, p) = temp_file("coarse.csv", text.as_bytes());
+        assert_has(
+            &err(&p, None, None),
+            &["coarse.csv", "not uniformly spaced"],
         );
     }
 

@@ -80,6 +80,10 @@ pub struct Signal {
     /// Samples the ADC clipped at its full scale, where the run says so (`sensor.acc` of an
     /// hdvib run: its `run.json`'s `stats.sensor.clipped_samples`); 0 otherwise.
     pub clipped_samples: u64,
+    /// What the reader inferred that the user should know, one line each, without the file's
+    /// name (e.g. a sample rate inferred from a CSV time column rounded to few decimals); empty
+    /// for most files.
+    pub notes: Vec<String>,
 }
 
 /// Reads one channel of a sampled signal.
@@ -90,7 +94,8 @@ pub struct Signal {
 ///   order): `channel` is a 0-based column index (default 0); `sample_rate` is required.
 /// * `.csv` with a header row: `channel` is a column name or 0-based index (default: the first
 ///   column not named `time`/`t`); the rate is `sample_rate`, else inferred from a uniformly
-///   spaced `time` (or `t`) column.
+///   spaced `time` (or `t`) column (uniform to within its printed precision: then a note in
+///   [`Signal::notes`] says the rate inferred).
 /// * `.wav` (8/16/24/32-bit PCM scaled to [-1, 1), 32- and 64-bit float): `channel` is a 0-based
 ///   index (default 0); the rate is the file's (`sample_rate`, if given, must agree).
 pub fn read_signal(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Result<Signal> {
@@ -155,6 +160,7 @@ fn finish(
         channel,
         unit,
         clipped_samples: 0,
+        notes: Vec::new(),
     })
 }
 

@@ -2,7 +2,7 @@
 //! `hound` does not read) by a RIFF walk of its own.
 
 use std::fs::File;
-use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
 use super::{finish, open_nonempty, pick_index, Signal};
@@ -20,16 +20,27 @@ pub(super) fn read_wav(
     let shown = path.display();
     let (file, file_len) = open_nonempty(path)?;
     // hound reads everything but 64-bit float; that case is parsed here.
+    let mut padded = None;
     if let Ok(layout) = riff_layout(BufReader::new(&file), file_len) {
         if layout.format == WAVE_FORMAT_IEEE_FLOAT && layout.bits == 64 {
             return read_wav_f64(path, &file, &layout, channel, sample_rate);
         }
         check_wav_data_len(path, &layout)?;
+        if layout.padded {
+            padded = Some(layout);
+        }
     }
     let mut file = file;
-    file.seek(SeekFrom::Start(0))
+    let start = padded.as_ref().map_or(0, |l| l.data_offset);
+    file.seek(SeekFrom::Start(start))
         .map_err(|e| read_error!("{shown}: cannot read: {e}"))?;
-    let reader = hound::WavReader::new(BufReader::new(file)).map_err(|e| match e {
+    let input: Box<dyn Read> = match &padded {
+        // hound skips a chunk by its size without the pad byte of an odd one: it is given the
+        // fmt chunk and the data chunk alone, as a file without other chunks would hold them.
+        Some(l) => Box::new(io::Cursor::new(l.plain_header()).chain(BufReader::new(file))),
+        None => Box::new(BufReader::new(file)),
+    };
+    let reader = hound::WavReader::new(input).map_err(|e| match e {
         // hound reports a short read as an `Other` I/O error.
         hound::Error::IoError(io) => {
             read_error!("{shown}: truncated or unreadable WAV header: {io}")
@@ -172,6 +183,29 @@ struct RiffLayout {
     data_offset: u64,
     data_len: u64,
     file_len: u64,
+    /// The fmt chunk's body (its first 40 bytes at most).
+    fmt_body: Vec<u8>,
+    /// True if a chunk of odd size, followed by its pad byte, comes before the data chunk.
+    padded: bool,
+}
+
+impl RiffLayout {
+    /// A RIFF header, the fmt chunk and the data chunk's header, as in a file without other
+    /// chunks: what precedes the data in such a file.
+    fn plain_header(&self) -> Vec<u8> {
+        let fmt_len = self.fmt_body.len() as u32;
+        let data_len = u32::try_from(self.data_len).unwrap_or(u32::MAX);
+        let riff_len = (4 + 8 + fmt_len + 8).saturating_add(data_len);
+        let mut h = Vec::with_capacity(28 + self.fmt_body.len());
+        h.extend_from_slice(b"RIFF");
+        h.extend_from_slice(&riff_len.to_le_bytes());
+        h.extend_from_slice(b"WAVEfmt ");
+        h.extend_from_slice(&fmt_len.to_le_bytes());
+        h.extend_from_slice(&self.fmt_body);
+        h.extend_from_slice(b"data");
+        h.extend_from_slice(&data_len.to_le_bytes());
+        h
+    }
 }
 
 /// Walks the RIFF chunks up to the data chunk.
@@ -184,6 +218,8 @@ fn riff_layout(mut r: impl Read + Seek, file_len: u64) -> Result<RiffLayout> {
     }
     let mut pos = 12u64;
     let mut fmt: Option<[u16; 4]> = None;
+    let mut fmt_body = Vec::new();
+    let mut padded = false;
     let mut rate = 0u32;
     loop {
         let mut chunk = [0u8; 8];
@@ -209,6 +245,7 @@ fn riff_layout(mut r: impl Read + Seek, file_len: u64) -> Result<RiffLayout> {
                 }
                 rate = u32::from_le_bytes([b[4], b[5], b[6], b[7]]);
                 fmt = Some([format, u16_at(2), u16_at(12), u16_at(14)]);
+                fmt_body = b;
             }
             b"data" => {
                 let Some([format, channels, block_align, bits]) = fmt else {
@@ -223,11 +260,14 @@ fn riff_layout(mut r: impl Read + Seek, file_len: u64) -> Result<RiffLayout> {
                     data_offset: pos,
                     data_len: len,
                     file_len,
+                    fmt_body,
+                    padded,
                 });
             }
             _ => {}
         }
-        // Chunks are padded to an even length.
+        // Chunks are padded to an even length; the pad byte is not counted in the size.
+        padded |= len & 1 == 1;
         pos += len + (len & 1);
         r.seek(SeekFrom::Start(pos))
             .map_err(|e| read_error!("cannot read: {e}"))?;
@@ -420,6 +460,46 @@ mod tests {
         bytes[40..44].copy_from_slice(&0u32.to_le_bytes());
         let (_d, p) = temp_file("silent.wav", &bytes);
         assert_has(&err(&p, None, None), &["silent.wav", "no samples"]);
+    }
+
+    /// A chunk of odd size before the data, followed by its RIFF pad byte (not counted in the
+    /// size; Python's `wave` reads such a file), is skipped with its pad: the samples are those
+    /// of the file without it. Through hound (PCM 8/16/24, float32) and the own parser (float64).
+    #[test]
+    fn wav_odd_chunk_with_its_pad_byte_is_read() {
+        for name in [
+            "pcm8.wav",
+            "pcm16.wav",
+            "pcm24.wav",
+            "stereo16.wav",
+            "float32.wav",
+            "float64.wav",
+        ] {
+            let plain = fs::read(fixture(name)).unwrap();
+            // After the RIFF header and the fmt chunk (its size at bytes 16..20).
+            let fmt_len = u32::from_le_bytes([plain[16], plain[17], plain[18], plain[19]]);
+            let at = 12 + 8 + fmt_len as usize;
+            for odd in [1usize, 5, 33] {
+                let mut bytes = plain.clone();
+                let mut chunk = b"LIST".to_vec();
+                chunk.extend_from_slice(&(odd as u32).to_le_bytes());
+                chunk.extend(std::iter::repeat_n(b'x', odd));
+                chunk.push(0); // the pad byte
+                bytes.splice(at..at, chunk.iter().copied());
+                let riff = u32::from_le_bytes([bytes[4], bytes[5], bytes[6], bytes[7]]);
+                let riff = riff + chunk.len() as u32;
+                bytes[4..8].copy_from_slice(&riff.to_le_bytes());
+                let (_d, p) = temp_file(name, &bytes);
+                for ch in [None, Some("1")] {
+                    let Ok(want) = read(name, ch, None) else {
+                        continue; // a mono file's channel 1
+                    };
+                    let got = crate::read::read_signal(&p, ch, None);
+                    let got = got.unwrap_or_else(|e| panic!("{name}, {odd} bytes: {e}"));
+                    assert_eq!(got, want, "{name}, a chunk of {odd} bytes, channel {ch:?}");
+                }
+            }
+        }
     }
 
     #[test]
