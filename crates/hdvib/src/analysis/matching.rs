@@ -117,8 +117,17 @@ pub fn energy_share(spectrum: &Spectrum, features: &FeatureSet, tolerance_hz: f6
     // The first line at or above the bin's frequency: the bins rise, so it only moves up (what
     // `lines.partition_point(|l| l.0 < f)` finds, without a search per bin).
     let mut at = 0;
+    // Amplitudes far from 1 (beyond 2^±200) are scaled by a power of two, exactly, so that their
+    // squares neither overflow nor underflow: the shares are ratios.
+    let largest = spectrum
+        .amplitude
+        .iter()
+        .skip(1)
+        .fold(0.0f64, |m, a| m.max(a.abs()));
+    let k = crate::signal::scale_exponent(largest);
     for (i, a) in spectrum.amplitude.iter().enumerate().skip(1) {
         let f = spectrum.frequency(i);
+        let a = k.map_or(*a, |k| crate::signal::times_pow2(*a, k));
         let e = a * a;
         total += e;
         while at < lines.len() && lines[at].0 < f {
@@ -318,5 +327,19 @@ mod tests {
         assert!(e.carriers > 0.99, "{e:?}");
         let sum = e.carriers + e.odd_orders + e.output_harmonics + e.mesh_band + e.other;
         assert!((sum - 1.0).abs() < 1e-12);
+        // The spectrum 2^±700 times as large (its squares overflow or underflow: the shares
+        // were NaN or 0/0): the same shares, bit for bit; 1e200 times, within round-off.
+        for k in [700, -700] {
+            let mut big = s.clone();
+            big.amplitude
+                .iter_mut()
+                .for_each(|a| *a = crate::signal::times_pow2(*a, k));
+            let b = energy_share(&big, &features, 2.0 * s.frequency_step);
+            assert_eq!(b, e, "2^{k}");
+        }
+        let mut big = s.clone();
+        big.amplitude.iter_mut().for_each(|a| *a *= 1e200);
+        let b = energy_share(&big, &features, 2.0 * s.frequency_step);
+        assert!((b.carriers - e.carriers).abs() < 1e-12, "{b:?}");
     }
 }
