@@ -264,14 +264,15 @@ fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<(f64, Option<Strin
     Ok((fs, None))
 }
 
+/// What [`rounded_rate`] finds: the rate and its note, or the first step off (the index of the
+/// time after it, and the tolerance, s) if any.
+type RoundedRate = std::result::Result<(f64, Option<String>), Option<(usize, f64)>>;
+
 /// The rate of a time column whose times are rounded to their printed precision (see
 /// [`csv_rate`]; `typical` is the median step), with the note that says so. Else the first step
 /// off by more than the rounding explains (the index of the time after it, and the tolerance,
 /// s), or `None` if the printing does not resolve the step (or is not plain decimals).
-fn rounded_rate(
-    t: &TimeColumn,
-    typical: f64,
-) -> std::result::Result<(f64, Option<String>), Option<(usize, f64)>> {
+fn rounded_rate(t: &TimeColumn, typical: f64) -> RoundedRate {
     let v = &t.values;
     let n = v.len();
     if !(-300..=300).contains(&t.finest_digit) {

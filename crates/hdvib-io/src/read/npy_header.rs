@@ -47,7 +47,7 @@ enum Value {
     /// A negative integer.
     Negative,
     Bool(bool),
-    NoneValue,
+    PyNone,
     /// A tuple or a list.
     Seq(Vec<Value>),
     Dict(Vec<(Value, Value)>),
@@ -59,7 +59,7 @@ impl Value {
             Value::Str(_) => "a string",
             Value::Int(_) | Value::Negative => "an integer",
             Value::Bool(_) => "a bool",
-            Value::NoneValue => "None",
+            Value::PyNone => "None",
             Value::Seq(_) => "a tuple or list",
             Value::Dict(_) => "a dict",
         }
@@ -119,7 +119,7 @@ impl Parser<'_> {
                 match &self.text[start..self.at] {
                     b"True" => Ok(Value::Bool(true)),
                     b"False" => Ok(Value::Bool(false)),
-                    b"None" => Ok(Value::NoneValue),
+                    b"None" => Ok(Value::PyNone),
                     word => {
                         self.at = start;
                         Err(self.error(&format!(
