@@ -199,15 +199,15 @@ fn nested(depth: usize, opens: &[u8], close: u8, inner: &str) -> String {
 /// exponential in the depth: 24 never finished).
 fn header_value(plain: &'static [&'static str]) -> impl Strategy<Value = String> {
     prop_oneof![
-        prop::sample::select(plain.to_vec()).prop_map(str::to_string),
-        (
+        4 => prop::sample::select(plain.to_vec()).prop_map(str::to_string),
+        2 => (
             0usize..40,
             prop::collection::vec(prop::sample::select(b"([{".to_vec()), 1..4),
             0u8..3,
             prop::sample::select(plain.to_vec()),
         )
             .prop_map(|(d, opens, close, inner)| nested(d, &opens, close, inner)),
-        "[ -~]{0,24}",
+        1 => "[ -~]{0,24}",
     ]
 }
 
@@ -220,9 +220,12 @@ prop_compose! {
         shape in header_value(&["(16,)", "(4, 2)", "()", "(-1,)", "(99999999999999999999,)",
                                 "[16]", "(16L,)", "(2, 2, 2)", "(16 2)"]),
         extra in header_value(&["None", "'v'", "{}", "()"]),
-        keep in prop::collection::vec(0usize..4, 0..6),
+        keep in prop_oneof![
+            2 => Just(vec![0usize, 1, 2]),
+            1 => prop::collection::vec(0usize..4, 1..6),
+        ],
         pad in prop_oneof![0usize..80, 60_000usize..70_000],
-        tail in "[ -~]{0,4}",
+        tail in prop_oneof![3 => Just(String::new()), 1 => "[ -~]{0,4}".boxed()],
     ) -> String {
         let entries = [
             format!("'descr': {descr}"),
@@ -230,8 +233,7 @@ prop_compose! {
             format!("'shape': {shape}"),
             format!("{extra}: {extra}"),
         ];
-        let order = if keep.is_empty() { vec![0, 1, 2] } else { keep };
-        let body: Vec<&str> = order.iter().map(|&i| entries[i].as_str()).collect();
+        let body: Vec<&str> = keep.iter().map(|&i| entries[i].as_str()).collect();
         format!("{{{}, }}{}{tail}\n", body.join(", "), " ".repeat(pad))
     }
 }
