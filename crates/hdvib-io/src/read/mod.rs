@@ -52,6 +52,7 @@ macro_rules! fail {
 
 mod csv;
 mod npy;
+mod npy_header;
 mod run;
 mod speed;
 mod wav;
@@ -79,6 +80,10 @@ pub struct Signal {
     /// Samples the ADC clipped at its full scale, where the run says so (`sensor.acc` of an
     /// hdvib run: its `run.json`'s `stats.sensor.clipped_samples`); 0 otherwise.
     pub clipped_samples: u64,
+    /// What the reader inferred that the user should know, one line each, without the file's
+    /// name (e.g. a sample rate inferred from a CSV time column rounded to few decimals); empty
+    /// for most files.
+    pub notes: Vec<String>,
 }
 
 /// Reads one channel of a sampled signal.
@@ -89,7 +94,8 @@ pub struct Signal {
 ///   order): `channel` is a 0-based column index (default 0); `sample_rate` is required.
 /// * `.csv` with a header row: `channel` is a column name or 0-based index (default: the first
 ///   column not named `time`/`t`); the rate is `sample_rate`, else inferred from a uniformly
-///   spaced `time` (or `t`) column.
+///   spaced `time` (or `t`) column (uniform to within its printed precision: then a note in
+///   [`Signal::notes`] says the rate inferred).
 /// * `.wav` (8/16/24/32-bit PCM scaled to [-1, 1), 32- and 64-bit float): `channel` is a 0-based
 ///   index (default 0); the rate is the file's (`sample_rate`, if given, must agree).
 pub fn read_signal(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Result<Signal> {
@@ -154,13 +160,16 @@ fn finish(
         channel,
         unit,
         clipped_samples: 0,
+        notes: Vec::new(),
     })
 }
 
-/// Opens a file, refusing an empty one; returns it with its length.
+/// Opens a file, refusing an empty one and one that is not a regular file (a FIFO, a device:
+/// looked at before opening, which would block on a FIFO); returns it with its length.
 fn open_nonempty(path: &Path) -> Result<(File, u64)> {
     let shown = path.display();
-    let file = File::open(path).map_err(|e| match e.kind() {
+    let opened = crate::text::regular_file(path).and_then(|_| File::open(path));
+    let file = opened.map_err(|e| match e.kind() {
         io::ErrorKind::NotFound => read_error!("{shown}: no such file"),
         _ => read_error!("{shown}: cannot open: {e}"),
     })?;
