@@ -216,12 +216,20 @@ impl Fault {
                 ))
             }
         };
-        let narrow = |k: &str, v: f64, half_angle: f64, unit: &str| {
-            if Window::of_half_width(half_angle).orders() > window::MAX_ORDERS {
+        // The narrowest window the model represents (docs/model.md §13.1); `scale` converts a
+        // window half-width (rad) into the key's value (the arc: 2, a width: twice the circle).
+        let narrow = |k: &str, v: f64, scale: f64, largest: &str, unit: &str| {
+            if Window::of_half_width(v / scale).orders() > window::MAX_ORDERS {
+                let least = round_up(Window::narrowest_half_width() * scale);
                 Err(ConfigError::invalid(
                     &key(k),
                     v,
-                    format!("a wider defect: its window would need more than {} Fourier orders (half-width at least about 0.3 mrad of its circle{unit})", window::MAX_ORDERS),
+                    format!(
+                        "must be in [{}, {} {unit}: a narrower defect's window would need more than {} Fourier orders",
+                        crate::error::number(least),
+                        largest,
+                        window::MAX_ORDERS
+                    ),
                 ))
             } else {
                 Ok(())
@@ -243,7 +251,7 @@ impl Fault {
                         "an arc in (0, pi] rad",
                     ));
                 }
-                narrow("arc", c.arc, c.arc / 2.0, "")?;
+                narrow("arc", c.arc, 2.0, "pi]", "rad")?;
             }
             Fault::Bearing(b) => {
                 finite("position", b.position)?;
@@ -271,16 +279,69 @@ impl Fault {
                         ),
                     ));
                 }
-                narrow(
-                    "width",
-                    b.width,
-                    b.width / (2.0 * circle),
-                    &format!(", {:.3e} m", 3e-4 * circle),
-                )?;
+                let half_circumference = format!("{:.4e})", PI * circle);
+                narrow("width", b.width, 2.0 * circle, &half_circumference, "m")?;
             }
         }
         Ok(())
     }
+}
+
+/// Checks the meshing zones that the tooth and crack faults of `faults` weigh a tooth by
+/// (docs/model.md §13.2): with such a fault, `mesh.zone_half_width` φ2 must be in (0, π/2] and
+/// its window (half-width `2φ2/3`) representable (at most [`window::MAX_ORDERS`] orders, so φ2
+/// at least about 3.3 mrad), and `mesh.zone_centre` finite. Without one, the zones are not used
+/// by any fault and nothing is checked.
+pub fn validate_zones(
+    faults: &[Fault],
+    zone_half_width: f64,
+    zone_centre: f64,
+) -> Result<(), ConfigError> {
+    let Some(index) = faults
+        .iter()
+        .position(|f| matches!(f, Fault::Tooth(_) | Fault::Crack(_)))
+    else {
+        return Ok(());
+    };
+    let fault = format!("faults[{index}]");
+    let phi2 = zone_half_width;
+    let representable = phi2 > 0.0
+        && phi2 <= PI / 2.0
+        && Window::of_half_width(2.0 * phi2 / 3.0).orders() <= window::MAX_ORDERS;
+    if !representable {
+        let least = round_up(1.5 * Window::narrowest_half_width());
+        return Err(ConfigError::invalid(
+            "mesh.zone_half_width",
+            phi2,
+            format!(
+                "must be in [{}, pi/2] rad with a tooth or crack fault ({fault}): a narrower zone's window (half-width 2 phi2/3) would need more than {} Fourier orders",
+                crate::error::number(least),
+                window::MAX_ORDERS
+            ),
+        )
+        .involving(&[&format!("{fault}.kind")]));
+    }
+    if !zone_centre.is_finite() {
+        return Err(ConfigError::invalid(
+            "mesh.zone_centre",
+            zone_centre,
+            format!("a finite angle in rad (a tooth or crack fault, {fault}, uses it)"),
+        ));
+    }
+    Ok(())
+}
+
+/// `x > 0` rounded up to three significant digits, as a bound a message prints: the printed
+/// value is itself inside the bound.
+fn round_up(x: f64) -> f64 {
+    let exponent = x.log10().floor() as i32 - 2;
+    let digits = (x / 10f64.powi(exponent)).ceil() as u64;
+    // (through the decimal text, so that the bound prints as its three digits)
+    [digits, digits + 1]
+        .iter()
+        .filter_map(|d| format!("{d}e{exponent}").parse::<f64>().ok())
+        .find(|&up| up >= x)
+        .unwrap_or(x)
 }
 
 /// The label of a drive with `faults` in a dataset, and its severity: `healthy` and 0 if none

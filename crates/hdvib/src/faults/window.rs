@@ -10,7 +10,8 @@ use realfft::RealFftPlanner;
 /// Relative size of the last Fourier coefficient kept, against the mean.
 const TRUNCATION: f64 = 1e-13;
 
-/// Most orders a window may need: a half-width below about 0.3 mrad needs more.
+/// Most orders a window may need: a half-width below about 2.2 mrad needs more
+/// ([`Window::narrowest_half_width`] is the exact bound).
 pub const MAX_ORDERS: usize = 4096;
 
 /// A von Mises window of half-width (at half height) `half_width` rad.
@@ -35,9 +36,39 @@ impl Window {
     }
 
     /// Orders of its Fourier series up to where a coefficient falls below 1e-13 of the mean
-    /// (from the Gaussian bound `c_n / c_0 ≤ exp(−n² / (2κ))`, plus margin).
+    /// (from the Gaussian bound `c_n / c_0 ≤ exp(−n² / (2κ))`, plus margin); `usize::MAX` when
+    /// that is beyond any count (κ infinite or NaN: a half-width so narrow, or 0, that
+    /// `1 − cos Δ½` rounds to 0).
     pub fn orders(&self) -> usize {
-        (2.0 * self.kappa * (1.0 / TRUNCATION).ln()).sqrt().ceil() as usize + 2
+        let n = (2.0 * self.kappa * (1.0 / TRUNCATION).ln()).sqrt().ceil();
+        // (`n < 2^32` also keeps `n` finite and not NaN; beyond, the cast would saturate and
+        // the `+ 2` wrap)
+        if n < u32::MAX as f64 {
+            n as usize + 2
+        } else {
+            usize::MAX
+        }
+    }
+
+    /// The narrowest half-width (rad) whose window needs at most [`MAX_ORDERS`] orders: about
+    /// 2.2 mrad (the orders grow as `√(2κ ln 1e13) ≈ 9.1/Δ½`). Found by bisection on
+    /// [`Window::orders`] itself, so that a half-width is representable exactly when it is at
+    /// least this.
+    pub fn narrowest_half_width() -> f64 {
+        let fits = |h: f64| Window::of_half_width(h).orders() <= MAX_ORDERS;
+        let (mut refused, mut fitting) = (1e-6, 1.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (refused + fitting);
+            if mid <= refused || mid >= fitting {
+                break;
+            }
+            if fits(mid) {
+                fitting = mid;
+            } else {
+                refused = mid;
+            }
+        }
+        fitting
     }
 
     /// Its Fourier cosine coefficients `c_0, c_1, …, c_N` (`w(Δ) = c_0 + Σ c_n cos nΔ`), by the
@@ -112,5 +143,25 @@ mod tests {
     #[test]
     fn too_narrow_a_window_is_refused() {
         assert!(Window::of_half_width(1e-5).coefficients().is_none());
+    }
+
+    #[test]
+    fn a_window_too_narrow_for_its_cosine_is_refused_not_wrapped() {
+        // 1 − cos h rounds to 0 below about 1e-8 rad: κ = inf, whose order count once saturated
+        // to usize::MAX and wrapped to 1 with the + 2, passing the check.
+        for h in [0.0, 1e-300, 1e-12, 1e-9, 1e-8, f64::NAN] {
+            let w = Window::of_half_width(h);
+            assert_eq!(w.orders(), usize::MAX, "half-width {h}");
+            assert!(w.coefficients().is_none(), "half-width {h}");
+        }
+    }
+
+    #[test]
+    fn the_narrowest_half_width_is_the_orders_bound() {
+        let h = Window::narrowest_half_width();
+        assert!(h > 2.0e-3 && h < 2.5e-3, "{h}");
+        assert!(Window::of_half_width(h).orders() <= MAX_ORDERS);
+        assert!(Window::of_half_width(h).coefficients().is_some());
+        assert!(Window::of_half_width(h * (1.0 - 1e-12)).orders() > MAX_ORDERS);
     }
 }

@@ -88,7 +88,7 @@ impl Model {
         }
         let resolved = resolve(&nominal)?;
         let kinematics = resolved.kinematics();
-        let mut drive = drive_model(&resolved, &kinematics);
+        let mut drive = drive_model(&resolved, &kinematics)?;
         if !config.operation.load_table.is_empty() {
             let points: Vec<(f64, f64)> = config
                 .operation
@@ -228,7 +228,7 @@ fn configured_highest_hz(c: &Config) -> f64 {
 
 /// The sources of excitation of a resolved config, in the order they add up: the one place a
 /// new source is registered.
-fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
+fn sources(c: &Config, k: &Kinematics) -> Result<Vec<Arc<dyn Source>>, ConfigError> {
     // The output's signed frequency: +fc (flexspline fixed) or −fo (circular spline fixed,
     // docs/model.md §5.9).
     let (fin, fout) = (k.input_hz, k.signed_output_hz());
@@ -280,16 +280,25 @@ fn sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
             torque: o.input_torque,
         }),
     ];
-    healthy.into_iter().chain(fault_sources(c, k)).collect()
+    Ok(healthy.into_iter().chain(fault_sources(c, k)?).collect())
 }
 
 /// The zone pattern of a defect at `position` (rad on its part): the zones of `c` weigh it by
 /// their load distribution (Eq. 1, a cosine over the zone of half-width φ2) as a von Mises window
-/// of the same width at half height, `2φ2/3`.
-fn zone_pattern(c: &Config, position: f64) -> faults::ZonePattern {
+/// of the same width at half height, `2φ2/3`. A zone too narrow for its window's orders is an
+/// error ([`faults::validate_zones`] refuses it first; [`Model::unvalidated`] meets it here).
+fn zone_pattern(c: &Config, position: f64) -> Result<faults::ZonePattern, ConfigError> {
     let window = faults::window::Window::of_half_width(2.0 * c.mesh.zone_half_width / 3.0);
-    faults::ZonePattern::new(position, c.mesh.zone_centre, window)
-        .expect("a zone window of half-width 2 phi2/3 needs few orders")
+    faults::ZonePattern::new(position, c.mesh.zone_centre, window).ok_or_else(|| {
+        ConfigError::invalid(
+            "mesh.zone_half_width",
+            c.mesh.zone_half_width,
+            format!(
+                "a zone whose window (half-width 2 phi2/3) needs at most {} Fourier orders",
+                faults::window::MAX_ORDERS
+            ),
+        )
+    })
 }
 
 /// The mean of kfc(t), N/m: what a zone's stiffness loss is a fraction of.
@@ -298,15 +307,17 @@ fn mean_mesh_stiffness(c: &Config) -> f64 {
 }
 
 /// The sources of the faults of a resolved, validated config, in list order; faults of
-/// severity 0 register none.
-fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
+/// severity 0 register none. A fault that an unvalidated config cannot build (a window too
+/// narrow, a bearing fault without an orbit) is an error naming its key.
+fn fault_sources(c: &Config, k: &Kinematics) -> Result<Vec<Arc<dyn Source>>, ConfigError> {
     let mut out: Vec<Arc<dyn Source>> = Vec::new();
     let fin = k.input_hz;
     let (flexspline_hz, _) = faults::part_speeds(k);
-    for fault in c.faults.iter().filter(|f| !f.is_null()) {
+    for (index, fault) in c.faults.iter().enumerate().filter(|(_, f)| !f.is_null()) {
+        let key = |k: &str| format!("faults[{index}].{k}");
         match fault {
             faults::Fault::Tooth(t) => {
-                let pattern = zone_pattern(c, t.position);
+                let pattern = zone_pattern(c, t.position)?;
                 if let Some(d) = faults::ToothDefect::new(
                     faults::motion(t.part.part(), k),
                     &pattern,
@@ -319,7 +330,7 @@ fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
                 }
             }
             faults::Fault::Crack(cr) => {
-                let pattern = zone_pattern(c, cr.position);
+                let pattern = zone_pattern(c, cr.position)?;
                 let share = (cr.arc / (2.0 * c.mesh.zone_half_width)).min(1.0);
                 let mesh = faults::ToothDefect::new(
                     faults::motion(Part::Flexspline, k),
@@ -329,7 +340,21 @@ fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
                     0.0,
                     fin,
                 )
-                .expect("a crack of severity > 0 loses zone stiffness");
+                .ok_or_else(|| {
+                    ConfigError::invalid(
+                        &key("arc"),
+                        cr.arc,
+                        "an arc whose share of the zone is above 0 (see Fault::validate)",
+                    )
+                })?;
+                let roller_window = faults::window::Window::of_half_width(cr.arc / 2.0);
+                if roller_window.orders() > faults::window::MAX_ORDERS {
+                    return Err(ConfigError::invalid(
+                        &key("arc"),
+                        cr.arc,
+                        "a wider arc (see Fault::validate)",
+                    ));
+                }
                 let cage = c
                     .rollers
                     .orbit
@@ -346,11 +371,15 @@ fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
                 )));
             }
             faults::Fault::Bearing(b) => {
-                let orbit = c
-                    .rollers
-                    .orbit
-                    .expect("validated: a bearing fault has an orbit");
-                if let Some(d) = faults::BearingDefect::new(
+                let orbit = c.rollers.orbit.ok_or_else(|| {
+                    ConfigError::invalid(
+                        &key("kind"),
+                        "bearing",
+                        "a bearing defect needs the rollers' orbit (rollers.orbit)",
+                    )
+                })?;
+                // (of depth above 0, it is None only for a window too narrow)
+                let defect = faults::BearingDefect::new(
                     c.roller_set(),
                     &orbit,
                     b.location,
@@ -360,22 +389,28 @@ fn fault_sources(c: &Config, k: &Kinematics) -> Vec<Arc<dyn Source>> {
                     b.contact,
                     fin,
                     flexspline_hz,
-                ) {
-                    out.push(Arc::new(d));
-                }
+                )
+                .ok_or_else(|| {
+                    ConfigError::invalid(
+                        &key("width"),
+                        b.width,
+                        "a wider defect (see Fault::validate)",
+                    )
+                })?;
+                out.push(Arc::new(defect));
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// The equations of motion of a resolved config.
-fn drive_model(c: &Config, k: &Kinematics) -> DriveModel {
+fn drive_model(c: &Config, k: &Kinematics) -> Result<DriveModel, ConfigError> {
     let excitation = Excitation::new(
         k.input_hz,
         k.signed_output_hz(),
         c.mesh.angle,
-        sources(c, k),
+        sources(c, k)?,
     );
     let m = &c.mesh;
     let mesh_damping = match m.damping_model {
@@ -386,7 +421,7 @@ fn drive_model(c: &Config, k: &Kinematics) -> DriveModel {
             2.0 * m.damping * (excitation.mean(Slot::MeshStiffness) * reduced).sqrt()
         }
     };
-    DriveModel::new(
+    Ok(DriveModel::new(
         excitation,
         [&c.cam, &c.flexspline, &c.circular_spline],
         c.drive.fixed,
@@ -396,5 +431,5 @@ fn drive_model(c: &Config, k: &Kinematics) -> DriveModel {
             roller_radius: c.rollers.effective_radius,
             roller_damping: c.rollers.damping,
         },
-    )
+    ))
 }

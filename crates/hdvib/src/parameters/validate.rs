@@ -382,6 +382,7 @@ pub(crate) fn model(c: &Config) -> Result<(), ConfigError> {
     for (i, fault) in c.faults.iter().enumerate() {
         fault.validate(i, r.orbit.as_ref())?;
     }
+    crate::faults::validate_zones(&c.faults, m.zone_half_width, m.zone_centre)?;
 
     Ok(())
 }
