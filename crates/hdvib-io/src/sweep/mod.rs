@@ -321,7 +321,9 @@ pub fn run_case(
         .map_err(|e| e.explain())?;
         Ok((staging, summary.values()))
     };
-    let outcome = attempt();
+    // A panic in the case (a bug) is the case's error, not the sweep's end: the sweep records it
+    // and goes on, and a resumed sweep does not meet it again as its own failure.
+    let outcome = catching_panics(attempt);
     // A case stopped part-way is no failure: nothing is left of it, and it stays pending.
     if outcome.is_err() && stop() {
         return Ok(None);
@@ -342,6 +344,23 @@ pub fn run_case(
     write_json(&staging.path("case.json"), &row.to_json(sweep))?;
     staging.commit()?;
     Ok(Some(row))
+}
+
+/// `f()`, with a panic in it as an error: "the case panicked (a bug in hdvib): MESSAGE".
+pub fn catching_panics<T>(
+    f: impl FnOnce() -> std::result::Result<T, String>,
+) -> std::result::Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".to_string());
+        Err(format!(
+            "the case panicked (a bug in hdvib): {}",
+            message.replace('\n', " ")
+        ))
+    })
 }
 
 /// How to run a sweep.
