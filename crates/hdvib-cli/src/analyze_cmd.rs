@@ -86,6 +86,7 @@ pub fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
         }
         AnalysisError::NoCarrier { .. } => anyhow!("--estimate-speed: {e}"),
         AnalysisError::Features(e) => anyhow!("--orders/--sidebands: {e}"),
+        AnalysisError::FaultLines(e) => anyhow!("{e}"),
         AnalysisError::Signal(e) => anyhow!("{}: {e}", file.display()),
     }
 }

@@ -49,7 +49,7 @@ impl FaultArgs {
             (None, Some(path)) => hdvib_io::read::run_config(path)?,
             (None, None) => None,
         };
-        Ok(match config {
+        let families = match config {
             Some(c) => hdvib::faults::families(
                 &c.faults,
                 c.rollers.orbit.as_ref(),
@@ -59,6 +59,9 @@ impl FaultArgs {
                 self.fault_sidebands,
             ),
             None => FaultFamilies::default(),
-        })
+        };
+        // Each flag within its limit can still multiply into too many lines, with many faults.
+        families.validate()?;
+        Ok(families)
     }
 }

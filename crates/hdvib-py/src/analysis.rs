@@ -151,21 +151,22 @@ pub fn features(
         fixed_part,
         fault_harmonics,
         fault_sidebands,
-    )
+    )?
     .lines(k.input_hz);
     let set = py.allow_threads(|| feature_lines(&k, options).with_lines(fault_lines));
     convert::json(py, &serde_json::to_value(&set).unwrap_or_default())
 }
 
-/// The fault families of the config `faults` (none if `None`), as `--faults` gives them.
+/// The fault families of the config `faults` (none if `None`), as `--faults` gives them; an
+/// error if they would list too many lines.
 fn fault_families(
     faults: Option<&PyConfig>,
     teeth: (u32, u32),
     fixed: FixedPart,
     harmonics: u32,
     sidebands: u32,
-) -> hdvib::analysis::FaultFamilies {
-    faults.map_or_else(Default::default, |c| {
+) -> PyResult<hdvib::analysis::FaultFamilies> {
+    let families = faults.map_or_else(Default::default, |c| {
         let c = &c.config;
         hdvib::faults::families(
             &c.faults,
@@ -175,7 +176,18 @@ fn fault_families(
             harmonics.min(1000),
             sidebands.min(1000),
         )
-    })
+    });
+    families
+        .validate()
+        .map_err(|e| errors::option(fault_lines_message(&e)))?;
+    Ok(families)
+}
+
+/// The message of too many fault lines, in the terms of the Python arguments.
+fn fault_lines_message(e: &hdvib::features::FaultLinesError) -> String {
+    e.to_string()
+        .replace("--fault-harmonics", "fault_harmonics")
+        .replace("--fault-sidebands", "fault_sidebands")
 }
 
 /// The exception of an analysis error, named by the Python arguments.
@@ -186,6 +198,7 @@ fn analysis_error(e: AnalysisError) -> PyErr {
             errors::error(Kind::Signal, format!("estimate_speed: {e}"))
         }
         AnalysisError::Features(e) => errors::option(format!("orders/sidebands: {e}")),
+        AnalysisError::FaultLines(e) => errors::option(fault_lines_message(&e)),
         AnalysisError::Signal(e) => errors::error(Kind::Signal, e.to_string()),
     }
 }
@@ -260,7 +273,7 @@ pub fn analyze(
             self::fixed(fixed)?,
             fault_harmonics,
             fault_sidebands,
-        ),
+        )?,
     };
     let x = signal(x)?;
     let readonly = x.readonly();
@@ -401,7 +414,7 @@ pub fn envelope(
                 self::fixed(fixed)?,
                 fault_harmonics,
                 fault_sidebands,
-            );
+            )?;
             Some(
                 envelope_features(&k, orders)
                     .map_err(analysis_error)?

@@ -154,6 +154,58 @@ pub struct FeatureError {
     pub lines: f64,
 }
 
+/// Fault families that would list too many lines: every fault frequency's harmonics, each with
+/// its sidebands and beat, `frequencies × harmonics × (2 sidebands + 2)`, more than
+/// [`MAX_LINES`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "fault harmonics {harmonics} and fault sidebands {sidebands} of {frequencies} fault \
+     frequencies would list about {} lines, more than the limit of {}: frequencies × harmonics × \
+     (2 sidebands + 2) must be at most {}; lower --fault-harmonics or --fault-sidebands",
+    crate::error::approx(*lines),
+    crate::error::number(MAX_LINES),
+    crate::error::number(MAX_LINES)
+)]
+pub struct FaultLinesError {
+    /// The fault frequencies that head a family.
+    pub frequencies: usize,
+    /// Harmonics of each.
+    pub harmonics: u32,
+    /// Sidebands of each harmonic.
+    pub sidebands: u32,
+    /// The lines they would list, at most.
+    pub lines: f64,
+}
+
+/// The names of the fault frequencies that head a family of [`fault_lines`] (the others, the
+/// load zone's passing, only modulate).
+pub const FAMILY_FREQUENCIES: [&str; 6] =
+    ["tooth_pass", "crack_pass", "bpfo", "bpfi", "bsf", "cage"];
+
+/// The most lines [`fault_lines`] lists for `faults` with `harmonics` and `sidebands`:
+/// `frequencies × harmonics × (2 sidebands + 2)` (each harmonic's sidebands, itself and its beat),
+/// refused above [`MAX_LINES`] before anything is allocated.
+pub fn check_fault_lines(
+    faults: &[FaultFrequency],
+    harmonics: u32,
+    sidebands: u32,
+) -> Result<f64, FaultLinesError> {
+    let frequencies = faults
+        .iter()
+        .filter(|f| FAMILY_FREQUENCIES.contains(&f.name.as_str()))
+        .count();
+    let lines = frequencies as f64 * f64::from(harmonics) * (2.0 * f64::from(sidebands) + 2.0);
+    if lines > MAX_LINES {
+        return Err(FaultLinesError {
+            frequencies,
+            harmonics,
+            sidebands,
+            lines,
+        });
+    }
+    Ok(lines)
+}
+
 impl FeatureOptions {
     /// The number of lines these options list, about (before lines at or below 0 Hz are left out).
     pub fn line_count(&self) -> f64 {
@@ -493,6 +545,48 @@ mod tests {
         let json = serde_json::to_value(&s).unwrap();
         assert_eq!(json["fn"], 50.0);
         assert_eq!(json["lines"][0]["family"], "C0");
+    }
+
+    /// 64 outer-race faults (each with its BPFO and the load zone's passing that modulates it)
+    /// and a ball fault.
+    fn many_faults(count: usize) -> Vec<FaultFrequency> {
+        let f = |fault: usize, name: &str, hz: f64| FaultFrequency {
+            fault,
+            kind: "bearing".into(),
+            name: name.into(),
+            hz,
+        };
+        let mut out = Vec::new();
+        for i in 0..count {
+            out.push(f(i, "bpfo", 5.3 + 0.01 * i as f64));
+            out.push(f(i, "load_zone", 2.0));
+        }
+        out.extend([f(count, "bsf", 2.85), f(count, "cage", 0.27)]);
+        out
+    }
+
+    #[test]
+    fn the_product_of_faults_harmonics_and_sidebands_is_bounded_before_listing() {
+        // Each flag within its limit of 1000, 64 faults: 66 families × 1000 × 2002 lines (3.2 GB
+        // of lines once), refused by the count alone.
+        let e = check_fault_lines(&many_faults(64), 1000, 1000).unwrap_err();
+        assert_eq!(e.frequencies, 66);
+        assert_eq!(
+            e.to_string(),
+            "fault harmonics 1000 and fault sidebands 1000 of 66 fault frequencies would list \
+             about 1.32e8 lines, more than the limit of 1e6: frequencies × harmonics × \
+             (2 sidebands + 2) must be at most 1e6; lower --fault-harmonics or --fault-sidebands"
+        );
+        // The defaults pass, and the count bounds what is listed.
+        for (faults, h, k) in [(64, 5, 6), (3, 40, 30), (0, 100, 1000), (1, 1000, 100)] {
+            let frequencies = many_faults(faults);
+            let bound = check_fault_lines(&frequencies, h, k).unwrap();
+            let listed = fault_lines(&frequencies, 50.0, h, k).len() as f64;
+            assert!(
+                listed <= bound && bound <= MAX_LINES,
+                "{faults} {h} {k}: {listed} {bound}"
+            );
+        }
     }
 
     #[test]

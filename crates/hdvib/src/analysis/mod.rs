@@ -126,7 +126,15 @@ pub struct FaultFamilies {
 }
 
 impl FaultFamilies {
-    /// Their lines at input frequency `input_hz`.
+    /// Refuses families that would list more than [`crate::features::MAX_LINES`] lines
+    /// ([`crate::features::check_fault_lines`]); [`FaultFamilies::lines`] of families that
+    /// pass allocates little.
+    pub fn validate(&self) -> Result<(), crate::features::FaultLinesError> {
+        crate::features::check_fault_lines(&self.per_input_hz, self.harmonics, self.sidebands)
+            .map(|_| ())
+    }
+
+    /// Their lines at input frequency `input_hz` (check them first: [`FaultFamilies::validate`]).
     pub fn lines(&self, input_hz: f64) -> Vec<crate::features::FeatureLine> {
         let at: Vec<crate::features::FaultFrequency> = self
             .per_input_hz
@@ -207,6 +215,9 @@ pub enum AnalysisError {
     /// The feature options would list too many lines.
     #[error(transparent)]
     Features(#[from] crate::features::FeatureError),
+    /// The fault families would list too many lines.
+    #[error(transparent)]
+    FaultLines(#[from] crate::features::FaultLinesError),
     /// The speed estimate found no carrier.
     #[error("no carrier found in the spectrum between {low_hz:.3} and {high_hz:.3} Hz")]
     NoCarrier {
@@ -343,6 +354,7 @@ pub fn analyze(
     let k = Kinematics::new(nf, nc, options.fixed, input_hz);
     let features = options.features(&peaks, input_hz);
     features.validate()?;
+    options.faults.validate()?;
     let mut analysis = analyze_spectrum(
         s,
         peaks,
