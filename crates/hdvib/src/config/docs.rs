@@ -152,7 +152,7 @@ pub const KEY_DOCS: &[KeyDoc] = &[
     doc("simulation.abm6_substeps", "abm6 steps per output sample; 0 = the fewest that keep each integrated subsystem's fastest mode (frozen over a period) at omega h <= 0.40, chosen per subsystem", "-", "chosen; docs/model.md §9.12"),
     doc("simulation.eabm6_substeps", "eabm6 steps per output sample; 0 = chosen per subsystem: the fewest (from 1 for a steady record, from omega h <= 0.25 of the fastest mode when the record holds free vibration) whose recurrence does not grow on the system frozen at 128 instants of a period; exp1: 1 and 1 (a move: 5 and 16); a given count is checked the same way", "-", "chosen; docs/model.md §9.15"),
     doc("simulation.rtol", "relative tolerance of dopri5", "-", "chosen"),
-    doc("simulation.atol", "absolute tolerance of dopri5, in state units", "m, m/s, rad, rad/s", "chosen"),
+    doc("simulation.atol", "absolute tolerance of dopri5, in state units, in (0, 1e-12] (docs/model.md §9.4)", "m, m/s, rad, rad/s", "chosen"),
     doc("simulation.initial", "initial state: \"zero\" or \"static\" (equilibrium of the time-averaged system)", "-", "docs/model.md §5"),
     doc("simulation.threads", "threads for the decoupled translational and torsional subsystems: 0 = two when channels of both are wanted and two cores exist, 1 = one thread integrating the coupled system; results are identical to the bit", "-", "chosen"),
     doc("simulation.repeat_period", "integrate the settling and one repeat unit of the steady response (the fewest whole response periods on whole samples), then repeat it over the record; exact for this constant-speed model once it has settled, refused when the response is not periodic to periodicity_tolerance after settle", "-", "chosen; docs/model.md §9"),

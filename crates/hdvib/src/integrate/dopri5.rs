@@ -16,11 +16,19 @@ use crate::error::IntegrationError;
 pub struct Dopri5 {
     /// Relative tolerance per component, in `[1e-14, 1)` (default 1e-9).
     pub rtol: f64,
-    /// Absolute tolerance per component, in state units, > 0 (default 1e-15).
+    /// Absolute tolerance per component, in state units, in `(0, MAX_ATOL]` (default 1e-15).
     pub atol: f64,
     /// Largest step, s, > 0 (default: unbounded, `f64::INFINITY`).
     pub max_step: f64,
 }
+
+/// Largest absolute tolerance, in state units (m, m/s, rad, rad/s): 1e-4 of the smallest
+/// displacements of a drive's vibration (about 1e-8 m; exp1's yf vibrates by 1e-9 m rms).
+/// Beyond, the error control lets each step's error grow to a fraction of the vibration itself,
+/// and the accelerations, its second derivative, amplify it by ω²: on exp1, yf.acc's rms error
+/// against the default is 0.18 % at 1e-12, 3 % at 1e-11, 130 % at 1e-10 and 15× at 1e-9
+/// (docs/model.md §9.4).
+pub const MAX_ATOL: f64 = 1e-12;
 
 impl Default for Dopri5 {
     fn default() -> Self {
@@ -114,6 +122,12 @@ impl Integrator for Dopri5 {
             )));
         }
         checks::positive(self.atol, "state units").map_err(setting("atol"))?;
+        if self.atol > MAX_ATOL {
+            return Err(setting("atol")(checks::Invalid::new(
+                self.atol,
+                "must lie in (0, 1e-12] (state units m, m/s, rad, rad/s: 1e-4 of the drive's smallest displacements, about 1e-8 m; looser, the error control cannot hold the accelerations)",
+            )));
+        }
         if self.max_step.is_nan() || self.max_step <= 0.0 {
             return Err(setting("max_step")(checks::Invalid::new(
                 self.max_step,

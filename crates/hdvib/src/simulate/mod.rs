@@ -531,6 +531,30 @@ mod tests {
             })),
             "rtol = 2: must lie in [1e-14, 1)"
         );
+        // The largest absolute tolerance is accepted, a looser one is refused.
+        let dopri5 = |atol| {
+            let mut o = SimOptions::from(&Preset::Exp1.config().simulation);
+            o.solver = Solver::Dopri5(Dopri5 {
+                atol,
+                ..Dopri5::default()
+            });
+            o.length = RecordLength::Periods(1);
+            Model::new(&Preset::Exp1.config())
+                .unwrap()
+                .plan(&o)
+                .map(|_| ())
+        };
+        dopri5(crate::integrate::dopri5::MAX_ATOL).unwrap();
+        for (atol, shown) in [
+            (1.0000001e-12, "1.0000001e-12"),
+            (1e-9, "1e-9"),
+            (1e-6, "1e-6"),
+        ] {
+            let e = dopri5(atol).unwrap_err();
+            let expected =
+                format!("simulation.atol = {shown}: must lie in (0, 1e-12] (state units");
+            assert!(crate::config::explain(&e).starts_with(&expected), "{e}");
+        }
         assert_eq!(
             plan_error(|o| o.length = RecordLength::Periods(0)),
             "periods = 0: must be >= 1 (or give a duration)"
