@@ -54,7 +54,9 @@ fn manifest_text(path: &Path) -> Result<String> {
 }
 
 /// The config of an hdvib run (`DIR` or `DIR/run.json`: its recorded `config`), or `None` if
-/// `path` is not a run (another signal file).
+/// `path` is not a run (another signal file). The config is checked as a config file is
+/// ([`hdvib::config::validate`]): a manifest edited or written by hand (an orbit whose pitch is
+/// below its ball, 10,000 faults) is a one-line error naming the manifest and the key.
 pub fn run_config(path: &Path) -> Result<Option<hdvib::Config>> {
     let manifest = if path.is_dir() {
         path.join("run.json")
@@ -74,6 +76,7 @@ pub fn run_config(path: &Path) -> Result<Option<hdvib::Config>> {
     }
     let m: WithConfig = serde_json::from_str(&text)
         .map_err(|e| read_error!("{shown}: not an hdvib run manifest with a config: {e}"))?;
+    hdvib::config::validate(&m.config).map_err(|e| read_error!("{shown}: its config: {e}"))?;
     Ok(Some(m.config))
 }
 
