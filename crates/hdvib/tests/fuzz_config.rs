@@ -1,11 +1,12 @@
 //! Fuzzing the config loader: arbitrary TOML text, the complete commented config (`hdvib config
-//! show`) with edited values, lines and bytes, and random `--set` overrides. Whatever the input,
+//! show`) with edited values, lines and bytes, random `--set` overrides, and faults of every kind
+//! with edited widths, arcs and zones. Whatever the input,
 //! loading gives a config or a one-line error naming its source; a config that loads builds a
 //! model (or a one-line error), plans the default simulation (or refuses it on one line) and has
 //! modes (or a one-line error): no panic, no hang, no unbounded allocation.
 //!
-//! Cases per property: `PROPTEST_CASES` (default below); `.ci/run` runs the default in both
-//! profiles.
+//! Cases per property: `PROPTEST_CASES` (default below; the faults' property a quarter of it);
+//! `.ci/run` runs the default in both profiles.
 
 use hdvib::config::{self, keys_of, render_commented, to_table, ConfigText};
 use hdvib::{Config, Model, Preset, SimOptions};
@@ -212,6 +213,68 @@ fn override_() -> impl Strategy<Value = String> {
         10 => (key, value).prop_map(|(k, v)| format!("{k}={v}")),
         1 => "[a-z=.0-9]{0,12}",
     ]
+}
+
+/// A value for a fault's or the zones' key: a nasty one, or one log-uniform from 1e-300 to 10
+/// (the narrow defects and zones of docs/model.md §13.1).
+fn fault_value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        1 => prop::sample::select(NASTY).prop_map(String::from),
+        3 => (-300.0f64..1.0).prop_map(|e| format!("{:e}", 10f64.powf(e))),
+        2 => (-4.0f64..0.5).prop_map(|e| format!("{:e}", 10f64.powf(e))),
+    ]
+}
+
+/// A config with one fault of each kind, and the values of `[key, value]` edits.
+fn faults_text(edits: &[(usize, String)]) -> String {
+    let mut keys: Vec<(&str, String)> = [
+        ("mesh.zone_half_width", "0.4363"),
+        ("tooth.stiffness_loss", "0.3"),
+        ("tooth.chip_depth", "1e-6"),
+        ("crack.arc", "0.1"),
+        ("crack.stiffness_loss", "0.3"),
+        ("bearing.width", "1e-3"),
+        ("bearing.depth", "1e-6"),
+        ("orbit.ball_diameter", "0.00476"),
+        ("orbit.pitch_diameter", "0.0548"),
+    ]
+    .iter()
+    .map(|(k, v)| (*k, v.to_string()))
+    .collect();
+    for (i, v) in edits {
+        let n = keys.len();
+        keys[i % n].1 = v.clone();
+    }
+    let v = |k: &str| keys.iter().find(|(key, _)| *key == k).unwrap().1.clone();
+    format!(
+        "[mesh]\nzone_half_width = {}\n[rollers.orbit]\nball_diameter = {}\npitch_diameter = {}\n\
+         contact_angle = 0.0\n[[faults]]\nkind = \"tooth\"\npart = \"flexspline\"\n\
+         stiffness_loss = {}\nchip_depth = {}\n[[faults]]\nkind = \"crack\"\narc = {}\n\
+         stiffness_loss = {}\n[[faults]]\nkind = \"bearing\"\nlocation = \"outer_race\"\n\
+         width = {}\ndepth = {}\n",
+        v("mesh.zone_half_width"),
+        v("orbit.ball_diameter"),
+        v("orbit.pitch_diameter"),
+        v("tooth.stiffness_loss"),
+        v("tooth.chip_depth"),
+        v("crack.arc"),
+        v("crack.stiffness_loss"),
+        v("bearing.width"),
+        v("bearing.depth"),
+    )
+}
+
+proptest! {
+    // (a quarter of the cases: each builds up to three fault sources and their modes)
+    #![proptest_config(ProptestConfig { cases: proptest_config().cases.div_ceil(4), ..proptest_config() })]
+
+    /// Faults of every kind with edited widths, arcs, depths, losses, orbit and zone: a model,
+    /// or a one-line error (a zone or defect too narrow for its window once panicked, or passed
+    /// as the healthy drive).
+    #[test]
+    fn faults_with_edited_values(edits in prop::collection::vec((0usize..9, fault_value()), 1..4)) {
+        exercise(Some(&faults_text(&edits)), &[]);
+    }
 }
 
 proptest! {
