@@ -125,3 +125,58 @@ def test_set_bounds_nesting_and_size():
     assert "nested" not in str(e.value)
     cfg.set("operation.load_table", [[float(i), 1.0] for i in range(3)])
     assert cfg.get("operation.load_table") == [[0.0, 1.0], [1.0, 1.0], [2.0, 1.0]]
+
+
+def _odd_value(rng, depth=0):
+    """A random Python value of the kinds a user might pass to Config.set: numbers of every
+    size and sign (NaN, infinities, huge ints), strings, None, bytes, nested lists, tuples and
+    dicts (some deeper than the bound), numpy scalars and arrays."""
+    kind = rng.integers(0, 12) if depth < 20 else rng.integers(0, 6)
+    if kind == 0:
+        return float(rng.choice([0.0, -0.0, 1e-300, -1e300, 1e308, 5e-324, np.nan, np.inf, -np.inf]))
+    if kind == 1:
+        return float(rng.normal() * 10.0 ** rng.integers(-30, 30))
+    if kind == 2:
+        return int(rng.integers(-(2**62), 2**62)) * int(rng.choice([1, 2**70]))
+    if kind == 3:
+        return "".join(chr(int(c)) for c in rng.integers(32, 0x2FFF, size=int(rng.integers(0, 40))))
+    if kind == 4:
+        return rng.choice([None, True, False, b"bytes", object()])
+    if kind == 5:
+        return np.float32(rng.normal()) if rng.random() < 0.5 else np.int64(rng.integers(-5, 5))
+    if kind == 6:
+        return np.arange(int(rng.integers(0, 6)), dtype=float)
+    if kind in (7, 8):
+        return [_odd_value(rng, depth + 1) for _ in range(int(rng.integers(0, 4)))]
+    if kind == 9:
+        return tuple(_odd_value(rng, depth + 1) for _ in range(int(rng.integers(0, 3))))
+    keys = ["kind", "part", "position", "width", "depth", "x", 3]
+    return {rng.choice(keys): _odd_value(rng, depth + 1) for _ in range(int(rng.integers(0, 4)))}
+
+
+def test_set_takes_any_python_value_or_refuses_it_in_one_line():
+    # A seeded fuzz of Config.set over every key: each value is taken (and then the config
+    # still builds its TOML) or refused with an hdvib error (ConfigError/TypeError) of one line
+    # that names the key; never a crash, a hang or another exception. The counts are printed
+    # for the record (pytest -s).
+    rng = np.random.default_rng(20261223)
+    keys = hdvib.Config().keys()
+    tried = accepted = refused = 0
+    for _ in range(1500):
+        key = keys[int(rng.integers(0, len(keys)))]
+        value = _odd_value(rng)
+        cfg = hdvib.Config()
+        tried += 1
+        try:
+            cfg.set(key, value)
+        except (hdvib.errors.ConfigError, TypeError) as e:
+            refused += 1
+            text = str(e)
+            assert "\n" not in text, text
+            assert len(text) <= 2000, text[:200]
+            assert key in text or key.split(".")[0] in text, (key, text)
+            continue
+        accepted += 1
+        cfg.to_toml()
+    print(f"Config.set fuzz: {tried} tried, {accepted} taken, {refused} refused, 0 failing")
+    assert tried == accepted + refused and refused > 0 and accepted > 0

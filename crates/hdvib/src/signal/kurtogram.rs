@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::error::check_signal;
 use super::fft::{complex_fft, RealForward};
 use super::hilbert::check_length;
+use super::scale::{scale_exponent, times_pow2};
 use super::SignalError;
 
 /// The highest level a kurtogram may have: 16 (65 536 bands of `fs / 2^17`).
@@ -156,6 +157,14 @@ pub fn kurtogram(
 ) -> Result<Kurtogram, SignalError> {
     check_signal(x, sample_rate)?;
     check_length(x.len())?;
+    // The kurtosis has no unit: a record far from 1 in magnitude (near 1e200, whose fourth
+    // powers overflow, or 1e-310, whose squares underflow) is brought near 1 by an exact power
+    // of two first (`super::scale`); an ordinary record is not touched.
+    let max_abs = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if let Some(k) = scale_exponent(max_abs) {
+        let scaled: Vec<f64> = x.iter().map(|&v| times_pow2(v, k)).collect();
+        return kurtogram(&scaled, sample_rate, max_level);
+    }
     let n = x.len();
     let max_level = max_level.unwrap_or_else(|| default_kurtogram_level(n));
     let half = n / 2 + 1;
@@ -358,6 +367,50 @@ mod tests {
                 .flat_map(|l| l.kurtosis.iter().copied())
                 .fold(f64::MIN, f64::max)
         );
+    }
+
+    #[test]
+    fn huge_and_tiny_records_have_the_kurtogram_of_ordinary_ones() {
+        // Impulses ringing at 300 Hz every 50 ms in noise: a kurtogram with a clear best band.
+        let fs = 1024.0;
+        let x: Vec<f64> = uniform_noise(3, 4096)
+            .iter()
+            .enumerate()
+            .map(|(j, u)| {
+                let t = (j % 51) as f64 / fs;
+                3.0 * (-60.0 * t).exp() * (std::f64::consts::TAU * 300.0 * t).sin() + 0.2 * u
+            })
+            .collect();
+        let want = kurtogram(&x, fs, Some(4)).unwrap();
+        // Scaled by exact powers of two: the same kurtogram to the bit (before the scaling,
+        // 2^700 overflowed the fourth powers and 2^-1040 underflowed the squares).
+        for k in [700, 1000, -700, -1040] {
+            let y: Vec<f64> = x.iter().map(|&v| times_pow2(v, k)).collect();
+            let got = kurtogram(&y, fs, Some(4)).unwrap();
+            if k >= -1022 {
+                assert_eq!(got, want, "2^{k}");
+            } else {
+                // 2^-1040 leaves the samples subnormal, with fewer bits: the same best band.
+                assert_eq!(
+                    (got.best.level, got.best.index),
+                    (want.best.level, want.best.index)
+                );
+            }
+        }
+        // By 1e200 and 1e-310 (not powers of two, so rounded): the same best band, kurtosis
+        // within round-off.
+        for scale in [1e200, 1e-310] {
+            let y: Vec<f64> = x.iter().map(|&v| v * scale).collect();
+            let got = kurtogram(&y, fs, Some(4)).unwrap();
+            assert_eq!(
+                (got.best.level, got.best.index),
+                (want.best.level, want.best.index)
+            );
+            assert!(
+                (got.best.kurtosis - want.best.kurtosis).abs() < 1e-9 * want.best.kurtosis.abs(),
+                "{scale:e}"
+            );
+        }
     }
 
     #[test]
