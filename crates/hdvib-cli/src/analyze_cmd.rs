@@ -114,15 +114,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             FixedPart::from(args.fixed),
         )?,
     };
-    let staging = args.out.staging(
-        &[
-            Some(args.signal.file.as_path()),
-            args.faults.faults.as_deref(),
-        ]
-        .into_iter()
-        .flatten()
-        .collect::<Vec<_>>(),
-    )?;
+    let staging = args.out.staging(&crate::args::given([
+        Some(args.signal.file.as_path()),
+        args.faults.faults.as_deref(),
+    ]))?;
     let mut analysis = analyze(&signal.samples, signal.sample_rate, &options)
         .map_err(|e| in_flags(&args.signal.file, e))?;
     crate::interrupt::check()?;

@@ -87,6 +87,12 @@ pub struct OutArgs {
     pub force: bool,
 }
 
+/// The input paths of a command that are given (`None` for an option left out), for
+/// [`OutArgs::staging`] and [`MaybeOutArgs::staging`].
+pub fn given<'a>(paths: impl IntoIterator<Item = Option<&'a Path>>) -> Vec<&'a Path> {
+    paths.into_iter().flatten().collect()
+}
+
 impl OutArgs {
     /// Prepares the output directory of a command that reads `inputs` (refused if it is, or
     /// contains, one of them).

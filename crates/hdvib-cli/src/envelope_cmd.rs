@@ -164,15 +164,10 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
         tolerance_hz: args.drive.tolerance,
         ..EnvelopeOptions::new(band)
     };
-    let staging = args.out.staging(
-        &[
-            Some(args.signal.file.as_path()),
-            args.faults.faults.as_deref(),
-        ]
-        .into_iter()
-        .flatten()
-        .collect::<Vec<_>>(),
-    )?;
+    let staging = args.out.staging(&crate::args::given([
+        Some(args.signal.file.as_path()),
+        args.faults.faults.as_deref(),
+    ]))?;
     let mut analysis = analyze_envelope(
         &signal.samples,
         signal.sample_rate,

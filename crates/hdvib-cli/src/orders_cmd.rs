@@ -176,15 +176,10 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
             ..Default::default()
         },
     };
-    let staging = args.out.staging(
-        &[
-            Some(args.signal.file.as_path()),
-            args.shaft.tacho.as_deref().map(Path::new),
-        ]
-        .into_iter()
-        .flatten()
-        .collect::<Vec<_>>(),
-    )?;
+    let staging = args.out.staging(&crate::args::given([
+        Some(args.signal.file.as_path()),
+        args.shaft.tacho.as_deref().map(Path::new),
+    ]))?;
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
         .map_err(|e| in_flags(args, &shaft.source, e))?;
     crate::interrupt::check()?;

@@ -97,15 +97,10 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
     } else {
         None
     };
-    let staging = args.out.staging(
-        &[
-            Some(args.signal.file.as_path()),
-            args.shaft.tacho.as_deref().map(Path::new),
-        ]
-        .into_iter()
-        .flatten()
-        .collect::<Vec<_>>(),
-    )?;
+    let staging = args.out.staging(&crate::args::given([
+        Some(args.signal.file.as_path()),
+        args.shaft.tacho.as_deref().map(Path::new),
+    ]))?;
     let dir = staging.dir();
     let z = stft(&signal.samples, fs, &options).map_err(|e| match e {
         SignalError::TooLarge { .. } => anyhow!(
