@@ -100,7 +100,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         bar.update(p.done, p.total);
         crate::interrupt::progress(p)
     };
-    simulate_run(
+    let run = simulate_run(
         staging.dir(),
         &model,
         &args.config.provenance(),
@@ -112,5 +112,30 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     )
     .map_err(run_error)?;
     bar.finish();
+    if let Some(line) = clipping_warning(&run, &model.config().sensor) {
+        // Printed with --quiet too: it is about the data, not the progress.
+        eprintln!("{line}");
+    }
     crate::interrupt::commit(staging)
+}
+
+/// The warning for a run whose `sensor.acc` the ADC clipped (`run.json`'s
+/// `stats.sensor.clipped_samples` and `clipped_fraction`), or `None` when nothing clipped.
+fn clipping_warning(
+    run: &hdvib::simulate::RunSummary,
+    sensor: &hdvib::parameters::Sensor,
+) -> Option<String> {
+    let s = run.stats.sensor.as_ref()?;
+    (s.clipped_samples > 0).then(|| {
+        format!(
+            "warning: sensor.acc: {} of {} samples ({:.3} %) clipped at the ADC's full scale \
+             ±{} V (stats.sensor.clipped_fraction in run.json); lower sensor.sensitivity \
+             ({} V/(m/s²)) or raise sensor.adc_full_scale",
+            s.clipped_samples,
+            run.plan.samples,
+            100.0 * s.clipped_fraction,
+            sensor.adc_full_scale,
+            sensor.sensitivity,
+        )
+    })
 }

@@ -267,6 +267,7 @@ fn recording_sensor_acc_leaves_every_other_channel_bit_identical() {
             "{name}: the whole settle (shorter than 30 τ)"
         );
         assert_eq!(s.clipped_samples, 0);
+        assert_eq!(s.clipped_fraction, 0.0);
         let acc = with.channel("sensor.acc").unwrap();
         let rms = (acc.iter().map(|v| v * v).sum::<f64>() / acc.len() as f64).sqrt();
         println!("{name}: sensor.acc RMS {rms:.4e} m/s^2");
@@ -292,6 +293,10 @@ fn a_small_full_scale_clips_and_counts() {
     let counted = acc.iter().filter(|&&v| v == top || v == bottom).count() as u64;
     println!("clipped {} of {}", s.clipped_samples, acc.len());
     assert!(s.clipped_samples > 0);
+    assert_eq!(
+        s.clipped_fraction,
+        s.clipped_samples as f64 / acc.len() as f64
+    );
     // Every clipped sample sits on an end code (a sample may land there unclipped too).
     assert!(counted >= s.clipped_samples);
     for v in acc {
@@ -302,6 +307,42 @@ fn a_small_full_scale_clips_and_counts() {
             "sensor.acc is a whole number of steps"
         );
     }
+}
+
+#[test]
+fn the_clipped_fraction_is_the_count_over_the_recorded_samples() {
+    // The analog signal the ADC is fed (adc_bits = 0 records it) sets a full scale at half its
+    // peak voltage, so that part of the record clips; the count is then that of the samples
+    // whose code S a / q rounds beyond the end codes, and the fraction that count over the
+    // recorded samples (the pre-roll's not among them).
+    let mut config = Preset::Exp1.config();
+    config.sensor.adc_bits = 0;
+    let options = SimOptions::from(&config.simulation)
+        .with_duration(0.01)
+        .with_settle(0.05);
+    let analog = simulate(&config, &options, "sensor.acc");
+    let s = analog.stats.sensor.unwrap();
+    assert_eq!((s.clipped_samples, s.clipped_fraction), (0, 0.0));
+    let a = analog.channel("sensor.acc").unwrap();
+    let peak = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    config.sensor.adc_bits = 16;
+    config.sensor.adc_full_scale = 0.5 * config.sensor.sensitivity * peak;
+    let adc = Model::new(&config).unwrap().measurement().adc();
+    let max = adc.max_code() as f64;
+    let beyond = a
+        .iter()
+        .filter(|&&v| {
+            let c = (adc.sensitivity * v / adc.volts_per_count()).round();
+            !(-max - 1.0..=max).contains(&c)
+        })
+        .count() as u64;
+    let digital = simulate(&config, &options, "sensor.acc");
+    let s = digital.stats.sensor.unwrap();
+    let n = digital.channel("sensor.acc").unwrap().len();
+    println!("clipped {} of {n}", s.clipped_samples);
+    assert!(s.clipped_samples > 0 && s.clipped_samples < n as u64);
+    assert_eq!(s.clipped_samples, beyond);
+    assert_eq!(s.clipped_fraction, s.clipped_samples as f64 / n as f64);
 }
 
 #[test]

@@ -37,8 +37,12 @@ pub struct MeasurementChain {
 pub struct SensorStats {
     /// Samples run through the chain before the first recorded one (docs/model.md §14.6).
     pub preroll_samples: u64,
-    /// Recorded samples the ADC clipped.
+    /// Recorded samples the ADC clipped (at a code beyond its full scale, or NaN).
     pub clipped_samples: u64,
+    /// The share of the recorded samples the ADC clipped, `clipped_samples / samples recorded`,
+    /// 0 to 1 (0 for an empty record). Absent from a `run.json` older than it: read as 0.
+    #[serde(default)]
+    pub clipped_fraction: f64,
     /// The ADC step, m/s² per count.
     pub acceleration_per_count: f64,
     /// The ADC step, V per count.
@@ -112,6 +116,7 @@ impl MeasurementChain {
             )),
             adc: self.adc(),
             clipped: 0,
+            digitised: 0,
         }
     }
 }
@@ -126,6 +131,8 @@ pub struct SensorStream {
     antialias: antialias::SosFilter,
     adc: Adc,
     clipped: u64,
+    /// Samples digitised since the start or [`SensorStream::reset_clipped`].
+    digitised: u64,
 }
 
 impl SensorStream {
@@ -143,6 +150,7 @@ impl SensorStream {
     /// analog one without an ADC ([`Adc::is_ideal`]).
     pub fn push(&mut self, force: f64) -> f64 {
         let a = self.analog(force);
+        self.digitised += 1;
         if self.adc.is_ideal() {
             return a;
         }
@@ -156,8 +164,23 @@ impl SensorStream {
         self.clipped
     }
 
-    /// Forgets the clipped count (after the pre-roll).
+    /// Samples digitised so far ([`SensorStream::push`]ed, with or without an ADC).
+    pub fn digitised(&self) -> u64 {
+        self.digitised
+    }
+
+    /// The share of the samples digitised so far that were clipped, 0 to 1 (0 before any).
+    pub fn clipped_fraction(&self) -> f64 {
+        if self.digitised == 0 {
+            0.0
+        } else {
+            self.clipped as f64 / self.digitised as f64
+        }
+    }
+
+    /// Forgets the clipped and digitised counts (after the pre-roll).
     pub fn reset_clipped(&mut self) {
         self.clipped = 0;
+        self.digitised = 0;
     }
 }

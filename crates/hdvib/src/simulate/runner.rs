@@ -130,6 +130,7 @@ impl SensorTap {
         crate::sensor::SensorStats {
             preroll_samples: self.preroll as u64,
             clipped_samples: self.stream.clipped(),
+            clipped_fraction: self.stream.clipped_fraction(),
             acceleration_per_count: adc.acceleration_per_count(),
             volts_per_count: adc.volts_per_count(),
         }
