@@ -58,7 +58,8 @@ pub struct AnalyzeArgs {
     #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
     pub sidebands: u32,
     /// Print JSON: {"fn", "fc", "speed_estimated", "matched", "unmatched", "energy_share",
-    /// "amplitude_unit", "amplitude_convention"}.
+    /// "amplitude_unit", "amplitude_convention"}, and "warnings" when there are any (also
+    /// printed on stderr).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -128,6 +129,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     crate::interrupt::check()?;
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
     output::report(args.json, report, table)?;
     if let Some(staging) = staging {
         let dir = staging.dir();

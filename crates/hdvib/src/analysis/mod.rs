@@ -249,6 +249,12 @@ pub struct Report {
     pub amplitude_unit: Option<String>,
     /// What the amplitudes are.
     pub amplitude_convention: String,
+    /// What may be missing from `matched`, one sentence each, with what would fix it: e.g. a
+    /// record long enough by the Rayleigh criterion but too short for the peak finder to keep
+    /// two neighbouring lines apart ([`close_lines_warning`]). Empty (and absent from the JSON)
+    /// when there is nothing to say.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// What the amplitudes of a [`Report`] are.
@@ -295,6 +301,46 @@ fn matching_tolerance(tolerance_hz: Option<f64>, s: &Spectrum) -> Result<f64, An
         });
     }
     Ok(tolerance)
+}
+
+/// The warning of a record of `samples` samples at `sample_rate` Hz, windowed by `window`, that
+/// puts lines `spacing` Hz apart (the drive's fc or fo) fewer than 1.5 main-lobe half-widths
+/// apart ([`Window::main_lobe_half_width`], bins of `sample_rate / samples`), or `None`.
+///
+/// [`check_resolution`] passes such a record (the Rayleigh criterion: each line on the other's
+/// first null), but its lines are not kept apart by [`find_peaks`]: two Hann lines of a record of
+/// whole periods 2 bins apart both spill into the bin between them (half of each line's
+/// amplitude, with its phase), so that bin holds `|a1 + a2| / 2`, and the smaller line stands
+/// the 6 dB prominence above it only when the two phases nearly oppose. At 3 bins each bin between
+/// holds one line's half and the smaller stands 6.02 dB above it. The exp1 drive at 2 response
+/// periods is the case: C0 at n = 2 (100 Hz, 2.24e-4 m/s²) 2 bins from C− (100.5 Hz) for the
+/// circular-spline-fixed drive, 1.74e-4 m/s² between them (2.2 dB).
+pub fn close_lines_warning(
+    samples: usize,
+    sample_rate: f64,
+    window: Window,
+    spacing: f64,
+) -> Option<String> {
+    let half_width = window.main_lobe_half_width();
+    let bins = spacing * samples as f64 / sample_rate;
+    let needed_bins = 1.5 * half_width;
+    // A record of exactly 1.5 half-widths (3 response periods, Hann) passes despite rounding.
+    if !(bins.is_finite() && bins < needed_bins * (1.0 - 1e-9)) {
+        return None;
+    }
+    let needed = (needed_bins * sample_rate / spacing * (1.0 - 1e-12)).ceil();
+    Some(format!(
+        "record of {samples} samples ({} s) puts lines {} Hz apart only {} bins apart, less than \
+         1.5 times the {window} window's main-lobe half-width ({} bins): the bins between two \
+         such lines hold both, and the smaller is lost to the peak finder for most phases; a \
+         record of at least {} samples ({} s) keeps them apart",
+        crate::error::brief(samples as f64 / sample_rate),
+        crate::error::brief(spacing),
+        crate::error::brief(bins),
+        crate::error::brief(half_width),
+        crate::error::brief(needed),
+        crate::error::brief(needed / sample_rate),
+    ))
 }
 
 /// Refuses tooth counts `(nf, nc)` unless `0 < nf < nc <= 10000`.
@@ -387,6 +433,9 @@ pub fn analyze_spectrum(
 ) -> Result<Analysis, AnalysisError> {
     // The fc sidebands must be resolvable.
     check_resolution(samples, sample_rate, window, k.output_hz)?;
+    let warnings = close_lines_warning(samples, sample_rate, window, k.output_hz)
+        .into_iter()
+        .collect();
     let feature_options = features;
     let features = feature_lines(k, features).with_lines(fault_lines.to_vec());
     let tolerance = matching_tolerance(tolerance_hz, &s)?;
@@ -400,6 +449,7 @@ pub fn analyze_spectrum(
         energy_share: energy_share(&s, &features, tolerance),
         amplitude_unit: None,
         amplitude_convention: AMPLITUDE_CONVENTION.to_string(),
+        warnings,
     };
     Ok(Analysis {
         report,
@@ -409,4 +459,26 @@ pub fn analyze_spectrum(
         feature_options,
         tolerance,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn close_lines_warning_below_one_and_a_half_half_widths() {
+        // 1 Hz lines at 1 kHz: Hann needs 3 bins (3000 samples), Blackman-Harris 6 (6000).
+        assert!(close_lines_warning(2999, 1000.0, Window::Hann, 1.0).is_some());
+        assert_eq!(close_lines_warning(3000, 1000.0, Window::Hann, 1.0), None);
+        let w = close_lines_warning(4000, 1000.0, Window::BlackmanHarris, 1.0).unwrap();
+        assert!(
+            w.contains("only 4 bins apart")
+                && w.ends_with("at least 6000 samples (6 s) keeps them apart"),
+            "{w}"
+        );
+        assert_eq!(
+            close_lines_warning(6000, 1000.0, Window::BlackmanHarris, 1.0),
+            None
+        );
+    }
 }
