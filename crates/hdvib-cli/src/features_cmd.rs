@@ -66,8 +66,9 @@ pub struct FeaturesArgs {
     /// Highest order n of fn for the carriers and the odd orders.
     #[arg(long, value_name = "N", default_value_t = 10)]
     pub orders: u32,
-    /// Sidebands ±k·fc (k = 1..K) around each carrier, and output harmonics 1..K.
-    #[arg(long, value_name = "K", default_value_t = 4)]
+    /// Sidebands ±k·fc (k = 1..K) around each carrier, and output harmonics 1..K (the default
+    /// is `analyze`'s).
+    #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
     pub sidebands: u32,
     /// Harmonics of the meshing frequency.
     #[arg(long, value_name = "M", default_value_t = 2)]

@@ -62,7 +62,11 @@ enum Command {
     /// DIR receives run.json (what was run, and what each file holds) and response.npy: float64,
     /// shape (samples, channels), channels named DOF.QUANTITY with DOF in
     /// xw yw tw xf yf tf xc yc tc (w cam, f flexspline, c circular spline; t = torsion) and
-    /// QUANTITY disp, vel or acc (SI units: m, m/s, m/s^2; rad for torsion).
+    /// QUANTITY disp, vel or acc (SI units: m, m/s, m/s^2; rad for torsion); these 27 are the
+    /// default. Also on request (--channels): w.angle (the wave generator's angle, rad,
+    /// unwrapped), w.speed (its speed, rpm), tacho (a pulse train, simulation.tacho_ppr pulses
+    /// per revolution) and sensor.acc (the housing accelerometer after its noise, anti-alias
+    /// filter and ADC, m/s^2).
     ///
     /// Examples:
     ///   hdvib simulate --out out/exp1

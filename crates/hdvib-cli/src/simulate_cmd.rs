@@ -34,7 +34,8 @@ pub struct SimulateArgs {
     pub config: ConfigArgs,
     #[command(flatten)]
     pub out: OutArgs,
-    /// Channels to record, comma separated (default: all 27), e.g. yf.acc,xf.disp.
+    /// Channels to record, comma separated (default: the 27 DOF.QUANTITY channels), e.g.
+    /// yf.acc,xf.disp; w.angle, w.speed, tacho and sensor.acc only when listed.
     #[arg(long, value_name = "LIST")]
     pub channels: Option<String>,
     /// Data file format.
@@ -43,7 +44,9 @@ pub struct SimulateArgs {
     /// Precision of the data file's numbers (the manifest's `dtype`).
     #[arg(long, value_enum, default_value_t = DtypeArg::F64)]
     pub dtype: DtypeArg,
-    /// Also write this channel as 32-bit float WAV at the sample rate (e.g. yf.acc).
+    /// Also write this channel as a mono WAV at the sample rate (e.g. yf.acc): 32-bit float,
+    /// unscaled; for sensor.acc the ADC's codes as int16 or int24 PCM (sensor.adc_bits = 16 or
+    /// 24; 0, no ADC: float), run.json's `wav` giving the m/s^2 per count.
     #[arg(long, value_name = "CHANNEL")]
     pub wav: Option<String>,
     /// Refuse a run estimated to take more integration steps than this (settling included; the

@@ -380,6 +380,16 @@ fn help_teaches() {
     let text = String::from_utf8(o.stdout).unwrap();
     assert!(text.contains("hdvib simulate --out out/exp1"));
     assert!(text.contains("--set <KEY=VALUE>"));
+    // Every channel kind is named, and the WAV of sensor.acc is said to be integer PCM.
+    for channel in ["w.angle", "w.speed", "tacho", "sensor.acc"] {
+        assert!(text.contains(channel), "{channel} not in the help:\n{text}");
+    }
+    let wav = text.split("--wav <CHANNEL>").nth(1).unwrap();
+    let wav = wav.split("--max-steps").next().unwrap();
+    assert!(
+        wav.contains("sensor.acc") && wav.contains("int16") && wav.contains("int24"),
+        "{wav}"
+    );
     let list = String::from_utf8(hdvib(&["config", "list"]).stdout).unwrap();
     assert_eq!(list.lines().count(), 4);
 }
@@ -404,7 +414,15 @@ fn features_lists_the_paper_carriers() {
         let hz = find(family, 4, 0).unwrap();
         assert!((hz - paper).abs() < 0.06, "{family}: {hz}");
     }
-    assert!(find("C0", 4, 4).is_some() && find("C0", 4, 5).is_none());
+    // The default sidebands are analyze's (hdvib::analysis::DEFAULT_SIDEBANDS = 6): k = 1..6.
+    assert!(find("C0", 4, 6).is_some() && find("C0", 4, 7).is_none());
+    let fc_lines = v["lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|l| l["family"] == "fc")
+        .count();
+    assert_eq!(fc_lines, 6);
     let table =
         String::from_utf8(hdvib(&["features", "--rpm", "4000", "--teeth", "200,202"]).stdout)
             .unwrap();

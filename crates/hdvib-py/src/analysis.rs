@@ -114,12 +114,12 @@ pub fn read<'py>(
 ///
 /// `rpm`: input speed (rpm); `teeth`: `(nf, nc)`; `fixed`: `"flexspline"` (default; the
 /// paper's rig) or `"circular-spline"`; `orders`: highest order n of fn (10); `sidebands`:
-/// K of `±k fc`, k = 1..K, and of the output harmonics (4); `mesh_harmonics` (2); `faults`: a
-/// `Config` whose `faults` (and `rollers.orbit`) add the fault families (`tooth`, `crack`,
+/// K of `±k fc`, k = 1..K, and of the output harmonics (6: `hdvib::analysis::DEFAULT_SIDEBANDS`,
+/// as `analyze`); `mesh_harmonics` (2); `faults`: a `Config` whose `faults` (and `rollers.orbit`) add the fault families (`tooth`, `crack`,
 /// `BPFO`, `BPFI`, `BSF`, `cage`; docs/model.md §13.5) with `fault_harmonics` harmonics (5) and
 /// `fault_sidebands` sidebands of their modulation (6), as `hdvib features --faults`.
 #[pyfunction]
-#[pyo3(signature = (rpm, teeth = (200, 202), fixed = "flexspline", orders = 10, sidebands = 4, mesh_harmonics = 2, faults = None, fault_harmonics = 5, fault_sidebands = 6))]
+#[pyo3(signature = (rpm, teeth = (200, 202), fixed = "flexspline", orders = 10, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, mesh_harmonics = 2, faults = None, fault_harmonics = 5, fault_sidebands = 6))]
 #[allow(clippy::too_many_arguments)]
 pub fn features(
     py: Python<'_>,

@@ -98,7 +98,7 @@ def features(
     teeth: Tuple[int, int] = (200, 202),
     fixed: str = "flexspline",
     orders: int = 10,
-    sidebands: int = 4,
+    sidebands: int = 6,
     mesh_harmonics: int = 2,
     faults: Optional[Config] = None,
     fault_harmonics: int = 5,
