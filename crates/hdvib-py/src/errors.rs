@@ -2,6 +2,8 @@
 //! inheritance is plain: `ConfigError(HdvibError, ValueError)`); the bindings raise them by name
 //! with the one-line messages of the command line.
 
+use std::path::Path;
+
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
@@ -82,4 +84,62 @@ pub fn simulate(e: &hdvib::SimulateError) -> PyErr {
         _ => Kind::Simulation,
     };
     error(kind, message)
+}
+
+/// A message of `hdvib-io` (written in the command line's terms) in the terms of a Python call:
+/// `--force` becomes `force=True`, `--resume` `resume=True`, `--shard K/N` `shard="K/N"` and
+/// `--out` `out_name` (the call's argument naming the directory, e.g. `out` or `dir`). The
+/// directory `path`, wherever the message shows it, is kept as it is, whatever it holds.
+pub fn python_terms(message: &str, out_name: &str, path: &Path) -> String {
+    let shown = path.display().to_string();
+    if shown.is_empty() {
+        return keywords(message, out_name);
+    }
+    message
+        .split(shown.as_str())
+        .map(|piece| keywords(piece, out_name))
+        .collect::<Vec<_>>()
+        .join(&shown)
+}
+
+/// [`python_terms`] of a piece of a message that does not show the directory.
+fn keywords(text: &str, out_name: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find("--") {
+        let before = rest[..at].chars().next_back().or(out.chars().next_back());
+        let starts_word = before.is_none_or(char::is_whitespace);
+        out.push_str(&rest[..at]);
+        let after = &rest[at + 2..];
+        let len = after
+            .find(|c: char| !(c.is_ascii_lowercase() || c == '-'))
+            .unwrap_or(after.len());
+        let flag = &after[..len];
+        let tail = &after[len..];
+        rest = tail;
+        if !starts_word {
+            out.push_str("--");
+            out.push_str(flag);
+            continue;
+        }
+        match flag {
+            "force" => out.push_str("force=True"),
+            "resume" => out.push_str("resume=True"),
+            "out" => out.push_str(out_name),
+            "shard" if tail.starts_with(' ') => {
+                let value = &tail[1..];
+                let end = value
+                    .find(|c: char| c.is_whitespace() || matches!(c, ',' | ';' | ')'))
+                    .unwrap_or(value.len());
+                out.push_str(&format!("shard=\"{}\"", &value[..end]));
+                rest = &value[end..];
+            }
+            _ => {
+                out.push_str("--");
+                out.push_str(flag);
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }

@@ -20,7 +20,8 @@ use pyo3::types::{PyDict, PySlice, PyString};
 use pyo3::IntoPyObjectExt;
 
 use crate::config::PyConfig;
-use crate::{convert, errors};
+use crate::convert;
+use crate::errors::{self, Kind};
 
 /// How often, at most, a running simulation takes the GIL to look for a signal (Ctrl-C).
 pub(crate) const SIGNAL_CHECK: Duration = Duration::from_millis(50);
@@ -256,9 +257,10 @@ impl Run {
 
     /// Writes the run into the directory `dir` exactly as `hdvib simulate --out dir` would:
     /// `response.npy` (or `response.csv` with `format="csv"`), `<wav>.wav` with `wav="yf.acc"`
-    /// (that channel as mono 32-bit float WAV), and `run.json`. Written atomically (a staging
-    /// directory renamed into place); an existing non-empty `dir` is refused unless `force` and
-    /// it holds an earlier hdvib output. `dtype="f32"` writes the data file in float32 (as
+    /// (that channel as mono WAV: 32-bit float, or int16/int24 PCM for `sensor.acc`), and
+    /// `run.json`. Written atomically (a staging directory renamed into place); an existing
+    /// non-empty `dir` is refused unless `force` and it holds an earlier hdvib output (the
+    /// message says `force=True`, not the command line's `--force`). `dtype="f32"` writes the data file in float32 (as
     /// `hdvib simulate --dtype f32`). Raises `OutputError` (or `ConfigError` for a bad `wav`,
     /// `OptionError` for a bad `format` or `dtype`).
     #[pyo3(signature = (dir, format = "npy", wav = None, force = false, dtype = "f64"))]
@@ -324,7 +326,12 @@ impl Run {
             write_json(&staging.path("run.json"), &manifest)?;
             staging.commit()
         })
-        .map_err(errors::io)
+        .map_err(|e| match e {
+            hdvib_io::Error::Write(m) => {
+                errors::error(Kind::Output, errors::python_terms(&m, "dir", &dir))
+            }
+            e => errors::io(e),
+        })
     }
 
     /// The column of the channel `name` (e.g. `"yf.acc"`): a view into `data`, no copy.

@@ -16,11 +16,14 @@ use crate::errors::{self, Kind};
 use crate::run::{bar, SIGNAL_CHECK};
 
 /// A sweep error: a spec that cannot be read or is not valid is a `ConfigError`, an output that
-/// cannot be written an `OutputError`.
-fn sweep_error(e: hdvib_io::Error) -> PyErr {
-    match e {
+/// cannot be written an `OutputError`, its message in the terms of `hdvib.sweep` (`out`,
+/// `resume=True`, `force=True`, `shard="K/N"` for the command line's `--out`, `--resume`, ...).
+fn sweep_error(out: &Path) -> impl Fn(hdvib_io::Error) -> PyErr + '_ {
+    move |e| match e {
         hdvib_io::Error::Read(m) => errors::error(Kind::Config, m),
-        hdvib_io::Error::Write(m) => errors::error(Kind::Output, m),
+        hdvib_io::Error::Write(m) => {
+            errors::error(Kind::Output, errors::python_terms(&m, "out", out))
+        }
     }
 }
 
@@ -33,7 +36,7 @@ fn shard_of(shard: Option<&str>) -> PyResult<Shard> {
 }
 
 fn parse(name: &str, text: &str, base: &str) -> PyResult<Sweep> {
-    sweep::parse_spec(name, text, Path::new(base)).map_err(sweep_error)
+    sweep::parse_spec(name, text, Path::new(base)).map_err(sweep_error(Path::new(base)))
 }
 
 /// The index as `(columns, rows)`: the columns of `cases.csv`, and per case its cells as
@@ -123,7 +126,7 @@ pub fn _sweep_run(
     }
     let outcome = result
         .map_err(|_| errors::error(Kind::Simulation, "a sweep thread panicked (bug)"))?
-        .map_err(sweep_error)?;
+        .map_err(sweep_error(&out))?;
     table(py, &sweep, &outcome.rows)
 }
 
@@ -143,8 +146,8 @@ pub fn _sweep_prepare(
     force: bool,
 ) -> PyResult<Vec<usize>> {
     let sweep = parse(name, text, base)?;
-    let rows =
-        sweep::prepare(&sweep, text, &out, shard_of(shard)?, resume, force).map_err(sweep_error)?;
+    let rows = sweep::prepare(&sweep, text, &out, shard_of(shard)?, resume, force)
+        .map_err(sweep_error(&out))?;
     Ok(rows
         .iter()
         .filter(|r| r.status == Status::Pending)
@@ -169,7 +172,7 @@ pub fn _sweep_case(py: Python<'_>, out: PathBuf, index: usize) -> PyResult<Strin
         let row = sweep::run_case(&sweep, &out, index, &|| false)?;
         Ok(row.map_or("pending", |r| r.status.name()).to_string())
     })
-    .map_err(sweep_error)
+    .map_err(sweep_error(&out))
 }
 
 /// Writes the index of the sweep in `out` (`cases.csv`, the final `run.json`) from its cases'
@@ -195,7 +198,7 @@ pub fn _sweep_finish(
             )?;
             Ok((sweep, rows))
         })
-        .map_err(sweep_error)?;
+        .map_err(sweep_error(&out))?;
     table(py, &sweep, &rows)
 }
 

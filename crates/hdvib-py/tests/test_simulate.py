@@ -115,12 +115,15 @@ def test_bad_channels_and_outputs(cli_error, tmp_path):
     (tmp_path / "mine" / "notes.txt").write_text("keep")
     with pytest.raises(hdvib.OutputError) as e:
         r.save(tmp_path / "mine")
-    assert str(e.value) == cli_error("simulate", "--set", "simulation.periods=1", "--out", tmp_path / "mine")
+    # The command line's message, in the terms of save(): its dir and force=True.
+    cli_msg = cli_error("simulate", "--set", "simulation.periods=1", "--out", tmp_path / "mine")
+    assert "--out" in cli_msg and "--force" in cli_msg
+    assert str(e.value) == cli_msg.replace("--out ", "dir ", 1).replace("--force", "force=True")
     with pytest.raises(hdvib.OutputError, match="not an hdvib output"):
         r.save(tmp_path / "mine", force=True)
     assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"
     r.save(tmp_path / "out")
-    with pytest.raises(hdvib.OutputError, match="--force"):
+    with pytest.raises(hdvib.OutputError, match="pass force=True to replace it"):
         r.save(tmp_path / "out")
     r.save(tmp_path / "out", force=True)
     with pytest.raises(hdvib.OptionError):

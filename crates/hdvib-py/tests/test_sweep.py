@@ -1,18 +1,21 @@
 """hdvib.sweep: the command line's sweep, here and on a Dask cluster, bit for bit."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
 import sys
+import re
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import hdvib
 from hdvib import _sweep as sweep_module
-from conftest import start_script
+from conftest import REPO, start_script
 
 # Six short cases (0.1 s records), two of which fail (a negative stiffness).
 SPEC = """
@@ -57,10 +60,45 @@ def same_sweep(a, b, cases=CASES):
             assert data(a, c) == data(b, c), c
 
 
+# What two runs of one sweep may write differently (docs/sweeps.md): the wall times, the sweep's
+# `jobs` and the lock's process id.
+TIMES = {"wall_s", "wall_time_s"}
+
+
+def same_files(a, b):
+    """Every file of sweep directory `a` is in `b` and the same byte for byte, but for the
+    wall times, run.json's `jobs` and the lock."""
+    def files(d):
+        return sorted(str(p.relative_to(d)) for p in Path(d).rglob("*") if p.is_file())
+
+    assert files(a) == files(b)
+    for name in files(a):
+        x, y = (Path(d) / name for d in (a, b))
+        if name == ".hdvib-sweep.lock":
+            continue
+        if name == "cases.csv":
+            assert index(a) == index(b)
+        elif name.endswith(".json"):
+            drop = TIMES | ({"jobs"} if name == "run.json" else set())
+
+            def strip(v):
+                v = {k: w for k, w in v.items() if k not in drop}
+                # A case's run.json holds a wall time, so its size may differ by a digit.
+                v.get("file_sizes", {}).pop("run.json", None)
+                return v
+
+            vx, vy = (strip(json.loads(p.read_text())) for p in (x, y))
+            assert vx == vy, name
+            assert x.read_text().count("\n") == y.read_text().count("\n"), name
+        else:
+            assert x.read_bytes() == y.read_bytes(), name
+
+
 def test_a_python_sweep_writes_what_the_cli_writes(cli, spec, tmp_path):
     cli("sweep", spec, "-q", "--out", tmp_path / "cli")
     table = hdvib.sweep(spec, tmp_path / "py", jobs=2)
     same_sweep(tmp_path / "cli", tmp_path / "py")
+    same_files(tmp_path / "cli", tmp_path / "py")
     # The index as a table: the columns of cases.csv, numbers as numbers, NaN where it is empty.
     columns = index(tmp_path / "cli")[0]
     assert list(table.columns) == columns[:5] + ["wall_s"] + columns[5:]
@@ -98,7 +136,7 @@ def test_resume_and_shards_give_the_whole_sweep(cli, spec, tmp_path):
     name, text, base = sweep_module._source(spec)
     assert hdvib._hdvib._sweep_prepare(name, text, base, part) == list(range(6))
     assert hdvib._hdvib._sweep_case(part, 3) == "ok"
-    with pytest.raises(hdvib.OutputError, match="pass --resume"):
+    with pytest.raises(hdvib.OutputError, match="pass resume=True"):
         hdvib.sweep(spec, part)
     hdvib.sweep(spec, part, resume=True)
     same_sweep(whole, part)
@@ -178,3 +216,84 @@ def test_a_dask_cluster_runs_the_cases_bit_identical_to_the_serial_run(tmp_path)
         assert len(client.scheduler_info()["workers"]) == 2
     assert list(table["status"]) == ["ok"] * 4
     same_sweep(serial, tmp_path / "dask", cases=CASES[:4])
+    same_files(serial, tmp_path / "dask")
+
+
+def test_a_rerun_names_the_python_arguments_not_the_cli_flags(cli_error, spec, tmp_path):
+    out = tmp_path / "out"
+    hdvib.sweep(spec, out, shard="1/2")
+    # The command line's message names its flags; hdvib.sweep's the same words with its keywords.
+    cli_msg = cli_error("sweep", spec, "-q", "--shard", "1/2", "--out", out)
+    assert cli_msg == f"--out {out}: holds a sweep already; pass --resume to finish it, or --force to replace it"
+    expected = f"out {out}: holds a sweep already; pass resume=True to finish it, or force=True to replace it"
+    with pytest.raises(hdvib.OutputError) as e:
+        hdvib.sweep(spec, out, shard="1/2")
+    assert str(e.value) == expected
+    # Through the Dask path's preparation too.
+    name, text, base = sweep_module._source(spec)
+    with pytest.raises(hdvib.OutputError) as e:
+        hdvib._hdvib._sweep_prepare(name, text, base, str(out), "1/2")
+    assert str(e.value) == expected
+    with pytest.raises(hdvib.OutputError) as e:
+        hdvib.sweep(spec, out, shard="2/2", resume=True)
+    assert str(e.value) == (
+        f'out {out}: holds shard 1/2 of this sweep, not 2/2; resume it with shard="1/2", or give '
+        "each shard its own directory"
+    )
+    with pytest.raises(hdvib.OutputError) as e:
+        hdvib.sweep(SPEC.replace("0.1", "0.2"), out, shard="1/2", resume=True)
+    assert str(e.value) == (
+        f"out {out}: holds a different sweep (another spec, config or case list), so resume=True "
+        "cannot continue it; use another out, or force=True to replace it"
+    )
+    (out / "notes.txt").write_text("keep")
+    with pytest.raises(hdvib.OutputError) as e:
+        hdvib.sweep(spec, out, shard="1/2", force=True)
+    assert str(e.value) == (
+        f"out {out}: {out / 'notes.txt'} is not part of the sweep hdvib wrote there, so force=True "
+        "will not replace the directory; move it out, or choose another out"
+    )
+    (out / "notes.txt").unlink()
+    # A directory whose own name looks like a flag is shown as it is.
+    odd = tmp_path / "a --force b"
+    hdvib.sweep(spec, odd, shard="1/2")
+    with pytest.raises(hdvib.OutputError) as e:
+        hdvib.sweep(spec, odd, shard="1/2")
+    assert str(e.value) == expected.replace(str(out), str(odd))
+    hdvib.sweep(spec, out, shard="1/2", resume=True)
+    hdvib.sweep(spec, out, shard="1/2", force=True)
+
+
+def docs_dask_example():
+    """The Python block of docs/python.md's "Sweeps from Python"."""
+    text = (REPO / "docs" / "python.md").read_text()
+    section = text.split("## Sweeps from Python", 1)[1].split("\n## ", 1)[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) == 1, blocks
+    return blocks[0]
+
+
+def test_the_docs_dask_example_runs_as_a_script(tmp_path):
+    if os.environ.get("HDVIB_REQUIRE_DASK"):
+        import distributed  # noqa: F401
+    else:
+        pytest.importorskip("distributed")
+    script = tmp_path / "speeds.py"
+    script.write_text(docs_dask_example())
+    run = lambda: subprocess.run(  # noqa: E731
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=1200
+    )
+    p = run()
+    assert p.returncode == 0, p.stderr
+    # The table it prints: six cases, their speeds, and both sweeps' files the same.
+    rows = [line.split() for line in p.stdout.strip().splitlines()[1:]]
+    assert [float(r[1]) for r in rows] == [1000.0] * 2 + [2000.0] * 2 + [3000.0] * 2, p.stdout
+    assert all(float(r[2]) > 0 and float(r[3]) > 0 for r in rows), p.stdout
+    same_sweep(tmp_path / "out" / "speeds", tmp_path / "out" / "speeds-dask")
+    # Run again, it is refused in Python's terms.
+    p = run()
+    assert p.returncode == 1
+    assert p.stderr.strip().splitlines()[-1] == (
+        f"hdvib.errors.OutputError: out {tmp_path / 'out' / 'speeds'}: holds a sweep already; "
+        "pass resume=True to finish it, or force=True to replace it"
+    ), p.stderr

@@ -9,7 +9,10 @@ Without a client the cases run here, in parallel (``jobs`` at a time, default on
 a ``dask.distributed.Client`` they are mapped over the cluster's workers: each worker runs its
 cases through this package and writes its case directories into ``out`` (which must therefore be
 on a file system every worker sees, and is made absolute here), then the index is gathered from
-the cases' records. Both give the same files, bit for bit, as the command line.
+the cases' records. Both give the same files, byte for byte, as the command line, but for the
+wall times (``wall_s`` in ``cases.csv`` and each ``case.json``, ``wall_time_s`` in each
+``run.json``, and so the size of a case's ``run.json`` in its ``case.json``), the sweep's ``run.json`` ``jobs`` (``null`` when a cluster ran the cases) and the
+process id in ``.hdvib-sweep.lock``.
 """
 
 import os
