@@ -143,4 +143,140 @@ fn quick_reproduction_writes_a_self_contained_report() {
     );
     // The run's wall time is recorded (benchmarks, not tests, judge it).
     assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
+
+    honest_claims(&html, &s);
+}
+
+/// The report claims no more than it compares (issue 24, items 7-9): the title does not say
+/// "reproduced", the comparisons with the paper are listed with tolerance and source apart from
+/// hdvib's checks against itself, assumed tooth counts are marked, `adc_bits = 0` is not called
+/// assumed, and the lift's departure from the housing's |H| is stated as summary.json has it.
+fn honest_claims(html: &str, s: &serde_json::Value) {
+    let h1 = &html[html.find("<h1>").unwrap()..html.find("</h1>").unwrap()];
+    assert!(!h1.to_lowercase().contains("reproduced"), "{h1}");
+    assert!(h1.contains("re-run and compared"), "{h1}");
+    for needle in [
+        "id=\"compared\">What is compared with the paper</h2>",
+        "<h3>Against the paper</h3>",
+        "Internal consistency checks (hdvib against hdvib)",
+        "exact solution (harmonic balance) vs simulation",
+        "F1 × FRF (theory) vs simulation",
+        "Not compared with the paper",
+    ] {
+        assert!(html.contains(needle), "no {needle}");
+    }
+    assert!(!html.contains("Checks at a glance"));
+
+    // Every comparison with the paper names its source and tolerance and is judged by it.
+    let comparisons = s["paper_comparisons"].as_array().unwrap();
+    for c in comparisons {
+        let (paper, hdvib, tol) = (
+            c["paper"].as_f64().unwrap(),
+            c["hdvib"].as_f64().unwrap(),
+            c["tolerance"].as_f64().unwrap(),
+        );
+        assert_eq!(c["agrees"], (hdvib - paper).abs() <= tol, "{c}");
+        assert!(!c["source"].as_str().unwrap().is_empty(), "{c}");
+        assert_eq!(c["read"], "printed as a number", "{c}");
+    }
+    let find = |experiment: &str, quantity: &str| {
+        comparisons
+            .iter()
+            .find(|c| c["experiment"] == experiment && c["quantity"] == quantity)
+            .unwrap_or_else(|| panic!("no comparison of {quantity} in {experiment}"))
+    };
+    // The 18 printed carriers agree within 0.06 Hz; the model has no mode near 1008 Hz, and
+    // its kwfy holds one even order below 700 Hz, not Fig. 12's seven.
+    let carriers = comparisons
+        .iter()
+        .filter(|c| c["quantity"].as_str().unwrap().starts_with("carrier "))
+        .collect::<Vec<_>>();
+    assert_eq!(carriers.len(), 18);
+    assert!(carriers
+        .iter()
+        .all(|c| c["agrees"] == true && c["tolerance"] == 0.06));
+    assert_eq!(find("exp1", "meshing frequency")["paper"], 10_000.0);
+    let resonance = find(
+        "exp1 (model)",
+        "the model's natural frequency nearest the rig's measured resonance",
+    );
+    assert_eq!(resonance["paper"], 1008.0);
+    assert_eq!(resonance["hdvib"], s["modes"]["nearest_mode_hz"]);
+    assert_eq!(resonance["agrees"], false);
+    let orders = find("exp1", "even orders of fn in kwfy below 700 Hz (Fig. 12b)");
+    assert_eq!(
+        (orders["paper"].as_f64(), orders["agrees"].as_bool()),
+        (Some(7.0), Some(false))
+    );
+    for e in ["exp1", "exp2", "exp3", "exp4"] {
+        assert_eq!(find(e, "output frequency fc")["source"], "Table 5");
+    }
+    assert!(!s["not_compared"].as_array().unwrap().is_empty());
+
+    // Exp. 3 and 4's tooth counts are assumed, and marked so; Exp. 1 and 2's are the paper's.
+    let experiments = s["experiments"].as_array().unwrap();
+    let assumed: Vec<bool> = experiments
+        .iter()
+        .map(|e| e["teeth_assumed"].as_bool().unwrap())
+        .collect();
+    assert_eq!(assumed, [false, false, true, true]);
+    for (preset, teeth) in [("exp3", "100/102"), ("exp4", "240/242")] {
+        assert!(
+            html.contains(&format!("({teeth} teeth, assumed)")),
+            "{preset}"
+        );
+        assert!(
+            html.contains(&format!("{preset} ({teeth} teeth, assumed)")),
+            "{preset}"
+        );
+        assert!(
+            html.contains(&format!(
+                "<code>drive.circular_spline_teeth</code> ({preset})"
+            )),
+            "{preset} has no row in the parameter table"
+        );
+    }
+    assert!(!html.contains("200/202 teeth, assumed"));
+
+    // sensor.adc_bits = 0 is "no ADC", not an assumed value.
+    let adc = s["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["key"] == "sensor.adc_bits")
+        .unwrap();
+    assert_eq!(
+        (adc["value"].as_str(), adc["assumed"].as_bool()),
+        (Some("0"), Some(false))
+    );
+    assert!(
+        adc["source"].as_str().unwrap().starts_with("no ADC"),
+        "{adc}"
+    );
+
+    // The lift's departure from |H|, per carrier group and as the report states it.
+    assert!(!html.contains("follows the housing's |H|"));
+    for e in &experiments[..2] {
+        let h = &e["housing"];
+        let split = h["lift_split_order"].as_u64().unwrap();
+        let (mut low, mut high) = (0.0f64, 0.0f64);
+        for g in h["groups"].as_array().unwrap() {
+            let d = g["gain_db"].as_f64().unwrap() - g["frf_db"].as_f64().unwrap();
+            assert_eq!(g["lift_minus_frf_db"].as_f64().unwrap(), d, "{g}");
+            if g["order"].as_u64().unwrap() <= split {
+                low = low.max(d.abs());
+            } else {
+                high = high.max(d.abs());
+            }
+        }
+        assert_eq!(h["lift_error_low_db"].as_f64().unwrap(), low);
+        assert_eq!(h["lift_error_high_db"].as_f64().unwrap(), high);
+        // The groups the excitation reaches directly sit some 3 dB off |H|, the rest within 1.5.
+        assert!((2.5..3.5).contains(&low) && high < 1.5, "{low} {high}");
+        let stated = format!(
+            "in {}, it follows |H| to within {high:.2} dB for n > {split} and departs from it by up to {low:.2} dB for n ≤ {split}",
+            e["preset"].as_str().unwrap()
+        );
+        assert!(html.contains(&stated), "the report does not say: {stated}");
+    }
 }

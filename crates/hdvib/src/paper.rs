@@ -26,7 +26,19 @@ pub struct Experiment {
     pub output_hz: f64,
     /// Modulation frequency the paper reads off the spectrum, Hz.
     pub modulation_hz: f64,
+    /// Where the preset's tooth counts come from: the paper's text (Exp. 1 and 2, the drive of
+    /// Sec. 5.1 and 6 with 200 and 202 teeth), or assumed (Exp. 3 and 4: Table 5 gives only
+    /// the ratio, docs/model.md §11 assumes the usual two-tooth difference).
+    pub teeth_source: &'static str,
+    /// True when the paper does not give the tooth counts (Exp. 3 and 4).
+    pub teeth_assumed: bool,
 }
+
+/// [`Experiment::teeth_source`] of Exp. 1 and 2.
+const TEETH_GIVEN: &str = "paper Sec. 5.1 and 6 (200 and 202 teeth)";
+/// [`Experiment::teeth_source`] of Exp. 3 and 4.
+const TEETH_ASSUMED: &str =
+    "assumed: Table 5 gives only the ratio; the usual two-tooth difference (docs/model.md §10)";
 
 /// Table 5 (Sec. 6), with the modulation frequencies of Sec. 6.1-6.2.
 pub const EXPERIMENTS: [Experiment; 4] = [
@@ -37,6 +49,8 @@ pub const EXPERIMENTS: [Experiment; 4] = [
         input_hz: 50.00,
         output_hz: 0.4950,
         modulation_hz: 0.495,
+        teeth_source: TEETH_GIVEN,
+        teeth_assumed: false,
     },
     Experiment {
         preset: Preset::Exp2,
@@ -45,6 +59,8 @@ pub const EXPERIMENTS: [Experiment; 4] = [
         input_hz: 66.67,
         output_hz: 0.6601,
         modulation_hz: 0.66,
+        teeth_source: TEETH_GIVEN,
+        teeth_assumed: false,
     },
     Experiment {
         preset: Preset::Exp3,
@@ -53,6 +69,8 @@ pub const EXPERIMENTS: [Experiment; 4] = [
         input_hz: 50.00,
         output_hz: 0.9804,
         modulation_hz: 0.98,
+        teeth_source: TEETH_ASSUMED,
+        teeth_assumed: true,
     },
     Experiment {
         preset: Preset::Exp4,
@@ -61,6 +79,8 @@ pub const EXPERIMENTS: [Experiment; 4] = [
         input_hz: 50.00,
         output_hz: 0.4132,
         modulation_hz: 0.41,
+        teeth_source: TEETH_ASSUMED,
+        teeth_assumed: true,
     },
 ];
 
@@ -124,6 +144,15 @@ pub const RIG_RESONANCE_HZ: f64 = 1008.0;
 
 /// The meshing frequency of Exp. 1 that the paper finds almost absent from the measurement, Hz.
 pub const MESH_HZ_EXP1: f64 = 10_000.0;
+
+/// Fig. 12 (Sec. 5.1, text): the equivalent stiffnesses of EFS-EC at 3000 rpm hold "direct
+/// components and harmonics of seven orders whose fundamental frequency is twice the input
+/// frequency" within this band, Hz.
+pub const ROLLER_BAND_HZ: f64 = 700.0;
+
+/// The number of even orders of fn the text of Sec. 5.1 counts in Fig. 12 below
+/// [`ROLLER_BAND_HZ`].
+pub const ROLLER_ORDERS_BELOW_BAND: u32 = 7;
 
 #[cfg(test)]
 mod tests {

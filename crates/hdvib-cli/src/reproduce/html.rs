@@ -59,22 +59,24 @@ pub fn render(s: &Summary, files: &[FileEntry], theory: &[String], both_scales: 
     let mut o = String::new();
     let _ = write!(
         o,
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>hdvib reproduce</title><style>{STYLE}</style></head><body>\n"
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>hdvib reproduce: the paper's experiments re-run and compared</title><style>{STYLE}</style></head><body>\n"
     );
     let _ = writeln!(
         o,
-        "<h1>He et al. (Machines 2025, 13, 1083) reproduced with hdvib {}</h1>",
+        "<h1>He et al. (Machines 2025, 13, 1083) and hdvib {}: the paper's experiments re-run and compared</h1>",
         esc(&s.hdvib_version)
     );
     let _ = writeln!(
         o,
         "<p>Mode: <b>{}</b>; wall time {:.1} s. Every number below is in <a href=\"summary.json\">summary.json</a>. \
-         The model is docs/model.md's reading of the paper; where the paper gives no value hdvib assumes one (marked in the parameter table).</p>",
+         The model is docs/model.md's reading of the paper; where the paper gives no value hdvib assumes one (marked in the parameter table). \
+         Only the numbers the paper prints are compared with it (What is compared with the paper); the rest of the report checks hdvib against itself and its theory.</p>",
         esc(&s.mode),
         s.wall_time_s
     );
 
     contents(&mut o);
+    compared_section(&mut o, s);
     checks(&mut o, s);
     parameters(&mut o, s);
     theory_section(&mut o, theory);
@@ -98,7 +100,7 @@ pub fn render(s: &Summary, files: &[FileEntry], theory: &[String], both_scales: 
 fn contents(o: &mut String) {
     let _ = writeln!(
         o,
-        "<nav><ol><li><a href=\"#checks\">Checks at a glance</a></li><li><a href=\"#parameters\">Parameters</a></li>\
+        "<nav><ol><li><a href=\"#compared\">What is compared with the paper</a></li><li><a href=\"#checks\">Internal consistency checks</a></li><li><a href=\"#parameters\">Parameters</a></li>\
          <li><a href=\"#theory\">Theory line spectra (Fig. 10-11)</a></li><li><a href=\"#stiffness\">Contact stiffness (Fig. 12)</a></li>\
          <li><a href=\"#simulation\">Simulated response (Fig. 13-14)</a></li><li><a href=\"#agreement\">Theory vs simulation</a></li>\
          <li><a href=\"#experiments\">Experiments 1-4 (Fig. 17-20)</a></li><li><a href=\"#peaks\">Reported peaks vs hdvib</a></li><li><a href=\"#housing\">Housing sensor (Fig. 21-22)</a></li>\
@@ -107,13 +109,60 @@ fn contents(o: &mut String) {
     );
 }
 
+/// An experiment's name, with its tooth counts marked where they are assumed.
+fn experiment_name(e: &ExperimentResult) -> String {
+    if e.teeth_assumed {
+        format!("{} ({}/{} teeth, assumed)", e.preset, e.teeth.0, e.teeth.1)
+    } else {
+        e.preset.clone()
+    }
+}
+
+/// "What is compared with the paper": every printed number of the paper beside hdvib's, with
+/// its tolerance and source, then what is not compared.
+fn compared_section(o: &mut String, s: &Summary) {
+    let agree = s.paper_comparisons.iter().filter(|c| c.agrees).count();
+    let _ = writeln!(o, "<h2 id=\"compared\">What is compared with the paper</h2><h3>Against the paper</h3>\
+        <p>The paper is the independent reference here: every number the paper's text or tables print that an hdvib result can be set beside. \
+        Each paper value is read as printed in the text or a table; none is read off a figure. {agree} of {} agree within their tolerance.</p>\
+        <table><tr><th class=\"l\">experiment</th><th class=\"l\">quantity</th><th>paper</th><th>hdvib</th><th>|hdvib − paper|</th><th>tolerance</th><th class=\"l\">unit</th><th class=\"l\">agrees</th><th class=\"l\">paper's source (how read)</th><th class=\"l\">why this tolerance</th></tr>",
+        s.paper_comparisons.len());
+    for c in &s.paper_comparisons {
+        let _ = writeln!(
+            o,
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{:.5}</td><td>{:.2e}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"l\">{} ({})</td><td class=\"l\">{}</td></tr>",
+            esc(&c.experiment),
+            esc(&c.quantity),
+            c.paper,
+            c.hdvib,
+            (c.hdvib - c.paper).abs(),
+            c.tolerance,
+            esc(&c.unit),
+            if c.agrees { "yes" } else { "<b>no</b>" },
+            esc(&c.source),
+            esc(&c.read),
+            esc(&c.tolerance_reason)
+        );
+    }
+    let _ = writeln!(o, "</table><p>Not compared with the paper:</p><ul>");
+    for n in &s.not_compared {
+        let _ = writeln!(o, "<li>{}</li>", esc(n));
+    }
+    let _ = writeln!(o, "</ul>");
+}
+
 fn checks(o: &mut String, s: &Summary) {
-    let _ = writeln!(o, "<h2 id=\"checks\">Checks at a glance</h2><table><tr><th class=\"l\">experiment</th><th>peaks matched</th><th>carrier energy share</th><th>mesh line [dB]</th><th>odd orders [dB]</th><th>F1 × FRF: median |error| [dB]</th><th>exact solution vs simulation</th><th>x/y share lines</th></tr>");
+    let _ = writeln!(o, "<h2 id=\"checks\">Internal consistency checks (hdvib against hdvib)</h2>\
+        <p>These compare hdvib with itself or with the theory it implements, not with the paper (for that, see What is compared with the paper above). \
+        Each column names what it sets against what.</p>\
+        <table><tr><th class=\"l\">experiment</th><th>simulated peaks matched to hdvib's feature lines</th><th>carrier families' share of the simulated energy</th>\
+        <th>simulated line at fm (theory: none) [dB]</th><th>simulated odd orders (theory: none) [dB]</th><th>F1 × FRF (theory) vs simulation: median |error| [dB]</th>\
+        <th>exact solution (harmonic balance) vs simulation</th><th>yf lines also in xf (theory: all)</th></tr>");
     for e in &s.experiments {
         let _ = writeln!(
             o,
             "<tr><td class=\"l\">{}</td><td>{} / {}</td><td>{:.7}</td><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.1e}</td><td>{:.0} %</td></tr>",
-            e.preset,
+            esc(&experiment_name(e)),
             e.matched,
             e.peaks,
             e.energy_share.carriers,
@@ -124,7 +173,8 @@ fn checks(o: &mut String, s: &Summary) {
             100.0 * e.xy_shared
         );
     }
-    let _ = writeln!(o, "</table><p>dB figures are relative to the largest line of the simulated yf acceleration. \"Exact solution vs simulation\" is the largest difference between the time integration and the periodic solution found by harmonic balance, relative to the record's peak.</p>");
+    let _ = writeln!(o, "</table><p>dB figures are relative to the largest line of the simulated yf acceleration. \"Exact solution vs simulation\" is the largest difference between the time integration and the periodic solution found by harmonic balance, relative to the record's peak. \
+        The decoupling of translation and torsion (the 18-state against the 12-state integration) is a check of the same kind (Decoupling).</p>");
 }
 
 fn parameters(o: &mut String, s: &Summary) {
@@ -141,6 +191,18 @@ fn parameters(o: &mut String, s: &Summary) {
             esc(&p.value),
             esc(&p.unit),
             esc(&p.source)
+        );
+    }
+    for e in s.experiments.iter().filter(|e| e.teeth_assumed) {
+        let _ = writeln!(
+            o,
+            "<tr class=\"assumed\"><td class=\"l\"><code>drive.flexspline_teeth</code>, <code>drive.circular_spline_teeth</code> ({0})</td>\
+             <td class=\"l\">teeth of flexspline and circular spline of {0} ({1})</td><td class=\"l\"><code>{2}</code>, <code>{3}</code></td><td class=\"l\">-</td><td class=\"l\">{4}</td></tr>",
+            esc(&e.preset),
+            esc(&e.ratio),
+            e.teeth.0,
+            e.teeth.1,
+            esc(&e.teeth_source)
         );
     }
     let _ = writeln!(o, "</table>");
@@ -296,12 +358,13 @@ fn agreement_section(o: &mut String, s: &Summary) {
 fn experiment_section(o: &mut String, e: &ExperimentResult, both_scales: bool) {
     let _ = writeln!(
         o,
-        "<h2 id=\"{0}\">{0}: {1} rpm, {2} ({3}/{4} teeth)</h2>",
+        "<h2 id=\"{0}\">{0}: {1} rpm, {2} ({3}/{4} teeth{5})</h2>",
         e.preset,
         e.rpm,
         esc(&e.ratio),
         e.teeth.0,
-        e.teeth.1
+        e.teeth.1,
+        if e.teeth_assumed { ", assumed" } else { "" }
     );
     if e.preset == "exp1" {
         let _ = writeln!(o, "<a id=\"experiments\"></a>");
@@ -364,7 +427,7 @@ fn peak_table(o: &mut String, s: &Summary) {
             let _ = writeln!(
                 o,
                 "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                e.preset, esc(&c.family), c.n, opt(c.paper_hz, 2), c.nominal_hz,
+                esc(&experiment_name(e)), esc(&c.family), c.n, opt(c.paper_hz, 2), c.nominal_hz,
                 opt(c.paper_hz.map(|p| p - c.nominal_hz), 3), opt(c.simulated_hz, 3),
                 c.simulated_amplitude.map_or("—".to_string(), |a| format!("{a:.3e}")), opt(c.simulated_relative_db, 1)
             );
@@ -435,6 +498,28 @@ fn modes_section(o: &mut String, s: &Summary) {
     let _ = writeln!(o, "</div>");
 }
 
+/// How far the lift departs from the housing's |H| in Exp. 1 and 2, in words, from
+/// [`HousingPath::lift_error_low_db`] and [`HousingPath::lift_error_high_db`] (every group up to
+/// 2 kHz, not only the table's rows).
+pub(super) fn lift_statement(s: &Summary) -> String {
+    let parts: Vec<String> = s
+        .experiments
+        .iter()
+        .filter(|e| e.preset == "exp1" || e.preset == "exp2")
+        .map(|e| {
+            let h = &e.housing;
+            let split = h.lift_split_order;
+            format!(
+                "in {}, it follows |H| to within {} dB for n > {split} and departs from it by up to {} dB for n ≤ {split}",
+                e.preset,
+                opt(h.lift_error_high_db, 2),
+                opt(h.lift_error_low_db, 2)
+            )
+        })
+        .collect();
+    parts.join("; ")
+}
+
 /// Fig. 21-22: the carrier groups of `sensor.acc` against those of `yf.acc` near the housing
 /// mode, for Exp. 1 and 2 (the paper's Fig. 21).
 fn housing_section(o: &mut String, s: &Summary) {
@@ -446,14 +531,16 @@ fn housing_section(o: &mut String, s: &Summary) {
         <p>The channel sensor.acc is what an accelerometer on the housing reads (docs/model.md §14): the bodies' support forces along the vertical, \
         which equal minus their inertial forces, drive a housing mode at {:.0} Hz (Fig. 22), damping ratio {} (assumed), and pass a Butterworth \
         anti-alias filter; here the sensor has no ADC (sensor.adc_bits = 0), so that every group can be measured. Per carrier group n fn \
-        (its lines within ±fn/2), the level in sensor.acc over that in yf.acc, relative to the median group's (the lift), follows the \
-        housing's |H|: the groups near the resonance are lifted whatever the speed, the paper's explanation of Fig. 21. Within a group \
+        (its lines within ±fn/2), the level in sensor.acc over that in yf.acc, relative to the median group's (the lift), is set \
+        against the housing's |H| (column lift − |H|): {}. The sensor sums the support forces of all bodies while the lift divides by \
+        yf.acc alone, so the lift departs from |H| by as much as the support forces' ratio to yf.acc changes from group to group. \
+        The groups near the resonance are lifted whatever the speed, the paper's explanation of Fig. 21. Within a group \
         the sideband-to-carrier ratio barely changes: the mode's half-power band ({:.0} Hz) is far wider than a group's sidebands (±6 fc). \
         But the model's own groups fall by about 30 dB per order of fn: near 1008 Hz they are 110-170 dB below the largest in yf.acc, and \
         the lift of at most 1/(2ζ) cannot raise them above a 24-bit ADC's quantisation floor ({:.0} dB re the largest sensor.acc group; \
         rows marked * lie under it, where the paper's DAQ would read that floor). The rig's visible swelling needs content near 1 kHz \
         that the 9-DoF model does not produce.</p>",
-        h.housing_hz, h.damping_ratio, 2.0 * h.damping_ratio * h.housing_hz, h.adc_floor_db);
+        h.housing_hz, h.damping_ratio, lift_statement(s), 2.0 * h.damping_ratio * h.housing_hz, h.adc_floor_db);
     for e in s
         .experiments
         .iter()
@@ -466,7 +553,7 @@ fn housing_section(o: &mut String, s: &Summary) {
         };
         let _ = writeln!(o, "<h3>{} ({} rpm): {peak}</h3><table><tr><th>n</th><th>n fn [Hz]</th>\
             <th>yf.acc group [dB re largest]</th><th>sensor.acc group [dB re largest]</th><th>lift [dB re median]</th>\
-            <th>housing |H| [dB re median]</th><th>yf.acc sidebands/carrier [dB]</th><th>sensor.acc sidebands/carrier [dB]</th></tr>",
+            <th>housing |H| [dB re median]</th><th>lift − |H| [dB]</th><th>yf.acc sidebands/carrier [dB]</th><th>sensor.acc sidebands/carrier [dB]</th></tr>",
             esc(&e.preset), e.rpm);
         for g in h.groups.iter().filter(|g| g.hz >= 300.0 && g.hz <= 1700.0) {
             let measured = |v: f64| {
@@ -478,8 +565,8 @@ fn housing_section(o: &mut String, s: &Summary) {
             };
             let _ = writeln!(
                 o,
-                "<tr><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td></tr>",
-                g.order, g.hz, g.yf_db, g.sensor_db, measured(g.gain_db), g.frf_db, g.yf_sideband_db, measured(g.sensor_sideband_db)
+                "<tr><td>{}</td><td>{:.1}</td><td>{:.1}</td><td>{:.1}</td><td>{}</td><td>{:.1}</td><td>{:+.2}</td><td>{:.1}</td><td>{}</td></tr>",
+                g.order, g.hz, g.yf_db, g.sensor_db, measured(g.gain_db), g.frf_db, g.lift_minus_frf_db, g.yf_sideband_db, measured(g.sensor_sideband_db)
             );
         }
         let _ = writeln!(o, "</table>");

@@ -201,7 +201,7 @@ def stiffness(config: Config) -> Dict[str, Any]:
     """The contact models' stiffnesses (stiffness.json of ``hdvib stiffness``)."""
 
 def reproduce(quick: bool = False) -> Dict[str, Any]:
-    """The paper's experiments reproduced (summary.json of ``hdvib reproduce``, without ``files``)."""
+    """The paper's experiments re-run and compared (summary.json of ``hdvib reproduce``, without ``files``)."""
 
 # The steps of hdvib.sweep (python/hdvib/_sweep.py); not public API.
 def _sweep_run(

@@ -1,4 +1,4 @@
-//! One experiment of Table 5 reproduced: the simulation of `yf.acc`, its spectrum matched to the
+//! One experiment of Table 5 re-run: the simulation of `yf.acc`, its spectrum matched to the
 //! feature lines, the first-order theory and the exact periodic solution against it, the lines
 //! the theory says are absent, the housing path; and the decoupling check of exp1.
 
@@ -190,6 +190,8 @@ pub(super) fn experiment(
             config.drive.circular_spline_teeth,
         ),
         ratio: e.ratio.to_string(),
+        teeth_assumed: e.teeth_assumed,
+        teeth_source: e.teeth_source.to_string(),
         input_hz: k.input_hz,
         output_hz: k.output_hz,
         mesh_hz: k.mesh_hz,

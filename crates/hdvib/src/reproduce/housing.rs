@@ -14,6 +14,8 @@ const FLOOR: f64 = 1e-9;
 /// A group counts as resolved by a 24-bit ADC when it stands this far above its quantisation
 /// floor.
 const ABOVE_FLOOR: f64 = 10.0;
+/// [`HousingPath::lift_split_order`].
+const LIFT_SPLIT_ORDER: u32 = 10;
 
 /// Per carrier group `n fn` (the lines within ±fn/2 of it, harmonics of the response period
 /// only): the level of `yf` and of `sensor` (the analog `sensor.acc` of a sensor without ADC),
@@ -77,16 +79,21 @@ pub(super) fn housing_path(
     let db = |x: f64| 20.0 * x.log10();
     let groups: Vec<HousingGroup> = rows
         .iter()
-        .map(|&(order, hz, ly, ls, sy, ss)| HousingGroup {
-            order,
-            hz,
-            yf_db: db(ly / top_y),
-            sensor_db: db(ls / top_s),
-            gain_db: db(ls / ly / gain_median),
-            frf_db: db(housing.accelerance(hz).norm() / frf_median),
-            yf_sideband_db: sy,
-            sensor_sideband_db: ss,
-            above_floor: true,
+        .map(|&(order, hz, ly, ls, sy, ss)| {
+            let gain_db = db(ls / ly / gain_median);
+            let frf_db = db(housing.accelerance(hz).norm() / frf_median);
+            HousingGroup {
+                order,
+                hz,
+                yf_db: db(ly / top_y),
+                sensor_db: db(ls / top_s),
+                gain_db,
+                frf_db,
+                lift_minus_frf_db: gain_db - frf_db,
+                yf_sideband_db: sy,
+                sensor_sideband_db: ss,
+                above_floor: true,
+            }
         })
         .collect();
     // The ADC's error on a periodic record is periodic: its power (q/S)²/12 spread over the
@@ -107,7 +114,17 @@ pub(super) fn housing_path(
         })
         .collect();
     let peak = groups.iter().max_by(|a, b| a.gain_db.total_cmp(&b.gain_db));
+    let lift_error = |low: bool| {
+        groups
+            .iter()
+            .filter(|g| (g.order <= LIFT_SPLIT_ORDER) == low)
+            .map(|g| g.lift_minus_frf_db.abs())
+            .reduce(f64::max)
+    };
     HousingPath {
+        lift_split_order: LIFT_SPLIT_ORDER,
+        lift_error_low_db: lift_error(true),
+        lift_error_high_db: lift_error(false),
         adc_floor_db: floor_db,
         housing_hz: housing.frequency,
         damping_ratio: housing.damping_ratio,

@@ -12,8 +12,10 @@
 //! Progress and cancellation go through an [`Observer`]; [`Silent`] reports nothing and never
 //! stops. The parts, a file each: [`summary`] (the result types), `experiments` (one experiment
 //! and the decoupling check), `housing` (the housing sensor's groups), `origins` (the carriers'
-//! sources), `modes` (the modal analysis) and `statements` (the disagreements in words).
+//! sources), `modes` (the modal analysis), `statements` (the disagreements in words) and
+//! `compare` (the paper's printed numbers against hdvib's, with tolerances).
 
+mod compare;
 mod experiments;
 mod housing;
 mod modes;
@@ -293,8 +295,11 @@ pub fn reproduce(
         modes,
         roller_orders: statements::roller_orders(exp1),
         carrier_origins,
+        paper_comparisons: Vec::new(),
+        not_compared: compare::not_compared(),
     };
     summary.disagreements = statements::disagreements(&summary, exp1);
+    summary.paper_comparisons = compare::paper_comparisons(&summary);
     summary.wall_time_s = start.elapsed().as_secs_f64();
     Ok(Reproduction {
         summary,
@@ -326,13 +331,22 @@ fn parameter_rows(config: &Config) -> Result<Vec<ParameterRow>, ReproduceError> 
         if !found || v.is_table() {
             continue;
         }
+        // The run sets `sensor.adc_bits = 0` itself (see `reproduce`): no ADC, a choice of the
+        // report, not an assumed value of the paper's rig.
+        let no_adc = d.key == "sensor.adc_bits" && v.as_integer() == Some(0);
+        let source = if no_adc {
+            "no ADC: set by hdvib reproduce so that every housing group can be measured (the \
+             default, 24 bits, is assumed)"
+        } else {
+            d.source
+        };
         rows.push(ParameterRow {
             key: d.key.to_string(),
             meaning: d.meaning.to_string(),
             value: v.to_string(),
             unit: d.unit.to_string(),
-            source: d.source.to_string(),
-            assumed: d.source.to_lowercase().contains("assumed"),
+            source: source.to_string(),
+            assumed: !no_adc && d.source.to_lowercase().contains("assumed"),
         });
     }
     Ok(rows)

@@ -32,6 +32,38 @@ pub struct Summary {
     pub carrier_origins: Vec<CarrierOrigin>,
     /// Where hdvib and the paper disagree, in words.
     pub disagreements: Vec<String>,
+    /// Every number of the paper's text or tables that hdvib's results are compared with: the
+    /// comparisons against an independent reference (the rest of the report compares hdvib with
+    /// itself or with the theory it implements).
+    pub paper_comparisons: Vec<PaperComparison>,
+    /// What the paper shows that the report does not compare, and why, in words.
+    pub not_compared: Vec<String>,
+}
+
+/// One number of the paper against hdvib's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PaperComparison {
+    /// What is compared, e.g. `"carrier C0(4)"` or `"input frequency fn"`.
+    pub quantity: String,
+    /// The experiment (`exp1` ...), or `"exp1 (model)"` for a property of exp1's model.
+    pub experiment: String,
+    /// Where the paper gives it: `"Table 5"`, `"text, Sec. 6.1"`, ...
+    pub source: String,
+    /// How the paper's value was read: printed as a number in the text or a table (the report
+    /// reads no value off a figure).
+    pub read: String,
+    /// The paper's value, in `unit`.
+    pub paper: f64,
+    /// hdvib's value, in `unit`.
+    pub hdvib: f64,
+    /// Unit of both values (`"Hz"`, or `"-"` for a count).
+    pub unit: String,
+    /// The largest |hdvib − paper| that counts as agreement, in `unit`.
+    pub tolerance: f64,
+    /// Why that tolerance.
+    pub tolerance_reason: String,
+    /// |hdvib − paper| ≤ tolerance.
+    pub agrees: bool,
 }
 
 /// One configuration key with its value and source.
@@ -51,7 +83,7 @@ pub struct ParameterRow {
     pub assumed: bool,
 }
 
-/// One experiment reproduced.
+/// One experiment re-run: hdvib's results for one experiment of Table 5.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ExperimentResult {
     /// Preset name, e.g. `exp1`.
@@ -62,6 +94,11 @@ pub struct ExperimentResult {
     pub teeth: (u32, u32),
     /// Ratio as the paper prints it.
     pub ratio: String,
+    /// True when the paper does not give the tooth counts (Exp. 3 and 4: Table 5 gives only the
+    /// ratio).
+    pub teeth_assumed: bool,
+    /// Where the tooth counts come from.
+    pub teeth_source: String,
     /// fn, Hz.
     pub input_hz: f64,
     /// fc, Hz.
@@ -215,6 +252,15 @@ pub struct HousingPath {
     pub peak_gain_hz: Option<f64>,
     /// That lift, dB over the median group's.
     pub peak_gain_db: Option<f64>,
+    /// The groups split here for [`HousingPath::lift_error_low_db`]: orders n ≤ this (the
+    /// groups the excitation reaches directly, some 35 dB above the rest in `yf.acc`) and
+    /// n > this.
+    pub lift_split_order: u32,
+    /// Largest |lift − housing |H|| ([`HousingGroup::lift_minus_frf_db`]) of the groups with
+    /// n ≤ [`HousingPath::lift_split_order`], dB (`None`: no such group).
+    pub lift_error_low_db: Option<f64>,
+    /// The same of the groups with n > [`HousingPath::lift_split_order`], dB.
+    pub lift_error_high_db: Option<f64>,
 }
 
 /// One carrier group: the lines within ±fn/2 of `n fn`.
@@ -232,6 +278,8 @@ pub struct HousingGroup {
     pub gain_db: f64,
     /// The housing mode's |H| at n fn, dB re its median over the groups.
     pub frf_db: f64,
+    /// How far the lift departs from the housing's |H|: `gain_db − frf_db`, dB.
+    pub lift_minus_frf_db: f64,
     /// The sidebands (every line but the strongest) against the strongest, `yf.acc`, dB.
     pub yf_sideband_db: f64,
     /// The same in `sensor.acc`.
