@@ -116,7 +116,7 @@ const CASES: &[Case] = &[
             "--orders",
             "4294967295",
         ],
-        &["would list about 6.01e10 lines", "limit of 1e6"],
+        &["would list about 8.59e10 lines", "limit of 1e6"],
     ),
     case(
         &[
