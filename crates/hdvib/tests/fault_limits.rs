@@ -11,6 +11,8 @@ use hdvib::faults::{Fault, Orbit};
 use hdvib::{Config, Model, Preset};
 use proptest::prelude::*;
 
+mod common;
+
 /// Cases of the property unless `PROPTEST_CASES` says otherwise.
 const CASES: u32 = 48;
 
@@ -128,15 +130,7 @@ fn present_and_finite(states: &[ExcitationState], healthy: &[ExcitationState]) -
 }
 
 fn proptest_config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(CASES);
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
+    common::proptest_config(CASES)
 }
 
 proptest! {

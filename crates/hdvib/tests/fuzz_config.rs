@@ -12,19 +12,13 @@ use hdvib::config::{self, keys_of, render_commented, to_table, ConfigText};
 use hdvib::{Config, Model, Preset, SimOptions};
 use proptest::prelude::*;
 
+mod common;
+
 /// Cases per property unless `PROPTEST_CASES` says otherwise.
 const CASES: u32 = 400;
 
 fn proptest_config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(CASES);
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
+    common::proptest_config(CASES)
 }
 
 /// Values that break naive code: extremes, wrong types, empty and nested arrays.
