@@ -3,26 +3,7 @@
 
 mod common;
 
-use common::{hdvib, read_json, stderr};
-
-/// Simulates 0.05 s of exp1 with `sensor.acc` at the ADC full scale `full_scale` (V); its
-/// stderr and `run.json`.
-fn simulate(dir: &std::path::Path, full_scale: &str) -> (String, serde_json::Value) {
-    let o = hdvib(&[
-        "simulate",
-        "--set",
-        "simulation.duration=0.05",
-        "--set",
-        &format!("sensor.adc_full_scale={full_scale}"),
-        "--channels",
-        "yf.acc,sensor.acc",
-        "-q",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    (stderr(&o), read_json(&dir.join("run.json")))
-}
+use common::simulate_sensor as simulate;
 
 #[test]
 fn a_clipping_run_warns_once_and_records_the_fraction() {

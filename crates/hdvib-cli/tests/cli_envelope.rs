@@ -6,7 +6,7 @@ mod common;
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
-use common::{assert_one_line_error, hdvib, read_json, stderr};
+use common::{assert_one_line_error, hdvib, read_json, simulate_sensor, stderr};
 use hdvib_io::write::write_npy;
 
 const FS: f64 = 20_000.0;
@@ -248,20 +248,8 @@ fn an_analysis_of_a_clipped_sensor_record_says_so_on_stderr() {
     let tmp = tempfile::tempdir().unwrap();
     let run = |name: &str, full_scale: &str| {
         let dir = tmp.path().join(name);
-        let o = hdvib(&[
-            "simulate",
-            "--set",
-            "simulation.duration=0.05",
-            "--set",
-            &format!("sensor.adc_full_scale={full_scale}"),
-            "--channels",
-            "yf.acc,sensor.acc",
-            "-q",
-            "--out",
-            dir.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let clipped = read_json(&dir.join("run.json"))["stats"]["sensor"]["clipped_samples"]
+        let (_, manifest) = simulate_sensor(&dir, full_scale);
+        let clipped = manifest["stats"]["sensor"]["clipped_samples"]
             .as_u64()
             .unwrap();
         (dir, clipped)

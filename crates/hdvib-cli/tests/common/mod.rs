@@ -57,3 +57,22 @@ pub fn kill(pid: u32, signal: &str) {
         .success();
     assert!(ok, "kill -{signal} {pid}");
 }
+
+/// Simulates 0.05 s of exp1 with `sensor.acc` at the ADC full scale `full_scale` (V); its
+/// stderr and `run.json`.
+pub fn simulate_sensor(dir: &Path, full_scale: &str) -> (String, serde_json::Value) {
+    let o = hdvib(&[
+        "simulate",
+        "--set",
+        "simulation.duration=0.05",
+        "--set",
+        &format!("sensor.adc_full_scale={full_scale}"),
+        "--channels",
+        "yf.acc,sensor.acc",
+        "-q",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (stderr(&o), read_json(&dir.join("run.json")))
+}
