@@ -134,24 +134,11 @@ fn an_out_that_is_or_holds_an_input_is_refused() {
     assert!(cfg.exists());
 }
 
-/// Six cases, each a few tenths of a second.
-const SPEC: &str = r#"
-preset = "exp1"
-channels = ["yf.acc"]
-[set]
-"simulation.duration" = 2.0
-"simulation.settle" = 0.05
-[grid]
-"operation.input_speed_rpm" = [2000.0, 3000.0]
-[zip]
-"mesh.stiffness" = [2.5e5, 3.0e5, 3.5e5]
-"#;
-
 #[test]
 fn sweep_force_keeps_the_users_files() {
     let tmp = tempfile::tempdir().unwrap();
     let spec = tmp.path().join("spec.toml");
-    std::fs::write(&spec, SPEC.replace("2.0", "0.1")).unwrap();
+    std::fs::write(&spec, sweep_spec("0.1")).unwrap();
     let out = tmp.path().join("s");
     assert!(hdvib(&["sweep", s(&spec), "-q", "--out", s(&out)])
         .status
@@ -182,7 +169,7 @@ fn sweep_force_keeps_the_users_files() {
 fn a_second_sweep_into_the_same_directory_is_refused_and_resume_checks_each_case() {
     let tmp = tempfile::tempdir().unwrap();
     let spec = tmp.path().join("spec.toml");
-    std::fs::write(&spec, SPEC).unwrap();
+    std::fs::write(&spec, sweep_spec("2.0")).unwrap();
     let out = tmp.path().join("s");
     let first = Command::new(env!("CARGO_BIN_EXE_hdvib"))
         .args(["sweep", s(&spec), "-q", "--jobs", "1", "--out", s(&out)])

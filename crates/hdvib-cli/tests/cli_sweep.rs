@@ -8,22 +8,10 @@ use std::time::{Duration, Instant};
 mod common;
 use common::*;
 
-/// Six cases of one channel, each a few tenths of a second of work.
-const SPEC: &str = r#"
-preset = "exp1"
-channels = ["yf.acc"]
-[set]
-"simulation.duration" = 4.0
-"simulation.settle" = 0.05
-[grid]
-"operation.input_speed_rpm" = [2000.0, 3000.0]
-[zip]
-"mesh.stiffness" = [2.5e5, 3.0e5, 3.5e5]
-"#;
-
 fn write_spec(dir: &Path) -> String {
     let path = dir.join("spec.toml");
-    std::fs::write(&path, SPEC).unwrap();
+    // Each case a few tenths of a second of work.
+    std::fs::write(&path, sweep_spec("4.0")).unwrap();
     path.display().to_string()
 }
 

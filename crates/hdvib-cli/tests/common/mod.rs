@@ -76,3 +76,21 @@ pub fn simulate_sensor(dir: &Path, full_scale: &str) -> (String, serde_json::Val
     assert!(o.status.success(), "{}", stderr(&o));
     (stderr(&o), read_json(&dir.join("run.json")))
 }
+
+/// A sweep spec of six exp1 cases of `yf.acc` (two speeds times three mesh stiffnesses), each
+/// `duration` seconds long after 0.05 s of settling.
+pub fn sweep_spec(duration: &str) -> String {
+    format!(
+        r#"
+preset = "exp1"
+channels = ["yf.acc"]
+[set]
+"simulation.duration" = {duration}
+"simulation.settle" = 0.05
+[grid]
+"operation.input_speed_rpm" = [2000.0, 3000.0]
+[zip]
+"mesh.stiffness" = [2.5e5, 3.0e5, 3.5e5]
+"#
+    )
+}

@@ -5,7 +5,7 @@ use crate::{Error, Result};
 
 /// Reads a `{ table_file = "path.csv" }` speed profile into an inline table (`operation.speed`,
 /// docs/model.md §1.1): rows `time_s,rpm`, an optional header line of names, `#` comments and
-/// blank lines skipped. A relative path is taken from the current directory. The table's own
+/// blank lines skipped. A relative path is resolved against the current directory. The table's own
 /// checks (from time 0, rising) then apply as for an inline one. Other speeds are left alone.
 pub fn resolve_speed_file(config: &mut hdvib::Config) -> Result<()> {
     let hdvib::parameters::Speed::TableFile(path) = &config.operation.speed else {
