@@ -109,11 +109,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         tolerance_hz: args.tolerance,
         orders: args.orders,
         sidebands: args.sidebands,
-        faults: args.faults.families(
-            Some(&args.signal.file),
-            teeth,
-            FixedPart::from(args.fixed),
-        )?,
+        faults: hdvib::analysis::FaultFamilies {
+            channel: hdvib::features::ChannelKind::of_name(&signal.channel),
+            ..args.faults.families(Some(&args.signal.file), teeth, FixedPart::from(args.fixed))?
+        },
     };
     let staging = args.out.staging(&crate::args::given([
         Some(args.signal.file.as_path()),

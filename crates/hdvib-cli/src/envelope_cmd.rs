@@ -66,15 +66,21 @@ impl MatchArgs {
 
 /// The lines an envelope spectrum of the signal `file` is matched against (none without
 /// --teeth and --rpm): the drive's families and the faults' (of `--faults`, else of the run
-/// `file` itself, if it is one).
-fn envelope_lines(args: &MatchArgs, faults: &FaultArgs, file: &Path) -> Result<Option<FeatureSet>> {
+/// `file` itself, if it is one) that an envelope of `channel` shows.
+fn envelope_lines(
+    args: &MatchArgs,
+    faults: &FaultArgs,
+    file: &Path,
+    channel: &str,
+) -> Result<Option<FeatureSet>> {
     let Some(k) = args.kinematics()? else {
         return Ok(None);
     };
     let set = envelope_features(&k, args.orders).map_err(|e| anyhow!("--orders: {e}"))?;
     let (nf, nc) = parse_teeth(args.teeth.as_deref().unwrap_or_default())?;
-    let families = faults.families(Some(file), (nf, nc), FixedPart::from(args.fixed))?;
-    Ok(Some(set.with_lines(families.lines(k.input_hz))))
+    let mut families = faults.families(Some(file), (nf, nc), FixedPart::from(args.fixed))?;
+    families.channel = hdvib::features::ChannelKind::of_name(channel);
+    Ok(Some(set.with_lines(families.envelope_lines(k.input_hz))))
 }
 
 /// The anti-alias cutoff of the sensor (Hz) when `channel` is `sensor.acc` of the run `file`:
@@ -139,8 +145,13 @@ fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
 
 /// Runs `hdvib envelope`.
 pub fn run(args: &EnvelopeArgs) -> Result<()> {
-    let lines = envelope_lines(&args.drive, &args.faults, &args.signal.file)?;
     let signal = args.signal.read()?;
+    let lines = envelope_lines(
+        &args.drive,
+        &args.faults,
+        &args.signal.file,
+        &signal.channel,
+    )?;
     let band = match &args.band {
         Some(text) => {
             let (low_hz, high_hz) = parse_band(text, signal.sample_rate)?;

@@ -73,7 +73,8 @@ pub struct FeaturesArgs {
     /// Harmonics of the meshing frequency.
     #[arg(long, value_name = "M", default_value_t = 2)]
     pub mesh_harmonics: u32,
-    /// Print JSON: {"fn", "fc", "mesh_hz", "lines": [{"family", "n", "k", "hz"}]}.
+    /// Print JSON: {"fn", "fc", "mesh_hz", "lines": [{"family", "n", "k", "hz"}]} (a fault's
+    /// line also "m", its force's rotation order, when not 0, and "seen_in", where it shows).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -121,7 +122,7 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
     };
     options.validate()?;
     let families = args.faults.families(None, (nf, nc), fixed)?;
-    let set = feature_lines(&k, options).with_lines(families.lines(k.input_hz));
+    let set = feature_lines(&k, options).with_lines(families.all_lines(k.input_hz));
     if args.json {
         return crate::output::print(&format!("{}\n", serde_json::to_string_pretty(&set)?));
     }
@@ -133,18 +134,45 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
         "fn = {:.6} Hz, output = {:.6} Hz ({fixed_name}, ratio {}:1), mesh = {:.3} Hz\n",
         set.input_hz, set.output_hz, k.ratio, set.mesh_hz
     );
-    text.push_str(&format!(
-        "{:<6} {:>4} {:>4} {:>14}\n",
-        "family", "n", "k", "Hz"
-    ));
-    for l in &set.lines {
+    let faults = set.lines.iter().any(|l| l.family.is_fault());
+    if faults {
         text.push_str(&format!(
-            "{:<6} {:>4} {:>4} {:>14.6}\n",
-            l.family.name(),
-            l.n,
-            l.k,
-            l.hz
+            "{:<6} {:>4} {:>4} {:>3} {:>14}  {}\n",
+            "family", "n", "k", "m", "Hz", "seen in"
         ));
+    } else {
+        text.push_str(&format!(
+            "{:<6} {:>4} {:>4} {:>14}\n",
+            "family", "n", "k", "Hz"
+        ));
+    }
+    for l in &set.lines {
+        if faults {
+            text.push_str(&format!(
+                "{:<6} {:>4} {:>4} {:>3} {:>14.6}  {}\n",
+                l.family.name(),
+                l.n,
+                l.k,
+                l.m,
+                l.hz,
+                l.seen_in.name()
+            ));
+        } else {
+            text.push_str(&format!(
+                "{:<6} {:>4} {:>4} {:>14.6}\n",
+                l.family.name(),
+                l.n,
+                l.k,
+                l.hz
+            ));
+        }
+    }
+    if faults {
+        text.push_str(
+            "seen in: translation = x*, y* and sensor.acc (spectrum and envelope); torsion = tw, \
+             tf, tc; translation spectrum / envelope = only there; m: order of the rotation of \
+             the fault's force against the housing (docs/model.md §13.5)\n",
+        );
     }
     crate::output::print(&text)
 }

@@ -152,7 +152,7 @@ pub fn features(
         fault_harmonics,
         fault_sidebands,
     )?
-    .lines(k.input_hz);
+    .all_lines(k.input_hz);
     let set = py.allow_threads(|| feature_lines(&k, options).with_lines(fault_lines));
     convert::json(py, &serde_json::to_value(&set).unwrap_or_default())
 }
@@ -418,7 +418,7 @@ pub fn envelope(
             Some(
                 envelope_features(&k, orders)
                     .map_err(analysis_error)?
-                    .with_lines(families.lines(k.input_hz)),
+                    .with_lines(families.envelope_lines(k.input_hz)),
             )
         }
         None => None,

@@ -49,27 +49,33 @@ pub enum Family {
     /// `k fm`: the meshing (tooth-passing) frequency and its harmonics.
     #[serde(rename = "mesh")]
     Mesh,
-    /// A tooth defect passing the meshing zones, `n · 2 (fn − f_part)`, with sidebands `± k fn`
-    /// (the mesh direction's rotation; docs/model.md §13.5).
+    /// A tooth defect passing the meshing zones, `n · 2 (fn − f_part)` (relative to its part):
+    /// so in the torsions; in the translations and the housing sensor shifted by the part's
+    /// speed, `± f_part` (docs/model.md §13.5).
     #[serde(rename = "tooth")]
     ToothPass,
     /// A flexspline crack passing the zones and the loaded rollers, `n · 2 (fn − f_flexspline)`,
-    /// with sidebands `± k fn`.
+    /// shifted in the translations by `± f_flexspline` as a flexspline tooth's.
     #[serde(rename = "crack")]
     CrackPass,
     /// The ball pass frequency of the bearing's outer race, `n · BPFO`, with sidebands at the
-    /// load zone's passing `± k · 2 (fn − f_flexspline)`.
+    /// load zone's passing `k · 2 (fn − f_flexspline)`, `|k| ≤ 4`, shifted by the flexspline's
+    /// speed (`m`).
     #[serde(rename = "BPFO")]
     Bpfo,
-    /// The ball pass frequency of the inner race, `n · BPFI`, with sidebands `± k fn` (the defect
-    /// turns with the cam).
+    /// The ball pass frequency of the inner race, `n · BPFI` (the defect stays in its place of
+    /// the load zone), shifted by the cam's speed: `± fn` in a spectrum, `0, ± 2 fn` in an
+    /// envelope (`m`).
     #[serde(rename = "BPFI")]
     Bpfi,
-    /// A ball defect striking both races, `n · 2 BSF`, with sidebands at the cage's speed
-    /// relative to the cam `± k fcage`.
+    /// A ball defect striking both races, `n · 2 BSF`, with sidebands at the ball's passing of
+    /// the load zones `k · 2 (fi − fcage)`, `|k| ≤ 4`, shifted by the cage's speed against the
+    /// housing (`m`).
     #[serde(rename = "BSF")]
     Bsf,
-    /// The cage's speed relative to the cam (the wave), `n fcage`.
+    /// A ball passing the load zones: even orders `n` of the cage's speed against the cam
+    /// `fi − fcage`, shifted in an envelope by `0, ± 2 fcage` (the cage against the housing),
+    /// and `2 fcage` itself (n = 0).
     #[serde(rename = "cage")]
     Cage,
 }
@@ -115,10 +121,98 @@ pub struct FeatureLine {
     /// Order of fn (carriers, odd orders), of the output frequency (`fc` family) or of the
     /// meshing frequency (`mesh`).
     pub n: u32,
-    /// Sideband index: the line is the carrier `+ k |f|` (0 for the carrier itself).
+    /// Sideband index: the line is the carrier `+ k |f|` (0 for the carrier itself); for a
+    /// fault's family, `+ k` times its modulation (docs/model.md §13.5).
     pub k: i32,
+    /// Order of the rotation against the housing of where a fault's force acts: the line is
+    /// shifted by `m` times that speed (docs/model.md §13.5; 0 for every other line, and then
+    /// not in the JSON).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub m: i32,
     /// Frequency, Hz.
     pub hz: f64,
+    /// Which channels and analyses show the line (a fault's line; [`SeenIn::Any`], the
+    /// default, is not in the JSON).
+    #[serde(default, skip_serializing_if = "SeenIn::is_any")]
+    pub seen_in: SeenIn,
+}
+
+/// Whether `m` is 0 (for serde's `skip_serializing_if`).
+pub(crate) fn is_zero(m: &i32) -> bool {
+    *m == 0
+}
+
+/// Which channels, and which analysis of them, show a line (docs/model.md §13.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeenIn {
+    /// Every channel, in its spectrum and its envelope spectrum (the drive's families).
+    #[default]
+    Any,
+    /// The translations (`xw` … `yc`, in the housing frame) and the housing sensor
+    /// (`sensor.acc`), in their spectra and envelope spectra.
+    Translation,
+    /// The torsions (`tw`, `tf`, `tc`).
+    Torsion,
+    /// The spectrum (not the envelope) of a translation or the housing sensor.
+    TranslationSpectrum,
+    /// The envelope spectrum of a translation or the housing sensor.
+    TranslationEnvelope,
+}
+
+/// What a channel measures, as far as a fault's lines are concerned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChannelKind {
+    /// A translation in the housing frame (`x*`, `y*`) or the housing sensor (`sensor.acc`).
+    Translation,
+    /// A torsion (`tw`, `tf`, `tc`).
+    Torsion,
+}
+
+impl ChannelKind {
+    /// The kind of the channel named `name` (`yf.acc`, `tc.vel`, `sensor.acc`, …); `None` for
+    /// a name that is neither (a WAV file's channel, `w.speed`, …): then every line is kept.
+    pub fn of_name(name: &str) -> Option<ChannelKind> {
+        let dof = name.split('.').next().unwrap_or_default();
+        match dof {
+            "xw" | "yw" | "xf" | "yf" | "xc" | "yc" | "sensor" => Some(ChannelKind::Translation),
+            "tw" | "tf" | "tc" => Some(ChannelKind::Torsion),
+            _ => None,
+        }
+    }
+}
+
+impl SeenIn {
+    /// Whether it is [`SeenIn::Any`].
+    pub fn is_any(&self) -> bool {
+        *self == SeenIn::Any
+    }
+
+    /// Whether a line seen so shows in a channel of kind `channel` (`None`: unknown, every
+    /// kind), in its envelope spectrum if `envelope`, else in its spectrum.
+    pub fn shows_in(self, channel: Option<ChannelKind>, envelope: bool) -> bool {
+        let translation = channel != Some(ChannelKind::Torsion);
+        let torsion = channel != Some(ChannelKind::Translation);
+        match self {
+            SeenIn::Any => true,
+            SeenIn::Translation => translation,
+            SeenIn::Torsion => torsion,
+            SeenIn::TranslationSpectrum => translation && !envelope,
+            SeenIn::TranslationEnvelope => translation && envelope,
+        }
+    }
+
+    /// Its name in tables: `any`, `translation`, `torsion`, `translation spectrum`,
+    /// `translation envelope`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SeenIn::Any => "any",
+            SeenIn::Translation => "translation",
+            SeenIn::Torsion => "torsion",
+            SeenIn::TranslationSpectrum => "translation spectrum",
+            SeenIn::TranslationEnvelope => "translation envelope",
+        }
+    }
 }
 
 /// What to list.
@@ -155,13 +249,14 @@ pub struct FeatureError {
 }
 
 /// Fault families that would list too many lines: every fault frequency's harmonics, each with
-/// its sidebands and beat, `frequencies × harmonics × (2 sidebands + 2)`, more than
-/// [`MAX_LINES`].
+/// at most [`lines_per_harmonic`] lines, `frequencies × harmonics × 5 (2 min(sidebands, 4) + 1)`,
+/// more than [`MAX_LINES`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
     "fault harmonics {harmonics} and fault sidebands {sidebands} of {frequencies} fault \
      frequencies would list about {} lines, more than the limit of {}: frequencies × harmonics × \
-     (2 sidebands + 2) must be at most {}; lower --fault-harmonics or --fault-sidebands",
+     5 (2 min(sidebands, {ZONE_ORDERS}) + 1) must be at most {}; lower --fault-harmonics or \
+     --fault-sidebands",
     crate::error::approx(*lines),
     crate::error::number(MAX_LINES),
     crate::error::number(MAX_LINES)
@@ -178,13 +273,26 @@ pub struct FaultLinesError {
 }
 
 /// The names of the fault frequencies that head a family of [`fault_lines`] (the others, the
-/// load zone's passing, only modulate).
+/// load zone's passing and the rotation of the force's direction, only modulate).
 pub const FAMILY_FREQUENCIES: [&str; 6] =
     ["tooth_pass", "crack_pass", "bpfo", "bpfi", "bsf", "cage"];
 
+/// The orders of the load zone's passing that a bearing defect's lines carry, at most
+/// (docs/model.md §13.5): the loaded rollers' share of the ring, as the Hertzian loss weighs it
+/// (`√Δρ⁺` over the elliptical deflection), has its orders 1-4 at 1, 0.33, 0.11, 0.12 of the
+/// first and every higher one below 0.07 (exp1); the `--fault-sidebands` cap is applied on top.
+pub const ZONE_ORDERS: u32 = 4;
+
+/// The most lines one harmonic of a fault family lists with `sidebands`:
+/// `5 (2 min(sidebands, ZONE_ORDERS) + 1)` (the sidebands of the load zone, each shifted by the
+/// force's rotation twice in the spectrum and three times in the envelope).
+pub fn lines_per_harmonic(sidebands: u32) -> f64 {
+    5.0 * (2.0 * f64::from(sidebands.min(ZONE_ORDERS)) + 1.0)
+}
+
 /// The most lines [`fault_lines`] lists for `faults` with `harmonics` and `sidebands`:
-/// `frequencies × harmonics × (2 sidebands + 2)` (each harmonic's sidebands, itself and its beat),
-/// refused above [`MAX_LINES`] before anything is allocated.
+/// `frequencies × harmonics × lines_per_harmonic(sidebands)`, refused above [`MAX_LINES`] before
+/// anything is allocated.
 pub fn check_fault_lines(
     faults: &[FaultFrequency],
     harmonics: u32,
@@ -194,7 +302,7 @@ pub fn check_fault_lines(
         .iter()
         .filter(|f| FAMILY_FREQUENCIES.contains(&f.name.as_str()))
         .count();
-    let lines = frequencies as f64 * f64::from(harmonics) * (2.0 * f64::from(sidebands) + 2.0);
+    let lines = frequencies as f64 * f64::from(harmonics) * lines_per_harmonic(sidebands);
     if lines > MAX_LINES {
         return Err(FaultLinesError {
             frequencies,
@@ -280,7 +388,14 @@ pub fn feature_lines(k: &Kinematics, options: FeatureOptions) -> FeatureSet {
             for k in -kk..=kk {
                 let hz = carrier + k as f64 * f_out;
                 if hz > 0.0 {
-                    lines.push(FeatureLine { family, n, k, hz });
+                    lines.push(FeatureLine {
+                        family,
+                        n,
+                        k,
+                        m: 0,
+                        hz,
+                        seen_in: SeenIn::Any,
+                    });
                 }
             }
         }
@@ -290,7 +405,9 @@ pub fn feature_lines(k: &Kinematics, options: FeatureOptions) -> FeatureSet {
             family: Family::OddOrder,
             n,
             k: 0,
+            m: 0,
             hz: n as f64 * f_in,
+            seen_in: SeenIn::Any,
         });
     }
     for n in 1..=options.sidebands {
@@ -298,7 +415,9 @@ pub fn feature_lines(k: &Kinematics, options: FeatureOptions) -> FeatureSet {
             family: Family::OutputHarmonic,
             n,
             k: 0,
+            m: 0,
             hz: n as f64 * f_out,
+            seen_in: SeenIn::Any,
         });
     }
     for n in 1..=options.mesh_harmonics {
@@ -306,7 +425,9 @@ pub fn feature_lines(k: &Kinematics, options: FeatureOptions) -> FeatureSet {
             family: Family::Mesh,
             n,
             k: 0,
+            m: 0,
             hz: n as f64 * k.mesh_hz,
+            seen_in: SeenIn::Any,
         });
     }
     FeatureSet {
@@ -324,76 +445,157 @@ pub struct FaultFrequency {
     pub fault: usize,
     /// Its kind: `tooth`, `crack`, `bearing`.
     pub kind: String,
-    /// What the frequency is: `tooth_pass` (a zone meets the defect: `2 (fn − f_part)`),
-    /// `crack_pass` (likewise for the crack), `bpfo`, `bpfi`, `bsf`, `cage` (relative to the cam),
-    /// and the modulation `load_zone` (the elliptical load zone passing the defect).
+    /// What the frequency is: `tooth_pass` (a zone meets the defect: `2 |fn − f_part|`, relative
+    /// to the defective part), `crack_pass` (likewise for the crack), `bpfo`, `bpfi`, `bsf`,
+    /// `cage` (the cage against the cam, `|fi − fcage|`), and the modulations: `load_zone` (the
+    /// load zone passing the defect, or a ball passing the load zones) and `rotation` (the speed
+    /// against the housing of where the defect's force acts: its part's, 0 if fixed; a ball's
+    /// cage `fcage`).
     pub name: String,
     /// Frequency, Hz.
     pub hz: f64,
 }
 
 /// The lines of the faults whose characteristic frequencies are `faults`
-/// (`faults::fault_frequencies`) on a drive turning at `input_hz`: harmonics
-/// `n = 1..=harmonics` of each, with sidebands `k = −sidebands..=sidebands` of its modulation
-/// (see [`Family`]); a sideband below 0 Hz is listed at `|hz|` (a real signal's line at `−f` is
-/// its line at `f`), one at 0 Hz is left out. Each harmonic's sideband nearest 0 Hz,
-/// `k = −round(n f / f_mod)`, is listed as well when it lies beyond `±sidebands` (and
-/// `sidebands > 0`: without sidebands only the harmonics are listed): impulses at the
-/// rate `f` that a window repeating at `f_mod` lets through make every line `n f + k f_mod`, and
-/// when the window has sharp edges (a ball crossing the load zone's edge, docs/model.md §13.3)
-/// the strongest envelope line is this slow beat of the impulses' phase against the window.
-pub fn fault_lines(
-    faults: &[FaultFrequency],
-    input_hz: f64,
-    harmonics: u32,
-    sidebands: u32,
-) -> Vec<FeatureLine> {
+/// (`faults::fault_frequencies`): harmonics `n = 1..=harmonics` of each family's frequency `F`,
+/// with the lines its physics gives (docs/model.md §13.5), each tagged with where it shows
+/// ([`SeenIn`]):
+///
+/// - `tooth`, `crack` (a defect on a part that the wave passes at `fr`, `F = 2 fr`): in the
+///   torsions `n F`; in the translations and the housing sensor `n F ± fP` (`k = ±1`, `fP` the
+///   part's speed against the housing), one line `n F` when the part is fixed;
+/// - `BPFO`, `BSF`: `n F + k M` with the load zone's passing `M`, `|k| ≤ min(sidebands,`
+///   [`ZONE_ORDERS`]`)`; `BPFI` (a defect that stays in its place of the load zone): `n F`;
+///   each shifted by the rotation `R` of the force's direction, `m = ±1` in a translation's
+///   spectrum and `m = 0, ±2` in its envelope (one line `m = 0` when `R = 0`);
+/// - `cage` (a ball through the load zones): `n |fi − fcage| + m fcage` with `n` even to
+///   `2 ZONE_ORDERS` and `m = 0, ±2`, and `2 fcage` (n = 0), in a translation's envelope.
+///
+/// A line below 0 Hz is listed at `|hz|` (a real signal's line at `−f` is its line at `f`), one
+/// at 0 Hz is left out.
+pub fn fault_lines(faults: &[FaultFrequency], harmonics: u32, sidebands: u32) -> Vec<FeatureLine> {
     let find = |fault: usize, name: &str| {
         faults
             .iter()
             .find(|f| f.fault == fault && f.name == name)
-            .map(|f| f.hz)
+            .map_or(0.0, |f| f.hz)
     };
+    let zone = sidebands.min(ZONE_ORDERS) as i32;
     let mut lines = Vec::new();
+    let mut push = |family, n, k, m, hz: f64, seen_in| {
+        let hz = hz.abs();
+        if hz > 0.0 {
+            lines.push(FeatureLine {
+                family,
+                n,
+                k,
+                m,
+                hz,
+                seen_in,
+            });
+        }
+    };
+    // A bearing line `base` shifted by the force's rotation `r`.
+    let rotated = |push: &mut dyn FnMut(Family, u32, i32, i32, f64, SeenIn),
+                   family: Family,
+                   n: u32,
+                   k: i32,
+                   base: f64,
+                   r: f64| {
+        if r == 0.0 {
+            push(family, n, k, 0, base, SeenIn::Translation);
+            return;
+        }
+        for m in [-1, 1] {
+            push(
+                family,
+                n,
+                k,
+                m,
+                base + f64::from(m) * r,
+                SeenIn::TranslationSpectrum,
+            );
+        }
+        for m in [-2, 0, 2] {
+            push(
+                family,
+                n,
+                k,
+                m,
+                base + f64::from(m) * r,
+                SeenIn::TranslationEnvelope,
+            );
+        }
+    };
     for f in faults {
-        let (family, fundamental, modulation) = match f.name.as_str() {
-            "tooth_pass" => (Family::ToothPass, f.hz, input_hz),
-            "crack_pass" => (Family::CrackPass, f.hz, input_hz),
-            "bpfo" => (
-                Family::Bpfo,
-                f.hz,
-                find(f.fault, "load_zone").unwrap_or(0.0),
-            ),
-            "bpfi" => (Family::Bpfi, f.hz, input_hz),
-            "bsf" => (
-                Family::Bsf,
-                2.0 * f.hz,
-                find(f.fault, "cage").unwrap_or(0.0),
-            ),
-            "cage" => (Family::Cage, f.hz, 0.0),
-            _ => continue,
-        };
-        let kk = if modulation > 0.0 {
-            sidebands as i32
-        } else {
-            0
-        };
-        for n in 1..=harmonics {
-            let carrier = f64::from(n) * fundamental;
-            // The sideband nearest 0 Hz, the harmonic's beat against the modulation, listed too
-            // when it lies beyond the others (see the docs above).
-            let beat = if modulation > 0.0 && carrier / modulation < 1e6 {
-                Some(-(carrier / modulation).round() as i32).filter(|k| kk > 0 && k.abs() > kk)
-            } else {
-                None
-            };
-            for k in (-kk..=kk).chain(beat) {
-                // A sideband below 0 Hz folds: cos(−2π f t) = cos(2π f t).
-                let hz = (carrier + f64::from(k) * modulation).abs();
-                if hz > 0.0 {
-                    lines.push(FeatureLine { family, n, k, hz });
+        let rotation = find(f.fault, "rotation");
+        let load_zone = find(f.fault, "load_zone");
+        match f.name.as_str() {
+            name @ ("tooth_pass" | "crack_pass") => {
+                let family = if name == "tooth_pass" {
+                    Family::ToothPass
+                } else {
+                    Family::CrackPass
+                };
+                for n in 1..=harmonics {
+                    let carrier = f64::from(n) * f.hz;
+                    if rotation == 0.0 {
+                        push(family, n, 0, 0, carrier, SeenIn::Any);
+                        continue;
+                    }
+                    push(family, n, 0, 0, carrier, SeenIn::Torsion);
+                    for k in [-1, 1] {
+                        push(
+                            family,
+                            n,
+                            k,
+                            0,
+                            carrier + f64::from(k) * rotation,
+                            SeenIn::Translation,
+                        );
+                    }
                 }
             }
+            name @ ("bpfo" | "bpfi" | "bsf") => {
+                let (family, fundamental, kk) = match name {
+                    "bpfo" => (Family::Bpfo, f.hz, zone),
+                    "bpfi" => (Family::Bpfi, f.hz, 0),
+                    _ => (Family::Bsf, 2.0 * f.hz, zone),
+                };
+                let kk = if load_zone > 0.0 { kk } else { 0 };
+                for n in 1..=harmonics {
+                    for k in -kk..=kk {
+                        let base = f64::from(n) * fundamental + f64::from(k) * load_zone;
+                        rotated(&mut push, family, n, k, base, rotation);
+                    }
+                }
+            }
+            "cage" => {
+                // The ball's loss weighted by the load zones (two per turn of the cage against
+                // the cam: even orders of it), its direction's |projection| at 2 fcage.
+                push(
+                    Family::Cage,
+                    0,
+                    0,
+                    2,
+                    2.0 * rotation,
+                    SeenIn::TranslationEnvelope,
+                );
+                for j in 1..=harmonics.min(ZONE_ORDERS) {
+                    let n = 2 * j;
+                    for m in [-2, 0, 2] {
+                        push(
+                            Family::Cage,
+                            n,
+                            0,
+                            m,
+                            f64::from(n) * f.hz + f64::from(m) * rotation,
+                            SeenIn::TranslationEnvelope,
+                        );
+                    }
+                }
+            }
+            _ => {}
         }
     }
     lines
@@ -567,21 +769,22 @@ mod tests {
 
     #[test]
     fn the_product_of_faults_harmonics_and_sidebands_is_bounded_before_listing() {
-        // Each flag within its limit of 1000, 64 faults: 66 families × 1000 × 2002 lines (3.2 GB
-        // of lines once), refused by the count alone.
+        // Each flag within its limit of 1000, 64 faults: 66 families × 1000 harmonics × 45
+        // lines, refused by the count alone.
         let e = check_fault_lines(&many_faults(64), 1000, 1000).unwrap_err();
         assert_eq!(e.frequencies, 66);
         assert_eq!(
             e.to_string(),
             "fault harmonics 1000 and fault sidebands 1000 of 66 fault frequencies would list \
-             about 1.32e8 lines, more than the limit of 1e6: frequencies × harmonics × \
-             (2 sidebands + 2) must be at most 1e6; lower --fault-harmonics or --fault-sidebands"
+             about 2.97e6 lines, more than the limit of 1e6: frequencies × harmonics × \
+             5 (2 min(sidebands, 4) + 1) must be at most 1e6; lower --fault-harmonics or \
+             --fault-sidebands"
         );
         // The defaults pass, and the count bounds what is listed.
         for (faults, h, k) in [(64, 5, 6), (3, 40, 30), (0, 100, 1000), (1, 1000, 100)] {
             let frequencies = many_faults(faults);
             let bound = check_fault_lines(&frequencies, h, k).unwrap();
-            let listed = fault_lines(&frequencies, 50.0, h, k).len() as f64;
+            let listed = fault_lines(&frequencies, h, k).len() as f64;
             assert!(
                 listed <= bound && bound <= MAX_LINES,
                 "{faults} {h} {k}: {listed} {bound}"
@@ -589,47 +792,121 @@ mod tests {
         }
     }
 
+    fn frequency(name: &str, hz: f64) -> FaultFrequency {
+        FaultFrequency {
+            fault: 0,
+            kind: "bearing".into(),
+            name: name.into(),
+            hz,
+        }
+    }
+
+    /// exp1's ball defect (fn = 50 Hz, 21 balls, d/D = 4.76/54.8): the cage at 22.828 Hz
+    /// against the housing and 27.172 Hz against the cam, strikes at 2 BSF = 571.287 Hz.
+    fn ball() -> Vec<FaultFrequency> {
+        let g = 4.76 / 54.8;
+        let cage = 25.0 * (1.0 - g);
+        let bsf = 54.8 / (2.0 * 4.76) * (1.0 - g * g) * 50.0;
+        vec![
+            frequency("bsf", bsf),
+            frequency("cage", 50.0 - cage),
+            frequency("load_zone", 2.0 * (50.0 - cage)),
+            frequency("rotation", cage),
+        ]
+    }
+
     #[test]
-    fn fault_families_list_each_harmonic_s_beat_against_its_modulation() {
-        // exp1's ball defect: strikes at 2 BSF = 571.287 Hz, the cage at 27.1715 Hz relative to
-        // the cam; 2 BSF − 21 · 27.1715 = 0.685 Hz, 4 BSF − 42 · 27.1715 = 1.370 Hz.
-        let (bsf, cage) = (285.643_593_2, 27.171_532_8);
-        let faults = [
-            FaultFrequency {
-                fault: 0,
-                kind: "bearing".into(),
-                name: "bsf".into(),
-                hz: bsf,
-            },
-            FaultFrequency {
-                fault: 0,
-                kind: "bearing".into(),
-                name: "cage".into(),
-                hz: cage,
-            },
-        ];
-        let lines = fault_lines(&faults, 50.0, 2, 6);
-        let find = |n: u32, k: i32| {
+    fn a_ball_defect_s_families_hold_the_load_zone_s_few_orders_and_the_cage_s_rotation() {
+        let g = 4.76 / 54.8;
+        let (cage, relative) = (25.0 * (1.0 - g), 25.0 * (1.0 + g));
+        let lines = fault_lines(&ball(), 5, 6);
+        let bsf: Vec<&FeatureLine> = lines.iter().filter(|l| l.family == Family::Bsf).collect();
+        // |k| ≤ 4 (not the 6 asked for), no beat line: nothing within 20 Hz of 0.
+        assert!(bsf.iter().all(|l| l.k.abs() <= 4 && l.hz > 20.0), "{bsf:?}");
+        // Each harmonic: 9 orders of the zone, each twice in a spectrum (m = ±1) and three
+        // times in an envelope (m = 0, ±2).
+        assert_eq!(bsf.len(), 5 * 9 * 5);
+        let at = |family, n, k, m| {
             lines
                 .iter()
-                .find(|l| l.family == Family::Bsf && l.n == n && l.k == k)
-                .map(|l| l.hz)
+                .find(|l| l.family == family && l.n == n && l.k == k && l.m == m)
+                .copied()
+                .unwrap_or_else(|| panic!("{family:?} {n} {k} {m}: not listed"))
         };
-        assert!((find(1, -21).unwrap() - (2.0 * bsf - 21.0 * cage)).abs() < 1e-12);
-        assert!((find(2, -42).unwrap() - 1.369_993).abs() < 1e-5);
-        // Each harmonic: 13 sidebands and its beat; the cage's harmonics have no modulation.
-        let bsf_lines = lines.iter().filter(|l| l.family == Family::Bsf).count();
-        assert_eq!(bsf_lines, 2 * (13 + 1));
-        assert_eq!(lines.iter().filter(|l| l.family == Family::Cage).count(), 2);
-        // Without sidebands, no beat; with enough of them, the beat is one of them (not twice).
-        assert!(fault_lines(&faults, 50.0, 2, 0).iter().all(|l| l.k == 0));
-        let wide = fault_lines(&faults, 50.0, 1, 30);
-        assert_eq!(
-            wide.iter()
-                .filter(|l| l.family == Family::Bsf && l.k == -21)
-                .count(),
-            1
-        );
-        assert_eq!(wide.iter().filter(|l| l.family == Family::Bsf).count(), 61);
+        let l = at(Family::Bsf, 1, -2, 1);
+        assert!((l.hz - (ball()[0].hz * 2.0 - 4.0 * relative + cage)).abs() < 1e-9);
+        assert_eq!(l.seen_in, SeenIn::TranslationSpectrum);
+        assert_eq!(at(Family::Bsf, 2, 0, 0).seen_in, SeenIn::TranslationEnvelope);
+        // Twice the cage's speed against the housing (45.657 Hz), and the zones' passing with it.
+        let twice = at(Family::Cage, 0, 0, 2);
+        assert!((twice.hz - 45.656_934).abs() < 1e-5, "{twice:?}");
+        assert!((at(Family::Cage, 2, 0, 0).hz - 54.343_066).abs() < 1e-5);
+        assert!((at(Family::Cage, 2, 0, -2).hz - 8.686_131).abs() < 1e-5);
+        assert!((at(Family::Cage, 2, 0, 2).hz - 100.0).abs() < 1e-9);
+        // No odd order of the cage against the cam: one ball meets two zones alike.
+        assert!(lines
+            .iter()
+            .filter(|l| l.family == Family::Cage)
+            .all(|l| l.n % 2 == 0 && l.seen_in == SeenIn::TranslationEnvelope));
+        // Fewer sidebands asked for, fewer listed; none, only the harmonics.
+        assert!(fault_lines(&ball(), 2, 0).iter().all(|l| l.k == 0));
+        assert!(fault_lines(&ball(), 2, 2).iter().all(|l| l.k.abs() <= 2));
+    }
+
+    #[test]
+    fn a_tooth_on_a_turning_part_is_shifted_by_its_speed_in_the_translations_only() {
+        let fc = 100.0 / 202.0;
+        let tooth = |rotation: f64| {
+            let faults = [
+                FaultFrequency {
+                    fault: 0,
+                    kind: "tooth".into(),
+                    name: "tooth_pass".into(),
+                    hz: 2.0 * (50.0 - rotation),
+                },
+                FaultFrequency {
+                    fault: 0,
+                    kind: "tooth".into(),
+                    name: "rotation".into(),
+                    hz: rotation,
+                },
+            ];
+            fault_lines(&faults, 3, 6)
+        };
+        // A circular spline tooth with the flexspline fixed: 2j (fn − fc) in the torsions,
+        // 2j (fn − fc) ± fc in the translations, nothing at ± fn.
+        let cs = tooth(fc);
+        assert_eq!(cs.len(), 9);
+        for j in 1..=3u32 {
+            let pass = f64::from(2 * j) * (50.0 - fc);
+            let has = |hz: f64, seen: SeenIn| {
+                cs.iter()
+                    .any(|l| (l.hz - hz).abs() < 1e-9 && l.seen_in == seen && l.n == j)
+            };
+            assert!(has(pass, SeenIn::Torsion));
+            assert!(has(pass - fc, SeenIn::Translation) && has(pass + fc, SeenIn::Translation));
+            assert!(cs.iter().all(|l| (l.hz - (pass - 50.0)).abs() > 1.0));
+        }
+        // The fixed part's tooth: one line 2j fn in every channel.
+        let fs = tooth(0.0);
+        assert_eq!(fs.len(), 3);
+        assert!(fs.iter().all(|l| l.seen_in == SeenIn::Any && l.k == 0));
+        assert_eq!(fs[1].hz, 200.0);
+    }
+
+    #[test]
+    fn what_each_channel_kind_shows() {
+        use ChannelKind::*;
+        assert_eq!(ChannelKind::of_name("yf.acc"), Some(Translation));
+        assert_eq!(ChannelKind::of_name("sensor.acc"), Some(Translation));
+        assert_eq!(ChannelKind::of_name("tc.acc"), Some(Torsion));
+        assert_eq!(ChannelKind::of_name("tacho"), None);
+        assert_eq!(ChannelKind::of_name("w.speed"), None);
+        assert!(SeenIn::Translation.shows_in(Some(Translation), true));
+        assert!(!SeenIn::Translation.shows_in(Some(Torsion), false));
+        assert!(SeenIn::Torsion.shows_in(None, false));
+        assert!(!SeenIn::TranslationSpectrum.shows_in(Some(Translation), true));
+        assert!(!SeenIn::TranslationEnvelope.shows_in(None, false));
+        assert!(SeenIn::TranslationEnvelope.shows_in(None, true));
     }
 }

@@ -16,6 +16,10 @@ pub struct Match {
     pub n: u32,
     /// The line's sideband index.
     pub k: i32,
+    /// The line's order of its force's rotation (a fault's line; 0, and then not in the JSON,
+    /// for every other).
+    #[serde(default, skip_serializing_if = "crate::features::is_zero")]
+    pub m: i32,
     /// The line's nominal frequency, Hz.
     pub predicted_hz: f64,
     /// The peak's refined frequency, Hz.
@@ -87,6 +91,7 @@ pub fn match_peaks(
                 family: l.family,
                 n: l.n,
                 k: l.k,
+                m: l.m,
                 predicted_hz: l.hz,
                 measured_hz: p.frequency,
                 amplitude: p.amplitude,

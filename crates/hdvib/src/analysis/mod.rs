@@ -121,8 +121,12 @@ pub struct FaultFamilies {
     pub per_input_hz: Vec<crate::features::FaultFrequency>,
     /// Harmonics of each (the command line's default is 5).
     pub harmonics: u32,
-    /// Sidebands of each harmonic's modulation (the command line's default is 6).
+    /// Sidebands of each harmonic's modulation, at most the physical
+    /// [`crate::features::ZONE_ORDERS`] (the command line's default is 6).
     pub sidebands: u32,
+    /// The kind of the analysed channel, if known: its lines are those it shows
+    /// ([`crate::features::SeenIn`]); `None` keeps the lines of every kind.
+    pub channel: Option<crate::features::ChannelKind>,
 }
 
 impl FaultFamilies {
@@ -134,8 +138,10 @@ impl FaultFamilies {
             .map(|_| ())
     }
 
-    /// Their lines at input frequency `input_hz` (check them first: [`FaultFamilies::validate`]).
-    pub fn lines(&self, input_hz: f64) -> Vec<crate::features::FeatureLine> {
+    /// Every line of the families at input frequency `input_hz`, in spectra and envelopes of
+    /// every channel kind (what `hdvib features --faults` lists; check them first:
+    /// [`FaultFamilies::validate`]).
+    pub fn all_lines(&self, input_hz: f64) -> Vec<crate::features::FeatureLine> {
         let at: Vec<crate::features::FaultFrequency> = self
             .per_input_hz
             .iter()
@@ -144,7 +150,24 @@ impl FaultFamilies {
                 ..f.clone()
             })
             .collect();
-        crate::features::fault_lines(&at, input_hz, self.harmonics, self.sidebands)
+        crate::features::fault_lines(&at, self.harmonics, self.sidebands)
+    }
+
+    /// The lines a spectrum of the channel (of kind [`FaultFamilies::channel`]) shows, at
+    /// input frequency `input_hz`.
+    pub fn lines(&self, input_hz: f64) -> Vec<crate::features::FeatureLine> {
+        self.shown(input_hz, false)
+    }
+
+    /// The lines an envelope spectrum of the channel shows, at input frequency `input_hz`.
+    pub fn envelope_lines(&self, input_hz: f64) -> Vec<crate::features::FeatureLine> {
+        self.shown(input_hz, true)
+    }
+
+    fn shown(&self, input_hz: f64, envelope: bool) -> Vec<crate::features::FeatureLine> {
+        let mut lines = self.all_lines(input_hz);
+        lines.retain(|l| l.seen_in.shows_in(self.channel, envelope));
+        lines
     }
 }
 

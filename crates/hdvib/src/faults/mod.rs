@@ -434,14 +434,16 @@ pub fn fault_frequencies(
             })
         };
         match fault {
-            Fault::Tooth(t) => push(
-                "tooth_pass",
-                2.0 * motion(t.part.part(), k).relative_hz.abs(),
-            ),
-            Fault::Crack(_) => push(
-                "crack_pass",
-                2.0 * motion(Part::Flexspline, k).relative_hz.abs(),
-            ),
+            Fault::Tooth(t) => {
+                let m = motion(t.part.part(), k);
+                push("tooth_pass", 2.0 * m.relative_hz.abs());
+                push("rotation", (k.input_hz - m.relative_hz).abs());
+            }
+            Fault::Crack(_) => {
+                let m = motion(Part::Flexspline, k);
+                push("crack_pass", 2.0 * m.relative_hz.abs());
+                push("rotation", (k.input_hz - m.relative_hz).abs());
+            }
             Fault::Bearing(b) => {
                 let Some(orbit) = orbit else { continue };
                 let f = orbit.frequencies(rollers, k.input_hz, flexspline_hz);
@@ -449,12 +451,17 @@ pub fn fault_frequencies(
                     BearingLocation::OuterRace => {
                         push("bpfo", f.bpfo_hz);
                         push("load_zone", 2.0 * (k.input_hz - flexspline_hz).abs());
+                        push("rotation", flexspline_hz.abs());
                     }
-                    BearingLocation::InnerRace => push("bpfi", f.bpfi_hz),
+                    BearingLocation::InnerRace => {
+                        push("bpfi", f.bpfi_hz);
+                        push("rotation", k.input_hz.abs());
+                    }
                     BearingLocation::Ball => {
                         push("bsf", f.bsf_hz);
                         push("cage", f.cage_relative_hz);
                         push("load_zone", 2.0 * f.cage_relative_hz);
+                        push("rotation", f.cage_hz.abs());
                     }
                 }
             }
@@ -480,5 +487,6 @@ pub fn families(
         per_input_hz: fault_frequencies(faults, orbit, rollers, &unit),
         harmonics,
         sidebands,
+        channel: None,
     }
 }
