@@ -111,7 +111,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         sidebands: args.sidebands,
         faults: hdvib::analysis::FaultFamilies {
             channel: hdvib::features::ChannelKind::of_name(&signal.channel),
-            ..args.faults.families(Some(&args.signal.file), teeth, FixedPart::from(args.fixed))?
+            ..args
+                .faults
+                .families(Some(&args.signal.file), teeth, FixedPart::from(args.fixed))?
         },
     };
     let staging = args.out.staging(&crate::args::given([

@@ -254,7 +254,7 @@ fn write_outputs(
             report
                 .matched
                 .iter()
-                .any(|m| m.family == l.family && m.n == l.n && m.k == l.k)
+                .any(|m| m.family == l.family && m.n == l.n && m.k == l.k && m.m == l.m)
         }))
     });
     // The envelope of a band holds frequencies up to the band's width.

@@ -12,14 +12,14 @@ use hdvib::kinematics::FixedPart;
 pub struct FaultArgs {
     /// The drive's faults: an hdvib config TOML (laid over exp1) or run (its directory or
     /// run.json) whose [[faults]] and rollers.orbit add the faults' families (tooth, crack, BPFO,
-    /// BPFI, BSF, cage). Default: the analysed signal's own run, if it is one.
+    /// BPFI, BSF, cage), each line with the channels that show it. Default: the analysed signal's own run, if it is one.
     #[arg(long, value_name = "FILE")]
     pub faults: Option<PathBuf>,
     /// Harmonics of each fault frequency listed.
     #[arg(long, value_name = "N", default_value_t = 5)]
     pub fault_harmonics: u32,
-    /// Sidebands of each fault harmonic's modulation (fn, or the load zone's passing; the
-    /// impulses of an outer-race defect carry many of 2 fn).
+    /// Sidebands of each bearing fault harmonic's load-zone modulation, at most the 4 orders
+    /// the load zone holds (docs/model.md §13.5); tooth and crack lines have none.
     #[arg(long, value_name = "K", default_value_t = 6)]
     pub fault_sidebands: u32,
 }

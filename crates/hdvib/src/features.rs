@@ -836,7 +836,10 @@ mod tests {
         let l = at(Family::Bsf, 1, -2, 1);
         assert!((l.hz - (ball()[0].hz * 2.0 - 4.0 * relative + cage)).abs() < 1e-9);
         assert_eq!(l.seen_in, SeenIn::TranslationSpectrum);
-        assert_eq!(at(Family::Bsf, 2, 0, 0).seen_in, SeenIn::TranslationEnvelope);
+        assert_eq!(
+            at(Family::Bsf, 2, 0, 0).seen_in,
+            SeenIn::TranslationEnvelope
+        );
         // Twice the cage's speed against the housing (45.657 Hz), and the zones' passing with it.
         let twice = at(Family::Cage, 0, 0, 2);
         assert!((twice.hz - 45.656_934).abs() < 1e-5, "{twice:?}");

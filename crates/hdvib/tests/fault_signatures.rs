@@ -240,10 +240,17 @@ fn record(fixed: &str, faults: &str, channels: &[&str]) -> (Vec<Vec<f64>>, Confi
         &[],
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let channels: Vec<Channel> = channels.iter().map(|c| Channel::parse(c).unwrap()).collect();
+    let channels: Vec<Channel> = channels
+        .iter()
+        .map(|c| Channel::parse(c).unwrap())
+        .collect();
     let r = Model::new(&c)
         .unwrap()
-        .simulate(&SimOptions::from(&c.simulation), &channels, &mut no_progress)
+        .simulate(
+            &SimOptions::from(&c.simulation),
+            &channels,
+            &mut no_progress,
+        )
         .unwrap();
     let x = channels
         .iter()
