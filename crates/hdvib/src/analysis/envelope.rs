@@ -139,7 +139,7 @@ pub fn kurtogram_level_for_faults(set: &FeatureSet, sample_rate: f64) -> Option<
     let highest = set
         .lines
         .iter()
-        .filter(|l| l.family.is_fault() && l.n == 1 && l.k == 0)
+        .filter(|l| l.family.is_fault() && l.n == 1 && l.k == 0 && l.m == 0)
         .map(|l| l.hz)
         .fold(0.0, f64::max);
     (highest > 0.0).then(|| {
