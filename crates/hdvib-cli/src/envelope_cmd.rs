@@ -98,7 +98,9 @@ pub struct EnvelopeArgs {
     /// Demodulate the band LO:HI, Hz (its -6 dB edges; 0 <= LO < HI <= fs/2).
     #[arg(long, value_name = "LO:HI")]
     pub band: Option<String>,
-    /// Demodulate the band of largest spectral kurtosis (the fast kurtogram).
+    /// Demodulate the band of largest spectral kurtosis (the fast kurtogram); with fault lines,
+    /// of the most impulsive bands the first whose envelope's strongest line is a fault's. The
+    /// envelope's peaks are those below the band's width; when no band fits, a warning says why.
     #[arg(long)]
     pub auto: bool,
     /// Highest level of the kurtogram (default: log2(samples) - 7, at most 10).
@@ -115,7 +117,8 @@ pub struct EnvelopeArgs {
     pub drive: MatchArgs,
     #[command(flatten)]
     pub faults: FaultArgs,
-    /// Print JSON: {"band": [lo, hi], "taper_hz", "auto", "band_kurtosis", "peaks": [{"hz",
+    /// Print JSON: {"band": [lo, hi], "taper_hz", "auto", "band_kurtosis", "band_warning" (with
+    /// --auto: why no band was found, else null), "peaks": [{"hz",
     /// "amplitude"}] (strongest first), "matched", "unmatched", "tolerance_hz", "frequency_step",
     /// "amplitude_unit", "amplitude_convention"}.
     #[arg(long)]
@@ -176,6 +179,9 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
     )
     .map_err(|e| in_flags(&args.signal.file, e))?;
     crate::interrupt::check()?;
+    if let Some(warning) = &analysis.report.band_warning {
+        eprintln!("warning: --auto: {warning}");
+    }
     analysis.report.amplitude_unit = signal.unit.clone();
     output::report(args.json, &analysis.report, table)?;
     if let Some(staging) = staging {

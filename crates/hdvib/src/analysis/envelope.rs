@@ -8,8 +8,8 @@ use super::{match_peaks, matching_tolerance, AnalysisError, Match, Unmatched, DE
 use crate::features::{feature_lines, FeatureOptions, FeatureSet};
 use crate::kinematics::Kinematics;
 use crate::signal::{
-    envelope_spectrum, find_peaks, kurtogram, BandPass, Kurtogram, Peak, PeakOptions, Spectrum,
-    Window, DEFAULT_TAPER,
+    envelope_spectrum, find_peaks, kurtogram, BandPass, Kurtogram, KurtogramBand, Peak,
+    PeakOptions, Spectrum, Window, DEFAULT_TAPER,
 };
 
 /// Which band is demodulated.
@@ -83,6 +83,12 @@ pub struct EnvelopeReport {
     /// The spectral kurtosis of the band, when the kurtogram chose it (that of the band chosen,
     /// below `max_hz` if given, which may be less than the kurtogram's overall best).
     pub band_kurtosis: Option<f64>,
+    /// With the band chosen by the kurtogram: why no band was found that the envelope can be
+    /// read in (no band impulsive beyond the estimate's noise, or, with fault lines, no band whose
+    /// envelope's strongest line is a fault's); `None` when one was, and for a given band. The
+    /// band reported is then the kurtogram's best, for inspection, not a result.
+    #[serde(default)]
+    pub band_warning: Option<String>,
     /// The peaks of the envelope spectrum, strongest first.
     pub peaks: Vec<EnvelopePeak>,
     /// Peaks matched to feature lines (by predicted frequency; empty without feature lines).
@@ -171,9 +177,9 @@ pub fn analyze_envelope(
             expected: "must be a fraction of the band from 0 to 1",
         });
     }
-    let (band, gram) = match options.band {
+    let band = match options.band {
         EnvelopeBand::Given { low_hz, high_hz } => {
-            (BandPass::with_taper(low_hz, high_hz, options.taper), None)
+            BandPass::with_taper(low_hz, high_hz, options.taper)
         }
         EnvelopeBand::Auto { max_level, max_hz } => {
             let gram = kurtogram(x, sample_rate, max_level)?;
@@ -195,19 +201,133 @@ pub fn analyze_envelope(
                     })
                 })?,
             };
-            (
-                BandPass::with_taper(best.low_hz, best.high_hz, options.taper),
-                Some((gram, best.kurtosis)),
-            )
+            return auto_envelope(x, sample_rate, options, features, gram, best, max_hz);
         }
     };
-    let (gram, band_kurtosis) = match gram {
-        Some((g, k)) => (Some(g), Some(k)),
-        None => (None, None),
+    let mut analysis = envelope_in_band(x, sample_rate, options, features, &band, false)?;
+    analysis.report.auto = false;
+    Ok(analysis)
+}
+
+/// How many of the kurtogram's bands of largest kurtosis `--auto` tries, with fault lines, for
+/// one whose envelope's strongest line is a fault's: 8.
+pub const AUTO_CANDIDATES: usize = 8;
+
+/// How many standard errors (`2 / √M` for a band of `M` DFT bins) a band's kurtosis must exceed
+/// to count as impulsive: 10 (the largest of white noise's thousands of bands reaches about 7,
+/// the estimate's tail being long for the narrow bands; docs/model.md §9.14).
+pub const AUTO_SIGNIFICANCE: f64 = 10.0;
+
+/// The band `--auto` demodulates, given the kurtogram `gram` and its best band `best` (below
+/// `max_hz`): the best band if it is impulsive (kurtosis above [`AUTO_SIGNIFICANCE`] standard
+/// errors) and, with fault lines in `features`, its envelope's strongest line is a fault's;
+/// otherwise, with fault lines, the first of the next [`AUTO_CANDIDATES`] − 1 bands in decreasing
+/// kurtosis that is. When none is, the best band with [`EnvelopeReport::band_warning`] saying why.
+fn auto_envelope(
+    x: &[f64],
+    sample_rate: f64,
+    options: &EnvelopeOptions,
+    features: Option<&FeatureSet>,
+    gram: Kurtogram,
+    best: KurtogramBand,
+    max_hz: Option<f64>,
+) -> Result<EnvelopeAnalysis, AnalysisError> {
+    let with_faults = features.is_some_and(|f| f.lines.iter().any(|l| l.family.is_fault()));
+    let bin_hz = sample_rate / x.len() as f64;
+    let standard_error =
+        |b: &KurtogramBand| 2.0 / ((b.high_hz - b.low_hz) / bin_hz).max(1.0).sqrt();
+    let impulsive = |b: &KurtogramBand| b.kurtosis > AUTO_SIGNIFICANCE * standard_error(b);
+    let mut candidates = vec![best];
+    if with_faults {
+        let top = max_hz.unwrap_or(sample_rate / 2.0) * (1.0 + 1e-12);
+        let mut others: Vec<KurtogramBand> = (0..gram.levels.len())
+            .flat_map(|row| (0..gram.levels[row].bands).filter_map(move |i| Some((row, i))))
+            .filter_map(|(row, i)| gram.band(row, i))
+            .filter(|b| b.high_hz <= top && impulsive(b) && *b != best)
+            .collect();
+        others.sort_by(|a, b| b.kurtosis.total_cmp(&a.kurtosis));
+        candidates.extend(others.into_iter().take(AUTO_CANDIDATES - 1));
+    }
+    let mut first: Option<EnvelopeAnalysis> = None;
+    for band in &candidates {
+        let pass = BandPass::with_taper(band.low_hz, band.high_hz, options.taper);
+        let mut a = envelope_in_band(x, sample_rate, options, features, &pass, true)?;
+        a.report.band_kurtosis = Some(band.kurtosis);
+        if !impulsive(band) {
+            // The best band is not impulsive, so no other is.
+            a.report.band_warning = Some(format!(
+                "no impulsive band: the largest spectral kurtosis{}, {:.3} in {:.1}..{:.1} Hz, \
+                 is within {AUTO_SIGNIFICANCE} standard errors ({:.3}) of Gaussian noise's 0",
+                max_hz.map_or_else(String::new, |f| format!(" below {f} Hz")),
+                band.kurtosis,
+                band.low_hz,
+                band.high_hz,
+                standard_error(band)
+            ));
+            first = Some(a);
+            break;
+        }
+        if !with_faults || strongest_is_fault(&a.report) {
+            a.kurtogram = Some(gram);
+            return Ok(a);
+        }
+        if first.is_none() {
+            first = Some(a);
+        }
+    }
+    let mut a = first.expect("the best band is always a candidate");
+    if a.report.band_warning.is_none() {
+        a.report.band_warning = Some(format!(
+            "no band found whose envelope's strongest line is a fault family's, among the \
+             kurtogram's {} most impulsive bands; in the best, {:.1}..{:.1} Hz, it is {}",
+            candidates.len(),
+            best.low_hz,
+            best.high_hz,
+            strongest_line(&a.report)
+        ));
+    }
+    a.kurtogram = Some(gram);
+    Ok(a)
+}
+
+/// Whether the strongest envelope peak of `r` is matched to a fault family's line.
+fn strongest_is_fault(r: &EnvelopeReport) -> bool {
+    r.peaks.first().is_some_and(|top| {
+        r.matched
+            .iter()
+            .any(|m| m.measured_hz == top.hz && m.family.is_fault())
+    })
+}
+
+/// The strongest envelope line of `r`, in words: its frequency and the line it matches.
+fn strongest_line(r: &EnvelopeReport) -> String {
+    let Some(top) = r.peaks.first() else {
+        return "no line".to_string();
     };
-    let spectrum = envelope_spectrum(x, sample_rate, &band, options.window)?;
+    match r.matched.iter().find(|m| m.measured_hz == top.hz) {
+        Some(m) => format!("{:.4} Hz ({:?} n = {} k = {})", top.hz, m.family, m.n, m.k),
+        None => format!("{:.4} Hz (no feature line)", top.hz),
+    }
+}
+
+/// The envelope analysis in `band`: its envelope spectrum, its peaks (with `below_width`, only
+/// those at or below the band filter's width `high − low + taper`, the highest frequency the
+/// envelope of that band can hold), their match to `features`, and the report.
+fn envelope_in_band(
+    x: &[f64],
+    sample_rate: f64,
+    options: &EnvelopeOptions,
+    features: Option<&FeatureSet>,
+    band: &BandPass,
+    below_width: bool,
+) -> Result<EnvelopeAnalysis, AnalysisError> {
+    let spectrum = envelope_spectrum(x, sample_rate, band, options.window)?;
     let tolerance_hz = matching_tolerance(options.tolerance_hz, &spectrum)?;
-    let peaks = find_peaks(&spectrum, &options.peaks);
+    let mut peaks = find_peaks(&spectrum, &options.peaks);
+    if below_width {
+        let width = band.high_hz - band.low_hz + band.taper_hz;
+        peaks.retain(|p| p.frequency <= width);
+    }
     let (matched, unmatched) = match features {
         Some(f) => match_peaks(&peaks, f, tolerance_hz),
         None => (
@@ -223,8 +343,9 @@ pub fn analyze_envelope(
     let report = EnvelopeReport {
         band: [band.low_hz, band.high_hz],
         taper_hz: band.taper_hz,
-        auto: gram.is_some(),
-        band_kurtosis,
+        auto: true,
+        band_kurtosis: None,
+        band_warning: None,
         peaks: strongest_first(&peaks)
             .map(|p| EnvelopePeak {
                 hz: p.frequency,
@@ -242,7 +363,7 @@ pub fn analyze_envelope(
         report,
         spectrum,
         peaks,
-        kurtogram: gram,
+        kurtogram: None,
     })
 }
 

@@ -33,7 +33,8 @@ mod orders;
 
 pub use envelope::{
     analyze_envelope, envelope_features, kurtogram_level_for_faults, EnvelopeAnalysis,
-    EnvelopeBand, EnvelopeOptions, EnvelopePeak, EnvelopeReport, ENVELOPE_AMPLITUDE_CONVENTION,
+    EnvelopeBand, EnvelopeOptions, EnvelopePeak, EnvelopeReport, AUTO_CANDIDATES,
+    AUTO_SIGNIFICANCE, ENVELOPE_AMPLITUDE_CONVENTION,
 };
 pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, SidebandRatio};
 

@@ -31,7 +31,7 @@ pub struct KurtogramLevel {
     /// DFT bins (complex envelope samples) per band, the fewest of the row.
     pub samples: usize,
     /// Spectral kurtosis of each band, lowest band first (dimensionless; 0 for Gaussian noise,
-    /// and for a band without energy).
+    /// and for a band at or below [`KURTOGRAM_FLOOR`]).
     pub kurtosis: Vec<f64>,
 }
 
@@ -130,20 +130,25 @@ fn row_bands(max_level: u32) -> Vec<usize> {
 /// The bands are those of Antoni's 1/3-binary filter-bank tree ("Fast computation of the
 /// kurtogram for the detection of transient faults", MSSP 21, 2007): on a level of `B` bands, band
 /// `i` is `[i, i + 1] · sample_rate / (2 B)`, for `B = 1, 2, 3, 4, 6, 8, 12, ... 2^max_level`.
-/// Each band's complex envelope is computed exactly in the DFT domain instead of by the tree's
+/// Each band's complex envelope is computed in the DFT domain instead of by the tree's
 /// quasi-analytic FIR filters: the record's mean is removed, its ends tapered (a half cosine over
 /// 2 % of the record at each end, so that the record's periodic extension has no jump, whose
-/// leakage next to a strong tone would read as one huge transient), its one-sided DFT taken once, and
-/// the bins of the band (bin `k` at `k · sample_rate / N` Hz belongs to band
-/// `floor(2 B k / N)`, the Nyquist bin to the last) are inverse transformed on their own, which
-/// is the band's analytic signal shifted to base band and decimated to its bandwidth (an ideal
-/// band-pass, so adjacent bands share no bin). Its spectral kurtosis, over the envelope samples
-/// past the tapers, is `K = mean |z|^4 / (mean |z|^2)^2 − 2`: 0 for (circular) Gaussian noise
-/// (estimated with a standard error of `2 / √M` from `M` samples), −1 for a pure tone,
-/// large and positive for a band of repeated transients. A band that holds nothing but the leakage
-/// of a strong line (a record without noise, as a simulation writes) can still read large: the
-/// leakage comes from the ends. The cost is one DFT of the record per
-/// row, `2 max_level` rows.
+/// leakage next to a strong tone would read as one huge transient), its one-sided DFT taken once,
+/// and the bins of the band's filter are weighted by its gain and inverse transformed on their
+/// own, which is the band's analytic signal shifted to base band and decimated to the filter's
+/// width. The filter is band `i`'s nominal bins (bin `k` at `k · sample_rate / N` Hz belongs to
+/// band `floor(2 B k / N)`, the Nyquist bin to the last) with raised-cosine edges
+/// [`KURTOGRAM_TRANSITION`] of the band wide, centred on its inner edges (the −6 dB points), as
+/// Antoni's filters have transitions: a steady line at or near an edge enters the band as an
+/// attenuated steady tone (kurtosis −1), where an ideal band-pass would cut the skirt of its
+/// leakage and spread it over the record as `1 / t` tails that read as transients (a tone of 5 on
+/// the 1000 Hz edge in unit noise gave the band 950–1000 Hz kurtosis 7.9). Its spectral kurtosis,
+/// over the envelope samples past the tapers and the filter's reach `1 / transition` from them,
+/// is `K = mean |z|^4 / (mean |z|^2)^2 − 2`: 0 for (circular) Gaussian noise (estimated with a
+/// standard error of about `2 / √M` from a band of `M` bins), −1 for a pure tone, large and
+/// positive for a band of repeated transients. A band whose RMS is at most [`KURTOGRAM_FLOOR`]
+/// of the record's holds only round-off and leakage (a noise-free simulation's high bands) and
+/// gets kurtosis 0. The cost is one DFT of the record per row, `2 max_level` rows.
 ///
 /// Errors: [`SignalError::SampleRate`], [`SignalError::Empty`], [`SignalError::NonFinite`],
 /// [`SignalError::TooLarge`] beyond [`crate::signal::ANALYTIC_MAX_SAMPLES`], and
@@ -201,32 +206,66 @@ pub fn kurtogram(
     // The tapers change the mean: remove it again.
     spectrum[0] = Complex64::new(0.0, 0.0);
     drop(forward);
+    // The record's RMS (its spectrum's, by Parseval): the reference of the numerical floor.
+    let total_power: f64 = spectrum.iter().map(|v| v.norm_sqr()).sum();
     let mut plans: HashMap<usize, RealForward> = HashMap::new();
     let mut levels = Vec::new();
+    let bin_hz = sample_rate / n as f64;
     for bands in row_bands(max_level) {
-        // Band i holds the bins k with floor(2 B k / N) = i, i.e. k from ceil(i N / (2 B)).
+        // Band i nominally holds the bins k with floor(2 B k / N) = i, i.e. k from
+        // ceil(i N / (2 B)); its filter reaches half a transition beyond each inner edge.
         let start = |i: usize| (i * n).div_ceil(2 * bands).min(half);
+        let width_hz = sample_rate / (2 * bands) as f64;
+        let transition_hz = KURTOGRAM_TRANSITION * width_hz;
+        let reach = ((0.5 * transition_hz / bin_hz).floor() as usize).min(half);
+        // Envelope samples within the filter's reach of a tapered end (1 / transition) are left
+        // out with the tapers' own, in record samples.
+        let margin = edge + (sample_rate / transition_hz).ceil() as usize;
         let mut kurtosis = Vec::with_capacity(bands);
         let mut fewest = usize::MAX;
         for i in 0..bands {
             let (lo, hi) = (start(i), if i + 1 == bands { half } else { start(i + 1) });
-            let mut z = spectrum[lo..hi].to_vec();
-            fewest = fewest.min(z.len());
+            fewest = fewest.min(hi - lo);
+            let (from, to) = (lo.saturating_sub(reach), (hi + reach).min(half));
+            let (low_hz, high_hz) = (i as f64 * width_hz, (i + 1) as f64 * width_hz);
+            let mut z: Vec<Complex64> = (from..to)
+                .map(|k| {
+                    let f = k as f64 * bin_hz;
+                    let lower = if i == 0 {
+                        1.0
+                    } else {
+                        raised_edge((f - low_hz) / transition_hz)
+                    };
+                    let upper = if i + 1 == bands {
+                        1.0
+                    } else {
+                        raised_edge((high_hz - f) / transition_hz)
+                    };
+                    spectrum[k] * (lower * upper)
+                })
+                .collect();
+            let band_power: f64 = z.iter().map(|v| v.norm_sqr()).sum();
+            if band_power <= KURTOGRAM_FLOOR * KURTOGRAM_FLOOR * total_power {
+                // Nothing above the record's numerical floor: no kurtosis to judge.
+                kurtosis.push(0.0);
+                continue;
+            }
             let plan = plans
                 .entry(z.len())
                 .or_insert_with(|| RealForward::new(z.len()));
             complex_fft(&mut z, plan, true);
-            // Envelope sample j is at sample j N / M of the record: keep those past the tapers.
+            // Envelope sample j is at sample j N / M of the record: keep those past the tapers
+            // and the filter's reach from them.
             let m = z.len();
-            let first = (edge * m).div_ceil(n);
-            let last = ((n - edge) * m / n).max(first + 1).min(m);
-            kurtosis.push(spectral_kurtosis(&z[first.min(m - 1)..last]));
+            let first = (margin * m).div_ceil(n).min(m - 1);
+            let last = (n.saturating_sub(margin) * m / n).max(first + 1).min(m);
+            kurtosis.push(spectral_kurtosis(&z[first..last]));
         }
-        plans.retain(|m, _| *m <= fewest + 1);
+        plans.clear();
         levels.push(KurtogramLevel {
             level: (bands as f64).log2(),
             bands,
-            band_width_hz: sample_rate / (2 * bands) as f64,
+            band_width_hz: width_hz,
             samples: fewest,
             kurtosis,
         });
@@ -256,6 +295,33 @@ pub fn kurtogram(
         gram.best = band;
     }
     Ok(gram)
+}
+
+/// The width of each inner edge's raised-cosine transition of a kurtogram's band filter, as a
+/// fraction of the band's width: 0.5. The band's −6 dB points are its nominal edges, so the
+/// filters of a row add up to 1 (the record is split without loss), and a band's filter reaches a
+/// quarter of its width into each neighbour. A steady line near an edge then enters the band as a
+/// steady (attenuated) tone, whose kurtosis is −1, instead of as the edge-cut skirt of its
+/// leakage, which an ideal band-pass spreads over the record as `1 / t` tails that read as
+/// transients (docs/model.md §9.14).
+pub const KURTOGRAM_TRANSITION: f64 = 0.5;
+
+/// The floor of a kurtogram: a band whose RMS is at most `1e-7` of the record's (140 dB below it,
+/// under the step of a 24-bit ADC recording it at full scale, so never a measured band) holds only
+/// round-off and the end tapers' leakage of lines outside it (a noise-free simulation's high
+/// bands), and is given kurtosis 0 instead of that of its round-off.
+pub const KURTOGRAM_FLOOR: f64 = 1e-7;
+
+/// The raised-cosine edge of a band filter at `u` transition widths inside its −6 dB point: 0 for
+/// `u <= −1/2`, `(1 + sin(π u)) / 2` between, 1 for `u >= 1/2`.
+fn raised_edge(u: f64) -> f64 {
+    if u <= -0.5 {
+        0.0
+    } else if u >= 0.5 {
+        1.0
+    } else {
+        0.5 * (1.0 + (std::f64::consts::PI * u).sin())
+    }
 }
 
 /// The record's ends are tapered over `1 / KURTOGRAM_EDGE` of its length each (2 %).

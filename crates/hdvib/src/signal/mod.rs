@@ -70,8 +70,8 @@ pub use error::SignalError;
 pub use hilbert::{analytic_signal, ANALYTIC_MAX_SAMPLES};
 pub use indicators::{indicators, Indicators};
 pub use kurtogram::{
-    default_kurtogram_level, kurtogram, Kurtogram, KurtogramBand, KurtogramLevel,
-    KURTOGRAM_MAX_LEVEL, KURTOGRAM_MIN_BINS,
+    default_kurtogram_level, kurtogram, Kurtogram, KurtogramBand, KurtogramLevel, KURTOGRAM_FLOOR,
+    KURTOGRAM_MAX_LEVEL, KURTOGRAM_MIN_BINS, KURTOGRAM_TRANSITION,
 };
 pub use order::{
     order_spectrum, resample_to_angle, AngleSignal, Direction, OrderOptions, MAX_ANGLE_SAMPLES,
