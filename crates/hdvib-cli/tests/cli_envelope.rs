@@ -278,3 +278,174 @@ fn an_analysis_of_a_clipped_sensor_record_says_so_on_stderr() {
         assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
     }
 }
+
+/// A config with exp1's assumed bearing geometry and one bearing defect at `location` (1 mm wide,
+/// 0.1 µm deep), in `dir`.
+fn bearing_config(dir: &Path, location: &str) -> PathBuf {
+    let path = dir.join(format!("{location}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "[rollers]\norbit = {{ ball_diameter = 0.00476, pitch_diameter = 0.0548, \
+             contact_angle = 0.0 }}\n[[faults]]\nkind = \"bearing\"\nlocation = \"{location}\"\n\
+             width = 1e-3\ndepth = 1e-7\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// The strongest peak of an envelope report and the line it matched, if any.
+fn strongest(report: &serde_json::Value) -> (f64, Option<&serde_json::Value>) {
+    let top = report["peaks"][0]["hz"].as_f64().unwrap();
+    let m = report["matched"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["measured_hz"].as_f64() == Some(top));
+    (top, m)
+}
+
+/// Every peak of an `--auto` report lies at or below the band filter's width.
+fn assert_peaks_below_width(report: &serde_json::Value) {
+    let band = &report["band"];
+    let width = band[1].as_f64().unwrap() - band[0].as_f64().unwrap()
+        + report["taper_hz"].as_f64().unwrap();
+    for p in report["peaks"].as_array().unwrap() {
+        assert!(p["hz"].as_f64().unwrap() <= width, "{p} above {band}");
+    }
+}
+
+#[test]
+fn envelope_auto_on_noise_free_bearing_runs_finds_the_defect_or_says_so() {
+    // Issue 24 item 4: exp1 at 3000 rpm, one period, no noise, yf.acc. Before, the inner race's
+    // band was 12.8-25.6 kHz (kurtosis 3060 of round-off, 1e-14 per bin) and its strongest
+    // envelope lines 1.98, 2.97, 3.96 Hz (the output's harmonics), reported as a result.
+    let tmp = tempfile::tempdir().unwrap();
+    for location in ["inner_race", "outer_race"] {
+        let config = bearing_config(tmp.path(), location);
+        let run = tmp.path().join(location);
+        let o = hdvib(&[
+            "simulate",
+            "--config",
+            config.to_str().unwrap(),
+            "--set",
+            "simulation.periods=1",
+            "--channels",
+            "yf.acc",
+            "-q",
+            "--out",
+            run.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let o = hdvib(&[
+            "envelope",
+            run.to_str().unwrap(),
+            "--channel",
+            "yf.acc",
+            "--auto",
+            "--teeth",
+            "200,202",
+            "--rpm",
+            "3000",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_peaks_below_width(&r);
+        let (top, m) = strongest(&r);
+        eprintln!(
+            "{location}: band {}, K = {}, strongest {top} Hz = {m:?}, warning {}",
+            r["band"], r["band_kurtosis"], r["band_warning"]
+        );
+        let fault_top = m.is_some_and(|m| m["family"] == "BPFI" || m["family"] == "BPFO");
+        if location == "inner_race" {
+            // The defect's own line, BPFI = 570.60 Hz, is the strongest.
+            let m = m.unwrap();
+            assert_eq!(
+                (&m["family"], &m["n"], &m["k"]),
+                (&"BPFI".into(), &1.into(), &0.into())
+            );
+            assert!(r["band_warning"].is_null(), "{r}");
+        } else if r["band_warning"].is_null() {
+            assert!(fault_top, "{r}");
+        } else {
+            // No band holds the family: said, on stderr too.
+            assert!(stderr(&o).contains("no band found"), "{}", stderr(&o));
+        }
+    }
+}
+
+#[test]
+fn envelope_auto_on_a_carrier_dominated_int16_record_finds_the_bpfo_band() {
+    // Issue 24 item 4: a record whose spectrum is dominated by the carriers (79.6 Hz and its
+    // harmonics, amplitude 1/m), with a weak outer-race defect (impulses at BPFO = 383.518 Hz for
+    // exp1's bearing at 2400 rpm, ringing at 3.4 kHz, amplitude 0.05) in noise of 0.01, quantised
+    // as an int16 ADC of ±4 would. The ideal band-pass of before chose, at the faults' level 4,
+    // the carriers' band 0-1600 Hz (kurtosis 0.40, their beating), whose envelope's strongest line
+    // is the carrier; at the default level 10, 450-475 Hz beside the carrier at 477.6 Hz.
+    let tmp = tempfile::tempdir().unwrap();
+    let (fs, n) = (51_200.0, 1usize << 18);
+    let (bpfo, step) = (383.518_248, 4.0 / 32_768.0);
+    let mut state = 17u64;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    };
+    let x: Vec<f64> = (0..n)
+        .map(|j| {
+            let t = j as f64 / fs;
+            let carriers: f64 = (1..=8)
+                .map(|m| (TAU * 79.6 * m as f64 * t + 0.7 * m as f64).sin() / m as f64)
+                .sum();
+            let mut impulses = 0.0;
+            let mut u = t % (1.0 / bpfo);
+            while u <= t && u < 0.01 {
+                impulses += 0.05 * (-1000.0 * u).exp() * (TAU * 3400.0 * u).sin();
+                u += 1.0 / bpfo;
+            }
+            let noise = 0.01 * (-2.0 * uniform().ln()).sqrt() * (TAU * uniform()).cos();
+            ((carriers + impulses + noise) / step)
+                .round()
+                .clamp(-32768.0, 32767.0)
+                * step
+        })
+        .collect();
+    let npy = tmp.path().join("carriers.npy");
+    write_npy(&npy, &x, 1).unwrap();
+    let config = bearing_config(tmp.path(), "outer_race");
+    let r = json_of(&[
+        "envelope",
+        npy.to_str().unwrap(),
+        "--fs",
+        "51200",
+        "--auto",
+        "--teeth",
+        "200,202",
+        "--rpm",
+        "2400",
+        "--faults",
+        config.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_peaks_below_width(&r);
+    let (top, m) = strongest(&r);
+    eprintln!(
+        "carriers: band {}, K = {}, strongest {top} Hz = {m:?}",
+        r["band"], r["band_kurtosis"]
+    );
+    assert!(r["band_warning"].is_null(), "{r}");
+    let m = m.unwrap_or_else(|| panic!("{r}"));
+    assert_eq!(
+        (&m["family"], &m["n"], &m["k"]),
+        (&"BPFO".into(), &1.into(), &0.into())
+    );
+    // The band is above the carriers that dominate the record.
+    assert!(
+        r["band"][0].as_f64().unwrap() > 8.0 * 79.6 * 1.5,
+        "{}",
+        r["band"]
+    );
+}

@@ -348,6 +348,7 @@ fn drive(teeth: (i64, i64), fixed: &str, rpm: Option<f64>) -> PyResult<Option<Ki
 
 /// Envelope analysis of the signal `x` (sampled at `fs` Hz), as `hdvib envelope --json` reports
 /// it: a dict of `band` (`[lo, hi]` Hz, the -6 dB edges), `taper_hz`, `auto`, `band_kurtosis`,
+/// `band_warning` (with `auto=True`: why no band was found, else `None`),
 /// `peaks` (a list of `{hz, amplitude}`, strongest first), `matched` (`{family, n, k,
 /// predicted_hz, measured_hz, amplitude}`), `unmatched`, `tolerance_hz`, `frequency_step`,
 /// `amplitude_unit`, `amplitude_convention` (an envelope `1 + m cos 2π fm t` reads `m` at `fm`);

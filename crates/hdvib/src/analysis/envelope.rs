@@ -305,7 +305,13 @@ fn strongest_line(r: &EnvelopeReport) -> String {
         return "no line".to_string();
     };
     match r.matched.iter().find(|m| m.measured_hz == top.hz) {
-        Some(m) => format!("{:.4} Hz ({:?} n = {} k = {})", top.hz, m.family, m.n, m.k),
+        Some(m) => format!(
+            "{:.4} Hz ({} n = {} k = {})",
+            top.hz,
+            m.family.name(),
+            m.n,
+            m.k
+        ),
         None => format!("{:.4} Hz (no feature line)", top.hz),
     }
 }
