@@ -11,7 +11,7 @@ use common::Lcg;
 use hdvib::analysis::{
     analyze_envelope, EnvelopeAnalysis, EnvelopeBand, EnvelopeOptions, AUTO_SIGNIFICANCE,
 };
-use hdvib::signal::{kurtogram, KURTOGRAM_FLOOR};
+use hdvib::signal::kurtogram;
 
 const FS: f64 = 51_200.0;
 const N: usize = 102_400; // 2 s
@@ -165,5 +165,6 @@ fn bands_that_hold_only_round_off_have_no_kurtosis() {
         }
     }
     assert!(floored >= 10, "{floored}");
-    assert!(KURTOGRAM_FLOOR < 1e-6);
+    // The bands that hold the lines are judged (a modulated comb: K far from 0).
+    assert!(k.levels[7].kurtosis[0] != 0.0, "{:?}", k.levels[7]);
 }

@@ -241,7 +241,7 @@ fn auto_envelope(
     if with_faults {
         let top = max_hz.unwrap_or(sample_rate / 2.0) * (1.0 + 1e-12);
         let mut others: Vec<KurtogramBand> = (0..gram.levels.len())
-            .flat_map(|row| (0..gram.levels[row].bands).filter_map(move |i| Some((row, i))))
+            .flat_map(|row| (0..gram.levels[row].bands).map(move |i| (row, i)))
             .filter_map(|(row, i)| gram.band(row, i))
             .filter(|b| b.high_hz <= top && impulsive(b) && *b != best)
             .collect();
