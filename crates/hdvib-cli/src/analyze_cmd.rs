@@ -2,22 +2,22 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use hdvib::analysis::{
     analyze, Analysis, AnalysisError, AnalyzeOptions, Match, Report, Speed, Unmatched,
 };
 use hdvib::features::Family;
-use hdvib::kinematics::FixedPart;
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::write_json;
 use serde_json::json;
 
 use crate::args::MaybeOutArgs;
 use crate::fault_args::FaultArgs;
-use crate::features_cmd::{parse_teeth, Fixed};
+use crate::features_cmd::Fixed;
 use crate::output;
 use crate::plot::Marker;
+use crate::run_defaults::RunDefaults;
 use crate::spectrum_cmd::{
     files_alongside, plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
 };
@@ -27,19 +27,15 @@ use crate::spectrum_cmd::{
 pub struct AnalyzeArgs {
     #[command(flatten)]
     pub signal: SignalArgs,
-    /// Tooth counts of flexspline and circular spline, e.g. 200,202.
+    /// Tooth counts of flexspline and circular spline, e.g. 200,202 (default: an hdvib run's,
+    /// from its run.json).
     #[arg(long, value_name = "NF,NC")]
-    pub teeth: String,
-    /// Which part is fixed.
-    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
-    pub fixed: Fixed,
-    /// Input speed, rpm (or --estimate-speed).
-    #[arg(
-        long,
-        value_name = "R",
-        required_unless_present = "estimate_speed",
-        conflicts_with = "estimate_speed"
-    )]
+    pub teeth: Option<String>,
+    /// Which part is fixed (default: an hdvib run's, else flexspline).
+    #[arg(long, value_enum)]
+    pub fixed: Option<Fixed>,
+    /// Input speed, rpm, or --estimate-speed (default: an hdvib run's constant speed).
+    #[arg(long, value_name = "R", conflicts_with = "estimate_speed")]
     pub rpm: Option<f64>,
     /// Estimate the input speed from the spectrum (searched within ±2 % of --rpm-near, or over 1..200 Hz).
     #[arg(long)]
@@ -94,26 +90,38 @@ pub fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
 
 /// Runs `hdvib analyze`.
 pub fn run(args: &AnalyzeArgs) -> Result<()> {
-    let teeth = parse_teeth(&args.teeth)?;
+    let mut run = RunDefaults::of(&args.signal.file)?;
+    let Some(teeth) = run.teeth(args.teeth.as_deref())? else {
+        bail!("--teeth NF,NC is needed: {}", run.why_not(false));
+    };
+    let fixed = run.fixed(args.fixed);
+    let speed = match (args.rpm, args.estimate_speed) {
+        (Some(rpm), _) => Speed::Rpm(rpm),
+        (None, true) => Speed::Estimate {
+            near_rpm: args.rpm_near,
+        },
+        (None, false) => match run.rpm(None) {
+            Some(rpm) => Speed::Rpm(rpm),
+            None => bail!(
+                "the input speed is needed: give --rpm R or --estimate-speed ({})",
+                run.why_not(true)
+            ),
+        },
+    };
+    run.faults(&args.faults);
+    run.report();
     let signal = args.signal.read()?;
     let options = AnalyzeOptions {
         teeth,
-        fixed: FixedPart::from(args.fixed),
-        speed: match args.rpm {
-            Some(rpm) => Speed::Rpm(rpm),
-            None => Speed::Estimate {
-                near_rpm: args.rpm_near,
-            },
-        },
+        fixed,
+        speed,
         window: args.signal.window()?,
         tolerance_hz: args.tolerance,
         orders: args.orders,
         sidebands: args.sidebands,
-        faults: args.faults.families(
-            Some(&args.signal.file),
-            teeth,
-            FixedPart::from(args.fixed),
-        )?,
+        faults: args
+            .faults
+            .families(Some(&args.signal.file), teeth, fixed)?,
     };
     let staging = args.out.staging(&crate::args::given([
         Some(args.signal.file.as_path()),

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use hdvib::analysis::{
     analyze_envelope, envelope_features, kurtogram_level_for_faults, AnalysisError,
@@ -19,25 +19,28 @@ use serde_json::json;
 use crate::analyze_cmd::{hz_match_table, markers_of};
 use crate::args::MaybeOutArgs;
 use crate::fault_args::FaultArgs;
-use crate::features_cmd::{parse_teeth, positive_rpm, Fixed};
+use crate::features_cmd::{positive_rpm, Fixed};
 use crate::output;
 use crate::plot::{write_heat_map, HeatMap};
+use crate::run_defaults::RunDefaults;
 use crate::spectrum_cmd::{
     parse_band, plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
 };
 
 /// The drive whose lines are matched (`envelope`, `indicators`): given both its teeth and its
-/// speed; without them nothing is matched.
+/// speed (by the flags, or by the analysed run's run.json); without them nothing is matched.
 #[derive(Debug, Clone, Args)]
 pub struct MatchArgs {
-    /// Tooth counts of flexspline and circular spline, e.g. 200,202 (with --rpm).
-    #[arg(long, value_name = "NF,NC", requires = "rpm")]
+    /// Tooth counts of flexspline and circular spline, e.g. 200,202 (with --rpm; default: an
+    /// hdvib run's, from its run.json).
+    #[arg(long, value_name = "NF,NC")]
     pub teeth: Option<String>,
-    /// Which part is fixed.
-    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
-    pub fixed: Fixed,
-    /// Input speed, rpm (with --teeth): the drive's lines are matched.
-    #[arg(long, value_name = "R", requires = "teeth")]
+    /// Which part is fixed (default: an hdvib run's, else flexspline).
+    #[arg(long, value_enum)]
+    pub fixed: Option<Fixed>,
+    /// Input speed, rpm (with --teeth): the drive's lines are matched (default: an hdvib run's
+    /// constant speed).
+    #[arg(long, value_name = "R")]
     pub rpm: Option<f64>,
     /// Highest order n of fn of the carriers matched.
     #[arg(long, value_name = "N", default_value_t = 10)]
@@ -47,33 +50,58 @@ pub struct MatchArgs {
     pub tolerance: Option<f64>,
 }
 
+/// The drive that [`MatchArgs`] resolves to: its kinematics and tooth counts.
+pub struct Drive {
+    /// Its frequencies at the speed.
+    pub kinematics: Kinematics,
+    /// `(nf, nc)`.
+    pub teeth: (u32, u32),
+    /// The input speed, rpm.
+    pub rpm: f64,
+    /// The fixed part.
+    pub fixed: FixedPart,
+}
+
 impl MatchArgs {
-    /// The drive's kinematics, given --teeth and --rpm.
-    pub fn kinematics(&self) -> Result<Option<Kinematics>> {
-        let (Some(teeth), Some(rpm)) = (&self.teeth, self.rpm) else {
+    /// The drive, given --teeth and --rpm, or the run's (`run`) where they are left out; `None`
+    /// if neither gives both.
+    pub fn drive(&self, run: &mut RunDefaults) -> Result<Option<Drive>> {
+        let rpm = run.rpm(self.rpm);
+        if rpm.is_none() && self.teeth.is_none() {
             return Ok(None);
+        }
+        let teeth = run.teeth(self.teeth.as_deref())?;
+        let ((nf, nc), rpm) = match (teeth, rpm) {
+            (Some(t), Some(r)) => (t, r),
+            (Some(_), None) => bail!("--teeth needs --rpm R: {}", run.why_not(true)),
+            (None, _) => bail!("--rpm needs --teeth NF,NC: {}", run.why_not(false)),
         };
-        let (nf, nc) = parse_teeth(teeth)?;
         let rpm = positive_rpm("--rpm", rpm)?;
-        Ok(Some(Kinematics::new(
-            nf,
-            nc,
-            FixedPart::from(self.fixed),
-            Kinematics::rpm_to_hz(rpm),
-        )))
+        let fixed = run.fixed(self.fixed);
+        Ok(Some(Drive {
+            kinematics: Kinematics::new(nf, nc, fixed, Kinematics::rpm_to_hz(rpm)),
+            teeth: (nf, nc),
+            rpm,
+            fixed,
+        }))
     }
 }
 
-/// The lines an envelope spectrum of the signal `file` is matched against (none without
-/// --teeth and --rpm): the drive's families and the faults' (of `--faults`, else of the run
-/// `file` itself, if it is one).
-fn envelope_lines(args: &MatchArgs, faults: &FaultArgs, file: &Path) -> Result<Option<FeatureSet>> {
-    let Some(k) = args.kinematics()? else {
+/// The lines an envelope spectrum of the signal `file` is matched against (none without a
+/// drive): the drive's families and the faults' (of `--faults`, else of the run `file` itself,
+/// if it is one).
+fn envelope_lines(
+    args: &MatchArgs,
+    drive: Option<&Drive>,
+    faults: &FaultArgs,
+    file: &Path,
+) -> Result<Option<FeatureSet>> {
+    let Some(d) = drive else {
         return Ok(None);
     };
-    let set = envelope_features(&k, args.orders).map_err(|e| anyhow!("--orders: {e}"))?;
-    let (nf, nc) = parse_teeth(args.teeth.as_deref().unwrap_or_default())?;
-    let families = faults.families(Some(file), (nf, nc), FixedPart::from(args.fixed))?;
+    let k = &d.kinematics;
+    let set = envelope_features(k, args.orders).map_err(|e| anyhow!("--orders: {e}"))?;
+    let families = faults.families(Some(file), d.teeth, d.fixed)?;
     Ok(Some(set.with_lines(families.lines(k.input_hz))))
 }
 
@@ -139,7 +167,13 @@ fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
 
 /// Runs `hdvib envelope`.
 pub fn run(args: &EnvelopeArgs) -> Result<()> {
-    let lines = envelope_lines(&args.drive, &args.faults, &args.signal.file)?;
+    let mut run = RunDefaults::of(&args.signal.file)?;
+    let drive = args.drive.drive(&mut run)?;
+    if drive.is_some() {
+        run.faults(&args.faults);
+    }
+    run.report();
+    let lines = envelope_lines(&args.drive, drive.as_ref(), &args.faults, &args.signal.file)?;
     let signal = args.signal.read()?;
     let band = match &args.band {
         Some(text) => {
@@ -206,8 +240,8 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
             "band": analysis.report.band,
             "auto": analysis.report.auto,
             "taper": args.taper,
-            "teeth": args.drive.teeth,
-            "rpm": args.drive.rpm,
+            "teeth": drive.as_ref().map(|d| format!("{},{}", d.teeth.0, d.teeth.1)),
+            "rpm": drive.as_ref().map(|d| d.rpm),
             "files": files,
         }));
         write_json(&dir.join("run.json"), &manifest.into_value())?;

@@ -8,6 +8,7 @@ use hdvib::kinematics::{FixedPart, Kinematics};
 use hdvib::limits;
 
 use crate::fault_args::FaultArgs;
+use crate::run_defaults::RunDefaults;
 
 /// Which part of the drive is held fixed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -31,23 +32,24 @@ impl From<Fixed> for FixedPart {
 /// part is fixed.
 #[derive(Debug, Clone, Args)]
 pub struct DriveArgs {
-    /// Tooth counts of flexspline and circular spline (the built-in drive's by default).
-    #[arg(long, value_name = "NF,NC", default_value = "200,202")]
-    pub teeth: String,
-    /// Which part is fixed.
-    #[arg(long, value_enum, default_value_t = Fixed::Flexspline)]
-    pub fixed: Fixed,
+    /// Tooth counts of flexspline and circular spline (default: an hdvib run's, from its
+    /// run.json, else the built-in drive's 200,202).
+    #[arg(long, value_name = "NF,NC")]
+    pub teeth: Option<String>,
+    /// Which part is fixed (default: an hdvib run's, else flexspline).
+    #[arg(long, value_enum)]
+    pub fixed: Option<Fixed>,
 }
 
 impl DriveArgs {
-    /// The tooth counts, checked.
-    pub fn teeth(&self) -> Result<(u32, u32)> {
-        parse_teeth(&self.teeth)
+    /// The tooth counts, checked: --teeth, else the run's, else 200,202.
+    pub fn teeth(&self, run: &mut RunDefaults) -> Result<(u32, u32)> {
+        Ok(run.teeth(self.teeth.as_deref())?.unwrap_or((200, 202)))
     }
 
-    /// The fixed part.
-    pub fn fixed(&self) -> FixedPart {
-        FixedPart::from(self.fixed)
+    /// The fixed part: --fixed, else the run's, else the flexspline.
+    pub fn fixed(&self, run: &mut RunDefaults) -> FixedPart {
+        run.fixed(self.fixed)
     }
 }
 

@@ -8,6 +8,7 @@ use hdvib::features::{feature_lines, FeatureOptions};
 
 use crate::envelope_cmd::MatchArgs;
 use crate::output;
+use crate::run_defaults::RunDefaults;
 use crate::spectrum_cmd::SignalArgs;
 
 /// Arguments of `hdvib indicators`.
@@ -29,7 +30,10 @@ pub struct IndicatorsArgs {
 
 /// Runs `hdvib indicators`.
 pub fn run(args: &IndicatorsArgs) -> Result<()> {
-    let lines = match args.drive.kinematics()? {
+    let mut run = RunDefaults::of(&args.signal.file)?;
+    let drive = args.drive.drive(&mut run)?;
+    run.report();
+    let lines = match drive.map(|d| d.kinematics) {
         Some(k) => {
             let options = FeatureOptions {
                 max_order: args.drive.orders,

@@ -20,6 +20,7 @@ mod output;
 mod plot;
 mod progress;
 mod reproduce;
+mod run_defaults;
 mod shaft;
 mod simulate_cmd;
 mod spectrogram_cmd;
@@ -27,6 +28,7 @@ mod spectrum_cmd;
 mod stiffness_cmd;
 mod sweep_cmd;
 mod theory_cmd;
+mod unit_args;
 
 use std::process::ExitCode;
 

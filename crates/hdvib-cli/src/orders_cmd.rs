@@ -18,6 +18,7 @@ use crate::analyze_cmd::{group, markers_of, match_table};
 use crate::args::MaybeOutArgs;
 use crate::features_cmd::DriveArgs;
 use crate::output;
+use crate::run_defaults::RunDefaults;
 use crate::shaft::ShaftArgs;
 use crate::spectrum_cmd::{
     plot_both_scales, write_peaks_as, write_spectrum_table, Decorations, SignalArgs,
@@ -26,8 +27,9 @@ use crate::spectrum_cmd::{
 /// Arguments of `hdvib orders`.
 #[derive(Debug, Args)]
 #[command(
-    group(ArgGroup::new("shaft").required(true).args(["angle_channel", "rpm_channel", "tacho", "rpm"])),
-    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R>"
+    group(ArgGroup::new("shaft").args(["angle_channel", "rpm_channel", "tacho", "rpm"])),
+    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R>\n       \
+                      hdvib orders [OPTIONS] <RUN> (an hdvib run: its w.angle, w.speed or constant speed)"
 )]
 pub struct OrdersArgs {
     #[command(flatten)]
@@ -147,10 +149,14 @@ fn in_flags(args: &OrdersArgs, source: &str, e: OrderError) -> anyhow::Error {
 
 /// Runs `hdvib orders`.
 pub fn run(args: &OrdersArgs) -> Result<()> {
-    let teeth = args.drive.teeth()?;
+    let mut run = RunDefaults::of(&args.signal.file)?;
+    let teeth = args.drive.teeth(&mut run)?;
+    let fixed = args.drive.fixed(&mut run);
+    let shaft_args = args.shaft.or_run(&mut run);
+    run.report();
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
-    let shaft = args.shaft.angle(&args.signal, &signal)?;
+    let shaft = shaft_args.angle(&args.signal, &signal)?;
     let mut order = OrderOptions::new(args.max_order);
     if let Some(n) = args.samples_per_rev {
         order.samples_per_rev = n;
@@ -166,7 +172,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     }
     let options = OrderAnalysisOptions {
         teeth,
-        fixed: args.drive.fixed(),
+        fixed,
         order,
         window,
         tolerance: args.tolerance,

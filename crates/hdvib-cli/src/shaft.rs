@@ -8,6 +8,7 @@ use clap::Args;
 use hdvib::signal::{angle_at_constant_speed, angle_from_speed, angle_from_tacho};
 use hdvib_io::read::{read_signal, Signal};
 
+use crate::run_defaults::RunDefaults;
 use crate::spectrum_cmd::SignalArgs;
 
 /// The input shaft's angle: one of four sources.
@@ -54,6 +55,25 @@ impl ShaftArgs {
             || self.rpm_channel.is_some()
             || self.tacho.is_some()
             || self.rpm.is_some()
+    }
+
+    /// These sources, or where none is given, the run's (`run`): its recorded `w.angle`, else
+    /// `w.speed`, else its constant speed; none if the run gives none either.
+    pub fn or_run(&self, run: &mut RunDefaults) -> ShaftArgs {
+        let mut s = self.clone();
+        if self.given() {
+            return s;
+        }
+        if run.channel("w.angle") {
+            s.angle_channel = Some("w.angle".to_string());
+            run.took("--angle-channel w.angle".to_string());
+        } else if run.channel("w.speed") {
+            s.rpm_channel = Some("w.speed".to_string());
+            run.took("--rpm-channel w.speed".to_string());
+        } else {
+            s.rpm = run.rpm(None);
+        }
+        s
     }
 
     /// The flag and value the angle comes from.

@@ -9,6 +9,7 @@ use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use hdvib::analysis::order_lines;
 use hdvib::features::{Family, FeatureOptions};
+use hdvib::kinematics::FixedPart;
 use hdvib::signal::{stft, SignalError, Stft, StftOptions, StftPadding, STFT_MAX_VALUES};
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::write::{write_csv_table, write_json, write_npy};
@@ -18,6 +19,7 @@ use crate::analyze_cmd::group;
 use crate::args::OutArgs;
 use crate::features_cmd::DriveArgs;
 use crate::plot::{write_heat_map, HeatLine, HeatMap};
+use crate::run_defaults::RunDefaults;
 use crate::shaft::ShaftArgs;
 use crate::spectrum_cmd::SignalArgs;
 
@@ -77,10 +79,13 @@ fn options(
 
 /// Runs `hdvib spectrogram`.
 pub fn run(args: &SpectrogramArgs) -> Result<()> {
+    let mut run = RunDefaults::of(&args.signal.file)?;
+    let teeth = args.drive.teeth(&mut run)?;
+    let fixed = args.drive.fixed(&mut run);
+    run.report();
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
     let fs = signal.sample_rate;
-    let teeth = args.drive.teeth()?;
     let max_hz = args.max_hz.unwrap_or(fs / 2.0);
     if !(max_hz.is_finite() && max_hz > 0.0 && max_hz <= fs / 2.0) {
         bail!(
@@ -188,7 +193,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
     ];
     if let Some(rpm) = &rpm {
         crate::interrupt::check()?;
-        let lines = order_line_set(args, teeth, rpm, max_hz);
+        let lines = order_line_set(args, (teeth, fixed), rpm, max_hz);
         write_heat_map(
             &HeatMap {
                 title: &format!("{title}, against the input speed"),
@@ -224,7 +229,7 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
         "bins": bins,
         "frequency_step": z.frequency_step,
         "shaft": shaft.as_ref().map(|s| s.source.clone()),
-        "teeth": args.drive.teeth,
+        "teeth": format!("{},{}", teeth.0, teeth.1),
         "files": files,
     }));
     write_json(&dir.join("run.json"), &manifest.into_value())?;
@@ -257,13 +262,13 @@ fn segment_rpm(z: &Stft, angle: &[f64]) -> Vec<f64> {
 /// The carriers' order lines `f = order · rpm / 60` over the speeds seen, up to `max_hz`.
 fn order_line_set(
     args: &SpectrogramArgs,
-    teeth: (u32, u32),
+    (teeth, fixed): ((u32, u32), FixedPart),
     rpm: &[f64],
     max_hz: f64,
 ) -> Vec<HeatLine> {
     let lines = order_lines(
         teeth,
-        args.drive.fixed(),
+        fixed,
         FeatureOptions {
             max_order: args.orders,
             sidebands: 0,

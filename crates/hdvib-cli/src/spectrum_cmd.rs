@@ -9,7 +9,7 @@ use hdvib::signal::{
     find_peaks, zoom_spectrum, Detrend, Peak, PeakOptions, SignalError, Spectrum, Window,
 };
 use hdvib_io::manifest::Manifest;
-use hdvib_io::read::{read_signal, Signal};
+use hdvib_io::read::{read_signal_scaled, Signal};
 use hdvib_io::write::{write_csv_floats, write_csv_table, write_json, write_npy, FloatStyle};
 use serde_json::json;
 
@@ -33,6 +33,8 @@ pub struct SignalArgs {
     /// Window: rectangular, hann, hamming, blackman-harris or flat-top.
     #[arg(long, value_name = "W", default_value = "hann")]
     pub window: String,
+    #[command(flatten)]
+    pub units: crate::unit_args::UnitArgs,
 }
 
 impl SignalArgs {
@@ -43,7 +45,8 @@ impl SignalArgs {
                 bail!("--fs {fs}: must be a positive sample rate in Hz");
             }
         }
-        let signal = read_signal(&self.file, self.channel.as_deref(), self.fs)?;
+        let scaling = self.units.scaling()?;
+        let signal = read_signal_scaled(&self.file, self.channel.as_deref(), self.fs, &scaling)?;
         for note in &signal.notes {
             eprintln!("note: {}: {note}", self.file.display());
         }

@@ -54,6 +54,7 @@ mod csv;
 mod npy;
 mod npy_header;
 mod run;
+mod scale;
 mod speed;
 mod wav;
 
@@ -62,7 +63,8 @@ use npy::read_npy;
 use run::read_run;
 use wav::read_wav;
 
-pub use run::{config_of, run_config};
+pub use run::{config_of, run_config, run_manifest};
+pub use scale::{Scale, Scaling, Sensitivity};
 pub use speed::resolve_speed_file;
 
 /// A single-channel sampled signal read from a file.
@@ -97,8 +99,38 @@ pub struct Signal {
 ///   spaced `time` (or `t`) column (uniform to within its printed precision: then a note in
 ///   [`Signal::notes`] says the rate inferred).
 /// * `.wav` (8/16/24/32-bit PCM scaled to [-1, 1), 32- and 64-bit float): `channel` is a 0-based
-///   index (default 0); the rate is the file's (`sample_rate`, if given, must agree).
+///   index (default 0); the rate is the file's (`sample_rate`, if given, must agree). A WAV
+///   that hdvib wrote, with its `run.json` beside it, is read in the channel's unit (integer
+///   PCM by the manifest's `wav.acceleration_per_count`), with a note saying so.
 pub fn read_signal(path: &Path, channel: Option<&str>, sample_rate: Option<f64>) -> Result<Signal> {
+    read_signal_scaled(path, channel, sample_rate, &Scaling::default())
+}
+
+/// [`read_signal`] with the record brought into its physical unit by `scaling` (the command
+/// line's `--scale`, `--full-scale`, `--sensitivity`, `--unit`): each sample times the scale
+/// (per count of integer PCM, per stored value otherwise, or the physical value at a WAV's full
+/// scale), divided by the sensitivity. Without a scale, a WAV that hdvib wrote takes its
+/// run.json's (to volts, `wav.volts_per_count`, with a sensitivity). A note in
+/// [`Signal::notes`] states the factor applied and where it came from.
+pub fn read_signal_scaled(
+    path: &Path,
+    channel: Option<&str>,
+    sample_rate: Option<f64>,
+    scaling: &Scaling,
+) -> Result<Signal> {
+    scaling.validate()?;
+    let (mut signal, coding) = read_coded(path, channel, sample_rate)?;
+    scale::apply(path, &mut signal, coding, scaling)?;
+    Ok(signal)
+}
+
+/// [`read_signal`] without any scale, and how the samples were coded.
+fn read_coded(
+    path: &Path,
+    channel: Option<&str>,
+    sample_rate: Option<f64>,
+) -> Result<(Signal, scale::Coding)> {
+    use scale::Coding::Stored;
     if let Some(fs) = sample_rate {
         if !(fs.is_finite() && fs > 0.0) {
             fail!("--fs {fs}: the sample rate must be a positive, finite number of Hz");
@@ -117,7 +149,7 @@ pub fn read_signal(path: &Path, channel: Option<&str>, sample_rate: Option<f64>)
         if !manifest.is_file() {
             fail!("{shown}: a directory is read as an hdvib run, but it has no run.json");
         }
-        return read_run(&manifest, channel, sample_rate);
+        return Ok((read_run(&manifest, channel, sample_rate)?, Stored));
     }
     let ext = path
         .extension()
@@ -125,9 +157,9 @@ pub fn read_signal(path: &Path, channel: Option<&str>, sample_rate: Option<f64>)
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     match ext.as_str() {
-        "json" => read_run(path, channel, sample_rate),
-        "npy" => read_npy(path, channel, sample_rate),
-        "csv" => read_csv(path, channel, sample_rate),
+        "json" => Ok((read_run(path, channel, sample_rate)?, Stored)),
+        "npy" => Ok((read_npy(path, channel, sample_rate)?, Stored)),
+        "csv" => Ok((read_csv(path, channel, sample_rate)?, Stored)),
         "wav" | "wave" => read_wav(path, channel, sample_rate),
         _ => fail!(
             "{shown}: unknown file type; expected an hdvib run (its directory or run.json), \

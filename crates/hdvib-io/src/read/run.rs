@@ -2,7 +2,7 @@
 //! channels) or for the config it recorded.
 
 use std::io;
-use std::path::{Component, Path};
+use std::path::{Component, Path, PathBuf};
 
 use serde::Deserialize;
 
@@ -45,7 +45,7 @@ struct ManifestChannel {
 }
 
 /// The text of the manifest `path` (a run's `run.json`), refusing an empty file.
-fn manifest_text(path: &Path) -> Result<String> {
+pub(super) fn manifest_text(path: &Path) -> Result<String> {
     let shown = path.display();
     let text = read_text(path, TABLE_TEXT_LIMIT).map_err(|e| match e.kind() {
         io::ErrorKind::NotFound => read_error!("{shown}: no such file"),
@@ -61,17 +61,13 @@ fn manifest_text(path: &Path) -> Result<String> {
 /// `path` is not a run (another signal file). The config is checked as a config file is
 /// ([`hdvib::config::validate`]): a manifest edited or written by hand (an orbit whose pitch is
 /// below its ball, 10,000 faults) is a one-line error naming the manifest and the key.
+///
+/// A file that a run wrote (its `yf.acc.wav`, its `response.npy`) is of that run: see
+/// [`run_manifest`].
 pub fn run_config(path: &Path) -> Result<Option<hdvib::Config>> {
-    let manifest = if path.is_dir() {
-        path.join("run.json")
-    } else if path.extension().and_then(|e| e.to_str()) == Some("json") {
-        path.to_path_buf()
-    } else {
+    let Some(manifest) = run_manifest(path) else {
         return Ok(None);
     };
-    if !manifest.is_file() {
-        return Ok(None);
-    }
     let shown = manifest.display();
     let text = manifest_text(&manifest)?;
     #[derive(Deserialize)]
@@ -82,6 +78,40 @@ pub fn run_config(path: &Path) -> Result<Option<hdvib::Config>> {
         .map_err(|e| read_error!("{shown}: not an hdvib run manifest with a config: {e}"))?;
     hdvib::config::validate(&m.config).map_err(|e| read_error!("{shown}: its config: {e}"))?;
     Ok(Some(m.config))
+}
+
+/// The manifest of the hdvib run that `path` is or belongs to: `DIR/run.json` for a run
+/// directory, `path` itself for a `.json` file, and for any other file the `run.json` beside it
+/// when that manifest names the file (its `data`, its `wav.file` or one of its `files`); `None`
+/// if there is no such manifest (or the one beside the file is not JSON, or does not name it).
+pub fn run_manifest(path: &Path) -> Option<PathBuf> {
+    let manifest = if path.is_dir() {
+        path.join("run.json")
+    } else if path.extension().and_then(|e| e.to_str()) == Some("json") {
+        path.to_path_buf()
+    } else {
+        let name = path.file_name()?.to_str()?;
+        let beside = path.parent().unwrap_or(Path::new("")).join("run.json");
+        let text = manifest_text(&beside).ok()?;
+        let m: serde_json::Value = serde_json::from_str(&text).ok()?;
+        let names = m
+            .get("data")
+            .into_iter()
+            .chain(m.pointer("/wav/file"))
+            .chain(
+                m.get("files")
+                    .and_then(|f| f.as_array())
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|f| f.get("name")),
+            );
+        let listed = names.filter_map(|n| n.as_str()).any(|n| n == name);
+        if !listed || !beside.is_file() {
+            return None;
+        }
+        beside
+    };
+    manifest.is_file().then_some(manifest)
 }
 
 /// A drive's config from `path`: an hdvib run (its directory or run.json: the config it

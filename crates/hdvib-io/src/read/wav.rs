@@ -5,25 +5,29 @@ use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
+use super::scale::Coding;
 use super::{finish, open_nonempty, pick_index, Signal};
 use crate::Result;
 
 const WAV_SUPPORTED: &str = "supported: 8/16/24/32-bit integer PCM, 32- and 64-bit float";
 
 /// A WAV file's channel `channel` as a signal at the file's rate, as
-/// [`read_signal`](super::read_signal) reads it.
+/// [`read_signal`](super::read_signal) reads it, and how its samples were coded.
 pub(super) fn read_wav(
     path: &Path,
     channel: Option<&str>,
     sample_rate: Option<f64>,
-) -> Result<Signal> {
+) -> Result<(Signal, Coding)> {
     let shown = path.display();
     let (file, file_len) = open_nonempty(path)?;
     // hound reads everything but 64-bit float; that case is parsed here.
     let mut padded = None;
     if let Ok(layout) = riff_layout(BufReader::new(&file), file_len) {
         if layout.format == WAVE_FORMAT_IEEE_FLOAT && layout.bits == 64 {
-            return read_wav_f64(path, &file, &layout, channel, sample_rate);
+            return Ok((
+                read_wav_f64(path, &file, &layout, channel, sample_rate)?,
+                Coding::FloatWav,
+            ));
         }
         check_wav_data_len(path, &layout)?;
         if layout.padded {
@@ -57,6 +61,12 @@ pub(super) fn read_wav(
     check_wav_rate(path, spec.sample_rate, sample_rate)?;
     let frames = reader.duration() as usize;
     let capacity = frames.min(file_len as usize);
+    let coding = match spec.sample_format {
+        hound::SampleFormat::Float => Coding::FloatWav,
+        hound::SampleFormat::Int => Coding::Pcm {
+            bits: u32::from(spec.bits_per_sample),
+        },
+    };
     let samples = match spec.sample_format {
         hound::SampleFormat::Float => wav_channel(
             path,
@@ -88,13 +98,14 @@ pub(super) fn read_wav(
             out
         }
     };
-    finish(
+    let signal = finish(
         path,
         samples,
         f64::from(spec.sample_rate),
         format!("channel {ch}"),
         None,
-    )
+    )?;
+    Ok((signal, coding))
 }
 
 fn wav_channel<S>(
