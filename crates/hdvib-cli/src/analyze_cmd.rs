@@ -109,7 +109,6 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         },
     };
     run.faults(&args.faults);
-    run.report();
     let signal = args.signal.read()?;
     let options = AnalyzeOptions {
         teeth,
@@ -130,6 +129,8 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     let mut analysis = analyze(&signal.samples, signal.sample_rate, &options)
         .map_err(|e| in_flags(&args.signal.file, e))?;
     crate::interrupt::check()?;
+    // After the last step that can fail: a failure prints its one line only.
+    run.report();
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
     for w in &report.warnings {

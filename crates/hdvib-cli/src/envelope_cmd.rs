@@ -172,7 +172,6 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
     if drive.is_some() {
         run.faults(&args.faults);
     }
-    run.report();
     let lines = envelope_lines(&args.drive, drive.as_ref(), &args.faults, &args.signal.file)?;
     let signal = args.signal.read()?;
     let band = match &args.band {
@@ -210,6 +209,8 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
     )
     .map_err(|e| in_flags(&args.signal.file, e))?;
     crate::interrupt::check()?;
+    // After the last step that can fail: a failure prints its one line only.
+    run.report();
     analysis.report.amplitude_unit = signal.unit.clone();
     output::report(args.json, &analysis.report, table)?;
     if let Some(staging) = staging {

@@ -32,7 +32,6 @@ pub struct IndicatorsArgs {
 pub fn run(args: &IndicatorsArgs) -> Result<()> {
     let mut run = RunDefaults::of(&args.signal.file)?;
     let drive = args.drive.drive(&mut run)?;
-    run.report();
     let lines = match drive.map(|d| d.kinematics) {
         Some(k) => {
             let options = FeatureOptions {
@@ -60,6 +59,8 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
         } => anyhow!("--tolerance {value}: {expected}"),
         other => anyhow!("{}: {other}", args.signal.file.display()),
     })?;
+    // After the last step that can fail: a failure prints its one line only.
+    run.report();
     report.amplitude_unit = signal.unit;
     output::report(args.json, &report, table)
 }

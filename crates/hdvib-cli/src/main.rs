@@ -126,7 +126,8 @@ enum Command {
     /// FILE is read as by `analyze` (a run directory or run.json, .npy, .csv, .wav; --channel,
     /// --fs). The shaft's angle comes from one of: --angle-channel (rad, unwrapped; e.g. w.angle),
     /// --rpm-channel (rpm; e.g. w.speed), --tacho with --ppr (a pulse train: a channel of FILE or a
-    /// file of its own), or --rpm (constant speed). The record is resampled to --samples-per-rev
+    /// file of its own), or --rpm (constant speed); for an hdvib run given none, its recorded
+    /// w.angle, else w.speed, else its constant speed. The record is resampled to --samples-per-rev
     /// samples per revolution by an angle-domain windowed sinc (anti-alias and interpolation in
     /// one, so it follows the speed), and its Hann-windowed order spectrum up to --max-order is
     /// matched to the carriers C0 = n, C- = n - (n-1)/i, C+ = n - (n+1)/i (n even) and their

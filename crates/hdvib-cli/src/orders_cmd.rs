@@ -153,7 +153,6 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     let teeth = args.drive.teeth(&mut run)?;
     let fixed = args.drive.fixed(&mut run);
     let shaft_args = args.shaft.or_run(&mut run);
-    run.report();
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
     let shaft = shaft_args.angle(&args.signal, &signal)?;
@@ -189,6 +188,8 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
         .map_err(|e| in_flags(args, &shaft.source, e))?;
     crate::interrupt::check()?;
+    // After the last step that can fail: a failure prints its one line only.
+    run.report();
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
     output::report(args.json, report, table)?;

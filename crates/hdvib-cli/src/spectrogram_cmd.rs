@@ -82,7 +82,6 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
     let mut run = RunDefaults::of(&args.signal.file)?;
     let teeth = args.drive.teeth(&mut run)?;
     let fixed = args.drive.fixed(&mut run);
-    run.report();
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
     let fs = signal.sample_rate;
@@ -116,6 +115,8 @@ pub fn run(args: &SpectrogramArgs) -> Result<()> {
         other => anyhow!("{}: {other}", args.signal.file.display()),
     })?;
     crate::interrupt::check()?;
+    // After the last step that can fail: a failure prints its one line only.
+    run.report();
     let bins = ((max_hz / z.frequency_step).floor() as usize + 1).min(z.bins);
     let amplitudes = kept_amplitudes(&z, bins);
     let times = z.times();

@@ -283,7 +283,10 @@ fn analysis_commands_take_the_drive_from_run_json() {
             given.extend(flags);
             let (with_flags, quiet) = json(&given);
             assert_eq!(taken, with_flags, "{command:?}");
-            let notes: Vec<&str> = note.lines().filter(|l| l.contains("from ")).collect();
+            let notes: Vec<&str> = note
+                .lines()
+                .filter(|l| l.starts_with("note: from "))
+                .collect();
             assert_eq!(notes.len(), 1, "{command:?}: {note}");
             assert!(
                 notes[0].contains("--teeth 100,102, --fixed flexspline, --rpm 2400"),
@@ -327,6 +330,9 @@ fn analysis_commands_take_the_drive_from_run_json() {
         "{}",
         v["ratio"]
     );
+
+    // A failure is its one line, without the note of what was taken.
+    assert_one_line_error(&hdvib(&["analyze", r, "--rpm", "nan"]), "--rpm NaN: must be");
 
     // A file that is no run: the flags are needed, and the error says why.
     let npy = tmp.path().join("x.npy");

@@ -86,23 +86,52 @@ fn teeth(teeth: (i64, i64)) -> PyResult<(u32, u32)> {
 /// hdvib run (its directory or `run.json`; channel a name, default `yf.acc`), `.npy` (1-D or a
 /// column of a 2-D array; `fs` required), `.csv` (a column by name or index; the rate from `fs`
 /// or a `time` column) or `.wav` (PCM or float, any channel count). `channel` may be a str or
-/// an int. Returns `(x, fs)`: the samples as a float64 array and the sample rate in Hz. Raises
-/// `SignalError` with the command line's message.
+/// an int. The samples are brought into the physical unit as `--scale`, `--full-scale` and
+/// `--sensitivity` do: `scale` physical units per count (of integer PCM; per stored value of
+/// other files), or `full_scale` the value at a WAV's full scale, then divided by
+/// `sensitivity` (volts per unit: a number, or text such as `"100mV/g"`); without a scale, a
+/// WAV that hdvib wrote is read by the `run.json` beside it. Returns `(x, fs)`: the samples as
+/// a float64 array and the sample rate in Hz. Raises `SignalError` with the command line's
+/// message.
 #[pyfunction]
-#[pyo3(signature = (path, channel = None, fs = None))]
+#[pyo3(signature = (path, channel = None, fs = None, scale = None, full_scale = None, sensitivity = None))]
 pub fn read<'py>(
     py: Python<'py>,
     path: PathBuf,
     channel: Option<&Bound<'py, PyAny>>,
     fs: Option<f64>,
+    scale: Option<f64>,
+    full_scale: Option<f64>,
+    sensitivity: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
     let channel = match channel {
         None => None,
         Some(c) if c.is_instance_of::<PyString>() => Some(c.extract::<String>()?),
         Some(c) => Some(c.str()?.to_string()),
     };
+    use hdvib_io::read::{Scale, Scaling, Sensitivity};
+    if scale.is_some() && full_scale.is_some() {
+        return Err(errors::io(hdvib_io::Error::Read(
+            "scale and full_scale: give one".to_string(),
+        )));
+    }
+    let sensitivity = match sensitivity {
+        None => None,
+        Some(s) => Some(Sensitivity::parse(&s.str()?.to_string()).map_err(errors::io)?),
+    };
+    let scaling = Scaling {
+        scale: match (scale, full_scale) {
+            (Some(x), _) => Some(Scale::PerCount(x)),
+            (None, Some(x)) => Some(Scale::FullScale(x)),
+            (None, None) => None,
+        },
+        sensitivity,
+        unit: None,
+    };
     let signal = py
-        .allow_threads(|| hdvib_io::read::read_signal(&path, channel.as_deref(), fs))
+        .allow_threads(|| {
+            hdvib_io::read::read_signal_scaled(&path, channel.as_deref(), fs, &scaling)
+        })
         .map_err(errors::io)?;
     Ok((PyArray1::from_vec(py, signal.samples), signal.sample_rate))
 }

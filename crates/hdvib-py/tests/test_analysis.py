@@ -39,6 +39,35 @@ def test_read_every_format(tmp_path, run2):
     assert x.tolist() == [0.0, 0.5, -1.0] and fs == 8000.0
 
 
+def test_read_scales_as_the_cli_flags(tmp_path, cli, cli_error):
+    """scale/full_scale/sensitivity do what --scale/--full-scale/--sensitivity do, and an int24
+    WAV that hdvib wrote reads back in m/s^2 (the run's own sensor.acc) by its run.json."""
+    with wave.open(str(tmp_path / "s.wav"), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(8000)
+        w.writeframes(np.array([0, 16384, -32768, 100], dtype="<i2").tobytes())
+    x, _ = hdvib.read(tmp_path / "s.wav", scale=0.5)
+    assert x.tolist() == [0.0, 8192.0, -16384.0, 50.0]
+    x, _ = hdvib.read(tmp_path / "s.wav", full_scale=10.0, sensitivity="100mV/g")
+    assert np.allclose(x, np.array([0.0, 0.5, -1.0, 100 / 32768]) * 100.0, rtol=1e-12, atol=0)
+    np.save(tmp_path / "v.npy", np.array([1.0, -2.0]))
+    x, _ = hdvib.read(tmp_path / "v.npy", fs=10.0, scale=3.0, sensitivity=0.5)
+    assert x.tolist() == [6.0, -12.0]
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(hdvib.SignalError, match="--scale"):
+            hdvib.read(tmp_path / "v.npy", fs=10.0, scale=bad)
+    with pytest.raises(hdvib.SignalError) as e:
+        hdvib.read(tmp_path / "v.npy", fs=10.0, full_scale=2.0)
+    assert str(e.value) == cli_error("spectrum", tmp_path / "v.npy", "--fs", "10", "--full-scale", "2", "--out", tmp_path / "o")
+    run = tmp_path / "sensor"
+    cli("simulate", "--set", "simulation.duration=0.1", "--channels", "sensor.acc", "--wav", "sensor.acc", "-q", "--out", run)
+    from_wav, _ = hdvib.read(run / "sensor.acc.wav")
+    from_npy, _ = hdvib.read(run, channel="sensor.acc")
+    assert np.abs(from_npy).max() > 0
+    assert np.allclose(from_wav, from_npy, rtol=0, atol=1e-12 * np.abs(from_npy).max())
+
+
 def test_read_errors_are_the_cli_messages(tmp_path, cli_error):
     with pytest.raises(hdvib.SignalError) as e:
         hdvib.read(tmp_path / "missing.npy", fs=1.0)

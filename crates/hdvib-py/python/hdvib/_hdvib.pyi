@@ -90,8 +90,13 @@ def read(
     path: _Path,
     channel: Optional[Union[str, int]] = None,
     fs: Optional[float] = None,
+    scale: Optional[float] = None,
+    full_scale: Optional[float] = None,
+    sensitivity: Optional[Union[float, str]] = None,
 ) -> Tuple[npt.NDArray[np.float64], float]:
-    """One channel of an hdvib run, .npy, .csv or .wav file: (samples, sample rate in Hz)."""
+    """One channel of an hdvib run, .npy, .csv or .wav file: (samples, sample rate in Hz), in the
+    physical unit by ``scale`` (per count) or ``full_scale``, divided by ``sensitivity``
+    (volts per unit, e.g. ``"100mV/g"``)."""
 
 def features(
     rpm: float,
