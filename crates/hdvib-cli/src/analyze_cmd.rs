@@ -162,10 +162,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         let manifest = Manifest::new("analyze").extend(json!({
             "input": args.signal.file.display().to_string(),
             "channel": signal.channel,
+            "unit": signal.unit,
             "sample_rate": signal.sample_rate,
             "samples": signal.samples.len(),
             "window": options.window.to_string(),
-            "teeth": args.teeth,
+            "teeth": format!("{},{}", teeth.0, teeth.1),
             "files": files,
         }));
         write_json(&dir.join("run.json"), &manifest.into_value())?;

@@ -63,6 +63,11 @@ pub struct Drive {
 }
 
 impl MatchArgs {
+    /// Whether --teeth or --rpm is given (the drive is asked for, not only the run's).
+    pub fn given(&self) -> bool {
+        self.teeth.is_some() || self.rpm.is_some()
+    }
+
     /// The drive, given --teeth and --rpm, or the run's (`run`) where they are left out; `None`
     /// if neither gives both.
     pub fn drive(&self, run: &mut RunDefaults) -> Result<Option<Drive>> {
@@ -172,41 +177,55 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
     if drive.is_some() {
         run.faults(&args.faults);
     }
-    let lines = envelope_lines(&args.drive, drive.as_ref(), &args.faults, &args.signal.file)?;
+    let mut lines = envelope_lines(&args.drive, drive.as_ref(), &args.faults, &args.signal.file)?;
     let signal = args.signal.read()?;
-    let band = match &args.band {
-        Some(text) => {
-            let (low_hz, high_hz) = parse_band(text, signal.sample_rate)?;
-            EnvelopeBand::Given { low_hz, high_hz }
-        }
-        None => EnvelopeBand::Auto {
-            max_level: args.levels.or_else(|| {
-                lines
-                    .as_ref()
-                    .and_then(|set| kurtogram_level_for_faults(set, signal.sample_rate))
-            }),
-            max_hz: match args.max_hz {
-                Some(f) => Some(f),
-                None => sensor_cutoff(&args.signal.file, &signal.channel)?,
+    let options_for = |lines: Option<&FeatureSet>| -> Result<EnvelopeOptions> {
+        let band = match &args.band {
+            Some(text) => {
+                let (low_hz, high_hz) = parse_band(text, signal.sample_rate)?;
+                EnvelopeBand::Given { low_hz, high_hz }
+            }
+            None => EnvelopeBand::Auto {
+                max_level: args.levels.or_else(|| {
+                    lines.and_then(|set| kurtogram_level_for_faults(set, signal.sample_rate))
+                }),
+                max_hz: match args.max_hz {
+                    Some(f) => Some(f),
+                    None => sensor_cutoff(&args.signal.file, &signal.channel)?,
+                },
             },
-        },
+        };
+        Ok(EnvelopeOptions {
+            taper: args.taper,
+            window: args.signal.window()?,
+            tolerance_hz: args.drive.tolerance,
+            ..EnvelopeOptions::new(band)
+        })
     };
-    let options = EnvelopeOptions {
-        taper: args.taper,
-        window: args.signal.window()?,
-        tolerance_hz: args.drive.tolerance,
-        ..EnvelopeOptions::new(band)
-    };
+    let mut options = options_for(lines.as_ref())?;
     let staging = args.out.staging(&crate::args::given([
         Some(args.signal.file.as_path()),
         args.faults.faults.as_deref(),
     ]))?;
-    let mut analysis = analyze_envelope(
+    let analysed = analyze_envelope(
         &signal.samples,
         signal.sample_rate,
         &options,
         lines.as_ref(),
-    )
+    );
+    let mut analysis = match analysed {
+        // The run's drive, not asked for, that this record is too short to resolve: the
+        // envelope without it, as without a run.
+        Err(AnalysisError::Signal(e @ SignalError::TooShort { .. }))
+            if lines.is_some() && !args.drive.given() =>
+        {
+            run.not_matched(&e.to_string());
+            lines = None;
+            options = options_for(None)?;
+            analyze_envelope(&signal.samples, signal.sample_rate, &options, None)
+        }
+        other => other,
+    }
     .map_err(|e| in_flags(&args.signal.file, e))?;
     crate::interrupt::check()?;
     // After the last step that can fail: a failure prints its one line only.
@@ -231,6 +250,8 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
             lines.as_ref(),
         )?);
         files.push(file("run.json", "this manifest"));
+        // The drive whose lines were matched, if any.
+        let matched = lines.as_ref().and(drive.as_ref());
         let manifest = Manifest::new("envelope").extend(json!({
             "input": args.signal.file.display().to_string(),
             "channel": signal.channel,
@@ -241,8 +262,8 @@ pub fn run(args: &EnvelopeArgs) -> Result<()> {
             "band": analysis.report.band,
             "auto": analysis.report.auto,
             "taper": args.taper,
-            "teeth": drive.as_ref().map(|d| format!("{},{}", d.teeth.0, d.teeth.1)),
-            "rpm": drive.as_ref().map(|d| d.rpm),
+            "teeth": matched.map(|d| format!("{},{}", d.teeth.0, d.teeth.1)),
+            "rpm": matched.map(|d| d.rpm),
             "files": files,
         }));
         write_json(&dir.join("run.json"), &manifest.into_value())?;

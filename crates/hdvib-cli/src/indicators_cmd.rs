@@ -4,7 +4,8 @@
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hdvib::analysis::{condition_indicators, AnalysisError, IndicatorReport};
-use hdvib::features::{feature_lines, FeatureOptions};
+use hdvib::features::{feature_lines, FeatureOptions, FeatureSet};
+use hdvib::signal::SignalError;
 
 use crate::envelope_cmd::MatchArgs;
 use crate::output;
@@ -47,12 +48,26 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
         None => None,
     };
     let signal = args.signal.read()?;
-    let mut report = condition_indicators(
-        &signal.samples,
-        lines.as_ref().map(|l| (signal.sample_rate, l)),
-        args.signal.window()?,
-        args.drive.tolerance,
-    )
+    let window = args.signal.window()?;
+    let indicators = |lines: Option<&FeatureSet>| {
+        condition_indicators(
+            &signal.samples,
+            lines.map(|l| (signal.sample_rate, l)),
+            window,
+            args.drive.tolerance,
+        )
+    };
+    let mut report = match indicators(lines.as_ref()) {
+        // The run's drive, not asked for, that this record is too short to resolve: the
+        // indicators without its sideband ratios, as without a run.
+        Err(AnalysisError::Signal(e @ SignalError::TooShort { .. }))
+            if lines.is_some() && !args.drive.given() =>
+        {
+            run.not_matched(&e.to_string());
+            indicators(None)
+        }
+        other => other,
+    }
     .map_err(|e| match e {
         AnalysisError::Option {
             value, expected, ..

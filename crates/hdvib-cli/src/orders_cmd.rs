@@ -213,11 +213,12 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
         let manifest = Manifest::new("orders").extend(json!({
             "input": args.signal.file.display().to_string(),
             "channel": signal.channel,
+            "unit": signal.unit,
             "sample_rate": signal.sample_rate,
             "samples": signal.samples.len(),
             "shaft": shaft.source,
             "window": window.to_string(),
-            "teeth": args.drive.teeth,
+            "teeth": format!("{},{}", teeth.0, teeth.1),
             "max_order": analysis.resampled.max_order,
             "samples_per_rev": analysis.resampled.samples_per_rev,
             "direction": report.direction,

@@ -36,6 +36,8 @@ pub struct RunDefaults {
     file: PathBuf,
     run: Option<RunDrive>,
     taken: Vec<String>,
+    /// Why what was taken is not used after all (see [`RunDefaults::not_matched`]).
+    unused: Option<String>,
 }
 
 /// The name of a fixed part as `--fixed` spells it.
@@ -54,6 +56,7 @@ impl RunDefaults {
             file: file.to_path_buf(),
             run: None,
             taken: Vec::new(),
+            unused: None,
         };
         let Some(manifest) = hdvib_io::read::run_manifest(file) else {
             return Ok(d);
@@ -169,6 +172,12 @@ impl RunDefaults {
         self.taken.push(what);
     }
 
+    /// Records that the drive taken from the run is not matched after all, and why (e.g. the
+    /// record is too short to resolve its lines).
+    pub fn not_matched(&mut self, why: &str) {
+        self.unused = Some(why.to_string());
+    }
+
     /// Prints, on one line on stderr, what was taken from the run (nothing if nothing was).
     pub fn report(&self) {
         if let (Some(r), false) = (&self.run, self.taken.is_empty()) {
@@ -181,11 +190,18 @@ impl RunDefaults {
             };
             let mut taken = self.taken.clone();
             taken.sort_by_key(rank);
-            eprintln!(
-                "note: from {}: {} (flags override)",
-                r.manifest.display(),
-                taken.join(", ")
-            );
+            match &self.unused {
+                None => eprintln!(
+                    "note: from {}: {} (flags override)",
+                    r.manifest.display(),
+                    taken.join(", ")
+                ),
+                Some(why) => eprintln!(
+                    "note: the drive of {} ({}) is not matched: {why}",
+                    r.manifest.display(),
+                    taken.join(", ")
+                ),
+            }
         }
     }
 }

@@ -260,9 +260,17 @@ fn an_analysis_of_a_clipped_sensor_record_says_so_on_stderr() {
     let indicators = |dir: &Path, channel: &str| {
         hdvib(&["indicators", dir.to_str().unwrap(), "--channel", channel])
     };
+    // Its stderr but the note that this short record cannot resolve the run's drive.
+    let others = |o: &std::process::Output| -> String {
+        stderr(o)
+            .lines()
+            .filter(|l| !l.starts_with("note: the drive of "))
+            .map(|l| format!("{l}\n"))
+            .collect()
+    };
     let o = indicators(&clipped_run, "sensor.acc");
     assert!(o.status.success(), "{}", stderr(&o));
-    let e = stderr(&o);
+    let e = others(&o);
     assert_eq!(e.lines().count(), 1, "{e}");
     assert!(
         e.starts_with("note: ")
@@ -275,6 +283,10 @@ fn an_analysis_of_a_clipped_sensor_record_says_so_on_stderr() {
     // Nothing for the other channels, or for a record that did not clip.
     for (dir, channel) in [(&clipped_run, "yf.acc"), (&clean_run, "sensor.acc")] {
         let o = indicators(dir, channel);
-        assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
+        assert!(
+            o.status.success() && others(&o).is_empty(),
+            "{}",
+            stderr(&o)
+        );
     }
 }

@@ -332,7 +332,43 @@ fn analysis_commands_take_the_drive_from_run_json() {
     );
 
     // A failure is its one line, without the note of what was taken.
-    assert_one_line_error(&hdvib(&["analyze", r, "--rpm", "nan"]), "--rpm NaN: must be");
+    assert_one_line_error(
+        &hdvib(&["analyze", r, "--rpm", "nan"]),
+        "--rpm NaN: must be",
+    );
+
+    // A run too short for its drive's lines: indicators (and envelope) go on without them, and
+    // say so; asked for by a flag, the drive is an error.
+    let short = tmp.path().join("short");
+    let o = hdvib(&[
+        "simulate",
+        "--set",
+        "simulation.duration=0.2",
+        "--channels",
+        "yf.acc",
+        "-q",
+        "--out",
+        short.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = short.to_str().unwrap();
+    let (plain, note) = json(&["indicators", s, "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&plain).unwrap();
+    assert!(
+        v["sideband_ratios"].as_array().unwrap().is_empty(),
+        "{plain}"
+    );
+    assert_eq!(note.lines().count(), 1, "{note}");
+    assert!(
+        note.contains(
+            "(--teeth 200,202, --fixed flexspline, --rpm 3000) is not matched: record of"
+        ),
+        "{note}"
+    );
+    assert_one_line_error(
+        &hdvib(&["indicators", s, "--rpm", "3000"]),
+        "cannot resolve lines",
+    );
 
     // A file that is no run: the flags are needed, and the error says why.
     let npy = tmp.path().join("x.npy");

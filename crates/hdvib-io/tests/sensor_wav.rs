@@ -51,8 +51,17 @@ fn sensor_wav_is_integer_pcm_with_its_scale_in_run_json_and_round_trips() {
         let max = codes.iter().map(|c| c.abs()).max().unwrap();
         println!("int{bits}: largest |code| {max}, {per_count:e} m/s^2 per count");
         assert!(max > 0);
-        // The generic reader scales the codes to ±1 of full scale.
-        let scaled = read_signal(&dir.path().join("sensor.acc.wav"), None, None).unwrap();
+        // The reader brings the codes to m/s^2 by the run.json beside the WAV (exactly: the
+        // full scale is a power of two), and a full scale of 1 given reads them as ±1 of it.
+        let wav = dir.path().join("sensor.acc.wav");
+        let physical = read_signal(&wav, None, None).unwrap();
+        assert_eq!(physical.unit.as_deref(), Some("m/s^2"));
+        assert_eq!(physical.samples, recorded.samples);
+        let fraction = hdvib_io::read::Scaling {
+            scale: Some(hdvib_io::read::Scale::FullScale(1.0)),
+            ..Default::default()
+        };
+        let scaled = hdvib_io::read::read_signal_scaled(&wav, None, None, &fraction).unwrap();
         let full = (1u64 << (bits - 1)) as f64;
         for (s, v) in scaled.samples.iter().zip(&recorded.samples) {
             assert_eq!(s * full * per_count, *v);

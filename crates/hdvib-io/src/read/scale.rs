@@ -223,7 +223,13 @@ fn run_wav_scale(path: &Path, coding: Coding, to_volts: bool) -> Result<Option<R
                 unit: if to_volts { None } else { unit },
             }
         }
-        _ if to_volts => return Ok(None),
+        _ if to_volts => fail!(
+            "--sensitivity: {} is {} in {} (a float WAV, as {shown} says), not volts; \
+             --sensitivity converts a record in volts",
+            path.display(),
+            w.channel,
+            unit.as_deref().unwrap_or("its channel's unit")
+        ),
         // A float WAV holds the channel as it is: the manifest gives only the unit.
         _ => RunWavScale {
             factor: 1.0,
