@@ -18,6 +18,7 @@ use crate::analyze_cmd::{group, markers_of, match_table};
 use crate::args::MaybeOutArgs;
 use crate::features_cmd::DriveArgs;
 use crate::output;
+use crate::run_defaults::RunDefaults;
 use crate::shaft::ShaftArgs;
 use crate::spectrum_cmd::{
     plot_both_scales, write_peaks_as, write_spectrum_table, Decorations, SignalArgs,
@@ -26,8 +27,9 @@ use crate::spectrum_cmd::{
 /// Arguments of `hdvib orders`.
 #[derive(Debug, Args)]
 #[command(
-    group(ArgGroup::new("shaft").required(true).args(["angle_channel", "rpm_channel", "tacho", "rpm"])),
-    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R>"
+    group(ArgGroup::new("shaft").args(["angle_channel", "rpm_channel", "tacho", "rpm"])),
+    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R>\n       \
+                      hdvib orders [OPTIONS] <RUN> (an hdvib run: its w.angle, w.speed or constant speed)"
 )]
 pub struct OrdersArgs {
     #[command(flatten)]
@@ -147,10 +149,13 @@ fn in_flags(args: &OrdersArgs, source: &str, e: OrderError) -> anyhow::Error {
 
 /// Runs `hdvib orders`.
 pub fn run(args: &OrdersArgs) -> Result<()> {
-    let teeth = args.drive.teeth()?;
+    let mut run = RunDefaults::of(&args.signal.file)?;
+    let teeth = args.drive.teeth(&mut run)?;
+    let fixed = args.drive.fixed(&mut run);
+    let shaft_args = args.shaft.or_run(&mut run);
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
-    let shaft = args.shaft.angle(&args.signal, &signal)?;
+    let shaft = shaft_args.angle(&args.signal, &signal)?;
     let mut order = OrderOptions::new(args.max_order);
     if let Some(n) = args.samples_per_rev {
         order.samples_per_rev = n;
@@ -166,7 +171,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     }
     let options = OrderAnalysisOptions {
         teeth,
-        fixed: args.drive.fixed(),
+        fixed,
         order,
         window,
         tolerance: args.tolerance,
@@ -183,6 +188,8 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
         .map_err(|e| in_flags(args, &shaft.source, e))?;
     crate::interrupt::check()?;
+    // After the last step that can fail: a failure prints its one line only.
+    run.report();
     analysis.report.amplitude_unit = signal.unit.clone();
     let report = &analysis.report;
     output::report(args.json, report, table)?;
@@ -206,11 +213,12 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
         let manifest = Manifest::new("orders").extend(json!({
             "input": args.signal.file.display().to_string(),
             "channel": signal.channel,
+            "unit": signal.unit,
             "sample_rate": signal.sample_rate,
             "samples": signal.samples.len(),
             "shaft": shaft.source,
             "window": window.to_string(),
-            "teeth": args.drive.teeth,
+            "teeth": format!("{},{}", teeth.0, teeth.1),
             "max_order": analysis.resampled.max_order,
             "samples_per_rev": analysis.resampled.samples_per_rev,
             "direction": report.direction,
