@@ -5,7 +5,8 @@ use std::path::Path;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use hdvib::analysis::{
-    analyze, Analysis, AnalysisError, AnalyzeOptions, Match, Report, Speed, Unmatched,
+    analyze, natural_frequencies, summarize, Analysis, AnalysisError, AnalyzeOptions, Match,
+    NaturalFrequency, Report, Speed, Summary, SummaryOptions, Unmatched,
 };
 use hdvib::features::Family;
 use hdvib::kinematics::FixedPart;
@@ -17,7 +18,7 @@ use crate::args::MaybeOutArgs;
 use crate::fault_args::FaultArgs;
 use crate::features_cmd::{parse_teeth, Fixed};
 use crate::output;
-use crate::plot::Marker;
+use crate::plot::{markers_above_floor, Marker};
 use crate::spectrum_cmd::{
     files_alongside, plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
 };
@@ -62,6 +63,11 @@ pub struct AnalyzeArgs {
     /// printed on stderr).
     #[arg(long)]
     pub json: bool,
+    /// Print every matched peak (by frequency) and the ten strongest unmatched, instead of the
+    /// summary (per family the count and the strongest lines, the 20 strongest matches, the
+    /// strong unmatched peaks with the model's nearest natural frequency).
+    #[arg(long)]
+    pub all: bool,
     #[command(flatten)]
     pub faults: FaultArgs,
     #[command(flatten)]
@@ -127,7 +133,16 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    output::report(args.json, report, table)?;
+    let summary = summarize(
+        report,
+        &model_frequencies(&args.signal.file),
+        &SummaryOptions::default(),
+    );
+    if args.all {
+        output::report(args.json, report, table)?;
+    } else {
+        output::report(args.json, report, |r| summary_table(r, &summary))?;
+    }
     if let Some(staging) = staging {
         let dir = staging.dir();
         let title = format!(
@@ -138,6 +153,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
             report.output_hz
         );
         let mut files = vec![output::report_file(dir, "analysis.json", report)?];
+        write_json(&dir.join("summary.json"), &serde_json::to_value(&summary)?)?;
+        files.push(file(
+            "summary.json",
+            "the summary analyze prints: per family the count and the strongest matches, the strongest matches, the strong unmatched peaks with the nearest natural frequency",
+        ));
         files.extend(write_outputs(
             dir,
             &title,
@@ -165,9 +185,21 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     Ok(())
 }
 
-fn table(r: &Report) -> String {
+/// The natural frequencies of the drive's model when `file` is an hdvib run (from the config it
+/// recorded), else none: a measured record's drive is not known.
+fn model_frequencies(file: &Path) -> Vec<NaturalFrequency> {
+    hdvib_io::read::run_config(file)
+        .ok()
+        .flatten()
+        .and_then(|c| hdvib::Model::new(&c).ok())
+        .and_then(|m| m.modes().ok())
+        .map(|modes| natural_frequencies(&modes))
+        .unwrap_or_default()
+}
+
+/// The first line of both tables: the speed and the counts.
+fn headline(t: &mut String, r: &Report) {
     use std::fmt::Write;
-    let mut t = String::new();
     let _ = writeln!(
         t,
         "fn = {:.5} Hz{}, fc = {:.6} Hz; {} peaks matched, {} unmatched",
@@ -181,12 +213,148 @@ fn table(r: &Report) -> String {
         r.matched.len(),
         r.unmatched.len()
     );
+}
+
+/// The summary `analyze` prints by default.
+fn summary_table(r: &Report, s: &Summary) -> String {
+    use std::fmt::Write;
+    let mut t = String::new();
+    headline(&mut t, r);
+    let unit = r.amplitude_unit.as_deref();
+    let in_unit = unit.map_or(String::new(), |u| format!(" [{u}]"));
+    if !s.families.is_empty() {
+        let _ = writeln!(
+            t,
+            "by family: matched peaks, the strongest (line: amplitude{in_unit} at measured Hz)"
+        );
+    }
+    for f in &s.families {
+        let lines: Vec<String> = f
+            .strongest
+            .iter()
+            .map(|m| {
+                format!(
+                    "{}: {:.3e} at {:.4}",
+                    line_label(m.family, m.n, m.k),
+                    m.amplitude,
+                    m.measured_hz
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            t,
+            "  {:<6} {:>5}  {}",
+            f.family.name(),
+            f.count,
+            lines.join(", ")
+        );
+    }
+    if !s.strongest.is_empty() {
+        let _ = writeln!(
+            t,
+            "the {} strongest matches (--all: every match, by frequency):",
+            s.strongest.len()
+        );
+        hz_match_table(&mut t, unit, &s.strongest, &[]);
+    }
+    if s.strong_unmatched_count > 0 {
+        let _ = writeln!(
+            t,
+            "{} unmatched peaks within {} dB of the strongest peak (at least {:.3e}{}); the {} strongest{}:",
+            s.strong_unmatched_count,
+            s.strong_within_db,
+            s.strong_threshold,
+            unit.map_or(String::new(), |u| format!(" {u}")),
+            s.strong_unmatched.len(),
+            if s.natural_frequencies.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", with the model's natural frequency within {} % of it",
+                    s.mode_tolerance * 100.0
+                )
+            }
+        );
+        let amplitude = format!("amplitude{in_unit}");
+        let _ = writeln!(
+            t,
+            "{:>13} {amplitude:>18}  near mode",
+            "measured Hz"
+        );
+        for u in &s.strong_unmatched {
+            let near = u.near_mode.as_ref().map_or("-".to_string(), |m| {
+                format!(
+                    "{:.1} Hz ({:+.1} %): {} {}",
+                    m.hz,
+                    100.0 * m.offset_hz / m.hz,
+                    mode_numbers(&m.modes),
+                    m.description
+                )
+            });
+            let _ = writeln!(t, "{:>13.4} {:>18.4e}  {near}", u.hz, u.amplitude);
+        }
+        if !s.near_modes.is_empty() {
+            let counts: Vec<String> = s
+                .near_modes
+                .iter()
+                .map(|m| {
+                    format!(
+                        "{} near {:.1} Hz ({})",
+                        m.peaks,
+                        m.hz,
+                        m.description
+                    )
+                })
+                .collect();
+            let _ = writeln!(t, "of the {}: {}", s.strong_unmatched_count, counts.join(", "));
+        } else if s.natural_frequencies.is_empty() {
+            let _ = writeln!(
+                t,
+                "(the drive's natural frequencies are known for an hdvib run only: `hdvib modes`)"
+            );
+        }
+    }
+    energy_lines(&mut t, r);
+    t
+}
+
+/// `mode 6` or `modes 6, 7`.
+fn mode_numbers(modes: &[usize]) -> String {
+    let numbers: Vec<String> = modes.iter().map(usize::to_string).collect();
+    format!(
+        "mode{} {}",
+        if modes.len() > 1 { "s" } else { "" },
+        numbers.join(", ")
+    )
+}
+
+/// A line's name as the plots label it: `C-(4)`, `C0(4)+2`.
+pub fn line_label(family: Family, n: u32, k: i32) -> String {
+    let k = if k == 0 {
+        String::new()
+    } else {
+        format!("{k:+}")
+    };
+    format!("{}({n}){k}", family.name())
+}
+
+/// The full table (`--all`).
+fn table(r: &Report) -> String {
+    let mut t = String::new();
+    headline(&mut t, r);
     hz_match_table(
         &mut t,
         r.amplitude_unit.as_deref(),
         &r.matched,
         &r.unmatched,
     );
+    energy_lines(&mut t, r);
+    t
+}
+
+/// The energy shares and the amplitude convention, the last lines of both tables.
+fn energy_lines(t: &mut String, r: &Report) {
+    use std::fmt::Write;
     let e = &r.energy_share;
     let _ = writeln!(
         t,
@@ -194,7 +362,6 @@ fn table(r: &Report) -> String {
         e.carriers, e.odd_orders, e.output_harmonics, e.mesh_band, e.other
     );
     let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
-    t
 }
 
 /// [`match_table`] of peaks matched in Hz (`analyze`, `envelope`).
@@ -286,17 +453,10 @@ pub fn markers_of<'a>(
     }
     kept.sort_by(|a, b| a.hz.total_cmp(&b.hz));
     kept.into_iter()
-        .map(|l| {
-            let k = if l.k == 0 {
-                String::new()
-            } else {
-                format!("{:+}", l.k)
-            };
-            Marker {
-                hz: l.hz,
-                label: format!("{}({}){k}", l.family.name(), l.n),
-                group: group(l.family),
-            }
+        .map(|l| Marker {
+            hz: l.hz,
+            label: line_label(l.family, l.n, l.k),
+            group: group(l.family),
         })
         .collect()
 }
@@ -333,13 +493,16 @@ pub fn write_outputs(
     let (s, report, features) = (&analysis.spectrum, &analysis.report, &analysis.features);
     let both_scales = choice.both_scales;
     // Over the whole spectrum only C0 = n fn and the odd orders are marked (one line each per
-    // fn, so no line hides a peak); the zooms mark every line of their carriers.
-    let carriers = markers_of(
+    // fn, so no line hides a peak); the zooms mark every line of their carriers. Only lines
+    // that stand above the spectrum's floor are marked (`markers_above_floor`).
+    let freqs = s.frequencies();
+    let above_floor = |markers: Vec<Marker>| markers_above_floor(&freqs, &s.amplitude, &markers);
+    let carriers = above_floor(markers_of(
         features
             .lines
             .iter()
             .filter(|l| l.k == 0 && matches!(l.family, Family::CarrierInput | Family::OddOrder)),
-    );
+    ));
     let mut files = vec![
         file(
             "spectrum.npy",
@@ -384,15 +547,17 @@ pub fn write_outputs(
         );
     }
     for n in [4u32, 8, 10].into_iter().filter(|&n| n <= choice.orders) {
-        let lines = markers_of(features.lines.iter().filter(|l| {
+        let all = markers_of(features.lines.iter().filter(|l| {
             l.n == n
                 && matches!(
                     l.family,
                     Family::CarrierInput | Family::CarrierMinus | Family::CarrierPlus
                 )
         }));
-        let lo = lines.iter().map(|m| m.hz).fold(f64::INFINITY, f64::min) - report.output_hz;
-        let hi = lines.iter().map(|m| m.hz).fold(0.0, f64::max) + report.output_hz;
+        // The band spans every listed line of the carriers, the marked or not.
+        let lo = all.iter().map(|m| m.hz).fold(f64::INFINITY, f64::min) - report.output_hz;
+        let hi = all.iter().map(|m| m.hz).fold(0.0, f64::max) + report.output_hz;
+        let lines = above_floor(all);
         let stem = format!("zoom_n{n}");
         for f in plot_both_scales(
             dir,

@@ -7,7 +7,7 @@ use anyhow::{anyhow, Result};
 use clap::Args;
 use hdvib::analysis::{
     analyze_envelope, envelope_features, kurtogram_level_for_faults, AnalysisError,
-    EnvelopeAnalysis, EnvelopeBand, EnvelopeOptions, EnvelopeReport,
+    EnvelopeAnalysis, EnvelopeBand, EnvelopeOptions, EnvelopeReport, Match,
 };
 use hdvib::features::FeatureSet;
 use hdvib::kinematics::{FixedPart, Kinematics};
@@ -21,7 +21,7 @@ use crate::args::MaybeOutArgs;
 use crate::fault_args::FaultArgs;
 use crate::features_cmd::{parse_teeth, positive_rpm, Fixed};
 use crate::output;
-use crate::plot::{write_heat_map, HeatMap};
+use crate::plot::{markers_above_floor, write_heat_map, HeatMap};
 use crate::spectrum_cmd::{
     parse_band, plot_both_scales, write_peaks, write_spectrum_files, Decorations, SignalArgs,
 };
@@ -237,7 +237,7 @@ fn write_outputs(
         file("peaks.csv", "the peaks of the envelope spectrum (refined frequency and amplitude, noise floor, height and prominence in dB)"),
     ];
     // Only the matched lines are marked: the envelope holds few, and most listed lines are
-    // carriers far above it.
+    // carriers far above it; and of those only the lines above the envelope spectrum's floor.
     let markers = lines.map_or_else(Vec::new, |set| {
         markers_of(set.lines.iter().filter(|l| {
             report
@@ -246,6 +246,7 @@ fn write_outputs(
                 .any(|m| m.family == l.family && m.n == l.n && m.k == l.k)
         }))
     });
+    let markers = markers_above_floor(&s.frequencies(), &s.amplitude, &markers);
     // The envelope of a band holds frequencies up to the band's width.
     let top = (report.band[1] - report.band[0] + report.taper_hz).min(s.sample_rate / 2.0);
     for f in plot_both_scales(
@@ -352,13 +353,30 @@ fn table(r: &EnvelopeReport) -> String {
     if let Some(k) = r.band_kurtosis {
         let _ = write!(t, ", spectral kurtosis {k:.3}");
     }
-    let _ = writeln!(t, "; {} peaks, {} matched", r.peaks.len(), r.matched.len());
+    let _ = writeln!(
+        t,
+        "; {} peaks, {} matched (strongest first)",
+        r.peaks.len(),
+        r.matched.len()
+    );
     hz_match_table(
         &mut t,
         r.amplitude_unit.as_deref(),
-        &r.matched,
+        &strongest_first(&r.matched),
         &r.unmatched,
     );
     let _ = writeln!(t, "amplitudes: {}", r.amplitude_convention);
     t
+}
+
+/// `matched` strongest first (of equal amplitudes, the lower frequency first): the order of the
+/// envelope's table. The report keeps them by frequency.
+fn strongest_first(matched: &[Match]) -> Vec<Match> {
+    let mut sorted = matched.to_vec();
+    sorted.sort_by(|a, b| {
+        b.amplitude
+            .total_cmp(&a.amplitude)
+            .then(a.measured_hz.total_cmp(&b.measured_hz))
+    });
+    sorted
 }

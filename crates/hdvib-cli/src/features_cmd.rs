@@ -2,6 +2,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use hdvib::analysis::coincident_lines;
 use hdvib::error::number;
 use hdvib::features::{feature_lines, FeatureOptions};
 use hdvib::kinematics::{FixedPart, Kinematics};
@@ -76,6 +77,10 @@ pub struct FeaturesArgs {
     /// Print JSON: {"fn", "fc", "mesh_hz", "lines": [{"family", "n", "k", "hz"}]}.
     #[arg(long)]
     pub json: bool,
+    /// Print every line on its own row, by family (default: each frequency once, with every
+    /// line at it).
+    #[arg(long)]
+    pub all: bool,
     #[command(flatten)]
     pub faults: FaultArgs,
 }
@@ -133,6 +138,10 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
         "fn = {:.6} Hz, output = {:.6} Hz ({fixed_name}, ratio {}:1), mesh = {:.3} Hz\n",
         set.input_hz, set.output_hz, k.ratio, set.mesh_hz
     );
+    if !args.all {
+        text.push_str(&merged_table(&set.lines));
+        return crate::output::print(&text);
+    }
     text.push_str(&format!(
         "{:<6} {:>4} {:>4} {:>14}\n",
         "family", "n", "k", "Hz"
@@ -147,4 +156,33 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
         ));
     }
     crate::output::print(&text)
+}
+
+/// Lines whose frequencies agree within this are one row of `features` (Hz): the table's last
+/// printed digit. Coincident lines of the families agree to round-off (about 1e-13 Hz).
+pub const COINCIDENT_HZ: f64 = 1e-6;
+
+/// The table of `features`: each frequency once, with every line at it, the name `analyze`
+/// gives it first.
+fn merged_table(lines: &[hdvib::features::FeatureLine]) -> String {
+    use std::fmt::Write;
+    let rows = coincident_lines(lines, COINCIDENT_HZ);
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{} lines at {} frequencies (lines within {:e} Hz on one row, the name analyze gives first; --all lists each line)",
+        lines.len(),
+        rows.len(),
+        COINCIDENT_HZ
+    );
+    let _ = writeln!(t, "{:>14}  lines", "Hz");
+    for row in &rows {
+        let names: Vec<String> = row
+            .lines
+            .iter()
+            .map(|l| crate::analyze_cmd::line_label(l.family, l.n, l.k))
+            .collect();
+        let _ = writeln!(t, "{:>14.6}  {}", row.hz, names.join(" "));
+    }
+    t
 }

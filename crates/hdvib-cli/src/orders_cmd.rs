@@ -292,6 +292,7 @@ fn write_outputs(
     let s = &analysis.spectrum;
     write_spectrum_table(dir, "order_spectrum", s, true, "order")?;
     write_peaks_as(dir, &analysis.peaks, "order")?;
+    // The carriers that stand above the order spectrum's floor.
     let markers = markers_of(analysis.lines.lines.iter().filter(|l| {
         l.k == 0
             && matches!(
@@ -299,6 +300,7 @@ fn write_outputs(
                 Family::CarrierInput | Family::CarrierMinus | Family::CarrierPlus
             )
     }));
+    let markers = crate::plot::markers_above_floor(&s.frequencies(), &s.amplitude, &markers);
     let legend: Vec<(usize, &str)> = ORDER_LEGEND
         .iter()
         .filter(|(f, _)| markers.iter().any(|m| m.group == group(*f)))

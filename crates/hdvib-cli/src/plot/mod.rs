@@ -19,7 +19,7 @@ mod stem;
 mod style;
 
 pub use heat_map::{write_heat_map, HeatLine, HeatMap};
-pub use spectrum::{write_spectrum_plot, Marker, SpectrumPlot};
+pub use spectrum::{markers_above_floor, write_spectrum_plot, Marker, SpectrumPlot};
 pub use stem::{write_stem_comparison, write_stem_plot};
 
 /// Width and height of both the PNG and the SVG, in pixels.

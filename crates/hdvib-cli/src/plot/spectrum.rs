@@ -41,6 +41,91 @@ pub struct SpectrumPlot<'a> {
     pub legend: &'a [(usize, &'a str)],
 }
 
+/// How far a line must stand above the spectrum's local floor for [`markers_above_floor`] to
+/// keep its marker, dB of amplitude: the peak finder's default height above the floor
+/// (`hdvib::signal::PeakOptions::min_above_floor_db`).
+pub const MARKER_ABOVE_FLOOR_DB: f64 = 15.0;
+
+/// Grid points each side of a marker over which [`markers_above_floor`] takes the median floor:
+/// the peak finder's default sliding floor (`hdvib::signal::NoiseFloor::Sliding`).
+pub const FLOOR_HALF_WIDTH: usize = 32;
+
+/// The numerical floor of [`markers_above_floor`], relative to the spectrum's largest amplitude:
+/// below it a noise-free simulated spectrum holds only round-off.
+pub const NUMERICAL_FLOOR: f64 = 1e-12;
+
+/// The grid index nearest to `x` of the ascending `frequencies`, if `x` lies within the grid.
+fn nearest_index(frequencies: &[f64], x: f64) -> Option<usize> {
+    let (first, last) = (*frequencies.first()?, *frequencies.last()?);
+    if !(x.is_finite() && first <= x && x <= last) {
+        return None;
+    }
+    let i = frequencies.partition_point(|&f| f < x);
+    Some(match i {
+        0 => 0,
+        i if i >= frequencies.len() => frequencies.len() - 1,
+        i if x - frequencies[i - 1] <= frequencies[i] - x => i - 1,
+        i => i,
+    })
+}
+
+/// The amplitude of a line at `x` as the spectrum shows it: the largest finite amplitude at the
+/// grid point nearest to `x` and its two neighbours (a line between two grid points, or off its
+/// prediction by a bin, still counts); `None` outside the grid.
+pub fn line_amplitude(frequencies: &[f64], amplitudes: &[f64], x: f64) -> Option<f64> {
+    let i = nearest_index(frequencies, x)?;
+    let (lo, hi) = (i.saturating_sub(1), (i + 1).min(amplitudes.len().checked_sub(1)?));
+    amplitudes
+        .get(lo..=hi)?
+        .iter()
+        .copied()
+        .filter(|a| a.is_finite())
+        .reduce(f64::max)
+}
+
+/// The markers of `markers` whose line stands above the floor of the spectrum
+/// (`frequencies` ascending, `amplitudes`): its [`line_amplitude`] is more than
+/// [`MARKER_ABOVE_FLOOR_DB`] above the median amplitude of the `2 FLOOR_HALF_WIDTH + 1` grid
+/// points around it (slid inwards at the ends, as the peak finder's floor), and more than
+/// [`NUMERICAL_FLOOR`] times the spectrum's largest amplitude. A marker outside the grid is
+/// left out (a plot would leave it out too).
+pub fn markers_above_floor(
+    frequencies: &[f64],
+    amplitudes: &[f64],
+    markers: &[Marker],
+) -> Vec<Marker> {
+    let n = frequencies.len().min(amplitudes.len());
+    let (frequencies, amplitudes) = (&frequencies[..n], &amplitudes[..n]);
+    let largest = amplitudes
+        .iter()
+        .copied()
+        .filter(|a| a.is_finite())
+        .fold(0.0, f64::max);
+    let factor = 10f64.powf(MARKER_ABOVE_FLOOR_DB / 20.0);
+    markers
+        .iter()
+        .filter(|m| {
+            let (Some(i), Some(line)) = (
+                nearest_index(frequencies, m.hz),
+                line_amplitude(frequencies, amplitudes, m.hz),
+            ) else {
+                return false;
+            };
+            let width = (2 * FLOOR_HALF_WIDTH + 1).min(n);
+            let start = i.saturating_sub(FLOOR_HALF_WIDTH).min(n - width);
+            let mut around: Vec<f64> = amplitudes[start..start + width]
+                .iter()
+                .copied()
+                .filter(|a| a.is_finite())
+                .collect();
+            around.sort_by(f64::total_cmp);
+            let floor = around.get(around.len() / 2).copied().unwrap_or(0.0);
+            line > factor * floor && line > NUMERICAL_FLOOR * largest
+        })
+        .cloned()
+        .collect()
+}
+
 /// Renders `plot` to `png` and `svg` (1600×900 each).
 ///
 /// Pairs with a non-finite frequency or amplitude are skipped; an empty spectrum (or one with no
@@ -97,6 +182,18 @@ impl<'a> Figure<'a> {
             .filter(|m| m.hz.is_finite() && x.start <= m.hz && m.hz <= x.end)
             .collect();
         markers.sort_by(|a, b| a.hz.total_cmp(&b.hz));
+        // A label's priority: the spectrum's amplitude at its line (the strongest are labelled
+        // first, see `chart::place_labels`).
+        let ascending = plot.frequencies.windows(2).all(|w| w[0] <= w[1]);
+        let marker_strength = markers
+            .iter()
+            .map(|m| {
+                ascending
+                    .then(|| line_amplitude(plot.frequencies, plot.amplitudes, m.hz))
+                    .flatten()
+                    .unwrap_or(0.0)
+            })
+            .collect();
         Ok(Self {
             title: plot.title,
             x_label: plot.x_label,
@@ -107,6 +204,7 @@ impl<'a> Figure<'a> {
             y,
             log_y: plot.log_y,
             markers,
+            marker_strength,
             legend: plot.legend,
             overlays: Vec::new(),
         })
@@ -383,6 +481,53 @@ mod tests {
         check_png(&png);
         // Decimated: the SVG holds a few thousand vertices, not a million.
         assert!(fs::metadata(&svg).unwrap().len() < 2_000_000);
+    }
+
+    fn marker(hz: f64) -> Marker {
+        Marker {
+            hz,
+            label: format!("{hz}"),
+            group: 0,
+        }
+    }
+
+    #[test]
+    fn only_markers_of_lines_above_the_floor_are_kept() {
+        // A floor of 1e-6 on a 1 Hz grid, lines of 1e-3 at 100 Hz, 5e-6 at 200.4 Hz (14 dB above
+        // the floor: below the 15 dB), 1e-5 at 300.5 Hz (between two grid points, 20 dB above).
+        let freqs: Vec<f64> = (0..1000).map(f64::from).collect();
+        let mut amps = vec![1e-6; 1000];
+        amps[100] = 1e-3;
+        amps[200] = 5e-6;
+        amps[300] = 1e-5;
+        amps[301] = 1e-5;
+        let markers: Vec<Marker> = [100.0, 101.5, 200.4, 300.5, 500.0, -1.0, 2000.0, f64::NAN]
+            .into_iter()
+            .map(marker)
+            .collect();
+        let kept: Vec<f64> = markers_above_floor(&freqs, &amps, &markers)
+            .iter()
+            .map(|m| m.hz)
+            .collect();
+        // 101.5 Hz is next to the 100 Hz line: within a bin of its grid point 101 (or 102), it
+        // shows that line's 1e-3, as the spectrum does; outside the grid and NaN are left out.
+        assert_eq!(kept, [100.0, 101.5, 300.5]);
+        // A noise-free spectrum: a floor of exact zeros keeps every line above round-off, 1e-12
+        // of the largest.
+        let mut clean = vec![0.0; 1000];
+        clean[100] = 1.0;
+        clean[400] = 2e-12;
+        clean[600] = 0.5e-12;
+        let markers: Vec<Marker> = [100.0, 400.0, 600.0, 800.0].into_iter().map(marker).collect();
+        let kept: Vec<f64> = markers_above_floor(&freqs, &clean, &markers)
+            .iter()
+            .map(|m| m.hz)
+            .collect();
+        assert_eq!(kept, [100.0, 400.0]);
+        // A spectrum shorter than the floor's window uses all of it.
+        let kept = markers_above_floor(&freqs[..5], &[0.0, 1.0, 0.0, 0.0, 0.0], &[marker(1.0)]);
+        assert_eq!(kept.len(), 1);
+        assert!(markers_above_floor(&[], &[], &[marker(1.0)]).is_empty());
     }
 
     #[test]

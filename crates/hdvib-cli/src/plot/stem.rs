@@ -109,6 +109,7 @@ impl<'a> Figure<'a> {
             y,
             log_y,
             markers: Vec::new(),
+            marker_strength: Vec::new(),
             legend: &[],
             overlays: Vec::new(),
         })

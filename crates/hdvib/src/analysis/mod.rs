@@ -15,7 +15,11 @@
 //!   the envelope spectrum's peaks matched to any [`FeatureSet`], whose lines for a drive
 //!   [`envelope_features`] lists;
 //! - [`condition_indicators`], [`sideband_ratios`] (`indicators.rs`): RMS, peak, crest factor,
-//!   kurtosis, skewness, and the sideband ratio of every carrier of a [`FeatureSet`].
+//!   kurtosis, skewness, and the sideband ratio of every carrier of a [`FeatureSet`];
+//! - [`summarize`] (`summary.rs`): what a person reads first of a [`Report`], per family the
+//!   count and the strongest lines, the strongest matches, the strong unmatched peaks named
+//!   after the nearest natural frequency; and [`coincident_lines`], the feature lines with
+//!   every frequency once.
 //!
 //! ```
 //! use hdvib::analysis::{analyze, AnalyzeOptions, Speed};
@@ -30,6 +34,7 @@ mod envelope;
 mod indicators;
 mod matching;
 mod orders;
+mod summary;
 
 pub use envelope::{
     analyze_envelope, envelope_features, kurtogram_level_for_faults, EnvelopeAnalysis,
@@ -39,6 +44,11 @@ pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, Sid
 
 pub use matching::{
     energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,
+};
+pub use summary::{
+    coincident_lines, natural_frequencies, nearest_mode, summarize, CoincidentLines,
+    FamilySummary, ModeCount, NaturalFrequency, NearMode, StrongUnmatched, Summary,
+    SummaryOptions,
 };
 pub use orders::{
     analyze_orders, match_orders, order_lines, OrderAnalysis, OrderAnalysisOptions, OrderError,
