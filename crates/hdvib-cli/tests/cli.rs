@@ -633,6 +633,122 @@ fn analyze_a_simulated_run_finds_the_carriers_and_the_speed() {
     );
 }
 
+/// The amplitudes of the rows of `text` that `analyze`'s tables print for matched peaks (family,
+/// n, k, predicted, measured, amplitude), with their family and predicted Hz.
+fn match_rows(text: &str) -> Vec<(String, f64, f64)> {
+    text.lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|w| w.len() == 6 && w[1].parse::<u32>().is_ok() && w[2].parse::<i32>().is_ok())
+        .map(|w| (w[0].to_string(), w[3].parse().unwrap(), w[5].parse().unwrap()))
+        .collect()
+}
+
+#[test]
+fn analyze_prints_a_short_summary_and_with_all_the_full_table() {
+    // The tour's bearing run: an outer-race defect, 2 response periods (4.04 s) of yf.acc.
+    let tmp = tempfile::tempdir().unwrap();
+    let toml = tmp.path().join("bearing.toml");
+    std::fs::write(
+        &toml,
+        "[rollers]\norbit = { ball_diameter = 0.00476, pitch_diameter = 0.0548, contact_angle = 0.0 }\n\
+         [[faults]]\nkind = \"bearing\"\nlocation = \"outer_race\"\ndepth = 1e-7\n",
+    )
+    .unwrap();
+    let run = tmp.path().join("bearing");
+    let o = hdvib(&[
+        "simulate",
+        "-q",
+        "--config",
+        toml.to_str().unwrap(),
+        "--set",
+        "simulation.periods=2",
+        "--channels",
+        "yf.acc",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = run.to_str().unwrap();
+    let analyze = |extra: &[&str]| {
+        let mut args = vec!["analyze", r, "--teeth", "200,202", "--rpm", "3000"];
+        args.extend(extra);
+        let o = hdvib(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let v: serde_json::Value = serde_json::from_str(&analyze(&["--json"])).unwrap();
+    let matched = v["matched"].as_array().unwrap();
+    let unmatched = v["unmatched"].as_array().unwrap();
+    assert!(matched.len() > 100 && unmatched.len() > 1000, "the record is rich");
+    let summary = analyze(&[]);
+    let lines: Vec<&str> = summary.lines().collect();
+    assert!(lines.len() < 60, "{} lines:\n{summary}", lines.len());
+    // Per family its count, as the JSON has it, the drive's families first.
+    let count = |family: &str| matched.iter().filter(|m| m["family"] == family).count();
+    let mut families = Vec::new();
+    for l in &lines {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        if l.starts_with("  ") && w.len() > 2 && w[1].parse::<usize>().is_ok() {
+            families.push(w[0]);
+            assert_eq!(w[1].parse::<usize>().unwrap(), count(w[0]), "{l}");
+        }
+    }
+    assert_eq!(families, ["C0", "C-", "C+", "odd", "mesh", "BPFO"], "{summary}");
+    // The 20 strongest matches, strongest first: the JSON's 20 largest amplitudes.
+    let top = match_rows(&summary);
+    assert_eq!(top.len(), 20, "{summary}");
+    let mut amplitudes: Vec<f64> = matched
+        .iter()
+        .map(|m| m["amplitude"].as_f64().unwrap())
+        .collect();
+    amplitudes.sort_by(|a, b| b.total_cmp(a));
+    for (row, a) in top.iter().zip(&amplitudes) {
+        assert!((row.2 - a).abs() <= 1e-4 * a, "{row:?} against {a}");
+    }
+    assert!(top.windows(2).all(|w| w[0].2 >= w[1].2), "{summary}");
+    // The strongest peaks of the record match no line: the flexspline's x-y whirl (8016 Hz)
+    // rings under the defect's impulses, and the summary says so.
+    assert!(
+        summary.contains("8016.4 Hz") && summary.contains("flexspline, x-y whirl"),
+        "{summary}"
+    );
+    // --all: every match by frequency, then the ten strongest unmatched, as before.
+    let all = analyze(&["--all"]);
+    let rows = match_rows(&all);
+    assert_eq!(rows.len(), matched.len());
+    assert!(rows.windows(2).all(|w| w[0].1 <= w[1].1), "by frequency");
+    assert_eq!(all.lines().count(), matched.len() + 10 + 4, "{all}");
+}
+
+#[test]
+fn features_lists_each_frequency_once_with_every_name() {
+    let args = ["features", "--rpm", "3000", "--teeth", "200,202"];
+    let o = hdvib(&[&args[..], &["--json"]].concat());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let lines = v["lines"].as_array().unwrap();
+    let text = String::from_utf8(hdvib(&args).stdout).unwrap();
+    let rows: Vec<(f64, Vec<&str>)> = text
+        .lines()
+        .skip(3)
+        .map(|l| {
+            let mut w = l.split_whitespace();
+            (w.next().unwrap().parse().unwrap(), w.collect())
+        })
+        .collect();
+    // Every line once, at strictly increasing frequencies (no frequency twice).
+    assert_eq!(rows.iter().map(|r| r.1.len()).sum::<usize>(), lines.len());
+    assert!(
+        rows.windows(2).all(|w| w[1].0 - w[0].0 > 1e-6),
+        "{text}"
+    );
+    // 99.504950 Hz is C-(2) and the -1 sideband of C0(2); analyze names it C-(2).
+    let row = rows.iter().find(|r| (r.0 - 99.50495).abs() < 1e-6).unwrap();
+    assert_eq!(row.1[..2], ["C-(2)", "C0(2)-1"], "{text}");
+    // --all: the raw list, one line per row.
+    let all = String::from_utf8(hdvib(&[&args[..], &["--all"]].concat()).stdout).unwrap();
+    assert_eq!(all.lines().count(), lines.len() + 2);
+}
+
 #[test]
 fn stiffness_reports_both_contact_models_and_plots_them() {
     let tmp = tempfile::tempdir().unwrap();

@@ -115,6 +115,41 @@ fn envelope_prints_band_peaks_and_matches() {
 }
 
 #[test]
+fn envelope_table_lists_the_matches_strongest_first() {
+    // fc (0.1, at 0.495 Hz) and C0 of n = 2 (0.3, at 100 Hz): by frequency fc came first.
+    let tmp = tempfile::tempdir().unwrap();
+    let npy = write_am(tmp.path());
+    let o = hdvib(&[
+        "envelope",
+        npy.to_str().unwrap(),
+        "--fs",
+        "20000",
+        "--band",
+        "5000:7000",
+        "--teeth",
+        "200,202",
+        "--rpm",
+        "3000",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    // The matched rows: a family name, n, k, predicted, measured, amplitude.
+    let rows: Vec<(String, f64)> = text
+        .lines()
+        .skip(2)
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .filter(|w| w.len() == 6)
+        .map(|w| (w[0].to_string(), w[5].parse().unwrap()))
+        .collect();
+    assert!(rows.len() >= 2, "{text}");
+    assert_eq!((rows[0].0.as_str(), rows[1].0.as_str()), ("C0", "fc"), "{text}");
+    assert!(
+        rows.windows(2).all(|w| w[0].1 >= w[1].1),
+        "strongest first: {text}"
+    );
+}
+
+#[test]
 fn envelope_auto_writes_the_spectrum_the_kurtogram_and_a_manifest() {
     let tmp = tempfile::tempdir().unwrap();
     let npy = write_impulses(tmp.path());
