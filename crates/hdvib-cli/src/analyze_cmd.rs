@@ -276,11 +276,7 @@ fn summary_table(r: &Report, s: &Summary) -> String {
             }
         );
         let amplitude = format!("amplitude{in_unit}");
-        let _ = writeln!(
-            t,
-            "{:>13} {amplitude:>18}  near mode",
-            "measured Hz"
-        );
+        let _ = writeln!(t, "{:>13} {amplitude:>18}  near mode", "measured Hz");
         for u in &s.strong_unmatched {
             let near = u.near_mode.as_ref().map_or("-".to_string(), |m| {
                 format!(
@@ -297,16 +293,14 @@ fn summary_table(r: &Report, s: &Summary) -> String {
             let counts: Vec<String> = s
                 .near_modes
                 .iter()
-                .map(|m| {
-                    format!(
-                        "{} near {:.1} Hz ({})",
-                        m.peaks,
-                        m.hz,
-                        m.description
-                    )
-                })
+                .map(|m| format!("{} near {:.1} Hz ({})", m.peaks, m.hz, m.description))
                 .collect();
-            let _ = writeln!(t, "of the {}: {}", s.strong_unmatched_count, counts.join(", "));
+            let _ = writeln!(
+                t,
+                "of the {}: {}",
+                s.strong_unmatched_count,
+                counts.join(", ")
+            );
         } else if s.natural_frequencies.is_empty() {
             let _ = writeln!(
                 t,
@@ -497,12 +491,9 @@ pub fn write_outputs(
     // that stand above the spectrum's floor are marked (`markers_above_floor`).
     let freqs = s.frequencies();
     let above_floor = |markers: Vec<Marker>| markers_above_floor(&freqs, &s.amplitude, &markers);
-    let carriers = above_floor(markers_of(
-        features
-            .lines
-            .iter()
-            .filter(|l| l.k == 0 && matches!(l.family, Family::CarrierInput | Family::OddOrder)),
-    ));
+    let carriers = above_floor(markers_of(features.lines.iter().filter(|l| {
+        l.k == 0 && matches!(l.family, Family::CarrierInput | Family::OddOrder)
+    })));
     let mut files = vec![
         file(
             "spectrum.npy",

@@ -639,7 +639,13 @@ fn match_rows(text: &str) -> Vec<(String, f64, f64)> {
     text.lines()
         .map(|l| l.split_whitespace().collect::<Vec<_>>())
         .filter(|w| w.len() == 6 && w[1].parse::<u32>().is_ok() && w[2].parse::<i32>().is_ok())
-        .map(|w| (w[0].to_string(), w[3].parse().unwrap(), w[5].parse().unwrap()))
+        .map(|w| {
+            (
+                w[0].to_string(),
+                w[3].parse().unwrap(),
+                w[5].parse().unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -679,7 +685,10 @@ fn analyze_prints_a_short_summary_and_with_all_the_full_table() {
     let v: serde_json::Value = serde_json::from_str(&analyze(&["--json"])).unwrap();
     let matched = v["matched"].as_array().unwrap();
     let unmatched = v["unmatched"].as_array().unwrap();
-    assert!(matched.len() > 100 && unmatched.len() > 1000, "the record is rich");
+    assert!(
+        matched.len() > 100 && unmatched.len() > 1000,
+        "the record is rich"
+    );
     let summary = analyze(&[]);
     let lines: Vec<&str> = summary.lines().collect();
     assert!(lines.len() < 60, "{} lines:\n{summary}", lines.len());
@@ -693,7 +702,11 @@ fn analyze_prints_a_short_summary_and_with_all_the_full_table() {
             assert_eq!(w[1].parse::<usize>().unwrap(), count(w[0]), "{l}");
         }
     }
-    assert_eq!(families, ["C0", "C-", "C+", "odd", "mesh", "BPFO"], "{summary}");
+    assert_eq!(
+        families,
+        ["C0", "C-", "C+", "odd", "mesh", "BPFO"],
+        "{summary}"
+    );
     // The 20 strongest matches, strongest first: the JSON's 20 largest amplitudes.
     let top = match_rows(&summary);
     assert_eq!(top.len(), 20, "{summary}");
@@ -737,10 +750,7 @@ fn features_lists_each_frequency_once_with_every_name() {
         .collect();
     // Every line once, at strictly increasing frequencies (no frequency twice).
     assert_eq!(rows.iter().map(|r| r.1.len()).sum::<usize>(), lines.len());
-    assert!(
-        rows.windows(2).all(|w| w[1].0 - w[0].0 > 1e-6),
-        "{text}"
-    );
+    assert!(rows.windows(2).all(|w| w[1].0 - w[0].0 > 1e-6), "{text}");
     // 99.504950 Hz is C-(2) and the -1 sideband of C0(2); analyze names it C-(2).
     let row = rows.iter().find(|r| (r.0 - 99.50495).abs() < 1e-6).unwrap();
     assert_eq!(row.1[..2], ["C-(2)", "C0(2)-1"], "{text}");

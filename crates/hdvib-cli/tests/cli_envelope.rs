@@ -142,7 +142,11 @@ fn envelope_table_lists_the_matches_strongest_first() {
         .map(|w| (w[0].to_string(), w[5].parse().unwrap()))
         .collect();
     assert!(rows.len() >= 2, "{text}");
-    assert_eq!((rows[0].0.as_str(), rows[1].0.as_str()), ("C0", "fc"), "{text}");
+    assert_eq!(
+        (rows[0].0.as_str(), rows[1].0.as_str()),
+        ("C0", "fc"),
+        "{text}"
+    );
     assert!(
         rows.windows(2).all(|w| w[0].1 >= w[1].1),
         "strongest first: {text}"

@@ -74,7 +74,10 @@ fn nearest_index(frequencies: &[f64], x: f64) -> Option<usize> {
 /// prediction by a bin, still counts); `None` outside the grid.
 pub fn line_amplitude(frequencies: &[f64], amplitudes: &[f64], x: f64) -> Option<f64> {
     let i = nearest_index(frequencies, x)?;
-    let (lo, hi) = (i.saturating_sub(1), (i + 1).min(amplitudes.len().checked_sub(1)?));
+    let (lo, hi) = (
+        i.saturating_sub(1),
+        (i + 1).min(amplitudes.len().checked_sub(1)?),
+    );
     amplitudes
         .get(lo..=hi)?
         .iter()
@@ -518,7 +521,10 @@ mod tests {
         clean[100] = 1.0;
         clean[400] = 2e-12;
         clean[600] = 0.5e-12;
-        let markers: Vec<Marker> = [100.0, 400.0, 600.0, 800.0].into_iter().map(marker).collect();
+        let markers: Vec<Marker> = [100.0, 400.0, 600.0, 800.0]
+            .into_iter()
+            .map(marker)
+            .collect();
         let kept: Vec<f64> = markers_above_floor(&freqs, &clean, &markers)
             .iter()
             .map(|m| m.hz)

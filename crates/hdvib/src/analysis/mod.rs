@@ -45,14 +45,13 @@ pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, Sid
 pub use matching::{
     energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,
 };
-pub use summary::{
-    coincident_lines, natural_frequencies, nearest_mode, summarize, CoincidentLines,
-    FamilySummary, ModeCount, NaturalFrequency, NearMode, StrongUnmatched, Summary,
-    SummaryOptions,
-};
 pub use orders::{
     analyze_orders, match_orders, order_lines, OrderAnalysis, OrderAnalysisOptions, OrderError,
     OrderMatch, OrderReport, OrderUnmatched, ORDER_AMPLITUDE_CONVENTION,
+};
+pub use summary::{
+    coincident_lines, natural_frequencies, nearest_mode, summarize, CoincidentLines, FamilySummary,
+    ModeCount, NaturalFrequency, NearMode, StrongUnmatched, Summary, SummaryOptions,
 };
 
 use serde::{Deserialize, Serialize};

@@ -242,7 +242,12 @@ pub fn summarize(
             (!of.is_empty()).then(|| FamilySummary {
                 family,
                 count: of.len(),
-                strongest: of.iter().copied().take(options.per_family).cloned().collect(),
+                strongest: of
+                    .iter()
+                    .copied()
+                    .take(options.per_family)
+                    .cloned()
+                    .collect(),
             })
         })
         .collect();
@@ -265,7 +270,11 @@ pub fn summarize(
         .iter()
         .filter(|u| top > 0.0 && u.amplitude >= strong_threshold)
         .collect();
-    strong.sort_by(|a, b| b.amplitude.total_cmp(&a.amplitude).then(a.hz.total_cmp(&b.hz)));
+    strong.sort_by(|a, b| {
+        b.amplitude
+            .total_cmp(&a.amplitude)
+            .then(a.hz.total_cmp(&b.hz))
+    });
     let near = |hz: f64| nearest_mode(natural_frequencies, hz, options.mode_tolerance);
     let strong_unmatched = strong
         .iter()
@@ -339,12 +348,20 @@ pub fn coincident_lines(lines: &[FeatureLine], tolerance_hz: f64) -> Vec<Coincid
             }
         }
     }
-    let rank = |f: Family| FAMILY_ORDER.iter().position(|&g| g == f).unwrap_or(usize::MAX);
+    let rank = |f: Family| {
+        FAMILY_ORDER
+            .iter()
+            .position(|&g| g == f)
+            .unwrap_or(usize::MAX)
+    };
     groups
         .into_iter()
         .map(|mut g| {
             g.sort_by_key(|l| (l.k.unsigned_abs(), rank(l.family), l.n));
-            CoincidentLines { hz: g[0].hz, lines: g }
+            CoincidentLines {
+                hz: g[0].hz,
+                lines: g,
+            }
         })
         .collect()
 }
@@ -435,7 +452,11 @@ mod tests {
             [("C0", 3), ("C-", 1), ("mesh", 1), ("BPFO", 1)],
             "the drive's families first, in their order, then the faults'"
         );
-        let c0: Vec<f64> = s.families[0].strongest.iter().map(|m| m.amplitude).collect();
+        let c0: Vec<f64> = s.families[0]
+            .strongest
+            .iter()
+            .map(|m| m.amplitude)
+            .collect();
         assert_eq!(c0, [2e-4, 5e-5]);
         let top: Vec<f64> = s.strongest.iter().map(|m| m.amplitude).collect();
         assert_eq!(top, [3e-4, 2e-4, 5e-5, 1e-5]);
@@ -478,13 +499,20 @@ mod tests {
             [
                 (vec![1], "cam, torsion"),
                 (vec![2, 3], "circular spline, x-y whirl"),
-                (vec![4, 5], "cam, x/y"),
+                (vec![4, 5], "cam, x-y whirl"),
                 (vec![6, 7], "flexspline, x-y whirl"),
                 (vec![8], "flexspline, torsion"),
                 (vec![9], "circular spline, torsion"),
             ]
         );
         assert!((f[3].hz - 8016.44).abs() < 0.01, "{}", f[3].hz);
+        // The bearing run of the tour has the cam's pair as two lines, x and y.
+        assert_eq!(merged_description("cam, x", "cam, y"), "cam, x/y");
+        assert_eq!(merged_description("cam, x", "cam, x"), "cam, x");
+        assert_eq!(
+            merged_description("cam, x", "flexspline"),
+            "cam, x / flexspline"
+        );
     }
 
     #[test]
@@ -497,11 +525,13 @@ mod tests {
     #[test]
     fn coincident_lines_carry_every_name_once() {
         let l = |family, n, k, hz| FeatureLine { family, n, k, hz };
-        // C−(2) = C0(2)−1 at 99.50495 Hz (to round-off), C0(2) alone at 100 Hz.
+        // C−(2) = C0(2)−1 at 99.50495 Hz (C0(2)−1 by way of C+(2)+2: equal to round-off), C0(2)
+        // alone at 100 Hz.
+        let fc = 100.0 / 202.0;
         let lines = [
-            l(Family::CarrierInput, 2, -1, 100.0 - 0.4950495049504950),
+            l(Family::CarrierInput, 2, -1, (100.0 - 3.0 * fc) + 2.0 * fc),
             l(Family::CarrierInput, 2, 0, 100.0),
-            l(Family::CarrierMinus, 2, 0, 100.0 - 0.495049504950495),
+            l(Family::CarrierMinus, 2, 0, 100.0 - fc),
             l(Family::OddOrder, 1, 0, f64::NAN),
         ];
         let g = coincident_lines(&lines, 1e-6);
