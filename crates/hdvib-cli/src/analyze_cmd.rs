@@ -193,7 +193,13 @@ fn model_frequencies(file: &Path) -> Vec<NaturalFrequency> {
         .flatten()
         .and_then(|c| hdvib::Model::new(&c).ok())
         .and_then(|m| m.modes().ok())
-        .map(|modes| natural_frequencies(&modes))
+        .map(|modes| {
+            natural_frequencies(
+                modes
+                    .iter()
+                    .map(|m| (m.natural_hz, m.description.as_str(), m.damping_ratio)),
+            )
+        })
         .unwrap_or_default()
 }
 

@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 
 use super::{Match, Report};
 use crate::features::{Family, FeatureLine};
-use crate::modal::Mode;
 
 /// What [`summarize`] keeps.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,37 +43,41 @@ impl Default for SummaryOptions {
 /// backward whirls of an x-y pair share a frequency) listed once.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NaturalFrequency {
-    /// Natural frequency, Hz ([`Mode::natural_hz`]).
+    /// Natural frequency, Hz ([`crate::modal::Mode::natural_hz`]).
     pub hz: f64,
     /// The numbers of the modes at it, 1-based in the order of [`crate::modal::LinearModel::modes`]
     /// (increasing frequency), as `hdvib modes` numbers them.
     pub modes: Vec<usize>,
-    /// What moves, e.g. `flexspline, x-y whirl` ([`Mode::description`] without the whirl's
-    /// sense when a pair is merged).
+    /// What moves, e.g. `flexspline, x-y whirl` ([`crate::modal::Mode::description`] without
+    /// the whirl's sense when a pair is merged).
     pub description: String,
     /// Damping ratio of the (first) mode.
     pub damping_ratio: f64,
 }
 
-/// The natural frequencies of `modes` (by increasing frequency, as
-/// [`crate::modal::LinearModel::modes`] gives them), modes whose frequencies agree to 1e-6
-/// relative merged into one entry.
-pub fn natural_frequencies(modes: &[Mode]) -> Vec<NaturalFrequency> {
+/// The natural frequencies of a drive's modes, each given as its natural frequency (Hz,
+/// [`crate::modal::Mode::natural_hz`]), description ([`crate::modal::Mode::description`]) and
+/// damping ratio, by increasing frequency as [`crate::modal::LinearModel::modes`] gives them
+/// (the modal analysis sits above this module, so it takes the numbers, not the modes); modes
+/// whose frequencies agree to 1e-6 relative are merged into one entry.
+pub fn natural_frequencies<'a>(
+    modes: impl IntoIterator<Item = (f64, &'a str, f64)>,
+) -> Vec<NaturalFrequency> {
     let mut out: Vec<NaturalFrequency> = Vec::new();
-    for (i, m) in modes.iter().enumerate() {
-        if !(m.natural_hz.is_finite() && m.natural_hz > 0.0) {
+    for (i, (hz, description, damping_ratio)) in modes.into_iter().enumerate() {
+        if !(hz.is_finite() && hz > 0.0) {
             continue;
         }
         match out.last_mut() {
-            Some(last) if (last.hz - m.natural_hz).abs() <= 1e-6 * m.natural_hz => {
+            Some(last) if (last.hz - hz).abs() <= 1e-6 * hz => {
                 last.modes.push(i + 1);
-                last.description = merged_description(&last.description, &m.description);
+                last.description = merged_description(&last.description, description);
             }
             _ => out.push(NaturalFrequency {
-                hz: m.natural_hz,
+                hz,
                 modes: vec![i + 1],
-                description: m.description.clone(),
-                damping_ratio: m.damping_ratio,
+                description: description.to_string(),
+                damping_ratio,
             }),
         }
     }
@@ -489,7 +492,12 @@ mod tests {
     #[test]
     fn the_exp1_drive_has_six_natural_frequencies() {
         let model = crate::Model::new(&crate::Preset::Exp1.config()).unwrap();
-        let f = natural_frequencies(&model.modes().unwrap());
+        let modes = model.modes().unwrap();
+        let f = natural_frequencies(
+            modes
+                .iter()
+                .map(|m| (m.natural_hz, m.description.as_str(), m.damping_ratio)),
+        );
         let named: Vec<(Vec<usize>, &str)> = f
             .iter()
             .map(|n| (n.modes.clone(), n.description.as_str()))
