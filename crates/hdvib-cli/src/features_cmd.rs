@@ -2,6 +2,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use hdvib::analysis::coincident_lines;
 use hdvib::error::number;
 use hdvib::features::{feature_lines, FeatureOptions};
 use hdvib::kinematics::{FixedPart, Kinematics};
@@ -79,6 +80,10 @@ pub struct FeaturesArgs {
     /// line also "m", its force's rotation order, when not 0, and "seen_in", where it shows).
     #[arg(long)]
     pub json: bool,
+    /// Print every line on its own row, by family (default: each frequency once, with every
+    /// line at it).
+    #[arg(long)]
+    pub all: bool,
     #[command(flatten)]
     pub faults: FaultArgs,
 }
@@ -137,6 +142,13 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
         set.input_hz, set.output_hz, k.ratio, set.mesh_hz
     );
     let faults = set.lines.iter().any(|l| l.family.is_fault());
+    if !args.all {
+        text.push_str(&merged_table(&set.lines));
+        if faults {
+            text.push_str(FAULT_LEGEND);
+        }
+        return crate::output::print(&text);
+    }
     if faults {
         text.push_str(&format!(
             "{:<6} {:>4} {:>4} {:>3} {:>14}  {}\n",
@@ -170,11 +182,50 @@ pub fn run(args: &FeaturesArgs) -> Result<()> {
         }
     }
     if faults {
-        text.push_str(
-            "seen in: translation = x*, y* and sensor.acc (spectrum and envelope); torsion = tw, \
-             tf, tc; translation spectrum / envelope = only there; m: order of the rotation of \
-             the fault's force against the housing (docs/model.md §13.5)\n",
-        );
+        text.push_str(FAULT_LEGEND);
     }
     crate::output::print(&text)
+}
+
+/// What the fault lines' `m` and "seen in" mean, under a table that lists fault lines.
+const FAULT_LEGEND: &str = "seen in: translation = x*, y* and sensor.acc (spectrum and envelope); \
+     torsion = tw, tf, tc; translation spectrum / envelope = only there; m: order of the rotation \
+     of the fault's force against the housing (docs/model.md §13.5)\n";
+
+/// Lines whose frequencies agree within this are one row of `features` (Hz): the table's last
+/// printed digit. Coincident lines of the families agree to round-off (about 1e-13 Hz).
+pub const COINCIDENT_HZ: f64 = 1e-6;
+
+/// The table of `features`: each frequency once, with every line at it, the name `analyze`
+/// gives it first.
+fn merged_table(lines: &[hdvib::features::FeatureLine]) -> String {
+    use std::fmt::Write;
+    let rows = coincident_lines(lines, COINCIDENT_HZ);
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{} lines at {} frequencies (lines within {:e} Hz on one row, the name analyze gives first; --all lists each line)",
+        lines.len(),
+        rows.len(),
+        COINCIDENT_HZ
+    );
+    let _ = writeln!(t, "{:>14}  lines", "Hz");
+    for row in &rows {
+        let names: Vec<String> = row
+            .lines
+            .iter()
+            .map(|l| {
+                let mut name = crate::analyze_cmd::line_label(l.family, l.n, l.k);
+                if l.m != 0 {
+                    name.push_str(&format!("m{:+}", l.m));
+                }
+                if l.seen_in != hdvib::features::SeenIn::Any {
+                    name.push_str(&format!("[{}]", l.seen_in.name().replace(' ', "_")));
+                }
+                name
+            })
+            .collect();
+        let _ = writeln!(t, "{:>14.6}  {}", row.hz, names.join(" "));
+    }
+    t
 }
