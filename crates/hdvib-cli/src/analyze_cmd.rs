@@ -89,6 +89,7 @@ pub fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
         AnalysisError::Features(e) => anyhow!("--orders/--sidebands: {e}"),
         AnalysisError::FaultLines(e) => anyhow!("{e}"),
         AnalysisError::Signal(e) => anyhow!("{}: {e}", file.display()),
+        e @ AnalysisError::Unresolvable { .. } => anyhow!("{}: {e}", file.display()),
     }
 }
 
@@ -127,6 +128,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
+    if let Some(line) = evidence_line(report) {
+        eprintln!("{line}");
+    }
     output::report(args.json, report, table)?;
     if let Some(staging) = staging {
         let dir = staging.dir();
@@ -163,6 +167,41 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
         crate::interrupt::commit(staging)?;
     }
     Ok(())
+}
+
+/// One line on how the matches were tested: the tolerance rule, the clusters, the matches
+/// without their family's neighbours (`None` for a fixed tolerance without clusters).
+pub fn evidence_line(r: &Report) -> Option<String> {
+    let sigmas = r.resolution.and_then(|x| x.match_sigmas)?;
+    let alone = r
+        .matched
+        .iter()
+        .filter(|m| {
+            m.evidence
+                .is_some_and(|e| e.neighbours_predicted > 0 && e.neighbours_found == 0)
+        })
+        .count();
+    let mut line = format!(
+        "matching: {} peaks within {sigmas} standard deviations of their frequency uncertainty \
+         ({alone} without any of their family's neighbouring lines)",
+        r.matched.len()
+    );
+    if !r.clusters.is_empty() {
+        line.push_str(&format!(
+            "; {} peaks are clusters of unresolved lines: {}",
+            r.clusters.len(),
+            r.clusters
+                .iter()
+                .take(3)
+                .map(|c| format!("{:.3} Hz = {}", c.measured_hz, c.name))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ));
+        if r.clusters.len() > 3 {
+            line.push_str("; ...");
+        }
+    }
+    Some(line)
 }
 
 fn table(r: &Report) -> String {

@@ -57,6 +57,9 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
         other => anyhow!("{}: {other}", args.signal.file.display()),
     })?;
     report.amplitude_unit = signal.unit;
+    if let Some(note) = &report.unresolved {
+        eprintln!("warning: {note}");
+    }
     output::report(args.json, &report, table)
 }
 

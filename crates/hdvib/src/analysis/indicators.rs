@@ -3,9 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{match_peaks, matching_tolerance, spectrum_of, AnalysisError, Match};
+use super::{
+    match_peaks, match_with_evidence, matching_tolerance, spectrum_of, AnalysisError, Match,
+};
 use crate::features::{Family, FeatureSet};
-use crate::signal::{check_resolution, find_peaks, indicators, Indicators, PeakOptions, Window};
+use crate::signal::{find_peaks, indicators, required_samples, Indicators, PeakOptions, Window};
 
 /// How strong the sidebands of one carrier line are against it, measured on a spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -82,15 +84,22 @@ pub struct IndicatorReport {
     pub tolerance_hz: Option<f64>,
     /// The unit of `rms`, `peak`, `mean` and the amplitudes, where the caller knows it.
     pub amplitude_unit: Option<String>,
+    /// Why some carriers may have no ratio: a record too short to resolve the sidebands, with
+    /// the length it needs (absent when it resolves them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unresolved: Option<String>,
 }
 
 /// The indicators of the record `x` and, given its sample rate and `features`, the sideband
 /// ratios of the carriers measured on its amplitude spectrum (`window`, mean removed, default
 /// peaks; matched within `tolerance_hz`, default two bins).
 ///
-/// Errors: [`AnalysisError::Signal`] for a bad record or sample rate (a constant record included),
-/// or, with `features`, a record too short to resolve the sidebands `|f|` from their carrier
-/// ([`check_resolution`]);
+/// Peaks are matched as tests of their frequency uncertainty ([`match_with_evidence`]) unless
+/// `tolerance_hz` is given; a record too short to resolve the sidebands is analysed at the
+/// resolution it has (carriers merged with their sidebands have no ratio) and says so in
+/// [`IndicatorReport::unresolved`].
+///
+/// Errors: [`AnalysisError::Signal`] for a bad record or sample rate (a constant record included);
 /// [`AnalysisError::Option`] for a tolerance that is not a positive number of Hz.
 pub fn condition_indicators(
     x: &[f64],
@@ -99,15 +108,29 @@ pub fn condition_indicators(
     tolerance_hz: Option<f64>,
 ) -> Result<IndicatorReport, AnalysisError> {
     let stats = indicators(x)?;
+    let mut unresolved = None;
     let (sideband_ratios, tolerance_hz) = match lines {
         None => (Vec::new(), None),
         Some((sample_rate, features)) => {
             let s = spectrum_of(x, sample_rate, window, None)?;
-            // The sidebands must be resolvable from their carrier.
-            check_resolution(x.len(), sample_rate, window, features.output_hz)?;
             let tolerance = matching_tolerance(tolerance_hz, &s)?;
             let peaks = find_peaks(&s, &PeakOptions::default());
-            let (matched, _) = match_peaks(&peaks, features, tolerance);
+            let matched = match tolerance_hz {
+                Some(_) => match_peaks(&peaks, features, tolerance).0,
+                // Each peak as a test; a carrier whose sidebands the record cannot resolve
+                // is a cluster, and has no ratio.
+                None => match_with_evidence(&peaks, &s, features, 0.0).matched,
+            };
+            let full = required_samples(window, sample_rate, features.output_hz)?;
+            if x.len() < full {
+                unresolved = Some(format!(
+                    "record of {} s cannot resolve the sidebands {} Hz apart (it needs {} s): \
+                     carriers merged with them are clusters and have no ratio",
+                    crate::error::brief(x.len() as f64 / sample_rate),
+                    crate::error::brief(features.output_hz),
+                    crate::error::brief(full as f64 / sample_rate),
+                ));
+            }
             (sideband_ratios(&matched, features), Some(tolerance))
         }
     };
@@ -116,5 +139,6 @@ pub fn condition_indicators(
         sideband_ratios,
         tolerance_hz,
         amplitude_unit: None,
+        unresolved,
     })
 }

@@ -22,6 +22,36 @@ pub struct Match {
     pub measured_hz: f64,
     /// The peak's refined amplitude, in the signal's unit.
     pub amplitude: f64,
+    /// The evidence of the match ([`match_with_evidence`]); `None` for a match within a fixed
+    /// tolerance ([`match_peaks`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evidence: Option<Evidence>,
+}
+
+/// Why a match holds (docs/model.md §9.16): the frequency error against its uncertainty, and
+/// whether the lines the family puts beside it were found too.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Evidence {
+    /// Standard deviation of `measured_hz − predicted_hz`, Hz: the peak's, from the noise under
+    /// it ([`crate::signal::frequency_sigma_factor`]), and the predicted line's, from the
+    /// estimated speed (0 for a given speed), in quadrature.
+    pub sigma_hz: f64,
+    /// `(measured_hz − predicted_hz) / sigma_hz`.
+    pub error_sigmas: f64,
+    /// The most `|measured − predicted|` may be, Hz: [`MATCH_SIGMAS`] `sigma_hz`, plus the bias
+    /// bound from the other peaks' leakage and a numerical floor.
+    pub tolerance_hz: f64,
+    /// How many lines the same family lists beside this one (same order, sideband indices
+    /// `k ± 1`, or for a family without sidebands its next listed orders below and above),
+    /// resolvable from it.
+    pub neighbours_predicted: u32,
+    /// How many of those were matched as well.
+    pub neighbours_found: u32,
+    /// For a sideband (`k ≠ 0`): whether a line next to it (`k ± 1`, `fc` away for the
+    /// carriers) matched a peak too (under any name, or in a cluster). The model's sidebands come
+    /// in runs (§6), so a sideband passes only with one; `None` for a line with `k = 0`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sideband_neighbour_found: Option<bool>,
 }
 
 /// A detected peak that matches no feature line.
@@ -31,6 +61,380 @@ pub struct Unmatched {
     pub hz: f64,
     /// Refined amplitude, in the signal's unit.
     pub amplitude: f64,
+}
+
+/// How many standard deviations a default match may be off (docs/model.md §9.16): 4, so that a
+/// true line fails with probability 6e-5 while a peak falls within the tolerance of a line by
+/// chance rarely.
+pub const MATCH_SIGMAS: f64 = 4.0;
+
+/// One member line of a [`Cluster`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ClusterMember {
+    /// The line's family.
+    pub family: Family,
+    /// Its order.
+    pub n: u32,
+    /// Its sideband index.
+    pub k: i32,
+    /// Its nominal frequency, Hz.
+    pub hz: f64,
+}
+
+/// A peak that holds several feature lines the record cannot resolve: lines within half its
+/// resolution of the peak (docs/model.md §9.16).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cluster {
+    /// Its name: the families, orders and sideband ranges of its members, e.g.
+    /// `C0 2 k-2..2 + C- 2 k-6..-2`.
+    pub name: String,
+    /// The member lines, in increasing frequency (coinciding lines once, by smallest `|k|`).
+    pub members: Vec<ClusterMember>,
+    /// The record's resolution, Hz: the window's main-lobe half-width in bins of the record.
+    pub resolution_hz: f64,
+    /// The peak's refined frequency, Hz.
+    pub measured_hz: f64,
+    /// The peak's refined amplitude, in the signal's unit: the combination of its members'
+    /// lines (their sum with their phases, through the window), not any one line's amplitude.
+    pub amplitude: f64,
+}
+
+/// The matching of a spectrum's peaks to feature lines as a test ([`match_with_evidence`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Matching {
+    /// Peaks that pass as one line each.
+    pub matched: Vec<Match>,
+    /// Peaks that hold several unresolved lines.
+    pub clusters: Vec<Cluster>,
+    /// Peaks within the frequency tolerance of a sideband neither of whose neighbours was found
+    /// ([`Evidence::sideband_neighbour_found`]): not claimed (they are in `unmatched` too).
+    pub rejected: Vec<Match>,
+    /// The rest, strongest first.
+    pub unmatched: Vec<Unmatched>,
+}
+
+/// Matches `peaks` of spectrum `s` to `features` as a test that can fail (docs/model.md §9.16).
+///
+/// Each peak's frequency has the standard deviation its noise gives
+/// ([`crate::signal::frequency_sigma_factor`] times floor over amplitude) and each line that of
+/// the speed, `(line / fn) · input_sigma_hz`; the peak is matched to its nearest line (of
+/// coinciding lines the one of smallest `|k|`) only if it lies within [`MATCH_SIGMAS`] of their
+/// combined deviation, plus a bound on the bias that the other peaks' leakage puts on its
+/// refinement (`1.2 h ε` bins, `h` the window's main-lobe half-width, `ε` the sum of the other
+/// peaks' window responses at this one over its amplitude), plus a numerical floor of 1e-6 bin.
+/// Where two or more distinct lines lie within half the record's resolution (`h` bins) of a
+/// peak, widened by that tolerance, the peak is a [`Cluster`] of them instead.
+pub fn match_with_evidence(
+    peaks: &[Peak],
+    s: &Spectrum,
+    features: &FeatureSet,
+    input_sigma_hz: f64,
+) -> Matching {
+    let bin = s.bin_width();
+    let half_width = s.window.main_lobe_half_width();
+    let resolution = half_width * bin;
+    let factor = crate::signal::frequency_sigma_factor(s);
+    let mut lines: Vec<&crate::features::FeatureLine> = features.lines.iter().collect();
+    lines.sort_by(|a, b| {
+        a.hz.total_cmp(&b.hz)
+            .then(a.k.unsigned_abs().cmp(&b.k.unsigned_abs()))
+    });
+    // Coinciding lines once, by smallest |k| (the sort put it first).
+    lines.dedup_by(|b, a| (b.hz - a.hz).abs() <= 1e-9);
+    let within = |lo: f64, hi: f64| {
+        let from = lines.partition_point(|l| l.hz < lo);
+        let to = lines.partition_point(|l| l.hz <= hi);
+        &lines[from..to]
+    };
+    let mut out = Matching::default();
+    for (i, p) in peaks.iter().enumerate() {
+        let sigma_peak = if p.amplitude > 0.0 {
+            factor * p.floor / p.amplitude
+        } else {
+            f64::INFINITY
+        };
+        // Leakage of the other peaks into this one's bins, relative to its amplitude.
+        let leakage: f64 = peaks
+            .iter()
+            .enumerate()
+            .filter(|&(j, q)| j != i && (q.frequency - p.frequency).abs() <= 64.0 * bin)
+            .map(|(_, q)| {
+                q.amplitude
+                    * s.window
+                        .relative_response(s.record_length, (q.frequency - p.frequency) / bin)
+            })
+            .sum::<f64>()
+            / p.amplitude;
+        let bias = 1.2 * half_width * leakage * bin + 1e-6 * bin;
+        let tolerance_of = |hz: f64| {
+            let sigma_line = (hz / features.input_hz).abs() * input_sigma_hz;
+            let sigma = sigma_peak.hypot(sigma_line);
+            (sigma, MATCH_SIGMAS * sigma + bias)
+        };
+        let (_, reach_tol) = tolerance_of(p.frequency);
+        let reach = 0.5 * resolution + reach_tol;
+        let near = within(p.frequency - reach, p.frequency + reach);
+        if near.len() >= 2 {
+            out.clusters.push(Cluster {
+                name: cluster_name(near),
+                members: near
+                    .iter()
+                    .map(|l| ClusterMember {
+                        family: l.family,
+                        n: l.n,
+                        k: l.k,
+                        hz: l.hz,
+                    })
+                    .collect(),
+                resolution_hz: resolution,
+                measured_hz: p.frequency,
+                amplitude: p.amplitude,
+            });
+            continue;
+        }
+        let nearest = near.first().copied().or_else(|| {
+            let at = lines.partition_point(|l| l.hz < p.frequency);
+            [at.checked_sub(1), Some(at)]
+                .into_iter()
+                .flatten()
+                .filter_map(|j| lines.get(j).copied())
+                .min_by(|a, b| {
+                    (a.hz - p.frequency)
+                        .abs()
+                        .total_cmp(&(b.hz - p.frequency).abs())
+                })
+        });
+        match nearest {
+            Some(l) => {
+                let (sigma, tolerance) = tolerance_of(l.hz);
+                let error = p.frequency - l.hz;
+                if error.abs() <= tolerance {
+                    out.matched.push(Match {
+                        family: l.family,
+                        n: l.n,
+                        k: l.k,
+                        predicted_hz: l.hz,
+                        measured_hz: p.frequency,
+                        amplitude: p.amplitude,
+                        evidence: Some(Evidence {
+                            sigma_hz: sigma,
+                            error_sigmas: error / sigma,
+                            tolerance_hz: tolerance,
+                            neighbours_predicted: 0,
+                            neighbours_found: 0,
+                            sideband_neighbour_found: None,
+                        }),
+                    });
+                    continue;
+                }
+                out.unmatched.push(Unmatched {
+                    hz: p.frequency,
+                    amplitude: p.amplitude,
+                });
+            }
+            None => out.unmatched.push(Unmatched {
+                hz: p.frequency,
+                amplitude: p.amplitude,
+            }),
+        }
+    }
+    // A sideband passes only if a line next to it (`k ± 1`) matched a peak too, or is held by
+    // a cluster.
+    let line_hz = |family: Family, n: u32, k: i32| {
+        features
+            .lines
+            .iter()
+            .find(|l| l.family == family && l.n == n && l.k == k)
+            .map(|l| l.hz)
+    };
+    let in_cluster = |hz: f64| {
+        out.clusters
+            .iter()
+            .any(|c| c.members.iter().any(|l| (l.hz - hz).abs() <= 1e-9))
+    };
+    let frequency_matched: Vec<f64> = out.matched.iter().map(|m| m.predicted_hz).collect();
+    let passing: Vec<bool> = out
+        .matched
+        .iter()
+        .map(|m| {
+            m.k == 0
+                || [m.k - 1, m.k + 1]
+                    .into_iter()
+                    .filter_map(|k| line_hz(m.family, m.n, k))
+                    .any(|hz| {
+                        in_cluster(hz) || frequency_matched.iter().any(|f| (f - hz).abs() <= 1e-9)
+                    })
+        })
+        .collect();
+    for (m, &ok) in out.matched.iter_mut().zip(&passing) {
+        if let Some(e) = &mut m.evidence {
+            e.sideband_neighbour_found = (m.k != 0).then_some(ok);
+        }
+    }
+    let all = std::mem::take(&mut out.matched);
+    for (m, ok) in all.into_iter().zip(passing) {
+        if ok {
+            out.matched.push(m);
+        } else {
+            out.unmatched.push(Unmatched {
+                hz: m.measured_hz,
+                amplitude: m.amplitude,
+            });
+            out.rejected.push(m);
+        }
+    }
+    // The neighbours of each match: the family's lines beside it, resolvable from it.
+    let found: Vec<f64> = out.matched.iter().map(|m| m.predicted_hz).collect();
+    let has_sidebands = |family: Family, n: u32| {
+        features
+            .lines
+            .iter()
+            .any(|l| l.family == family && l.n == n && l.k != 0)
+    };
+    for m in &mut out.matched {
+        let beside: Vec<(u32, i32)> = if has_sidebands(m.family, m.n) {
+            vec![(m.n, m.k - 1), (m.n, m.k + 1)]
+        } else {
+            // The family's next listed orders below and above (odd orders step by 2).
+            let orders = features
+                .lines
+                .iter()
+                .filter(|l| l.family == m.family && l.k == m.k)
+                .map(|l| l.n);
+            let below = orders.clone().filter(|&n| n < m.n).max();
+            let above = orders.filter(|&n| n > m.n).min();
+            [below, above]
+                .into_iter()
+                .flatten()
+                .map(|n| (n, m.k))
+                .collect()
+        };
+        let (mut predicted, mut present) = (0, 0);
+        for (n, k) in beside {
+            let Some(hz) = line_hz(m.family, n, k) else {
+                continue;
+            };
+            if (hz - m.predicted_hz).abs() >= resolution {
+                predicted += 1;
+                if in_cluster(hz) || found.iter().any(|f| (f - hz).abs() <= 1e-9) {
+                    present += 1;
+                }
+            }
+        }
+        if let Some(e) = &mut m.evidence {
+            e.neighbours_predicted = predicted;
+            e.neighbours_found = present;
+        }
+    }
+    out.rejected
+        .sort_by(|a, b| a.predicted_hz.total_cmp(&b.predicted_hz));
+    out.matched
+        .sort_by(|a, b| a.predicted_hz.total_cmp(&b.predicted_hz));
+    out.unmatched
+        .sort_by(|a, b| b.amplitude.total_cmp(&a.amplitude));
+    out
+}
+
+/// A comb: unmatched peaks at the harmonics of one frequency ([`find_coincidences`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Comb {
+    /// Its fundamental, Hz (fitted to its members).
+    pub hz: f64,
+    /// How many unmatched peaks are its harmonics.
+    pub members: usize,
+}
+
+/// A matched peak that is also a harmonic of a [`Comb`] of unmatched peaks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Coincidence {
+    /// The peak's frequency, Hz.
+    pub hz: f64,
+    /// The line it is matched to, e.g. `odd 37 0`.
+    pub line: String,
+    /// The comb.
+    pub comb: Comb,
+    /// Which of its harmonics the peak is.
+    pub harmonic: u32,
+}
+
+/// The matched peaks that are also harmonics of a comb of `unmatched` peaks: a fundamental
+/// that at least 5 of the 40 strongest unmatched peaks are harmonics of, each within its
+/// match tolerance scaled to the harmonic (the candidates are the spacings of neighbouring
+/// strong peaks, the fundamental then fitted to its members by least squares). A matched peak
+/// within its own tolerance (its [`Evidence::tolerance_hz`]) of one of the comb's harmonics is
+/// a coincidence: the drive line and the comb's harmonic share its frequency.
+pub fn find_coincidences(matched: &[Match], unmatched: &[Unmatched]) -> Vec<Coincidence> {
+    // A tolerance for the unmatched peaks: the median of the matched ones', or 1e-3 relative.
+    let mut strong: Vec<&Unmatched> = unmatched.iter().take(40).collect();
+    strong.sort_by(|a, b| a.hz.total_cmp(&b.hz));
+    let mut best: Option<Comb> = None;
+    for pair in strong.windows(2) {
+        let candidate = pair[1].hz - pair[0].hz;
+        if !(candidate > 0.0) {
+            continue;
+        }
+        // Members: strong peaks within 0.5 % of the spacing of a harmonic.
+        let members: Vec<(f64, f64)> = strong
+            .iter()
+            .map(|u| (u.hz, (u.hz / candidate).round()))
+            .filter(|&(hz, m)| m >= 1.0 && (hz - m * candidate).abs() <= 0.005 * candidate)
+            .collect();
+        if members.len() < 5 {
+            continue;
+        }
+        let fitted = members.iter().map(|(hz, m)| hz * m).sum::<f64>()
+            / members.iter().map(|(_, m)| m * m).sum::<f64>();
+        if best.is_none_or(|b| members.len() > b.members) {
+            best = Some(Comb {
+                hz: fitted,
+                members: members.len(),
+            });
+        }
+    }
+    let Some(comb) = best else {
+        return Vec::new();
+    };
+    matched
+        .iter()
+        .filter_map(|m| {
+            let harmonic = (m.measured_hz / comb.hz).round();
+            let tolerance = m.evidence.map_or(0.0, |e| e.tolerance_hz) + 0.005 * comb.hz;
+            (harmonic >= 1.0 && (m.measured_hz - harmonic * comb.hz).abs() <= tolerance).then(
+                || Coincidence {
+                    hz: m.measured_hz,
+                    line: format!("{} {} {}", m.family.name(), m.n, m.k),
+                    comb,
+                    harmonic: harmonic as u32,
+                },
+            )
+        })
+        .collect()
+}
+
+/// The name of a cluster of `lines` (in increasing frequency): each family and order with the
+/// range of its sideband indices, e.g. `C0 2 k-2..2 + C- 2 k-6..-2`.
+fn cluster_name(lines: &[&crate::features::FeatureLine]) -> String {
+    let mut groups: Vec<(Family, u32, i32, i32)> = Vec::new();
+    for l in lines {
+        match groups.iter_mut().find(|g| g.0 == l.family && g.1 == l.n) {
+            Some(g) => {
+                g.2 = g.2.min(l.k);
+                g.3 = g.3.max(l.k);
+            }
+            None => groups.push((l.family, l.n, l.k, l.k)),
+        }
+    }
+    groups
+        .iter()
+        .map(|&(family, n, lo, hi)| {
+            if lo == hi {
+                format!("{} {n} {lo}", family.name())
+            } else {
+                format!("{} {n} k{lo}..{hi}", family.name())
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" + ")
 }
 
 /// Shares of the spectral energy (sum of squared amplitudes over the bins, DC left out), each in
@@ -90,6 +494,7 @@ pub fn match_peaks(
                 predicted_hz: l.hz,
                 measured_hz: p.frequency,
                 amplitude: p.amplitude,
+                evidence: None,
             }),
             _ => unmatched.push(Unmatched {
                 hz: p.frequency,
@@ -169,6 +574,54 @@ pub fn energy_share(spectrum: &Spectrum, features: &FeatureSet, tolerance_hz: f6
     share
 }
 
+/// The carriers `C0`, `C−`, `C+` of orders 2..=`max_order` as multiples of fn: `n`,
+/// `n − (n − 1) r`, `n − (n + 1) r` with `r = ±1/ratio` (+ when the output turns with the input).
+fn carrier_multiples(ratio: f64, same_direction: bool, max_order: u32) -> Vec<f64> {
+    let r = if same_direction {
+        1.0 / ratio
+    } else {
+        -1.0 / ratio
+    };
+    (2..=max_order)
+        .step_by(2)
+        .flat_map(|n| {
+            let n = n as f64;
+            [n, n - (n - 1.0) * r, n - (n + 1.0) * r]
+        })
+        .collect()
+}
+
+/// The standard deviation, Hz, of an input frequency `input_hz` estimated from the carriers of
+/// `peaks` ([`estimate_input_hz`], same `ratio`, `same_direction`, `max_order`): each carrier
+/// found within two bins of its prediction `m fn` gives fn with the deviation of its frequency
+/// over `m` ([`crate::signal::frequency_sigma_factor`]); their inverse-variance combination's
+/// (docs/model.md §9.16). Infinite if none is found.
+pub fn input_sigma_hz(
+    spectrum: &Spectrum,
+    peaks: &[Peak],
+    ratio: f64,
+    same_direction: bool,
+    input_hz: f64,
+    max_order: u32,
+) -> f64 {
+    let factor = crate::signal::frequency_sigma_factor(spectrum);
+    let window = 2.0 * spectrum.frequency_step;
+    let mut information = 0.0;
+    for m in carrier_multiples(ratio, same_direction, max_order) {
+        let nearest = peaks
+            .iter()
+            .filter(|p| (p.frequency - m * input_hz).abs() <= window)
+            .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude));
+        if let Some(p) = nearest.filter(|p| p.amplitude > 0.0) {
+            let sigma = factor * p.floor / p.amplitude / m;
+            if sigma > 0.0 {
+                information += 1.0 / (sigma * sigma);
+            }
+        }
+    }
+    1.0 / information.sqrt()
+}
+
 /// The input frequency fn that best explains the carrier families of `peaks`, searched over
 /// `[low_hz, high_hz]`, for a drive whose output turns at `fn / ratio` (`same_direction`: with
 /// the input, as when the flexspline is fixed).
@@ -187,19 +640,7 @@ pub fn estimate_input_hz(
     (low_hz, high_hz): (f64, f64),
     max_order: u32,
 ) -> Option<f64> {
-    let r = if same_direction {
-        1.0 / ratio
-    } else {
-        -1.0 / ratio
-    };
-    // Each carrier is fn times a multiple: n, n − (n − 1) r, n − (n + 1) r.
-    let multiples: Vec<f64> = (2..=max_order)
-        .step_by(2)
-        .flat_map(|n| {
-            let n = n as f64;
-            [n, n - (n - 1.0) * r, n - (n + 1.0) * r]
-        })
-        .collect();
+    let multiples = carrier_multiples(ratio, same_direction, max_order);
     let top = multiples.iter().cloned().fold(1.0, f64::max);
     let amplitude_at = |f: f64| -> f64 {
         let x = (f - spectrum.start_frequency) / spectrum.frequency_step;

@@ -38,7 +38,9 @@ pub use envelope::{
 pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, SidebandRatio};
 
 pub use matching::{
-    energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,
+    energy_share, estimate_input_hz, find_coincidences, input_sigma_hz, match_peaks,
+    match_with_evidence, Cluster, ClusterMember, Coincidence, Comb, EnergyShare, Evidence, Match,
+    Matching, Unmatched, MATCH_SIGMAS, MESH_BAND,
 };
 pub use orders::{
     analyze_orders, match_orders, order_lines, OrderAnalysis, OrderAnalysisOptions, OrderError,
@@ -50,7 +52,7 @@ use serde::{Deserialize, Serialize};
 use crate::features::{feature_lines, FeatureOptions, FeatureSet};
 use crate::kinematics::{FixedPart, Kinematics};
 use crate::signal::{
-    amplitude_spectrum, check_resolution, find_peaks, welch_amplitude, Detrend, Peak, PeakOptions,
+    amplitude_spectrum, find_peaks, required_samples, welch_amplitude, Detrend, Peak, PeakOptions,
     SignalError, Spectrum, WelchOptions, Window,
 };
 
@@ -100,10 +102,12 @@ pub struct AnalyzeOptions {
     pub speed: Speed,
     /// Window of the spectrum (default Hann).
     pub window: Window,
-    /// Matching tolerance, Hz (default `None`: two bins of the record).
+    /// Matching tolerance, Hz (default `None`: each peak's own, from its frequency uncertainty,
+    /// [`match_with_evidence`]; a number matches within it, [`match_peaks`]).
     pub tolerance_hz: Option<f64>,
     /// Highest order n of fn of the feature lines (default `None`: from the analysed band, the
-    /// even order that covers the highest detected peak, see [`orders_for_band`]).
+    /// even order that covers the highest detected peak, at most [`DEFAULT_MAX_ORDER`], see
+    /// [`orders_for_band`]).
     pub orders: Option<u32>,
     /// Sidebands `±k fc` around each carrier (default 6: the simulated spectra of the paper's
     /// drive hold lines to ±6 fc, from kfc(t)'s four orders and their feedback).
@@ -151,8 +155,13 @@ impl FaultFamilies {
 /// The default sidebands of [`AnalyzeOptions`].
 pub const DEFAULT_SIDEBANDS: u32 = 6;
 
+/// The most orders of fn an analysis searches by default (docs/model.md §9.16): the paper's
+/// spectra hold even orders to 14 (700 Hz at 3000 rpm, Sec. 4.2) and fall with the order; a
+/// peak further up is more likely anything else than a carrier (`--orders` widens it).
+pub const DEFAULT_MAX_ORDER: u32 = 20;
+
 /// The default highest order of an analysis: the even order `n` with `n fn` at or above the
-/// highest detected peak (meshing bands aside), at least 10, at most 200.
+/// highest detected peak (meshing bands aside), at least 10, at most [`DEFAULT_MAX_ORDER`].
 pub fn orders_for_band(peaks: &[Peak], input_hz: f64, mesh_hz: f64) -> u32 {
     let near_mesh = |f: f64| {
         let m = (f / mesh_hz).round();
@@ -163,7 +172,9 @@ pub fn orders_for_band(peaks: &[Peak], input_hz: f64, mesh_hz: f64) -> u32 {
         .filter(|p| !near_mesh(p.frequency))
         .map(|p| p.frequency)
         .fold(0.0, f64::max);
-    let n = (top / input_hz).ceil().clamp(10.0, 200.0) as u32;
+    let n = (top / input_hz)
+        .ceil()
+        .clamp(10.0, f64::from(DEFAULT_MAX_ORDER)) as u32;
     n + n % 2
 }
 
@@ -218,6 +229,29 @@ pub enum AnalysisError {
     /// The fault families would list too many lines.
     #[error(transparent)]
     FaultLines(#[from] crate::features::FaultLinesError),
+    /// The record resolves no line of the drive's families from another.
+    #[error(
+        "record of {samples} samples ({duration} s) resolves only lines {resolution_hz} Hz apart, \
+         not even the orders of fn = {input_hz} Hz: no line of the drive can be told from \
+         another; a record of at least {orders_s} s resolves the orders of fn, {full_s} s every \
+         line (fc = {output_hz} Hz apart); `hdvib spectrum` shows what this one holds"
+    )]
+    Unresolvable {
+        /// Record length, samples.
+        samples: usize,
+        /// Record length, s.
+        duration: String,
+        /// Its resolution, Hz.
+        resolution_hz: String,
+        /// The input frequency, Hz.
+        input_hz: String,
+        /// The output frequency, Hz.
+        output_hz: String,
+        /// The record length that resolves the orders of fn, s.
+        orders_s: String,
+        /// The record length that resolves every line, s.
+        full_s: String,
+    },
     /// The speed estimate found no carrier.
     #[error("no carrier found in the spectrum between {low_hz:.3} and {high_hz:.3} Hz")]
     NoCarrier {
@@ -249,12 +283,46 @@ pub struct Report {
     pub amplitude_unit: Option<String>,
     /// What the amplitudes are.
     pub amplitude_convention: String,
+    /// Peaks that hold several feature lines the record cannot resolve (each with its members;
+    /// its amplitude is their combination). Empty (and absent from the JSON) when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub clusters: Vec<Cluster>,
+    /// Peaks within the frequency tolerance of a sideband neither of whose neighbours was found
+    /// ([`Evidence::sideband_neighbour_found`]), with their evidence: not claimed, and in `unmatched` too.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rejected: Vec<Match>,
+    /// Matched peaks that are also harmonics of a comb of unmatched peaks (e.g. a 37 Hz
+    /// impact train whose 50th harmonic is 37 fn at 1850 Hz): the match holds by frequency, but
+    /// the peak may be the comb's ([`find_coincidences`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub coincidences: Vec<Coincidence>,
+    /// What the record resolves.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<Resolution>,
     /// What may be missing from `matched`, one sentence each, with what would fix it: e.g. a
     /// record long enough by the Rayleigh criterion but too short for the peak finder to keep
     /// two neighbouring lines apart ([`close_lines_warning`]). Empty (and absent from the JSON)
     /// when there is nothing to say.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+}
+
+/// What a record resolves ([`Report::resolution`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Resolution {
+    /// Its resolution, Hz: the window's main-lobe half-width in bins of the record (the
+    /// Rayleigh criterion, [`crate::signal::required_samples`]).
+    pub resolution_hz: f64,
+    /// Its length, s.
+    pub record_s: f64,
+    /// The record length that resolves every line (the fc sidebands), s.
+    pub full_resolution_s: f64,
+    /// Standard deviation of the input frequency, Hz (0 for a given speed; for an estimated one
+    /// from its carriers' uncertainties, [`input_sigma_hz`]).
+    pub input_sigma_hz: f64,
+    /// How many standard deviations a match may be off ([`MATCH_SIGMAS`]); `None` when a fixed
+    /// tolerance was given.
+    pub match_sigmas: Option<f64>,
 }
 
 /// What the amplitudes of a [`Report`] are.
@@ -343,6 +411,21 @@ pub fn close_lines_warning(
     ))
 }
 
+/// The warning of a record shorter than full resolution needs ([`Resolution`]), with `clusters`
+/// peaks matched as clusters, for a drive of output frequency `output_hz`.
+pub fn short_record_warning(r: &Resolution, clusters: usize, output_hz: f64) -> String {
+    let brief = crate::error::brief;
+    format!(
+        "record of {} s resolves lines {} Hz apart: {clusters} peaks hold lines closer than that \
+         and are reported as clusters (their amplitude is the members' combination, not one \
+         line's); resolving every line (fc = {} Hz apart) needs a record of at least {} s",
+        brief(r.record_s),
+        brief(r.resolution_hz),
+        brief(output_hz),
+        brief(r.full_resolution_s),
+    )
+}
+
 /// Refuses tooth counts `(nf, nc)` unless `0 < nf < nc <= 10000`.
 fn check_teeth((nf, nc): (u32, u32)) -> Result<(), AnalysisError> {
     if nf == 0 || nc <= nf || nc > crate::limits::TEETH {
@@ -375,6 +458,7 @@ pub fn analyze(
     check_teeth(options.teeth)?;
     let s = spectrum_of(x, sample_rate, options.window, None)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
+    let unit = Kinematics::new(nf, nc, options.fixed, 1.0);
     let input_hz = match options.speed {
         Speed::Rpm(rpm) => Kinematics::rpm_to_hz(positive_rpm("rpm", rpm)?),
         Speed::Estimate { near_rpm } => {
@@ -385,7 +469,6 @@ pub fn analyze(
                 }
                 None => (1.0, 200.0),
             };
-            let unit = Kinematics::new(nf, nc, options.fixed, 1.0);
             estimate_input_hz(
                 &s,
                 &peaks,
@@ -396,6 +479,17 @@ pub fn analyze(
             )
             .ok_or(AnalysisError::NoCarrier { low_hz, high_hz })?
         }
+    };
+    let input_sigma = match options.speed {
+        Speed::Rpm(_) => 0.0,
+        Speed::Estimate { .. } => input_sigma_hz(
+            &s,
+            &peaks,
+            unit.ratio,
+            unit.output_same_direction,
+            input_hz,
+            options.orders.unwrap_or(10),
+        ),
     };
     let k = Kinematics::new(nf, nc, options.fixed, input_hz);
     let features = options.features(&peaks, input_hz);
@@ -411,6 +505,7 @@ pub fn analyze(
         features,
         &options.faults.lines(input_hz),
         options.tolerance_hz,
+        input_sigma,
     )?;
     analysis.report.speed_estimated = matches!(options.speed, Speed::Estimate { .. });
     Ok(analysis)
@@ -418,7 +513,11 @@ pub fn analyze(
 
 /// Matches the `peaks` of spectrum `s` of a record of `samples` samples at `sample_rate` Hz
 /// (windowed by `window`) to the feature lines `features` of kinematics `k` and the faults'
-/// `fault_lines`; `tolerance_hz` defaults to two bins. Refuses a record too short to resolve fc.
+/// `fault_lines`: within `tolerance_hz` if given ([`match_peaks`]), else each peak as a test of
+/// its frequency uncertainty, with lines the record cannot resolve matched as clusters
+/// ([`match_with_evidence`]; `input_sigma_hz` is the standard deviation of `k.input_hz`, 0 for
+/// a given speed). Refuses a record that resolves no line of the drive from another
+/// ([`AnalysisError::Unresolvable`]: not even the orders of fn).
 #[allow(clippy::too_many_arguments)]
 pub fn analyze_spectrum(
     s: Spectrum,
@@ -430,16 +529,56 @@ pub fn analyze_spectrum(
     features: FeatureOptions,
     fault_lines: &[crate::features::FeatureLine],
     tolerance_hz: Option<f64>,
+    input_sigma_hz: f64,
 ) -> Result<Analysis, AnalysisError> {
-    // The fc sidebands must be resolvable.
-    check_resolution(samples, sample_rate, window, k.output_hz)?;
-    let warnings = close_lines_warning(samples, sample_rate, window, k.output_hz)
+    let full = required_samples(window, sample_rate, k.output_hz)?;
+    let resolution = Resolution {
+        resolution_hz: window.main_lobe_half_width() * sample_rate / samples as f64,
+        record_s: samples as f64 / sample_rate,
+        full_resolution_s: full as f64 / sample_rate,
+        input_sigma_hz,
+        match_sigmas: tolerance_hz.is_none().then_some(MATCH_SIGMAS),
+    };
+    let orders = required_samples(window, sample_rate, k.input_hz)?;
+    if samples < orders {
+        let brief = crate::error::brief;
+        return Err(AnalysisError::Unresolvable {
+            samples,
+            duration: brief(resolution.record_s),
+            resolution_hz: brief(resolution.resolution_hz),
+            input_hz: brief(k.input_hz),
+            output_hz: brief(k.output_hz),
+            orders_s: brief(orders as f64 / sample_rate),
+            full_s: brief(resolution.full_resolution_s),
+        });
+    }
+    let mut warnings: Vec<String> = close_lines_warning(samples, sample_rate, window, k.output_hz)
         .into_iter()
         .collect();
     let feature_options = features;
     let features = feature_lines(k, features).with_lines(fault_lines.to_vec());
     let tolerance = matching_tolerance(tolerance_hz, &s)?;
-    let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
+    let (matched, clusters, rejected, unmatched) = match tolerance_hz {
+        Some(_) => {
+            let (m, u) = match_peaks(&peaks, &features, tolerance);
+            (m, Vec::new(), Vec::new(), u)
+        }
+        None => {
+            let m = match_with_evidence(&peaks, &s, &features, input_sigma_hz);
+            (m.matched, m.clusters, m.rejected, m.unmatched)
+        }
+    };
+    let coincidences = match tolerance_hz {
+        Some(_) => Vec::new(),
+        None => find_coincidences(&matched, &unmatched),
+    };
+    if samples < full {
+        warnings.push(short_record_warning(
+            &resolution,
+            clusters.len(),
+            k.output_hz,
+        ));
+    }
     let report = Report {
         input_hz: k.input_hz,
         output_hz: k.output_hz,
@@ -449,6 +588,10 @@ pub fn analyze_spectrum(
         energy_share: energy_share(&s, &features, tolerance),
         amplitude_unit: None,
         amplitude_convention: AMPLITUDE_CONVENTION.to_string(),
+        coincidences,
+        clusters,
+        rejected,
+        resolution: Some(resolution),
         warnings,
     };
     Ok(Analysis {

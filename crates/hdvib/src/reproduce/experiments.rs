@@ -88,6 +88,7 @@ pub(super) fn experiment(
         },
         &[],
         None,
+        0.0,
     )
     .map_err(|e| fail(&e))?;
 

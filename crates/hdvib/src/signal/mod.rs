@@ -76,7 +76,10 @@ pub use kurtogram::{
 pub use order::{
     order_spectrum, resample_to_angle, AngleSignal, Direction, OrderOptions, MAX_ANGLE_SAMPLES,
 };
-pub use peaks::{find_peaks, noise_floor, refine_peak, NoiseFloor, Peak, PeakOptions, Refinement};
+pub use peaks::{
+    find_peaks, frequency_sigma_factor, noise_floor, refine_peak, refinement_penalty, NoiseFloor,
+    Peak, PeakOptions, Refinement,
+};
 pub(crate) use scale::{scale_exponent, times_pow2};
 pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};
 pub use stft::{stft, stft_segments, Stft, StftOptions, StftPadding, STFT_MAX_VALUES};

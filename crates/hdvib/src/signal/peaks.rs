@@ -519,3 +519,60 @@ pub fn refine_peak(spectrum: &Spectrum, index: usize, refinement: Refinement) ->
         }
     }
 }
+
+/// The standard deviation, Hz, of a refined peak's frequency that the noise under it causes, per
+/// unit of its floor-to-amplitude ratio: `σ_f = frequency_sigma_factor(s) · floor / amplitude`
+/// (docs/model.md §9.16).
+///
+/// A sinusoid of amplitude `A` in white noise of standard deviation `σ` per sample, analysed
+/// with window `w` over `N` samples (times `t_k` from the window's centre), puts the maximum of
+/// the windowed spectrum at an error of standard deviation
+/// `σ_ω = √2 σ √(Σ w_k² t_k²) / (A Σ w_k t_k²)` rad/sample (the Cramér–Rao bound
+/// `√(24 σ² / (A² N³))` for the rectangular window); the median of the amplitude spectrum of
+/// such noise (the floor of [`find_peaks`]) is `2 σ √(ln 2 Σ w²) / Σ w`. This is their product
+/// over `floor`, `σ_ω / (2π) · sample_rate` per `σ`, times the refinement's efficiency penalty
+/// ([`refinement_penalty`]): the three-bin refinement of [`find_peaks`] spreads more than the
+/// maximum of the windowed spectrum when a line is near a bin. 0 for a spectrum of fewer than 2
+/// samples.
+pub fn frequency_sigma_factor(spectrum: &Spectrum) -> f64 {
+    let n = spectrum.record_length;
+    if n < 2 {
+        return 0.0;
+    }
+    let w = spectrum.window.coefficients(n);
+    let sum: f64 = w.iter().sum();
+    let centre = w.iter().enumerate().map(|(k, v)| k as f64 * v).sum::<f64>() / sum;
+    let (mut sum_sq, mut sum_sq_t2, mut sum_t2) = (0.0, 0.0, 0.0);
+    for (k, v) in w.iter().enumerate() {
+        let t2 = (k as f64 - centre).powi(2);
+        sum_sq += v * v;
+        sum_sq_t2 += v * v * t2;
+        sum_t2 += v * t2;
+    }
+    // σ per unit floor, then σ_ω per unit σ and amplitude.
+    let sigma_per_floor = sum / (2.0 * (std::f64::consts::LN_2 * sum_sq).sqrt());
+    let omega_per_sigma = std::f64::consts::SQRT_2 * sum_sq_t2.sqrt() / sum_t2;
+    // Flat top's main lobe is flat by design (Σ w t² < 0): its magnitude is used, which
+    // overstates the spread (docs/model.md §9.16).
+    refinement_penalty(spectrum.window)
+        * sigma_per_floor
+        * omega_per_sigma.abs()
+        * spectrum.sample_rate
+        / std::f64::consts::TAU
+}
+
+/// How much more the refined frequency of [`find_peaks`] ([`Refinement::WindowKernel`]) spreads
+/// than the maximum of the windowed spectrum, at worst over the line's offset from the bins:
+/// the largest ratio measured by Monte Carlo (`tests/peak_uncertainty.rs`, 400 draws at
+/// offsets 0, 0.1, 0.25, 0.4, 0.5 bin), rounded up: a line on a bin is refined from neighbours
+/// that hold little of it (for the rectangular window, none).
+pub fn refinement_penalty(window: super::Window) -> f64 {
+    use super::Window;
+    match window {
+        Window::Rectangular => 7.5,
+        Window::Hann => 1.4,
+        Window::Hamming => 1.6,
+        Window::BlackmanHarris => 1.3,
+        Window::FlatTop => 1.0,
+    }
+}
