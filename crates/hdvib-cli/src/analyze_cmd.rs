@@ -47,19 +47,20 @@ pub struct AnalyzeArgs {
     /// Nominal speed, rpm, near which to search with --estimate-speed.
     #[arg(long, value_name = "R", requires = "estimate_speed")]
     pub rpm_near: Option<f64>,
-    /// Matching tolerance, Hz (default: two bins of the record).
+    /// Matching tolerance, Hz (default: each peak's own, 4 standard deviations of its frequency
+    /// uncertainty; docs/model.md §9.16).
     #[arg(long, value_name = "HZ")]
     pub tolerance: Option<f64>,
     /// Highest order n of fn for the carriers (default: from the analysed band, the even order
-    /// that covers the highest detected peak, at least 10).
+    /// that covers the highest detected peak, at least 10, at most 20).
     #[arg(long, value_name = "N")]
     pub orders: Option<u32>,
     /// Sidebands ±k·fc around each carrier (6 covers the lines of the paper's drive).
     #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
     pub sidebands: u32,
     /// Print JSON: {"fn", "fc", "speed_estimated", "matched", "unmatched", "energy_share",
-    /// "amplitude_unit", "amplitude_convention"}, and "warnings" when there are any (also
-    /// printed on stderr).
+    /// "amplitude_unit", "amplitude_convention", "resolution"}, and "clusters", "rejected",
+    /// "coincidences", "warnings" when there are any (warnings also printed on stderr).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]

@@ -47,8 +47,8 @@ pub struct Evidence {
     pub neighbours_predicted: u32,
     /// How many of those were matched as well.
     pub neighbours_found: u32,
-    /// For a sideband (`k ≠ 0`): whether a line next to it (`k ± 1`, `fc` away for the
-    /// carriers) matched a peak too (under any name, or in a cluster). The model's sidebands come
+    /// For a sideband (`k ≠ 0`) of the carrier families `C0`, `C−`, `C+`: whether a line next to it (`k ± 1`, `fc` away for the
+    /// carriers) or its carrier (`k = 0`) matched a peak too (under any name, or in a cluster). The model's sidebands come
     /// in runs (§6), so a sideband passes only with one; `None` for a line with `k = 0`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sideband_neighbour_found: Option<bool>,
@@ -121,7 +121,8 @@ pub struct Matching {
 /// coinciding lines the one of smallest `|k|`) only if it lies within [`MATCH_SIGMAS`] of their
 /// combined deviation, plus a bound on the bias that the other peaks' leakage puts on its
 /// refinement (`1.2 h ε` bins, `h` the window's main-lobe half-width, `ε` the sum of the other
-/// peaks' window responses at this one over its amplitude), plus a numerical floor of 1e-6 bin.
+/// peaks' window responses at this one, and of every peak's negative-frequency image, over its
+/// amplitude), plus a numerical floor of 1e-6 bin.
 /// Where two or more distinct lines lie within half the record's resolution (`h` bins) of a
 /// peak, widened by that tolerance, the peak is a [`Cluster`] of them instead.
 pub fn match_with_evidence(
@@ -153,15 +154,25 @@ pub fn match_with_evidence(
         } else {
             f64::INFINITY
         };
-        // Leakage of the other peaks into this one's bins, relative to its amplitude.
+        // Leakage of the other peaks, and of every peak's negative-frequency image (its own
+        // included), into this one's bins, relative to its amplitude.
+        let response = |offset_hz: f64| {
+            if offset_hz.abs() <= 64.0 * bin {
+                s.window.relative_response(s.record_length, offset_hz / bin)
+            } else {
+                0.0
+            }
+        };
         let leakage: f64 = peaks
             .iter()
             .enumerate()
-            .filter(|&(j, q)| j != i && (q.frequency - p.frequency).abs() <= 64.0 * bin)
-            .map(|(_, q)| {
-                q.amplitude
-                    * s.window
-                        .relative_response(s.record_length, (q.frequency - p.frequency) / bin)
+            .map(|(j, q)| {
+                let direct = if j == i {
+                    0.0
+                } else {
+                    response(q.frequency - p.frequency)
+                };
+                q.amplitude * (direct + response(q.frequency + p.frequency))
             })
             .sum::<f64>()
             / p.amplitude;
@@ -238,8 +249,9 @@ pub fn match_with_evidence(
             }),
         }
     }
-    // A sideband passes only if a line next to it (`k ± 1`) matched a peak too, or is held by
-    // a cluster.
+    // A carrier family's sideband passes only if a line next to it (`k ± 1`) or its carrier
+    // (`k = 0`) matched a peak too, or is held by a cluster (the fault families' lines, whose
+    // beats reach far from their harmonics, pass on their frequency).
     let line_hz = |family: Family, n: u32, k: i32| {
         features
             .lines
@@ -253,12 +265,19 @@ pub fn match_with_evidence(
             .any(|c| c.members.iter().any(|l| (l.hz - hz).abs() <= 1e-9))
     };
     let frequency_matched: Vec<f64> = out.matched.iter().map(|m| m.predicted_hz).collect();
+    let is_carrier = |f: Family| {
+        matches!(
+            f,
+            Family::CarrierInput | Family::CarrierMinus | Family::CarrierPlus
+        )
+    };
     let passing: Vec<bool> = out
         .matched
         .iter()
         .map(|m| {
             m.k == 0
-                || [m.k - 1, m.k + 1]
+                || !is_carrier(m.family)
+                || [m.k - 1, m.k + 1, 0]
                     .into_iter()
                     .filter_map(|k| line_hz(m.family, m.n, k))
                     .any(|hz| {
