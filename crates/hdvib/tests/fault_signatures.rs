@@ -138,11 +138,33 @@ fn bearing_envelope(
 }
 
 /// The line matched to the peak of `report` at `hz`, if any.
-fn named(report: &hdvib::analysis::EnvelopeReport, hz: f64) -> Option<&hdvib::analysis::Match> {
-    report
+/// The line the peak at `hz` is matched to or, for a peak that holds several unresolved lines
+/// (a cluster), the member nearest it (as a match without evidence).
+fn named(report: &hdvib::analysis::EnvelopeReport, hz: f64) -> Option<hdvib::analysis::Match> {
+    if let Some(m) = report
         .matched
         .iter()
         .find(|m| (m.measured_hz - hz).abs() < 1e-9)
+    {
+        return Some(*m);
+    }
+    let c = report
+        .clusters
+        .iter()
+        .find(|c| (c.measured_hz - hz).abs() < 1e-9)?;
+    let l = c
+        .members
+        .iter()
+        .min_by(|a, b| (a.hz - hz).abs().total_cmp(&(b.hz - hz).abs()))?;
+    Some(hdvib::analysis::Match {
+        family: l.family,
+        n: l.n,
+        k: l.k,
+        predicted_hz: l.hz,
+        measured_hz: c.measured_hz,
+        amplitude: c.amplitude,
+        evidence: None,
+    })
 }
 
 #[test]

@@ -4,7 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{match_peaks, matching_tolerance, AnalysisError, Match, Unmatched, DEFAULT_SIDEBANDS};
+use super::{
+    match_peaks, match_with_evidence, matching_tolerance, AnalysisError, Cluster, Match, Unmatched,
+    DEFAULT_SIDEBANDS,
+};
 use crate::features::{feature_lines, FeatureOptions, FeatureSet};
 use crate::kinematics::Kinematics;
 use crate::signal::{
@@ -45,7 +48,8 @@ pub struct EnvelopeOptions {
     pub window: Window,
     /// Peak detection in the envelope spectrum (default [`PeakOptions::default`]).
     pub peaks: PeakOptions,
-    /// Matching tolerance, Hz (default `None`: two bins of the record).
+    /// Matching tolerance, Hz (default `None`: each peak's own, from its frequency uncertainty,
+    /// [`match_with_evidence`]; a number matches within it, [`match_peaks`]).
     pub tolerance_hz: Option<f64>,
 }
 
@@ -89,7 +93,16 @@ pub struct EnvelopeReport {
     pub matched: Vec<Match>,
     /// Peaks matching no feature line, strongest first.
     pub unmatched: Vec<Unmatched>,
-    /// Matching tolerance used, Hz.
+    /// Peaks that hold several feature lines the envelope spectrum cannot resolve (absent when
+    /// none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub clusters: Vec<Cluster>,
+    /// Peaks within the frequency tolerance of a sideband neither of whose neighbours was found:
+    /// not claimed, in `unmatched` too (absent when none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rejected: Vec<Match>,
+    /// Matching tolerance, Hz: the one given, else two bins (the widest a default match may
+    /// be off is each match's `evidence.tolerance_hz`).
     pub tolerance_hz: f64,
     /// Grid step of the envelope spectrum, Hz.
     pub frequency_step: f64,
@@ -151,8 +164,10 @@ pub fn kurtogram_level_for_faults(set: &FeatureSet, sample_rate: f64) -> Option<
 /// Envelope analysis of the record `x` (sampled at `sample_rate` Hz): the band (given, or the
 /// kurtogram's band of largest spectral kurtosis), the envelope spectrum there
 /// ([`envelope_spectrum`], mean removed), its peaks (`options.peaks`), and their match to
-/// `features` as [`super::analyze`] matches a spectrum ([`match_peaks`]: the nearest line within
-/// the tolerance, of coinciding lines the one of smallest `|k|`). Without `features` nothing is
+/// `features` as [`super::analyze`] matches a spectrum ([`match_with_evidence`]: each peak as a
+/// test of its frequency uncertainty, sidebands only beside a found neighbour; with a
+/// tolerance, [`match_peaks`]: the nearest line within it, of coinciding lines the one of
+/// smallest `|k|`). Without `features` nothing is
 /// matched and every peak is unmatched.
 ///
 /// Errors: [`AnalysisError::Signal`] for a bad record or band (the band's error names it and the
@@ -208,9 +223,18 @@ pub fn analyze_envelope(
     let spectrum = envelope_spectrum(x, sample_rate, &band, options.window)?;
     let tolerance_hz = matching_tolerance(options.tolerance_hz, &spectrum)?;
     let peaks = find_peaks(&spectrum, &options.peaks);
-    let (matched, unmatched) = match features {
-        Some(f) => match_peaks(&peaks, f, tolerance_hz),
+    let (matched, clusters, rejected, unmatched) = match features {
+        Some(f) if options.tolerance_hz.is_some() => {
+            let (m, u) = match_peaks(&peaks, f, tolerance_hz);
+            (m, Vec::new(), Vec::new(), u)
+        }
+        Some(f) => {
+            let m = match_with_evidence(&peaks, &spectrum, f, 0.0);
+            (m.matched, m.clusters, m.rejected, m.unmatched)
+        }
         None => (
+            Vec::new(),
+            Vec::new(),
             Vec::new(),
             strongest_first(&peaks)
                 .map(|p| Unmatched {
@@ -233,6 +257,8 @@ pub fn analyze_envelope(
             .collect(),
         matched,
         unmatched,
+        clusters,
+        rejected,
         tolerance_hz,
         frequency_step: spectrum.frequency_step,
         amplitude_unit: None,

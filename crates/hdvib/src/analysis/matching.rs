@@ -135,13 +135,24 @@ pub fn match_with_evidence(
     let half_width = s.window.main_lobe_half_width();
     let resolution = half_width * bin;
     let factor = crate::signal::frequency_sigma_factor(s);
-    let mut lines: Vec<&crate::features::FeatureLine> = features.lines.iter().collect();
-    lines.sort_by(|a, b| {
-        a.hz.total_cmp(&b.hz)
-            .then(a.k.unsigned_abs().cmp(&b.k.unsigned_abs()))
-    });
-    // Coinciding lines once, by smallest |k| (the sort put it first).
-    lines.dedup_by(|b, a| (b.hz - a.hz).abs() <= 1e-9);
+    let mut sorted: Vec<&crate::features::FeatureLine> = features.lines.iter().collect();
+    sorted.sort_by(|a, b| a.hz.total_cmp(&b.hz));
+    // Coinciding lines (within 1e-9 Hz of the first of their run) once, by smallest |k|.
+    let mut lines: Vec<&crate::features::FeatureLine> = Vec::with_capacity(sorted.len());
+    let mut start = 0;
+    while start < sorted.len() {
+        let end = start
+            + sorted[start..]
+                .iter()
+                .take_while(|l| l.hz - sorted[start].hz <= 1e-9)
+                .count();
+        let named = sorted[start..end]
+            .iter()
+            .min_by_key(|l| l.k.unsigned_abs())
+            .expect("a run holds a line");
+        lines.push(named);
+        start = end;
+    }
     let within = |lo: f64, hi: f64| {
         let from = lines.partition_point(|l| l.hz < lo);
         let to = lines.partition_point(|l| l.hz <= hi);
@@ -310,7 +321,7 @@ pub fn match_with_evidence(
             .iter()
             .any(|l| l.family == family && l.n == n && l.k != 0)
     };
-    for m in &mut out.matched {
+    for m in out.matched.iter_mut().chain(out.rejected.iter_mut()) {
         let beside: Vec<(u32, i32)> = if has_sidebands(m.family, m.n) {
             vec![(m.n, m.k - 1), (m.n, m.k + 1)]
         } else {

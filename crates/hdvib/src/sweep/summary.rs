@@ -7,7 +7,12 @@
 //! frequency, `2 |Σ w_k x_k e^{−2πi f k / fs}| / Σ w_k` (a sinusoid of amplitude A reads A), with
 //! the rectangular window when the record is synchronous (every line of the response is then on
 //! a bin, and this is the bin of `hdvib spectrum` exactly) and the Hann window otherwise. A
-//! carrier at or above the Nyquist frequency is NaN.
+//! carrier at or above the Nyquist frequency is NaN. So is every carrier of a record too short to
+//! resolve the carriers from their `±fc` sidebands with that window (the Rayleigh criterion,
+//! [`crate::signal::required_samples`]: 4.04 s for Hann at fn = 50 Hz, 101:1): there the single
+//! DFT reads the carrier's line mixed with its neighbours' (up to 24 times off on 1 s of exp1),
+//! not the line the column names. The column `yf.acc.carriers_need_s` says why: the record length,
+//! s, that resolves them.
 
 use std::f64::consts::PI;
 
@@ -31,7 +36,8 @@ pub const CARRIER_CHANNEL: &str = "yf.acc";
 
 /// The summary columns of a case that records `channels`: `<channel>.rms` for each acceleration
 /// channel, in recorded order (m/s² or rad/s²), then, if `yf.acc` is recorded,
-/// `yf.acc.<family>_n<n>` for [`CARRIERS`] (e.g. `yf.acc.C-_n2`, m/s²).
+/// `yf.acc.<family>_n<n>` for [`CARRIERS`] (e.g. `yf.acc.C-_n2`, m/s²; NaN on a record too short
+/// to resolve them), then `yf.acc.carriers_need_s`, the record length that resolves them, s.
 pub fn columns(channels: &[Channel]) -> Vec<String> {
     let mut out: Vec<String> = channels
         .iter()
@@ -44,6 +50,7 @@ pub fn columns(channels: &[Channel]) -> Vec<String> {
                 .iter()
                 .map(|(f, n)| format!("{CARRIER_CHANNEL}.{}_n{n}", f.name())),
         );
+        out.push(format!("{CARRIER_CHANNEL}.carriers_need_s"));
     }
     out
 }
@@ -65,9 +72,12 @@ pub struct Summarizer {
     /// Column index of yf.acc and its carriers.
     carriers: Option<(usize, Vec<Line>)>,
     samples: usize,
+    sample_rate: f64,
     hann: bool,
     window_sum: f64,
     seen: usize,
+    /// The record length that resolves the carriers from their fc sidebands, samples.
+    need: usize,
 }
 
 impl Summarizer {
@@ -105,13 +115,22 @@ impl Summarizer {
                     .collect();
                 (j, lines)
             });
+        let window = if plan.synchronous {
+            crate::signal::Window::Rectangular
+        } else {
+            crate::signal::Window::Hann
+        };
+        let need = crate::signal::required_samples(window, plan.sample_rate, kinematics.output_hz)
+            .unwrap_or(usize::MAX);
         Summarizer {
             squares,
             carriers,
             samples: plan.samples,
+            sample_rate: plan.sample_rate,
             hann: !plan.synchronous,
             window_sum: 0.0,
             seen: 0,
+            need,
         }
     }
 
@@ -120,13 +139,15 @@ impl Summarizer {
         let n = self.seen as f64;
         let mut out: Vec<f64> = self.squares.iter().map(|(_, s)| (s / n).sqrt()).collect();
         if let Some((_, lines)) = &self.carriers {
+            let resolved = self.samples >= self.need;
             out.extend(lines.iter().map(|l| {
-                if l.cycles_per_sample.is_nan() {
+                if l.cycles_per_sample.is_nan() || !resolved {
                     f64::NAN
                 } else {
                     2.0 * l.re.hypot(l.im) / self.window_sum
                 }
             }));
+            out.push(self.need as f64 / self.sample_rate);
         }
         out
     }

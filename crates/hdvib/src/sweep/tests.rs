@@ -165,8 +165,9 @@ fn the_summary_is_the_rms_and_the_dft_at_each_carrier() {
     let k = Kinematics::new(200, 202, FixedPart::Flexspline, 101.0);
     let fs = 2048.0;
     for synchronous in [true, false] {
-        // One second: 2048 samples. fn = 101 Hz, fc = 1 Hz: every carrier is on a bin.
-        let n = if synchronous { 2048 } else { 2000 };
+        // One second: 2048 samples. fn = 101 Hz, fc = 1 Hz: every carrier is on a bin. Hann
+        // resolves fc only from 2 s (4096 samples).
+        let n = if synchronous { 2048 } else { 4200 };
         let plan = RecordPlan {
             sample_rate: fs,
             first_sample: 0,
@@ -259,6 +260,25 @@ fn the_summary_is_the_rms_and_the_dft_at_each_carrier() {
     s.write(0, &[&ones, &ones, &ones]).unwrap();
     let v = s.values();
     assert!(v[2].is_nan() && v[7].is_nan());
+    // Too short to resolve fc = 1 Hz with Hann (2 s): NaN, and the length that would.
+    let plan = RecordPlan {
+        sample_rate: fs,
+        first_sample: 0,
+        samples: 2048,
+        t0: 0.0,
+        duration: 1.0,
+        response_period: 1.0,
+        synchronous: false,
+    };
+    let mut s = Summarizer::new(&channels, &plan, &k);
+    let tone: Vec<f64> = (0..2048)
+        .map(|i| (std::f64::consts::TAU * 202.0 * i as f64 / fs).sin())
+        .collect();
+    s.write(0, &[&tone, &tone, &tone]).unwrap();
+    let v = s.values();
+    assert!(v[2..8].iter().all(|a| a.is_nan()), "{v:?}");
+    assert_eq!(v[8], 2.0);
+    assert_eq!(columns(&channels)[8], "yf.acc.carriers_need_s");
     assert_eq!(
         columns(&Channel::parse_list("xf.disp").unwrap()),
         Vec::<String>::new()
