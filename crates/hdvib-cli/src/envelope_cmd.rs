@@ -42,7 +42,8 @@ pub struct MatchArgs {
     /// Highest order n of fn of the carriers matched.
     #[arg(long, value_name = "N", default_value_t = 10)]
     pub orders: u32,
-    /// Matching tolerance, Hz (default: two bins of the record).
+    /// Matching tolerance, Hz (default: each peak's own, 4 standard deviations of its frequency
+    /// uncertainty; docs/model.md §9.16).
     #[arg(long, value_name = "HZ")]
     pub tolerance: Option<f64>,
 }

@@ -294,6 +294,20 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         },
     )?;
     write_peaks(dir, &peaks)?;
+    let wide: Vec<String> = peaks
+        .iter()
+        .filter(|p| hdvib::signal::wider_than_one_line(&s, p))
+        .map(|p| format!("{:.3} Hz", p.frequency))
+        .collect();
+    if !wide.is_empty() {
+        eprintln!(
+            "warning: {} peaks are wider than one line of the {window} window (lines the record \
+             does not resolve, read as one: their frequency and amplitude are the combination's): {}{}",
+            wide.len(),
+            wide.iter().take(10).cloned().collect::<Vec<_>>().join(", "),
+            if wide.len() > 10 { ", ..." } else { "" }
+        );
+    }
     for f in plots {
         files.push(json!({"name": f, "holds": "the whole spectrum"}));
     }

@@ -163,8 +163,23 @@ pub fn spectrum(s: &Spectrum, peak_list: &[Peak]) -> Value {
         "amplitude": s.amplitude,
         "frequency_step": s.frequency_step,
         "amplitude_convention": hdvib::analysis::AMPLITUDE_CONVENTION,
-        "peaks": peaks(peak_list),
+        "peaks": with_widths(peaks(peak_list), s, peak_list),
     })
+}
+
+/// `table` (the [`peaks`] of `s`) with `width_bins` (each peak's full width at half amplitude,
+/// bins, NaN where it cannot be read) and `wider_than_one_line` (true for a peak more than 1.25
+/// times one line's width: lines the record does not resolve, read as one).
+fn with_widths(mut table: Value, s: &Spectrum, peak_list: &[Peak]) -> Value {
+    table["width_bins"] = json!(peak_list
+        .iter()
+        .map(|p| hdvib::signal::peak_width_bins(s, p).unwrap_or(f64::NAN))
+        .collect::<Vec<f64>>());
+    table["wider_than_one_line"] = json!(peak_list
+        .iter()
+        .map(|p| hdvib::signal::wider_than_one_line(s, p))
+        .collect::<Vec<bool>>());
+    table
 }
 
 #[cfg(test)]

@@ -170,3 +170,137 @@ fn a_record_that_resolves_nothing_is_refused_with_what_would() {
         "{text}"
     );
 }
+
+#[test]
+fn the_old_fixed_tolerance_named_the_comb() {
+    // What the issue saw (two bins, every order to the highest peak): comb harmonics named as
+    // drive lines. The same record under the default test names none (above).
+    let x = user_record(5.0, 7);
+    let a = analyze(
+        &x,
+        FS,
+        &AnalyzeOptions {
+            orders: Some(128),
+            tolerance_hz: Some(2.0 * FS / x.len() as f64),
+            ..options()
+        },
+    )
+    .unwrap();
+    let named = a
+        .report
+        .matched
+        .iter()
+        .filter(|m| comb_harmonic(m.measured_hz) && m.k != 0)
+        .count();
+    eprintln!(
+        "two bins: {} matched, {named} of them 37 Hz harmonics named as sidebands",
+        a.report.matched.len()
+    );
+    assert!(named >= 10, "{named}");
+}
+
+#[test]
+fn the_envelope_does_not_name_the_comb_either() {
+    use hdvib::analysis::{analyze_envelope, envelope_features, EnvelopeBand, EnvelopeOptions};
+    use hdvib::kinematics::{FixedPart, Kinematics};
+    let x = user_record(5.0, 7);
+    let k = Kinematics::new(200, 202, FixedPart::Flexspline, 50.0);
+    let features = envelope_features(&k, 10).unwrap();
+    let band = EnvelopeBand::Given {
+        low_hz: 2000.0,
+        high_hz: 4000.0,
+    };
+    let run = |tolerance_hz| {
+        analyze_envelope(
+            &x,
+            FS,
+            &EnvelopeOptions {
+                tolerance_hz,
+                ..EnvelopeOptions::new(band)
+            },
+            Some(&features),
+        )
+        .unwrap()
+        .report
+    };
+    let r = run(None);
+    // The envelope's lines are the 37 Hz comb: the strongest peak is 37 Hz.
+    assert!((r.peaks[0].hz - 37.0).abs() < 0.01, "{:?}", r.peaks[0]);
+    for m in &r.matched {
+        assert!(
+            !comb_harmonic(m.measured_hz),
+            "a 37 Hz harmonic named {m:?}"
+        );
+    }
+    // Two bins named some (`C+ 6 -1` for 8 x 37 Hz).
+    let old = run(Some(2.0 / 5.0));
+    let named = old
+        .matched
+        .iter()
+        .filter(|m| comb_harmonic(m.measured_hz))
+        .count();
+    eprintln!(
+        "envelope: {} matched by the test, {} by two bins ({named} comb harmonics)",
+        r.matched.len(),
+        old.matched.len()
+    );
+    assert!(named >= 1, "{:?}", old.matched);
+}
+
+#[test]
+fn indicators_on_a_short_record_say_what_they_cannot_resolve() {
+    use hdvib::analysis::condition_indicators;
+    use hdvib::features::{feature_lines, FeatureOptions};
+    use hdvib::kinematics::{FixedPart, Kinematics};
+    use hdvib::signal::Window;
+    let x = user_record(2.0, 3);
+    let k = Kinematics::new(200, 202, FixedPart::Flexspline, 50.0);
+    let features = feature_lines(&k, FeatureOptions::default());
+    // Refused before: "cannot resolve lines 0.495 Hz apart: it must be at least ... 4.04 s".
+    let r = condition_indicators(&x, Some((FS, &features)), Window::Hann, None).unwrap();
+    let note = r.unresolved.expect("a note");
+    assert!(note.contains("4.04 s"), "{note}");
+    assert!(r.indicators.rms > 0.0);
+}
+
+#[test]
+fn a_peak_of_two_unresolved_lines_is_flagged_one_line_is_not() {
+    use hdvib::signal::Window;
+    use hdvib::signal::{
+        amplitude_spectrum, find_peaks, wider_than_one_line, Detrend, PeakOptions,
+    };
+    // The README's one-period case: 99.505 Hz (2.63e-4) and 100 Hz (2.24e-4) on 2.02 s read as
+    // one peak near 99.7 Hz.
+    let fs = 5120.0;
+    let n = (2.02 * fs) as usize;
+    let x: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            2.63e-4 * (TAU * 99.505 * t).sin() + 2.24e-4 * (TAU * 100.0 * t + 0.4).cos()
+        })
+        .collect();
+    let s = amplitude_spectrum(&x, fs, Window::Hann, Detrend::Mean).unwrap();
+    let peaks = find_peaks(&s, &PeakOptions::default());
+    let p = peaks
+        .iter()
+        .find(|p| (p.frequency - 99.75).abs() < 0.5)
+        .expect("one peak");
+    let w = hdvib::signal::peak_width_bins(&s, p);
+    assert!(wider_than_one_line(&s, p), "{p:?} width {w:?}");
+    // Single lines anywhere between bins, every window: not flagged.
+    for window in Window::ALL {
+        for offset in [0.0, 0.2, 0.37, 0.5] {
+            let f = 100.0 * fs / 8192.0 + offset * fs / 8192.0;
+            let x: Vec<f64> = (0..8192)
+                .map(|i| (TAU * f * i as f64 / fs + offset).sin())
+                .collect();
+            let s = amplitude_spectrum(&x, fs, window, Detrend::Mean).unwrap();
+            for p in find_peaks(&s, &PeakOptions::default()) {
+                let w = hdvib::signal::peak_width_bins(&s, &p).unwrap();
+                let one = hdvib::signal::line_width_bins(&s, &p).unwrap();
+                eprintln!("{window} {offset}: width {w:.3} of {one:.3}");
+                assert!(!wider_than_one_line(&s, &p), "{window} {offset}: {p:?}");
+            }
+        }
+    }
+}

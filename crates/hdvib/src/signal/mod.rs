@@ -77,8 +77,9 @@ pub use order::{
     order_spectrum, resample_to_angle, AngleSignal, Direction, OrderOptions, MAX_ANGLE_SAMPLES,
 };
 pub use peaks::{
-    find_peaks, frequency_sigma_factor, noise_floor, refine_peak, refinement_penalty, NoiseFloor,
-    Peak, PeakOptions, Refinement,
+    find_peaks, frequency_sigma_factor, line_width_bins, noise_floor, peak_width_bins, refine_peak,
+    refinement_penalty, wider_than_one_line, NoiseFloor, Peak, PeakOptions, Refinement,
+    MERGED_WIDTH_RATIO,
 };
 pub(crate) use scale::{scale_exponent, times_pow2};
 pub use spectrum::{amplitude_spectrum, check_resolution, required_samples, to_db, Spectrum};

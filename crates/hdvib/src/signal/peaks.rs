@@ -576,3 +576,73 @@ pub fn refinement_penalty(window: super::Window) -> f64 {
         Window::FlatTop => 1.0,
     }
 }
+
+/// How much wider than one line a peak must be to be flagged as holding several
+/// ([`wider_than_one_line`]): 1.1 times.
+pub const MERGED_WIDTH_RATIO: f64 = 1.1;
+
+/// The full width, in bins of the record, at which the peak `p` of `spectrum` falls to half its
+/// refined amplitude (−6 dB) on both sides, the crossing interpolated linearly between grid
+/// points; `None` if a side reaches the end of the spectrum first or the half-amplitude level is
+/// within twice the floor.
+pub fn peak_width_bins(spectrum: &Spectrum, p: &Peak) -> Option<f64> {
+    let a = &spectrum.amplitude;
+    if !(0.5 * p.amplitude > 2.0 * p.floor) || p.index >= a.len() {
+        return None;
+    }
+    half_width_on_grid(a.len(), p.index, 0.5 * p.amplitude, |j| a[j])
+        .map(|w| w * spectrum.step_in_bins())
+}
+
+/// The grid distance, in grid steps, between the two crossings of `half` on each side of
+/// `index` by `value` over `0..len`, interpolated linearly.
+fn half_width_on_grid(
+    len: usize,
+    index: usize,
+    half: f64,
+    value: impl Fn(usize) -> f64,
+) -> Option<f64> {
+    let crossing = |step: isize| -> Option<f64> {
+        let mut j = index as isize;
+        loop {
+            let next = j + step;
+            if next < 0 || next as usize >= len {
+                return None;
+            }
+            let (hi, lo) = (value(j as usize), value(next as usize));
+            if lo < half {
+                let t = (hi - half) / (hi - lo);
+                return Some((j as f64 + step as f64 * t - index as f64).abs());
+            }
+            j = next;
+        }
+    };
+    Some(crossing(-1)? + crossing(1)?)
+}
+
+/// The width [`peak_width_bins`] reads for one line of `spectrum`'s window at the refined
+/// frequency and amplitude of `p`, on the same grid: the window's exact response
+/// ([`crate::signal::Window::relative_response`]) sampled where the grid samples the line.
+pub fn line_width_bins(spectrum: &Spectrum, p: &Peak) -> Option<f64> {
+    let (n, bin) = (spectrum.record_length, spectrum.bin_width());
+    let model = |j: usize| {
+        p.amplitude
+            * spectrum
+                .window
+                .relative_response(n, (spectrum.frequency(j) - p.frequency) / bin)
+    };
+    half_width_on_grid(spectrum.len(), p.index, 0.5 * p.amplitude, model)
+        .map(|w| w * spectrum.step_in_bins())
+}
+
+/// Whether the peak `p` of `spectrum` is wider at half amplitude than [`MERGED_WIDTH_RATIO`]
+/// times one line of its window at the same place on the grid ([`peak_width_bins`],
+/// [`line_width_bins`]): a peak of lines the record does not resolve (e.g. 99.505 and 100 Hz
+/// on 2.02 s, read as one at 99.73 Hz, 2.34 bins wide where one line is 2.0). `false` where the
+/// width cannot be read.
+pub fn wider_than_one_line(spectrum: &Spectrum, p: &Peak) -> bool {
+    match (peak_width_bins(spectrum, p), line_width_bins(spectrum, p)) {
+        (Some(w), Some(one)) => w > MERGED_WIDTH_RATIO * one,
+        _ => false,
+    }
+}
