@@ -304,3 +304,42 @@ fn a_peak_of_two_unresolved_lines_is_flagged_one_line_is_not() {
         }
     }
 }
+
+#[test]
+fn an_estimated_speed_without_a_nominal_one_works_on_the_record_and_says_the_ambiguity() {
+    // Refused before ("it must be at least ... 8.07 s": the search settled on fn = 25 Hz, whose
+    // fc needs 8.07 s). Now analysed at 2 s; 25 Hz and 50 Hz explain 50, 100 and 200 Hz alike.
+    let x = user_record(2.0, 3);
+    let a = analyze(
+        &x,
+        FS,
+        &AnalyzeOptions::new((200, 202), Speed::Estimate { near_rpm: None }),
+    )
+    .unwrap();
+    let r = &a.report;
+    assert!(r.speed_estimated);
+    assert!(
+        r.warnings.iter().any(|w| w.contains("ambiguous")),
+        "fn {}: {:?}",
+        r.input_hz,
+        r.warnings
+    );
+    // With the nominal speed: 50 Hz, no ambiguity.
+    let a = analyze(
+        &x,
+        FS,
+        &AnalyzeOptions::new(
+            (200, 202),
+            Speed::Estimate {
+                near_rpm: Some(3000.0),
+            },
+        ),
+    )
+    .unwrap();
+    assert!(
+        (a.report.input_hz - 50.0).abs() < 0.01,
+        "{}",
+        a.report.input_hz
+    );
+    assert!(!a.report.warnings.iter().any(|w| w.contains("ambiguous")));
+}

@@ -659,7 +659,8 @@ pub fn input_sigma_hz(
 /// Two stages: a comb search scores each candidate fn (on a grid finer than the spectrum's bin
 /// divided by twice the highest order) by the summed spectrum amplitude at its predicted
 /// carriers `C0`, `C−`, `C+` of orders 2..=`max_order`; then every peak within two bins of a
-/// predicted carrier gives its own estimate (its frequency over the carrier's multiple of fn), and
+/// predicted carrier that the record resolves from the other carriers (at least the window's
+/// main-lobe half-width away from each) gives its own estimate (its frequency over the carrier's multiple of fn), and
 /// these are averaged with weights `(multiple · amplitude)²`, since a higher order and a stronger
 /// line pin fn more tightly. Returns `None` if no carrier is found.
 pub fn estimate_input_hz(
@@ -693,8 +694,16 @@ pub fn estimate_input_hz(
     }
     let coarse = best?;
     let window = 2.0 * spectrum.frequency_step;
+    // Only carriers the record resolves from every other carrier give their own estimate: on a
+    // short record C0 and C− of one order share a peak, which is neither's frequency.
+    let resolution = spectrum.window.main_lobe_half_width() * spectrum.bin_width();
+    let isolated = |m: f64| {
+        multiples
+            .iter()
+            .all(|&o| o == m || ((o - m) * coarse).abs() >= resolution)
+    };
     let (mut sum, mut weights) = (0.0, 0.0);
-    for m in &multiples {
+    for m in multiples.iter().filter(|&&m| isolated(m)) {
         let predicted = m * coarse;
         let nearest = peaks
             .iter()

@@ -508,7 +508,44 @@ pub fn analyze(
         input_sigma,
     )?;
     analysis.report.speed_estimated = matches!(options.speed, Speed::Estimate { .. });
+    if let Speed::Estimate { near_rpm: None } = options.speed {
+        if let Some(w) = octave_warning(&analysis, options, input_sigma) {
+            analysis.report.warnings.push(w);
+        }
+    }
     Ok(analysis)
+}
+
+/// The warning of a speed estimated over the whole range (no `near_rpm`) that twice its value
+/// explains the peaks as well: the carriers of fn at orders 2, 4, 8 are those of 2 fn at 1, 2, 4,
+/// and a carrier search cannot tell which (an odd order of 2 fn is an even one of fn). `None`
+/// when the matched amplitude at 2 fn is below 0.9 times that at fn, or 2 fn is above 200 Hz.
+fn octave_warning(a: &Analysis, options: &AnalyzeOptions, input_sigma: f64) -> Option<String> {
+    let f = a.report.input_hz;
+    let double = 2.0 * f;
+    if double > 200.0 {
+        return None;
+    }
+    let k = Kinematics::new(options.teeth.0, options.teeth.1, options.fixed, double);
+    let features = options.features(&a.peaks, double);
+    features.validate().ok()?;
+    let set = feature_lines(&k, features).with_lines(options.faults.lines(double));
+    let at_double = match_with_evidence(&a.peaks, &a.spectrum, &set, 2.0 * input_sigma);
+    let sum = |m: &[Match], c: &[Cluster]| {
+        m.iter().map(|m| m.amplitude).sum::<f64>() + c.iter().map(|c| c.amplitude).sum::<f64>()
+    };
+    let here = sum(&a.report.matched, &a.report.clusters);
+    let there = sum(&at_double.matched, &at_double.clusters);
+    (here > 0.0 && there >= 0.9 * here).then(|| {
+        format!(
+            "the estimated speed is ambiguous: fn = {} Hz and twice it, {} Hz, explain the peaks \
+             alike (matched amplitude {} and {}); --rpm-near (rpm_near) picks the nominal one",
+            crate::error::brief(f),
+            crate::error::brief(double),
+            crate::error::brief(here),
+            crate::error::brief(there),
+        )
+    })
 }
 
 /// Matches the `peaks` of spectrum `s` of a record of `samples` samples at `sample_rate` Hz
