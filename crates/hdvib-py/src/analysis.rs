@@ -200,21 +200,28 @@ fn analysis_error(e: AnalysisError) -> PyErr {
         AnalysisError::Features(e) => errors::option(format!("orders/sidebands: {e}")),
         AnalysisError::FaultLines(e) => errors::option(fault_lines_message(&e)),
         AnalysisError::Signal(e) => errors::error(Kind::Signal, e.to_string()),
+        AnalysisError::Unresolvable { .. } => errors::error(
+            Kind::Signal,
+            e.to_string().replace("`hdvib spectrum`", "hdvib.spectrum"),
+        ),
     }
 }
 
 /// Matches the spectral peaks of the signal `x` (sampled at `fs` Hz) to the feature
 /// frequencies of a drive, as `hdvib analyze --json` reports it: a dict of `fn`, `fc` (Hz),
 /// `speed_estimated`, `matched` (a list of `{family, n, k, predicted_hz, measured_hz,
-/// amplitude}`), `unmatched` (`{hz, amplitude}`, strongest first), `energy_share` (carriers,
-/// odd orders, output harmonics, mesh band, other), `amplitude_unit` and
-/// `amplitude_convention` (a sinusoid of amplitude A reads A).
+/// amplitude, evidence}`: only matches that pass the test of their frequency uncertainty,
+/// docs/model.md §9.16), `unmatched` (`{hz, amplitude}`, strongest first), `energy_share`
+/// (carriers, odd orders, output harmonics, mesh band, other), `amplitude_unit`,
+/// `amplitude_convention` (a sinusoid of amplitude A reads A), `resolution`, and when there are
+/// any `clusters` (peaks of lines the record cannot resolve), `rejected`, `coincidences`,
+/// `warnings`.
 ///
 /// `teeth`: `(nf, nc)`; `rpm`: the input speed, or `estimate_speed=True` to find it from the
 /// carriers (within ±2 % of `rpm_near` if given, else fn in 1..200 Hz); `fixed` as for
 /// `features`; `window` (`"hann"`, `"rectangular"`, `"hamming"`, `"blackman-harris"`,
-/// `"flat-top"`); `tolerance_hz` (default two bins); `orders` (default: the even order covering
-/// the highest detected peak, at least 10); `sidebands` (6); `unit`: the signal's unit, reported
+/// `"flat-top"`); `tolerance_hz` (default: each peak's own, 4 standard deviations); `orders`
+/// (default: the even order covering the highest detected peak, at least 10, at most 20); `sidebands` (6); `unit`: the signal's unit, reported
 /// as `amplitude_unit`; `faults`: a `Config` whose faults' families are matched too
 /// (`fault_harmonics` 5, `fault_sidebands` 6), as `hdvib analyze --faults`.
 #[pyfunction]

@@ -47,7 +47,16 @@ fn its_lines_are_the_circular_spline_fixed_features_and_no_others() {
     let a = analyze(&x, fs, &options(FixedPart::CircularSpline)).unwrap();
     let report = &a.report;
     assert!(report.warnings.is_empty(), "{:?}", report.warnings);
-    assert!(report.unmatched.is_empty(), "{:?}", report.unmatched);
+    // Every peak is on a feature line: matched, or within the frequency test of a sideband that
+    // stands without a found neighbour or carrier (then not claimed, docs/model.md §9.16: here
+    // C− 14 −4 at 704.5 Hz, 1.5e-8 m/s², 80 dB under the carriers).
+    for u in &report.unmatched {
+        assert!(
+            report.rejected.iter().any(|m| m.measured_hz == u.hz),
+            "{u:?} is on no feature line"
+        );
+    }
+    assert!(report.rejected.len() <= 1, "{:?}", report.rejected);
     assert!(report.matched.len() > 50, "{}", report.matched.len());
     // The carriers C0 = n fn, C− = n fn + (n − 1) fo, C+ = n fn + (n + 1) fo, n = 2, 4, 6, on
     // their bins (a synchronous record of whole periods).

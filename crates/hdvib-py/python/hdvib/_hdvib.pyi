@@ -132,7 +132,9 @@ def spectrum(
     window: str = "hann",
     welch: Optional[int] = None,
 ) -> Dict[str, Any]:
-    """The amplitude spectrum and its peaks (``hdvib spectrum``)."""
+    """The amplitude spectrum and its peaks (``hdvib spectrum``); the peaks' ``width_bins`` (full
+    width at half amplitude) and ``wider_than_one_line`` flag peaks of lines the record does not
+    resolve, read as one (docs/model.md §9.16)."""
 
 def envelope(
     x: npt.ArrayLike,
