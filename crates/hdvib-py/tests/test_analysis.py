@@ -178,7 +178,25 @@ def test_analyze_errors(run2, cli_error):
     )
     with pytest.raises(hdvib.SignalError) as e:
         hdvib.analyze(x[:1000], fs, rpm=3000)
-    assert "cannot resolve" in str(e.value)
+    # Refused only when not even the orders of fn are resolved, saying what would be.
+    assert "not even the orders of fn" in str(e.value) and "4.04 s every line" in str(e.value)
+    # A 2 s record (half of what the fc sidebands need) is analysed, with its clusters.
+    short = hdvib.analyze(x[: int(2 * fs)], fs, rpm=3000)
+    assert short["resolution"]["full_resolution_s"] == pytest.approx(4.04)
+    assert any("4.04 s" in w for w in short["warnings"])
+    assert all(m["evidence"]["error_sigmas"] ** 2 <= 16.0 for m in short["matched"])
+
+
+def test_spectrum_flags_a_peak_of_two_unresolved_lines():
+    # The README's one-period case: 99.505 Hz and 100 Hz on 2.02 s read as one peak.
+    fs = 5120.0
+    t = np.arange(int(2.02 * fs)) / fs
+    x = 2.63e-4 * np.sin(2 * np.pi * 99.505 * t) + 2.24e-4 * np.cos(2 * np.pi * 100.0 * t + 0.4)
+    p = hdvib.spectrum(x, fs)["peaks"]
+    (i,) = [i for i, f in enumerate(p["frequency_hz"]) if abs(f - 99.75) < 0.5]
+    assert p["wider_than_one_line"][i] and p["width_bins"][i] > 2.2
+    one = hdvib.spectrum(np.sin(2 * np.pi * 100.3 * t), fs)["peaks"]
+    assert not any(one["wider_than_one_line"])
 
 
 @pytest.fixture(scope="module")
