@@ -400,7 +400,7 @@ pub fn find_coincidences(matched: &[Match], unmatched: &[Unmatched]) -> Vec<Coin
     let mut best: Option<Comb> = None;
     for pair in strong.windows(2) {
         let candidate = pair[1].hz - pair[0].hz;
-        if !(candidate > 0.0) {
+        if candidate.is_nan() || candidate <= 0.0 {
             continue;
         }
         // Members: strong peaks within 0.5 % of the spacing of a harmonic.

@@ -229,28 +229,13 @@ pub enum AnalysisError {
     /// The fault families would list too many lines.
     #[error(transparent)]
     FaultLines(#[from] crate::features::FaultLinesError),
-    /// The record resolves no line of the drive's families from another.
-    #[error(
-        "record of {samples} samples ({duration} s) resolves only lines {resolution_hz} Hz apart, \
-         not even the orders of fn = {input_hz} Hz: no line of the drive can be told from \
-         another; a record of at least {orders_s} s resolves the orders of fn, {full_s} s every \
-         line (fc = {output_hz} Hz apart); `hdvib spectrum` shows what this one holds"
-    )]
+    /// The record resolves no line of the drive's families from another: not even the orders
+    /// of fn (the message says how long a record would, docs/model.md §9.16).
+    #[error("{message}")]
     Unresolvable {
-        /// Record length, samples.
-        samples: usize,
-        /// Record length, s.
-        duration: String,
-        /// Its resolution, Hz.
-        resolution_hz: String,
-        /// The input frequency, Hz.
-        input_hz: String,
-        /// The output frequency, Hz.
-        output_hz: String,
-        /// The record length that resolves the orders of fn, s.
-        orders_s: String,
-        /// The record length that resolves every line, s.
-        full_s: String,
+        /// What the record resolves, and the record lengths that resolve the orders of fn and
+        /// every line.
+        message: String,
     },
     /// The speed estimate found no carrier.
     #[error("no carrier found in the spectrum between {low_hz:.3} and {high_hz:.3} Hz")]
@@ -580,13 +565,18 @@ pub fn analyze_spectrum(
     if samples < orders {
         let brief = crate::error::brief;
         return Err(AnalysisError::Unresolvable {
-            samples,
-            duration: brief(resolution.record_s),
-            resolution_hz: brief(resolution.resolution_hz),
-            input_hz: brief(k.input_hz),
-            output_hz: brief(k.output_hz),
-            orders_s: brief(orders as f64 / sample_rate),
-            full_s: brief(resolution.full_resolution_s),
+            message: format!(
+                "record of {samples} samples ({} s) resolves only lines {} Hz apart, not even the \
+                 orders of fn = {} Hz: no line of the drive can be told from another; a record \
+                 of at least {} s resolves the orders of fn, {} s every line (fc = {} Hz \
+                 apart); `hdvib spectrum` shows what this one holds",
+                brief(resolution.record_s),
+                brief(resolution.resolution_hz),
+                brief(k.input_hz),
+                brief(orders as f64 / sample_rate),
+                brief(resolution.full_resolution_s),
+                brief(k.output_hz),
+            ),
         });
     }
     let mut warnings: Vec<String> = close_lines_warning(samples, sample_rate, window, k.output_hz)

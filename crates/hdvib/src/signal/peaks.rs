@@ -587,7 +587,8 @@ pub const MERGED_WIDTH_RATIO: f64 = 1.1;
 /// within twice the floor.
 pub fn peak_width_bins(spectrum: &Spectrum, p: &Peak) -> Option<f64> {
     let a = &spectrum.amplitude;
-    if !(0.5 * p.amplitude > 2.0 * p.floor) || p.index >= a.len() {
+    let readable = 0.5 * p.amplitude > 2.0 * p.floor;
+    if !readable || p.index >= a.len() {
         return None;
     }
     half_width_on_grid(a.len(), p.index, 0.5 * p.amplitude, |j| a[j])
