@@ -360,7 +360,7 @@ fn matching_tolerance(tolerance_hz: Option<f64>, s: &Spectrum) -> Result<f64, An
 /// puts lines `spacing` Hz apart (the drive's fc or fo) fewer than 1.5 main-lobe half-widths
 /// apart ([`Window::main_lobe_half_width`], bins of `sample_rate / samples`), or `None`.
 ///
-/// [`check_resolution`] passes such a record (the Rayleigh criterion: each line on the other's
+/// [`crate::signal::check_resolution`] passes such a record (the Rayleigh criterion: each line on the other's
 /// first null), but its lines are not kept apart by [`find_peaks`]: two Hann lines of a record of
 /// whole periods 2 bins apart both spill into the bin between them (half of each line's
 /// amplitude, with its phase), so that bin holds `|a1 + a2| / 2`, and the smaller line stands
