@@ -629,7 +629,7 @@ fn analyze_a_simulated_run_finds_the_carriers_and_the_speed() {
             "--rpm",
             "3000",
         ]),
-        "cannot resolve lines 0.495",
+        "resolves only lines 100 Hz apart, not even the orders of fn = 50 Hz",
     );
 }
 

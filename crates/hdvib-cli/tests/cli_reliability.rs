@@ -211,7 +211,10 @@ const CASES: &[Case] = &[
     ),
     case(
         &["analyze", "run", "--teeth", "200,202", "--rpm", "1e-12"],
-        &["cannot resolve lines 1.65e-16 Hz apart", "6.21e20 samples"],
+        &[
+            "not even the orders of fn = 1.67e-14 Hz",
+            "1.76e11 s every line (fc = 1.65e-16 Hz apart)",
+        ],
     ),
     case(
         &["spectrum", "run", "--welch", "0", "--out", "o"],

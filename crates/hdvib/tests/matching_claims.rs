@@ -147,6 +147,12 @@ fn a_short_record_is_analysed_with_its_clusters() {
         .matched
         .iter()
         .any(|m| m.family == Family::OddOrder && m.n == 1));
+    // No 37 Hz harmonic named a cluster of drive lines (703 Hz fell on C0 14 k5..6).
+    assert!(
+        !r.clusters.iter().any(|c| comb_harmonic(c.measured_hz)),
+        "{:?}",
+        r.clusters
+    );
     // No single line's name on a peak that holds several.
     for m in &r.matched {
         assert!(

@@ -124,7 +124,10 @@ pub struct Matching {
 /// peaks' window responses at this one, and of every peak's negative-frequency image, over its
 /// amplitude), plus a numerical floor of 1e-6 bin.
 /// Where two or more distinct lines lie within half the record's resolution (`h` bins) of a
-/// peak, widened by that tolerance, the peak is a [`Cluster`] of them instead.
+/// peak, widened by that tolerance, the peak is a [`Cluster`] of them instead; a cluster of
+/// carrier sidebands alone (no `k = 0` line, no other family) only beside a match or an anchored
+/// cluster of the same family and order. A carrier family's sideband passes only beside a
+/// matched neighbour (`k ± 1`) or its carrier.
 pub fn match_with_evidence(
     peaks: &[Peak],
     s: &Spectrum,
@@ -275,6 +278,35 @@ pub fn match_with_evidence(
             .iter()
             .any(|c| c.members.iter().any(|l| (l.hz - hz).abs() <= 1e-9))
     };
+    let is_carrier_family = |f: Family| {
+        matches!(
+            f,
+            Family::CarrierInput | Family::CarrierMinus | Family::CarrierPlus
+        )
+    };
+    // A cluster of carrier sidebands alone (no carrier, no other family) is claimed only beside
+    // a match or another cluster of the same family and order; the others are unmatched.
+    let anchored = |c: &Cluster| {
+        c.members
+            .iter()
+            .any(|l| l.k == 0 || !is_carrier_family(l.family))
+    };
+    let keys =
+        |c: &Cluster| -> Vec<(Family, u32)> { c.members.iter().map(|l| (l.family, l.n)).collect() };
+    let orders_present: Vec<(Family, u32)> = out
+        .matched
+        .iter()
+        .map(|m| (m.family, m.n))
+        .chain(out.clusters.iter().filter(|c| anchored(c)).flat_map(keys))
+        .collect();
+    let (kept, dropped): (Vec<Cluster>, Vec<Cluster>) = std::mem::take(&mut out.clusters)
+        .into_iter()
+        .partition(|c| anchored(c) || keys(c).iter().any(|key| orders_present.contains(key)));
+    out.clusters = kept;
+    out.unmatched.extend(dropped.iter().map(|c| Unmatched {
+        hz: c.measured_hz,
+        amplitude: c.amplitude,
+    }));
     let frequency_matched: Vec<f64> = out.matched.iter().map(|m| m.predicted_hz).collect();
     let is_carrier = |f: Family| {
         matches!(

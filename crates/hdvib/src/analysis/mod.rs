@@ -579,7 +579,9 @@ pub fn analyze_spectrum(
             ),
         });
     }
+    // Below full resolution the short-record warning (below) says it all.
     let mut warnings: Vec<String> = close_lines_warning(samples, sample_rate, window, k.output_hz)
+        .filter(|_| samples >= full)
         .into_iter()
         .collect();
     let feature_options = features;

@@ -211,6 +211,7 @@ pub(super) fn experiment(
         balance_s,
         peaks: analysis.peaks.len(),
         matched: analysis.report.matched.len(),
+        rejected: analysis.report.rejected.len(),
         unmatched: analysis
             .report
             .unmatched

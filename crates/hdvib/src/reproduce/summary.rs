@@ -119,6 +119,10 @@ pub struct ExperimentResult {
     pub peaks: usize,
     /// Of these, matched to a feature line.
     pub matched: usize,
+    /// Of these, on a feature line's frequency but not claimed: carrier sidebands standing
+    /// without a found neighbour or carrier (docs/model.md §9.16).
+    #[serde(default)]
+    pub rejected: usize,
     /// Unmatched peaks: (Hz, amplitude relative to the largest peak in dB), strongest first.
     pub unmatched: Vec<(f64, f64)>,
     /// Energy shares of the simulated spectrum.
