@@ -263,21 +263,6 @@ pub fn match_with_evidence(
             }),
         }
     }
-    // A carrier family's sideband passes only if a line next to it (`k ± 1`) or its carrier
-    // (`k = 0`) matched a peak too, or is held by a cluster (the fault families' lines, whose
-    // beats reach far from their harmonics, pass on their frequency).
-    let line_hz = |family: Family, n: u32, k: i32| {
-        features
-            .lines
-            .iter()
-            .find(|l| l.family == family && l.n == n && l.k == k)
-            .map(|l| l.hz)
-    };
-    let in_cluster = |hz: f64| {
-        out.clusters
-            .iter()
-            .any(|c| c.members.iter().any(|l| (l.hz - hz).abs() <= 1e-9))
-    };
     let is_carrier_family = |f: Family| {
         matches!(
             f,
@@ -307,6 +292,21 @@ pub fn match_with_evidence(
         hz: c.measured_hz,
         amplitude: c.amplitude,
     }));
+    // A carrier family's sideband passes only if a line next to it (`k ± 1`) or its carrier
+    // (`k = 0`) matched a peak too, or is held by a cluster (the fault families' lines, whose
+    // beats reach far from their harmonics, pass on their frequency).
+    let line_hz = |family: Family, n: u32, k: i32| {
+        features
+            .lines
+            .iter()
+            .find(|l| l.family == family && l.n == n && l.k == k)
+            .map(|l| l.hz)
+    };
+    let in_cluster = |hz: f64| {
+        out.clusters
+            .iter()
+            .any(|c| c.members.iter().any(|l| (l.hz - hz).abs() <= 1e-9))
+    };
     let frequency_matched: Vec<f64> = out.matched.iter().map(|m| m.predicted_hz).collect();
     let is_carrier = |f: Family| {
         matches!(
