@@ -44,19 +44,20 @@ pub struct AnalyzeArgs {
     /// Nominal speed, rpm, near which to search with --estimate-speed.
     #[arg(long, value_name = "R", requires = "estimate_speed")]
     pub rpm_near: Option<f64>,
-    /// Matching tolerance, Hz (default: two bins of the record).
+    /// Matching tolerance, Hz (default: each peak's own, 4 standard deviations of its frequency
+    /// uncertainty; docs/model.md §9.16).
     #[arg(long, value_name = "HZ")]
     pub tolerance: Option<f64>,
     /// Highest order n of fn for the carriers (default: from the analysed band, the even order
-    /// that covers the highest detected peak, at least 10).
+    /// that covers the highest detected peak, at least 10, at most 20).
     #[arg(long, value_name = "N")]
     pub orders: Option<u32>,
     /// Sidebands ±k·fc around each carrier (6 covers the lines of the paper's drive).
     #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
     pub sidebands: u32,
     /// Print JSON: {"fn", "fc", "speed_estimated", "matched", "unmatched", "energy_share",
-    /// "amplitude_unit", "amplitude_convention"}, and "warnings" when there are any (also
-    /// printed on stderr).
+    /// "amplitude_unit", "amplitude_convention", "resolution"}, and "clusters", "rejected",
+    /// "coincidences", "warnings" when there are any (warnings also printed on stderr).
     #[arg(long)]
     pub json: bool,
     /// Print every matched peak (by frequency) and the ten strongest unmatched, instead of the
@@ -91,6 +92,7 @@ pub fn in_flags(file: &Path, e: AnalysisError) -> anyhow::Error {
         AnalysisError::Features(e) => anyhow!("--orders/--sidebands: {e}"),
         AnalysisError::FaultLines(e) => anyhow!("{e}"),
         AnalysisError::Signal(e) => anyhow!("{}: {e}", file.display()),
+        e @ AnalysisError::Unresolvable { .. } => anyhow!("{}: {e}", file.display()),
     }
 }
 
@@ -144,6 +146,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<()> {
     let report = &analysis.report;
     for w in &report.warnings {
         eprintln!("warning: {w}");
+    }
+    if let Some(line) = evidence_line(report) {
+        eprintln!("{line}");
     }
     let summary = summarize(
         report,
@@ -214,6 +219,41 @@ fn model_frequencies(file: &Path) -> Vec<NaturalFrequency> {
             )
         })
         .unwrap_or_default()
+}
+
+/// One line on how the matches were tested: the tolerance rule, the clusters, the matches
+/// without their family's neighbours (`None` for a fixed tolerance without clusters).
+pub fn evidence_line(r: &Report) -> Option<String> {
+    let sigmas = r.resolution.and_then(|x| x.match_sigmas)?;
+    let alone = r
+        .matched
+        .iter()
+        .filter(|m| {
+            m.evidence
+                .is_some_and(|e| e.neighbours_predicted > 0 && e.neighbours_found == 0)
+        })
+        .count();
+    let mut line = format!(
+        "matching: {} peaks within {sigmas} standard deviations of their frequency uncertainty \
+         ({alone} without any of their family's neighbouring lines)",
+        r.matched.len()
+    );
+    if !r.clusters.is_empty() {
+        line.push_str(&format!(
+            "; {} peaks are clusters of unresolved lines: {}",
+            r.clusters.len(),
+            r.clusters
+                .iter()
+                .take(3)
+                .map(|c| format!("{:.3} Hz = {}", c.measured_hz, c.name))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ));
+        if r.clusters.len() > 3 {
+            line.push_str("; ...");
+        }
+    }
+    Some(line)
 }
 
 /// The first line of both tables: the speed and the counts.

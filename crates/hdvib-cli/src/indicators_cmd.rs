@@ -77,6 +77,9 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
     // After the last step that can fail: a failure prints its one line only.
     run.report();
     report.amplitude_unit = signal.unit;
+    if let Some(note) = &report.unresolved {
+        eprintln!("warning: {note}");
+    }
     output::report(args.json, &report, table)
 }
 

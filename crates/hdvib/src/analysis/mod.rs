@@ -44,7 +44,9 @@ pub use envelope::{
 pub use indicators::{condition_indicators, sideband_ratios, IndicatorReport, SidebandRatio};
 
 pub use matching::{
-    energy_share, estimate_input_hz, match_peaks, EnergyShare, Match, Unmatched, MESH_BAND,
+    energy_share, estimate_input_hz, find_coincidences, input_sigma_hz, match_peaks,
+    match_with_evidence, Cluster, ClusterMember, Coincidence, Comb, EnergyShare, Evidence, Match,
+    Matching, Unmatched, MATCH_SIGMAS, MESH_BAND,
 };
 pub use orders::{
     analyze_orders, match_orders, order_lines, OrderAnalysis, OrderAnalysisOptions, OrderError,
@@ -60,7 +62,7 @@ use serde::{Deserialize, Serialize};
 use crate::features::{feature_lines, FeatureOptions, FeatureSet};
 use crate::kinematics::{FixedPart, Kinematics};
 use crate::signal::{
-    amplitude_spectrum, check_resolution, find_peaks, welch_amplitude, Detrend, Peak, PeakOptions,
+    amplitude_spectrum, find_peaks, required_samples, welch_amplitude, Detrend, Peak, PeakOptions,
     SignalError, Spectrum, WelchOptions, Window,
 };
 
@@ -110,10 +112,12 @@ pub struct AnalyzeOptions {
     pub speed: Speed,
     /// Window of the spectrum (default Hann).
     pub window: Window,
-    /// Matching tolerance, Hz (default `None`: two bins of the record).
+    /// Matching tolerance, Hz (default `None`: each peak's own, from its frequency uncertainty,
+    /// [`match_with_evidence`]; a number matches within it, [`match_peaks`]).
     pub tolerance_hz: Option<f64>,
     /// Highest order n of fn of the feature lines (default `None`: from the analysed band, the
-    /// even order that covers the highest detected peak, see [`orders_for_band`]).
+    /// even order that covers the highest detected peak, at most [`DEFAULT_MAX_ORDER`], see
+    /// [`orders_for_band`]).
     pub orders: Option<u32>,
     /// Sidebands `±k fc` around each carrier (default 6: the simulated spectra of the paper's
     /// drive hold lines to ±6 fc, from kfc(t)'s four orders and their feedback).
@@ -184,8 +188,13 @@ impl FaultFamilies {
 /// The default sidebands of [`AnalyzeOptions`].
 pub const DEFAULT_SIDEBANDS: u32 = 6;
 
+/// The most orders of fn an analysis searches by default (docs/model.md §9.16): the paper's
+/// spectra hold even orders to 14 (700 Hz at 3000 rpm, Sec. 4.2) and fall with the order; a
+/// peak further up is more likely anything else than a carrier (`--orders` widens it).
+pub const DEFAULT_MAX_ORDER: u32 = 20;
+
 /// The default highest order of an analysis: the even order `n` with `n fn` at or above the
-/// highest detected peak (meshing bands aside), at least 10, at most 200.
+/// highest detected peak (meshing bands aside), at least 10, at most [`DEFAULT_MAX_ORDER`].
 pub fn orders_for_band(peaks: &[Peak], input_hz: f64, mesh_hz: f64) -> u32 {
     let near_mesh = |f: f64| {
         let m = (f / mesh_hz).round();
@@ -196,7 +205,9 @@ pub fn orders_for_band(peaks: &[Peak], input_hz: f64, mesh_hz: f64) -> u32 {
         .filter(|p| !near_mesh(p.frequency))
         .map(|p| p.frequency)
         .fold(0.0, f64::max);
-    let n = (top / input_hz).ceil().clamp(10.0, 200.0) as u32;
+    let n = (top / input_hz)
+        .ceil()
+        .clamp(10.0, f64::from(DEFAULT_MAX_ORDER)) as u32;
     n + n % 2
 }
 
@@ -251,6 +262,14 @@ pub enum AnalysisError {
     /// The fault families would list too many lines.
     #[error(transparent)]
     FaultLines(#[from] crate::features::FaultLinesError),
+    /// The record resolves no line of the drive's families from another: not even the orders
+    /// of fn (the message says how long a record would, docs/model.md §9.16).
+    #[error("{message}")]
+    Unresolvable {
+        /// What the record resolves, and the record lengths that resolve the orders of fn and
+        /// every line.
+        message: String,
+    },
     /// The speed estimate found no carrier.
     #[error("no carrier found in the spectrum between {low_hz:.3} and {high_hz:.3} Hz")]
     NoCarrier {
@@ -282,12 +301,46 @@ pub struct Report {
     pub amplitude_unit: Option<String>,
     /// What the amplitudes are.
     pub amplitude_convention: String,
+    /// Peaks that hold several feature lines the record cannot resolve (each with its members;
+    /// its amplitude is their combination). Empty (and absent from the JSON) when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub clusters: Vec<Cluster>,
+    /// Peaks within the frequency tolerance of a sideband neither of whose neighbours was found
+    /// ([`Evidence::sideband_neighbour_found`]), with their evidence: not claimed, and in `unmatched` too.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rejected: Vec<Match>,
+    /// Matched peaks that are also harmonics of a comb of unmatched peaks (e.g. a 37 Hz
+    /// impact train whose 50th harmonic is 37 fn at 1850 Hz): the match holds by frequency, but
+    /// the peak may be the comb's ([`find_coincidences`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub coincidences: Vec<Coincidence>,
+    /// What the record resolves.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<Resolution>,
     /// What may be missing from `matched`, one sentence each, with what would fix it: e.g. a
     /// record long enough by the Rayleigh criterion but too short for the peak finder to keep
     /// two neighbouring lines apart ([`close_lines_warning`]). Empty (and absent from the JSON)
     /// when there is nothing to say.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+}
+
+/// What a record resolves ([`Report::resolution`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Resolution {
+    /// Its resolution, Hz: the window's main-lobe half-width in bins of the record (the
+    /// Rayleigh criterion, [`crate::signal::required_samples`]).
+    pub resolution_hz: f64,
+    /// Its length, s.
+    pub record_s: f64,
+    /// The record length that resolves every line (the fc sidebands), s.
+    pub full_resolution_s: f64,
+    /// Standard deviation of the input frequency, Hz (0 for a given speed; for an estimated one
+    /// from its carriers' uncertainties, [`input_sigma_hz`]).
+    pub input_sigma_hz: f64,
+    /// How many standard deviations a match may be off ([`MATCH_SIGMAS`]); `None` when a fixed
+    /// tolerance was given.
+    pub match_sigmas: Option<f64>,
 }
 
 /// What the amplitudes of a [`Report`] are.
@@ -340,7 +393,7 @@ fn matching_tolerance(tolerance_hz: Option<f64>, s: &Spectrum) -> Result<f64, An
 /// puts lines `spacing` Hz apart (the drive's fc or fo) fewer than 1.5 main-lobe half-widths
 /// apart ([`Window::main_lobe_half_width`], bins of `sample_rate / samples`), or `None`.
 ///
-/// [`check_resolution`] passes such a record (the Rayleigh criterion: each line on the other's
+/// [`crate::signal::check_resolution`] passes such a record (the Rayleigh criterion: each line on the other's
 /// first null), but its lines are not kept apart by [`find_peaks`]: two Hann lines of a record of
 /// whole periods 2 bins apart both spill into the bin between them (half of each line's
 /// amplitude, with its phase), so that bin holds `|a1 + a2| / 2`, and the smaller line stands
@@ -376,6 +429,21 @@ pub fn close_lines_warning(
     ))
 }
 
+/// The warning of a record shorter than full resolution needs ([`Resolution`]), with `clusters`
+/// peaks matched as clusters, for a drive of output frequency `output_hz`.
+pub fn short_record_warning(r: &Resolution, clusters: usize, output_hz: f64) -> String {
+    let brief = crate::error::brief;
+    format!(
+        "record of {} s resolves lines {} Hz apart: {clusters} peaks hold lines closer than that \
+         and are reported as clusters (their amplitude is the members' combination, not one \
+         line's); resolving every line (fc = {} Hz apart) needs a record of at least {} s",
+        brief(r.record_s),
+        brief(r.resolution_hz),
+        brief(output_hz),
+        brief(r.full_resolution_s),
+    )
+}
+
 /// Refuses tooth counts `(nf, nc)` unless `0 < nf < nc <= 10000`.
 fn check_teeth((nf, nc): (u32, u32)) -> Result<(), AnalysisError> {
     if nf == 0 || nc <= nf || nc > crate::limits::TEETH {
@@ -408,6 +476,7 @@ pub fn analyze(
     check_teeth(options.teeth)?;
     let s = spectrum_of(x, sample_rate, options.window, None)?;
     let peaks = find_peaks(&s, &PeakOptions::default());
+    let unit = Kinematics::new(nf, nc, options.fixed, 1.0);
     let input_hz = match options.speed {
         Speed::Rpm(rpm) => Kinematics::rpm_to_hz(positive_rpm("rpm", rpm)?),
         Speed::Estimate { near_rpm } => {
@@ -418,7 +487,6 @@ pub fn analyze(
                 }
                 None => (1.0, 200.0),
             };
-            let unit = Kinematics::new(nf, nc, options.fixed, 1.0);
             estimate_input_hz(
                 &s,
                 &peaks,
@@ -429,6 +497,17 @@ pub fn analyze(
             )
             .ok_or(AnalysisError::NoCarrier { low_hz, high_hz })?
         }
+    };
+    let input_sigma = match options.speed {
+        Speed::Rpm(_) => 0.0,
+        Speed::Estimate { .. } => input_sigma_hz(
+            &s,
+            &peaks,
+            unit.ratio,
+            unit.output_same_direction,
+            input_hz,
+            options.orders.unwrap_or(10),
+        ),
     };
     let k = Kinematics::new(nf, nc, options.fixed, input_hz);
     let features = options.features(&peaks, input_hz);
@@ -444,14 +523,56 @@ pub fn analyze(
         features,
         &options.faults.lines(input_hz),
         options.tolerance_hz,
+        input_sigma,
     )?;
     analysis.report.speed_estimated = matches!(options.speed, Speed::Estimate { .. });
+    if let Speed::Estimate { near_rpm: None } = options.speed {
+        if let Some(w) = octave_warning(&analysis, options, input_sigma) {
+            analysis.report.warnings.push(w);
+        }
+    }
     Ok(analysis)
+}
+
+/// The warning of a speed estimated over the whole range (no `near_rpm`) that twice its value
+/// explains the peaks as well: the carriers of fn at orders 2, 4, 8 are those of 2 fn at 1, 2, 4,
+/// and a carrier search cannot tell which (an odd order of 2 fn is an even one of fn). `None`
+/// when the matched amplitude at 2 fn is below 0.9 times that at fn, or 2 fn is above 200 Hz.
+fn octave_warning(a: &Analysis, options: &AnalyzeOptions, input_sigma: f64) -> Option<String> {
+    let f = a.report.input_hz;
+    let double = 2.0 * f;
+    if double > 200.0 {
+        return None;
+    }
+    let k = Kinematics::new(options.teeth.0, options.teeth.1, options.fixed, double);
+    let features = options.features(&a.peaks, double);
+    features.validate().ok()?;
+    let set = feature_lines(&k, features).with_lines(options.faults.lines(double));
+    let at_double = match_with_evidence(&a.peaks, &a.spectrum, &set, 2.0 * input_sigma);
+    let sum = |m: &[Match], c: &[Cluster]| {
+        m.iter().map(|m| m.amplitude).sum::<f64>() + c.iter().map(|c| c.amplitude).sum::<f64>()
+    };
+    let here = sum(&a.report.matched, &a.report.clusters);
+    let there = sum(&at_double.matched, &at_double.clusters);
+    (here > 0.0 && there >= 0.9 * here).then(|| {
+        format!(
+            "the estimated speed is ambiguous: fn = {} Hz and twice it, {} Hz, explain the peaks \
+             alike (matched amplitude {} and {}); --rpm-near (rpm_near) picks the nominal one",
+            crate::error::brief(f),
+            crate::error::brief(double),
+            crate::error::brief(here),
+            crate::error::brief(there),
+        )
+    })
 }
 
 /// Matches the `peaks` of spectrum `s` of a record of `samples` samples at `sample_rate` Hz
 /// (windowed by `window`) to the feature lines `features` of kinematics `k` and the faults'
-/// `fault_lines`; `tolerance_hz` defaults to two bins. Refuses a record too short to resolve fc.
+/// `fault_lines`: within `tolerance_hz` if given ([`match_peaks`]), else each peak as a test of
+/// its frequency uncertainty, with lines the record cannot resolve matched as clusters
+/// ([`match_with_evidence`]; `input_sigma_hz` is the standard deviation of `k.input_hz`, 0 for
+/// a given speed). Refuses a record that resolves no line of the drive from another
+/// ([`AnalysisError::Unresolvable`]: not even the orders of fn).
 #[allow(clippy::too_many_arguments)]
 pub fn analyze_spectrum(
     s: Spectrum,
@@ -463,16 +584,63 @@ pub fn analyze_spectrum(
     features: FeatureOptions,
     fault_lines: &[crate::features::FeatureLine],
     tolerance_hz: Option<f64>,
+    input_sigma_hz: f64,
 ) -> Result<Analysis, AnalysisError> {
-    // The fc sidebands must be resolvable.
-    check_resolution(samples, sample_rate, window, k.output_hz)?;
-    let warnings = close_lines_warning(samples, sample_rate, window, k.output_hz)
+    let full = required_samples(window, sample_rate, k.output_hz)?;
+    let resolution = Resolution {
+        resolution_hz: window.main_lobe_half_width() * sample_rate / samples as f64,
+        record_s: samples as f64 / sample_rate,
+        full_resolution_s: full as f64 / sample_rate,
+        input_sigma_hz,
+        match_sigmas: tolerance_hz.is_none().then_some(MATCH_SIGMAS),
+    };
+    let orders = required_samples(window, sample_rate, k.input_hz)?;
+    if samples < orders {
+        let brief = crate::error::brief;
+        return Err(AnalysisError::Unresolvable {
+            message: format!(
+                "record of {samples} samples ({} s) resolves only lines {} Hz apart, not even the \
+                 orders of fn = {} Hz: no line of the drive can be told from another; a record \
+                 of at least {} s resolves the orders of fn, {} s every line (fc = {} Hz \
+                 apart); `hdvib spectrum` shows what this one holds",
+                brief(resolution.record_s),
+                brief(resolution.resolution_hz),
+                brief(k.input_hz),
+                brief(orders as f64 / sample_rate),
+                brief(resolution.full_resolution_s),
+                brief(k.output_hz),
+            ),
+        });
+    }
+    // Below full resolution the short-record warning (below) says it all.
+    let mut warnings: Vec<String> = close_lines_warning(samples, sample_rate, window, k.output_hz)
+        .filter(|_| samples >= full)
         .into_iter()
         .collect();
     let feature_options = features;
     let features = feature_lines(k, features).with_lines(fault_lines.to_vec());
     let tolerance = matching_tolerance(tolerance_hz, &s)?;
-    let (matched, unmatched) = match_peaks(&peaks, &features, tolerance);
+    let (matched, clusters, rejected, unmatched) = match tolerance_hz {
+        Some(_) => {
+            let (m, u) = match_peaks(&peaks, &features, tolerance);
+            (m, Vec::new(), Vec::new(), u)
+        }
+        None => {
+            let m = match_with_evidence(&peaks, &s, &features, input_sigma_hz);
+            (m.matched, m.clusters, m.rejected, m.unmatched)
+        }
+    };
+    let coincidences = match tolerance_hz {
+        Some(_) => Vec::new(),
+        None => find_coincidences(&matched, &unmatched),
+    };
+    if samples < full {
+        warnings.push(short_record_warning(
+            &resolution,
+            clusters.len(),
+            k.output_hz,
+        ));
+    }
     let report = Report {
         input_hz: k.input_hz,
         output_hz: k.output_hz,
@@ -482,6 +650,10 @@ pub fn analyze_spectrum(
         energy_share: energy_share(&s, &features, tolerance),
         amplitude_unit: None,
         amplitude_convention: AMPLITUDE_CONVENTION.to_string(),
+        coincidences,
+        clusters,
+        rejected,
+        resolution: Some(resolution),
         warnings,
     };
     Ok(Analysis {

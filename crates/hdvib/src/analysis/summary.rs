@@ -383,6 +383,7 @@ mod tests {
             predicted_hz: hz,
             measured_hz: hz,
             amplitude,
+            evidence: None,
         }
     }
 
@@ -405,6 +406,10 @@ mod tests {
             energy_share: EnergyShare::default(),
             amplitude_unit: None,
             amplitude_convention: String::new(),
+            clusters: Vec::new(),
+            rejected: Vec::new(),
+            coincidences: Vec::new(),
+            resolution: None,
             warnings: Vec::new(),
         }
     }

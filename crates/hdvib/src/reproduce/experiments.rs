@@ -88,6 +88,7 @@ pub(super) fn experiment(
         },
         &[],
         None,
+        0.0,
     )
     .map_err(|e| fail(&e))?;
 
@@ -210,6 +211,7 @@ pub(super) fn experiment(
         balance_s,
         peaks: analysis.peaks.len(),
         matched: analysis.report.matched.len(),
+        rejected: analysis.report.rejected.len(),
         unmatched: analysis
             .report
             .unmatched

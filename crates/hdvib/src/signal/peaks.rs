@@ -519,3 +519,131 @@ pub fn refine_peak(spectrum: &Spectrum, index: usize, refinement: Refinement) ->
         }
     }
 }
+
+/// The standard deviation, Hz, of a refined peak's frequency that the noise under it causes, per
+/// unit of its floor-to-amplitude ratio: `σ_f = frequency_sigma_factor(s) · floor / amplitude`
+/// (docs/model.md §9.16).
+///
+/// A sinusoid of amplitude `A` in white noise of standard deviation `σ` per sample, analysed
+/// with window `w` over `N` samples (times `t_k` from the window's centre), puts the maximum of
+/// the windowed spectrum at an error of standard deviation
+/// `σ_ω = √2 σ √(Σ w_k² t_k²) / (A Σ w_k t_k²)` rad/sample (the Cramér–Rao bound
+/// `√(24 σ² / (A² N³))` for the rectangular window); the median of the amplitude spectrum of
+/// such noise (the floor of [`find_peaks`]) is `2 σ √(ln 2 Σ w²) / Σ w`. This is their product
+/// over `floor`, `σ_ω / (2π) · sample_rate` per `σ`, times the refinement's efficiency penalty
+/// ([`refinement_penalty`]): the three-bin refinement of [`find_peaks`] spreads more than the
+/// maximum of the windowed spectrum when a line is near a bin. 0 for a spectrum of fewer than 2
+/// samples.
+pub fn frequency_sigma_factor(spectrum: &Spectrum) -> f64 {
+    let n = spectrum.record_length;
+    if n < 2 {
+        return 0.0;
+    }
+    let w = spectrum.window.coefficients(n);
+    let sum: f64 = w.iter().sum();
+    let centre = w.iter().enumerate().map(|(k, v)| k as f64 * v).sum::<f64>() / sum;
+    let (mut sum_sq, mut sum_sq_t2, mut sum_t2) = (0.0, 0.0, 0.0);
+    for (k, v) in w.iter().enumerate() {
+        let t2 = (k as f64 - centre).powi(2);
+        sum_sq += v * v;
+        sum_sq_t2 += v * v * t2;
+        sum_t2 += v * t2;
+    }
+    // σ per unit floor, then σ_ω per unit σ and amplitude.
+    let sigma_per_floor = sum / (2.0 * (std::f64::consts::LN_2 * sum_sq).sqrt());
+    let omega_per_sigma = std::f64::consts::SQRT_2 * sum_sq_t2.sqrt() / sum_t2;
+    // Flat top's main lobe is flat by design (Σ w t² < 0): its magnitude is used, which
+    // overstates the spread (docs/model.md §9.16).
+    refinement_penalty(spectrum.window)
+        * sigma_per_floor
+        * omega_per_sigma.abs()
+        * spectrum.sample_rate
+        / std::f64::consts::TAU
+}
+
+/// How much more the refined frequency of [`find_peaks`] ([`Refinement::WindowKernel`]) spreads
+/// than the maximum of the windowed spectrum, at worst over the line's offset from the bins:
+/// the largest ratio measured by Monte Carlo (`tests/peak_uncertainty.rs`, 400 draws at
+/// offsets 0, 0.1, 0.25, 0.4, 0.5 bin), rounded up: a line on a bin is refined from neighbours
+/// that hold little of it (for the rectangular window, none).
+pub fn refinement_penalty(window: super::Window) -> f64 {
+    use super::Window;
+    match window {
+        Window::Rectangular => 7.5,
+        Window::Hann => 1.4,
+        Window::Hamming => 1.6,
+        Window::BlackmanHarris => 1.3,
+        Window::FlatTop => 1.0,
+    }
+}
+
+/// How much wider than one line a peak must be to be flagged as holding several
+/// ([`wider_than_one_line`]): 1.1 times.
+pub const MERGED_WIDTH_RATIO: f64 = 1.1;
+
+/// The full width, in bins of the record, at which the peak `p` of `spectrum` falls to half its
+/// refined amplitude (−6 dB) on both sides, the crossing interpolated linearly between grid
+/// points; `None` if a side reaches the end of the spectrum first or the half-amplitude level is
+/// within twice the floor.
+pub fn peak_width_bins(spectrum: &Spectrum, p: &Peak) -> Option<f64> {
+    let a = &spectrum.amplitude;
+    let readable = 0.5 * p.amplitude > 2.0 * p.floor;
+    if !readable || p.index >= a.len() {
+        return None;
+    }
+    half_width_on_grid(a.len(), p.index, 0.5 * p.amplitude, |j| a[j])
+        .map(|w| w * spectrum.step_in_bins())
+}
+
+/// The grid distance, in grid steps, between the two crossings of `half` on each side of
+/// `index` by `value` over `0..len`, interpolated linearly.
+fn half_width_on_grid(
+    len: usize,
+    index: usize,
+    half: f64,
+    value: impl Fn(usize) -> f64,
+) -> Option<f64> {
+    let crossing = |step: isize| -> Option<f64> {
+        let mut j = index as isize;
+        loop {
+            let next = j + step;
+            if next < 0 || next as usize >= len {
+                return None;
+            }
+            let (hi, lo) = (value(j as usize), value(next as usize));
+            if lo < half {
+                let t = (hi - half) / (hi - lo);
+                return Some((j as f64 + step as f64 * t - index as f64).abs());
+            }
+            j = next;
+        }
+    };
+    Some(crossing(-1)? + crossing(1)?)
+}
+
+/// The width [`peak_width_bins`] reads for one line of `spectrum`'s window at the refined
+/// frequency and amplitude of `p`, on the same grid: the window's exact response
+/// ([`crate::signal::Window::relative_response`]) sampled where the grid samples the line.
+pub fn line_width_bins(spectrum: &Spectrum, p: &Peak) -> Option<f64> {
+    let (n, bin) = (spectrum.record_length, spectrum.bin_width());
+    let model = |j: usize| {
+        p.amplitude
+            * spectrum
+                .window
+                .relative_response(n, (spectrum.frequency(j) - p.frequency) / bin)
+    };
+    half_width_on_grid(spectrum.len(), p.index, 0.5 * p.amplitude, model)
+        .map(|w| w * spectrum.step_in_bins())
+}
+
+/// Whether the peak `p` of `spectrum` is wider at half amplitude than [`MERGED_WIDTH_RATIO`]
+/// times one line of its window at the same place on the grid ([`peak_width_bins`],
+/// [`line_width_bins`]): a peak of lines the record does not resolve (e.g. 99.505 and 100 Hz
+/// on 2.02 s, read as one at 99.73 Hz, 2.34 bins wide where one line is 2.0). `false` where the
+/// width cannot be read.
+pub fn wider_than_one_line(spectrum: &Spectrum, p: &Peak) -> bool {
+    match (peak_width_bins(spectrum, p), line_width_bins(spectrum, p)) {
+        (Some(w), Some(one)) => w > MERGED_WIDTH_RATIO * one,
+        _ => false,
+    }
+}
