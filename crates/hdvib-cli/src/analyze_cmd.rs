@@ -6,7 +6,7 @@ use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use hdvib::analysis::{
     analyze, natural_frequencies, summarize, Analysis, AnalysisError, AnalyzeOptions, Match,
-    NaturalFrequency, Report, Speed, Summary, SummaryOptions, Unmatched,
+    NaturalFrequency, Report, Speed, Summary, SummaryOptions, Unmatched, CLOSE_LINES_FACTOR,
 };
 use hdvib::features::Family;
 use hdvib_io::manifest::{file, Manifest};
@@ -315,6 +315,27 @@ fn summary_table(r: &Report, s: &Summary) -> String {
             s.strongest.len()
         );
         hz_match_table(&mut t, unit, &s.strongest, &[]);
+    }
+    if !r.clusters.is_empty() {
+        let mut clusters: Vec<&hdvib::analysis::Cluster> = r.clusters.iter().collect();
+        clusters.sort_by(|a, b| b.amplitude.total_cmp(&a.amplitude));
+        let shown = clusters.len().min(10);
+        let _ = writeln!(
+            t,
+            "{} peaks hold lines the record cannot resolve ({} Hz apart or less; the amplitude is \
+             their combination); the {shown} strongest:",
+            clusters.len(),
+            hdvib::error::brief(CLOSE_LINES_FACTOR * clusters[0].resolution_hz)
+        );
+        let amplitude = format!("amplitude{in_unit}");
+        let _ = writeln!(t, "{:>13} {amplitude:>18}  lines", "measured Hz");
+        for c in &clusters[..shown] {
+            let _ = writeln!(
+                t,
+                "{:>13.4} {:>18.4e}  {}",
+                c.measured_hz, c.amplitude, c.name
+            );
+        }
     }
     if s.strong_unmatched_count > 0 {
         let _ = writeln!(

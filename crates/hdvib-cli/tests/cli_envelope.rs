@@ -299,11 +299,12 @@ fn an_analysis_of_a_clipped_sensor_record_says_so_on_stderr() {
     let indicators = |dir: &Path, channel: &str| {
         hdvib(&["indicators", dir.to_str().unwrap(), "--channel", channel])
     };
-    // Its stderr but the note that this short record cannot resolve the run's drive.
+    // Its stderr but the note of what was taken from run.json and the warning that this short
+    // record cannot resolve the drive's sidebands.
     let others = |o: &std::process::Output| -> String {
         stderr(o)
             .lines()
-            .filter(|l| !l.starts_with("note: the drive of "))
+            .filter(|l| !l.starts_with("note: from ") && !l.starts_with("warning: record of "))
             .map(|l| format!("{l}\n"))
             .collect()
     };

@@ -337,8 +337,9 @@ fn analysis_commands_take_the_drive_from_run_json() {
         "--rpm NaN: must be",
     );
 
-    // A run too short for its drive's lines: indicators (and envelope) go on without them, and
-    // say so; asked for by a flag, the drive is an error.
+    // A run too short to resolve its drive's sidebands: indicators analyse it at the resolution
+    // it has (the carriers merged with their sidebands get no ratio) and say what it cannot
+    // resolve, with the drive from run.json as with the flags.
     let short = tmp.path().join("short");
     let o = hdvib(&[
         "simulate",
@@ -358,17 +359,26 @@ fn analysis_commands_take_the_drive_from_run_json() {
         v["sideband_ratios"].as_array().unwrap().is_empty(),
         "{plain}"
     );
-    assert_eq!(note.lines().count(), 1, "{note}");
     assert!(
-        note.contains(
-            "(--teeth 200,202, --fixed flexspline, --rpm 3000) is not matched: record of"
-        ),
+        v["unresolved"].as_str().unwrap().contains("4.04 s"),
+        "{plain}"
+    );
+    assert_eq!(note.lines().count(), 2, "{note}");
+    assert!(
+        note.contains("--teeth 200,202, --fixed flexspline, --rpm 3000 (flags override)")
+            && note.contains("cannot resolve the sidebands"),
         "{note}"
     );
-    assert_one_line_error(
-        &hdvib(&["indicators", s, "--rpm", "3000"]),
-        "cannot resolve lines",
-    );
+    let (flagged, _) = json(&[
+        "indicators",
+        s,
+        "--json",
+        "--teeth",
+        "200,202",
+        "--rpm",
+        "3000",
+    ]);
+    assert_eq!(flagged, plain);
 
     // A file that is no run: the flags are needed, and the error says why.
     let npy = tmp.path().join("x.npy");

@@ -83,6 +83,8 @@ fn run(file: &Path) -> (tempfile::TempDir, Vec<(String, String)>) {
         std::env::var("PATH").unwrap_or_default()
     );
     let tmp = tempfile::tempdir().unwrap();
+    // The documentation's commands run from the repository, whose examples they may name.
+    std::os::unix::fs::symlink(root().join("examples"), tmp.path().join("examples")).unwrap();
     let mut outputs = Vec::new();
     for line in commands(file) {
         assert!(
@@ -143,6 +145,17 @@ fn the_readme_runs_as_written() {
         text.contains("\ncargo test --release "),
         "the README lost its test command"
     );
+    // The script the README shows is the one its tour runs.
+    let shown = text
+        .split("```python\n")
+        .filter_map(|b| b.split("```").next())
+        .find(|b| b.contains("f.write(\"time,acc"))
+        .expect("the README shows the script that writes a record of one's own");
+    let script = std::fs::read_to_string(root().join("examples/own_record.py")).unwrap();
+    assert!(
+        script.contains(shown),
+        "examples/own_record.py is not what the README shows"
+    );
     let lines = commands(&readme);
     assert!(
         lines.len() >= 8,
@@ -168,6 +181,39 @@ fn the_readme_runs_as_written() {
     assert!(
         estimate.starts_with("fn = 50.00000 Hz (estimated)"),
         "{estimate}"
+    );
+    // The record of one's own (2 s): 50 Hz matched as fn's first order, the peaks at 100 and
+    // 200 Hz clusters of the carrier lines they hold, no line of the 37 Hz comb named, and
+    // short; its envelope's strongest line is the comb's 37 Hz, matched to nothing.
+    let output = |command: &str| {
+        &outputs
+            .iter()
+            .find(|(line, _)| line.starts_with(command))
+            .unwrap_or_else(|| panic!("the README runs `{command}`"))
+            .1
+    };
+    let own = output("hdvib analyze out/readme/own.csv");
+    assert!(own.lines().count() < 40, "{own}");
+    assert!(own.contains("; 1 peaks matched,"), "{own}");
+    assert!(own.contains("odd(1): "), "{own}");
+    for cluster in ["100.1", "199.9"] {
+        assert!(
+            own.lines()
+                .any(|l| l.trim_start().starts_with(cluster) && l.contains("C0 ")),
+            "no cluster at {cluster} Hz: {own}"
+        );
+    }
+    let envelope = output("hdvib envelope out/readme/own.csv");
+    let top: Vec<&str> = envelope
+        .lines()
+        .nth(2)
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert_eq!(top[0], "-", "{envelope}");
+    assert!(
+        (top[1].parse::<f64>().unwrap() - 37.0).abs() < 0.05,
+        "{envelope}"
     );
 }
 

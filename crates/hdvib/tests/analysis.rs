@@ -76,3 +76,60 @@ fn simulated_exp1_shows_the_carriers_and_no_mesh_line() {
     let est = estimate_input_hz(&s, &peaks, 101.0, true, (48.0, 52.0), 10).unwrap();
     assert!((est - 50.0).abs() < 1e-4, "estimated fn {est}");
 }
+
+#[test]
+fn at_full_resolution_merged_carrier_peaks_are_clusters_not_unmatched() {
+    // Two periods (4.04 s, Hann): the record resolves fc by the Rayleigh criterion, but lines
+    // 0.495 Hz apart are only 2 bins apart, closer than the peak finder keeps apart (1.5
+    // main-lobe half-widths). C−(2) at 99.505 Hz and C0(2) at 100 Hz merge into one peak between
+    // them, 0.05 Hz from C−(2): more than its frequency tolerance, so it was left unmatched, the
+    // record's strongest drive line. It is their cluster; every strong peak below 320 Hz is a
+    // match or a cluster.
+    use hdvib::analysis::{analyze, AnalyzeOptions, Speed};
+    let mut c = Preset::Exp1.config();
+    c.simulation.periods = 2;
+    let r = Model::new(&c)
+        .unwrap()
+        .simulate(
+            &SimOptions::from(&c.simulation),
+            &Channel::parse_list("yf.acc").unwrap(),
+            &mut no_progress,
+        )
+        .unwrap();
+    let x = r.channel("yf.acc").unwrap();
+    let a = analyze(
+        x,
+        r.plan.sample_rate,
+        &AnalyzeOptions::new((200, 202), Speed::Rpm(3000.0)),
+    )
+    .unwrap();
+    let report = &a.report;
+    let strongest = report
+        .matched
+        .iter()
+        .map(|m| m.amplitude)
+        .chain(report.clusters.iter().map(|c| c.amplitude))
+        .chain(report.unmatched.iter().map(|u| u.amplitude))
+        .fold(0.0, f64::max);
+    let strong_unmatched: Vec<_> = report
+        .unmatched
+        .iter()
+        .filter(|u| u.hz < 320.0 && u.amplitude > 0.1 * strongest)
+        .collect();
+    assert!(strong_unmatched.is_empty(), "{strong_unmatched:?}");
+    let merged = report
+        .clusters
+        .iter()
+        .find(|c| (c.measured_hz - 99.75).abs() < 0.25)
+        .unwrap_or_else(|| panic!("no cluster at 100 Hz: {:?}", report.clusters));
+    let has = |family: Family, hz: f64| {
+        merged
+            .members
+            .iter()
+            .any(|m| m.family == family && (m.hz - hz).abs() < 1e-6)
+    };
+    assert!(
+        has(Family::CarrierMinus, 99.5049504950495) && has(Family::CarrierInput, 100.0),
+        "{merged:?}"
+    );
+}

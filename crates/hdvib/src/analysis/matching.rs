@@ -4,6 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::CLOSE_LINES_FACTOR;
+
 use crate::features::{Family, FeatureSet};
 use crate::signal::{Peak, Spectrum};
 
@@ -170,6 +172,8 @@ pub fn match_with_evidence(
         &lines[from..to]
     };
     let mut out = Matching::default();
+    // The clusters that are a merger of two lines the peak finder could not keep apart.
+    let mut mergers: Vec<usize> = Vec::new();
     for (i, p) in peaks.iter().enumerate() {
         let sigma_peak = if p.amplitude > 0.0 {
             factor * p.floor / p.amplitude
@@ -262,6 +266,48 @@ pub fn match_with_evidence(
                     });
                     continue;
                 }
+                // A peak between two lines that the peak finder cannot keep apart (closer than
+                // CLOSE_LINES_FACTOR main-lobe half-widths, docs/model.md §9.16) and that holds
+                // neither at its frequency is their merger: a cluster of the two.
+                let other = within(
+                    l.hz.min(p.frequency) - CLOSE_LINES_FACTOR * resolution,
+                    l.hz.max(p.frequency) + CLOSE_LINES_FACTOR * resolution,
+                )
+                .iter()
+                .copied()
+                .filter(|o| (o.hz - l.hz).abs() <= CLOSE_LINES_FACTOR * resolution)
+                .filter(|o| (o.hz - p.frequency).signum() == -(l.hz - p.frequency).signum())
+                .filter(|o| {
+                    !peaks
+                        .iter()
+                        .any(|q| (q.frequency - o.hz).abs() <= 0.5 * bin)
+                })
+                .min_by(|a, b| {
+                    (a.hz - p.frequency)
+                        .abs()
+                        .total_cmp(&(b.hz - p.frequency).abs())
+                });
+                if let Some(o) = other {
+                    mergers.push(out.clusters.len());
+                    let pair = if o.hz < l.hz { [o, l] } else { [l, o] };
+                    out.clusters.push(Cluster {
+                        name: cluster_name(&pair),
+                        members: pair
+                            .iter()
+                            .map(|l| ClusterMember {
+                                family: l.family,
+                                n: l.n,
+                                k: l.k,
+                                m: l.m,
+                                hz: l.hz,
+                            })
+                            .collect(),
+                        resolution_hz: resolution,
+                        measured_hz: p.frequency,
+                        amplitude: p.amplitude,
+                    });
+                    continue;
+                }
                 out.unmatched.push(Unmatched {
                     hz: p.frequency,
                     amplitude: p.amplitude,
@@ -272,6 +318,26 @@ pub fn match_with_evidence(
                 amplitude: p.amplitude,
             }),
         }
+    }
+    // A merger sits between two lines at neither's frequency, as a peak of a comb among them
+    // does: one on a harmonic of a comb of the unmatched peaks is the comb's, not a merger.
+    if let Some(comb) = strongest_comb(&out.unmatched) {
+        let on_comb = |hz: f64| {
+            let harmonic = (hz / comb.hz).round();
+            harmonic >= 1.0 && (hz - harmonic * comb.hz).abs() <= 0.005 * comb.hz
+        };
+        let mut index = 0;
+        out.clusters.retain(|c| {
+            let keep = !(mergers.contains(&index) && on_comb(c.measured_hz));
+            if !keep {
+                out.unmatched.push(Unmatched {
+                    hz: c.measured_hz,
+                    amplitude: c.amplitude,
+                });
+            }
+            index += 1;
+            keep
+        });
     }
     let is_carrier_family = |f: Family| {
         matches!(
@@ -436,7 +502,28 @@ pub struct Coincidence {
 /// within its own tolerance (its [`Evidence::tolerance_hz`]) of one of the comb's harmonics is
 /// a coincidence: the drive line and the comb's harmonic share its frequency.
 pub fn find_coincidences(matched: &[Match], unmatched: &[Unmatched]) -> Vec<Coincidence> {
-    // A tolerance for the unmatched peaks: the median of the matched ones', or 1e-3 relative.
+    let Some(comb) = strongest_comb(unmatched) else {
+        return Vec::new();
+    };
+    matched
+        .iter()
+        .filter_map(|m| {
+            let harmonic = (m.measured_hz / comb.hz).round();
+            let tolerance = m.evidence.map_or(0.0, |e| e.tolerance_hz) + 0.005 * comb.hz;
+            (harmonic >= 1.0 && (m.measured_hz - harmonic * comb.hz).abs() <= tolerance).then(
+                || Coincidence {
+                    hz: m.measured_hz,
+                    line: format!("{} {} {}", m.family.name(), m.n, m.k),
+                    comb,
+                    harmonic: harmonic as u32,
+                },
+            )
+        })
+        .collect()
+}
+
+/// The comb of `unmatched` peaks with the most members, if any ([`find_coincidences`]).
+fn strongest_comb(unmatched: &[Unmatched]) -> Option<Comb> {
     let mut strong: Vec<&Unmatched> = unmatched.iter().take(40).collect();
     strong.sort_by(|a, b| a.hz.total_cmp(&b.hz));
     let mut best: Option<Comb> = None;
@@ -463,24 +550,7 @@ pub fn find_coincidences(matched: &[Match], unmatched: &[Unmatched]) -> Vec<Coin
             });
         }
     }
-    let Some(comb) = best else {
-        return Vec::new();
-    };
-    matched
-        .iter()
-        .filter_map(|m| {
-            let harmonic = (m.measured_hz / comb.hz).round();
-            let tolerance = m.evidence.map_or(0.0, |e| e.tolerance_hz) + 0.005 * comb.hz;
-            (harmonic >= 1.0 && (m.measured_hz - harmonic * comb.hz).abs() <= tolerance).then(
-                || Coincidence {
-                    hz: m.measured_hz,
-                    line: format!("{} {} {}", m.family.name(), m.n, m.k),
-                    comb,
-                    harmonic: harmonic as u32,
-                },
-            )
-        })
-        .collect()
+    best
 }
 
 /// The name of a cluster of `lines` (in increasing frequency): each family and order with the

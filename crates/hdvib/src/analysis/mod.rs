@@ -389,8 +389,13 @@ fn matching_tolerance(tolerance_hz: Option<f64>, s: &Spectrum) -> Result<f64, An
     Ok(tolerance)
 }
 
+/// Lines closer than this many main-lobe half-widths of the window are not kept apart by
+/// [`find_peaks`] ([`close_lines_warning`] says why): 1.5. A peak between two such lines that
+/// matches neither is their merger, a [`Cluster`] ([`match_with_evidence`]).
+pub const CLOSE_LINES_FACTOR: f64 = 1.5;
+
 /// The warning of a record of `samples` samples at `sample_rate` Hz, windowed by `window`, that
-/// puts lines `spacing` Hz apart (the drive's fc or fo) fewer than 1.5 main-lobe half-widths
+/// puts lines `spacing` Hz apart (the drive's fc or fo) fewer than [`CLOSE_LINES_FACTOR`] main-lobe half-widths
 /// apart ([`Window::main_lobe_half_width`], bins of `sample_rate / samples`), or `None`.
 ///
 /// [`crate::signal::check_resolution`] passes such a record (the Rayleigh criterion: each line on the other's
@@ -409,7 +414,7 @@ pub fn close_lines_warning(
 ) -> Option<String> {
     let half_width = window.main_lobe_half_width();
     let bins = spacing * samples as f64 / sample_rate;
-    let needed_bins = 1.5 * half_width;
+    let needed_bins = CLOSE_LINES_FACTOR * half_width;
     // A record of exactly 1.5 half-widths (3 response periods, Hann) passes despite rounding.
     if !(bins.is_finite() && bins < needed_bins * (1.0 - 1e-9)) {
         return None;
