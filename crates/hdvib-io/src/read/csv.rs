@@ -76,8 +76,18 @@ fn last_digit(text: &str) -> Option<i32> {
     exponent.checked_sub(i32::try_from(decimals).ok()?)
 }
 
+/// Whether a column named `name` is the time in seconds: `time` or `t`, bare or with the unit
+/// `s` as a suffix (`time_s`, `t_s`, `time [s]`, `time (s)`; any case). A time in another unit
+/// (`time_ms`) is not, since its rate would be read a thousand times off.
 fn is_time(name: &str) -> bool {
-    name.eq_ignore_ascii_case("time") || name.eq_ignore_ascii_case("t")
+    let lower = name.to_ascii_lowercase();
+    let base = ["time", "t"];
+    let in_seconds = |rest: &str| {
+        let rest = rest.trim();
+        rest.is_empty() || matches!(rest, "_s" | "[s]" | "(s)" | "/s" | "/ s")
+    };
+    base.iter()
+        .any(|b| lower.strip_prefix(b).is_some_and(in_seconds))
 }
 
 pub(super) fn csv_column(path: &Path, channel: Option<&str>, want_time: bool) -> Result<CsvColumn> {
@@ -207,7 +217,10 @@ fn csv_number(
 fn csv_rate(path: &Path, time: Option<&TimeColumn>) -> Result<(f64, Option<String>)> {
     let shown = path.display();
     let Some(t) = time else {
-        fail!("{shown}: no sample rate: the CSV has no time (or t) column; pass --fs HZ");
+        fail!(
+            "{shown}: no sample rate: the CSV has no time column (time, t or time_s, in seconds); \
+             pass --fs HZ"
+        );
     };
     let (name, v) = (&t.name, &t.values);
     if let Some(k) = v.iter().position(|x| !x.is_finite()) {
@@ -445,6 +458,25 @@ mod tests {
             assert!(s.notes.is_empty(), "{:?}", s.notes);
         }
         assert!(read("with_time.csv", None, None).unwrap().notes.is_empty());
+    }
+
+    /// A time column named with its unit, seconds, gives the rate (`time_s`, `t [s]`, `Time (s)`);
+    /// one in another unit (`time_ms`) is a value column, and the rate must be given.
+    #[test]
+    fn csv_time_named_with_its_unit_in_seconds() {
+        for name in ["time_s", "t [s]", "Time (s)", "T", "t/s"] {
+            let text = rounded_times(1000.0, 100, 17).replacen("time", name, 1);
+            let (_d, p) = temp_file("named.csv", text.as_bytes());
+            let s = read_signal(&p, None, None).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.sample_rate, 1000.0, "{name}");
+            assert_eq!(s.channel, "v", "{name}");
+        }
+        for name in ["time_ms", "timestamp", "tension"] {
+            let text = rounded_times(1000.0, 100, 17).replacen("time", name, 1);
+            let (_d, p) = temp_file("other.csv", text.as_bytes());
+            let e = read_signal(&p, None, None).unwrap_err().to_string();
+            assert_has(&e, &["no time column", "time_s", "--fs"]);
+        }
     }
 
     /// A column uneven by more than its printing explains is still refused: a sample missing,
