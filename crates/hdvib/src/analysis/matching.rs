@@ -212,22 +212,7 @@ pub fn match_with_evidence(
         let reach = 0.5 * resolution + reach_tol;
         let near = within(p.frequency - reach, p.frequency + reach);
         if near.len() >= 2 {
-            out.clusters.push(Cluster {
-                name: cluster_name(near),
-                members: near
-                    .iter()
-                    .map(|l| ClusterMember {
-                        family: l.family,
-                        n: l.n,
-                        k: l.k,
-                        m: l.m,
-                        hz: l.hz,
-                    })
-                    .collect(),
-                resolution_hz: resolution,
-                measured_hz: p.frequency,
-                amplitude: p.amplitude,
-            });
+            out.clusters.push(cluster_of(near, resolution, p));
             continue;
         }
         let nearest = near.first().copied().or_else(|| {
@@ -290,22 +275,7 @@ pub fn match_with_evidence(
                 if let Some(o) = other {
                     mergers.push(out.clusters.len());
                     let pair = if o.hz < l.hz { [o, l] } else { [l, o] };
-                    out.clusters.push(Cluster {
-                        name: cluster_name(&pair),
-                        members: pair
-                            .iter()
-                            .map(|l| ClusterMember {
-                                family: l.family,
-                                n: l.n,
-                                k: l.k,
-                                m: l.m,
-                                hz: l.hz,
-                            })
-                            .collect(),
-                        resolution_hz: resolution,
-                        measured_hz: p.frequency,
-                        amplitude: p.amplitude,
-                    });
+                    out.clusters.push(cluster_of(&pair, resolution, p));
                     continue;
                 }
                 out.unmatched.push(Unmatched {
@@ -384,18 +354,12 @@ pub fn match_with_evidence(
             .any(|c| c.members.iter().any(|l| (l.hz - hz).abs() <= 1e-9))
     };
     let frequency_matched: Vec<f64> = out.matched.iter().map(|m| m.predicted_hz).collect();
-    let is_carrier = |f: Family| {
-        matches!(
-            f,
-            Family::CarrierInput | Family::CarrierMinus | Family::CarrierPlus
-        )
-    };
     let passing: Vec<bool> = out
         .matched
         .iter()
         .map(|m| {
             m.k == 0
-                || !is_carrier(m.family)
+                || !is_carrier_family(m.family)
                 || [m.k - 1, m.k + 1, 0]
                     .into_iter()
                     .filter_map(|k| line_hz(m.family, m.n, k))
@@ -551,6 +515,27 @@ fn strongest_comb(unmatched: &[Unmatched]) -> Option<Comb> {
         }
     }
     best
+}
+
+/// The cluster of the feature `lines` (in increasing frequency) that the peak `p` holds, at the
+/// record's `resolution` (Hz).
+fn cluster_of(lines: &[&crate::features::FeatureLine], resolution: f64, p: &Peak) -> Cluster {
+    Cluster {
+        name: cluster_name(lines),
+        members: lines
+            .iter()
+            .map(|l| ClusterMember {
+                family: l.family,
+                n: l.n,
+                k: l.k,
+                m: l.m,
+                hz: l.hz,
+            })
+            .collect(),
+        resolution_hz: resolution,
+        measured_hz: p.frequency,
+        amplitude: p.amplitude,
+    }
 }
 
 /// The name of a cluster of `lines` (in increasing frequency): each family and order with the
