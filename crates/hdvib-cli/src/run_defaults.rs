@@ -1,7 +1,7 @@
 //! What an hdvib run's `run.json` tells `analyze`, `envelope`, `indicators` and `orders` of the
 //! drive that made the analysed record: its teeth, its fixed part, its speed and its faults,
-//! used where the flags leave them out (a flag always wins). One line on stderr says what was
-//! taken from the run.
+//! used where the flags leave them out (a flag always wins). One line on stderr says which
+//! values came from the run.
 
 use std::path::{Path, PathBuf};
 
@@ -167,18 +167,18 @@ impl RunDefaults {
             .is_some_and(|r| r.channels.iter().any(|c| c == name))
     }
 
-    /// Records that `what` (e.g. `--angle-channel w.angle`) was taken from the run.
+    /// Records that `what` (e.g. `--angle-channel w.angle`) came from the run.
     pub fn took(&mut self, what: String) {
         self.taken.push(what);
     }
 
-    /// Records that the drive taken from the run is not matched after all, and why (e.g. the
+    /// Records that the drive read from the run is not matched after all, and why (e.g. the
     /// record is too short to resolve its lines).
     pub fn not_matched(&mut self, why: &str) {
         self.unused = Some(why.to_string());
     }
 
-    /// Prints, on one line on stderr, what was taken from the run (nothing if nothing was).
+    /// Prints, on one line on stderr, what came from the run (nothing if nothing did).
     pub fn report(&self) {
         if let (Some(r), false) = (&self.run, self.taken.is_empty()) {
             // In one order whichever command asked: the drive, then its speed, then its faults.

@@ -299,7 +299,7 @@ fn an_analysis_of_a_clipped_sensor_record_says_so_on_stderr() {
     let indicators = |dir: &Path, channel: &str| {
         hdvib(&["indicators", dir.to_str().unwrap(), "--channel", channel])
     };
-    // Its stderr but the note of what was taken from run.json and the warning that this short
+    // Its stderr but the note of what came from run.json and the warning that this short
     // record cannot resolve the drive's sidebands.
     let others = |o: &std::process::Output| -> String {
         stderr(o)

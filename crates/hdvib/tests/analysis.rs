@@ -4,23 +4,16 @@
 use hdvib::analysis::{energy_share, estimate_input_hz, match_peaks};
 use hdvib::features::{feature_lines, Family, FeatureOptions};
 use hdvib::signal::{amplitude_spectrum, find_peaks, Detrend, PeakOptions, Window};
-use hdvib::simulate::{no_progress, SimOptions};
-use hdvib::{Channel, Model, Preset};
+use hdvib::Preset;
+
+mod common;
 
 #[test]
 fn simulated_exp1_shows_the_carriers_and_no_mesh_line() {
     let c = Preset::Exp1.config();
     // The default 10 periods (20.2 s): fc sidebands are 10 bins apart, so each line is a peak.
-    let r = Model::new(&c)
-        .unwrap()
-        .simulate(
-            &SimOptions::from(&c.simulation),
-            &Channel::parse_list("yf.acc").unwrap(),
-            &mut no_progress,
-        )
-        .unwrap();
-    let x = r.channel("yf.acc").unwrap();
-    let fs = r.plan.sample_rate;
+    let (x, fs, _) = common::simulate_channel(&c, "yf.acc");
+    let x = &x[..];
     // A synchronous record: every line sits on a bin, so no window is needed.
     let s = amplitude_spectrum(x, fs, Window::Rectangular, Detrend::Mean).unwrap();
     let peaks = find_peaks(&s, &PeakOptions::default());
@@ -88,21 +81,8 @@ fn at_full_resolution_merged_carrier_peaks_are_clusters_not_unmatched() {
     use hdvib::analysis::{analyze, AnalyzeOptions, Speed};
     let mut c = Preset::Exp1.config();
     c.simulation.periods = 2;
-    let r = Model::new(&c)
-        .unwrap()
-        .simulate(
-            &SimOptions::from(&c.simulation),
-            &Channel::parse_list("yf.acc").unwrap(),
-            &mut no_progress,
-        )
-        .unwrap();
-    let x = r.channel("yf.acc").unwrap();
-    let a = analyze(
-        x,
-        r.plan.sample_rate,
-        &AnalyzeOptions::new((200, 202), Speed::Rpm(3000.0)),
-    )
-    .unwrap();
+    let (x, fs, _) = common::simulate_channel(&c, "yf.acc");
+    let a = analyze(&x, fs, &AnalyzeOptions::new((200, 202), Speed::Rpm(3000.0))).unwrap();
     let report = &a.report;
     let strongest = report
         .matched

@@ -14,6 +14,8 @@ use hdvib::features::{ChannelKind, Family, FeatureLine, SeenIn};
 use hdvib::simulate::{no_progress, SimOptions};
 use hdvib::{Channel, Config, Model, Preset};
 
+mod common;
+
 fn sensor_acc(faults: &str, duration: Option<f64>) -> (Vec<f64>, Config) {
     let text = format!(
         "[rollers]\norbit = {{ ball_diameter = 0.00476, pitch_diameter = 0.0548, contact_angle = 0.0 }}\n{faults}"
@@ -387,15 +389,7 @@ fn a_ball_defect_s_envelope_names_the_cage_against_the_housing_and_no_beat() {
         &[],
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let model = Model::new(&c).unwrap();
-    let r = model
-        .simulate(
-            &SimOptions::from(&c.simulation),
-            &[Channel::parse("yf.acc").unwrap()],
-            &mut no_progress,
-        )
-        .unwrap();
-    let x = r.channel("yf.acc").unwrap();
+    let (x, fs, _) = common::simulate_channel(&c, "yf.acc");
     let families = FaultFamilies {
         channel: ChannelKind::of_name("yf.acc"),
         ..hdvib::faults::families(
@@ -407,14 +401,14 @@ fn a_ball_defect_s_envelope_names_the_cage_against_the_housing_and_no_beat() {
             6,
         )
     };
-    let features = envelope_features(model.kinematics(), 10)
+    let features = envelope_features(&c.kinematics(), 10)
         .unwrap()
         .with_lines(families.envelope_lines(50.0));
     let band = EnvelopeBand::Given {
         low_hz: 5000.0,
         high_hz: 7500.0,
     };
-    let report = analyze_envelope(x, 51_200.0, &EnvelopeOptions::new(band), Some(&features))
+    let report = analyze_envelope(&x, fs, &EnvelopeOptions::new(band), Some(&features))
         .unwrap()
         .report;
     let near = |hz: f64| {

@@ -7,6 +7,8 @@ use hdvib::kinematics::FixedPart;
 use hdvib::simulate::{no_progress, SimOptions};
 use hdvib::{Channel, Model, Preset};
 
+mod common;
+
 fn yf_acc(fixed: FixedPart) -> (Vec<f64>, f64, f64) {
     yf_acc_of(fixed, Preset::Exp1.config().simulation.periods)
 }
@@ -16,20 +18,9 @@ fn yf_acc_of(fixed: FixedPart, periods: u32) -> (Vec<f64>, f64, f64) {
     let mut c = Preset::Exp1.config();
     c.drive.fixed = fixed;
     c.simulation.periods = periods;
-    let model = Model::new(&c).unwrap();
-    let r = model
-        .simulate(
-            &SimOptions::from(&c.simulation),
-            &[Channel::parse("yf.acc").unwrap()],
-            &mut no_progress,
-        )
-        .unwrap();
-    assert!(r.plan.synchronous);
-    (
-        r.channel("yf.acc").unwrap().to_vec(),
-        r.plan.sample_rate,
-        model.kinematics().response_period,
-    )
+    let (x, fs, synchronous) = common::simulate_channel(&c, "yf.acc");
+    assert!(synchronous);
+    (x, fs, Model::new(&c).unwrap().kinematics().response_period)
 }
 
 fn options(fixed: FixedPart) -> AnalyzeOptions {

@@ -53,3 +53,19 @@ pub fn proptest_config(default_cases: u32) -> proptest::test_runner::Config {
         ..proptest::test_runner::Config::default()
     }
 }
+
+/// The channel `name` (e.g. `yf.acc`) of the model of `c` simulated as `c.simulation` says, with
+/// the record's sample rate (Hz) and whether the record is synchronous (whole response periods
+/// on the sample grid).
+pub fn simulate_channel(c: &hdvib::Config, name: &str) -> (Vec<f64>, f64, bool) {
+    let r = hdvib::Model::new(c)
+        .unwrap()
+        .simulate(
+            &hdvib::simulate::SimOptions::from(&c.simulation),
+            &[hdvib::Channel::parse(name).unwrap()],
+            &mut hdvib::simulate::no_progress,
+        )
+        .unwrap();
+    let x = r.channel(name).unwrap().to_vec();
+    (x, r.plan.sample_rate, r.plan.synchronous)
+}
