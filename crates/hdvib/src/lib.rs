@@ -59,6 +59,7 @@ pub mod error;
 pub mod excitation;
 pub mod faults;
 pub mod features;
+pub mod fit;
 pub mod integrate;
 pub mod kinematics;
 pub mod limits;

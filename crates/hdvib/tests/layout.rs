@@ -27,6 +27,7 @@ const LAYERS: &[&[&str]] = &[
     &["simulate", "theory"],
     &["config"],
     &["sweep", "reproduce"],
+    &["fit"],
 ];
 
 /// What the crate root re-exports, by the module that defines it.

@@ -125,8 +125,72 @@ impl HousingFilter {
         (force - self.damping * v - self.stiffness * x) * self.inv_mass
     }
 
+    /// The filter's frequency response at `f` Hz for the sample rate `sample_rate` it was
+    /// discretised at: the steady acceleration per unit force, (m/s²)/N, of the sampled force
+    /// `e^{iωnh}`. With the state `s_n = S e^{iωnh}`, the update
+    /// `s_{n+1} = Φ s_n + Γ0 F_n + Γ1 (F_{n+1} − F_n)` gives `(zI − Φ) S = Γ0 − Γ1 + Γ1 z`
+    /// (`z = e^{iωh}`), and the output `(F − c ẋ − k x)/m` gives `H = (1 − c S_v − k S_x)/m`:
+    /// what the filter settles to when driven by a periodic force, line by line.
+    pub fn response(&self, f: f64, sample_rate: f64) -> Complex<f64> {
+        let z = Complex::from_polar(1.0, std::f64::consts::TAU * f / sample_rate);
+        let p = &self.phi;
+        let rhs = [
+            Complex::new(self.g0[0] - self.g1[0], 0.0) + z * self.g1[0],
+            Complex::new(self.g0[1] - self.g1[1], 0.0) + z * self.g1[1],
+        ];
+        // (zI − Φ) S = rhs, 2×2 by Cramer's rule.
+        let (a, b, c, d) = (z - p[0][0], -p[0][1], -p[1][0], z - p[1][1]);
+        let det = a * d - b * c;
+        let sx = (rhs[0] * d - b * rhs[1]) / det;
+        let sv = (a * rhs[1] - c * rhs[0]) / det;
+        (Complex::new(1.0, 0.0) - sv * self.damping - sx * self.stiffness) * self.inv_mass
+    }
+
     /// `[x, ẋ]` at the last sample (m, m/s).
     pub fn state(&self) -> [f64; 2] {
         self.state
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The filter driven by a sampled sinusoid settles to the amplitude and phase that
+    /// [`HousingFilter::response`] gives, below, at and above the resonance.
+    #[test]
+    fn a_settled_sinusoid_follows_the_frequency_response() {
+        let mode = HousingMode {
+            frequency: 1008.0,
+            damping_ratio: 0.03,
+            modal_mass: 5.0,
+        };
+        let fs = 51_200.0;
+        for f in [100.0, 1008.0, 3000.0, 12_000.0] {
+            let mut filter = mode.discretise(fs);
+            let h = filter.response(f, fs);
+            // 30 time constants settle the start-up transient to e^-30.
+            let settle = (30.0 / (0.03 * std::f64::consts::TAU * 1008.0) * fs) as usize;
+            let w = std::f64::consts::TAU * f / fs;
+            let mut worst: f64 = 0.0;
+            for n in 0..settle + 2000 {
+                let a = filter.push((w * n as f64).cos());
+                if n >= settle {
+                    let expected = (h * Complex::from_polar(1.0, w * n as f64)).re;
+                    worst = worst.max((a - expected).abs());
+                }
+            }
+            assert!(
+                worst <= 1e-9 * h.norm(),
+                "{f} Hz: {worst:e} vs |H| {:e}",
+                h.norm()
+            );
+            // The sampled filter is the continuous mode up to the hold's error, small well
+            // below the sample rate.
+            if f < 5_000.0 {
+                let c = mode.accelerance(f);
+                assert!((h.norm() / c.norm() - 1.0).abs() < 0.02, "{f} Hz");
+            }
+        }
     }
 }
