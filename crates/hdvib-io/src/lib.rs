@@ -12,6 +12,7 @@
 //! - [`run`]: a simulation run directory, exactly as `hdvib simulate --out DIR` writes it;
 //! - [`report`]: the JSON reports of the commands (modes, theory, stiffness, spectrum), which
 //!   the command line writes and the Python package returns;
+//! - [`fit`]: a fit's spec, base config and records read from files;
 //! - [`sweep`]: a parameter sweep's directory: its definition, index and case directories;
 //! - [`text`]: text inputs (configs, specs, manifests, tables) read with a bound on their size,
 //!   refusing a FIFO or a device.
@@ -19,6 +20,7 @@
 //! Every error is one line that names the file and what went wrong ([`Error`]).
 
 pub mod background;
+pub mod fit;
 mod float_text;
 pub mod manifest;
 pub mod read;

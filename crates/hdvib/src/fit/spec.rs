@@ -18,9 +18,10 @@ const KEYS: [&str; 8] = [
     "max_evaluations",
 ];
 /// The keys of a `[[records]]` entry.
-const RECORD_KEYS: [&str; 9] = [
+const RECORD_KEYS: [&str; 10] = [
     "path",
     "channel",
+    "column",
     "rpm",
     "set",
     "fs",
@@ -92,6 +93,9 @@ pub struct RecordSpec {
     pub path: String,
     /// The channel it holds, e.g. `"sensor.acc"`, `"yf.acc"`.
     pub channel: String,
+    /// Which of the file's columns holds it, as `read --channel` takes it (a CSV column's name
+    /// or a 0-based index; default: the channel's name in an hdvib run, else the first).
+    pub column: Option<String>,
     /// Its input speed.
     pub rpm: RpmSpec,
     /// Config keys of this record's operating point (`set = { "operation.load_torque" = 12.0 }`).
@@ -409,6 +413,12 @@ fn parse_record(s: &Source<'_>, i: usize, r: &Value) -> Result<RecordSpec, FitEr
             "missing: the channel the record holds, e.g. \"sensor.acc\"",
         )
     })?;
+    let column = match t.get("column") {
+        None => None,
+        Some(Value::String(v)) if !v.is_empty() => Some(v.clone()),
+        Some(Value::Integer(i)) if *i >= 0 => Some(i.to_string()),
+        Some(_) => return Err(s.err(&at("column"), "must be a column's name or a 0-based index")),
+    };
     let rpm = match t.get("rpm") {
         None => {
             return Err(s.err(
@@ -436,6 +446,7 @@ fn parse_record(s: &Source<'_>, i: usize, r: &Value) -> Result<RecordSpec, FitEr
     Ok(RecordSpec {
         path,
         channel,
+        column,
         rpm,
         set,
         units,
