@@ -57,12 +57,20 @@ impl RecordSpectrum {
     /// since it is evaluated at the line itself).
     pub fn amplitude_at(&self, f: f64) -> f64 {
         let w = std::f64::consts::TAU * f / self.sample_rate;
+        let (step_s, step_c) = w.sin_cos();
         let (mut re, mut im) = (0.0, 0.0);
+        // The phasor e^{−iωn} by rotation, set exactly every RESEED samples (its error grows
+        // by about one ulp per step in between).
+        const RESEED: usize = 1024;
+        let (mut c, mut s) = (1.0f64, 0.0f64);
         for (n, (x, h)) in self.samples.iter().zip(&self.window).enumerate() {
-            let (s, c) = (w * n as f64).sin_cos();
+            if n % RESEED == 0 {
+                (s, c) = (w * n as f64).sin_cos();
+            }
             let v = x * h;
             re += v * c;
             im -= v * s;
+            (c, s) = (c * step_c - s * step_s, s * step_c + c * step_s);
         }
         2.0 * re.hypot(im) / self.window_sum
     }
