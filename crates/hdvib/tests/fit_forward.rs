@@ -53,14 +53,24 @@ fn the_sensor_s_lines_are_the_harmonic_balance_s_through_the_sampled_chain() {
     // ideal ADC: a 24-bit one of the default full scale quantizes lines of ~40 counts, whose
     // periodic error falls on the lines themselves (2e-4 of the largest without noise to dither
     // it).
-    let (worst, strong) = worst_deviation("sensor.acc", &["sensor.noise_density=0.0", "sensor.adc_bits=0"], 2000.0);
+    let (worst, strong) = worst_deviation(
+        "sensor.acc",
+        &["sensor.noise_density=0.0", "sensor.adc_bits=0"],
+        2000.0,
+    );
     assert!(strong >= 20, "{strong} lines above 1e-3 of the largest");
-    assert!(worst < 1e-6, "worst deviation {worst:e} of the largest line");
+    assert!(
+        worst < 1e-6,
+        "worst deviation {worst:e} of the largest line"
+    );
 }
 
 #[test]
 fn a_translation_s_lines_are_the_harmonic_balance_s() {
     let (worst, strong) = worst_deviation("yf.acc", &[], 2000.0);
     assert!(strong >= 20, "{strong} lines above 1e-3 of the largest");
-    assert!(worst < 1e-6, "worst deviation {worst:e} of the largest line");
+    assert!(
+        worst < 1e-6,
+        "worst deviation {worst:e} of the largest line"
+    );
 }

@@ -576,3 +576,109 @@ fn parse_objective(s: &Source<'_>, t: &Table) -> Result<Objective, FitError> {
     }
     Ok(o)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const RECORD: &str = "[[records]]\npath = \"a.wav\"\nchannel = \"sensor.acc\"\nrpm = 3000\n";
+    const PARAM: &str = "[params]\n\"mesh.stiffness\" = { min = 1e5, max = 1e6 }\n";
+
+    fn parse(text: &str) -> Result<FitSpec, FitError> {
+        FitSpec::parse("s.toml", text)
+    }
+
+    fn error(text: &str) -> (String, String) {
+        match parse(text).unwrap_err() {
+            FitError::Spec { key, message, .. } => (key, message),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_minimal_spec_takes_its_defaults() {
+        let s = parse(&format!("{RECORD}{PARAM}")).unwrap();
+        assert_eq!(s.base, Base::Preset(Preset::Exp1));
+        assert_eq!((s.starts, s.seed, s.max_evaluations), (4, 1, 100));
+        assert_eq!(s.records[0].rpm, RpmSpec::Given(3000.0));
+        assert_eq!(
+            s.params[0].scale,
+            Scale::Log,
+            "a stiffness is searched on a log scale"
+        );
+        assert_eq!(s.objective, Objective::default());
+        let s = parse(&format!(
+            "base = \"drive.toml\"\n{}rpm = \"estimate\"\n{PARAM}\"housing.frequency\" = {{ min = 500, max = 2000 }}\n",
+            RECORD.replace("rpm = 3000\n", "")
+        ))
+        .unwrap();
+        assert_eq!(s.base, Base::File("drive.toml".into()));
+        assert_eq!(s.records[0].rpm, RpmSpec::Estimate);
+        assert_eq!(s.params[1].scale, Scale::Linear);
+    }
+
+    #[test]
+    fn bad_specs_name_the_key_and_what_is_valid() {
+        let cases = [
+            (format!("colour = 1\n{RECORD}{PARAM}"), "colour", "unknown key"),
+            (PARAM.to_string(), "records", "at least one"),
+            (RECORD.to_string(), "params", "[params]"),
+            (
+                format!("{RECORD}[params]\n\"mesh.stiffness\" = {{ min = 1e6, max = 1e5 }}\n"),
+                "params.\"mesh.stiffness\".min",
+                "must be below max",
+            ),
+            (
+                format!("{RECORD}[params]\n\"mesh.stiffness\" = {{ min = 1e6, max = 1e6 }}\n"),
+                "params.\"mesh.stiffness\".min",
+                "must be below max",
+            ),
+            (
+                format!("{RECORD}[params]\n\"mesh.angle\" = {{ min = -1, max = 1, scale = \"log\" }}\n"),
+                "params.\"mesh.angle\".scale",
+                "min > 0",
+            ),
+            (
+                format!("{RECORD}[params]\n\"mesh.stiffness\" = {{ min = 1e5, max = 1e6, start = 2e6 }}\n"),
+                "params.\"mesh.stiffness\".start",
+                "outside",
+            ),
+            (
+                format!("{RECORD}[params]\n\"mesh.stiffness\" = {{ min = nan, max = 1e6 }}\n"),
+                "params.\"mesh.stiffness\".min",
+                "finite",
+            ),
+            (
+                format!("{}{PARAM}", RECORD.replace("rpm = 3000", "rpm = -5")),
+                "records[0].rpm",
+                "must be > 0",
+            ),
+            (
+                format!("{}{PARAM}", RECORD.replace("channel = \"sensor.acc\"\n", "")),
+                "records[0].channel",
+                "missing",
+            ),
+            (
+                format!("{RECORD}gain = 2\n{PARAM}"),
+                "records[0].gain",
+                "unknown key",
+            ),
+            (
+                format!("{RECORD}{PARAM}[objective]\nlines = false\n"),
+                "objective",
+                "matches nothing",
+            ),
+            (
+                format!("starts = 0\n{RECORD}{PARAM}"),
+                "starts",
+                "whole number from 1",
+            ),
+            ("base = [\n".to_string(), "", "TOML syntax error at line"),
+        ];
+        for (text, key, fragment) in cases {
+            let (k, m) = error(&text);
+            assert_eq!(k, key, "{text}: {m}");
+            assert!(m.contains(fragment), "{text}: {m}");
+        }
+    }
+}
