@@ -44,10 +44,11 @@ fn main() {
             ));
         }
         println!(
-            "seed {seed:2}: {}  (cost {:.1}, s² {:.3})",
+            "seed {seed:2}: {}  (cost {:.1}, s² {:.3}, {} forward evaluations)",
             row.join("  "),
             result.cost,
-            result.residual_variance
+            result.residual_variance,
+            result.forward_evaluations
         );
     }
     println!("\n{draws} draws in {:.0} s", t.elapsed().as_secs_f64());

@@ -201,8 +201,13 @@ pub struct FitResult {
     pub starts: Vec<StartResult>,
     /// The cost history.
     pub history: Vec<HistoryPoint>,
-    /// Residual evaluations in all (a record's forward model each, times the records).
+    /// Evaluations of the residuals at points the solver tried (each the forward model of
+    /// every record).
     pub evaluations: usize,
+    /// Forward evaluations in all: steady states of one record each, for the residuals, the
+    /// Jacobians and the statistics (the finite-difference steps of a search's Jacobian, a
+    /// parameter and a record each, are counted at one per parameter and record).
+    pub forward_evaluations: usize,
     /// Mean wall time of one forward evaluation of one record, s.
     pub forward_evaluation_s: f64,
     /// Whether the fit was interrupted (the best point so far is reported).

@@ -75,6 +75,8 @@ struct Search<'a> {
     last: Mutex<Option<(Vec<f64>, Vec<f64>)>>,
     best: Mutex<(f64, Vec<f64>)>,
     evaluations: AtomicUsize,
+    /// Forward solves (one record's steady state each), residuals and Jacobians.
+    solves: AtomicUsize,
     history: Mutex<Vec<HistoryPoint>>,
     interrupted: Mutex<bool>,
 }
@@ -108,6 +110,8 @@ impl Search<'_> {
             .unwrap_or_else(|_| vec![1e6; n]);
         let cost: f64 = r.iter().map(|x| x * x).sum();
         let evaluation = self.evaluations.fetch_add(1, Ordering::Relaxed) + 1;
+        self.solves
+            .fetch_add(self.problem.records.len(), Ordering::Relaxed);
         let best_cost = {
             let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
             if cost < best.0 {
@@ -255,6 +259,8 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Search<'_> {
         }
         let problem = self.problem;
         let mut j = jacobian_in_unit(problem, &u, &r0, self.step, false)?;
+        self.solves
+            .fetch_add(u.len() * problem.records.len(), Ordering::Relaxed);
         // Chain rule to the solver's variables: ∂r/∂v = ∂r/∂u · du/dv.
         for (i, v) in self.v.iter().enumerate() {
             let d = unit_derivative(*v);
@@ -338,6 +344,7 @@ impl FitProblem {
         let mut starts: Vec<StartResult> = Vec::with_capacity(points.len());
         let mut history = Vec::new();
         let mut evaluations = 0;
+        let mut solves = 0;
         let mut interrupted = false;
         let p = self.params.len();
         let patience = self.spec.max_evaluations.div_ceil(p + 1).max(1);
@@ -383,6 +390,7 @@ impl FitProblem {
                 last: Mutex::new(None),
                 best: Mutex::new((f64::INFINITY, from.clone())),
                 evaluations: AtomicUsize::new(0),
+                solves: AtomicUsize::new(0),
                 history: Mutex::new(Vec::new()),
                 interrupted: Mutex::new(false),
             };
@@ -397,6 +405,7 @@ impl FitProblem {
                 .clone();
             let n = search.evaluations.load(Ordering::Relaxed);
             evaluations += n;
+            solves += search.solves.load(Ordering::Relaxed);
             history.extend(search.history.into_inner().unwrap_or_default());
             let prior = before.map_or(0, |s| s.evaluations);
             starts.push(StartResult {
@@ -521,6 +530,9 @@ impl FitProblem {
             starts,
             history,
             evaluations,
+            // The statistics: residuals at the optimum, a central Jacobian, the fitted and start
+            // lines of each record.
+            forward_evaluations: solves + self.records.len() * (3 + 2 * p),
             forward_evaluation_s: forward_s / self.records.len().max(1) as f64,
             interrupted,
         })
