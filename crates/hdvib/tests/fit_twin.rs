@@ -68,3 +68,21 @@ fn a_parameter_that_moves_no_fitted_line_is_not_identifiable() {
     assert_ne!(k.verdict, Verdict::NotIdentifiable, "{}", k.reason);
     assert!(k.std_error.is_some());
 }
+
+#[test]
+fn a_record_s_speed_is_estimated_from_its_own_carriers() {
+    let record = twin::twin_record(2400.0, 1e-9, 3);
+    let spec = hdvib::fit::FitSpec::parse(
+        "estimate.toml",
+        "[[records]]\npath = \"r.wav\"\nchannel = \"sensor.acc\"\nrpm = \"estimate\"\n\
+         [params]\n\"mesh.stiffness\" = { min = 1e5, max = 1e6 }\n",
+    )
+    .unwrap();
+    let problem = hdvib::fit::FitProblem::new(spec, None, vec![record]).unwrap();
+    let r = &problem.records[0];
+    assert!(r.rpm_estimated);
+    // Two periods of 2.525 s at 51.2 kHz: bins of 0.198 Hz, 5e-3 of fn. The refined estimate is
+    // far finer: an error of 1e-5 would put the 20th order 0.04 bins off, where Hann reads it
+    // 0.002 dB low.
+    assert!((r.rpm / 2400.0 - 1.0).abs() < 1e-5, "{} rpm", r.rpm);
+}
