@@ -12,6 +12,7 @@ mod args;
 mod envelope_cmd;
 mod fault_args;
 mod features_cmd;
+mod fit_cmd;
 mod indicators_cmd;
 mod interrupt;
 mod modes_cmd;
@@ -259,6 +260,35 @@ enum Command {
     ///   hdvib sweep merge out/s1 out/s2 --out out/speeds-all
     #[command(verbatim_doc_comment)]
     Sweep(sweep_cmd::SweepArgs),
+    /// Fit the model's parameters to your records: values, errors, identifiability.
+    ///
+    /// SPEC is a TOML file (every key: docs/calibration.md):
+    ///   base = "exp1"                       # the model: a preset, or a config "drive.toml"
+    ///   starts = 4                          # searches: from the base, then a Latin hypercube
+    ///   [[records]]                         # one per record (paths relative to SPEC)
+    ///   path = "runs/r3000/sensor.acc.wav"  # any file `spectrum` reads (a run, npy, csv, wav)
+    ///   channel = "sensor.acc"              # what it measured: sensor.acc or DOF.QUANTITY
+    ///   rpm = 3000.0                        # its input speed (or "estimate")
+    ///   [params]                            # the keys to fit, with their bounds
+    ///   "mesh.stiffness" = { min = 1e5, max = 1e6 }
+    ///   "installation_error.flexspline[1]" = { min = 2e-6, max = 2e-5 }
+    ///   [objective]                         # optional: max_order = 20, sidebands = 4, ...
+    /// Each record's carrier lines (and sidebands) are read with their noise; the steady-state
+    /// model is fitted to their levels in dB (bounded Levenberg-Marquardt). DIR receives
+    /// fitted.toml (the base config with the fitted values: `hdvib simulate --config` takes it),
+    /// fit.json (every parameter's value, std_error, interval_95 and verdict: "identified",
+    /// "weakly identified" or "not identifiable from these records", with its reason; the
+    /// correlations, each line's measured, start and fitted level, the starts), run.json, and
+    /// fit_lines, fit_residuals and fit_correlation as PNG and SVG. --check validates everything
+    /// and writes nothing (exit 2 on bad input). Interrupted (Ctrl-C), the best point so far is
+    /// written; the same command with --resume continues it.
+    ///
+    /// Examples:
+    ///   hdvib fit calib.toml --check
+    ///   hdvib fit calib.toml --out out/fit
+    ///   hdvib fit calib.toml --out out/fit --resume
+    #[command(verbatim_doc_comment)]
+    Fit(fit_cmd::FitArgs),
     /// Print or list configurations.
     #[command(subcommand)]
     Config(ConfigCommand),
@@ -277,6 +307,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     interrupt::install();
     let is_sweep = matches!(cli.command, Command::Sweep(_));
+    let is_fit = matches!(cli.command, Command::Fit(_));
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Features(args) => features_cmd::run(&args),
@@ -291,6 +322,7 @@ fn main() -> ExitCode {
         Command::Modes(args) => modes_cmd::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Sweep(args) => sweep_cmd::run(&args),
+        Command::Fit(args) => fit_cmd::run(&args),
         Command::Config(ConfigCommand::Show(args)) => args::show(&args),
         Command::Config(ConfigCommand::List) => args::list(),
     };
@@ -299,6 +331,14 @@ fn main() -> ExitCode {
             eprintln!(
                 "error: interrupted by {}: stopped; the finished cases are kept, and the same \
                  command with --resume runs the others",
+                interrupt::name(sig)
+            );
+            return ExitCode::from((128 + sig) as u8);
+        }
+        if is_fit && result.is_ok() {
+            eprintln!(
+                "error: interrupted by {}: stopped; the best point so far is written (fit.json \
+                 says \"interrupted\": true), and the same command with --resume continues the fit",
                 interrupt::name(sig)
             );
             return ExitCode::from((128 + sig) as u8);
@@ -312,6 +352,10 @@ fn main() -> ExitCode {
     }
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<fit_cmd::CheckFailed>().is_some() => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(fit_cmd::CHECK_FAILED)
+        }
         Err(e) => {
             // One line: the context chain joined with ": ".
             eprintln!("error: {e:#}");

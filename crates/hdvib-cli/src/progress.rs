@@ -16,13 +16,27 @@ pub struct DelayedBar {
 impl DelayedBar {
     /// A bar labelled `what` (e.g. `simulating`).
     pub fn new(what: &str, quiet: bool) -> Self {
+        Self::styled(
+            &format!("{{spinner}} {what} [{{bar:40}}] {{percent:>3}}% {{elapsed}}<{{eta}}"),
+            quiet,
+        )
+    }
+
+    /// A bar labelled `what` with a message after it ([`DelayedBar::message`]), e.g. how the
+    /// search is going.
+    pub fn with_message(what: &str, quiet: bool) -> Self {
+        Self::styled(
+            &format!("{{spinner}} {what} [{{bar:30}}] {{percent:>3}}% {{elapsed}} {{msg}}"),
+            quiet,
+        )
+    }
+
+    fn styled(template: &str, quiet: bool) -> Self {
         let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
         bar.set_style(
-            ProgressStyle::with_template(&format!(
-                "{{spinner}} {what} [{{bar:40}}] {{percent:>3}}% {{elapsed}}<{{eta}}"
-            ))
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+            ProgressStyle::with_template(template)
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
         );
         DelayedBar {
             bar,
@@ -40,6 +54,11 @@ impl DelayedBar {
             self.shown = true;
         }
         self.bar.set_position(done);
+    }
+
+    /// Sets the message a bar of [`DelayedBar::with_message`] shows.
+    pub fn message(&self, text: String) {
+        self.bar.set_message(text);
     }
 
     /// Removes the bar.

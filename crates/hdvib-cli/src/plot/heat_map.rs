@@ -1,4 +1,5 @@
-//! Heat maps: spectrograms and Campbell maps, with order lines over them.
+//! Heat maps: spectrograms and Campbell maps, with order lines over them; and matrices with
+//! named rows and columns (a fit's parameter correlations).
 
 use std::ops::Range;
 use std::path::Path;
@@ -7,6 +8,7 @@ use anyhow::{bail, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::FontTransform;
 
 use super::axes::{linear_ticks, min_max, pad_degenerate};
 use super::output::{write_png_and_svg, Format, Picture};
@@ -220,8 +222,17 @@ fn draw_heat_map<DB: DrawingBackend>(
                 .map_err(drawing_error)?;
         }
     }
-    // The colour bar: 100 steps from the lowest to the highest value.
-    let mut bar = ChartBuilder::on(&bar_area)
+    colour_bar(&bar_area, map.value_label, lo, span)
+}
+
+/// The colour bar beside a heat map: 100 steps from `lo` to `lo + span`, labelled `label`.
+fn colour_bar<DB: DrawingBackend>(
+    bar_area: &DrawingArea<DB, Shift>,
+    label: &str,
+    lo: f64,
+    span: f64,
+) -> Result<()> {
+    let mut bar = ChartBuilder::on(bar_area)
         .margin(16)
         .margin_top(40)
         .x_label_area_size(70)
@@ -233,7 +244,7 @@ fn draw_heat_map<DB: DrawingBackend>(
     bar.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_desc(map.value_label)
+        .y_desc(label)
         .axis_desc_style(font(LEGEND_SIZE))
         .label_style(font(TICK_SIZE))
         .y_labels(8)
@@ -249,4 +260,142 @@ fn draw_heat_map<DB: DrawingBackend>(
     }))
     .map_err(drawing_error)?;
     Ok(())
+}
+
+/// A square matrix with named rows and columns (e.g. parameter correlations), each entry a
+/// coloured cell with its value written in it; `None` entries (undefined) are grey, written
+/// `null`.
+#[derive(Debug, Clone)]
+pub struct MatrixMap<'a> {
+    pub title: &'a str,
+    /// e.g. `"correlation"`
+    pub value_label: &'a str,
+    /// The rows' and columns' names, in order.
+    pub names: &'a [String],
+    /// `names.len()` rows of `names.len()` entries.
+    pub values: &'a [Vec<Option<f64>>],
+    pub range: (f64, f64),
+}
+
+/// The colour of an undefined entry of a [`MatrixMap`].
+const NULL_COLOR: RGBColor = RGBColor(200, 200, 200);
+
+/// Renders `map` to `png` and `svg` (1600×900 each).
+pub fn write_matrix_map(map: &MatrixMap, png: &Path, svg: &Path) -> Result<()> {
+    let n = map.names.len();
+    if n == 0 || map.values.len() != n || map.values.iter().any(|row| row.len() != n) {
+        bail!(
+            "cannot plot a matrix of {n} names from {} rows",
+            map.values.len()
+        );
+    }
+    write_png_and_svg(map, png, svg)
+}
+
+impl Picture for MatrixMap<'_> {
+    fn title(&self) -> &str {
+        self.title
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        _: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+        _: Format,
+    ) -> Result<()> {
+        draw_matrix_map(area, self)
+    }
+}
+
+fn draw_matrix_map<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    map: &MatrixMap,
+) -> Result<()> {
+    let n = map.names.len();
+    let (plot_area, bar_area) = area.split_horizontally(WIDTH - 190);
+    // Room for the longest name, horizontal on the left and rotated below.
+    let widest = map
+        .names
+        .iter()
+        .map(|name| {
+            plot_area
+                .estimate_text_size(name, &font(TICK_SIZE))
+                .map(|s| s.0)
+        })
+        .try_fold(0, |w, s| s.map(|s| w.max(s)))
+        .map_err(drawing_error)?;
+    let room = (widest + 24).min(600);
+    let range = -0.5..n as f64 - 0.5;
+    let mut chart = ChartBuilder::on(&plot_area)
+        .margin(16)
+        .x_label_area_size(room)
+        .y_label_area_size(room)
+        .build_cartesian_2d(range.clone(), range.clone())
+        .map_err(drawing_error)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .disable_y_axis()
+        .draw()
+        .map_err(drawing_error)?;
+    let (lo, hi) = map.range;
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    // Row 0 at the top, as a matrix is read.
+    let y_of = |r: usize| (n - 1 - r) as f64;
+    let mut cells = Vec::with_capacity(n * n);
+    for (r, row) in map.values.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            let color = match v {
+                Some(v) if v.is_finite() => viridis((v - lo) / span),
+                _ => NULL_COLOR,
+            };
+            let (x, y) = (c as f64, y_of(r));
+            cells.push(Rectangle::new(
+                [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
+                color.filled(),
+            ));
+        }
+    }
+    chart.draw_series(cells).map_err(drawing_error)?;
+    let centred = Pos::new(HPos::Center, VPos::Center);
+    // Backend pixels made the plotting area's own.
+    let (bx, by) = plot_area.get_base_pixel();
+    let local = |(x, y): (i32, i32)| (x - bx, y - by);
+    for (r, row) in map.values.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            let (text, color) = match v {
+                Some(v) if v.is_finite() => {
+                    // Dark text on the light end of the map, white on the dark end.
+                    let light = (v - lo) / span > 0.6;
+                    (format!("{v:.2}"), if light { BLACK } else { WHITE })
+                }
+                _ => ("null".to_string(), BLACK),
+            };
+            let at = local(chart.backend_coord(&(c as f64, y_of(r))));
+            plot_area
+                .draw(&Text::new(
+                    text,
+                    at,
+                    font(LEGEND_SIZE).color(&color).pos(centred),
+                ))
+                .map_err(drawing_error)?;
+        }
+    }
+    for (i, name) in map.names.iter().enumerate() {
+        let (_, left) = local(chart.backend_coord(&(-0.5, y_of(i))));
+        let (x0, _) = local(chart.backend_coord(&(-0.5, 0.0)));
+        let style = font(TICK_SIZE).pos(Pos::new(HPos::Right, VPos::Center));
+        plot_area
+            .draw(&Text::new(name.clone(), (x0 - 8, left), style))
+            .map_err(drawing_error)?;
+        let (below, y0) = local(chart.backend_coord(&(i as f64, -0.5)));
+        let style = font(TICK_SIZE)
+            .transform(FontTransform::Rotate270)
+            .pos(Pos::new(HPos::Right, VPos::Center));
+        plot_area
+            .draw(&Text::new(name.clone(), (below, y0 + 8), style))
+            .map_err(drawing_error)?;
+    }
+    colour_bar(&bar_area, map.value_label, lo, span)
 }

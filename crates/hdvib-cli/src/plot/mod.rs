@@ -6,7 +6,8 @@
 //! into place, so a failed render never leaves a half-written plot under the final name.
 //!
 //! One room a picture kind: [`spectrum`] (line spectra with markers), [`stem`] (line sets as
-//! stems, and predictions over them), [`heat_map`] (spectrograms, Campbell maps). What they share
+//! stems, and predictions over them), [`heat_map`] (spectrograms, Campbell maps, labelled
+//! matrices), [`panels`] (stacked scatter panels of point sets). What they share
 //! stands once: [`chart`] (the x-y chart of spectra and stems), [`axes`] (ranges and tick labels),
 //! [`style`] (font, sizes, colours) and [`output`] (the PNG and SVG files).
 
@@ -14,11 +15,13 @@ mod axes;
 mod chart;
 mod heat_map;
 mod output;
+mod panels;
 mod spectrum;
 mod stem;
 mod style;
 
-pub use heat_map::{write_heat_map, HeatLine, HeatMap};
+pub use heat_map::{write_heat_map, write_matrix_map, HeatLine, HeatMap, MatrixMap};
+pub use panels::{write_panels, Panel, Panels, PointSet, Shape, MAX_PANELS};
 pub use spectrum::{markers_above_floor, write_spectrum_plot, Marker, SpectrumPlot};
 pub use stem::{write_stem_comparison, write_stem_plot};
 
