@@ -41,6 +41,28 @@ pub fn load(path: &Path) -> Result<FitInputs> {
 /// Reads the base config and the records of a parsed `spec` (its text `text`), paths relative
 /// to `dir`.
 pub fn load_parsed(spec: FitSpec, text: String, dir: &Path) -> Result<FitInputs> {
+    let none = vec![None; spec.records.len()];
+    load_held(spec, text, dir, none)
+}
+
+/// [`load_parsed`], but for the records the caller already holds: `held` has one entry per
+/// `[[records]]`, `Some` with the record's data (samples in the channel's SI unit, its sample
+/// rate) for one not read from its file, `None` for one read from its `path` (relative to
+/// `dir`). An error if `held` does not have one entry per record.
+pub fn load_held(
+    spec: FitSpec,
+    text: String,
+    dir: &Path,
+    held: Vec<Option<RecordData>>,
+) -> Result<FitInputs> {
+    if held.len() != spec.records.len() {
+        return Err(Error::Read(format!(
+            "{}: records: {} given for the spec's {} [[records]] entries",
+            spec.source_name,
+            held.len(),
+            spec.records.len()
+        )));
+    }
     let config_text = match &spec.base {
         Base::Preset(_) => None,
         Base::File(file) => {
@@ -57,10 +79,15 @@ pub fn load_parsed(spec: FitSpec, text: String, dir: &Path) -> Result<FitInputs>
     };
     let mut records = Vec::with_capacity(spec.records.len());
     let mut notes = Vec::new();
-    for (i, r) in spec.records.iter().enumerate() {
-        let (data, n) = read_record(&spec.source_name, i, r, dir)?;
-        records.push(data);
-        notes.extend(n);
+    for ((i, r), held) in spec.records.iter().enumerate().zip(held) {
+        match held {
+            Some(data) => records.push(data),
+            None => {
+                let (data, n) = read_record(&spec.source_name, i, r, dir)?;
+                records.push(data);
+                notes.extend(n);
+            }
+        }
     }
     Ok(FitInputs {
         spec,
@@ -194,5 +221,29 @@ mod tests {
         let e = to_si("V", "sensor.acc").unwrap_err();
         assert!(e.contains("m/s^2 (or g)"), "{e}");
         assert!(to_si("g", "yf.disp").is_err());
+    }
+
+    #[test]
+    fn held_records_are_not_read_and_the_others_are() {
+        let text = "[[records]]\npath = \"a.npy\"\nchannel = \"sensor.acc\"\nrpm = 3000\n\
+                    [[records]]\npath = \"missing.npy\"\nchannel = \"sensor.acc\"\nrpm = 2400\n\
+                    [params]\n\"mesh.stiffness\" = { min = 1e5, max = 1e6 }\n";
+        let spec = FitSpec::parse("spec.toml", text).unwrap();
+        let data = RecordData {
+            samples: vec![0.5; 300],
+            sample_rate: 1000.0,
+        };
+        let both = vec![Some(data.clone()), Some(data.clone())];
+        let inputs = load_held(spec.clone(), text.into(), Path::new("/nonexistent"), both).unwrap();
+        assert_eq!(inputs.records, vec![data.clone(), data.clone()]);
+        // The record not held is read from its file, which does not exist.
+        let one = vec![Some(data.clone()), None];
+        let e = load_held(spec.clone(), text.into(), Path::new("/nonexistent"), one).unwrap_err();
+        assert!(e.to_string().contains("records[1] (missing.npy)"), "{e}");
+        let e = load_held(spec, text.into(), Path::new(""), vec![Some(data)]).unwrap_err();
+        assert!(
+            e.to_string().contains("records: 1 given for the spec's 2"),
+            "{e}"
+        );
     }
 }
