@@ -38,7 +38,7 @@ const TEXT_NAME: &str = "<text>";
 
 impl PyConfig {
     /// Loads `preset`, `file` and `overrides` as `hdvib simulate --preset --config --set` does.
-    fn load(
+    pub(crate) fn load(
         preset: Preset,
         file: Option<(String, String)>,
         overrides: Vec<String>,

@@ -13,6 +13,8 @@
 //! - [`reproduce`]: `reproduce()`, the summary of `hdvib reproduce` (the paper's experiments);
 //! - [`sweep`]: the steps of `hdvib.sweep` (`python/hdvib/_sweep.py`): a sweep run here, or
 //!   prepared, run case by case on a Dask cluster, and finished;
+//! - [`fit`]: the binding behind `hdvib.fit` (`python/hdvib/_fit.py`): a fit spec's
+//!   parameters fitted to its records, as `hdvib fit` fits them;
 //! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
 //! - [`errors`]: the exceptions, defined in `hdvib/errors.py`.
 //!
@@ -24,6 +26,7 @@ pub mod analysis;
 pub mod config;
 pub mod convert;
 pub mod errors;
+pub mod fit;
 pub mod reproduce;
 pub mod run;
 pub mod sweep;
@@ -39,5 +42,6 @@ fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     analysis::register(m)?;
     reproduce::register(m)?;
     sweep::register(m)?;
+    fit::register(m)?;
     Ok(())
 }

@@ -13,11 +13,12 @@ results as the ``hdvib`` command line, in memory::
     i = hdvib.indicators(r["yf.acc"])          # rms, peak, crest_factor, kurtosis, skewness
     o = hdvib.orders(r["yf.acc"], r.sample_rate, rpm=3000)  # or angle=r["w.angle"]
     index = hdvib.sweep("study.toml", "out/study")   # or client=dask.distributed.Client(...)
+    f = hdvib.fit("fit.toml")               # or a dict, and records=[(x, fs), ...]
 
 SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``envelope``,
 ``indicators``, ``orders``, ``modes``, ``theory``, ``stiffness``, ``reproduce``,
-``Run.manifest``) are the command line's JSON as Python values: objects become dicts, arrays of
-numbers 1-D numpy arrays (int64 when all are integers, else float64), rectangular arrays of such
+``Run.manifest``, ``FitResult.to_dict()``) are the command line's JSON as Python values: objects
+become dicts, arrays of numbers 1-D numpy arrays (int64 when all are integers, else float64), rectangular arrays of such
 arrays 2-D arrays, empty and other arrays lists.
 """
 
@@ -40,6 +41,7 @@ from ._hdvib import (
     stiffness,
     theory,
 )
+from ._fit import FitResult, fit
 from ._sweep import sweep
 from .errors import (
     ConfigError,
@@ -52,11 +54,13 @@ from .errors import (
 
 __all__ = [
     "Config",
+    "FitResult",
     "Run",
     "__version__",
     "analyze",
     "envelope",
     "features",
+    "fit",
     "indicators",
     "modes",
     "orders",
