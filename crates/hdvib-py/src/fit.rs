@@ -168,7 +168,7 @@ enum Given {
 }
 
 /// A record array as a float64 vector (copied; `numpy.ascontiguousarray` converts lists).
-fn samples_of(index: usize, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+fn samples_of(source: &str, index: usize, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     let py = x.py();
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
@@ -180,7 +180,8 @@ fn samples_of(index: usize, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         return Err(errors::error(
             Kind::Signal,
             format!(
-                "records[{index}]: an array of shape {shape:?}; a record is a 1-D array of samples"
+                "{source}: records[{index}]: an array of shape {shape:?}; a record is a 1-D \
+                 array of samples"
             ),
         ));
     }
@@ -189,8 +190,9 @@ fn samples_of(index: usize, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(readonly.as_slice()?.to_vec())
 }
 
-/// The entries of `records`: a path (str or os.PathLike), an array, or `(array, sample_rate)`.
-fn given_records(records: &Bound<'_, PyAny>) -> PyResult<Vec<Given>> {
+/// The entries of `records` for the spec named `source`: a path (str or os.PathLike), an
+/// array, or `(array, sample_rate)`.
+fn given_records(source: &str, records: &Bound<'_, PyAny>) -> PyResult<Vec<Given>> {
     if records.is_instance_of::<PyString>() || !records.hasattr("__len__")? {
         return Err(PyTypeError::new_err(
             "records: a list with one entry per [[records]] of the spec (an array, \
@@ -216,9 +218,12 @@ fn given_records(records: &Bound<'_, PyAny>) -> PyResult<Vec<Given>> {
                     "records[{i}]: the sample rate of (array, sample_rate) must be a number, Hz"
                 ))
             })?;
-            out.push(Given::Samples(samples_of(i, &t.get_item(0)?)?, Some(fs)));
+            out.push(Given::Samples(
+                samples_of(source, i, &t.get_item(0)?)?,
+                Some(fs),
+            ));
         } else {
-            out.push(Given::Samples(samples_of(i, &entry)?, None));
+            out.push(Given::Samples(samples_of(source, i, &entry)?, None));
         }
     }
     Ok(out)
@@ -414,7 +419,7 @@ pub fn _fit(
     quiet: bool,
 ) -> PyResult<(PyObject, PyConfig, Vec<String>)> {
     let (name, text, dir) = spec_source(spec)?;
-    let given = records.map(given_records).transpose()?;
+    let given = records.map(|r| given_records(&name, r)).transpose()?;
     let text = match &given {
         Some(g) => with_given_paths(&name, &text, g)?,
         None => text,

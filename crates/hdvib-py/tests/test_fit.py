@@ -151,6 +151,8 @@ def test_bad_specs_and_records_raise_naming_the_field(records, tmp_path):
     x[10] = math.nan
     m = error(hdvib.SignalError, spec_dict(), [(x, fs), records[1]])
     assert m == "<dict>: records[0] (<array>): sample 10 is NaN: a record must be finite", m
+    m = error(hdvib.SignalError, spec_dict(), [(x.reshape(2, -1), fs), records[1]])
+    assert m.startswith("<dict>: records[0]: an array of shape [2, 103424]; a record is a 1-D"), m
     m = error(hdvib.ConfigError, spec_dict(), records[:1])
     assert m == "<dict>: records: 1 given for the spec's 2 [[records]] entries", m
     m = error(hdvib.ConfigError, spec_dict(), [x for x, _ in records])
