@@ -31,6 +31,8 @@
 //! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s EABM6 (the
 //!    default), ABM6, RK4 (the paper's) and Dormand-Prince 5(4) with test problems; line
 //!    spectra; the matching of a spectrum's peaks to the drive's families;
+//!    [`diagnostics`]: the gear-diagnostics toolbox (TSA, gear condition indicators, speed
+//!    tracking, Vold-Kalman order tracking), above the signal layer and the analysis;
 //! 4. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
 //!    stiffness, loads), behind [`excitation::Source`];
 //! 5. [`faults`]: the local faults (tooth defects, flexspline cracks, bearing defects), each a
@@ -52,6 +54,7 @@ pub mod analysis;
 mod checks;
 pub mod config;
 pub mod contact;
+pub mod diagnostics;
 pub mod dof;
 pub mod dynamics;
 pub mod eigenvalues;

@@ -18,6 +18,7 @@ const LAYERS: &[&[&str]] = &[
     ],
     &["signal", "checks", "contact", "features"],
     &["integrate", "lines", "analysis"],
+    &["diagnostics"],
     &["excitation"],
     &["faults"],
     &["parameters"],
