@@ -213,12 +213,19 @@ fn draw_heat_map<DB: DrawingBackend>(
             .map_err(drawing_error)?;
         if !line.label.is_empty() {
             let end = points[points.len() - 1];
+            // The chart's coordinates are the backend's; the area draws relative to its own
+            // corner, below the title.
             let (px, py) = chart.backend_coord(&end);
+            let (bx, by) = plot_area.get_base_pixel();
             let style = font(MARKER_LABEL_SIZE)
                 .color(&WHITE)
                 .pos(Pos::new(HPos::Right, VPos::Bottom));
             plot_area
-                .draw(&Text::new(line.label.clone(), (px - 4, py - 4), style))
+                .draw(&Text::new(
+                    line.label.clone(),
+                    (px - bx - 4, py - by - 4),
+                    style,
+                ))
                 .map_err(drawing_error)?;
         }
     }
