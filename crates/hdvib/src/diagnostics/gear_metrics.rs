@@ -119,7 +119,9 @@ pub fn run_ensemble_kurtosis(signals: &[&[f64]], name: &'static str) -> Result<f
             return Err(parameter(
                 name,
                 format!("record {} of {} points", j + 1, s.len()),
-                format!("every record of the run must have the current one's {n} points per revolution"),
+                format!(
+                    "every record of the run must have the current one's {n} points per revolution"
+                ),
             ));
         }
         let mean = s.iter().sum::<f64>() / n as f64;
@@ -152,7 +154,9 @@ pub fn band_envelope(x: &[f64], centre: f64, half_width: f64) -> Result<Vec<f64>
     check_revolution(x, "average")?;
     let n = x.len();
     let lo = (centre - half_width).ceil().max(1.0);
-    let hi = (centre + half_width).floor().min((n as f64 / 2.0).ceil() - 1.0);
+    let hi = (centre + half_width)
+        .floor()
+        .min((n as f64 / 2.0).ceil() - 1.0);
     if !(half_width.is_finite() && half_width >= 0.0 && centre.is_finite() && lo <= hi) {
         return Err(parameter(
             "band",
@@ -329,9 +333,7 @@ pub fn gear_metrics(
     let mut nb4_band = None;
     let nb4 = match sideband_order {
         Some(m) => {
-            let half = options
-                .nb4_half_width
-                .unwrap_or((m as f64 / 10.0).max(1.0));
+            let half = options.nb4_half_width.unwrap_or((m as f64 / 10.0).max(1.0));
             nb4_band = Some([m as f64 - half, m as f64 + half]);
             let mut envelopes = Vec::with_capacity(history.len() + 1);
             let mut failed = None;

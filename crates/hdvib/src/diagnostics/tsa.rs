@@ -291,7 +291,11 @@ impl RegularOrders {
     pub fn meshing(&self, top: usize) -> Vec<usize> {
         let mut v = Vec::new();
         if let Some(c) = self.carrier {
-            v.extend((1..=self.carrier_harmonics).map(|k| k * c).filter(|&o| o < top));
+            v.extend(
+                (1..=self.carrier_harmonics)
+                    .map(|k| k * c)
+                    .filter(|&o| o < top),
+            );
         }
         if let Some(m) = self.mesh {
             let count = self.mesh_harmonics.unwrap_or(usize::MAX);
@@ -561,7 +565,10 @@ pub(crate) fn from_spectrum(spectrum: &[Complex64], n: usize) -> Vec<f64> {
 /// zero in its DFT. Orders above `P/2` are ignored.
 ///
 /// Errors: [`TsaError::Parameter`] for fewer than 8 points or a non-finite point.
-pub fn derived_signals(average: &[f64], orders: &RegularOrders) -> Result<DerivedSignals, TsaError> {
+pub fn derived_signals(
+    average: &[f64],
+    orders: &RegularOrders,
+) -> Result<DerivedSignals, TsaError> {
     check_revolution(average, "average")?;
     let n = average.len();
     let top = n / 2;
@@ -571,7 +578,13 @@ pub fn derived_signals(average: &[f64], orders: &RegularOrders) -> Result<Derive
         let s: Vec<Complex64> = spectrum
             .iter()
             .enumerate()
-            .map(|(k, c)| if mask(k) { *c } else { Complex64::new(0.0, 0.0) })
+            .map(|(k, c)| {
+                if mask(k) {
+                    *c
+                } else {
+                    Complex64::new(0.0, 0.0)
+                }
+            })
             .collect();
         from_spectrum(&s, n)
     };
