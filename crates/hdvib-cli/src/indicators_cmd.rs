@@ -1,5 +1,8 @@
 //! `hdvib indicators`: RMS, peak, crest factor, kurtosis, skewness, and the sideband ratios of the
-//! drive's carriers.
+//! drive's carriers; with `--shaft`, the gear condition indicators of the shaft's TSA
+//! (docs/model.md §17.2).
+
+use std::path::PathBuf;
 
 use anyhow::{anyhow, Result};
 use clap::Args;
@@ -7,10 +10,15 @@ use hdvib::analysis::{condition_indicators, AnalysisError, IndicatorReport};
 use hdvib::features::{feature_lines, FeatureOptions, FeatureSet};
 use hdvib::signal::SignalError;
 
+use hdvib::diagnostics::gear_metrics::{gear_metrics, GearMetrics, GearMetricsOptions};
+use serde::Serialize;
+
 use crate::envelope_cmd::MatchArgs;
 use crate::output;
 use crate::run_defaults::RunDefaults;
+use crate::shaft::ShaftArgs;
 use crate::spectrum_cmd::SignalArgs;
+use crate::tsa_cmd::{AverageArgs, ShaftArg};
 
 /// Arguments of `hdvib indicators`.
 #[derive(Debug, Args)]
@@ -22,18 +30,93 @@ pub struct IndicatorsArgs {
     /// Sidebands ±k·fc of each carrier summed in its ratio.
     #[arg(long, value_name = "K", default_value_t = hdvib::analysis::DEFAULT_SIDEBANDS)]
     pub sidebands: u32,
+    /// Also the gear metrics of this shaft's time-synchronous average (as `hdvib tsa`; the
+    /// input angle from --angle-channel, --tacho/--ppr, --rpm, or an hdvib run's w.angle).
+    #[arg(long = "shaft", value_enum, value_name = "SHAFT")]
+    pub which: Option<ShaftArg>,
+    /// Channel of FILE holding the input shaft's angle, rad, unwrapped (with --shaft).
+    #[arg(long, value_name = "C", requires = "which", conflicts_with = "tacho")]
+    pub angle_channel: Option<String>,
+    /// Tacho pulse train of the input shaft: a channel of FILE or a file of its own (with
+    /// --shaft and --ppr).
+    #[arg(long, value_name = "FILE_OR_CHANNEL", requires_all = ["which", "ppr"])]
+    pub tacho: Option<String>,
+    /// Tacho pulses per revolution of the input shaft.
+    #[arg(long, value_name = "N", requires = "tacho")]
+    pub ppr: Option<u32>,
+    #[command(flatten)]
+    pub average: AverageArgs,
+    /// An earlier record of the same run, for NA4's and NB4's run-ensemble normalisation: the
+    /// directory `hdvib tsa --out DIR` wrote for it (its tsa.json; same shaft and points per
+    /// revolution), or that tsa.json. Repeatable, oldest first; the record FILE is the newest.
+    #[arg(long, value_name = "DIR", requires = "which")]
+    pub history: Vec<PathBuf>,
     /// Print JSON: {"samples", "mean", "rms", "peak", "crest_factor", "kurtosis", "skewness",
     /// "sideband_ratios": [{"family", "n", "carrier_hz", "carrier_amplitude", "sidebands_found",
-    /// "amplitude_ratio", "energy_ratio"}], "tolerance_hz", "amplitude_unit"}.
+    /// "amplitude_ratio", "energy_ratio"}], "tolerance_hz", "amplitude_unit"}; with --shaft also
+    /// "fm0", "fm4", "m6a", "m8a", "na4", "nb4", "er", "sideband_index",
+    /// "sideband_level_factor" (null where undefined) and "tsa": {"shaft", "revolutions",
+    /// "points_per_rev", "rms", "kurtosis", "crest_factor", "peak", "peak_to_peak",
+    /// "sideband_order", "nb4_band", "records", "notes"}.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The gear metrics' keys at the top level of `indicators --json`.
+#[derive(Debug, Serialize)]
+struct GearReport {
+    #[serde(flatten)]
+    report: IndicatorReport,
+    fm0: Option<f64>,
+    fm4: Option<f64>,
+    m6a: Option<f64>,
+    m8a: Option<f64>,
+    na4: Option<f64>,
+    nb4: Option<f64>,
+    er: Option<f64>,
+    sideband_index: Option<f64>,
+    sideband_level_factor: Option<f64>,
+    tsa: serde_json::Value,
+}
+
+/// The TSAs of the earlier records of `--history`.
+fn history(paths: &[PathBuf]) -> Result<Vec<Vec<f64>>> {
+    paths
+        .iter()
+        .map(|p| {
+            let file = if p.is_dir() {
+                p.join("tsa.json")
+            } else {
+                p.clone()
+            };
+            let text = hdvib_io::text::read_text(&file, hdvib_io::text::TABLE_TEXT_LIMIT)
+                .map_err(|e| anyhow!("--history {}: {e}", file.display()))?;
+            let v: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| anyhow!("--history {}: not JSON: {e}", file.display()))?;
+            v.get("tsa")
+                .and_then(|t| t.as_array())
+                .and_then(|a| a.iter().map(|x| x.as_f64()).collect::<Option<Vec<f64>>>())
+                .ok_or_else(|| {
+                    anyhow!(
+                        "--history {}: no \"tsa\" array of numbers: give the tsa.json (or its \
+                         directory) that `hdvib tsa --out` wrote",
+                        file.display()
+                    )
+                })
+        })
+        .collect()
 }
 
 /// Runs `hdvib indicators`.
 pub fn run(args: &IndicatorsArgs) -> Result<()> {
     let mut run = RunDefaults::of(&args.signal.file)?;
-    let drive = args.drive.drive(&mut run)?;
-    let lines = match drive.map(|d| d.kinematics) {
+    let drive = match args.drive.drive(&mut run) {
+        // With --shaft, --rpm alone gives the shaft's speed (the drive's teeth default to the
+        // built-in 200,202, as `hdvib tsa`'s): no carriers to match.
+        Err(_) if args.which.is_some() && args.drive.teeth.is_none() => None,
+        other => other?,
+    };
+    let lines = match drive.as_ref().map(|d| d.kinematics) {
         Some(k) => {
             let options = FeatureOptions {
                 max_order: args.drive.orders,
@@ -74,13 +157,134 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
         } => anyhow!("--tolerance {value}: {expected}"),
         other => anyhow!("{}: {other}", args.signal.file.display()),
     })?;
+    let gear = match args.which {
+        Some(which) => {
+            let teeth = match drive.as_ref() {
+                Some(d) => d.teeth,
+                None => run
+                    .teeth(args.drive.teeth.as_deref())?
+                    .unwrap_or((200, 202)),
+            };
+            let fixed = match drive.as_ref() {
+                Some(d) => d.fixed,
+                None => run.fixed(args.drive.fixed),
+            };
+            let shaft_args = ShaftArgs {
+                angle_channel: args.angle_channel.clone(),
+                rpm_channel: None,
+                tacho: args.tacho.clone(),
+                ppr: args.ppr,
+                rpm: args.drive.rpm,
+            }
+            .or_run(&mut run);
+            let a = crate::tsa_cmd::average(
+                &args.signal,
+                &signal,
+                &shaft_args,
+                (teeth, fixed),
+                which.into(),
+                &args.average,
+            )?;
+            let earlier = history(&args.history)?;
+            let refs: Vec<&[f64]> = earlier.iter().map(Vec::as_slice).collect();
+            let m = gear_metrics(
+                &a.tsa.average,
+                &a.orders,
+                &refs,
+                &GearMetricsOptions::default(),
+            )
+            .map_err(|e| anyhow!("--history: {e}"))?;
+            Some((a, m))
+        }
+        None => None,
+    };
     // After the last step that can fail: a failure prints its one line only.
     run.report();
     report.amplitude_unit = signal.unit;
     if let Some(note) = &report.unresolved {
         eprintln!("warning: {note}");
     }
-    output::report(args.json, &report, table)
+    match gear {
+        None => output::report(args.json, &report, table),
+        Some((a, m)) => {
+            let g = gear_report(report, &a, m);
+            output::report(args.json, &g, |g| {
+                let mut t = table(&g.report);
+                t.push_str(&gear_table(g));
+                t
+            })
+        }
+    }
+}
+
+fn gear_report(
+    report: IndicatorReport,
+    a: &crate::tsa_cmd::ShaftAverage,
+    m: GearMetrics,
+) -> GearReport {
+    GearReport {
+        report,
+        fm0: m.fm0,
+        fm4: m.fm4,
+        m6a: m.m6a,
+        m8a: m.m8a,
+        na4: m.na4,
+        nb4: m.nb4,
+        er: m.er,
+        sideband_index: m.sideband_index,
+        sideband_level_factor: m.sideband_level_factor,
+        tsa: serde_json::json!({
+            "shaft": a.shaft,
+            "revolutions": a.tsa.revolutions,
+            "points_per_rev": a.tsa.points_per_rev,
+            "rms": m.rms,
+            "kurtosis": m.kurtosis,
+            "crest_factor": m.crest_factor,
+            "peak": m.peak,
+            "peak_to_peak": m.peak_to_peak,
+            "sideband_order": m.sideband_order,
+            "nb4_band": m.nb4_band,
+            "records": m.records,
+            "notes": m.notes,
+        }),
+    }
+}
+
+fn gear_table(g: &GearReport) -> String {
+    use std::fmt::Write;
+    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "TSA of the {} ({} revolutions, {} points): rms {}, kurtosis {}, crest factor {}",
+        g.tsa["shaft"].as_str().unwrap_or(""),
+        g.tsa["revolutions"],
+        g.tsa["points_per_rev"],
+        g.tsa["rms"],
+        g.tsa["kurtosis"],
+        g.tsa["crest_factor"]
+    );
+    let _ = writeln!(
+        t,
+        "FM0 {}  FM4 {}  M6A {}  M8A {}  NA4 {}  NB4 {}  ER {}  SI {}  SLF {} (Gaussian noise: \
+         FM4 3, M6A 15, M8A 105; over {} records)",
+        f(g.fm0),
+        f(g.fm4),
+        f(g.m6a),
+        f(g.m8a),
+        f(g.na4),
+        f(g.nb4),
+        f(g.er),
+        f(g.sideband_index),
+        f(g.sideband_level_factor),
+        g.tsa["records"]
+    );
+    if let Some(notes) = g.tsa["notes"].as_array() {
+        for n in notes {
+            let _ = writeln!(t, "note: {}", n.as_str().unwrap_or(""));
+        }
+    }
+    t
 }
 
 fn table(r: &IndicatorReport) -> String {

@@ -29,6 +29,7 @@ mod spectrum_cmd;
 mod stiffness_cmd;
 mod sweep_cmd;
 mod theory_cmd;
+mod tsa_cmd;
 mod unit_args;
 
 use std::process::ExitCode;
@@ -177,6 +178,27 @@ enum Command {
     ///   hdvib indicators rig.wav --channel 1
     #[command(verbatim_doc_comment)]
     Indicators(indicators_cmd::IndicatorsArgs),
+    /// Time-synchronous average of one shaft, and its regular, residual and difference signals.
+    ///
+    /// FILE is read as by `spectrum`. The input shaft's angle comes from --angle-channel (an
+    /// hdvib run's w.angle by default), --rpm-channel, --tacho with --ppr, or --rpm; the chosen
+    /// shaft's angle from it by the teeth and the fixed part (--teeth, --fixed; a run's by
+    /// default). The record is resampled to --points-per-rev points per revolution of the shaft
+    /// (the angle-domain windowed sinc of `orders`), cut into whole revolutions from angle 0 and
+    /// --revs of them averaged: noise not synchronous with the shaft falls by 10 log10(N) dB.
+    /// regular = the shaft orders 1..H, the strain wave's carrier and its harmonics 1..C and
+    /// the tooth mesh order with all its harmonics; residual = the TSA without its mean and the
+    /// regular orders; difference = the residual also without the first-order sidebands of the
+    /// carrier and mesh harmonics (docs/model.md §17.1). With --out DIR: tsa.json (what --json
+    /// prints), signals.npy/.csv (angle_rad, tsa, standard_error, regular, residual,
+    /// difference), tsa.png/.svg and run.json.
+    ///
+    /// Examples:
+    ///   hdvib tsa out/exp1 --channel sensor.acc --shaft wave
+    ///   hdvib tsa rig.wav --tacho tacho.wav --ppr 1 --shaft output --teeth 100,102 --json
+    ///   hdvib tsa data.npy --fs 51200 --rpm 3000 --shaft wave --revs 50 --out out/tsa
+    #[command(verbatim_doc_comment)]
+    Tsa(tsa_cmd::TsaArgs),
     /// The STFT of a signal against time, and against the input speed with the order lines.
     ///
     /// FILE is read as by `spectrum`. Segments of --segment samples (Hann by default, --window),
@@ -318,6 +340,7 @@ fn main() -> ExitCode {
         Command::Spectrogram(args) => spectrogram_cmd::run(&args),
         Command::Envelope(args) => envelope_cmd::run(&args),
         Command::Indicators(args) => indicators_cmd::run(&args),
+        Command::Tsa(args) => tsa_cmd::run(&args),
         Command::Theory(args) => theory_cmd::run(&args),
         Command::Modes(args) => modes_cmd::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),

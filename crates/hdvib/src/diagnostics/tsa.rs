@@ -310,8 +310,12 @@ impl RegularOrders {
     /// keeps the complement of the regular orders (and not the mean).
     fn masks(&self, top: usize) -> (Vec<bool>, Vec<bool>) {
         let mut regular = vec![false; top + 1];
-        for o in 1..=self.shaft_harmonics.min(top) {
-            regular[o] = true;
+        for r in regular
+            .iter_mut()
+            .take(self.shaft_harmonics.min(top) + 1)
+            .skip(1)
+        {
+            *r = true;
         }
         let meshing = self.meshing(top + 1);
         for &o in &meshing {
@@ -334,8 +338,8 @@ impl RegularOrders {
     }
 }
 
-/// How [`tsa`] averages.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How [`tsa`] averages (the default: every whole revolution, the most points the band allows).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TsaOptions {
     /// Points per revolution of the average `P`, 8 ..= 2^22; `None`: the most the record's
     /// band allows at the shaft's top speed, `⌊fs / (1.2 f_max)⌋` rounded down to a multiple of
@@ -343,15 +347,6 @@ pub struct TsaOptions {
     pub points_per_rev: Option<usize>,
     /// Whole revolutions averaged, ≥ 2; `None`: every whole revolution of the record.
     pub revolutions: Option<usize>,
-}
-
-impl Default for TsaOptions {
-    fn default() -> Self {
-        TsaOptions {
-            points_per_rev: None,
-            revolutions: None,
-        }
-    }
 }
 
 /// A time-synchronous average.
@@ -550,7 +545,7 @@ pub(crate) fn from_spectrum(spectrum: &[Complex64], n: usize) -> Vec<f64> {
     let mut input = spectrum.to_vec();
     // The inverse needs real DC and (even n) Nyquist bins.
     input[0].im = 0.0;
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         let last = input.len() - 1;
         input[last].im = 0.0;
     }
