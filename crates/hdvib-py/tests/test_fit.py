@@ -90,7 +90,8 @@ def test_the_result_holds_the_fitted_config_and_the_report(fitted):
     assert list(d) == [
         "params", "correlation", "singular_values", "singular_vectors", "cost",
         "residual_variance", "degrees_of_freedom", "residuals", "records", "best_start",
-        "starts", "history", "evaluations", "forward_evaluation_s", "interrupted",
+        "starts", "history", "evaluations", "forward_evaluations", "forward_evaluation_s",
+        "interrupted",
     ]
     assert d["params"][0]["value"] == value and d["cost"] == fitted.cost
     d["params"].clear()

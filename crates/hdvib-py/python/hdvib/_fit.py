@@ -30,7 +30,8 @@ class FitResult:
     start and fitted levels in dB). ``starts``: every start's start, end, cost, evaluations and
     termination; ``best_start`` the best's index. ``history``: every evaluation's cost.
     ``cost`` (``Σ r²`` at the optimum), ``residual_variance``, ``degrees_of_freedom``,
-    ``residuals``, ``evaluations``, ``forward_evaluation_s`` (s), ``interrupted`` (always
+    ``residuals``, ``evaluations``, ``forward_evaluations`` (steady states of one record
+    each, Jacobians included), ``forward_evaluation_s`` (s), ``interrupted`` (always
     ``False``: an interrupted fit raises ``KeyboardInterrupt``). ``notes``: what reading the
     records' files noted. ``config``: the fitted ``hdvib.Config`` (the base model with the
     fitted values; ``config.set`` starts from it). ``to_dict()`` is the ``fit.json`` content,
@@ -57,6 +58,7 @@ class FitResult:
         self.degrees_of_freedom = report["degrees_of_freedom"]
         self.residuals = report["residuals"]
         self.evaluations = report["evaluations"]
+        self.forward_evaluations = report["forward_evaluations"]
         self.forward_evaluation_s = report["forward_evaluation_s"]
         self.interrupted = report["interrupted"]
 

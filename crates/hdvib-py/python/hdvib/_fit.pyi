@@ -26,6 +26,7 @@ class FitResult:
     degrees_of_freedom: int
     residuals: int
     evaluations: int
+    forward_evaluations: int
     forward_evaluation_s: float
     interrupted: bool
     notes: List[str]

@@ -105,6 +105,8 @@ pub fn identify(
         .map(|a| {
             (0..p)
                 .map(|b| match (se_u[a], se_u[b]) {
+                    // A parameter's correlation with itself is 1 exactly, not its round-off.
+                    (Some(x), Some(_)) if a == b && x > 0.0 => Some(1.0),
                     (Some(x), Some(y)) if x > 0.0 && y > 0.0 => {
                         Some((cov[(a, b)] / (x * y)).clamp(-1.0, 1.0))
                     }
