@@ -26,6 +26,7 @@ mod shaft;
 mod simulate_cmd;
 mod spectrogram_cmd;
 mod spectrum_cmd;
+mod speed_cmd;
 mod stiffness_cmd;
 mod sweep_cmd;
 mod theory_cmd;
@@ -196,6 +197,25 @@ enum Command {
     ///     --out out/rig-stft
     #[command(verbatim_doc_comment)]
     Spectrogram(spectrogram_cmd::SpectrogramArgs),
+    /// The input speed of a record without a tachometer: an order's ridge, refined by its phase.
+    ///
+    /// FILE is read as by `spectrum`. The ridge of order --order K of the input frequency (default
+    /// 2, the drive's carrier C0 with n = 2) is followed through the STFT (Hann, --segment samples,
+    /// 75 % overlap) as the path of least cost -ln(A / the segment's largest) plus --penalty per
+    /// bin² of jump between segments (dynamic programming), from near --near HZ if given; a line at
+    /// 1/2, 1/3 or 1/4 of the ridge at least --guard of its amplitude is taken for the order
+    /// instead (the wrong harmonic). The record is then demodulated by the ridge's phase,
+    /// low-passed to --bandwidth, and the order's frequency read from the unwrapped phase: rpm = 60
+    /// f / K at each segment's centre. --json prints {"time_s": [...], "rpm": [...], ...}. With
+    /// --out DIR: speed.csv (time_s,rpm: what operation.speed's table_file reads), speed.json,
+    /// speed.{png,svg} (the spectrogram with the followed order over it) and run.json.
+    ///
+    /// Examples:
+    ///   hdvib speed out/runup --json
+    ///   hdvib speed rig.wav --order 2 --near 50 --out out/rig-speed
+    ///   hdvib speed data.npy --fs 51200 --segment 16384 --bandwidth 2
+    #[command(verbatim_doc_comment)]
+    Speed(speed_cmd::SpeedArgs),
     /// The paper's theory of the spectrum (Sec. 4.3, Fig. 10-11) as line spectra.
     ///
     /// The line spectra Kfc, E, Xe, F1, Kwfy, F2, F3 of the config's drive, as tables and stems.
@@ -316,6 +336,7 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze_cmd::run(&args),
         Command::Orders(args) => orders_cmd::run(&args),
         Command::Spectrogram(args) => spectrogram_cmd::run(&args),
+        Command::Speed(args) => speed_cmd::run(&args),
         Command::Envelope(args) => envelope_cmd::run(&args),
         Command::Indicators(args) => indicators_cmd::run(&args),
         Command::Theory(args) => theory_cmd::run(&args),

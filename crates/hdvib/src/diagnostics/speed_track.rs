@@ -125,6 +125,8 @@ pub struct SpeedOptions {
     /// The least median prominence of the ridge over its segments' floor, dB. Default
     /// [`DEFAULT_MIN_PROMINENCE_DB`].
     pub min_prominence_db: Option<f64>,
+    /// The STFT's window. Default Hann.
+    pub window: Option<Window>,
 }
 
 /// Why a speed could not be estimated. Each renders as one line naming the problem and what would
@@ -415,7 +417,7 @@ pub fn estimate_speed_profile(
     let stft_options = StftOptions {
         overlap: segment - segment / 4,
         detrend: Detrend::Mean,
-        window: Window::Hann,
+        window: options.window.unwrap_or(Window::Hann),
         ..StftOptions::new(segment)
     };
     let s = stft(x, sample_rate, &stft_options)?;
