@@ -24,7 +24,7 @@ use crate::errors::{self, Kind};
 
 /// `x` as a contiguous 1-D float64 array (converted by `numpy.ascontiguousarray` if it is not
 /// one already; no copy if it is).
-fn signal<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+pub(crate) fn signal<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let py = x.py();
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;

@@ -29,6 +29,7 @@ pub mod errors;
 pub mod fit;
 pub mod reproduce;
 pub mod run;
+pub mod speed;
 pub mod sweep;
 
 use pyo3::prelude::*;
@@ -43,5 +44,6 @@ fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     reproduce::register(m)?;
     sweep::register(m)?;
     fit::register(m)?;
+    speed::register(m)?;
     Ok(())
 }

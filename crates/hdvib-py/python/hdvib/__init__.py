@@ -38,6 +38,7 @@ from ._hdvib import (
     reproduce,
     simulate,
     spectrum,
+    speed,
     stiffness,
     theory,
 )
@@ -68,6 +69,7 @@ __all__ = [
     "read",
     "reproduce",
     "simulate",
+    "speed",
     "spectrum",
     "stiffness",
     "sweep",

@@ -463,7 +463,7 @@ pub fn estimate_speed_profile(
         )
     };
     let (prominence_db, ridge_amplitude) = along(&ridge_hz);
-    if !(prominence_db >= min_prominence) {
+    if prominence_db.is_nan() || prominence_db < min_prominence {
         return Err(SpeedError::NoRidge {
             low_hz: k_low as f64 * df,
             high_hz: k_high as f64 * df,
