@@ -176,6 +176,20 @@ def indicators(
 ) -> Dict[str, Any]:
     """RMS, peak, crest factor, kurtosis, skewness, sideband ratios (``hdvib indicators --json``)."""
 
+def speed(
+    x: npt.ArrayLike,
+    fs: float,
+    order: Optional[float] = None,
+    near_hz: Optional[float] = None,
+    min_hz: Optional[float] = None,
+    max_hz: Optional[float] = None,
+    segment: Optional[int] = None,
+    penalty: Optional[float] = None,
+    bandwidth_hz: Optional[float] = None,
+    guard: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The input speed without a tachometer (``hdvib speed --json``): ``time_s``, ``rpm``, ..."""
+
 def orders(
     x: npt.ArrayLike,
     fs: float,
