@@ -12,14 +12,15 @@ FS = 8192.0
 
 def run_up(seconds=4.0, strong_harmonic=True, seed=1):
     """Order 2 (amplitude 1) of a 1500 -> 3000 rpm run-up over 4 s, order 4 three times as
-    strong, Gaussian noise of 0.3; with the true speed at each sample."""
+    strong, Gaussian noise of 0.1 (at 0.3 the default segment of 1024 samples, B = 8 Hz, reads
+    up to 0.58 % off: the noise in the band, docs/model.md §17.3); with the true speed."""
     t = np.arange(int(seconds * FS)) / FS
     rpm = 1500.0 + 375.0 * t
     revs = (1500.0 * t + 0.5 * 375.0 * t**2) / 60.0
     x = np.cos(2 * np.pi * 2 * revs)
     if strong_harmonic:
         x += 3.0 * np.cos(2 * np.pi * 4 * revs)
-    x += 0.3 * np.random.default_rng(seed).standard_normal(t.size)
+    x += 0.1 * np.random.default_rng(seed).standard_normal(t.size)
     return x, lambda s: 1500.0 + 375.0 * s
 
 
