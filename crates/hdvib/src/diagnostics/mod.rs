@@ -7,9 +7,10 @@
 //! - [`speed_track`]: the instantaneous speed of a record without a tachometer, from an
 //!   order's ridge in the spectrogram refined by its phase;
 //! - [`vold_kalman`]: the second-generation Vold-Kalman order-tracking filter, several orders
-//!   at once with a banded solver, and rpm-order maps.
+//!   at once with a banded solver; [`order_maps`]: the rpm-order and rpm-frequency maps.
 
 pub mod gear_metrics;
+pub mod order_maps;
 pub mod speed_track;
 pub mod tsa;
 pub mod vold_kalman;
