@@ -30,6 +30,7 @@ mod stiffness_cmd;
 mod sweep_cmd;
 mod theory_cmd;
 mod unit_args;
+mod vk_cmd;
 
 use std::process::ExitCode;
 

@@ -27,9 +27,10 @@ use crate::spectrum_cmd::{
 /// Arguments of `hdvib orders`.
 #[derive(Debug, Args)]
 #[command(
-    group(ArgGroup::new("shaft").args(["angle_channel", "rpm_channel", "tacho", "rpm"])),
-    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R>\n       \
-                      hdvib orders [OPTIONS] <RUN> (an hdvib run: its w.angle, w.speed or constant speed)"
+    group(ArgGroup::new("shaft").args(["angle_channel", "rpm_channel", "tacho", "rpm", "speed"])),
+    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R|--speed FILE>\n       \
+                      hdvib orders [OPTIONS] <RUN> (an hdvib run: its w.angle, w.speed or constant speed)\n       \
+                      hdvib orders --vk ORDERS [--bandwidth HZ] [OPTIONS] <FILE> <a speed>"
 )]
 pub struct OrdersArgs {
     #[command(flatten)]
@@ -74,11 +75,33 @@ pub struct OrdersArgs {
     /// (near standstill the factor would amplify start-up transients without bound).
     #[arg(long, value_name = "FRACTION", default_value_t = 0.05)]
     pub min_speed: f64,
+    /// The input speed from a table file of rows time_s,rpm (as operation.speed's table_file),
+    /// covering the record; interpolated linearly at each sample and integrated to the angle.
+    #[arg(long, value_name = "FILE")]
+    pub speed: Option<std::path::PathBuf>,
+    /// Track these orders of the input shaft with the Vold-Kalman filter (comma separated, e.g.
+    /// 1,2,0.5), all at once: prints each order's amplitude and phase against time instead of
+    /// the order spectrum; with --out also the waveforms, envelopes, the rpm-order and
+    /// rpm-frequency maps and their plots.
+    #[arg(long, value_name = "ORDERS", value_delimiter = ',', num_args = 1..)]
+    pub vk: Option<Vec<f64>>,
+    /// With --vk: the full -3 dB bandwidth of each order's filter, Hz (a tone half of it from
+    /// the order passes at 1/sqrt 2).
+    #[arg(long, value_name = "HZ", default_value_t = 1.0, requires = "vk")]
+    pub bandwidth: f64,
+    /// With --vk: the order of the differences of the filter's structural equation, 1 (the
+    /// default, well conditioned at any rate) or 2 (a flatter passband and a steeper roll-off).
+    #[arg(long, value_name = "P", default_value_t = 1, requires = "vk")]
+    pub differences: u32,
     /// Print JSON: {"ratio", "output_order", "revolutions", "samples_per_rev", "max_order",
     /// "min_rpm", "max_rpm", "tolerance_order", "direction", "speed_power", "matched":
     /// [{"family", "n", "k",
     /// "predicted_order", "measured_order", "amplitude"}], "unmatched": [{"order", "amplitude"}],
-    /// "amplitude_unit", "amplitude_convention"}.
+    /// "amplitude_unit", "amplitude_convention"}. With --vk: {"orders": [{"order", "time_s":
+    /// [...], "amplitude": [...], "phase": [...]}], "bandwidth_hz", "differences", "weighting",
+    /// "sample_rate", "samples", "envelope_step", "shaft", "amplitude_unit",
+    /// "amplitude_convention"}, the envelopes every envelope_step samples (20 points per Hz of
+    /// bandwidth).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -149,13 +172,26 @@ fn in_flags(args: &OrdersArgs, source: &str, e: OrderError) -> anyhow::Error {
 
 /// Runs `hdvib orders`.
 pub fn run(args: &OrdersArgs) -> Result<()> {
+    if let Some(orders) = &args.vk {
+        return crate::vk_cmd::run(args, orders);
+    }
     let mut run = RunDefaults::of(&args.signal.file)?;
     let teeth = args.drive.teeth(&mut run)?;
     let fixed = args.drive.fixed(&mut run);
-    let shaft_args = args.shaft.or_run(&mut run);
+    let shaft_args = if args.speed.is_some() {
+        args.shaft.clone()
+    } else {
+        args.shaft.or_run(&mut run)
+    };
     let signal = args.signal.read()?;
     let window = args.signal.window()?;
-    let shaft = shaft_args.angle(&args.signal, &signal)?;
+    let shaft = match &args.speed {
+        Some(path) => crate::shaft::Shaft {
+            angle: crate::vk_cmd::angle_from_speed_file(path, &signal)?,
+            source: format!("--speed {}", path.display()),
+        },
+        None => shaft_args.angle(&args.signal, &signal)?,
+    };
     let mut order = OrderOptions::new(args.max_order);
     if let Some(n) = args.samples_per_rev {
         order.samples_per_rev = n;
@@ -184,6 +220,7 @@ pub fn run(args: &OrdersArgs) -> Result<()> {
     let staging = args.out.staging(&crate::args::given([
         Some(args.signal.file.as_path()),
         args.shaft.tacho.as_deref().map(Path::new),
+        args.speed.as_deref(),
     ]))?;
     let mut analysis = analyze_orders(&signal.samples, &shaft.angle, signal.sample_rate, &options)
         .map_err(|e| in_flags(args, &shaft.source, e))?;

@@ -408,10 +408,21 @@ fn the_rpm_order_map_holds_the_orders_at_their_speeds() {
     for (c, (&rpm, &t)) in map.rpm.iter().zip(&map.time_s).enumerate() {
         // The sweep's speed at the segment's centre, within its change over 8 revolutions.
         let truth = 60.0 * (10.0 + 30.0 * t / seconds);
-        assert!((rpm - truth).abs() < 2e-3 * truth, "column {c}: {rpm} vs {truth}");
+        assert!(
+            (rpm - truth).abs() < 2e-3 * truth,
+            "column {c}: {rpm} vs {truth}"
+        );
         let column = &map.values[c * rows..(c + 1) * rows];
-        assert!((column[one] - 1.0).abs() < 0.01, "column {c}: {}", column[one]);
-        assert!((column[two] - 0.5).abs() < 0.01, "column {c}: {}", column[two]);
+        assert!(
+            (column[one] - 1.0).abs() < 0.01,
+            "column {c}: {}",
+            column[one]
+        );
+        assert!(
+            (column[two] - 0.5).abs() < 0.01,
+            "column {c}: {}",
+            column[two]
+        );
     }
     // Increasing speed along the columns, 600 to 2400 rpm.
     assert!(map.rpm.windows(2).all(|w| w[1] > w[0]));
@@ -434,7 +445,10 @@ fn the_rpm_frequency_map_follows_the_speed() {
     let step = FS / 256.0;
     for (c, (&rpm, &t)) in map.rpm.iter().zip(&map.time_s).enumerate() {
         let truth = 60.0 * (10.0 + 2.0 * t);
-        assert!((rpm - truth).abs() < 1e-6 * truth, "column {c}: {rpm} vs {truth}");
+        assert!(
+            (rpm - truth).abs() < 1e-6 * truth,
+            "column {c}: {rpm} vs {truth}"
+        );
         let column = &map.values[c * rows..(c + 1) * rows];
         let peak = (0..rows)
             .max_by(|&a, &b| column[a].total_cmp(&column[b]))

@@ -65,7 +65,7 @@ use wav::read_wav;
 
 pub use run::{config_of, run_config, run_manifest};
 pub use scale::{Scale, Scaling, Sensitivity};
-pub use speed::resolve_speed_file;
+pub use speed::{read_speed_table, resolve_speed_file};
 
 /// A single-channel sampled signal read from a file.
 #[derive(Debug, Clone, PartialEq)]

@@ -12,12 +12,19 @@ pub fn resolve_speed_file(config: &mut hdvib::Config) -> Result<()> {
         return Ok(());
     };
     let path = path.clone();
-    let text =
-        crate::text::read_text(path.as_ref(), crate::text::TABLE_TEXT_LIMIT).map_err(|e| {
-            Error::Read(format!(
-                "operation.speed: cannot read table_file {path}: {e}"
-            ))
-        })?;
+    let points = read_speed_table(path.as_ref(), "operation.speed: cannot read table_file")?;
+    config.operation.speed = hdvib::parameters::Speed::Table(points);
+    hdvib::config::validate(config).map_err(|e| Error::Read(format!("{path}: {e}")))?;
+    Ok(())
+}
+
+/// Reads a speed table file: rows `time_s,rpm` (two numbers each), an optional header line of
+/// names, `#` comments and blank lines skipped; at most 1e6 rows. The values are not checked
+/// (the caller's use decides what is valid). Errors name the file and line; a file that
+/// cannot be read is reported as `{cannot_read} {path}: {why}`.
+pub fn read_speed_table(path: &str, cannot_read: &str) -> Result<Vec<[f64; 2]>> {
+    let text = crate::text::read_text(path.as_ref(), crate::text::TABLE_TEXT_LIMIT)
+        .map_err(|e| Error::Read(format!("{cannot_read} {path}: {e}")))?;
     let mut points = Vec::new();
     let mut first = true;
     for (i, line) in text.lines().enumerate() {
@@ -42,7 +49,5 @@ pub fn resolve_speed_file(config: &mut hdvib::Config) -> Result<()> {
             return Err(Error::Read(format!("{path}: more than 1e6 rows")));
         }
     }
-    config.operation.speed = hdvib::parameters::Speed::Table(points);
-    hdvib::config::validate(config).map_err(|e| Error::Read(format!("{path}: {e}")))?;
-    Ok(())
+    Ok(points)
 }

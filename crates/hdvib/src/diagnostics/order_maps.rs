@@ -225,8 +225,8 @@ pub fn rpm_frequency_map(
             // From the segment's first sample to the one after its last (its last at the
             // record's end): centred on the segment, as its time is.
             let a = (s as isize * z.hop as isize - lead).clamp(0, last) as usize;
-            let b = (s as isize * z.hop as isize - lead + z.segment_length as isize)
-                .clamp(0, last) as usize;
+            let b = (s as isize * z.hop as isize - lead + z.segment_length as isize).clamp(0, last)
+                as usize;
             let rpm = if b > a {
                 60.0 * (angle[b] - angle[a]).abs() * sample_rate / (2.0 * PI * (b - a) as f64)
             } else {

@@ -234,7 +234,10 @@ impl SymmetricBand {
     /// Solves `A x = b` in place (`b` becomes `x`) with the factors of
     /// [`SymmetricBand::factor`]; `b.len() = n` (panics otherwise, or if not factored).
     pub fn solve(&self, b: &mut [f64]) {
-        assert!(self.factored && b.len() == self.n, "solve needs the factors");
+        assert!(
+            self.factored && b.len() == self.n,
+            "solve needs the factors"
+        );
         let (n, m) = (self.n, self.m);
         let w = m + 1;
         let v = &self.values;
@@ -421,11 +424,13 @@ pub fn vold_kalman(
     let width = per * (p as usize + 1);
     let unknowns = n as f64 * per as f64;
     let count = unknowns * width as f64;
-    let too_large = || SignalError::TooLarge {
+    let too_large = || {
+        SignalError::TooLarge {
         what: "the Vold-Kalman normal equations (band storage)",
         count,
         limit: MAX_BAND_VALUES as f64,
         hint: "track fewer orders, use differences of order 1, or analyse a shorter or decimated record",
+    }
     };
     if count > MAX_BAND_VALUES as f64 {
         return Err(too_large());
