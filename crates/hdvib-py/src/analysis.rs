@@ -24,7 +24,7 @@ use crate::errors::{self, Kind};
 
 /// `x` as a contiguous 1-D float64 array (converted by `numpy.ascontiguousarray` if it is not
 /// one already; no copy if it is).
-fn signal<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+pub(crate) fn signal<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let py = x.py();
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
@@ -630,7 +630,7 @@ pub fn stiffness(py: Python<'_>, config: PyRef<'_, PyConfig>) -> PyResult<PyObje
 
 /// The shaft angle at every sample for `orders`: given (`angle`, rad), from a constant `rpm`, or
 /// from a tacho pulse train `tacho` with `ppr` pulses per revolution (one of them).
-fn shaft_angle(
+pub(crate) fn shaft_angle(
     angle: Option<&Bound<'_, PyAny>>,
     rpm: Option<f64>,
     tacho: Option<&Bound<'_, PyAny>>,

@@ -15,6 +15,7 @@
 //!   prepared, run case by case on a Dask cluster, and finished;
 //! - [`fit`]: the binding behind `hdvib.fit` (`python/hdvib/_fit.py`): a fit spec's
 //!   parameters fitted to its records, as `hdvib fit` fits them;
+//! - [`vold_kalman`]: `vold_kalman()`, the Vold-Kalman order tracking of `hdvib orders --vk`;
 //! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
 //! - [`errors`]: the exceptions, defined in `hdvib/errors.py`.
 //!
@@ -30,6 +31,7 @@ pub mod fit;
 pub mod reproduce;
 pub mod run;
 pub mod sweep;
+pub mod vold_kalman;
 
 use pyo3::prelude::*;
 
@@ -43,5 +45,6 @@ fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     reproduce::register(m)?;
     sweep::register(m)?;
     fit::register(m)?;
+    vold_kalman::register(m)?;
     Ok(())
 }

@@ -2,6 +2,9 @@
 //! oracles: a swept record of known orders, the filter's −3 dB band edge, a dense solve of the
 //! same least-squares problem, and the band storage's linear growth.
 
+// The dense reference solves read as their textbook index loops.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use std::f64::consts::{PI, SQRT_2};

@@ -40,6 +40,7 @@ from ._hdvib import (
     spectrum,
     stiffness,
     theory,
+    vold_kalman,
 )
 from ._fit import FitResult, fit
 from ._sweep import sweep
@@ -72,6 +73,7 @@ __all__ = [
     "stiffness",
     "sweep",
     "theory",
+    "vold_kalman",
     "errors",
     "HdvibError",
     "ConfigError",

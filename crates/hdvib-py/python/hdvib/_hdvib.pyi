@@ -198,6 +198,20 @@ def orders(
 ) -> Dict[str, Any]:
     """Order tracking, the order spectrum and the families in orders (``hdvib orders --json``)."""
 
+def vold_kalman(
+    x: npt.ArrayLike,
+    fs: float,
+    orders: Sequence[float],
+    angle: Optional[npt.ArrayLike] = None,
+    rpm: Optional[Union[float, npt.ArrayLike]] = None,
+    tacho: Optional[npt.ArrayLike] = None,
+    ppr: Optional[int] = None,
+    bandwidth_hz: float = 1.0,
+    differences: int = 1,
+) -> Dict[str, Any]:
+    """Vold-Kalman order tracking (``hdvib orders --vk``): per order, float64 arrays ``time_s``,
+    ``amplitude``, ``phase``, ``waveform`` at every sample."""
+
 def modes(config: Config) -> Dict[str, Any]:
     """The time-averaged model's modes (``hdvib modes --json``)."""
 
