@@ -4,8 +4,9 @@
 //!
 //! - `vk/2_orders_p1`: orders 1 and 2, 1 Hz bandwidth, first differences (12e6 unknowns, the
 //!   band storage 9.6e7 values, 768 MB);
-//! - `vk/1_order_p1_30s`: one order over the first 30 s: the baseline of the linear growth
-//!   (half the samples and a quarter of the band per sample);
+//! - `vk/2_orders_p1_30s`: the same over the first 30 s: the baseline of the linear growth
+//!   (half the samples);
+//! - `vk/1_order_p1_30s`: one order over the first 30 s (a quarter of the band per sample);
 //! - `maps/rpm_order`: the rpm-order map to order 20 (16 revolutions a segment);
 //! - `maps/rpm_frequency`: the rpm-frequency map (4096-sample segments, 75 % overlap).
 
@@ -42,9 +43,12 @@ fn vk(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("vk");
     group.sample_size(10);
+    let half = x.len() / 2;
     group.bench_function("1_order_p1_30s", |b| {
-        let half = x.len() / 2;
         b.iter(|| vold_kalman(&x[..half], &angle[..half], FS, &[1.0], &options).unwrap())
+    });
+    group.bench_function("2_orders_p1_30s", |b| {
+        b.iter(|| vold_kalman(&x[..half], &angle[..half], FS, &[1.0, 2.0], &options).unwrap())
     });
     group.bench_function("2_orders_p1", |b| {
         b.iter(|| vold_kalman(&x, &angle, FS, &[1.0, 2.0], &options).unwrap())
