@@ -32,6 +32,7 @@ mod sweep_cmd;
 mod theory_cmd;
 mod tsa_cmd;
 mod unit_args;
+mod vk_cmd;
 
 use std::process::ExitCode;
 

@@ -630,7 +630,7 @@ pub fn stiffness(py: Python<'_>, config: PyRef<'_, PyConfig>) -> PyResult<PyObje
 
 /// The shaft angle at every sample for `orders`: given (`angle`, rad), from a constant `rpm`, or
 /// from a tacho pulse train `tacho` with `ppr` pulses per revolution (one of them).
-fn shaft_angle(
+pub(crate) fn shaft_angle(
     angle: Option<&Bound<'_, PyAny>>,
     rpm: Option<f64>,
     tacho: Option<&Bound<'_, PyAny>>,

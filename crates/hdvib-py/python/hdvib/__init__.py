@@ -41,6 +41,7 @@ from ._hdvib import (
     speed,
     stiffness,
     theory,
+    vold_kalman,
 )
 from ._fit import FitResult, fit
 from ._sweep import sweep
@@ -74,6 +75,7 @@ __all__ = [
     "stiffness",
     "sweep",
     "theory",
+    "vold_kalman",
     "errors",
     "HdvibError",
     "ConfigError",
