@@ -44,6 +44,10 @@ pub struct IndicatorsArgs {
     /// Tacho pulses per revolution of the input shaft.
     #[arg(long, value_name = "N", requires = "tacho")]
     pub ppr: Option<u32>,
+    /// Without a tachometer: the input speed estimated from the record itself (as `hdvib
+    /// speed`), with --shaft.
+    #[arg(long, requires = "which", conflicts_with_all = ["angle_channel", "tacho"])]
+    pub estimate_speed: bool,
     #[command(flatten)]
     pub average: AverageArgs,
     /// An earlier record of the same run, for NA4's and NB4's run-ensemble normalisation: the
@@ -175,6 +179,7 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
                 tacho: args.tacho.clone(),
                 ppr: args.ppr,
                 rpm: args.drive.rpm,
+                estimate_speed: args.estimate_speed,
             }
             .or_run(&mut run);
             let a = crate::tsa_cmd::average(

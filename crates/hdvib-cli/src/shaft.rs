@@ -1,10 +1,12 @@
-//! How `orders` and `spectrogram` know the input shaft's angle at every sample: an angle channel,
-//! a speed channel, a tacho pulse train (a channel or a file), or a constant speed.
+//! How `orders`, `spectrogram`, `tsa` and `indicators --shaft` know the input shaft's angle at
+//! every sample: an angle channel, a speed channel, a tacho pulse train (a channel or a file), a
+//! constant speed, or the speed estimated from the record itself.
 
 use std::path::Path;
 
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
+use hdvib::diagnostics::speed_track::{estimate_speed_profile, SpeedOptions};
 use hdvib::signal::{angle_at_constant_speed, angle_from_speed, angle_from_tacho};
 use hdvib_io::read::{read_signal, Signal};
 
@@ -38,6 +40,11 @@ pub struct ShaftArgs {
     /// Constant input speed, rpm: the angle is 2π·R/60·t.
     #[arg(long, value_name = "R")]
     pub rpm: Option<f64>,
+    /// Without a tachometer: the input speed estimated from the record itself (the ridge of its
+    /// order 2 through the spectrogram, refined by its phase: `hdvib speed`), integrated to the
+    /// angle.
+    #[arg(long, conflicts_with_all = ["angle_channel", "rpm_channel", "tacho", "rpm"])]
+    pub estimate_speed: bool,
 }
 
 /// The shaft's angle at every sample, and the flag it came from (for messages).
@@ -55,6 +62,7 @@ impl ShaftArgs {
             || self.rpm_channel.is_some()
             || self.tacho.is_some()
             || self.rpm.is_some()
+            || self.estimate_speed
     }
 
     /// These sources, or where none is given, the run's (`run`): its recorded `w.angle`, else
@@ -84,6 +92,9 @@ impl ShaftArgs {
             format!("--rpm-channel {c}")
         } else if let Some(t) = &self.tacho {
             format!("--tacho {t}")
+        } else if self.estimate_speed {
+            // Before --rpm: `indicators` takes --rpm for the drive as well.
+            "--estimate-speed".to_string()
         } else {
             format!("--rpm {}", self.rpm.unwrap_or(f64::NAN))
         }
@@ -129,6 +140,10 @@ impl ShaftArgs {
                 channel(t)?
             };
             angle_from_tacho(&pulses.samples, fs, ppr).map_err(|e| anyhow!("{source}: {e}"))?
+        } else if self.estimate_speed {
+            let profile = estimate_speed_profile(&signal.samples, fs, &SpeedOptions::default())
+                .map_err(|e| anyhow!("{source}: {e}"))?;
+            profile.angle(n, fs).map_err(|e| anyhow!("{source}: {e}"))?
         } else if let Some(rpm) = self.rpm {
             if !(rpm.is_finite() && rpm != 0.0 && rpm.abs() <= hdvib::limits::SPEED_RPM) {
                 bail!("--rpm {rpm}: must be a nonzero number of revolutions per minute, at most 1e6 in size");
@@ -137,7 +152,8 @@ impl ShaftArgs {
         } else {
             bail!(
                 "the input shaft's angle is needed: give --angle-channel C, --rpm-channel C, \
-                 --tacho FILE_OR_CHANNEL --ppr N, or --rpm R"
+                 --tacho FILE_OR_CHANNEL --ppr N, or --rpm R (or --estimate-speed to estimate it \
+                 from the record)"
             );
         };
         Ok(Shaft { angle, source })
