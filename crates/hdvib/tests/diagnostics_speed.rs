@@ -77,11 +77,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// 0.5 % of the run's own speed away from the ends. NOT MET by this method: the followed order's
 /// carriers C0 = 2 fn and C− = 2 fn − fc are fc = fn / 101 apart and about equally strong in
 /// `yf.acc`; a 4 s record turns the output 0.77 of a revolution, too little to resolve them, so
-/// the estimate sits at their centroid (up to 1/202 = 0.495 % low) and swings by about 2 % where
+/// the estimate sits at their centroid (up to 1/202 = 0.495 % low) and swings (bridged where the line fades: 0.6 % and 1.5 % at worst) where
 /// they beat to a null (every 1/fc ≈ 2.9 s). Kept, ignored, as the target; the passing test
 /// below checks what the method guarantees.
 #[test]
-#[ignore = "not met: C0 and C- of n = 2 are unresolved in a 4 s run-up (see docs/model.md §17.3)"]
+#[ignore = "not met: C0 and C- of n = 2 are unresolved in a 4 s run-up: worst 0.59 % (yf.acc), 1.48 % (sensor.acc); docs/model.md §17.3"]
 fn the_issue_oracle_within_half_a_percent_everywhere_away_from_the_ends() {
     for name in ["yf.acc", "sensor.acc"] {
         let (x, speed, fs) = run_up(name, 4.5, 4.0, 0.1);
