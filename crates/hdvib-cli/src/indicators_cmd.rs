@@ -11,7 +11,7 @@ use hdvib::features::{feature_lines, FeatureOptions, FeatureSet};
 use hdvib::signal::SignalError;
 
 use hdvib::diagnostics::gear_metrics::{gear_metrics, GearMetrics, GearMetricsOptions};
-use serde::Serialize;
+use hdvib::diagnostics::tsa::ShaftTsa;
 
 use crate::envelope_cmd::MatchArgs;
 use crate::output;
@@ -60,23 +60,6 @@ pub struct IndicatorsArgs {
     /// "sideband_order", "nb4_band", "records", "notes"}.
     #[arg(long)]
     pub json: bool,
-}
-
-/// The gear metrics' keys at the top level of `indicators --json`.
-#[derive(Debug, Serialize)]
-struct GearReport {
-    #[serde(flatten)]
-    report: IndicatorReport,
-    fm0: Option<f64>,
-    fm4: Option<f64>,
-    m6a: Option<f64>,
-    m8a: Option<f64>,
-    na4: Option<f64>,
-    nb4: Option<f64>,
-    er: Option<f64>,
-    sideband_index: Option<f64>,
-    sideband_level_factor: Option<f64>,
-    tsa: serde_json::Value,
 }
 
 /// The TSAs of the earlier records of `--history`.
@@ -177,7 +160,7 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
                 rpm: args.drive.rpm,
             }
             .or_run(&mut run);
-            let a = crate::tsa_cmd::average(
+            let (a, _) = crate::tsa_cmd::average(
                 &args.signal,
                 &signal,
                 &shaft_args,
@@ -207,82 +190,42 @@ pub fn run(args: &IndicatorsArgs) -> Result<()> {
     match gear {
         None => output::report(args.json, &report, table),
         Some((a, m)) => {
-            let g = gear_report(report, &a, m);
-            output::report(args.json, &g, |g| {
-                let mut t = table(&g.report);
-                t.push_str(&gear_table(g));
+            let value = hdvib_io::report::gear_indicators(&report, &a, &m);
+            output::report(args.json, &value, |_| {
+                let mut t = table(&report);
+                t.push_str(&gear_table(&a, &m));
                 t
             })
         }
     }
 }
 
-fn gear_report(
-    report: IndicatorReport,
-    a: &crate::tsa_cmd::ShaftAverage,
-    m: GearMetrics,
-) -> GearReport {
-    GearReport {
-        report,
-        fm0: m.fm0,
-        fm4: m.fm4,
-        m6a: m.m6a,
-        m8a: m.m8a,
-        na4: m.na4,
-        nb4: m.nb4,
-        er: m.er,
-        sideband_index: m.sideband_index,
-        sideband_level_factor: m.sideband_level_factor,
-        tsa: serde_json::json!({
-            "shaft": a.shaft,
-            "revolutions": a.tsa.revolutions,
-            "points_per_rev": a.tsa.points_per_rev,
-            "rms": m.rms,
-            "kurtosis": m.kurtosis,
-            "crest_factor": m.crest_factor,
-            "peak": m.peak,
-            "peak_to_peak": m.peak_to_peak,
-            "sideband_order": m.sideband_order,
-            "nb4_band": m.nb4_band,
-            "records": m.records,
-            "notes": m.notes,
-        }),
-    }
-}
-
-fn gear_table(g: &GearReport) -> String {
+fn gear_table(a: &ShaftTsa, m: &GearMetrics) -> String {
     use std::fmt::Write;
     let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
     let mut t = String::new();
     let _ = writeln!(
         t,
         "TSA of the {} ({} revolutions, {} points): rms {}, kurtosis {}, crest factor {}",
-        g.tsa["shaft"].as_str().unwrap_or(""),
-        g.tsa["revolutions"],
-        g.tsa["points_per_rev"],
-        g.tsa["rms"],
-        g.tsa["kurtosis"],
-        g.tsa["crest_factor"]
+        a.shaft, a.tsa.revolutions, a.tsa.points_per_rev, m.rms, m.kurtosis, m.crest_factor
     );
     let _ = writeln!(
         t,
         "FM0 {}  FM4 {}  M6A {}  M8A {}  NA4 {}  NB4 {}  ER {}  SI {}  SLF {} (Gaussian noise: \
          FM4 3, M6A 15, M8A 105; over {} records)",
-        f(g.fm0),
-        f(g.fm4),
-        f(g.m6a),
-        f(g.m8a),
-        f(g.na4),
-        f(g.nb4),
-        f(g.er),
-        f(g.sideband_index),
-        f(g.sideband_level_factor),
-        g.tsa["records"]
+        f(m.fm0),
+        f(m.fm4),
+        f(m.m6a),
+        f(m.m8a),
+        f(m.na4),
+        f(m.nb4),
+        f(m.er),
+        f(m.sideband_index),
+        f(m.sideband_level_factor),
+        m.records
     );
-    if let Some(notes) = g.tsa["notes"].as_array() {
-        for n in notes {
-            let _ = writeln!(t, "note: {}", n.as_str().unwrap_or(""));
-        }
+    for n in &m.notes {
+        let _ = writeln!(t, "note: {n}");
     }
     t
 }

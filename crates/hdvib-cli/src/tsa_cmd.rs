@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Result};
 use clap::{Args, ValueEnum};
 use hdvib::diagnostics::tsa::{
-    derived_signals, tsa, DerivedSignals, Drive, RegularOrders, Shaft, Tsa, TsaOptions,
+    angle_grid, shaft_tsa, Drive, Shaft, ShaftTsa, ShaftTsaOptions, TsaOptions, TsaReport,
 };
 use hdvib_io::manifest::{file, Manifest};
 use hdvib_io::read::Signal;
@@ -91,45 +91,17 @@ pub struct TsaArgs {
     pub out: MaybeOutArgs,
 }
 
-/// A shaft's TSA with its derived signals, as `tsa --json` prints it.
+/// A shaft's TSA with its derived signals, as `tsa --json` prints it: the library's report
+/// and the record's unit.
 #[derive(Debug, Serialize)]
-pub struct TsaReport {
-    /// wave, output, flexspline or circular_spline.
-    pub shaft: Shaft,
-    pub points_per_rev: usize,
-    pub revolutions: usize,
-    pub first_revolution: i64,
-    pub max_order: f64,
-    /// The shaft's speed range over the record, rpm.
-    pub min_rpm: f64,
-    pub max_rpm: f64,
-    pub noise_reduction_db: f64,
-    /// The strain wave's carrier order and the tooth mesh order of the shaft (need not be
-    /// whole orders; only whole ones are regular).
-    pub carrier_order: f64,
-    pub mesh_order: f64,
-    pub regular_orders: Vec<usize>,
-    pub sideband_orders: Vec<usize>,
-    pub tsa: Vec<f64>,
-    pub standard_error: Vec<f64>,
-    pub regular: Vec<f64>,
-    pub residual: Vec<f64>,
-    pub difference: Vec<f64>,
+pub struct TsaJson {
+    #[serde(flatten)]
+    pub report: TsaReport,
     pub amplitude_unit: Option<String>,
 }
 
-/// A shaft's TSA of a signal: what `tsa` and `indicators --shaft` compute.
-pub struct ShaftAverage {
-    pub tsa: Tsa,
-    pub derived: DerivedSignals,
-    pub orders: RegularOrders,
-    pub drive: Drive,
-    pub shaft: Shaft,
-    /// The flag the input angle came from.
-    pub source: String,
-}
-
-/// The TSA of `signal` over `shaft`'s revolutions, the input's angle from `shaft_args`.
+/// The TSA of `signal` over `shaft`'s revolutions, the input's angle from `shaft_args`; and the
+/// flag the input angle came from.
 pub fn average(
     signal_args: &SignalArgs,
     signal: &Signal,
@@ -137,7 +109,7 @@ pub fn average(
     (teeth, fixed): ((u32, u32), hdvib::kinematics::FixedPart),
     shaft: Shaft,
     args: &AverageArgs,
-) -> Result<ShaftAverage> {
+) -> Result<(ShaftTsa, String)> {
     let drive = Drive::new(teeth.0, teeth.1, fixed).map_err(|e| anyhow!("--teeth: {e}"))?;
     // A fixed shaft is refused before the angle is needed.
     drive
@@ -150,31 +122,30 @@ pub fn average(
         );
     }
     let input = shaft_args.angle(signal_args, signal)?;
-    let angle = drive.shaft_angle(shaft, &input.angle)?;
-    let options = TsaOptions {
-        points_per_rev: args.points_per_rev,
-        revolutions: args.revs,
+    let options = ShaftTsaOptions {
+        average: TsaOptions {
+            points_per_rev: args.points_per_rev,
+            revolutions: args.revs,
+        },
+        shaft_harmonics: args.shaft_harmonics,
+        carrier_harmonics: args.carrier_harmonics,
     };
-    let t = tsa(&signal.samples, signal.sample_rate, &angle, &options).map_err(|e| {
-        let text = e.to_string();
-        let text = text
+    let a = shaft_tsa(
+        &signal.samples,
+        signal.sample_rate,
+        &input.angle,
+        &drive,
+        shaft,
+        &options,
+    )
+    .map_err(|e| {
+        let text = e
+            .to_string()
             .replace("points_per_rev = ", "--points-per-rev ")
-            .replace("revolutions = ", "--revs ")
-            .replace("of the shaft after", &format!("of the {shaft} after"));
+            .replace("revolutions = ", "--revs ");
         anyhow!("{} ({}): {text}", signal_args.file.display(), input.source)
     })?;
-    let mut orders = drive.regular_orders(shaft)?;
-    orders.carrier_harmonics = args.carrier_harmonics;
-    orders.shaft_harmonics = args.shaft_harmonics;
-    let derived = derived_signals(&t.average, &orders)?;
-    Ok(ShaftAverage {
-        tsa: t,
-        derived,
-        orders,
-        drive,
-        shaft,
-        source: input.source,
-    })
+    Ok((a, input.source))
 }
 
 /// Runs `hdvib tsa`.
@@ -188,7 +159,7 @@ pub fn run(args: &TsaArgs) -> Result<()> {
         Some(args.signal.file.as_path()),
         args.shaft.tacho.as_deref().map(Path::new),
     ]))?;
-    let a = average(
+    let (a, source) = average(
         &args.signal,
         &signal,
         &shaft_args,
@@ -198,7 +169,10 @@ pub fn run(args: &TsaArgs) -> Result<()> {
     )?;
     crate::interrupt::check()?;
     run.report();
-    let report = report_of(&a, signal.unit.clone())?;
+    let report = TsaJson {
+        report: a.report()?,
+        amplitude_unit: signal.unit.clone(),
+    };
     output::report(args.json, &report, table)?;
     if let Some(staging) = staging {
         let dir = staging.dir();
@@ -211,12 +185,12 @@ pub fn run(args: &TsaArgs) -> Result<()> {
             "unit": signal.unit,
             "sample_rate": signal.sample_rate,
             "samples": signal.samples.len(),
-            "angle": a.source,
+            "angle": source,
             "shaft": a.shaft,
             "teeth": format!("{},{}", teeth.0, teeth.1),
             "fixed": fixed,
-            "points_per_rev": report.points_per_rev,
-            "revolutions": report.revolutions,
+            "points_per_rev": report.report.points_per_rev,
+            "revolutions": report.report.revolutions,
             "regular_orders": a.orders,
             "resampling": "angle-domain Kaiser-windowed sinc (120 dB), docs/model.md §9.13, §17.1",
             "files": files,
@@ -225,31 +199,6 @@ pub fn run(args: &TsaArgs) -> Result<()> {
         crate::interrupt::commit(staging)?;
     }
     Ok(())
-}
-
-/// The report of a shaft's average.
-pub fn report_of(a: &ShaftAverage, unit: Option<String>) -> Result<TsaReport> {
-    let ratio = a.drive.speed_ratio(a.shaft)?.abs();
-    Ok(TsaReport {
-        shaft: a.shaft,
-        points_per_rev: a.tsa.points_per_rev,
-        revolutions: a.tsa.revolutions,
-        first_revolution: a.tsa.first_revolution,
-        max_order: a.tsa.max_order,
-        min_rpm: a.tsa.speed_range.0 * 60.0,
-        max_rpm: a.tsa.speed_range.1 * 60.0,
-        noise_reduction_db: a.tsa.noise_reduction_db(),
-        carrier_order: 2.0 / ratio,
-        mesh_order: a.drive.mesh_order(a.shaft)?,
-        regular_orders: a.derived.regular_orders.clone(),
-        sideband_orders: a.derived.sideband_orders.clone(),
-        tsa: a.tsa.average.clone(),
-        standard_error: a.tsa.standard_error.clone(),
-        regular: a.derived.regular.clone(),
-        residual: a.derived.residual.clone(),
-        difference: a.derived.difference.clone(),
-        amplitude_unit: unit,
-    })
 }
 
 /// The signals' columns: angle_rad, tsa, standard_error, regular, residual, difference.
@@ -266,12 +215,11 @@ fn write_outputs(
     dir: &Path,
     input: &Path,
     signal: &Signal,
-    r: &TsaReport,
+    json: &TsaJson,
 ) -> Result<Vec<serde_json::Value>> {
+    let r = &json.report;
     let p = r.points_per_rev;
-    let angle: Vec<f64> = (0..p)
-        .map(|k| std::f64::consts::TAU * k as f64 / p as f64)
-        .collect();
+    let angle = angle_grid(p);
     let columns: [&[f64]; 6] = [
         &angle,
         &r.tsa,
@@ -291,7 +239,7 @@ fn write_outputs(
         .collect();
     write_csv_floats(&dir.join("signals.csv"), &HEADER, &styled)?;
     crate::interrupt::check()?;
-    let unit = r.amplitude_unit.as_deref().unwrap_or("");
+    let unit = json.amplitude_unit.as_deref().unwrap_or("");
     let panel = |name: &str, v: &[f64]| Panel {
         title: name.to_string(),
         sets: vec![PointSet {
@@ -315,7 +263,7 @@ fn write_outputs(
         "{} ({}): TSA of the {} over {} revolutions",
         input.display(),
         signal.channel,
-        r.shaft_name(),
+        r.shaft,
         r.revolutions
     );
     write_panels(
@@ -340,16 +288,11 @@ fn write_outputs(
     ])
 }
 
-impl TsaReport {
-    fn shaft_name(&self) -> String {
-        self.shaft.to_string()
-    }
-}
-
-fn table(r: &TsaReport) -> String {
+fn table(json: &TsaJson) -> String {
     use std::fmt::Write;
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
-    let unit = r
+    let r = &json.report;
+    let unit = json
         .amplitude_unit
         .as_deref()
         .map_or(String::new(), |u| format!(" {u}"));

@@ -182,6 +182,53 @@ fn with_widths(mut table: Value, s: &Spectrum, peak_list: &[Peak]) -> Value {
     table
 }
 
+/// The report of `hdvib indicators --shaft --json` (and of `hdvib.indicators(..., shaft=...)`):
+/// the record's `indicators` with, at the top level, the gear metrics' contract keys `fm0`,
+/// `fm4`, `m6a`, `m8a`, `na4`, `nb4`, `er`, `sideband_index`, `sideband_level_factor` (null
+/// where undefined), and under `tsa` the average's own figures (`shaft`, `revolutions`,
+/// `points_per_rev`, `rms`, `kurtosis`, `crest_factor`, `peak`, `peak_to_peak`,
+/// `sideband_order`, `nb4_band`, `records`, `notes`), which would collide with the record's.
+pub fn gear_indicators(
+    indicators: &hdvib::analysis::IndicatorReport,
+    average: &hdvib::diagnostics::tsa::ShaftTsa,
+    m: &hdvib::diagnostics::gear_metrics::GearMetrics,
+) -> Value {
+    let mut value = to_value(indicators);
+    if let Value::Object(map) = &mut value {
+        for (key, v) in [
+            ("fm0", m.fm0),
+            ("fm4", m.fm4),
+            ("m6a", m.m6a),
+            ("m8a", m.m8a),
+            ("na4", m.na4),
+            ("nb4", m.nb4),
+            ("er", m.er),
+            ("sideband_index", m.sideband_index),
+            ("sideband_level_factor", m.sideband_level_factor),
+        ] {
+            map.insert(key.to_string(), to_value(&v));
+        }
+        map.insert(
+            "tsa".to_string(),
+            json!({
+                "shaft": average.shaft,
+                "revolutions": average.tsa.revolutions,
+                "points_per_rev": average.tsa.points_per_rev,
+                "rms": m.rms,
+                "kurtosis": m.kurtosis,
+                "crest_factor": m.crest_factor,
+                "peak": m.peak,
+                "peak_to_peak": m.peak_to_peak,
+                "sideband_order": m.sideband_order,
+                "nb4_band": m.nb4_band,
+                "records": m.records,
+                "notes": m.notes,
+            }),
+        );
+    }
+    value
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -492,6 +492,162 @@ pub fn tsa(
     })
 }
 
+/// How [`shaft_tsa`] averages a shaft and which of its orders are regular (the default: as
+/// [`TsaOptions::default`], the shaft's orders `1 ..= 2` and the carrier's harmonics
+/// `1 ..= 10`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShaftTsaOptions {
+    /// Points per revolution and revolutions averaged.
+    pub average: TsaOptions,
+    /// The shaft's own orders `1 ..= H` counted as regular (default
+    /// [`DEFAULT_SHAFT_HARMONICS`]).
+    pub shaft_harmonics: usize,
+    /// Harmonics `1 ..= C` of the strain wave's carrier counted as regular (default
+    /// [`DEFAULT_CARRIER_HARMONICS`]).
+    pub carrier_harmonics: usize,
+}
+
+impl Default for ShaftTsaOptions {
+    fn default() -> Self {
+        ShaftTsaOptions {
+            average: TsaOptions::default(),
+            shaft_harmonics: DEFAULT_SHAFT_HARMONICS,
+            carrier_harmonics: DEFAULT_CARRIER_HARMONICS,
+        }
+    }
+}
+
+/// The TSA of one shaft of a drive with its derived signals: what `hdvib tsa` computes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShaftTsa {
+    /// The drive.
+    pub drive: Drive,
+    /// The shaft averaged.
+    pub shaft: Shaft,
+    /// The average.
+    pub tsa: Tsa,
+    /// The shaft's regular orders.
+    pub orders: RegularOrders,
+    /// The regular, residual and difference signals.
+    pub derived: DerivedSignals,
+}
+
+/// The TSA of the record `x` (sampled at `sample_rate` Hz) over the revolutions of `shaft` of
+/// `drive`, whose input (wave generator) angle at every sample is `input_angle` (rad,
+/// unwrapped), and its derived signals for the shaft's regular orders
+/// ([`Drive::regular_orders`] with `options`' harmonics).
+///
+/// Errors: [`TsaError::FixedShaft`] for the drive's fixed part (before anything else), then
+/// those of [`tsa`] (a [`TsaError::TooFewRevolutions`] names the shaft) and
+/// [`derived_signals`].
+pub fn shaft_tsa(
+    x: &[f64],
+    sample_rate: f64,
+    input_angle: &[f64],
+    drive: &Drive,
+    shaft: Shaft,
+    options: &ShaftTsaOptions,
+) -> Result<ShaftTsa, TsaError> {
+    let angle = drive.shaft_angle(shaft, input_angle)?;
+    let t = tsa(x, sample_rate, &angle, &options.average).map_err(|e| match e {
+        TsaError::TooFewRevolutions {
+            available,
+            turned,
+            requested,
+            ..
+        } => TsaError::TooFewRevolutions {
+            shaft: shaft.to_string(),
+            available,
+            turned,
+            requested,
+        },
+        other => other,
+    })?;
+    let mut orders = drive.regular_orders(shaft)?;
+    orders.shaft_harmonics = options.shaft_harmonics;
+    orders.carrier_harmonics = options.carrier_harmonics;
+    let derived = derived_signals(&t.average, &orders)?;
+    Ok(ShaftTsa {
+        drive: *drive,
+        shaft,
+        tsa: t,
+        orders,
+        derived,
+    })
+}
+
+/// A shaft's TSA as `hdvib tsa --json` prints it (and `hdvib.tsa` returns it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TsaReport {
+    /// `wave`, `output`, `flexspline` or `circular_spline`.
+    pub shaft: Shaft,
+    /// Points per revolution `P`.
+    pub points_per_rev: usize,
+    /// Revolutions averaged `N`.
+    pub revolutions: usize,
+    /// The revolution the first one averaged starts at ([`Tsa::first_revolution`]).
+    pub first_revolution: i64,
+    /// Highest order kept exactly, `0.4 P`.
+    pub max_order: f64,
+    /// The shaft's lowest speed over the record, rpm.
+    pub min_rpm: f64,
+    /// The shaft's highest speed over the record, rpm.
+    pub max_rpm: f64,
+    /// The attenuation of asynchronous noise, `10·log10 N` dB.
+    pub noise_reduction_db: f64,
+    /// The strain wave's carrier order of the shaft (need not be whole; only whole orders are
+    /// regular).
+    pub carrier_order: f64,
+    /// The tooth mesh order of the shaft (need not be whole).
+    pub mesh_order: f64,
+    /// The orders the regular signal holds, ascending.
+    pub regular_orders: Vec<usize>,
+    /// The further orders the difference signal lacks (sidebands), ascending.
+    pub sideband_orders: Vec<usize>,
+    /// The average over one revolution, `P` points from shaft angle 0, the record's unit.
+    pub tsa: Vec<f64>,
+    /// Standard error of each point of the average, the record's unit.
+    pub standard_error: Vec<f64>,
+    /// The regular signal.
+    pub regular: Vec<f64>,
+    /// The residual signal.
+    pub residual: Vec<f64>,
+    /// The difference signal.
+    pub difference: Vec<f64>,
+}
+
+impl ShaftTsa {
+    /// The report of the average ([`TsaReport`]).
+    pub fn report(&self) -> Result<TsaReport, TsaError> {
+        Ok(TsaReport {
+            shaft: self.shaft,
+            points_per_rev: self.tsa.points_per_rev,
+            revolutions: self.tsa.revolutions,
+            first_revolution: self.tsa.first_revolution,
+            max_order: self.tsa.max_order,
+            min_rpm: self.tsa.speed_range.0 * 60.0,
+            max_rpm: self.tsa.speed_range.1 * 60.0,
+            noise_reduction_db: self.tsa.noise_reduction_db(),
+            carrier_order: self.drive.carrier_order(self.shaft)?,
+            mesh_order: self.drive.mesh_order(self.shaft)?,
+            regular_orders: self.derived.regular_orders.clone(),
+            sideband_orders: self.derived.sideband_orders.clone(),
+            tsa: self.tsa.average.clone(),
+            standard_error: self.tsa.standard_error.clone(),
+            regular: self.derived.regular.clone(),
+            residual: self.derived.residual.clone(),
+            difference: self.derived.difference.clone(),
+        })
+    }
+}
+
+/// The shaft angle of each point of a revolution of `points` points, `2π p / P` (rad).
+pub fn angle_grid(points: usize) -> Vec<f64> {
+    (0..points)
+        .map(|p| TAU * p as f64 / points as f64)
+        .collect()
+}
+
 /// The default points per revolution for a record at its top speed: `fs / (1.2 f_max)`, down to
 /// a multiple of 4, at least 8.
 fn default_points(angle: &[f64], sample_rate: f64) -> Result<usize, TsaError> {
