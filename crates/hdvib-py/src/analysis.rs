@@ -24,7 +24,7 @@ use crate::errors::{self, Kind};
 
 /// `x` as a contiguous 1-D float64 array (converted by `numpy.ascontiguousarray` if it is not
 /// one already; no copy if it is).
-fn signal<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+pub(crate) fn signal<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let py = x.py();
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
@@ -48,7 +48,7 @@ fn window(name: &str) -> PyResult<Window> {
 }
 
 /// The fixed part named `name`: `flexspline` or `circular-spline` (`circular_spline`).
-fn fixed(name: &str) -> PyResult<FixedPart> {
+pub(crate) fn fixed(name: &str) -> PyResult<FixedPart> {
     match name {
         "flexspline" => Ok(FixedPart::Flexspline),
         "circular-spline" | "circular_spline" => Ok(FixedPart::CircularSpline),
@@ -71,7 +71,7 @@ fn check_rpm(rpm: f64) -> PyResult<()> {
 }
 
 /// Tooth counts `(nf, nc)` with `0 < nf < nc <= 10000`.
-fn teeth(teeth: (i64, i64)) -> PyResult<(u32, u32)> {
+pub(crate) fn teeth(teeth: (i64, i64)) -> PyResult<(u32, u32)> {
     let (nf, nc) = teeth;
     if nf <= 0 || nc <= nf || nc > i64::from(limits::TEETH) {
         return Err(errors::option(format!(
@@ -503,8 +503,21 @@ pub fn envelope(
 /// `fs` (Hz) is needed only for the sideband ratios, which are measured when `rpm` is given (with
 /// `teeth`, `fixed`, `orders`, `sidebands` (6) as for `analyze`, on a `window` spectrum, matched
 /// within `tolerance_hz`, default two bins); the record must resolve fc.
+///
+/// With `shaft` (`"wave"`, `"output"`, `"flexspline"`, `"circular"`), as
+/// `hdvib indicators --shaft --json`: also the gear metrics of that shaft's time-synchronous
+/// average (as `tsa` computes it, with `fs`, `angle` or `rpm` or `tacho` with `ppr` (`rpm`
+/// gives the TSA's speed only without `angle` and `tacho`),
+/// `revolutions`, `points_per_rev`, `carrier_harmonics`, `shaft_harmonics`): the keys `fm0`,
+/// `fm4`, `m6a`, `m8a`, `na4`, `nb4`, `er`, `sideband_index`, `sideband_level_factor` (None
+/// where undefined) and `tsa`, a dict of the average's zero-order figures (`shaft`,
+/// `revolutions`, `points_per_rev`, `rms`, `kurtosis`, `crest_factor`, `peak`,
+/// `peak_to_peak`, `sideband_order`, `nb4_band`, `records`, `notes`; docs/model.md §17.2).
+/// `history`: the run's earlier records for NA4's and NB4's run-ensemble normalisation, oldest
+/// first, each a dict that `tsa` returned for it (or its `tsa` array; same shaft and points
+/// per revolution).
 #[pyfunction]
-#[pyo3(signature = (x, fs = None, teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, window = "hann", tolerance_hz = None, unit = None))]
+#[pyo3(signature = (x, fs = None, teeth = (200, 202), rpm = None, fixed = "flexspline", orders = 10, sidebands = hdvib::analysis::DEFAULT_SIDEBANDS, window = "hann", tolerance_hz = None, unit = None, *, shaft = None, angle = None, tacho = None, ppr = None, revolutions = None, points_per_rev = None, carrier_harmonics = hdvib::diagnostics::tsa::DEFAULT_CARRIER_HARMONICS, shaft_harmonics = hdvib::diagnostics::tsa::DEFAULT_SHAFT_HARMONICS, history = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn indicators(
     py: Python<'_>,
@@ -518,7 +531,34 @@ pub fn indicators(
     window: &str,
     tolerance_hz: Option<f64>,
     unit: Option<String>,
+    shaft: Option<&str>,
+    angle: Option<&Bound<'_, PyAny>>,
+    tacho: Option<&Bound<'_, PyAny>>,
+    ppr: Option<u32>,
+    revolutions: Option<usize>,
+    points_per_rev: Option<usize>,
+    carrier_harmonics: usize,
+    shaft_harmonics: usize,
+    history: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyObject> {
+    if shaft.is_none()
+        && (angle.is_some()
+            || tacho.is_some()
+            || ppr.is_some()
+            || revolutions.is_some()
+            || points_per_rev.is_some()
+            || history.is_some())
+    {
+        return Err(errors::option(
+            "angle, tacho, ppr, revolutions, points_per_rev and history: only with shaft= (the \
+             gear metrics of that shaft's TSA)",
+        ));
+    }
+    if shaft.is_some() && fs.is_none() {
+        return Err(errors::option(
+            "shaft given without fs: the shaft's TSA needs the sample rate",
+        ));
+    }
     let lines = match (drive(teeth, fixed, rpm)?, fs) {
         (None, _) => None,
         (Some(_), None) => {
@@ -553,7 +593,26 @@ pub fn indicators(
         })
         .map_err(analysis_error)?;
     report.amplitude_unit = unit;
-    convert::json(py, &serde_json::to_value(&report).unwrap_or_default())
+    let Some(shaft) = shaft else {
+        return convert::json(py, &serde_json::to_value(&report).unwrap_or_default());
+    };
+    let args = crate::tsa::AverageArgs {
+        shaft,
+        angle,
+        // rpm gives the TSA's speed unless angle or tacho does (then it only matches carriers).
+        rpm: rpm.filter(|_| angle.is_none() && tacho.is_none()),
+        tacho,
+        ppr,
+        teeth,
+        fixed,
+        revolutions,
+        points_per_rev,
+        carrier_harmonics,
+        shaft_harmonics,
+    };
+    let a = crate::tsa::average(py, samples, fs.unwrap_or_default(), &args)?;
+    let value = crate::tsa::gear_report(py, &report, &a, history)?;
+    convert::json(py, &value)
 }
 
 /// The model of a config (validated, contact models resolved), without the GIL.
@@ -630,7 +689,7 @@ pub fn stiffness(py: Python<'_>, config: PyRef<'_, PyConfig>) -> PyResult<PyObje
 
 /// The shaft angle at every sample for `orders`: given (`angle`, rad), from a constant `rpm`, or
 /// from a tacho pulse train `tacho` with `ppr` pulses per revolution (one of them).
-fn shaft_angle(
+pub(crate) fn shaft_angle(
     angle: Option<&Bound<'_, PyAny>>,
     rpm: Option<f64>,
     tacho: Option<&Bound<'_, PyAny>>,

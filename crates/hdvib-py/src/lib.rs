@@ -15,6 +15,8 @@
 //!   prepared, run case by case on a Dask cluster, and finished;
 //! - [`fit`]: the binding behind `hdvib.fit` (`python/hdvib/_fit.py`): a fit spec's
 //!   parameters fitted to its records, as `hdvib fit` fits them;
+//! - [`tsa`]: `tsa()`, the time-synchronous average of a shaft and its derived signals, as
+//!   `hdvib tsa` computes it (and the gear metrics `indicators(shaft=...)` adds);
 //! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
 //! - [`errors`]: the exceptions, defined in `hdvib/errors.py`.
 //!
@@ -30,6 +32,7 @@ pub mod fit;
 pub mod reproduce;
 pub mod run;
 pub mod sweep;
+pub mod tsa;
 
 use pyo3::prelude::*;
 
@@ -43,5 +46,6 @@ fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     reproduce::register(m)?;
     sweep::register(m)?;
     fit::register(m)?;
+    tsa::register(m)?;
     Ok(())
 }

@@ -12,11 +12,13 @@ results as the ``hdvib`` command line, in memory::
     e = hdvib.envelope(r["yf.acc"], r.sample_rate, band=(9000, 11000), rpm=3000)
     i = hdvib.indicators(r["yf.acc"])          # rms, peak, crest_factor, kurtosis, skewness
     o = hdvib.orders(r["yf.acc"], r.sample_rate, rpm=3000)  # or angle=r["w.angle"]
+    t = hdvib.tsa(r["yf.acc"], r.sample_rate, "wave", rpm=3000)  # tsa, residual, difference
+    g = hdvib.indicators(r["yf.acc"], r.sample_rate, rpm=3000, shaft="wave")  # fm4, na4, ...
     index = hdvib.sweep("study.toml", "out/study")   # or client=dask.distributed.Client(...)
     f = hdvib.fit("fit.toml")               # or a dict, and records=[(x, fs), ...]
 
 SI units throughout. Reports (``features``, ``analyze``, ``spectrum``, ``envelope``,
-``indicators``, ``orders``, ``modes``, ``theory``, ``stiffness``, ``reproduce``,
+``indicators``, ``orders``, ``tsa``, ``modes``, ``theory``, ``stiffness``, ``reproduce``,
 ``Run.manifest``, ``FitResult.to_dict()``) are the command line's JSON as Python values: objects
 become dicts, arrays of numbers 1-D numpy arrays (int64 when all are integers, else float64), rectangular arrays of such
 arrays 2-D arrays, empty and other arrays lists.
@@ -40,6 +42,7 @@ from ._hdvib import (
     spectrum,
     stiffness,
     theory,
+    tsa,
 )
 from ._fit import FitResult, fit
 from ._sweep import sweep
@@ -72,6 +75,7 @@ __all__ = [
     "stiffness",
     "sweep",
     "theory",
+    "tsa",
     "errors",
     "HdvibError",
     "ConfigError",

@@ -173,8 +173,41 @@ def indicators(
     window: str = "hann",
     tolerance_hz: Optional[float] = None,
     unit: Optional[str] = None,
+    *,
+    shaft: Optional[str] = None,
+    angle: Optional[npt.ArrayLike] = None,
+    tacho: Optional[npt.ArrayLike] = None,
+    ppr: Optional[int] = None,
+    revolutions: Optional[int] = None,
+    points_per_rev: Optional[int] = None,
+    carrier_harmonics: int = 10,
+    shaft_harmonics: int = 2,
+    history: Optional[List[Union[Dict[str, Any], npt.ArrayLike]]] = None,
 ) -> Dict[str, Any]:
-    """RMS, peak, crest factor, kurtosis, skewness, sideband ratios (``hdvib indicators --json``)."""
+    """RMS, peak, crest factor, kurtosis, skewness, sideband ratios (``hdvib indicators --json``);
+    with ``shaft``, the gear metrics of its TSA (``fm0``, ``fm4``, ``m6a``, ``m8a``, ``na4``,
+    ``nb4``, ``er``, ``sideband_index``, ``sideband_level_factor``, ``tsa``), NA4/NB4 over
+    ``history`` (earlier ``tsa`` results, oldest first)."""
+
+def tsa(
+    x: npt.ArrayLike,
+    fs: float,
+    shaft: str = "wave",
+    *,
+    angle: Optional[npt.ArrayLike] = None,
+    rpm: Optional[float] = None,
+    tacho: Optional[npt.ArrayLike] = None,
+    ppr: Optional[int] = None,
+    teeth: Tuple[int, int] = (200, 202),
+    fixed: str = "flexspline",
+    revolutions: Optional[int] = None,
+    points_per_rev: Optional[int] = None,
+    carrier_harmonics: int = 10,
+    shaft_harmonics: int = 2,
+    unit: Optional[str] = None,
+) -> Dict[str, Any]:
+    """The time-synchronous average of a shaft and its regular, residual and difference signals
+    (``hdvib tsa --json``, plus ``angle_rad``)."""
 
 def orders(
     x: npt.ArrayLike,
