@@ -797,6 +797,37 @@ mod tests {
     }
 
     #[test]
+    fn shaft_tsa_names_the_shaft_and_reports_the_average() {
+        let d = Drive::new(200, 202, FixedPart::Flexspline).unwrap();
+        let fs = 1000.0;
+        // 5 revolutions of the wave generator at 10 rev/s, a tone at order 4 (a carrier harmonic).
+        let input: Vec<f64> = (0..500).map(|k| TAU * 10.0 * k as f64 / fs).collect();
+        let x: Vec<f64> = input.iter().map(|a| (4.0 * a).cos()).collect();
+        let options = ShaftTsaOptions::default();
+        let a = shaft_tsa(&x, fs, &input, &d, Shaft::Wave, &options).unwrap();
+        let r = a.report().unwrap();
+        assert_eq!(r.points_per_rev, 80);
+        assert_eq!(r.tsa, a.tsa.average);
+        assert!(r.regular_orders.contains(&4));
+        assert_eq!((r.carrier_order, r.mesh_order), (2.0, 200.0));
+        assert_eq!(
+            angle_grid(4),
+            vec![0.0, TAU / 4.0, TAU / 2.0, 3.0 * TAU / 4.0]
+        );
+        let many = ShaftTsaOptions {
+            average: TsaOptions {
+                revolutions: Some(50),
+                ..TsaOptions::default()
+            },
+            ..options
+        };
+        let e = shaft_tsa(&x, fs, &input, &d, Shaft::Wave, &many).unwrap_err();
+        assert!(e.to_string().contains("of the wave generator after"), "{e}");
+        let e = shaft_tsa(&x, fs, &input, &d, Shaft::Flexspline, &options).unwrap_err();
+        assert!(matches!(e, TsaError::FixedShaft { .. }), "{e}");
+    }
+
+    #[test]
     fn derived_signals_split_the_orders() {
         let n = 64;
         let x: Vec<f64> = (0..n)
