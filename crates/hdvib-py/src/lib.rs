@@ -16,6 +16,8 @@
 //! - [`fit`]: the binding behind `hdvib.fit` (`python/hdvib/_fit.py`): a fit spec's
 //!   parameters fitted to its records, as `hdvib fit` fits them;
 //! - [`vold_kalman`]: `vold_kalman()`, the Vold-Kalman order tracking of `hdvib orders --vk`;
+//! - [`tsa`]: `tsa()`, the time-synchronous average of a shaft and its derived signals, as
+//!   `hdvib tsa` computes it (and the gear metrics `indicators(shaft=...)` adds);
 //! - [`convert`]: JSON and TOML values to Python objects (the rule for numpy arrays);
 //! - [`errors`]: the exceptions, defined in `hdvib/errors.py`.
 //!
@@ -33,6 +35,7 @@ pub mod run;
 pub mod speed;
 pub mod sweep;
 pub mod vold_kalman;
+pub mod tsa;
 
 use pyo3::prelude::*;
 
@@ -48,5 +51,6 @@ fn _hdvib(m: &Bound<'_, PyModule>) -> PyResult<()> {
     fit::register(m)?;
     speed::register(m)?;
     vold_kalman::register(m)?;
+    tsa::register(m)?;
     Ok(())
 }
