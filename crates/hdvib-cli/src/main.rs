@@ -180,7 +180,7 @@ enum Command {
     ///   hdvib indicators rig.wav --channel 1
     #[command(verbatim_doc_comment)]
     Indicators(indicators_cmd::IndicatorsArgs),
-    /// Time-synchronous average of one shaft, and its regular, residual and difference signals.
+    /// Time-synchronous average of a shaft: its regular, residual and difference signals.
     ///
     /// FILE is read as by `spectrum`. The input shaft's angle comes from --angle-channel (an
     /// hdvib run's w.angle by default), --rpm-channel, --tacho with --ppr, or --rpm; the chosen
@@ -220,7 +220,7 @@ enum Command {
     ///     --out out/rig-stft
     #[command(verbatim_doc_comment)]
     Spectrogram(spectrogram_cmd::SpectrogramArgs),
-    /// The input speed of a record without a tachometer: an order's ridge, refined by its phase.
+    /// The input speed of a record without a tachometer: an order's ridge and its phase.
     ///
     /// FILE is read as by `spectrum`. The ridge of order --order K of the input frequency (default
     /// 2, the drive's carrier C0 with n = 2) is followed through the STFT (Hann, --segment samples,

@@ -27,8 +27,9 @@ use crate::spectrum_cmd::{
 /// Arguments of `hdvib orders`.
 #[derive(Debug, Args)]
 #[command(
-    group(ArgGroup::new("shaft").args(["angle_channel", "rpm_channel", "tacho", "rpm", "speed"])),
-    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R|--speed FILE>\n       \
+    group(ArgGroup::new("shaft").args(["angle_channel", "rpm_channel", "tacho", "rpm", "speed", "estimate_speed"])),
+    override_usage = "hdvib orders [OPTIONS] <FILE> <--angle-channel C|--rpm-channel C|--tacho T --ppr N|--rpm R>\n       \
+                      hdvib orders [OPTIONS] <FILE> <--speed FILE|--estimate-speed>\n       \
                       hdvib orders [OPTIONS] <RUN> (an hdvib run: its w.angle, w.speed or constant speed)\n       \
                       hdvib orders --vk ORDERS [--bandwidth HZ] [OPTIONS] <FILE> <a speed>"
 )]

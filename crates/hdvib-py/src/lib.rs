@@ -34,8 +34,8 @@ pub mod reproduce;
 pub mod run;
 pub mod speed;
 pub mod sweep;
-pub mod vold_kalman;
 pub mod tsa;
+pub mod vold_kalman;
 
 use pyo3::prelude::*;
 
