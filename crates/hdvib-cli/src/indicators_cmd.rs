@@ -211,7 +211,7 @@ fn gear_table(a: &ShaftTsa, m: &GearMetrics) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "TSA of the {} ({} revolutions, {} points): rms {}, kurtosis {}, crest factor {}",
+        "TSA of the {} ({} revolutions, {} points): rms {:.6e}, kurtosis {:.4}, crest factor {:.4}",
         a.shaft, a.tsa.revolutions, a.tsa.points_per_rev, m.rms, m.kurtosis, m.crest_factor
     );
     let _ = writeln!(
