@@ -31,24 +31,26 @@
 //! 3. [`integrate`], [`lines`], [`analysis`]: the [`integrate::Integrator`]s EABM6 (the
 //!    default), ABM6, RK4 (the paper's) and Dormand-Prince 5(4) with test problems; line
 //!    spectra; the matching of a spectrum's peaks to the drive's families;
-//!    [`diagnostics`]: the gear-diagnostics toolbox (TSA, gear condition indicators, speed
-//!    tracking, Vold-Kalman order tracking), above the signal layer and the analysis;
-//! 4. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
+//! 4. [`diagnostics`]: the gear-diagnostics toolbox: time-synchronous averaging and the gear
+//!    condition indicators, speed tracking without a tachometer, Vold-Kalman order tracking;
+//! 5. [`excitation`]: the sources of excitation, a file each (kfc, installation errors, roller
 //!    stiffness, loads), behind [`excitation::Source`];
-//! 5. [`faults`]: the local faults (tooth defects, flexspline cracks, bearing defects), each a
+//! 6. [`faults`]: the local faults (tooth defects, flexspline cracks, bearing defects), each a
 //!    source of excitation in a file of its own, and their characteristic frequencies;
-//! 6. [`parameters`]: the config's typed sections, the presets, the value checks;
-//! 7. [`dynamics`], [`paper`], [`sensor`]: the equations of motion; what the paper reports, as
+//! 7. [`parameters`]: the config's typed sections, the presets, the value checks;
+//! 8. [`dynamics`], [`paper`], [`sensor`]: the equations of motion; what the paper reports, as
 //!    data; the measurement chain of `sensor.acc` (housing transfer path, noise, anti-alias
 //!    filter, ADC);
-//! 8. [`model`]: [`Model`], the validated, resolved and built model;
-//! 9. [`modal`]: the time-averaged model, its modes and FRFs;
-//! 10. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
+//! 9. [`model`]: [`Model`], the validated, resolved and built model;
+//! 10. [`modal`]: the time-averaged model, its modes and FRFs;
+//! 11. [`simulate`], [`theory`]: time integration with [`SimOptions`]; the line-spectrum theory
 //!     and the periodic steady state;
-//! 11. [`config`]: TOML loading, the documented printout, the config-key view of errors;
-//! 12. [`sweep`], [`reproduce`]: parameter sweeps: the spec, the case list, the per-case
+//! 12. [`config`]: TOML loading, the documented printout, the config-key view of errors;
+//! 13. [`sweep`], [`reproduce`]: parameter sweeps: the spec, the case list, the per-case
 //!     summary; the paper's experiments run and compared with the paper (what `hdvib
-//!     reproduce` reports).
+//!     reproduce` reports);
+//! 14. [`fit`]: calibration, the model's parameters fitted to a user's records with their
+//!     standard errors and identifiability (what `hdvib fit` runs).
 
 pub mod analysis;
 mod checks;
