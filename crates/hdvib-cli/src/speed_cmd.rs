@@ -47,7 +47,7 @@ pub struct SpeedArgs {
     #[arg(long, value_name = "HZ")]
     pub bandwidth: Option<f64>,
     /// The wrong-harmonic guard: a line at 1/2, 1/3 or 1/4 of the ridge at least this fraction
-    /// of its amplitude is taken for the order (default 0.1; 0 turns it off).
+    /// of its amplitude is taken for the order (default 0.01; 0 turns it off).
     #[arg(long, value_name = "R")]
     pub guard: Option<f64>,
     /// Print JSON: {"time_s": [...], "rpm": [...], "order", "order_hz": [...], "amplitude":

@@ -21,7 +21,7 @@ use crate::errors::{self, Kind};
 /// `max_hz`: the search band (default near_hz/4 to 4 near_hz, else two bins to 1000 Hz);
 /// `segment`: samples per STFT segment (default the largest power of two within 0.2 s);
 /// `penalty`: the ridge's jump penalty, nepers per bin² (1); `bandwidth_hz`: the phase
-/// demodulation's −6 dB bandwidth (one bin); `guard`: the wrong-harmonic guard's ratio (0.1; 0
+/// demodulation's −6 dB bandwidth (one bin); `guard`: the wrong-harmonic guard's ratio (0.01; 0
 /// turns it off). Raises `SignalError` (a record too short, an order above Nyquist, no ridge)
 /// or `OptionError` (an option out of range).
 #[pyfunction]

@@ -249,3 +249,42 @@ fn bad_records_and_options_are_refused_with_the_reason() {
     let e = estimate_speed_profile(&[0.0, f64::NAN], fs, &SpeedOptions::default()).unwrap_err();
     assert!(e.to_string().contains("not finite"), "{e}");
 }
+
+#[test]
+fn a_tooth_chip_s_strong_high_orders_do_not_double_the_estimate() {
+    // A circular-spline tooth chip raises the orders 4 and above of `sensor.acc` more than
+    // 20 dB over order 2: the ridge starts there, and the guard must still come down to order 2
+    // (with the former guard ratio 0.1 the estimate was twice the speed).
+    let overrides = [
+        "faults=[{kind = \"tooth\", part = \"circular_spline\", chip_depth = 4e-6}]".to_string(),
+        "operation.speed={ramp = [2400.0, 3000.0], duration = 6.0}".to_string(),
+        "simulation.duration=5.0".to_string(),
+        "sensor.noise_density=1e-9".to_string(),
+    ];
+    let config = hdvib::config::load(Preset::Exp1, None, &overrides).unwrap();
+    let model = Model::new(&config).unwrap();
+    let channels = [
+        Channel::parse("sensor.acc").unwrap(),
+        Channel::parse("w.speed").unwrap(),
+    ];
+    let r = model
+        .simulate(
+            &SimOptions::from(&config.simulation),
+            &channels,
+            &mut no_progress,
+        )
+        .unwrap();
+    let x = r.channel("sensor.acc").unwrap();
+    let speed = r.channel("w.speed").unwrap();
+    let fs = r.plan.sample_rate;
+    let p = estimate_speed_profile(x, fs, &SpeedOptions::default()).unwrap();
+    assert!(p.guard_moved.is_some());
+    let truth = |t: f64| speed[((t * fs).round() as usize).min(speed.len() - 1)];
+    let margin = p.segment_length as f64 / fs + 2.0 / p.bandwidth_hz;
+    let (e, at, n) = worst(&p, truth, x.len(), fs, margin);
+    assert!(n > 50, "{n} values");
+    // What this checks is the order, not the accuracy: a wrong harmonic is off by a factor of
+    // 2 or more. The unresolved C0/C− cluster's beat leaves 3.2 % here (at 0.64 s, beside the
+    // start's margin), which the oracle above records as not met.
+    assert!(e < 0.05, "{} % at {at} s", 100.0 * e);
+}

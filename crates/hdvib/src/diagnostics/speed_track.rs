@@ -81,9 +81,13 @@ pub const COST_CEILING: f64 = 9.210_340_371_976_184;
 /// run-up 1500 → 3000 rpm in 4 s: 0.25 bin per segment at order 2).
 pub const DEFAULT_JUMP_PENALTY: f64 = 1.0;
 
-/// The default guard ratio: 0.1 (−20 dB). A line at 1/2, 1/3 or 1/4 of the ridge's frequency at
-/// least this strong (relative to the ridge) is taken for the order asked for.
-pub const DEFAULT_GUARD_RATIO: f64 = 0.1;
+/// The default guard ratio: 0.01 (−40 dB). A line at 1/2, 1/3 or 1/4 of the ridge's frequency at
+/// least this strong (relative to the ridge), and as far over the floor as a ridge must stand,
+/// is taken for the order asked for. 0.1 (−20 dB) was too strict for `sensor.acc` of a drive
+/// with a circular-spline tooth chip: its lines at order 4 and above stand more than 20 dB over
+/// order 2, and the estimate came out at twice the speed (2400 → 3000 rpm run-up: 4880 rpm at
+/// the start); at 0.01 it follows order 2 within 1.5 %.
+pub const DEFAULT_GUARD_RATIO: f64 = 0.01;
 
 /// The default least prominence of a ridge over the spectrogram's floor (the median of its
 /// segment's band), dB: 15. Noise alone gives paths about 11 dB over its median (the largest of
