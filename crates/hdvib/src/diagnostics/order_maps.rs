@@ -16,6 +16,7 @@
 
 use std::f64::consts::PI;
 
+use super::vold_kalman::{check_angle, parameter};
 use crate::error::brief;
 use crate::signal::{
     resample_to_angle, stft, Detrend, OrderOptions, SignalError, StftOptions, StftPadding, Window,
@@ -67,14 +68,6 @@ impl RpmOrderOptions {
 impl Default for RpmOrderOptions {
     fn default() -> Self {
         RpmOrderOptions::new(20.0)
-    }
-}
-
-fn parameter(name: &'static str, value: impl ToString, expected: String) -> SignalError {
-    SignalError::Parameter {
-        name,
-        value: value.to_string(),
-        expected,
     }
 }
 
@@ -197,23 +190,7 @@ pub fn rpm_frequency_map(
     sample_rate: f64,
     options: &StftOptions,
 ) -> Result<RpmMap, SignalError> {
-    if angle.len() != x.len() {
-        return Err(parameter(
-            "angle",
-            format!("{} samples", angle.len()),
-            format!(
-                "the shaft angle needs one value per sample of the record ({})",
-                x.len()
-            ),
-        ));
-    }
-    if let Some((i, v)) = angle.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(parameter(
-            "angle",
-            format!("{v} at sample {i}"),
-            "every angle must be a finite number of radians".into(),
-        ));
-    }
+    check_angle(x, angle)?;
     let z = stft(x, sample_rate, options)?;
     let lead = match options.padding {
         StftPadding::Inside => 0isize,

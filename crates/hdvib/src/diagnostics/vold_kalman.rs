@@ -263,7 +263,29 @@ impl SymmetricBand {
     }
 }
 
-fn parameter(name: &'static str, value: impl ToString, expected: String) -> SignalError {
+/// A shaft angle one finite value (rad) per sample of the record `x`, or the error naming it.
+pub(super) fn check_angle(x: &[f64], angle: &[f64]) -> Result<(), SignalError> {
+    if angle.len() != x.len() {
+        return Err(parameter(
+            "angle",
+            format!("{} samples", angle.len()),
+            format!(
+                "the shaft angle needs one value per sample of the record ({})",
+                x.len()
+            ),
+        ));
+    }
+    if let Some((i, v)) = angle.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(parameter(
+            "angle",
+            format!("{v} at sample {i}"),
+            "every angle must be a finite number of radians".into(),
+        ));
+    }
+    Ok(())
+}
+
+pub(super) fn parameter(name: &'static str, value: impl ToString, expected: String) -> SignalError {
     SignalError::Parameter {
         name,
         value: value.to_string(),
@@ -304,23 +326,7 @@ fn check(
             "the Vold-Kalman filter needs at least 2 samples".into(),
         ));
     }
-    if angle.len() != x.len() {
-        return Err(parameter(
-            "angle",
-            format!("{} samples", angle.len()),
-            format!(
-                "the shaft angle needs one value per sample of the record ({})",
-                x.len()
-            ),
-        ));
-    }
-    if let Some((i, v)) = angle.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(parameter(
-            "angle",
-            format!("{v} at sample {i}"),
-            "every angle must be a finite number of radians".into(),
-        ));
-    }
+    check_angle(x, angle)?;
     if orders.is_empty() || orders.len() > MAX_ORDERS {
         return Err(parameter(
             "orders",
