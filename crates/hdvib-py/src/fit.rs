@@ -4,7 +4,7 @@
 //! caller passes as arrays are not read), the fit [`hdvib::fit::FitProblem::fit`]'s.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
 use hdvib::fit::spec::RecordSpec;
 use hdvib::fit::{FitError, FitEvent, FitOptions, FitProblem, FitSpec, RecordData};
@@ -18,7 +18,7 @@ use toml::{Table, Value};
 use crate::config::{PyConfig, MAX_VALUE_DEPTH, MAX_VALUE_ELEMENTS};
 use crate::convert;
 use crate::errors::{self, Kind};
-use crate::run::SIGNAL_CHECK;
+use crate::run::interruptible;
 
 /// The name of a spec given as a dict, in messages.
 const DICT_NAME: &str = "<dict>";
@@ -430,51 +430,30 @@ pub fn _fit(
         None => vec![None; parsed.records.len()],
     };
     let bar = bar(quiet, parsed.starts);
-    let stop = AtomicBool::new(false);
-    let mut interrupt: Option<PyErr> = None;
-    let outcome = py.allow_threads(|| {
-        std::thread::scope(|s| {
-            let worker = s.spawn(|| -> Result<_, Failure> {
-                let inputs =
-                    hdvib_io::fit::load_held(parsed, text, &dir, held).map_err(Failure::Io)?;
-                let problem = FitProblem::new(inputs.spec, inputs.config_text, inputs.records)
-                    .map_err(Failure::Fit)?;
-                let observe = |e: FitEvent| match e {
-                    FitEvent::Start { index, .. } => bar.set_position(index as u64),
-                    FitEvent::Evaluation {
-                        evaluation,
-                        best_cost,
-                        ..
-                    } => bar.set_message(format!(
-                        "evaluation {evaluation}, best cost {best_cost:.4e}"
-                    )),
-                    FitEvent::Statistics => bar.set_message("statistics"),
-                };
-                let result = problem
-                    .fit(&FitOptions::default(), &[], &observe, &|| {
-                        stop.load(Ordering::Relaxed)
-                    })
-                    .map_err(Failure::Fit)?;
-                Ok((problem, result, inputs.notes))
-            });
-            // This (the calling, main) thread watches for Ctrl-C: Python runs signal handlers
-            // only there.
-            while !worker.is_finished() {
-                std::thread::sleep(SIGNAL_CHECK);
-                if interrupt.is_none() {
-                    if let Err(e) = Python::with_gil(|py| py.check_signals()) {
-                        interrupt = Some(e);
-                        stop.store(true, Ordering::Relaxed);
-                    }
-                }
-            }
-            worker.join()
-        })
+    let outcome = interruptible(py, |stop| -> Result<_, Failure> {
+        let inputs = hdvib_io::fit::load_held(parsed, text, &dir, held).map_err(Failure::Io)?;
+        let problem = FitProblem::new(inputs.spec, inputs.config_text, inputs.records)
+            .map_err(Failure::Fit)?;
+        let observe = |e: FitEvent| match e {
+            FitEvent::Start { index, .. } => bar.set_position(index as u64),
+            FitEvent::Evaluation {
+                evaluation,
+                best_cost,
+                ..
+            } => bar.set_message(format!(
+                "evaluation {evaluation}, best cost {best_cost:.4e}"
+            )),
+            FitEvent::Statistics => bar.set_message("statistics"),
+        };
+        let result = problem
+            .fit(&FitOptions::default(), &[], &observe, &|| {
+                stop.load(Ordering::Relaxed)
+            })
+            .map_err(Failure::Fit)?;
+        Ok((problem, result, inputs.notes))
     });
     bar.finish_and_clear();
-    if let Some(e) = interrupt {
-        return Err(e);
-    }
+    let outcome = outcome?;
     let (problem, result, notes) = outcome
         .map_err(|_| errors::error(Kind::Simulation, "a fit thread panicked (bug)"))?
         .map_err(|e| match e {

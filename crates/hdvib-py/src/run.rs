@@ -26,6 +26,39 @@ use crate::errors::{self, Kind};
 /// How often, at most, a running simulation takes the GIL to look for a signal (Ctrl-C).
 pub(crate) const SIGNAL_CHECK: Duration = Duration::from_millis(50);
 
+/// Runs `work` on a worker thread with the GIL released, while this (the calling, main) thread
+/// watches for Ctrl-C every [`SIGNAL_CHECK`]: Python runs signal handlers only there. At a
+/// signal the flag that `work` is handed is set (the work polls it and ends early) and, once the
+/// work has ended, the signal's error is returned. Otherwise the worker's result, `Err` if it
+/// panicked.
+pub(crate) fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&std::sync::atomic::AtomicBool) -> T + Send,
+) -> PyResult<std::thread::Result<T>> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let stop = AtomicBool::new(false);
+    let mut interrupt: Option<PyErr> = None;
+    let result = py.allow_threads(|| {
+        std::thread::scope(|s| {
+            let worker = s.spawn(|| work(&stop));
+            while !worker.is_finished() {
+                std::thread::sleep(SIGNAL_CHECK);
+                if interrupt.is_none() {
+                    if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                        interrupt = Some(e);
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+            worker.join()
+        })
+    });
+    match interrupt {
+        Some(e) => Err(e),
+        None => Ok(result),
+    }
+}
+
 /// The channels asked for: `None` for all 27, a comma-separated string, or a sequence of names.
 fn parse_channels(channels: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Channel>> {
     let Some(channels) = channels else {

@@ -4,7 +4,7 @@
 //! `_sweep_finish`). Every step is `hdvib_io::sweep`'s.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use hdvib::sweep::Sweep;
@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyList;
 
 use crate::errors::{self, Kind};
-use crate::run::{bar, SIGNAL_CHECK};
+use crate::run::{bar, interruptible};
 
 /// A sweep error: a spec that cannot be read or is not valid is a `ConfigError`, an output that
 /// cannot be written an `OutputError`, its message in the terms of `hdvib.sweep` (`out`,
@@ -93,37 +93,17 @@ pub fn _sweep_run(
         force,
     };
     let bar = bar(progress);
-    let stop = AtomicBool::new(false);
-    let mut interrupt: Option<PyErr> = None;
-    let result = py.allow_threads(|| {
-        std::thread::scope(|s| {
-            let worker = s.spawn(|| {
-                let on_case = |_: &Row, done: usize, total: usize| {
-                    bar.set_length(total as u64);
-                    bar.set_position(done as u64);
-                };
-                sweep::run(&sweep, text, &out, &options, &on_case, &|| {
-                    stop.load(Ordering::Relaxed)
-                })
-            });
-            // This (the calling, main) thread watches for Ctrl-C: Python runs signal handlers
-            // only there.
-            while !worker.is_finished() {
-                std::thread::sleep(SIGNAL_CHECK);
-                if interrupt.is_none() {
-                    if let Err(e) = Python::with_gil(|py| py.check_signals()) {
-                        interrupt = Some(e);
-                        stop.store(true, Ordering::Relaxed);
-                    }
-                }
-            }
-            worker.join()
+    let result = interruptible(py, |stop| {
+        let on_case = |_: &Row, done: usize, total: usize| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        };
+        sweep::run(&sweep, text, &out, &options, &on_case, &|| {
+            stop.load(Ordering::Relaxed)
         })
     });
     bar.finish_and_clear();
-    if let Some(e) = interrupt {
-        return Err(e);
-    }
+    let result = result?;
     let outcome = result
         .map_err(|_| errors::error(Kind::Simulation, "a sweep thread panicked (bug)"))?
         .map_err(sweep_error(&out))?;
