@@ -620,22 +620,23 @@ impl FitProblem {
         })
     }
 
-    /// The config of record `r` with the parameters at `values`.
-    pub fn record_config(&self, r: usize, values: &[f64]) -> Result<Config, String> {
-        let mut t = self.records[r].table.clone();
+    /// The config of `table` with the parameters at `values`.
+    fn with_values(&self, table: &Table, values: &[f64]) -> Result<Config, String> {
+        let mut t = table.clone();
         for (p, x) in self.params.iter().zip(values) {
             p.path.set(&mut t, *x)?;
         }
         config_of(&t)
     }
 
+    /// The config of record `r` with the parameters at `values`.
+    pub fn record_config(&self, r: usize, values: &[f64]) -> Result<Config, String> {
+        self.with_values(&self.records[r].table, values)
+    }
+
     /// The base config with the parameters at `values` (what `fitted.toml` holds).
     pub fn fitted_config(&self, values: &[f64]) -> Result<Config, String> {
-        let mut t = self.base_table.clone();
-        for (p, x) in self.params.iter().zip(values) {
-            p.path.set(&mut t, *x)?;
-        }
-        config_of(&t)
+        self.with_values(&self.base_table, values)
     }
 
     /// The model's lines of record `r` at `values`.

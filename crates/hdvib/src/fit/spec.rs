@@ -5,6 +5,7 @@ use toml::{Table, Value};
 
 use super::FitError;
 use crate::parameters::Preset;
+use crate::sweep::spec::syntax_message;
 
 /// The top-level keys of a spec.
 const KEYS: [&str; 8] = [
@@ -276,22 +277,9 @@ impl FitSpec {
     /// [`super::FitProblem::new`].
     pub fn parse(source_name: &str, text: &str) -> Result<FitSpec, FitError> {
         let s = Source(source_name);
-        let spec: Table = text.parse().map_err(|e: toml::de::Error| {
-            let at = e
-                .span()
-                .map(|sp| {
-                    let line = text[..sp.start.min(text.len())].matches('\n').count() + 1;
-                    format!(" at line {line}")
-                })
-                .unwrap_or_default();
-            s.err(
-                "",
-                format!(
-                    "TOML syntax error{at}: {}",
-                    e.message().lines().next().unwrap_or("")
-                ),
-            )
-        })?;
+        let spec: Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| s.err("", syntax_message(text, &e)))?;
         s.unknown(&spec, "", &KEYS)?;
         let base = match spec.get("base") {
             None => Base::Preset(Preset::Exp1),

@@ -70,6 +70,22 @@ pub struct SweepSpec {
     pub random: Option<RandomSpec>,
 }
 
+/// A spec's TOML syntax error in one line: `TOML syntax error at line N: what` (also the fit
+/// spec's).
+pub(crate) fn syntax_message(text: &str, e: &toml::de::Error) -> String {
+    let at = e
+        .span()
+        .map(|s| {
+            let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+            format!(" at line {line}")
+        })
+        .unwrap_or_default();
+    format!(
+        "TOML syntax error{at}: {}",
+        e.message().lines().next().unwrap_or("")
+    )
+}
+
 fn table_of<'a>(
     spec: &Table,
     name: &'a str,
@@ -176,23 +192,13 @@ impl SweepSpec {
     /// the cases are built ([`super::Sweep::new`]).
     pub fn parse(source_name: &str, text: &str) -> Result<SweepSpec, SweepError> {
         let source = source_name;
-        let spec: Table = text.parse().map_err(|e: toml::de::Error| {
-            let at = e
-                .span()
-                .map(|s| {
-                    let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-                    format!(" at line {line}")
-                })
-                .unwrap_or_default();
-            SweepError::Spec {
+        let spec: Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| SweepError::Spec {
                 source_name: source.to_string(),
                 key: String::new(),
-                message: format!(
-                    "TOML syntax error{at}: {}",
-                    e.message().lines().next().unwrap_or("")
-                ),
-            }
-        })?;
+                message: syntax_message(text, &e),
+            })?;
         if let Some(k) = spec.keys().find(|k| !KEYS.contains(&k.as_str())) {
             return Err(SweepError::spec(
                 source,
